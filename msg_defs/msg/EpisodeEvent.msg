@@ -1,0 +1,14 @@
+# Start or end of an episode in the world simulator.
+uint8 START=0
+uint8 END=1
+std_msgs/Header header
+uint8 event
+uint32 episode
+string scenario
+string paradigm
+int32 start_row
+int32 start_col
+int32 goal_row
+int32 goal_col
+uint32 rows
+uint32 cols
