@@ -1,0 +1,77 @@
+"""The simulated vision sensor (paper, sec. 3.1) and the structure view for the recognizer.
+
+Two sensor loops look along the four directions from the robot cell:
+the near loop (``near_range`` cells, contact range) gives the front/left/right/back
+flags the search strategy branches on; the far loop (``far_range`` cells) looks
+further and counts the free cells before the first obstacle or the map edge
+(``free_*``, capped at ``far_range``). The map edge counts as an obstacle.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .types import Direction, SensorReading
+
+_ORDER = (Direction.FORWARD, Direction.BACKWARD, Direction.LEFT, Direction.RIGHT)
+
+
+class VisionSensor:
+    """Parameters: near_range 1..far_range, far_range 1..64 cells; view_rows x view_cols
+    window with `rows_behind` rows behind the robot; out-of-map cells read as `outside`."""
+
+    def __init__(self, near_range: int = 1, far_range: int = 4, view_rows: int = 20,
+                 view_cols: int = 20, rows_behind: int = 2, outside: int = 0):
+        if not 1 <= near_range <= far_range:
+            raise ValueError("need 1 <= near_range <= far_range")
+        if view_rows < 1 or view_cols < 1 or not 0 <= rows_behind < view_rows:
+            raise ValueError("bad view shape")
+        self.near_range = int(near_range)
+        self.far_range = int(far_range)
+        self.view_rows = int(view_rows)
+        self.view_cols = int(view_cols)
+        self.rows_behind = int(rows_behind)
+        self.outside = int(outside)
+
+    def free_count(self, grid: np.ndarray, pos: tuple[int, int], direction: Direction) -> int:
+        """Free cells from pos along direction before an obstacle or the edge, capped at far_range."""
+        n, m = grid.shape
+        dr, dc = direction.delta
+        r, c = pos
+        count = 0
+        while count < self.far_range:
+            r, c = r + dr, c + dc
+            if not (0 <= r < n and 0 <= c < m) or grid[r, c]:
+                break
+            count += 1
+        return count
+
+    def sense(self, grid: np.ndarray, pos: tuple[int, int]) -> SensorReading:
+        """Both loops at `pos`: near flag = obstacle within near_range, far flag within far_range."""
+        pos = (int(pos[0]), int(pos[1]))
+        f, b, l, r = (self.free_count(grid, pos, d) for d in _ORDER)
+        near, far = self.near_range, self.far_range
+        return SensorReading(
+            position=pos,
+            front=f < near, left=l < near, right=r < near, back=b < near,
+            far_front=f < far, far_left=l < far, far_right=r < far, far_back=b < far,
+            free_front=f, free_left=l, free_right=r, free_back=b,
+            near_range=near, far_range=far)
+
+    def structure_view(self, grid: np.ndarray, pos: tuple[int, int]) -> np.ndarray:
+        """Robot-relative window (uint8, 1 = obstacle) of the work space in front of the robot.
+
+        Rows run from view_rows - rows_behind - 1 rows ahead of the robot to
+        rows_behind rows behind it; columns are centred on the robot
+        (view_cols // 2 to its left). Cells outside the map read `outside`
+        (0 by default, so the recognizer classifies obstacles, not map borders).
+        """
+        n, m = grid.shape
+        r0 = int(pos[0]) - (self.view_rows - self.rows_behind - 1)
+        c0 = int(pos[1]) - self.view_cols // 2
+        view = np.full((self.view_rows, self.view_cols), self.outside, dtype=np.uint8)
+        rs, re = max(r0, 0), min(r0 + self.view_rows, n)
+        cs, ce = max(c0, 0), min(c0 + self.view_cols, m)
+        if rs < re and cs < ce:
+            view[rs - r0:re - r0, cs - c0:ce - c0] = grid[rs:re, cs:ce]
+        return view

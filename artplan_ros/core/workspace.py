@@ -1,0 +1,41 @@
+"""The work space: the n x m binary occupancy matrix (paper, sec. 3.2) and the robot in it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .scenarios import Scenario
+from .types import Move, MoveOutcome
+
+
+class WorkSpace:
+    """Robot pose, goal and moves of distance d; a move stops at contact (a collision)."""
+
+    def __init__(self, scenario: Scenario):
+        self.grid = np.asarray(scenario.grid, dtype=bool)
+        self._cells = self.grid.tolist()
+        self.rows, self.cols = self.grid.shape
+        self.start = tuple(scenario.start)
+        self.goal = tuple(scenario.goal)
+        self.position = self.start
+        self.path_length = 0
+        self.collisions = 0
+
+    def is_free(self, cell: tuple[int, int]) -> bool:
+        r, c = cell
+        return 0 <= r < self.rows and 0 <= c < self.cols and not self._cells[r][c]
+
+    def apply(self, move: Move) -> MoveOutcome:
+        """Move cell by cell; stop before an obstacle or the edge (collision=True)."""
+        dr, dc = move.direction.delta
+        r, c = self.position
+        moved = 0
+        while moved < move.distance and self.is_free((r + dr, c + dc)):
+            r, c = r + dr, c + dc
+            moved += 1
+        collision = moved < move.distance
+        self.position = (r, c)
+        self.path_length += moved
+        self.collisions += int(collision)
+        return MoveOutcome(move=move, moved=moved, collision=collision,
+                           position=self.position, reached_goal=self.position == self.goal)
