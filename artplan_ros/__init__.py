@@ -1,0 +1,3 @@
+"""artplan_ros: robot planning by reinforcement learning and a shadowed fuzzy ART network."""
+
+__version__ = "0.1.0"

@@ -1,0 +1,1 @@
+"""The ROS-free library: every algorithm of the paper, importable without ROS."""

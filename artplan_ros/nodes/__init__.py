@@ -1,0 +1,1 @@
+"""Thin rclpy nodes around the core library, one module per node."""
