@@ -1,0 +1,45 @@
+"""The in-process engine: the lock-step episode of docs/architecture.md, no ROS."""
+
+from __future__ import annotations
+
+from typing import Callable, Iterable
+
+from .experience import Experience
+from .planner import Planner
+from .scenarios import Scenario
+from .shortest import shortest_path_length
+from .types import EpisodeResult
+from .vision import VisionSensor
+from .workspace import WorkSpace
+
+
+def run_episode(scenario: Scenario, planner: Planner, experience: Experience,
+                vision: VisionSensor, index: int = 0, phase: str = "run") -> EpisodeResult:
+    """Classify, begin, sense/decide/apply/observe until done, finish, commit."""
+    grid = scenario.grid
+    world = WorkSpace(scenario)
+    recognition, plan = experience.recall(vision.structure_view(grid, scenario.start))
+    planner.begin_episode(scenario.start, scenario.goal, recognition, plan)
+    reading = vision.sense(grid, scenario.start)
+    while (move := planner.decide(reading)) is not None:
+        outcome = world.apply(move)
+        planner.observe(outcome)
+        reading = vision.sense(grid, outcome.position)
+    summary, new_plan = planner.finish()
+    _, k, n = experience.commit(recognition.class_id, new_plan, summary.path_length,
+                                summary.reached_goal)
+    return summary.to_result(index, phase, scenario.name, scenario.paradigm, recognition, k, n,
+                             shortest_path_length(grid, scenario.start, scenario.goal))
+
+
+def run_scenarios(scenarios: Iterable[Scenario], planner: Planner, experience: Experience,
+                  vision: VisionSensor, phase: str = "run", start_index: int = 0,
+                  progress: Callable[[EpisodeResult], None] | None = None) -> list[EpisodeResult]:
+    """Run the scenarios in order with one planner and one experience."""
+    results = []
+    for i, s in enumerate(scenarios):
+        res = run_episode(s, planner, experience, vision, index=start_index + i, phase=phase)
+        results.append(res)
+        if progress is not None:
+            progress(res)
+    return results

@@ -1,0 +1,324 @@
+"""One robot's lock-step decision maker (paper, sec. 3.1).
+
+The planner sees only its sensor readings, its own pose (from move outcomes),
+the start and the goal: it never sees the map (tabula rasa). It remembers the
+cells it visited or sensed free and the cells it sensed blocked, follows a
+recalled action plan with the eq. 2 distance corrections, falls back to the
+search strategy when the plan is blocked, and synthesises the new plan at the
+end of the episode. It owns the only random generator of the system.
+"""
+
+from __future__ import annotations
+
+import random
+import time
+from collections import deque
+from dataclasses import dataclass, field
+
+from .plans import ActionPlan, correct_distance, synthesize_plan, total_reward
+from .reward import immediate_reward
+from .search import SearchStrategy, Situation
+from .types import Direction, EpisodeResult, Move, MoveOutcome, Recognition, SensorReading
+
+F, B, L, R = Direction.FORWARD, Direction.BACKWARD, Direction.LEFT, Direction.RIGHT
+
+# name: (default, min, max, description) -- the node declares these as parameters
+PARAMETERS = {
+    "small_step": (2, 1, 8, "cells of a small search step (step 3)"),
+    "large_step": (4, 1, 16, "cells of a larger search step and of a backward move"),
+    "move_budget": (400, 1, 100000, "moves per episode before it stops with reason 'budget'"),
+    "patience": (150, 1, 100000, "moves of the paper's search before goal-directed replanning"),
+    "delta": (1, 1, 8, "Delta, the length learning parameter of eq. 2 (cells)"),
+    "max_corrections": (6, 0, 64, "eq. 2 corrections per episode before a plan counts as failed"),
+    "shift_tolerance": (2, 0, 16, "cells a forward plan move may end early before the next turn"),
+    "redraw_each_step": (False, None, None, "literal reading: draw R every time step 3 runs"),
+    "literal_reversal": (False, None, None, "literal reading: reverse by 4 * step"),
+    "memory": (True, None, None, "B in front also when a remembered obstacle is ahead"),
+}
+
+
+@dataclass
+class EpisodeSummary:
+    """What the planner knows about the finished episode."""
+
+    reached_goal: bool
+    stop_reason: str
+    path_length: int
+    moves: int
+    collisions: int
+    total_reward: float
+    used_plan: bool
+    searched: bool
+    corrections: int = 0
+    plan_failed: bool = False
+    replanned: bool = False
+    trace: list = field(default_factory=list)   # the Moves issued, in order
+
+    def to_result(self, index: int, phase: str, scenario: str, paradigm: str,
+                  recognition: Recognition, knowledge_level: float, n_classes: int,
+                  shortest_path: int = 0) -> EpisodeResult:
+        return EpisodeResult(
+            index=index, phase=phase, scenario=scenario, paradigm=paradigm,
+            class_id=recognition.class_id, new_class=recognition.new_class,
+            used_plan=self.used_plan, searched=self.searched, reached_goal=self.reached_goal,
+            stop_reason=self.stop_reason, path_length=self.path_length, moves=self.moves,
+            collisions=self.collisions, total_reward=self.total_reward,
+            knowledge_level=knowledge_level, n_classes=n_classes, shortest_path=shortest_path,
+            extra={"corrections": self.corrections, "plan_failed": self.plan_failed,
+                   "replanned": self.replanned})
+
+
+class Planner:
+    """Planner(seed, **params); begin_episode / decide / observe / finish (docs/architecture.md).
+
+    Parameters (see PARAMETERS for ranges): small_step, large_step, move_budget,
+    patience, delta, max_corrections, redraw_each_step, literal_reversal, memory.
+    """
+
+    def __init__(self, seed: int | None = None, **params):
+        unknown = set(params) - set(PARAMETERS)
+        if unknown:
+            raise TypeError(f"unknown planner parameter(s): {sorted(unknown)}")
+        p = {k: v[0] for k, v in PARAMETERS.items()}
+        p.update(params)
+        for k, (_, lo, hi, _) in PARAMETERS.items():
+            if lo is not None and not lo <= p[k] <= hi:
+                raise ValueError(f"{k}={p[k]} outside [{lo}, {hi}]")
+        self.params = p
+        self.seed = seed if seed is not None else time.time_ns()  # the local computer timer
+        self.rng = random.Random(self.seed)                        # the only random generator
+        self.strategy = SearchStrategy(p["small_step"], max(p["small_step"], p["large_step"]),
+                                       p["redraw_each_step"], p["literal_reversal"])
+        self._active = False
+
+    # --- episode -------------------------------------------------------------
+    def begin_episode(self, start, goal, recognition: Recognition | None = None,
+                      plan: ActionPlan | None = None) -> None:
+        self.start = (int(start[0]), int(start[1]))
+        self.goal = (int(goal[0]), int(goal[1]))
+        self.recognition = recognition
+        self.plan = plan
+        self.pos = self.start
+        self.known_free: set = {self.start}
+        self.known_blocked: set = set()
+        self.queue = deque([d.direction, d.distance, d.distance] for d in plan.moves) if plan else deque()
+        self.mode = "plan" if plan is not None and plan.moves else "search"
+        self.last_lateral: Direction | None = None
+        self.pending: str | None = None     # what the issued move was for
+        self.block_row: int | None = None   # row where the obstacle last blocked the search
+        self.trace: list[Move] = []
+        self.rewards: list[float] = []
+        self.distances: list[int] = []
+        self.path_length = self.collisions = self.corrections = 0
+        self.used_plan = self.searched = self.plan_failed = self.replanned = False
+        self.stop_reason = ""
+        self.strategy.reset()
+        self._active = True
+
+    def decide(self, reading: SensorReading) -> Move | None:
+        """The next move, or None when the goal is reached or the move budget is spent."""
+        if not self._active:
+            raise RuntimeError("decide() outside an episode")
+        self._remember(reading)
+        if self.pos == self.goal:
+            self.stop_reason = "goal"
+            return None
+        if len(self.trace) >= self.params["move_budget"]:
+            self.stop_reason = "budget"
+            return None
+        move = None
+        if self.mode == "plan":
+            move = self._plan_move(reading)
+        if move is None and self.mode == "search" and len(self.trace) >= self.params["patience"]:
+            self.mode, self.replanned = "replan", True
+        if move is None and self.mode == "search":
+            move = self._search_move(reading)
+        if move is None:                                # "replan", or the search is stuck
+            self.mode, self.replanned = "replan", True
+            move = self._replan_move(reading)
+        if move is None:
+            self.stop_reason = "no way to the goal is known"
+            return None
+        self.trace.append(move)
+        return move
+
+    def observe(self, outcome: MoveOutcome) -> None:
+        before = self.pos
+        self.pos = tuple(outcome.position)
+        d = outcome.move.direction
+        dr, dc = d.delta
+        for k in range(1, outcome.moved + 1):
+            self.known_free.add((before[0] + dr * k, before[1] + dc * k))
+        if outcome.collision:
+            self.collisions += 1
+            self.known_blocked.add((self.pos[0] + dr, self.pos[1] + dc))
+        self.path_length += outcome.moved
+        self.rewards.append(immediate_reward(before, outcome, self.goal))        # r(s, a)
+        self.distances.append(max(outcome.moved, 1))
+        if self.pending == "plan" and self.queue:
+            self.queue[0][1] -= outcome.moved
+            if d in (L, R):
+                self.last_lateral = d
+            self.used_plan = True
+        self.strategy.observe(outcome)
+        self.pending = None
+
+    def finish(self) -> tuple[EpisodeSummary, ActionPlan | None]:
+        """The episode summary and the plan synthesised from it (None if the goal was not reached)."""
+        reached = self.pos == self.goal
+        if not self.stop_reason:
+            self.stop_reason = "goal" if reached else "stopped"
+        summary = EpisodeSummary(
+            reached_goal=reached, stop_reason=self.stop_reason, path_length=self.path_length,
+            moves=len(self.trace), collisions=self.collisions,
+            total_reward=total_reward(self.distances, self.rewards),              # U, eq. 1
+            used_plan=self.used_plan, searched=self.searched, corrections=self.corrections,
+            plan_failed=self.plan_failed, replanned=self.replanned, trace=list(self.trace))
+        plan = None
+        if reached:
+            plan = synthesize_plan(self.known_free, self.start, self.goal)
+            if plan is not None and self.recognition is not None:
+                plan = ActionPlan(plan.moves, plan.total_reward, self.recognition.class_id)
+        self._active = False
+        return summary, plan
+
+    # --- memory --------------------------------------------------------------
+    def _remember(self, reading: SensorReading) -> None:
+        """Cells seen free by the far loop, and the first blocked cell when one is in range."""
+        r, c = self.pos
+        self.known_free.add(self.pos)
+        for d in Direction:
+            dr, dc = d.delta
+            f = reading.free(d)
+            for k in range(1, f + 1):
+                self.known_free.add((r + dr * k, c + dc * k))
+            if f < reading.far_range:
+                self.known_blocked.add((r + dr * (f + 1), c + dc * (f + 1)))
+
+    def _known_ahead(self, col: int) -> bool:
+        """A remembered obstacle in `col` between the robot and the goal row."""
+        r, gr = self.pos[0], self.goal[0]
+        return any((rr, col) in self.known_blocked for rr in range(gr, r))
+
+    # --- following an experienced plan, eq. 2 corrections --------------------
+    def _plan_move(self, reading: SensorReading) -> Move | None:
+        delta = self.params["delta"]
+        while self.queue:
+            d, rem, orig = self.queue[0]
+            if rem <= 0:
+                self.queue.popleft()
+                continue
+            free = reading.free(d)
+            if free == 0:
+                if d in (L, R):
+                    # d(t+1) < d: the lateral move is shorter here; keep the rest of the plan
+                    self.queue[0][1] = 0
+                    self.corrections += 1
+                    continue
+                nxt = self.queue[1][0] if len(self.queue) > 1 else None
+                if rem <= self.params["shift_tolerance"] and nxt in (L, R, None):
+                    # d(t+1) < d: the obstacle is nearer; turn here (eq. 2, d - Delta)
+                    self.queue[0][1] = 0
+                    self.corrections += 1
+                    continue
+                side = self._correction_side()
+                if (side is not None and reading.free(side) > 0
+                        and self.corrections < self.params["max_corrections"]):
+                    # d(t+1) > d: lengthen the lateral offset by Delta (eq. 2) and keep going
+                    self.corrections += 1
+                    self._shift_next_lateral(side, delta)
+                    self.pending = "correction"
+                    return Move(side, min(delta, reading.free(side)))
+                self.plan_failed = True
+                self.mode = "search"
+                self.queue.clear()
+                return None
+            step = rem if free >= reading.far_range else min(rem, free)
+            self.pending = "plan"
+            return Move(d, step)
+        self.mode = "search"                       # plan done: approach the goal (P)
+        return None
+
+    def _correction_side(self) -> Direction | None:
+        if self.last_lateral is not None:
+            return self.last_lateral
+        return next((d for d, rem, _ in self.queue if d in (L, R) and rem > 0), None)
+
+    def _shift_next_lateral(self, side: Direction, delta: int) -> None:
+        """Keep the rest of the plan aligned after a sideways correction of Delta."""
+        for item in self.queue:
+            if item[0] in (L, R):
+                if item[0] == side:
+                    item[1] = max(0, item[1] - delta)
+                else:
+                    item[1] = correct_distance(item[1], item[1] + 1, delta)
+                return
+
+    # --- the paper's search around the programmed path P ---------------------
+    def _approach(self, reading: SensorReading) -> tuple[Move | None, bool]:
+        """P: the straight approach to the goal; (next move of P, obstacle B on P)."""
+        (r, c), (gr, gc) = self.pos, self.goal
+        behind = self.block_row is None or r < self.block_row   # the obstacle is behind
+        if c != gc and (behind or r == gr):
+            lat = R if gc > c else L
+            reach = min(abs(gc - c), reading.free(lat))
+            sign = 1 if lat == R else -1
+            # return to P once the obstacle is behind: land where nothing known is ahead
+            for k in range(reach, 0, -1):
+                if r == gr or not self._known_ahead(c + sign * k):
+                    return Move(lat, k), False
+            if r == gr:
+                return Move(lat, max(1, abs(gc - c))), True
+        if r == gr:
+            return None, False
+        vert = F if gr < r else B
+        free = reading.free(vert)
+        blocked = free == 0 or (self.params["memory"] and vert == F and self._known_ahead(c))
+        return Move(vert, max(1, min(abs(gr - r), free))), blocked
+
+    def _search_move(self, reading: SensorReading) -> Move | None:
+        path_move, path_blocked = self._approach(reading)
+        front = reading.front or (self.params["memory"] and self._known_ahead(self.pos[1]))
+        s = Situation(at_goal=self.pos == self.goal, path_move=path_move, path_blocked=path_blocked,
+                      front=front, left=reading.left, right=reading.right, back=reading.back,
+                      free_front=0 if front else reading.free_front, free_left=reading.free_left,
+                      free_right=reading.free_right, free_back=reading.free_back,
+                      forward_limit=max(0, self.pos[0] - self.goal[0]))
+        decision = self.strategy.step(s, self.rng)
+        if decision.branch in ("avoid", "reverse", "larger", "backward"):
+            self.searched = True
+            if decision.branch != "backward":
+                self.block_row = self.pos[0]
+        self.pending = decision.branch
+        return decision.move
+
+    # --- last resort: goal-directed replanning on the robot's own memory -----
+    def _replan_move(self, reading: SensorReading) -> Move | None:
+        """Shortest path to the goal through cells not known blocked (unknown = free),
+        inside the box of everything known plus a margin; first straight segment."""
+        cells = self.known_free | self.known_blocked | {self.goal, self.pos}
+        r0 = min(x[0] for x in cells) - 1
+        r1 = max(x[0] for x in cells) + 1
+        c0 = min(x[1] for x in cells) - 1
+        c1 = max(x[1] for x in cells) + 1
+        prev = {self.goal: None}
+        q = deque([self.goal])
+        while q and self.pos not in prev:
+            cur = q.popleft()
+            for d in Direction:
+                dr, dc = d.delta
+                nxt = (cur[0] + dr, cur[1] + dc)
+                if (r0 <= nxt[0] <= r1 and c0 <= nxt[1] <= c1 and nxt not in prev
+                        and nxt not in self.known_blocked):
+                    prev[nxt] = cur
+                    q.append(nxt)
+        if self.pos not in prev:
+            return None
+        nxt = prev[self.pos]
+        d = next(k for k in Direction if (nxt[0] - self.pos[0], nxt[1] - self.pos[1]) == k.delta)
+        n, cur = 0, self.pos
+        while cur != self.goal and prev[cur] is not None and \
+                (prev[cur][0] - cur[0], prev[cur][1] - cur[1]) == d.delta and n < reading.free(d):
+            cur, n = prev[cur], n + 1
+        self.pending = "replan"
+        return Move(d, max(1, n))

@@ -1,0 +1,166 @@
+"""Action plans Pl(lm(d), rm(d), fm(d), bm(d)), eq. 1 (U_j), eq. 2 (c(d)) and the plan library."""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass, field, replace
+from typing import Iterable, Sequence
+
+from .reward import APPROACH, AVOID, manhattan
+from .types import Direction, Move
+
+_STEP = {Direction.FORWARD: (-1, 0), Direction.BACKWARD: (1, 0),
+         Direction.LEFT: (0, -1), Direction.RIGHT: (0, 1)}
+
+
+@dataclass(frozen=True)
+class ActionPlan:
+    """The ordered moves that led to the goal for one structure class, with U_j (eq. 1)."""
+
+    moves: tuple[Move, ...]
+    total_reward: float
+    class_id: int = -1
+    scenario: str = ""
+    uses: int = 0
+
+    @property
+    def path_length(self) -> int:
+        return sum(m.distance for m in self.moves)
+
+    def __str__(self) -> str:
+        return " ".join(str(m) for m in self.moves)
+
+    def to_dict(self) -> dict:
+        return {"moves": [[int(m.direction), m.distance] for m in self.moves],
+                "total_reward": float(self.total_reward), "class_id": int(self.class_id),
+                "scenario": self.scenario, "uses": int(self.uses)}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "ActionPlan":
+        return cls(moves=tuple(Move(Direction(int(a)), int(b)) for a, b in d["moves"]),
+                   total_reward=float(d["total_reward"]), class_id=int(d.get("class_id", -1)),
+                   scenario=str(d.get("scenario", "")), uses=int(d.get("uses", 0)))
+
+
+def correct_distance(d: int, d_next: int, delta: int = 1) -> int:
+    """c(d), eq. 2: d(t+1) > d => d + Delta; d(t+1) < d => d - Delta (never below 1)."""
+    if d_next > d:
+        return d + delta
+    if d_next < d:
+        return max(1, d - delta)
+    return d
+
+
+def total_reward(distances: Iterable[float], rewards: Iterable[float]) -> float:
+    """U_j = sum_i c(d)_i * r(s, a)_i, eq. 1."""
+    return float(sum(d * r for d, r in zip(distances, rewards)))
+
+
+def moves_from_cells(cells: Sequence[tuple[int, int]]) -> list[Move]:
+    """Run-length code a 4-connected cell path into moves."""
+    out: list[Move] = []
+    for (r0, c0), (r1, c1) in zip(cells, cells[1:]):
+        d = next(k for k, v in _STEP.items() if v == (r1 - r0, c1 - c0))
+        if out and out[-1].direction == d:
+            out[-1] = Move(d, out[-1].distance + 1)
+        else:
+            out.append(Move(d, 1))
+    return out
+
+
+def plan_rewards(start: tuple[int, int], goal: tuple[int, int], moves: Sequence[Move]) -> list[float]:
+    """r(s, a) of each plan move when followed freely: approach (+1) or avoidance detour (+0.5)."""
+    pos, out = start, []
+    for m in moves:
+        dr, dc = _STEP[m.direction]
+        nxt = (pos[0] + dr * m.distance, pos[1] + dc * m.distance)
+        out.append(APPROACH if manhattan(nxt, goal) < manhattan(pos, goal) else AVOID)
+        pos = nxt
+    return out
+
+
+def fewest_turn_path(free: set, start: tuple[int, int], goal: tuple[int, int]) -> list[tuple[int, int]] | None:
+    """Shortest 4-connected path over the cells in `free`; among shortest, fewest turns."""
+    if start not in free or goal not in free:
+        return None
+    big = 1000  # a cell costs more than any number of turns on these maps
+    dist: dict = {}
+    prev: dict = {}
+    heap = [(0, start, -1)]
+    dist[(start, -1)] = 0
+    while heap:
+        cost, cell, d = heapq.heappop(heap)
+        if dist.get((cell, d), None) != cost:
+            continue
+        if cell == goal:
+            path = [cell]
+            key = (cell, d)
+            while key in prev:
+                key = prev[key]
+                path.append(key[0])
+            return path[::-1]
+        for nd, (dr, dc) in enumerate(_STEP.values()):
+            nxt = (cell[0] + dr, cell[1] + dc)
+            if nxt not in free:
+                continue
+            nc = cost + big + (1 if d not in (-1, nd) else 0)
+            if nc < dist.get((nxt, nd), 1 << 60):
+                dist[(nxt, nd)] = nc
+                prev[(nxt, nd)] = (cell, d)
+                heapq.heappush(heap, (nc, nxt, nd))
+    return None
+
+
+def synthesize_plan(known_free: set, start: tuple[int, int], goal: tuple[int, int],
+                    scenario: str = "") -> ActionPlan | None:
+    """The plan of the moves that contributed: the shortest path over the cells the robot
+    itself visited or sensed free (never the hidden map), so loops and back-and-forth
+    moves drop out; run-length coded into Pl(lm(d), rm(d), fm(d), bm(d))."""
+    cells = fewest_turn_path(known_free, start, goal)
+    if cells is None:
+        return None
+    moves = moves_from_cells(cells)
+    if not moves:
+        return None
+    u = total_reward([m.distance for m in moves], plan_rewards(start, goal, moves))
+    return ActionPlan(moves=tuple(moves), total_reward=u, scenario=scenario)
+
+
+def better(new: ActionPlan, old: ActionPlan | None) -> bool:
+    """Keep the better plan: the one with the smaller U_j (the paper minimises total reward);
+    on a tie the one with fewer moves."""
+    if old is None:
+        return True
+    return (new.total_reward, len(new.moves)) < (old.total_reward, len(old.moves))
+
+
+@dataclass
+class PlanLibrary:
+    """One action plan per structure class (output neuron)."""
+
+    plans: dict[int, ActionPlan] = field(default_factory=dict)
+
+    def get(self, class_id: int) -> ActionPlan | None:
+        return self.plans.get(int(class_id))
+
+    def offer(self, class_id: int, plan: ActionPlan | None, used: bool = False) -> bool:
+        """Store `plan` for the class if it is better than the stored one; True if stored."""
+        class_id = int(class_id)
+        old = self.plans.get(class_id)
+        if old is not None and used:
+            old = replace(old, uses=old.uses + 1)
+            self.plans[class_id] = old
+        if plan is None or class_id < 0 or not better(plan, old):
+            return False
+        self.plans[class_id] = replace(plan, class_id=class_id, uses=old.uses if old else 0)
+        return True
+
+    def __len__(self) -> int:
+        return len(self.plans)
+
+    def to_state(self) -> dict:
+        return {str(k): p.to_dict() for k, p in sorted(self.plans.items())}
+
+    @classmethod
+    def from_state(cls, state: dict) -> "PlanLibrary":
+        return cls({int(k): ActionPlan.from_dict(v) for k, v in state.items()})
