@@ -105,7 +105,7 @@ class SearchStrategy:
                 self.right_cycle = self.left_cycle = 0
                 self.travelled = {L: 0, R: 0}
             self._draw(rng)
-        if _depth > 4:
+        if _depth > 8:
             return Decision(None, "stuck")
         if self.right_cycle < 5 or self.left_cycle < 5:
             if self.right_move:

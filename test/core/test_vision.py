@@ -1,0 +1,63 @@
+"""The two sensor loops and the robot-relative structure view."""
+
+import numpy as np
+
+from artplan_ros.core.scenarios import parse_scenarios
+from artplan_ros.core.types import Direction
+from artplan_ros.core.vision import VisionSensor
+
+MAP = """
+scenarios:
+- name: v
+  map: |
+    ...G.....
+    .........
+    ...#.....
+    .........
+    .........
+    ......#..
+    ...S.....
+"""
+
+
+def scen():
+    return parse_scenarios(MAP)[0]
+
+
+def test_loops_and_free_counts():
+    s = scen()
+    v = VisionSensor(near_range=1, far_range=4)
+    r = v.sense(s.grid, s.start)
+    assert r.free_front == 3 and r.far_front and not r.front      # obstacle at (2, 3)
+    assert r.free_back == 0 and r.back and r.far_back              # map edge below
+    assert r.free_left == 3 and r.far_left and not r.left          # edge after 3 cells
+    assert r.free_right == 4 and not r.far_right                   # capped at far range
+    r2 = v.sense(s.grid, (3, 3))
+    assert r2.front and r2.free_front == 0
+
+
+def test_near_range_two():
+    s = scen()
+    r = VisionSensor(near_range=2, far_range=3).sense(s.grid, (4, 3))
+    assert r.front and r.free_front == 1
+    assert r.blocked(Direction.FORWARD) and r.free(Direction.FORWARD) == 1
+
+
+def test_structure_view_is_robot_relative():
+    s = scen()
+    v = VisionSensor(view_rows=6, view_cols=6, rows_behind=1)
+    view = v.structure_view(s.grid, s.start)
+    assert view.shape == (6, 6) and view.dtype == np.uint8
+    # robot at view row 4 (one row behind), column 3 (view_cols // 2)
+    assert view[4 - 4, 3] == 1          # obstacle (2, 3): 4 rows ahead of the robot
+    assert view[5, :].sum() == 0        # behind the robot: outside the map reads 0
+    shifted = s.grid.copy()
+    shifted = np.roll(shifted, 1, axis=1)
+    assert np.array_equal(v.structure_view(shifted, (6, 4)), view)
+
+
+def test_outside_fill():
+    s = scen()
+    v = VisionSensor(view_rows=4, view_cols=4, rows_behind=1, outside=1)
+    view = v.structure_view(s.grid, (6, 0))
+    assert view[-1].all() and view[:, :2].all()
