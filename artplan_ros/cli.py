@@ -1,0 +1,344 @@
+"""The `artplan` command line (also `python -m artplan_ros`).
+
+    artplan run --scenarios FILE [--engine graph|inprocess] [--seed N] [--knowledge FILE]
+                [--out DIR] [--bag]
+    artplan experiment [--engine graph|inprocess] [--seed N] [--out DIR]
+    artplan cluster GRIDS.npz --mode shadowed|fuzzy|art1 [--rho R] [--beta B] [--alpha A]
+                [--cmax C] [--json]
+
+Errors in arguments or input files exit with status 2 and one line naming the
+file and the problem; any other failure exits 1 with one line (set
+ARTPLAN_DEBUG=1 for the traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from datetime import datetime
+from pathlib import Path
+
+DEFAULT_SEED = 0
+SEED_MAX = 2**31 - 1
+EXIT_USAGE = 2
+
+
+class CliError(ValueError):
+    """A bad argument or input file: printed as one line, exit status 2."""
+
+
+def one_line(text: object) -> str:
+    """Collapse a message to one line (YAML and numpy errors span several)."""
+    return " ".join(str(text).split())
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse whose usage errors are one line (and exit 2, as argparse does)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {one_line(message)} (see {self.prog} --help)\n")
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"seed must be an integer, got {text!r}") from None
+    if not 0 <= value <= SEED_MAX:
+        raise argparse.ArgumentTypeError(f"seed must be 0..{SEED_MAX}, got {value}")
+    return value
+
+
+def _unit(name: str, lo: float, hi: float, lo_open: bool = False):
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+        if not (value > lo if lo_open else value >= lo) or not value <= hi:
+            raise argparse.ArgumentTypeError(
+                f"{name} must be in {'(' if lo_open else '['}{lo}, {hi}], got {text}")
+        return value
+    return parse
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="artplan", description="Robot planning by reinforcement learning and a "
+                "shadowed fuzzy ART network (Jerbic, Grolinger & Vranjes): runs, the paper's "
+                "section-4 experiment, and the ART clusterer.")
+    sub = p.add_subparsers(dest="command", metavar="{run,experiment,cluster}", parser_class=_Parser)
+    sub.required = True
+
+    r = sub.add_parser("run", help="one robot solves a scenario file in order, learning as it goes")
+    r.add_argument("--scenarios", required=True, metavar="FILE", help="scenario YAML file")
+    r.add_argument("--engine", choices=("graph", "inprocess"), default="graph",
+                   help="graph: the ROS 2 node processes; inprocess: the core library (default graph)")
+    r.add_argument("--seed", type=_seed, default=DEFAULT_SEED, help="the planner's seed")
+    r.add_argument("--knowledge", metavar="FILE",
+                   help="knowledge file: loaded at start if it exists, saved at the end")
+    r.add_argument("--out", metavar="DIR", help="output directory (default out/run-<time>)")
+    r.add_argument("--bag", action="store_true", help="record a bag of the graph run under DIR/bags/")
+    r.set_defaults(func=cmd_run)
+
+    e = sub.add_parser("experiment", help="the paper's section 4 on the embedded default sets")
+    e.add_argument("--engine", choices=("graph", "inprocess"), default="graph",
+                   help="graph (default) or inprocess")
+    e.add_argument("--seed", type=_seed, default=DEFAULT_SEED,
+                   help="seed of the planners and of the random training order")
+    e.add_argument("--out", metavar="DIR", help="output directory (default out/experiment-<time>)")
+    e.set_defaults(func=cmd_experiment)
+
+    c = sub.add_parser("cluster", help="cluster the array 'grids' (P x n x m, 0/1) of an .npz")
+    c.add_argument("grids", metavar="GRIDS.npz")
+    c.add_argument("--mode", required=True, choices=("shadowed", "fuzzy", "art1"))
+    c.add_argument("--rho", type=_unit("rho", 0.0, 1.0), help="vigilance / similarity coefficient")
+    c.add_argument("--beta", type=_unit("beta", 0.0, 1.0, lo_open=True), help="learning rate")
+    c.add_argument("--alpha", type=_unit("alpha", 0.0, float("inf")), help="choice parameter (fuzzy)")
+    c.add_argument("--cmax", type=_positive_int, help="maximum cluster centres (shadowed)")
+    c.add_argument("--json", action="store_true", help='print {"labels": [...], "n_classes": N}')
+    c.set_defaults(func=cmd_cluster)
+    return p
+
+
+# ---------------------------------------------------------------------------
+# helpers
+
+
+def _out_dir(arg: str | None, command: str) -> Path:
+    """--out, or out/<command>-<timestamp> (made unique); created here."""
+    if arg:
+        out = Path(arg)
+    else:
+        stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+        out = Path("out") / f"{command}-{stamp}"
+        i = 2
+        while out.exists():
+            out = Path("out") / f"{command}-{stamp}-{i}"
+            i += 1
+    if out.exists() and not out.is_dir():
+        raise CliError(f"{out}: --out exists and is not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CliError(f"{out}: cannot create the output directory ({exc.strerror or exc})") from None
+    return out
+
+
+def _progress_factory(enabled: bool = True):
+    """A tqdm bar per phase showing the episode, the class count N and k."""
+    def factory(phase: str, total: int):
+        if not enabled:
+            return None, lambda: None
+        from tqdm import tqdm
+        bar = tqdm(total=total, desc=f"{phase:>15}", unit="ep", file=sys.stderr,
+                   dynamic_ncols=True, leave=True)
+
+        def update(res) -> None:
+            bar.set_postfix_str(f"episode {res.index + 1}, N={res.n_classes}, "
+                                f"k={res.knowledge_level:.2f}", refresh=False)
+            bar.update(1)
+        return update, bar.close
+    return factory
+
+
+def _engine(name: str):
+    from .experiment import make_engine
+    return make_engine(name)
+
+
+def _print_paths(files: dict) -> None:
+    print("wrote:")
+    for label, path in files.items():
+        print(f"  {label:<22} {path}")
+
+
+# ---------------------------------------------------------------------------
+# commands
+
+
+def cmd_run(args) -> int:
+    from .core.persistence import load_knowledge
+    from .experiment import read_scenarios, run_file
+    from .results import summarize, write_results
+
+    scenarios_file = Path(args.scenarios)
+    read_scenarios(scenarios_file)                      # fail fast, exit 2, before any process
+    knowledge = Path(args.knowledge) if args.knowledge else None
+    if knowledge is not None:
+        if knowledge.exists():
+            load_knowledge(knowledge)                   # refuse a bad file before running
+        elif not knowledge.parent.is_dir():
+            raise CliError(f"{knowledge}: the knowledge file's directory does not exist")
+    if args.bag and args.engine != "graph":
+        raise CliError("--bag records the graph run: it needs --engine graph")
+    out = _out_dir(args.out, "run")
+    output = run_file(scenarios_file, _engine(args.engine), seed=args.seed, out_dir=out,
+                      knowledge=knowledge, bag=args.bag, progress_factory=_progress_factory())
+    summary = summarize(output.episodes, command="run", engine=args.engine, seed=args.seed,
+                        scenarios=str(scenarios_file), wall_time_s=round(output.wall_time_s, 3))
+    results = out / "results.json"
+    write_results(results, output.episodes, summary)
+    s = summary["phases"].get("run", {})
+    print(f"run: {s.get('episodes', 0)} episodes, {s.get('reached_goal', 0)} reached the goal, "
+          f"{s.get('used_plan', 0)} followed a stored plan, N={s.get('classes', 0)} classes, "
+          f"k={s.get('k_final', 0.0):.3f} ({args.engine}, {output.wall_time_s:.1f} s)")
+    files = {"results": results, **output.files}
+    if args.bag:
+        files["bags"] = out / "bags"
+    _print_paths(files)
+    print(f"output directory: {out}")
+    return 0
+
+
+def cmd_experiment(args) -> int:
+    from .experiment import run_experiment, scenarios_dir
+    from .plots import plot_experiment
+    from .report import measurements, ROW_LABELS, PAPER, write_report
+    from .results import summarize, write_knowledge_csv, write_results
+
+    data_dir = scenarios_dir()
+    out = _out_dir(args.out, "experiment")
+    output = run_experiment(_engine(args.engine), seed=args.seed, out_dir=out, data_dir=data_dir,
+                            progress_factory=_progress_factory())
+    summary = summarize(output.episodes, command="experiment", engine=args.engine,
+                        seed=args.seed, data=str(data_dir),
+                        wall_time_s=round(output.wall_time_s, 3),
+                        phase_wall_time_s={k: round(v, 3) for k, v in output.phase_times.items()})
+    results = out / "results.json"
+    write_results(results, output.episodes, summary)
+    write_knowledge_csv(out / "knowledge.csv", output.episodes)
+    figures = plot_experiment(output.episodes, out)
+    report = write_report(out / "report.md", summary, [str(f) for f in figures])
+    cells = measurements(summary)
+    print(f"experiment ({args.engine}, seed {args.seed}, {output.wall_time_s:.1f} s):")
+    for key, label in ROW_LABELS.items():
+        print(f"  {label}: {cells[key]}  [paper: {PAPER[key]}]")
+    files = {"results": results, "knowledge.csv": out / "knowledge.csv"}
+    files.update({f.stem: f for f in figures})
+    files["report"] = report
+    files.update(output.files)
+    if args.engine == "graph":
+        files["bags"] = out / "bags"
+    _print_paths(files)
+    print(f"output directory: {out}")
+    return 0
+
+
+def load_grids(path: str | Path):
+    """The array 'grids' of an .npz as uint8 (P, n, m) of 0/1; CliError names the problem."""
+    import zipfile
+
+    import numpy as np
+
+    path = Path(path)
+    if not path.exists():
+        raise CliError(f"{path}: no such file")
+    if path.is_dir():
+        raise CliError(f"{path}: is a directory, not an .npz file")
+    try:
+        data = np.load(path, allow_pickle=False)
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
+        raise CliError(f"{path}: not a readable .npz file ({one_line(exc)})") from None
+    if not hasattr(data, "files"):
+        raise CliError(f"{path}: is a single .npy array, expected an .npz with an array 'grids'")
+    with data:
+        if "grids" not in data.files:
+            found = ", ".join(data.files) or "none"
+            raise CliError(f"{path}: no array 'grids' (arrays found: {found})")
+        try:
+            grids = data["grids"]
+        except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
+            raise CliError(f"{path}: cannot read the array 'grids' ({one_line(exc)})") from None
+    if grids.dtype.kind not in "biuf":
+        raise CliError(f"{path}: 'grids' has dtype {grids.dtype}; expected bool or numbers 0/1")
+    if grids.ndim != 3:
+        raise CliError(f"{path}: 'grids' has shape {tuple(grids.shape)}; expected 3 dimensions "
+                       "P x n x m")
+    if 0 in grids.shape:
+        raise CliError(f"{path}: 'grids' has shape {tuple(grids.shape)}; every dimension must be "
+                       "at least 1")
+    if grids.dtype.kind != "b":
+        bad = ~((grids == 0) | (grids == 1))
+        if bad.any():
+            idx = tuple(int(i) for i in np.argwhere(bad)[0])
+            raise CliError(f"{path}: 'grids' must hold only 0 and 1; found {grids[idx]!r} at "
+                           f"index {idx}")
+    return grids.astype(np.uint8)
+
+
+def cluster_labels(grids, mode: str, rho=None, beta=None, alpha=None, cmax=None) -> list[int]:
+    """Fit the chosen network on the grids in order; the labels its fit returns."""
+    from .core import art
+
+    kwargs = {k: v for k, v in (("rho", rho), ("beta", beta), ("alpha", alpha), ("cmax", cmax))
+              if v is not None}
+    cls = {"shadowed": art.ShadowedART, "fuzzy": art.FuzzyART, "art1": art.ART1}[mode]
+    model = cls(**kwargs)
+    return [int(v) for v in model.fit(grids)]
+
+
+_CLUSTER_FLAGS = {"shadowed": {"rho", "beta", "cmax"}, "fuzzy": {"rho", "beta", "alpha"},
+                  "art1": {"rho", "beta"}}
+
+
+def cmd_cluster(args) -> int:
+    given = {k for k in ("rho", "beta", "alpha", "cmax") if getattr(args, k) is not None}
+    unused = sorted(given - _CLUSTER_FLAGS[args.mode])
+    if unused:
+        raise CliError(f"--mode {args.mode} does not use " + ", ".join(f"--{k}" for k in unused))
+    grids = load_grids(args.grids)
+    labels = cluster_labels(grids, args.mode, args.rho, args.beta, args.alpha, args.cmax)
+    n_classes = len(set(labels))
+    if args.json:
+        print(json.dumps({"labels": labels, "n_classes": n_classes}))
+    else:
+        print(f"{args.grids}: {len(labels)} grids, {n_classes} classes ({args.mode})")
+        print("labels: " + " ".join(str(v) for v in labels))
+    return 0
+
+
+# ---------------------------------------------------------------------------
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the console script; returns the exit status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:       # argparse: --help (0) or a usage error (2)
+        return int(exc.code or 0)
+    from .core.persistence import KnowledgeFileError
+    from .core.scenarios import ScenarioError
+    from .experiment import ExperimentError
+    from .results import ResultsError
+
+    try:
+        return int(args.func(args) or 0)
+    except (CliError, ScenarioError, KnowledgeFileError, ExperimentError, ResultsError) as exc:
+        print(f"artplan {args.command}: error: {one_line(exc)}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"artplan {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - one line, never a traceback (unless debugging)
+        if os.environ.get("ARTPLAN_DEBUG"):
+            raise
+        print(f"artplan {args.command}: failed: {type(exc).__name__}: {one_line(exc)}",
+              file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

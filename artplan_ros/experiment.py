@@ -1,0 +1,233 @@
+"""The paper's section-4 protocol and single runs, over either engine.
+
+A *phase* is one robot process lifetime: a planner seeded once with the seed,
+an experience loaded from a knowledge file (or fresh), the scenarios solved in
+the given order, the experience saved to a knowledge file. Both engines run a
+phase the same way (docs/architecture.md), so a seed gives the same episodes.
+
+The experiment (docs/readings/experiment.md):
+  train-organized  a robot with no experience, config/scenarios/training.yaml in file order;
+  train-random     a fresh robot, the same 134 samples in a seeded random order;
+  test             the robot trained in organised order (its knowledge file) solving
+                   config/scenarios/random.yaml.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Sequence
+
+from .core.scenarios import Scenario, ScenarioError, dump_scenarios, load_scenarios
+from .core.types import EpisodeResult
+
+ENGINES = ("graph", "inprocess")
+PHASE_FILES = {"train-organized": "training.yaml", "train-random": "training.yaml",
+               "test": "random.yaml"}
+Progress = Callable[[EpisodeResult], None]
+
+
+class ExperimentError(ValueError):
+    """A problem with the experiment's inputs; the message names the file and the problem."""
+
+
+def scenarios_dir() -> Path:
+    """config/scenarios of the source tree, else share/artplan_ros/config/scenarios."""
+    src = Path(__file__).resolve().parents[1] / "config" / "scenarios"
+    if (src / "training.yaml").is_file():
+        return src
+    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
+        cand = Path(prefix) / "share" / "artplan_ros" / "config" / "scenarios"
+        if prefix and (cand / "training.yaml").is_file():
+            return cand
+    raise ExperimentError(f"{src}: the embedded default scenarios (training.yaml, random.yaml) "
+                          "are missing")
+
+
+def read_scenarios(path: str | Path) -> list[Scenario]:
+    """load_scenarios with every failure as a ScenarioError naming the file (never a traceback)."""
+    path = Path(path)
+    try:
+        scenarios = load_scenarios(path)
+    except ScenarioError:
+        raise
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such scenario file") from None
+    except IsADirectoryError:
+        raise ScenarioError(f"{path}: is a directory, not a scenario file") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    except (ValueError, TypeError, AttributeError) as exc:   # anything the parser did not name
+        raise ScenarioError(f"{path}: malformed scenario file ({exc})") from None
+    if not scenarios:
+        raise ScenarioError(f"{path}: the list 'scenarios' is empty")
+    return scenarios
+
+
+def random_order(n: int, seed: int) -> list[int]:
+    """The train-random sample order: a permutation of range(n) from random.Random(seed)."""
+    order = list(range(n))
+    random.Random(seed).shuffle(order)
+    return order
+
+
+# ---------------------------------------------------------------------------
+# engines
+
+
+class InprocessEngine:
+    """Runs a phase with the core library in this process (core/engine.run_scenarios)."""
+
+    name = "inprocess"
+
+    def __init__(self, params: dict | None = None):
+        self.params = params or {}
+
+    def run_phase(self, scenarios: Sequence[Scenario], scenarios_file: Path, *, seed: int,
+                  phase: str, out_dir: Path, knowledge_in: Path | None = None,
+                  knowledge_out: Path | None = None, bag: bool = False,
+                  progress: Progress | None = None) -> list[EpisodeResult]:
+        from .core.engine import run_scenarios
+        from .core.experience import Experience
+        from .core.persistence import load_knowledge, save_knowledge
+        from .core.planner import Planner
+        from .core.vision import VisionSensor
+
+        p = self.params
+        experience = (load_knowledge(knowledge_in) if knowledge_in is not None
+                      else Experience(**p.get("recognizer", {})))
+        planner = Planner(seed=seed, **p.get("planner", {}))
+        vision = VisionSensor(**p.get("vision", {}))
+        results = run_scenarios(scenarios, planner, experience, vision, phase=phase,
+                                start_index=0, progress=progress)
+        if knowledge_out is not None:
+            save_knowledge(knowledge_out, experience)
+        return results
+
+
+class GraphEngine:
+    """Runs a phase over the node graph (graph.run_graph: real processes over Fast DDS)."""
+
+    name = "graph"
+
+    def __init__(self, params: dict | None = None, env: dict | None = None, **graph_kwargs):
+        self.params = params or {}
+        self.env = env
+        self.graph_kwargs = graph_kwargs
+
+    def run_phase(self, scenarios: Sequence[Scenario], scenarios_file: Path, *, seed: int,
+                  phase: str, out_dir: Path, knowledge_in: Path | None = None,
+                  knowledge_out: Path | None = None, bag: bool = False,
+                  progress: Progress | None = None) -> list[EpisodeResult]:
+        from .graph import run_graph
+
+        knowledge = None
+        if knowledge_out is not None:
+            knowledge_out.parent.mkdir(parents=True, exist_ok=True)
+            if knowledge_in is not None and knowledge_in != knowledge_out:
+                shutil.copyfile(knowledge_in, knowledge_out)
+            knowledge = knowledge_out
+        elif knowledge_in is not None:
+            knowledge = knowledge_in
+        kwargs = dict(self.graph_kwargs)
+        if self.env is not None:
+            kwargs["env"] = self.env
+        if progress is not None:
+            kwargs["progress"] = progress
+        return run_graph(scenarios_file, seed=seed, out_dir=out_dir, phase=phase, start_index=0,
+                         knowledge=knowledge, bag=bag, params=self.params, **kwargs)
+
+
+def make_engine(name: str, **kwargs):
+    if name == "inprocess":
+        return InprocessEngine(kwargs.get("params"))
+    if name == "graph":
+        return GraphEngine(**kwargs)
+    raise ExperimentError(f"unknown engine {name!r} (choose {', '.join(ENGINES)})")
+
+
+# ---------------------------------------------------------------------------
+# runs
+
+
+@dataclass
+class RunOutput:
+    """What a run or an experiment produced."""
+
+    episodes: list[EpisodeResult]
+    out_dir: Path
+    files: dict[str, Path] = field(default_factory=dict)
+    phase_times: dict[str, float] = field(default_factory=dict)
+    wall_time_s: float = 0.0
+
+
+def run_file(scenarios_file: str | Path, engine, *, seed: int, out_dir: Path,
+             knowledge: Path | None = None, bag: bool = False,
+             progress_factory: Callable[[str, int], tuple[Progress, Callable[[], None]]] | None = None
+             ) -> RunOutput:
+    """`artplan run`: one robot solves the file's scenarios in file order (phase 'run')."""
+    scenarios_file = Path(scenarios_file)
+    scenarios = read_scenarios(scenarios_file)
+    knowledge_in = knowledge if knowledge is not None and knowledge.exists() else None
+    t0 = time.monotonic()
+    progress, close = (progress_factory("run", len(scenarios)) if progress_factory
+                       else (None, lambda: None))
+    try:
+        episodes = engine.run_phase(scenarios, scenarios_file, seed=seed, phase="run",
+                                    out_dir=out_dir, knowledge_in=knowledge_in,
+                                    knowledge_out=knowledge, bag=bag, progress=progress)
+    finally:
+        close()
+    wall = time.monotonic() - t0
+    files = {"knowledge": knowledge} if knowledge is not None and knowledge.exists() else {}
+    return RunOutput(list(episodes), out_dir, files, {"run": wall}, wall)
+
+
+def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = None,
+                   progress_factory=None) -> RunOutput:
+    """The three phases of section 4; writes scenario orders and knowledge files under out_dir."""
+    data_dir = Path(data_dir) if data_dir is not None else scenarios_dir()
+    training_file, random_file = data_dir / "training.yaml", data_dir / "random.yaml"
+    training = read_scenarios(training_file)
+    random_set = read_scenarios(random_file)
+    order = random_order(len(training), seed)
+    shuffled = [training[i] for i in order]
+    scen_dir, kn_dir = out_dir / "scenarios", out_dir / "knowledge"
+    scen_dir.mkdir(parents=True, exist_ok=True)
+    shuffled_file = scen_dir / "train-random.yaml"
+    shuffled_file.write_text(dump_scenarios(
+        shuffled, header=f"{training_file.name} in the random order of seed {seed} "
+                         f"(random.Random({seed}).shuffle)"), encoding="utf-8")
+    plan = [
+        ("train-organized", training, training_file, None, kn_dir / "organized.json"),
+        ("train-random", shuffled, shuffled_file, None, kn_dir / "random.json"),
+        ("test", random_set, random_file, kn_dir / "organized.json", kn_dir / "experienced.json"),
+    ]
+    episodes: list[EpisodeResult] = []
+    times: dict[str, float] = {}
+    t_all = time.monotonic()
+    for phase, scenarios, file, k_in, k_out in plan:
+        t0 = time.monotonic()
+        progress, close = (progress_factory(phase, len(scenarios)) if progress_factory
+                           else (None, lambda: None))
+        try:
+            episodes += engine.run_phase(scenarios, file, seed=seed, phase=phase,
+                                         out_dir=out_dir / "graph" / phase
+                                         if engine.name == "graph" else out_dir,
+                                         knowledge_in=k_in, knowledge_out=k_out,
+                                         bag=engine.name == "graph", progress=progress)
+        finally:
+            close()
+        times[phase] = time.monotonic() - t0
+    files = {"scenarios_random_order": shuffled_file,
+             "knowledge_organized": kn_dir / "organized.json",
+             "knowledge_random": kn_dir / "random.json",
+             "knowledge_experienced": kn_dir / "experienced.json"}
+    files = {k: v for k, v in files.items() if v.exists()}
+    return RunOutput(episodes, out_dir, files, times, time.monotonic() - t_all)

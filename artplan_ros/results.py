@@ -1,0 +1,195 @@
+"""results.json and knowledge.csv: writing, reading and the `summary` object.
+
+results.json holds a top-level list `episodes` (EpisodeResult.to_dict, in the
+order run) and a `summary` computed from those episodes only, so anyone can
+recompute every summary number (and every number of report.md) from the list.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Iterable, Sequence
+
+PHASES = ("train-organized", "train-random", "test", "run")
+KNOWLEDGE_COLUMNS = ("phase", "index", "sample", "scenario", "paradigm", "class_id",
+                     "new_class", "used_plan", "reached_goal", "knowledge_level", "n_classes")
+
+
+class ResultsError(ValueError):
+    """A results.json that cannot be read back; the message names the file."""
+
+
+def _as_dict(ep) -> dict:
+    return ep if isinstance(ep, dict) else ep.to_dict()
+
+
+def _jsonable(value):
+    """Plain JSON values (numpy scalars -> Python; non-finite floats -> None)."""
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if hasattr(value, "item") and not isinstance(value, (str, bytes)):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _ratio(ep: dict) -> float | None:
+    """path_length / shortest_path of a solved episode (None if undefined)."""
+    if not ep.get("reached_goal") or not ep.get("shortest_path"):
+        return None
+    return ep["path_length"] / ep["shortest_path"]
+
+
+def _mean(values: Iterable[float | None]) -> float | None:
+    vals = [v for v in values if v is not None]
+    return float(sum(vals) / len(vals)) if vals else None
+
+
+def phase_summary(episodes: Sequence[dict]) -> dict:
+    """Numbers of one phase (one robot's run through one scenario list).
+
+    new_classes counts episodes that created an output neuron; solved_from_experience
+    counts episodes that followed a stored plan, never searched and reached the goal;
+    k_max_sample is the 1-based sample number at which k first reached its maximum.
+    """
+    eps = list(episodes)
+    if not eps:
+        return {"episodes": 0}
+    ks = [float(e["knowledge_level"]) for e in eps]
+    k_max = max(ks)
+    first_max = ks.index(k_max)
+    n_final = int(eps[-1]["n_classes"])
+    n_start = n_final - sum(1 for e in eps if e["new_class"])
+    first = [e for e in eps if e["new_class"]]
+    experienced = [e for e in eps if e["used_plan"]]
+    return {
+        "episodes": len(eps),
+        "reached_goal": sum(1 for e in eps if e["reached_goal"]),
+        "classes": n_final,
+        "classes_at_start": n_start,
+        "new_classes": len(first),
+        "used_plan": len(experienced),
+        "searched": sum(1 for e in eps if e["searched"]),
+        "solved_from_experience": sum(1 for e in eps if e["used_plan"] and not e["searched"]
+                                      and e["reached_goal"]),
+        "k_final": ks[-1],
+        "k_max": k_max,
+        "k_max_sample": first_max + 1,
+        "collisions": sum(int(e["collisions"]) for e in eps),
+        "mean_path_over_shortest": _mean(_ratio(e) for e in eps),
+        "mean_path_over_shortest_first_encounter": _mean(_ratio(e) for e in first),
+        "first_encounter_solved": sum(1 for e in first if _ratio(e) is not None),
+        "mean_path_over_shortest_with_experience": _mean(_ratio(e) for e in experienced),
+        "with_experience_solved": sum(1 for e in experienced if _ratio(e) is not None),
+    }
+
+
+def partition_agreement(episodes: Sequence[dict], phase_a: str = "train-organized",
+                        phase_b: str = "train-random") -> dict | None:
+    """Adjusted Rand index between the class labels two runs gave the same scenarios."""
+    a = {e["scenario"]: e["class_id"] for e in episodes if e["phase"] == phase_a}
+    b = {e["scenario"]: e["class_id"] for e in episodes if e["phase"] == phase_b}
+    common = sorted(set(a) & set(b))
+    if not common:
+        return None
+    from sklearn.metrics import adjusted_rand_score
+    ari = float(adjusted_rand_score([a[s] for s in common], [b[s] for s in common]))
+    return {"phases": [phase_a, phase_b], "scenarios": len(common), "adjusted_rand_index": ari,
+            "identical": bool(ari == 1.0)}
+
+
+def summarize(episodes: Sequence, **meta) -> dict:
+    """The `summary` object: per-phase numbers, the partition agreement, and `meta`."""
+    eps = [_as_dict(e) for e in episodes]
+    phases = [p for p in PHASES if any(e["phase"] == p for e in eps)]
+    phases += sorted({e["phase"] for e in eps} - set(phases))
+    out = dict(meta)
+    out["episodes"] = len(eps)
+    out["phases"] = {p: phase_summary([e for e in eps if e["phase"] == p]) for p in phases}
+    agreement = partition_agreement(eps)
+    if agreement is not None:
+        out["partition_agreement"] = agreement
+    first = [e for e in eps if e["new_class"]]
+    experienced = [e for e in eps if e["used_plan"]]
+    out["path_over_shortest"] = {
+        "first_encounter": _mean(_ratio(e) for e in first),
+        "first_encounter_solved": sum(1 for e in first if _ratio(e) is not None),
+        "with_experience": _mean(_ratio(e) for e in experienced),
+        "with_experience_solved": sum(1 for e in experienced if _ratio(e) is not None),
+    }
+    return _jsonable(out)
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    """Write via a temporary file and rename, so a crash never leaves half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        os.chmod(tmp, 0o644)
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def write_results(path: str | Path, episodes: Sequence, summary: dict | None = None,
+                  **meta) -> dict:
+    """Write results.json ({"episodes": [...], "summary": {...}}); returns the document."""
+    eps = [_jsonable(_as_dict(e)) for e in episodes]
+    doc = {"episodes": eps, "summary": summary if summary is not None else summarize(eps, **meta)}
+    _atomic_write(Path(path), json.dumps(doc, indent=1, allow_nan=False) + "\n")
+    return doc
+
+
+def read_results(path: str | Path) -> dict:
+    """Read results.json back; ResultsError names the file and the problem."""
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ResultsError(f"{path}: cannot read results: {exc}") from exc
+    if not isinstance(doc, dict) or not isinstance(doc.get("episodes"), list):
+        raise ResultsError(f"{path}: expected a top-level list 'episodes'")
+    return doc
+
+
+def write_knowledge_csv(path: str | Path, episodes: Sequence) -> None:
+    """knowledge.csv: k and N after every episode, one row per episode (Figures 6-8's data)."""
+    import io
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(KNOWLEDGE_COLUMNS)
+    for e in (_as_dict(e) for e in episodes):
+        row = dict(e, sample=int(e["index"]) + 1)
+        w.writerow([(repr(float(row[c])) if c == "knowledge_level" else
+                     int(row[c]) if isinstance(row[c], bool) else row[c])
+                    for c in KNOWLEDGE_COLUMNS])
+    _atomic_write(Path(path), buf.getvalue())
+
+
+def read_knowledge_csv(path: str | Path) -> list[dict]:
+    """knowledge.csv rows with numbers parsed."""
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        for c in ("index", "sample", "class_id", "n_classes"):
+            r[c] = int(r[c])
+        for c in ("new_class", "used_plan", "reached_goal"):
+            r[c] = bool(int(r[c]))
+        r["knowledge_level"] = float(r["knowledge_level"])
+    return rows
