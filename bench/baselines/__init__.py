@@ -1,0 +1,1 @@
+"""Baseline planners implemented from their published descriptions (not from the product)."""

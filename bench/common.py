@@ -1,0 +1,121 @@
+"""Shared harness: machine facts, interleaved best-of timing, tables, BENCHMARKS.md sections."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import fcntl
+import os
+import platform
+import shlex
+import sys
+import time
+from pathlib import Path
+from typing import Callable, Sequence
+
+REPO = Path(__file__).resolve().parents[1]
+BENCHMARKS_MD = REPO / "BENCHMARKS.md"
+
+
+def cpu_model() -> str:
+    """The 'model name' line of /proc/cpuinfo (or the platform's processor string)."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.lower().startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def cores() -> int:
+    """Cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def machine_info() -> dict:
+    """Date, cores, CPU model, Python and the load average when the run started."""
+    try:
+        load = "%.2f %.2f %.2f" % os.getloadavg()
+    except OSError:
+        load = "?"
+    return {"date": _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
+            "cores": cores(), "cpu": cpu_model(), "python": platform.python_version(),
+            "load": load,
+            "openblas": ", ".join(f"{k}={os.environ.get(k, 'unset')}"
+                                  for k in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"))}
+
+
+def command_line(module: str | None = None) -> str:
+    """The exact command that produced this run (module form)."""
+    mod = module or Path(sys.argv[0]).stem
+    return "python -m " + mod + "".join(" " + shlex.quote(a) for a in sys.argv[1:])
+
+
+def timed(fn: Callable[[], object]) -> tuple[float, object]:
+    """(seconds, result) of one call."""
+    t0 = time.perf_counter()
+    out = fn()
+    return time.perf_counter() - t0, out
+
+
+def interleaved_best(contenders: Sequence[tuple[str, Callable[[], object]]], repeats: int
+                     ) -> dict[str, tuple[float, object]]:
+    """Best-of-`repeats` wall time per contender; contenders alternate (order rotates each
+    round) so load from other processes hits all of them alike."""
+    best: dict[str, tuple[float, object]] = {}
+    items = list(contenders)
+    for r in range(repeats):
+        order = items[r % len(items):] + items[:r % len(items)]
+        for name, fn in order:
+            t, out = timed(fn)
+            if name not in best or t < best[name][0]:
+                best[name] = (t, out)
+    return best
+
+
+def md_table(headers: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
+    """A Markdown table."""
+    def cell(v):
+        if isinstance(v, float):
+            return f"{v:.3g}" if abs(v) < 1000 else f"{v:,.0f}"
+        return str(v)
+    out = ["| " + " | ".join(headers) + " |", "|" + "|".join(" --- " for _ in headers) + "|"]
+    out += ["| " + " | ".join(cell(v) for v in row) + " |" for row in rows]
+    return "\n".join(out)
+
+
+def section(title: str, command: str, body: str, info: dict | None = None) -> str:
+    """A dated BENCHMARKS.md section: title, machine line, command, body."""
+    info = info or machine_info()
+    return (f"\n## {title} ({info['date']})\n\n"
+            f"Machine: {info['cores']} cores, {info['cpu']}, Python {info['python']}, "
+            f"load average at start {info['load']}, {info['openblas']}.\n\n"
+            f"Command: `{command}`\n\n{body.rstrip()}\n")
+
+
+def append_benchmarks(text: str, path: Path = BENCHMARKS_MD) -> None:
+    """Append a section to BENCHMARKS.md under an exclusive lock (others append too)."""
+    with open(path, "a+", encoding="utf-8") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        fh.seek(0, os.SEEK_END)
+        if fh.tell() == 0:
+            fh.write("# Benchmarks\n\nDated sections appended by `python -m bench.<name>`; "
+                     "every claim is a ratio measured side by side in one run.\n")
+        fh.write(text)
+        fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+def report(title: str, body: str, module: str, write: bool = True) -> str:
+    """Print the section and (unless write is False) append it to BENCHMARKS.md."""
+    text = section(title, command_line(module), body)
+    print(text)
+    if write:
+        append_benchmarks(text)
+    return text
+
+
+def verdict(ok: bool) -> str:
+    return "met" if ok else "MISSED"
