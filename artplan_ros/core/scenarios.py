@@ -86,10 +86,16 @@ def scenario_from_text(name: str, text: str, paradigm: str = "", where: str = "<
 
 def parse_scenarios(text: str, source: str = "<string>") -> list[Scenario]:
     """Parse a scenario file's text; errors name `source`, the scenario and the problem."""
+    if not isinstance(text, str):
+        raise ScenarioError(f"{source}: expected text, got {type(text).__name__}")
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{source}: not valid YAML: {exc}") from exc
+    except (ValueError, TypeError, OverflowError) as exc:  # e.g. a bad date: 2001-02-30
+        raise ScenarioError(f"{source}: not valid YAML: {type(exc).__name__}: {exc}") from exc
+    except RecursionError:
+        raise ScenarioError(f"{source}: not valid YAML: nested too deeply") from None
     if not isinstance(data, dict) or not isinstance(data.get("scenarios"), list):
         raise ScenarioError(f"{source}: expected a top-level list 'scenarios'")
     out: list[Scenario] = []
@@ -113,7 +119,11 @@ def parse_scenarios(text: str, source: str = "<string>") -> list[Scenario]:
 def load_scenarios(path: str | Path) -> list[Scenario]:
     """Read and parse a scenario YAML file."""
     path = Path(path)
-    return parse_scenarios(path.read_text(encoding="utf-8"), source=str(path))
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    return parse_scenarios(text, source=str(path))
 
 
 class _Block(str):
