@@ -335,8 +335,8 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:  # noqa: BLE001 - one line, never a traceback (unless debugging)
         if os.environ.get("ARTPLAN_DEBUG"):
             raise
-        print(f"artplan {args.command}: failed: {type(exc).__name__}: {one_line(exc)}",
-              file=sys.stderr)
+        text = str(exc).strip() or type(exc).__name__    # a failed run: its detail may span lines
+        print(f"artplan {args.command}: failed: {text}", file=sys.stderr)
         return 1
 
 

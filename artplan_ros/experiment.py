@@ -116,9 +116,11 @@ class GraphEngine:
 
     name = "graph"
 
-    def __init__(self, params: dict | None = None, env: dict | None = None, **graph_kwargs):
+    def __init__(self, params: dict | None = None, env: dict | None = None,
+                 bag_dir: Path | None = None, **graph_kwargs):
         self.params = params or {}
         self.env = env
+        self.bag_dir = Path(bag_dir) if bag_dir is not None else None
         self.graph_kwargs = graph_kwargs
 
     def run_phase(self, scenarios: Sequence[Scenario], scenarios_file: Path, *, seed: int,
@@ -140,8 +142,18 @@ class GraphEngine:
             kwargs["env"] = self.env
         if progress is not None:
             kwargs["progress"] = progress
-        return run_graph(scenarios_file, seed=seed, out_dir=out_dir, phase=phase, start_index=0,
-                         knowledge=knowledge, bag=bag, params=self.params, **kwargs)
+        results = run_graph(scenarios_file, seed=seed, out_dir=out_dir, phase=phase,
+                            start_index=0, knowledge=knowledge, bag=bag, params=self.params,
+                            run_name=phase, **kwargs)
+        if bag and self.bag_dir is not None:          # gather every phase's bag in one place
+            src = Path(out_dir) / "bags" / phase
+            if src.is_dir() and src.resolve() != (self.bag_dir / phase).resolve():
+                self.bag_dir.mkdir(parents=True, exist_ok=True)
+                dst = self.bag_dir / phase
+                if dst.exists():
+                    shutil.rmtree(dst)
+                shutil.move(str(src), str(dst))
+        return results
 
 
 def make_engine(name: str, **kwargs):
@@ -212,6 +224,8 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
     episodes: list[EpisodeResult] = []
     times: dict[str, float] = {}
     t_all = time.monotonic()
+    if engine.name == "graph":
+        engine.bag_dir = out_dir / "bags"
     for phase, scenarios, file, k_in, k_out in plan:
         t0 = time.monotonic()
         progress, close = (progress_factory(phase, len(scenarios)) if progress_factory
