@@ -105,8 +105,9 @@ class Planner:
         self.mode = "plan" if plan is not None and plan.moves else "search"
         self.last_lateral: Direction | None = None
         self.pending: str | None = None     # what the issued move was for
-        self.block_row: int | None = None   # row where the obstacle last blocked the search
+        self.block_row: int | None = None   # row of the obstacle that last blocked the search
         self.trace: list[Move] = []
+        self.branches: list[str] = []       # why each move was made (plan, follow_P, avoid, ...)
         self.rewards: list[float] = []
         self.distances: list[int] = []
         self.path_length = self.collisions = self.corrections = 0
@@ -140,6 +141,7 @@ class Planner:
             self.stop_reason = "no way to the goal is known"
             return None
         self.trace.append(move)
+        self.branches.append(self.pending or "")
         return move
 
     def observe(self, outcome: MoveOutcome) -> None:
@@ -199,6 +201,14 @@ class Planner:
         """A remembered obstacle in `col` between the robot and the goal row."""
         r, gr = self.pos[0], self.goal[0]
         return any((rr, col) in self.known_blocked for rr in range(gr, r))
+
+    def _obstacle_row_ahead(self) -> int:
+        """Row of the obstacle in front: the nearest remembered blocked cell ahead."""
+        r, c = self.pos
+        for rr in range(r - 1, self.goal[0] - 1, -1):
+            if (rr, c) in self.known_blocked:
+                return rr
+        return r - 1
 
     # --- following an experienced plan, eq. 2 corrections --------------------
     def _plan_move(self, reading: SensorReading) -> Move | None:
@@ -288,7 +298,7 @@ class Planner:
         if decision.branch in ("avoid", "reverse", "larger", "backward"):
             self.searched = True
             if decision.branch != "backward":
-                self.block_row = self.pos[0]
+                self.block_row = self._obstacle_row_ahead()
         self.pending = decision.branch
         return decision.move
 

@@ -1,0 +1,190 @@
+"""The planner: tabula rasa episodes on random solvable maps, seeds, plans and eq. 2."""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings, strategies as st
+
+from artplan_ros.core.planner import PARAMETERS, Planner
+from artplan_ros.core.scenarios import Scenario, scenario_from_text
+from artplan_ros.core.shortest import shortest_path_length
+from artplan_ros.core.types import Direction, Recognition
+from artplan_ros.core.vision import VisionSensor
+from artplan_ros.core.workspace import WorkSpace
+
+REC = Recognition(class_id=0, choice=1.0, new_class=True, n_classes=1)
+F, B, L, R = Direction.FORWARD, Direction.BACKWARD, Direction.LEFT, Direction.RIGHT
+
+WALL = """\
+.........G..........
+....................
+....................
+....................
+....................
+....................
+....................
+....................
+....................
+....................
+.....#########......
+....................
+....................
+....................
+....................
+....................
+....................
+....................
+.........S..........
+...................."""
+
+
+def episode(scen: Scenario, planner: Planner, plan=None, vision=None):
+    """The lock-step loop, checking every outcome against the map."""
+    vision = vision or VisionSensor()
+    world = WorkSpace(scen)
+    planner.begin_episode(scen.start, scen.goal, REC, plan)
+    reading = vision.sense(scen.grid, scen.start)
+    while (move := planner.decide(reading)) is not None:
+        out = world.apply(move)
+        assert not scen.grid[out.position], "entered an obstacle"
+        planner.observe(out)
+        reading = vision.sense(scen.grid, out.position)
+    summary, new_plan = planner.finish()
+    assert summary.path_length == world.path_length and summary.collisions == world.collisions
+    assert summary.reached_goal == (world.position == scen.goal)
+    return summary, new_plan
+
+
+@st.composite
+def solvable_maps(draw):
+    n, m = draw(st.integers(5, 16)), draw(st.integers(5, 16))
+    cells = draw(st.lists(st.booleans(), min_size=n * m, max_size=n * m))
+    density = draw(st.floats(0.0, 0.35))
+    keep = np.array(draw(st.lists(st.floats(0, 1), min_size=n * m, max_size=n * m))) < density
+    grid = (np.array(cells) & keep).reshape(n, m)
+    start = (draw(st.integers(n // 2, n - 1)), draw(st.integers(0, m - 1)))
+    goal = (draw(st.integers(0, n // 2 - 1)), draw(st.integers(0, m - 1)))
+    grid[start] = grid[goal] = False
+    assume(shortest_path_length(grid, start, goal) > 0)
+    return Scenario("h", grid, start, goal)
+
+
+SETTINGS = dict(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                        HealthCheck.filter_too_much])
+
+
+@given(solvable_maps(), st.integers(0, 2**31))
+@settings(**SETTINGS)
+def test_random_maps_never_enter_obstacles_and_reach_goal(scen, seed):
+    summary, plan = episode(scen, Planner(seed=seed))
+    assert summary.reached_goal and summary.stop_reason == "goal"
+    assert plan is not None and plan.path_length >= shortest_path_length(scen.grid, scen.start, scen.goal)
+
+
+@given(solvable_maps(), st.integers(0, 2**31), st.integers(1, 12))
+@settings(**SETTINGS)
+def test_every_episode_ends_within_the_budget_with_a_reason(scen, seed, budget):
+    summary, plan = episode(scen, Planner(seed=seed, move_budget=budget))
+    assert summary.moves <= budget
+    if summary.reached_goal:
+        assert summary.stop_reason == "goal"
+    else:
+        assert summary.stop_reason == "budget" and summary.moves == budget and plan is None
+
+
+@given(solvable_maps(), st.integers(0, 2**31))
+@settings(**SETTINGS)
+def test_seed_reproduces_the_run_move_for_move(scen, seed):
+    a, _ = episode(scen, Planner(seed=seed))
+    b, _ = episode(scen, Planner(seed=seed))
+    assert a.trace == b.trace and a.path_length == b.path_length
+
+
+def test_seed_matters_and_clock_seed_by_default():
+    scen = scenario_from_text("wall", WALL)
+    traces = {tuple(episode(scen, Planner(seed=s))[0].trace) for s in range(12)}
+    assert len(traces) > 1                      # the random initial direction
+    assert Planner().seed != Planner().seed     # seeded from the clock
+
+
+def test_generator_is_per_planner_not_per_episode():
+    scen = scenario_from_text("wall", WALL)
+    p = Planner(seed=5)
+    runs = [tuple(episode(scen, p)[0].trace) for _ in range(8)]
+    assert len(set(runs)) > 1                   # the draws continue across episodes
+
+
+def test_returns_to_programmed_path_only_when_obstacle_is_behind():
+    scen = scenario_from_text("wall", WALL)    # wall in row 10
+    for seed in range(10):
+        p = Planner(seed=seed)
+        s, _ = episode(scen, p)
+        assert s.reached_goal and s.searched
+        pos = scen.start
+        for move, why in zip(s.trace, p.branches):
+            if why == "follow_P" and move.direction in (L, R) and pos != scen.start:
+                assert pos[0] < 10, (seed, pos, move)
+            dr, dc = move.direction.delta
+            w = WorkSpace(scen)
+            w.position = pos
+            pos = w.apply(move).position
+
+
+def test_stored_plan_on_same_structure_fewer_moves_no_collisions():
+    scen = scenario_from_text("wall", WALL)
+    p = Planner(seed=3)
+    first, plan = episode(scen, p)
+    second, plan2 = episode(scen, p, plan=plan)
+    assert second.used_plan and not second.searched
+    assert second.moves < first.moves and second.collisions <= first.collisions
+    assert second.path_length <= first.path_length
+    assert second.path_length <= 1.15 * shortest_path_length(scen.grid, scen.start, scen.goal)
+    assert plan2.path_length <= plan.path_length
+
+
+def _shift(text, dr, dc):
+    s = scenario_from_text("x", text)
+    g = np.roll(s.grid, (dr, dc), axis=(0, 1))
+    g[s.start] = g[s.goal] = False
+    return Scenario("shifted", g, s.start, s.goal)
+
+
+@pytest.mark.parametrize("shift", [(0, 1), (0, -1), (1, 0), (-1, 0), (0, 2), (0, -2)])
+def test_plan_on_shifted_structure_is_corrected_by_eq2(shift):
+    base = scenario_from_text("wall", WALL)
+    moved = _shift(WALL, *shift)
+    bfs = shortest_path_length(moved.grid, moved.start, moved.goal)
+    for seed in range(6):
+        p = Planner(seed=seed)
+        _, plan = episode(base, p)
+        s, _ = episode(moved, p, plan=plan)
+        assert s.reached_goal and s.used_plan
+        assert s.path_length <= 1.5 * bfs
+
+
+def test_eq2_lengthens_a_lateral_move_that_is_too_short():
+    # plan: right 2, up, left 2 -- but the wall is one cell wider on the right
+    wider = "..G....\n.......\n.####..\n.......\n..S...."
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Move
+    plan = ActionPlan((Move(R, 2), Move(F, 4), Move(L, 2)), 8.0)
+    s, new = episode(scenario_from_text("w", wider), Planner(seed=1), plan=plan)
+    assert s.reached_goal and s.corrections >= 1 and not s.plan_failed and not s.searched
+    assert s.path_length == 3 + 4 + 3          # round the right end, one cell further out
+
+
+def test_blocked_plan_falls_back_to_search():
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Move
+    scen = scenario_from_text("wall", WALL)
+    plan = ActionPlan((Move(F, 17),), 17.0)      # straight through the wall
+    s, new = episode(scen, Planner(seed=2, max_corrections=0), plan=plan)
+    assert s.plan_failed and s.searched and s.reached_goal and new is not None
+
+
+def test_parameters_validated_and_documented():
+    with pytest.raises(TypeError):
+        Planner(seed=1, no_such=3)
+    with pytest.raises(ValueError):
+        Planner(seed=1, small_step=0)
+    for name, (default, lo, hi, doc) in PARAMETERS.items():
+        assert doc and (lo is None or lo <= default <= hi)
