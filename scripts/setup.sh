@@ -27,7 +27,9 @@ VPY="$VENV/bin/python"
 deps=$(digest requirements.lock)
 if ! fresh deps "$deps"; then
   log "installing pinned dependencies (first run: a few minutes)"
-  "$VPY" -m pip install --quiet --disable-pip-version-check -r requirements.lock
+  mkdir -p "$ROOT/log"
+  "$VPY" -m pip install --disable-pip-version-check -r requirements.lock >"$ROOT/log/pip-install.txt" 2>&1 \
+    || { log "pip install failed:"; grep -v '^WARNING: Location' "$ROOT/log/pip-install.txt" | tail -30 >&2; exit 1; }
   mark deps "$deps"
 fi
 
@@ -52,6 +54,7 @@ export _ROS_WHEELS_BOOTSTRAP_COMPLETE=
 unset PYTHONPATH
 command -v cmake >/dev/null || { log "cmake is missing: install it (apt-get install cmake)"; exit 1; }
 
+mkdir -p "$ROOT/log"
 COLCON=(colcon --log-base "$ROOT/log" build --merge-install --build-base "$ROOT/build" --install-base "$ROOT/install")
 
 # 3a. the interface package
