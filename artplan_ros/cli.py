@@ -279,18 +279,27 @@ def load_grids(path: str | Path):
 
 
 def cluster_labels(grids, mode: str, rho=None, beta=None, alpha=None, cmax=None) -> list[int]:
-    """Fit the chosen network on the grids in order; the labels its fit returns."""
+    """Fit the chosen core.art network on the grids in order; the labels its fit returns.
+
+    fuzzy: the grids are complement coded first (FuzzyART.prepare_data: artlib's
+    preparation with the data bounds fixed at 0 and 1), as the library expects.
+    """
     from .core import art
 
-    kwargs = {k: v for k, v in (("rho", rho), ("beta", beta), ("alpha", alpha), ("cmax", cmax))
-              if v is not None}
-    cls = {"shadowed": art.ShadowedART, "fuzzy": art.FuzzyART, "art1": art.ART1}[mode]
-    model = cls(**kwargs)
-    return [int(v) for v in model.fit(grids)]
+    given = {k: v for k, v in (("rho", rho), ("beta", beta), ("alpha", alpha), ("c_max", cmax))
+             if v is not None}
+    if mode == "shadowed":
+        return [int(v) for v in art.ShadowedART(**given).fit(grids)]
+    if mode == "fuzzy":
+        model = art.FuzzyART(**given)
+        return [int(v) for v in model.fit(art.FuzzyART.prepare_data(grids))]
+    if mode == "art1":
+        return [int(v) for v in art.ART1(**given).fit(grids)]
+    raise CliError(f"unknown mode {mode!r}")
 
 
 _CLUSTER_FLAGS = {"shadowed": {"rho", "beta", "cmax"}, "fuzzy": {"rho", "beta", "alpha"},
-                  "art1": {"rho", "beta"}}
+                  "art1": {"rho"}}
 
 
 def cmd_cluster(args) -> int:

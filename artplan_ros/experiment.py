@@ -81,13 +81,67 @@ def random_order(n: int, seed: int) -> list[int]:
 # engines
 
 
+def core_params(params_file: str | Path | None = None) -> dict[str, dict]:
+    """The core constructor arguments the graph's parameter file gives the nodes.
+
+    Reads config/artplan.yaml (the file bringup passes to every node; `/**` and
+    `/**/<node>` keys) and keeps, per node, the keys that are keyword arguments
+    of its core object: planner -> Planner, vision -> VisionSensor, recognizer ->
+    Experience (knowledge_reading + ShadowedART). So the in-process engine runs
+    with the values the graph runs with.
+    """
+    import inspect
+
+    import yaml
+
+    from .core.planner import PARAMETERS as PLANNER_PARAMS
+    from .core.vision import VisionSensor
+
+    if params_file is None:
+        from .nodes.bringup import default_params_file
+        params_file = default_params_file()
+    if params_file is None:
+        return {}
+    path = Path(params_file)
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ExperimentError(f"{path}: cannot read the parameter file ({exc})") from None
+    if not isinstance(doc, dict):
+        raise ExperimentError(f"{path}: expected a mapping of node keys")
+
+    def section(key: str) -> dict:
+        sec = doc.get(key) or {}
+        vals = sec.get("ros__parameters", {}) if isinstance(sec, dict) else {}
+        return vals if isinstance(vals, dict) else {}
+
+    def kwargs_of(fn) -> set[str]:
+        return {n for n, p in inspect.signature(fn).parameters.items()
+                if n != "self" and p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)}
+
+    try:
+        from .core.art import ShadowedART
+        art_keys = kwargs_of(ShadowedART.__init__)
+    except ImportError:
+        art_keys = set()
+    accepted = {"planner": set(PLANNER_PARAMS), "vision": kwargs_of(VisionSensor.__init__),
+                "recognizer": art_keys | {"knowledge_reading"}}
+    out: dict[str, dict] = {}
+    for node, keys in accepted.items():
+        merged = {**section("/**"), **section(f"/**/{node}"), **section(node)}
+        vals = {k: v for k, v in merged.items() if k in keys}
+        if vals:
+            out[node] = vals
+    return out
+
+
 class InprocessEngine:
     """Runs a phase with the core library in this process (core/engine.run_scenarios)."""
 
     name = "inprocess"
 
     def __init__(self, params: dict | None = None):
-        self.params = params or {}
+        self.params = params if params is not None else core_params()
 
     def run_phase(self, scenarios: Sequence[Scenario], scenarios_file: Path, *, seed: int,
                   phase: str, out_dir: Path, knowledge_in: Path | None = None,
@@ -212,6 +266,7 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
     shuffled = [training[i] for i in order]
     scen_dir, kn_dir = out_dir / "scenarios", out_dir / "knowledge"
     scen_dir.mkdir(parents=True, exist_ok=True)
+    kn_dir.mkdir(parents=True, exist_ok=True)
     shuffled_file = scen_dir / "train-random.yaml"
     shuffled_file.write_text(dump_scenarios(
         shuffled, header=f"{training_file.name} in the random order of seed {seed} "

@@ -119,10 +119,18 @@ def test_cluster_labels_are_stable_and_equal_the_library(tmp_path, capsys, mode,
     if "cmax" in kw:
         kw["cmax"] = int(kw["cmax"])
     assert labels == cluster_labels(grids, mode, **kw)
-    # the library itself, called directly, gives the same labels
+    # the library itself, called directly on the same (prepared) data, gives the same labels
     from artplan_ros.core import art
-    cls = {"shadowed": art.ShadowedART, "fuzzy": art.FuzzyART, "art1": art.ART1}[mode]
-    assert labels == [int(v) for v in cls(**kw).fit(grids.copy())]
+    if "cmax" in kw:
+        kw["c_max"] = kw.pop("cmax")
+    if mode == "shadowed":
+        direct = art.ShadowedART(**kw).fit(grids.copy())
+    elif mode == "fuzzy":
+        direct = art.FuzzyART(**kw).fit(art.FuzzyART.prepare_data(grids.copy()))
+    else:
+        direct = art.ART1(**kw).fit(grids.copy())
+    assert labels == [int(v) for v in direct]
+    assert len(set(labels)) > 1          # the input is not degenerate: several classes form
 
 
 def test_cluster_text_output(tmp_path, capsys):
