@@ -28,8 +28,9 @@ PARAMETERS = {
     "large_step": (4, 1, 16, "cells of a larger search step and of a backward move"),
     "move_budget": (400, 1, 100000, "moves per episode before it stops with reason 'budget'"),
     "patience": (150, 1, 100000, "moves of the paper's search before goal-directed replanning"),
+    "loop_visits": (4, 2, 1000, "search stops at one cell that count as a loop (then replanning)"),
     "delta": (1, 1, 8, "Delta, the length learning parameter of eq. 2 (cells)"),
-    "max_corrections": (6, 0, 64, "eq. 2 corrections per episode before a plan counts as failed"),
+    "max_corrections": (3, 0, 64, "eq. 2 corrections per episode before a plan counts as failed"),
     "shift_tolerance": (2, 0, 16, "cells a forward plan move may end early before the next turn"),
     "redraw_each_step": (False, None, None, "literal reading: draw R every time step 3 runs"),
     "literal_reversal": (False, None, None, "literal reading: reverse by 4 * step"),
@@ -113,6 +114,7 @@ class Planner:
         self.path_length = self.collisions = self.corrections = 0
         self.used_plan = self.searched = self.plan_failed = self.replanned = False
         self.stop_reason = ""
+        self.stops: dict = {}               # search stops per cell (loop detection)
         self.strategy.reset()
         self._active = True
 
@@ -130,8 +132,11 @@ class Planner:
         move = None
         if self.mode == "plan":
             move = self._plan_move(reading)
-        if move is None and self.mode == "search" and len(self.trace) >= self.params["patience"]:
-            self.mode, self.replanned = "replan", True
+        if move is None and self.mode == "search":
+            self.stops[self.pos] = self.stops.get(self.pos, 0) + 1
+            if (len(self.trace) >= self.params["patience"]
+                    or self.stops[self.pos] >= self.params["loop_visits"]):
+                self.mode, self.replanned = "replan", True
         if move is None and self.mode == "search":
             move = self._search_move(reading)
         if move is None:                                # "replan", or the search is stuck
