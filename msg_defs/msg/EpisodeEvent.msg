@@ -12,3 +12,4 @@ int32 goal_row
 int32 goal_col
 uint32 rows
 uint32 cols
+int32 shortest_path      # BFS shortest 4-connected path start -> goal, -1 if none (evaluation only; the planner never sees the map)

@@ -16,3 +16,4 @@ bool used_plan         # the episode followed a stored action plan
 bool searched          # the search strategy had to run in this episode
 float64 knowledge_level  # k (eqs. 15-16) after this episode
 uint32 n_classes       # N after this episode
+int32 shortest_path      # BFS shortest path length of the scenario (-1: unreachable), the yardstick for path_length

@@ -1,0 +1,234 @@
+"""Conversions between artplan_msgs / standard ROS messages and the core's types.
+
+The nodes call only these functions to cross the ROS boundary, so every
+message a node receives is validated in one place: a malformed message raises
+`BadInput` naming the problem, and the node logs it and keeps serving.
+
+Grid convention: core grids are (row, col) with row 0 at the top (the goal
+side). An OccupancyGrid's data starts at the origin and grows in +y, so grid
+row r is stored as occupancy row (rows - 1 - r): the map looks right in RViz
+(goal up) and cell (r, c) has its centre at x = (c + 0.5) * res,
+y = (rows - 1 - r + 0.5) * res. Obstacles are 100, free cells 0; on input any
+value >= 50 is an obstacle and -1 (unknown) is free.
+"""
+
+from __future__ import annotations
+
+import math
+from array import array
+
+import numpy as np
+from artplan_msgs.msg import ActionPlan as ActionPlanMsg
+from artplan_msgs.msg import EpisodeResult as EpisodeResultMsg
+from artplan_msgs.msg import Move as MoveMsg
+from artplan_msgs.msg import MoveResult as MoveResultMsg
+from artplan_msgs.msg import Recognition as RecognitionMsg
+from artplan_msgs.msg import SensorFlags as SensorFlagsMsg
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import OccupancyGrid
+
+from artplan_ros.core.types import (
+    Direction, EpisodeResult, Move, MoveOutcome, Recognition, SensorReading)
+from artplan_ros.nodes.common import BadInput
+
+#: the largest grid side accepted from a message (the scenario format's limit)
+MAX_GRID_SIDE = 256
+#: quaternion (z, w) of yaw = +90 deg: the robot faces forward, toward the goal (+y)
+_FORWARD_Z, _FORWARD_W = math.sin(math.pi / 4), math.cos(math.pi / 4)
+
+
+# ---------------------------------------------------------------------------
+# grids
+
+
+def grid_to_occupancy(grid: np.ndarray, *, frame_id: str = "map", resolution: float = 1.0,
+                      stamp=None, msg: OccupancyGrid | None = None) -> OccupancyGrid:
+    """Binary (row, col) grid -> OccupancyGrid (0 free, 100 obstacle, goal side up)."""
+    g = np.asarray(grid)
+    rows, cols = g.shape
+    out = msg if msg is not None else OccupancyGrid()
+    out.header.frame_id = frame_id
+    if stamp is not None:
+        out.header.stamp = stamp
+        out.info.map_load_time = stamp
+    out.info.resolution = float(resolution)
+    out.info.width = int(cols)
+    out.info.height = int(rows)
+    out.info.origin.orientation.w = 1.0
+    cells = np.where(g[::-1] != 0, 100, 0).astype(np.int8)
+    out.data = array("b", cells.tobytes())
+    return out
+
+
+def occupancy_to_grid(msg: OccupancyGrid, *, max_side: int = MAX_GRID_SIDE) -> np.ndarray:
+    """OccupancyGrid -> uint8 (row, col) grid (1 = obstacle); BadInput if malformed."""
+    w, h = int(msg.info.width), int(msg.info.height)
+    if w < 1 or h < 1:
+        raise BadInput(f"occupancy grid is empty ({w} x {h})")
+    if w > max_side or h > max_side:
+        raise BadInput(f"occupancy grid {w} x {h} exceeds the limit of {max_side} cells a side")
+    res = float(msg.info.resolution)
+    if not math.isfinite(res) or res <= 0.0:
+        raise BadInput(f"occupancy grid resolution must be a positive finite number, got {res}")
+    data = np.frombuffer(memoryview(msg.data).cast("B"), dtype=np.int8) if isinstance(msg.data, array) \
+        else np.asarray(msg.data, dtype=np.int16)
+    if data.size != w * h:
+        raise BadInput(f"occupancy grid data has {data.size} cells, width x height is {w} x {h} = {w * h}")
+    if data.size and (int(data.min()) < -1 or int(data.max()) > 100):
+        raise BadInput(f"occupancy grid values must be -1..100, found {int(data.min())}..{int(data.max())}")
+    return (data.reshape(h, w)[::-1] >= 50).astype(np.uint8)
+
+
+def cell_to_pose(cell: tuple[int, int], rows: int, *, resolution: float = 1.0, frame_id: str = "map",
+                 stamp=None, msg: PoseStamped | None = None) -> PoseStamped:
+    """Cell (row, col) -> PoseStamped at the cell centre, facing forward (toward the goal)."""
+    out = msg if msg is not None else PoseStamped()
+    out.header.frame_id = frame_id
+    if stamp is not None:
+        out.header.stamp = stamp
+    out.pose.position.x = (cell[1] + 0.5) * resolution
+    out.pose.position.y = (rows - 1 - cell[0] + 0.5) * resolution
+    out.pose.orientation.z = _FORWARD_Z
+    out.pose.orientation.w = _FORWARD_W
+    return out
+
+
+def pose_to_cell(msg: PoseStamped, rows: int, *, resolution: float = 1.0) -> tuple[int, int]:
+    """PoseStamped -> the cell (row, col) it lies in."""
+    col = int(math.floor(msg.pose.position.x / resolution))
+    row = rows - 1 - int(math.floor(msg.pose.position.y / resolution))
+    return row, col
+
+
+# ---------------------------------------------------------------------------
+# the lock-step ring
+
+
+def move_to_msg(move: Move, episode: int, step: int, msg: MoveMsg | None = None) -> MoveMsg:
+    out = msg if msg is not None else MoveMsg()
+    out.episode = int(episode)
+    out.step = int(step)
+    out.direction = int(move.direction)
+    out.distance = int(move.distance)
+    return out
+
+
+def msg_to_move(msg: MoveMsg, *, max_distance: int = 65535) -> Move:
+    """Move message -> core Move; BadInput for an unknown direction or a bad distance."""
+    if msg.direction > 3:
+        raise BadInput(f"move direction {msg.direction} is unknown (0 forward, 1 backward, 2 left, 3 right)")
+    if not 1 <= msg.distance <= max_distance:
+        raise BadInput(f"move distance {msg.distance} is out of range 1..{max_distance}")
+    return Move(Direction(msg.direction), int(msg.distance))
+
+
+def outcome_to_msg(outcome: MoveOutcome, episode: int, step: int,
+                   msg: MoveResultMsg | None = None) -> MoveResultMsg:
+    out = msg if msg is not None else MoveResultMsg()
+    out.episode = int(episode)
+    out.step = int(step)
+    out.direction = int(outcome.move.direction)
+    out.requested = int(outcome.move.distance)
+    out.moved = int(outcome.moved)
+    out.collision = bool(outcome.collision)
+    out.row, out.col = int(outcome.position[0]), int(outcome.position[1])
+    out.reached_goal = bool(outcome.reached_goal)
+    return out
+
+
+def msg_to_outcome(msg: MoveResultMsg) -> MoveOutcome:
+    if msg.direction > 3 or msg.requested < 1 or msg.moved > msg.requested:
+        raise BadInput(f"move result is inconsistent: direction {msg.direction}, "
+                       f"requested {msg.requested}, moved {msg.moved}")
+    return MoveOutcome(move=Move(Direction(msg.direction), int(msg.requested)), moved=int(msg.moved),
+                       collision=bool(msg.collision), position=(int(msg.row), int(msg.col)),
+                       reached_goal=bool(msg.reached_goal))
+
+
+def reading_to_msg(r: SensorReading, episode: int, step: int,
+                   msg: SensorFlagsMsg | None = None) -> SensorFlagsMsg:
+    out = msg if msg is not None else SensorFlagsMsg()
+    out.episode = int(episode)
+    out.step = int(step)
+    out.row, out.col = int(r.position[0]), int(r.position[1])
+    out.front, out.left, out.right, out.back = bool(r.front), bool(r.left), bool(r.right), bool(r.back)
+    out.far_front, out.far_left = bool(r.far_front), bool(r.far_left)
+    out.far_right, out.far_back = bool(r.far_right), bool(r.far_back)
+    out.free_front, out.free_left = int(r.free_front), int(r.free_left)
+    out.free_right, out.free_back = int(r.free_right), int(r.free_back)
+    out.near_range, out.far_range = int(r.near_range), int(r.far_range)
+    return out
+
+
+def msg_to_reading(m: SensorFlagsMsg) -> SensorReading:
+    return SensorReading(
+        position=(int(m.row), int(m.col)), front=m.front, left=m.left, right=m.right, back=m.back,
+        far_front=m.far_front, far_left=m.far_left, far_right=m.far_right, far_back=m.far_back,
+        free_front=int(m.free_front), free_left=int(m.free_left), free_right=int(m.free_right),
+        free_back=int(m.free_back), near_range=int(m.near_range), far_range=int(m.far_range))
+
+
+# ---------------------------------------------------------------------------
+# recognition, plans, results
+
+
+def recognition_to_msg(r: Recognition, episode: int = 0,
+                       msg: RecognitionMsg | None = None) -> RecognitionMsg:
+    out = msg if msg is not None else RecognitionMsg()
+    out.episode = int(episode)
+    out.class_id = int(r.class_id)
+    out.choice = float(r.choice)
+    out.new_class = bool(r.new_class)
+    out.n_classes = int(r.n_classes)
+    out.learned = bool(r.learned)
+    return out
+
+
+def msg_to_recognition(m: RecognitionMsg) -> Recognition:
+    return Recognition(class_id=int(m.class_id), choice=float(m.choice), new_class=bool(m.new_class),
+                       n_classes=int(m.n_classes), learned=bool(m.learned))
+
+
+def plan_to_msg(plan, class_id: int | None = None, msg: ActionPlanMsg | None = None) -> ActionPlanMsg:
+    """core ActionPlan (or None: an empty plan) -> ActionPlan message."""
+    out = msg if msg is not None else ActionPlanMsg()
+    if plan is None:
+        out.class_id = int(class_id if class_id is not None else -1)
+        out.moves = []
+        return out
+    out.class_id = int(class_id if class_id is not None else plan.class_id)
+    out.scenario = str(plan.scenario)
+    out.moves = [move_to_msg(m, 0, i + 1) for i, m in enumerate(plan.moves)]
+    out.total_reward = float(plan.total_reward)
+    out.path_length = int(plan.path_length)
+    out.uses = int(plan.uses)
+    return out
+
+
+def msg_to_plan(m: ActionPlanMsg):
+    """ActionPlan message -> core ActionPlan; BadInput on a bad move or reward."""
+    from artplan_ros.core.plans import ActionPlan
+    if not math.isfinite(m.total_reward):
+        raise BadInput(f"action plan total reward must be finite, got {m.total_reward}")
+    return ActionPlan(moves=tuple(msg_to_move(x) for x in m.moves), total_reward=float(m.total_reward),
+                      class_id=int(m.class_id), scenario=str(m.scenario), uses=int(m.uses))
+
+
+_RESULT_FIELDS = ("phase", "scenario", "paradigm", "reached_goal", "stop_reason", "path_length",
+                  "moves", "collisions", "total_reward", "class_id", "new_class", "used_plan",
+                  "searched", "knowledge_level", "n_classes", "shortest_path")
+
+
+def result_to_msg(r: EpisodeResult, msg: EpisodeResultMsg | None = None) -> EpisodeResultMsg:
+    out = msg if msg is not None else EpisodeResultMsg()
+    out.index = int(r.index)
+    for f in _RESULT_FIELDS:
+        v = getattr(r, f)
+        setattr(out, f, type(getattr(out, f))(v))
+    return out
+
+
+def msg_to_result(m: EpisodeResultMsg) -> EpisodeResult:
+    """EpisodeResult message -> core EpisodeResult (`extra` is not carried; see results_file)."""
+    kw = {f: getattr(m, f) for f in _RESULT_FIELDS}
+    return EpisodeResult(index=int(m.index), **kw)

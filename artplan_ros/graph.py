@@ -1,0 +1,181 @@
+"""run_graph: run a scenario file over the node graph (separate processes over Fast DDS).
+
+This is the `graph` engine of the CLI: it writes a parameter file for the run,
+starts `bringup` (which starts world, vision, planner, recognizer and, with
+`bag=True`, the recorder as separate processes), follows the planner's results
+file (one JSON line per episode, the full EpisodeResult including `extra`),
+and returns the episodes once the planner has finished the file and bringup has
+stopped every node. Nothing here runs an algorithm: the nodes call the core in
+the order of engine.run_episode, so a seed gives the in-process engine's episodes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import fields
+from pathlib import Path
+from typing import Callable
+
+import yaml
+
+from artplan_ros.core.types import EpisodeResult
+
+NODE_SECTIONS = ("world", "vision", "planner", "recognizer", "recorder")
+_RESULT_FIELDS = {f.name for f in fields(EpisodeResult)} - {"extra"}
+
+
+class GraphError(RuntimeError):
+    """The graph run failed; the message names the node and quotes its log."""
+
+
+def result_from_dict(d: dict) -> EpisodeResult:
+    """A results-file line -> EpisodeResult (unknown keys go to `extra`, as to_dict flattened them)."""
+    kw = {k: v for k, v in d.items() if k in _RESULT_FIELDS}
+    extra = {k: v for k, v in d.items() if k not in _RESULT_FIELDS}
+    return EpisodeResult(**kw, extra=extra)
+
+
+def write_params_file(path: Path, common: dict, per_node: dict[str, dict]) -> Path:
+    """A ROS parameter YAML that works under any namespace (`/**:` and `/**/<node>:` keys)."""
+    doc = {}
+    if common:
+        doc["/**"] = {"ros__parameters": dict(common)}
+    for node, values in per_node.items():
+        if values:
+            doc[f"/**/{node}"] = {"ros__parameters": dict(values)}
+    class NoAliases(yaml.SafeDumper):       # rcl's YAML parser refuses anchors/aliases
+        def ignore_aliases(self, data):
+            return True
+    path.write_text(yaml.dump(doc, Dumper=NoAliases, sort_keys=True), encoding="utf-8")
+    return path
+
+
+def split_params(params: dict | None) -> tuple[dict, dict[str, dict]]:
+    """{'planner': {...}, 'vision': {...}, 'rho': 0.8} -> (common, per node)."""
+    common: dict = {}
+    per_node: dict[str, dict] = {}
+    for k, v in (params or {}).items():
+        if k in NODE_SECTIONS and isinstance(v, dict):
+            per_node.setdefault(k, {}).update(v)
+        elif k == "recognizer_params" and isinstance(v, dict):
+            per_node.setdefault("recognizer", {}).update(v)
+        else:
+            common[k] = v
+    for sec in per_node.values():          # ROS parameters: no None, tuples as lists
+        for k, v in list(sec.items()):
+            if v is None:
+                del sec[k]
+            elif isinstance(v, tuple):
+                sec[k] = list(v)
+    return common, per_node
+
+
+def _tail(path: Path, lines: int = 15) -> str:
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    except OSError:
+        return ""
+    return "\n".join(text[-lines:])
+
+
+def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_index: int = 0,
+              knowledge=None, bag: bool = False, params: dict | None = None,
+              namespace: str | None = None, domain_id: int | None = None, timeout: float = 600.0,
+              run_name: str | None = None, env: dict | None = None,
+              progress: Callable[[EpisodeResult], None] | None = None,
+              params_file=None) -> list[EpisodeResult]:
+    """Run `scenarios_file` over the node graph; the per-episode results in order.
+
+    `params`: node parameters, either per node ({'planner': {...}, 'vision': {...},
+    'recognizer': {...}}) or flat (given to every node). `knowledge`: the
+    recognizer's knowledge file (loaded if it exists, saved after each episode).
+    `bag`: also record out_dir/bags/<run_name>/. `timeout` bounds the whole run.
+    Raises GraphError naming the failing node and quoting its log.
+    """
+    from artplan_ros.nodes.bringup import default_params_file
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    logs = out / "logs"
+    results_file = out / "graph-results.jsonl"
+    if results_file.exists():
+        results_file.unlink()
+    common, per_node = split_params(params)
+    for node in NODE_SECTIONS:         # node-specific keys: they win over the base file's
+        per_node[node] = {**common, **per_node.get(node, {})}
+    common = {}
+    planner = per_node.setdefault("planner", {})
+    planner.update(seed=int(seed if seed is not None else -1), phase=phase, start_index=int(start_index),
+                   results_file=str(results_file.resolve()))
+    per_node.setdefault("world", {})["scenario_file"] = str(Path(scenarios_file).resolve())
+    if knowledge is not None:
+        per_node.setdefault("recognizer", {})["knowledge_file"] = str(Path(knowledge).resolve())
+    run_params = write_params_file(out / "graph-params.yaml", common, per_node)
+
+    base = Path(params_file) if params_file else default_params_file()
+    cmd = [sys.executable, "-m", "artplan_ros.nodes.bringup", "--log-dir", str(logs)]
+    if base is not None:
+        cmd += ["--params-file", str(base)]
+    cmd += ["--params-file", str(run_params)]
+    if namespace:
+        cmd += ["--namespace", namespace]
+    if domain_id is not None:
+        cmd += ["--domain-id", str(int(domain_id))]
+    if bag:
+        cmd += ["--record", "--bag-dir", str((out / "bags").resolve()),
+                "--run-name", run_name or f"{phase}-{time.strftime('%Y%m%d-%H%M%S')}"]
+    run_env = dict(os.environ if env is None else env)
+    run_env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    logs.mkdir(parents=True, exist_ok=True)
+    with open(logs / "bringup.log", "ab") as blog:
+        proc = subprocess.Popen(cmd, env=run_env, stdout=blog, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, start_new_session=True)
+    results: list[EpisodeResult] = []
+    offset = 0
+    deadline = time.monotonic() + timeout
+
+    def drain() -> None:
+        nonlocal offset
+        if not results_file.exists():
+            return
+        with results_file.open("rb") as fh:
+            fh.seek(offset)
+            chunk = fh.read()
+        end = chunk.rfind(b"\n") + 1
+        for line in chunk[:end].splitlines():
+            if line.strip():
+                res = result_from_dict(json.loads(line))
+                results.append(res)
+                if progress is not None:
+                    progress(res)
+        offset += end
+
+    try:
+        while proc.poll() is None:
+            if time.monotonic() > deadline:
+                raise GraphError(f"graph run timed out after {timeout:.0f} s "
+                                 f"({len(results)} episodes done); logs in {logs}")
+            time.sleep(0.05)
+            drain()
+        drain()
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGTERM)
+            try:
+                proc.wait(10)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+    if proc.returncode != 0:
+        detail = _tail(logs / "bringup.log")
+        for name in ("planner", "world", "vision", "recognizer", "recorder"):
+            t = _tail(logs / f"{name}.log", 8)
+            if t and ("error" in t.lower() or "traceback" in t.lower()):
+                detail += f"\n--- {name}.log ---\n{t}"
+        raise GraphError(f"graph run failed (bringup exit code {proc.returncode}); logs in {logs}\n{detail}")
+    return results

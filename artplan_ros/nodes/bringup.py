@@ -1,0 +1,276 @@
+"""bringup: start the artplan graph as separate processes and supervise them.
+
+ros2 launch is not installable here, so this small supervisor plays its part:
+it starts world, vision, planner and recognizer (and the recorder with
+`--record`) as separate processes, each with the parameter file(s), the
+namespace and the domain id; forwards SIGINT/SIGTERM to them; stops every
+child (SIGTERM, then SIGKILL after `--stop-timeout`); and exits 0. A child that
+dies is reported by name with its exit code (exit 1, or 2 when a child refused
+its parameters); a child named in `--respawn` is started again instead. When
+the planner has finished its scenario file (it exits 0) the graph is done: the
+others are stopped (the recorder last, so the bag holds everything) and
+bringup exits 0.
+
+    bringup [--params-file F] [--namespace /robot1] [--domain-id 7] [--record]
+            [--run-name NAME] [--bag-dir bags] [--log-dir DIR] [-p name:=value ...]
+            [--ros-args ...]   # passed on to every child
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+GRAPH = ("recognizer", "world", "vision", "planner")
+ALL_NODES = GRAPH + ("recorder",)
+_PR_SET_PDEATHSIG = 1
+
+
+def default_params_file() -> Path | None:
+    """config/artplan.yaml: installed share/artplan_ros/config or the source tree's config/."""
+    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
+        cand = Path(prefix) / "share" / "artplan_ros" / "config" / "artplan.yaml"
+        if prefix and cand.is_file():
+            return cand
+    cand = Path(__file__).resolve().parents[2] / "config" / "artplan.yaml"
+    return cand if cand.is_file() else None
+
+
+def _child_setup() -> None:  # runs in the child before exec
+    os.setpgid(0, 0)             # own process group: a terminal's Ctrl-C reaches bringup only
+    try:                         # and the child dies with bringup even if bringup is SIGKILLed
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    except Exception:  # noqa: BLE001 - best effort
+        pass
+
+
+class Child:
+    """One node process."""
+
+    def __init__(self, name: str, argv: list[str], env: dict, log_dir: Path | None):
+        self.name, self.argv, self.env, self.log_dir = name, argv, env, log_dir
+        self.proc: subprocess.Popen | None = None
+        self.starts = 0
+
+    def start(self) -> None:
+        out = None
+        if self.log_dir is not None:
+            out = open(self.log_dir / f"{self.name}.log", "ab")
+        self.proc = subprocess.Popen(self.argv, env=self.env, stdout=out, stderr=subprocess.STDOUT if out else None,
+                                     stdin=subprocess.DEVNULL, preexec_fn=_child_setup)
+        if out is not None:
+            out.close()
+        self.starts += 1
+
+    def poll(self) -> int | None:
+        return None if self.proc is None else self.proc.poll()
+
+    def signal(self, sig: int) -> None:
+        if self.proc is not None and self.proc.poll() is None:
+            try:
+                self.proc.send_signal(sig)
+            except ProcessLookupError:
+                pass
+
+
+def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
+    ros_args: list[str] = []
+    if "--ros-args" in argv:
+        i = argv.index("--ros-args")
+        argv, ros_args = argv[:i], argv[i + 1:]
+    ap = argparse.ArgumentParser(prog="bringup", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--params-file", action="append", default=None,
+                    help="parameter YAML for every node (repeatable; default config/artplan.yaml)")
+    ap.add_argument("--namespace", default="", help="namespace of the whole graph, e.g. /robot1")
+    ap.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID of the graph (0..232)")
+    ap.add_argument("--record", action="store_true", help="also start the recorder")
+    ap.add_argument("--run-name", default="", help="recorder bag folder name")
+    ap.add_argument("--bag-dir", default="", help="recorder bag parent folder")
+    ap.add_argument("--nodes", default=",".join(GRAPH), help="comma-separated nodes to start")
+    ap.add_argument("--log-dir", default="", help="write each child's output to <dir>/<name>.log")
+    ap.add_argument("--respawn", default="", help="comma-separated nodes to restart if they die")
+    ap.add_argument("--stop-timeout", type=float, default=5.0, help="seconds before SIGKILL on stop")
+    ap.add_argument("--keep-running", action="store_true",
+                    help="do not stop the graph when the planner has finished its scenario file")
+    ap.add_argument("-p", "--param", action="append", default=[], metavar="NAME:=VALUE",
+                    help="parameter override for every node")
+    args = ap.parse_args(argv)
+    return args, ros_args
+
+
+def write_overrides(items: list[str], names: list[str]) -> Path:
+    """`-p name:=value` items as a params file with a `/**/<node>:` section per node.
+
+    A plain `-p` would lose to the `/**/<node>:` keys of the parameter file (rcl
+    prefers the node-specific entry), so the overrides are written node-specific
+    too and passed last, where they win.
+    """
+    import tempfile
+
+    import yaml
+
+    values = {}
+    for item in items:
+        if ":=" not in item:
+            raise SystemExit(f"bringup: error: -p {item!r} is not NAME:=VALUE")
+        k, v = item.split(":=", 1)
+        values[k.strip()] = yaml.safe_load(v) if v.strip() else ""
+    doc = {f"/**/{n}": {"ros__parameters": dict(values)} for n in names}
+    fd, path = tempfile.mkstemp(prefix="artplan-bringup-", suffix=".yaml")
+    with os.fdopen(fd, "w") as fh:
+        yaml.dump(doc, fh, Dumper=_no_aliases_dumper())
+    _TEMP_FILES.append(Path(path))
+    return Path(path)
+
+
+_TEMP_FILES: list[Path] = []
+
+
+def _no_aliases_dumper():
+    import yaml
+
+    class NoAliases(yaml.SafeDumper):
+        def ignore_aliases(self, data):  # rcl's YAML parser refuses anchors/aliases
+            return True
+    return NoAliases
+
+
+def build_children(args, ros_args: list[str]) -> list[Child]:
+    env = dict(os.environ)
+    if args.domain_id is not None:
+        if not 0 <= args.domain_id <= 232:
+            raise SystemExit(f"bringup: error: --domain-id {args.domain_id} is out of range 0..232")
+        env["ROS_DOMAIN_ID"] = str(args.domain_id)
+    files = args.params_file
+    if files is None:
+        default = default_params_file()
+        files = [str(default)] if default else []
+    for f in files:
+        if not Path(f).is_file():
+            raise SystemExit(f"bringup: error: parameter file {f} does not exist")
+    names = [n.strip() for n in args.nodes.split(",") if n.strip()]
+    unknown = [n for n in names if n not in ALL_NODES]
+    if unknown:
+        raise SystemExit(f"bringup: error: unknown node(s) {unknown}; known: {list(ALL_NODES)}")
+    if args.record and "recorder" not in names:
+        names.insert(0, "recorder")
+    names.sort(key=lambda n: (n != "recorder",))    # recorder first
+    log_dir = Path(args.log_dir) if args.log_dir else None
+    if log_dir is not None:
+        log_dir.mkdir(parents=True, exist_ok=True)
+    overrides = write_overrides(args.param, names) if args.param else None
+    children = []
+    for name in names:
+        argv = [sys.executable, "-m", f"artplan_ros.nodes.{name}", "--ros-args"]
+        if args.namespace:
+            ns = args.namespace if args.namespace.startswith("/") else "/" + args.namespace
+            argv += ["-r", f"__ns:={ns}"]
+        for f in files:
+            argv += ["--params-file", str(f)]
+        if name == "recorder":
+            if args.run_name:
+                argv += ["-p", f"run_name:={args.run_name}"]
+            if args.bag_dir:
+                argv += ["-p", f"bag_dir:={args.bag_dir}"]
+        if name == "planner" and args.record:
+            argv += ["-p", "wait_for_recorder:=true"]
+        if overrides is not None:
+            argv += ["--params-file", str(overrides)]
+        argv += ros_args
+        children.append(Child(name, argv, env, log_dir))
+    return children
+
+
+def supervise(children: list[Child], args) -> int:
+    stop_sig: list[int] = []
+
+    def on_signal(signum, _frame):
+        stop_sig.append(signum)
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    respawn = {n.strip() for n in args.respawn.split(",") if n.strip()}
+    for c in children:
+        c.start()
+    code = 0
+    reason = ""
+    while not stop_sig:
+        time.sleep(0.05)
+        finished = False
+        for c in children:
+            rc = c.poll()
+            if rc is None:
+                continue
+            if c.name == "planner" and rc == 0 and not args.keep_running:
+                finished = True
+                reason = "planner finished its scenarios"
+                break
+            if c.name in respawn and c.starts < 100:
+                print(f"[bringup] node '{c.name}' exited with code {rc}; restarting it", file=sys.stderr,
+                      flush=True)
+                c.start()
+                continue
+            what = "rejected its parameters" if rc == 2 else ("crashed" if rc != 0 else "exited")
+            print(f"[bringup] node '{c.name}' {what} (exit code {rc}); stopping the graph",
+                  file=sys.stderr, flush=True)
+            code = 2 if rc == 2 else 1
+            finished = True
+            break
+        if finished:
+            break
+    if stop_sig:
+        reason = f"signal {signal.Signals(stop_sig[0]).name}"
+    stopped_ok = stop_all(children, args.stop_timeout, signal.SIGINT if stop_sig[:1] == [signal.SIGINT]
+                          else signal.SIGTERM)
+    if reason:
+        print(f"[bringup] stopped ({reason})", file=sys.stderr, flush=True)
+    if code == 0 and not stopped_ok:
+        code = 1
+    return code
+
+
+def stop_all(children: list[Child], timeout: float, sig: int) -> bool:
+    """Stop the nodes (the recorder last); True if every child exited 0 (or had already)."""
+    ok = True
+    groups = [[c for c in children if c.name != "recorder"], [c for c in children if c.name == "recorder"]]
+    for group in groups:
+        for c in group:
+            c.signal(sig)
+        deadline = time.monotonic() + timeout
+        for c in group:
+            if c.proc is None:
+                continue
+            try:
+                rc = c.proc.wait(max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                print(f"[bringup] node '{c.name}' did not stop within {timeout:.1f} s; killing it",
+                      file=sys.stderr, flush=True)
+                c.proc.kill()
+                rc = c.proc.wait()
+                ok = False
+                continue
+            if rc != 0:
+                print(f"[bringup] node '{c.name}' exited with code {rc}", file=sys.stderr, flush=True)
+                ok = False
+    return ok
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args, ros_args = parse_args(argv)
+    children = build_children(args, ros_args)
+    try:
+        return supervise(children, args)
+    finally:
+        for f in _TEMP_FILES:
+            f.unlink(missing_ok=True)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

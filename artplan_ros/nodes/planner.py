@@ -1,0 +1,318 @@
+"""planner: one robot's decision maker around core.Planner, driving the lock-step episode.
+
+For each scenario index in order it calls the world's `start_episode`, waits
+for the vision node's `structure_view` and step-0 `sensor_flags` of that
+episode, asks the recognizer to `classify` the view, then runs the ring
+(move k -> world -> move_result k -> vision -> sensor_flags k -> planner) until
+core.Planner.decide returns None, and finally calls `commit_episode` and
+publishes `episode_result`, `action_plan` and the executed `path`. The core
+calls happen in exactly the order of engine.run_episode (docs/architecture.md),
+so a seed gives the same episodes as the in-process engine.
+
+Every wait is bounded: a lost step is re-sent (the world and vision re-send
+their cached answer for a repeated step), a service call is retried, and after
+`max_retries` the planner gives up with a log line naming what it waited for
+(exit code 1). Messages of another episode or step are dropped with a log line.
+"""
+
+from __future__ import annotations
+
+from artplan_ros.nodes._signals import install_early
+
+if __name__ == "__main__":
+    install_early()     # before the slow imports: a signal now still gives exit 0
+
+import json
+import sys
+from pathlib import Path
+
+from artplan_msgs.msg import ActionPlan as ActionPlanMsg
+from artplan_msgs.msg import EpisodeEvent, EpisodeResult as EpisodeResultMsg
+from artplan_msgs.msg import Move as MoveMsg, MoveResult, SensorFlags
+from artplan_msgs.srv import Classify, CommitEpisode, StartEpisode
+from nav_msgs.msg import OccupancyGrid, Path as PathMsg
+from std_msgs.msg import Empty
+
+from artplan_ros.convert import (
+    cell_to_pose, move_to_msg, msg_to_outcome, msg_to_plan, msg_to_reading, msg_to_recognition,
+    plan_to_msg, result_to_msg)
+from artplan_ros.core.planner import PARAMETERS as PLANNER_PARAMETERS, Planner
+from artplan_ros.nodes.common import (
+    QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, run_node)
+
+#: core.Planner keyword arguments, declared 1:1 as parameters (same names, defaults, ranges)
+PLANNER_PARAMS = [Param(name, default, desc, lo, hi)
+                  for name, (default, lo, hi, desc) in PLANNER_PARAMETERS.items()]
+
+
+class GiveUp(Exception):
+    """A bounded wait ran out of retries; the message names what was awaited."""
+
+
+def _key(stamp) -> tuple[int, int]:
+    return int(stamp.sec), int(stamp.nanosec)
+
+
+class PlannerNode(ArtNode):
+    """Runs the scenario file through the graph, one lock-step episode at a time."""
+
+    PARAMS = PLANNER_PARAMS + [
+        Param("seed", -1, "seed of the planner's random generator; -1 = the local computer timer",
+              -1, 2 ** 63 - 1),
+        Param("phase", "run", "phase label of the episode results (train-organized, train-random, test, run)"),
+        Param("start_index", 0, "first scenario index of the world's file", 0, 1_000_000),
+        Param("stop_index", -1, "stop before this scenario index; -1 = run to the end of the file",
+              -1, 1_000_000),
+        Param("learn", True, "working mode: the recognizer keeps learning while classifying"),
+        Param("robot", "", "robot name sent to the recognizer (fleet mode); empty = this namespace"),
+        Param("results_file", "", "append each episode's full result as a JSON line to this file"),
+        Param("exit_when_done", True, "exit (code 0) after the last scenario; false = stay up"),
+        Param("wait_for_recorder", False, "wait for the recorder's recorder_ready before the first episode"),
+        Param("frame_id", "map", "frame of the path and pose messages"),
+        Param("resolution", 1.0, "cell size in metres (as the world's) for the path poses", 0.001, 1000.0),
+        Param("startup_timeout", 60.0, "seconds to wait for the world, vision, recognizer (and recorder)",
+              0.1, 3600.0, live=True),
+        Param("service_timeout", 5.0, "seconds to wait for one service answer before retrying",
+              0.01, 600.0, live=True),
+        Param("step_timeout", 2.0, "seconds to wait for a step's move_result and sensor_flags "
+              "(or an episode's structure view) before re-sending", 0.01, 600.0, live=True),
+        Param("max_retries", 10, "retries of one wait before the planner gives up (exit code 1)",
+              0, 100000, live=True),
+    ]
+
+    def __init__(self, stop, **kw) -> None:
+        super().__init__("planner", stop, **kw)
+        seed = self.p["seed"]
+        try:
+            self.planner = Planner(None if seed < 0 else seed,
+                                   **{p.name: self.p[p.name] for p in PLANNER_PARAMS})
+        except (ValueError, TypeError) as exc:
+            raise StartupError(f"planner parameters rejected: {exc}") from None
+        self.robot = self.p["robot"] or self.get_namespace()
+        self.results_path = Path(self.p["results_file"]) if self.p["results_file"] else None
+        if self.results_path is not None:
+            try:
+                self.results_path.parent.mkdir(parents=True, exist_ok=True)
+                self.results_path.open("a").close()
+            except OSError as exc:
+                raise StartupError(f"cannot write results_file {self.results_path}: {exc}") from None
+
+        self.move_pub = self.create_publisher(MoveMsg, "move", QOS_STEP)
+        self.plan_pub = self.create_publisher(ActionPlanMsg, "action_plan", QOS_LATCHED)
+        self.path_pub = self.create_publisher(PathMsg, "path", QOS_REPORT)
+        self.result_pub = self.create_publisher(EpisodeResultMsg, "episode_result", QOS_REPORT)
+        self.flags_sub = self.create_subscription(SensorFlags, "sensor_flags", self.on_flags, QOS_STEP)
+        self.result_sub = self.create_subscription(MoveResult, "move_result", self.on_move_result, QOS_STEP)
+        self.view_sub = self.create_subscription(OccupancyGrid, "structure_view", self.on_view, QOS_LATCHED)
+        self.create_subscription(EpisodeEvent, "episode_event", self.on_event, QOS_LATCHED)
+        self.create_subscription(Empty, "recorder_ready", self.on_recorder_ready, QOS_LATCHED)
+        self.start_cli = self.create_client(StartEpisode, "start_episode")
+        self.classify_cli = self.create_client(Classify, "classify")
+        self.commit_cli = self.create_client(CommitEpisode, "commit_episode")
+
+        # what the callbacks fill in for the driver loop
+        self.episode = -1          # episode (scenario index) being run
+        self.expect = -1           # step whose move_result / sensor_flags are awaited
+        self.flags: SensorFlags | None = None
+        self.outcome: MoveResult | None = None
+        self.views: dict[tuple[int, int], OccupancyGrid] = {}
+        self.ended: set[int] = set()
+        self.recorder_ready = False
+        self._move = MoveMsg()
+        self.results: list = []
+
+    # --- callbacks: keep only the awaited step -------------------------------
+    def on_flags(self, msg: SensorFlags) -> None:
+        if msg.episode == self.episode and msg.step == self.expect:
+            self.flags = msg
+        else:
+            self.get_logger().warning(f"dropped sensor_flags (episode {msg.episode}, step {msg.step}): "
+                                      f"awaiting episode {self.episode} step {self.expect}")
+
+    def on_move_result(self, msg: MoveResult) -> None:
+        if msg.episode == self.episode and msg.step == self.expect:
+            self.outcome = msg
+        elif not (msg.episode == self.episode and msg.step < self.expect):
+            self.get_logger().warning(f"dropped move_result (episode {msg.episode}, step {msg.step}): "
+                                      f"awaiting episode {self.episode} step {self.expect}")
+
+    @guarded("structure_view")
+    def on_view(self, msg: OccupancyGrid) -> None:
+        self.views[_key(msg.info.map_load_time)] = msg
+        while len(self.views) > 4:
+            self.views.pop(next(iter(self.views)))
+
+    def on_event(self, msg: EpisodeEvent) -> None:
+        if msg.event == EpisodeEvent.END:
+            self.ended.add(int(msg.episode))
+
+    def on_recorder_ready(self, _msg: Empty) -> None:
+        self.recorder_ready = True
+
+    # --- bounded waits ---------------------------------------------------------
+    def _call(self, ex, client, req, what: str):
+        """Call a service, retrying on timeout; GiveUp after max_retries."""
+        for attempt in range(self.p["max_retries"] + 1):
+            fut = client.call_async(req)
+            if self.spin_until(ex, fut.done, self.p["service_timeout"]):
+                return fut.result()
+            client.remove_pending_request(fut)
+            state = "is not available" if not client.service_is_ready() else "did not answer"
+            self.get_logger().warning(
+                f"waiting for {what}: service '{client.srv_name}' {state} after "
+                f"{self.p['service_timeout']:.2f} s (attempt {attempt + 1}/{self.p['max_retries'] + 1})")
+        raise GiveUp(f"gave up on {what}: service '{client.srv_name}' gave no answer after "
+                     f"{self.p['max_retries'] + 1} attempts of {self.p['service_timeout']:.2f} s")
+
+    def _wait_startup(self, ex) -> None:
+        """Wait (bounded) until the world, vision and recognizer (and recorder) are matched."""
+        checks = {
+            "world service start_episode": self.start_cli.service_is_ready,
+            "recognizer service classify": self.classify_cli.service_is_ready,
+            "recognizer service commit_episode": self.commit_cli.service_is_ready,
+            "world subscribing to move": lambda: self.move_pub.get_subscription_count() > 0,
+            "world publishing move_result": lambda: self.result_sub.get_publisher_count() > 0,
+            "vision publishing sensor_flags": lambda: self.flags_sub.get_publisher_count() > 0,
+            "vision publishing structure_view": lambda: self.view_sub.get_publisher_count() > 0,
+        }
+        if self.p["wait_for_recorder"]:
+            checks["recorder_ready"] = lambda: self.recorder_ready
+        missing = lambda: [k for k, f in checks.items() if not f()]  # noqa: E731
+        if not self.spin_until(ex, lambda: not missing(), 1.0):
+            self.get_logger().info(f"waiting for: {', '.join(missing())}")
+            if not self.spin_until(ex, lambda: not missing(), self.p["startup_timeout"]):
+                raise GiveUp(f"gave up after {self.p['startup_timeout']:.1f} s waiting for: "
+                             f"{', '.join(missing())}")
+
+    def _start(self, ex, index: int):
+        """start_episode + the episode's structure view and step-0 flags (re-started on timeout)."""
+        self.episode, self.expect = index, 0
+        for attempt in range(self.p["max_retries"] + 1):
+            self.flags = None
+            resp = self._call(ex, self.start_cli, StartEpisode.Request(index=index),
+                              f"the world to start episode {index}")
+            if not resp.ok:
+                raise GiveUp(f"world refused to start episode {index}: {resp.error}")
+            ev = resp.event
+            key = _key(ev.header.stamp)
+            ready = lambda: (key in self.views and self.flags is not None  # noqa: E731
+                             and _key(self.flags.header.stamp) == key)
+            if self.spin_until(ex, ready, self.p["step_timeout"]):
+                return resp, self.views.pop(key), self.flags
+            self.get_logger().warning(
+                f"waiting for vision: no structure_view / step-0 sensor_flags for episode {index} after "
+                f"{self.p['step_timeout']:.2f} s; restarting the episode (attempt {attempt + 1})")
+        raise GiveUp(f"gave up on episode {index}: the vision node sent no structure view")
+
+    def _step(self, ex, move_msg: MoveMsg):
+        """Publish move k and wait for move_result k and sensor_flags k (re-send on timeout)."""
+        self.flags = None
+        self.outcome = None
+        both = lambda: self.flags is not None and self.outcome is not None  # noqa: E731
+        for attempt in range(self.p["max_retries"] + 1):
+            self.move_pub.publish(move_msg)
+            if self.spin_until(ex, both, self.p["step_timeout"]):
+                return self.outcome, self.flags
+            missing = [n for n, v in (("move_result from the world", self.outcome),
+                                      ("sensor_flags from vision", self.flags)) if v is None]
+            self.get_logger().warning(
+                f"waiting for {' and '.join(missing)} (episode {move_msg.episode}, step {move_msg.step}) "
+                f"after {self.p['step_timeout']:.2f} s; re-sending the move (attempt {attempt + 1})")
+        raise GiveUp(f"gave up on episode {move_msg.episode} step {move_msg.step}: no "
+                     f"{' and '.join(missing)}")
+
+    # --- the episode loop ------------------------------------------------------
+    def run(self, ex) -> None:
+        try:
+            self._wait_startup(ex)
+            index = self.p["start_index"]
+            while not self.stop.is_set():
+                count = self.run_episode(ex, index)
+                index += 1
+                stop_at = self.p["stop_index"]
+                if index >= count or (stop_at >= 0 and index >= stop_at):
+                    break
+            last = index - 1
+            self.spin_until(ex, lambda: last in self.ended, min(1.0, self.p["step_timeout"]))
+            self.get_logger().info(f"finished {len(self.results)} episodes")
+        except GiveUp as exc:
+            self.get_logger().error(str(exc))
+            self.exit_code = 1
+            return
+        if self.p["exit_when_done"]:
+            self.done = True
+        else:
+            super().run(ex)
+
+    def run_episode(self, ex, index: int) -> int:
+        """One episode in the order of engine.run_episode; returns the file's scenario count."""
+        resp, view, flags0 = self._start(ex, index)
+        ev = resp.event
+        cres = self._call(ex, self.classify_cli,
+                          Classify.Request(episode=index, robot=self.robot, view=view, learn=self.p["learn"]),
+                          f"the recognizer to classify episode {index}")
+        if not cres.ok:
+            raise GiveUp(f"recognizer refused episode {index}: {cres.error}")
+        recognition = msg_to_recognition(cres.recognition)
+        plan = msg_to_plan(cres.plan) if cres.has_plan else None
+        start, goal = (ev.start_row, ev.start_col), (ev.goal_row, ev.goal_col)
+        planner = self.planner
+        planner.begin_episode(start, goal, recognition, plan)
+        plan_msg = plan_to_msg(plan, recognition.class_id)
+        plan_msg.header.stamp = self.get_clock().now().to_msg()
+        plan_msg.header.frame_id = self.p["frame_id"]
+        self.plan_pub.publish(plan_msg)
+
+        reading = msg_to_reading(flags0)
+        cells = [start]
+        step = 0
+        mmsg = self._move
+        while (move := planner.decide(reading)) is not None:
+            step += 1
+            self.expect = step
+            move_to_msg(move, index, step, msg=mmsg)
+            res_msg, flags = self._step(ex, mmsg)
+            outcome = msg_to_outcome(res_msg)
+            planner.observe(outcome)
+            cells.append(outcome.position)
+            reading = msg_to_reading(flags)
+        self.expect = -1
+        summary, new_plan = planner.finish()
+
+        creq = CommitEpisode.Request(episode=index, robot=self.robot, class_id=recognition.class_id,
+                                     has_plan=new_plan is not None, path_length=summary.path_length,
+                                     reached_goal=summary.reached_goal)
+        if new_plan is not None:
+            creq.plan = plan_to_msg(new_plan)
+        cm = self._call(ex, self.commit_cli, creq, f"the recognizer to commit episode {index}")
+        if not cm.ok:
+            raise GiveUp(f"recognizer refused to commit episode {index}: {cm.error}")
+        result = summary.to_result(index, self.p["phase"], ev.scenario, ev.paradigm, recognition,
+                                   cm.knowledge_level, cm.n_classes, int(ev.shortest_path))
+        self._report(result, cells, ev.rows)
+        return int(resp.count)
+
+    def _report(self, result, cells, rows: int) -> None:
+        """Results file line, episode_result and the executed path."""
+        self.results.append(result)
+        if self.results_path is not None:
+            with self.results_path.open("a", encoding="utf-8") as fh:
+                fh.write(json.dumps(result.to_dict()) + "\n")
+        now = self.get_clock().now().to_msg()
+        path = PathMsg()
+        path.header.stamp = now
+        path.header.frame_id = self.p["frame_id"]
+        path.poses = [cell_to_pose(c, rows, resolution=self.p["resolution"], frame_id=self.p["frame_id"],
+                                   stamp=now) for c in cells]
+        self.path_pub.publish(path)
+        msg = result_to_msg(result)
+        msg.header.stamp = now
+        self.result_pub.publish(msg)
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(PlannerNode, argv, name="planner")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

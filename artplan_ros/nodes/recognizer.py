@@ -1,0 +1,192 @@
+"""recognizer: the robot's experience (core.Experience: shadowed fuzzy ART + plan library + k).
+
+Serves `classify` (recall: the ART network classifies the structure view and,
+in working mode, keeps learning; the class's stored plan comes back) and
+`commit_episode` (the episode's plan is offered to the plan library and k is
+updated), and publishes each `recognition`. One Experience is shared by every
+robot that calls it; the single-threaded executor serialises the requests.
+
+A repeated request of the same robot and episode (a planner retry after a lost
+answer) gets the cached answer, so the network never learns one view twice.
+With `knowledge_file` set, the experience is loaded at start (a refused file
+stops the node with exit code 2 and is never overwritten) and saved atomically
+after each commit (core/persistence.py).
+"""
+
+from __future__ import annotations
+
+from artplan_ros.nodes._signals import install_early
+
+if __name__ == "__main__":
+    install_early()     # before the slow imports: a signal now still gives exit 0
+
+import inspect
+import sys
+
+from artplan_msgs.msg import Recognition as RecognitionMsg
+from artplan_msgs.srv import Classify, CommitEpisode
+
+from artplan_ros.convert import MAX_GRID_SIDE, msg_to_plan, occupancy_to_grid, plan_to_msg, recognition_to_msg
+from artplan_ros.nodes.common import QOS_REPORT, ArtNode, BadInput, Param, StartupError, run_node
+
+#: ShadowedART keyword arguments: description and range (the constructor checks the rest,
+#: e.g. the open interval of shadow_decay, and a refusal stops the node with exit code 2)
+ART_RANGES = {
+    "rho": (0.0, 1.0, "similarity coefficient (vigilance) rho: T >= rho triggers a neuron (step 11)"),
+    "beta": (0.0, 1.0, "learning rate beta of the triggered neuron (eqs. 11-14), in (0, 1]"),
+    "c_max": (1, 100000, "C_max: most cluster centres the initiation (CCS, eqs. 3-5) seeks"),
+    "shadow_depth": (0, 64, "depth in cells of the shadowed hidden layer X -> X*"),
+    "shadow_decay": (0.0, 1.0, "decay of the shadow per cell, in (0, 1)"),
+    "first_centre": (None, None, "first CCS centre: 'min' or 'max' density"),
+    "update": (None, None, "weight update: 'text' (toward X* at rate beta) or 'printed' (eqs. 11-13)"),
+    "shadow_metric": (None, None, "distance of the shadow: chessboard, taxicab or euclidean"),
+}
+
+
+def experience_params() -> list[Param]:
+    """The Experience keyword arguments as parameters: knowledge_reading + the ShadowedART ones."""
+    from artplan_ros.core import art
+
+    specs = [Param("knowledge_reading", "careful",
+                   "reading of eqs. 15-16 for k: 'careful' or 'printed' (see core/knowledge.py)")]
+    sig = inspect.signature(art.ShadowedART.__init__)
+    for name, prm in sig.parameters.items():
+        if name == "self" or prm.kind in (prm.VAR_KEYWORD, prm.VAR_POSITIONAL):
+            continue
+        if not isinstance(prm.default, (bool, int, float, str)):
+            continue
+        lo, hi, desc = ART_RANGES.get(name, (None, None, f"ShadowedART {name}"))
+        if isinstance(prm.default, float) and lo is None:
+            lo, hi = -1e9, 1e9
+        specs.append(Param(name, prm.default, desc, lo, hi))
+    return specs
+
+
+def save_knowledge_file(path: str, experience) -> None:
+    """Save the experience atomically (core/persistence.py owns the format)."""
+    from artplan_ros.core.persistence import save_knowledge
+    save_knowledge(path, experience)
+
+
+def load_knowledge_file(path: str, factory):
+    """(experience, loaded): the saved experience, or factory() when the file does not exist yet."""
+    from artplan_ros.core.persistence import load_knowledge_or_new
+    return load_knowledge_or_new(path, factory)
+
+
+class RecognizerNode(ArtNode):
+    """Holds one Experience; classify / commit_episode services, recognition topic."""
+
+    def __init__(self, stop, **kw) -> None:
+        try:
+            self.EXP_PARAMS = experience_params()
+        except Exception as exc:  # noqa: BLE001 - the core must be importable to start
+            raise StartupError(f"cannot import the ART network (core/art.py): {exc}") from None
+        self.PARAMS = self.EXP_PARAMS + [
+            Param("knowledge_file", "", "knowledge file: loaded at start if it exists, saved after "
+                  "each commit; empty = keep the experience in memory only"),
+            Param("max_view_side", MAX_GRID_SIDE, "largest structure-view side accepted", 1, 4096),
+        ]
+        super().__init__("recognizer", stop, **kw)
+        from artplan_ros.core.experience import Experience
+
+        kwargs = {p.name: self.p[p.name] for p in self.EXP_PARAMS}
+        self.knowledge_path = self.p["knowledge_file"]
+
+        def factory():
+            return Experience(**kwargs)
+        try:
+            if self.knowledge_path:
+                self.experience, loaded = load_knowledge_file(self.knowledge_path, factory)
+            else:
+                self.experience, loaded = factory(), False
+        except (ValueError, TypeError) as exc:   # KnowledgeFileError is a ValueError
+            raise StartupError(f"cannot start the recognizer: {exc}") from None
+        if loaded:
+            self.get_logger().info(f"loaded knowledge from {self.knowledge_path}: "
+                                   f"{self.experience.n_classes} classes, {len(self.experience.library)} plans")
+        self._warm_up(factory)
+        self._classify_cache: dict[str, tuple] = {}
+        self._commit_cache: dict[str, tuple] = {}
+        self.rec_pub = self.create_publisher(RecognitionMsg, "recognition", QOS_REPORT)
+        self.create_service(Classify, "classify", self.on_classify)
+        self.create_service(CommitEpisode, "commit_episode", self.on_commit)
+
+    def _warm_up(self, factory) -> None:
+        """Compile the ART kernels (numba) on a throw-away experience before serving,
+        so the first classify answers in milliseconds, not seconds."""
+        import numpy as np
+        tmp = factory()
+        a = np.zeros((8, 8), dtype=np.uint8)
+        a[2:4, 2:6] = 1
+        b = np.eye(8, dtype=np.uint8)
+        for x in (a, a, b, a):
+            rec, _ = tmp.recall(x, learn=True)
+            tmp.commit(rec.class_id, None, 1, True)
+        tmp.recall(b, learn=False)
+
+    def on_classify(self, req: Classify.Request, resp: Classify.Response):
+        key = (req.episode, bytes(memoryview(req.view.data).cast("B")) if req.view.data else b"",
+               req.view.info.width, req.view.info.height, req.learn)
+        cached = self._classify_cache.get(req.robot)
+        if cached is not None and cached[0] == key:
+            self.get_logger().info(f"repeated classify of robot '{req.robot}' episode {req.episode}: "
+                                   "sent the cached answer")
+            return cached[1]
+        try:
+            view = occupancy_to_grid(req.view, max_side=self.p["max_view_side"])
+            rec, plan = self.experience.recall(view, learn=bool(req.learn))
+            resp.ok = True
+            resp.recognition = recognition_to_msg(rec, req.episode)
+            resp.has_plan = plan is not None
+            if plan is not None:
+                resp.plan = plan_to_msg(plan)
+            resp.recognition.header.stamp = self.get_clock().now().to_msg()
+            self.rec_pub.publish(resp.recognition)
+            self._classify_cache[req.robot] = (key, resp)
+        except BadInput as exc:
+            self.get_logger().error(f"rejected classify (robot '{req.robot}', episode {req.episode}): {exc}")
+            resp.ok, resp.error = False, str(exc)
+        except Exception as exc:  # noqa: BLE001 - the service must answer
+            self.get_logger().error(f"classify failed: {type(exc).__name__}: {exc}")
+            resp.ok, resp.error = False, f"{type(exc).__name__}: {exc}"
+        return resp
+
+    def on_commit(self, req: CommitEpisode.Request, resp: CommitEpisode.Response):
+        key = (req.episode, req.class_id, req.has_plan, req.path_length, req.reached_goal)
+        cached = self._commit_cache.get(req.robot)
+        if cached is not None and cached[0] == key:
+            self.get_logger().info(f"repeated commit of robot '{req.robot}' episode {req.episode}: "
+                                   "sent the cached answer")
+            return cached[1]
+        try:
+            if req.class_id >= max(self.experience.n_classes, 0) or req.class_id < -1:
+                raise BadInput(f"class id {req.class_id} is unknown (the network has "
+                               f"{self.experience.n_classes} classes)")
+            plan = msg_to_plan(req.plan) if req.has_plan else None
+            stored, k, n = self.experience.commit(int(req.class_id), plan, int(req.path_length),
+                                                  bool(req.reached_goal))
+            resp.ok, resp.stored, resp.knowledge_level, resp.n_classes = True, bool(stored), float(k), int(n)
+            if self.knowledge_path:
+                try:
+                    save_knowledge_file(self.knowledge_path, self.experience)
+                except (OSError, ValueError) as exc:
+                    self.get_logger().error(f"knowledge not saved to {self.knowledge_path} "
+                                            f"(the file keeps its last good content): {exc}")
+                    resp.error = f"knowledge not saved: {exc}"
+            self._commit_cache[req.robot] = (key, resp)
+        except BadInput as exc:
+            self.get_logger().error(f"rejected commit_episode (robot '{req.robot}', episode {req.episode}): {exc}")
+            resp.ok, resp.error = False, str(exc)
+        except Exception as exc:  # noqa: BLE001 - the service must answer
+            self.get_logger().error(f"commit_episode failed: {type(exc).__name__}: {exc}")
+            resp.ok, resp.error = False, f"{type(exc).__name__}: {exc}"
+        return resp
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(RecognizerNode, argv, name="recognizer")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

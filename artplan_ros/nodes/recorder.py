@@ -1,0 +1,178 @@
+"""recorder: record every artplan topic into bags/<run-name>/ as a rosbag2 bag in MCAP storage.
+
+ros2bag is not installable here, so the bag is written with the pure-Python
+`rosbags` Writer (rosbag2 format version 9, storage 'mcap'). Messages are taken
+as raw CDR bytes (no decode/encode), each topic's offered QoS is written in the
+metadata (`offered_qos_profiles`; the latched topics as transient-local), and
+the artplan_msgs types are registered in the rosbags typestore from the same
+.msg text the interfaces were built from, so `ros2 bag play` on a ROS 2 Jazzy
+install can play the bag. SIGINT / SIGTERM close the bag cleanly.
+
+When every recorded topic has a matched publisher the recorder publishes a
+latched `recorder_ready` (std_msgs/Empty, not recorded); the planner waits for
+it (`wait_for_recorder`) so the bag holds the whole run.
+"""
+
+from __future__ import annotations
+
+from artplan_ros.nodes._signals import install_early
+
+if __name__ == "__main__":
+    install_early()     # before the slow imports: a signal now still gives exit 0
+
+import importlib
+import os
+import sys
+import time
+from pathlib import Path
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Empty
+
+from artplan_ros.nodes.common import (
+    QOS_LATCHED, TOPICS, ArtNode, Param, StartupError, run_node)
+
+BAG_VERSION = 9          # the rosbag2 metadata version ROS 2 Jazzy writes
+STORAGE = "mcap"
+#: rosbag2 writes an infinite duration this way (RMW_DURATION_INFINITE)
+_INFINITE = (9223372036, 854775807)
+
+
+def msg_dir() -> Path:
+    """The artplan_msgs .msg folder: the installed share/ (AMENT_PREFIX_PATH) or the repo's msg_defs/."""
+    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
+        cand = Path(prefix) / "share" / "artplan_msgs" / "msg"
+        if prefix and cand.is_dir():
+            return cand
+    cand = Path(__file__).resolve().parents[2] / "msg_defs" / "msg"
+    if cand.is_dir():
+        return cand
+    raise FileNotFoundError("artplan_msgs .msg files not found (neither share/artplan_msgs/msg "
+                            "on AMENT_PREFIX_PATH nor msg_defs/msg in the source tree)")
+
+
+def make_typestore():
+    """A rosbags typestore: ROS 2 Jazzy's standard types plus artplan_msgs from their .msg text."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = {}
+    for f in sorted(msg_dir().glob("*.msg")):
+        types.update(get_types_from_msg(f.read_text(), f"artplan_msgs/msg/{f.stem}"))
+    store.register(types)
+    return store
+
+
+def qos_to_rosbags(qos: QoSProfile):
+    """rclpy QoSProfile -> rosbags Qos (what the metadata's offered_qos_profiles holds)."""
+    from rosbags.interfaces import (
+        Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime)
+
+    inf = QosTime(*_INFINITE)
+    return Qos(
+        history=QosHistory.KEEP_LAST if qos.history == HistoryPolicy.KEEP_LAST else QosHistory.KEEP_ALL,
+        depth=int(qos.depth),
+        reliability=(QosReliability.RELIABLE if qos.reliability == ReliabilityPolicy.RELIABLE
+                     else QosReliability.BEST_EFFORT),
+        durability=(QosDurability.TRANSIENT_LOCAL if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                    else QosDurability.VOLATILE),
+        deadline=inf, lifespan=inf, liveliness=QosLiveliness.AUTOMATIC,
+        liveliness_lease_duration=inf, avoid_ros_namespace_conventions=False)
+
+
+def qos_from_rosbags(q) -> QoSProfile:
+    """rosbags Qos (from a bag's metadata) -> rclpy QoSProfile for replay."""
+    from rosbags.interfaces import QosDurability, QosHistory, QosReliability
+
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_ALL if q.history == QosHistory.KEEP_ALL else HistoryPolicy.KEEP_LAST,
+        depth=max(1, int(q.depth or 1)),
+        reliability=(ReliabilityPolicy.BEST_EFFORT if q.reliability == QosReliability.BEST_EFFORT
+                     else ReliabilityPolicy.RELIABLE),
+        durability=(DurabilityPolicy.TRANSIENT_LOCAL if q.durability == QosDurability.TRANSIENT_LOCAL
+                    else DurabilityPolicy.VOLATILE))
+
+
+def msg_class(type_name: str):
+    """'nav_msgs/msg/OccupancyGrid' -> the generated Python class."""
+    pkg, kind, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+
+
+class RecorderNode(ArtNode):
+    """Subscribes (raw) to every artplan topic and writes the CDR bytes to an MCAP bag."""
+
+    PARAMS = [
+        Param("bag_dir", "bags", "folder the bags are written under (bags/<run-name>/)"),
+        Param("run_name", "", "bag folder name; empty = run-YYYYmmdd-HHMMSS"),
+        Param("ready_grace", 0.3, "seconds to wait after all topics matched before announcing ready "
+              "(lets the publishers' side of the match settle)", 0.0, 10.0),
+    ]
+
+    def __init__(self, stop, **kw) -> None:
+        super().__init__("recorder", stop, **kw)
+        from rosbags.rosbag2 import StoragePlugin, Writer
+
+        name = self.p["run_name"] or time.strftime("run-%Y%m%d-%H%M%S")
+        if "/" in name or name in (".", ".."):
+            raise StartupError(f"run_name '{name}' must be a plain folder name")
+        self.path = Path(self.p["bag_dir"]) / name
+        if self.path.exists():
+            raise StartupError(f"bag folder {self.path} exists already; choose another run_name")
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            store = make_typestore()
+        except (OSError, FileNotFoundError) as exc:
+            raise StartupError(f"cannot prepare the bag: {exc}") from None
+        self.writer = Writer(self.path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
+        self.writer.open()
+        self.counts: dict[str, int] = {}
+        self._subs = []
+        for t in TOPICS:
+            sub = self.create_subscription(
+                msg_class(t.type), t.name, self._writer_for(t, store), t.qos, raw=True)
+            self._subs.append(sub)
+        self._ready_pub = self.create_publisher(Empty, "recorder_ready", QOS_LATCHED)
+        self._matched_at = None
+        self._ready_timer = self.create_timer(0.1, self._check_ready)
+        self.get_logger().info(f"recording {len(TOPICS)} topics into {self.path}")
+
+    def _writer_for(self, topic, store):
+        sub_name = self.resolve_topic_name(topic.name)
+        conn = self.writer.add_connection(
+            sub_name, topic.type, typestore=store, serialization_format="cdr",
+            offered_qos_profiles=[qos_to_rosbags(topic.qos)])
+        write = self.writer.write
+        clock = time.time_ns
+        counts = self.counts
+        counts[sub_name] = 0
+
+        def on_msg(data: bytes) -> None:
+            write(conn, clock(), data)
+            counts[sub_name] += 1
+        return on_msg
+
+    def _check_ready(self) -> None:
+        if all(s.get_publisher_count() > 0 for s in self._subs):
+            if self._matched_at is None:
+                self._matched_at = time.monotonic()
+            elif time.monotonic() - self._matched_at >= self.p["ready_grace"]:
+                self._ready_pub.publish(Empty())
+                self.get_logger().info("all topics matched; recorder ready")
+                self._ready_timer.cancel()
+
+    def on_shutdown(self) -> None:
+        """Close the bag: writes the MCAP summary and metadata.yaml."""
+        if self.writer is not None:
+            self.writer.close()
+            self.writer = None
+            total = sum(self.counts.values())
+            self.get_logger().info(f"bag closed: {self.path} ({total} messages)")
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(RecorderNode, argv, name="recorder")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

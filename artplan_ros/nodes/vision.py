@@ -1,0 +1,150 @@
+"""vision: the simulated vision sensor around core.VisionSensor.
+
+At each episode start (a START EpisodeEvent paired with the map of the same
+episode stamp, `info.map_load_time`) it publishes the robot-relative
+`structure_view` (the ART input) and the step-0 `sensor_flags`; after each
+`move_result` (episode e, step k) it publishes `sensor_flags` (e, k) sensed at
+the robot's new cell. A repeated step re-sends the cached flags (the planner's
+retry), older steps and other episodes are dropped with a log line. Sensing is
+a pure function of the map and the cell, so a restarted vision node resumes
+from the latched map and event.
+"""
+
+from __future__ import annotations
+
+from artplan_ros.nodes._signals import install_early
+
+if __name__ == "__main__":
+    install_early()     # before the slow imports: a signal now still gives exit 0
+
+import sys
+
+from artplan_msgs.msg import EpisodeEvent, MoveResult, SensorFlags
+from nav_msgs.msg import OccupancyGrid
+
+from artplan_ros.convert import MAX_GRID_SIDE, grid_to_occupancy, occupancy_to_grid, reading_to_msg
+from artplan_ros.core.vision import VisionSensor
+from artplan_ros.nodes.common import (
+    QOS_LATCHED, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, run_node)
+
+#: the VisionSensor keyword arguments, declared 1:1 as parameters
+SENSOR_PARAMS = [
+    Param("near_range", 1, "near sensor loop: obstacle flag when an obstacle is within this many cells",
+          1, 64),
+    Param("far_range", 4, "far sensor loop: look-ahead in cells; free_* counts are capped at it", 1, 64),
+    Param("view_rows", 20, "rows of the robot-relative structure view (the ART input matrix n)", 1, 256),
+    Param("view_cols", 20, "columns of the structure view (m)", 1, 256),
+    Param("rows_behind", 2, "rows of the structure view behind the robot", 0, 255),
+    Param("outside", 0, "value of structure-view cells outside the map (0 free, 1 obstacle)", 0, 1),
+]
+
+
+def _stamp_key(t) -> tuple[int, int]:
+    return int(t.sec), int(t.nanosec)
+
+
+class VisionNode(ArtNode):
+    """Keeps the current episode's grid and answers each move result with sensor flags."""
+
+    PARAMS = SENSOR_PARAMS + [
+        Param("frame_id", "base_link", "frame of the structure view (robot-relative)"),
+        Param("max_grid_side", MAX_GRID_SIDE, "largest map side accepted from the map topic", 1, 4096),
+    ]
+
+    def __init__(self, stop, **kw) -> None:
+        super().__init__("vision", stop, **kw)
+        try:
+            self.sensor = VisionSensor(**{p.name: self.p[p.name] for p in SENSOR_PARAMS})
+        except ValueError as exc:
+            raise StartupError(f"vision sensor parameters rejected: {exc} "
+                               f"(near_range={self.p['near_range']}, far_range={self.p['far_range']}, "
+                               f"view_rows={self.p['view_rows']}, rows_behind={self.p['rows_behind']})") from None
+        self.maps: dict[tuple[int, int], object] = {}   # episode stamp -> grid (a few latest)
+        self.pending: EpisodeEvent | None = None
+        self.grid = None
+        self.episode: int | None = None
+        self.last_step = -1
+        self.last_flags: SensorFlags | None = None
+        self.flags_pub = self.create_publisher(SensorFlags, "sensor_flags", QOS_STEP)
+        self.view_pub = self.create_publisher(OccupancyGrid, "structure_view", QOS_LATCHED)
+        self.create_subscription(OccupancyGrid, "map", self.on_map, QOS_LATCHED)
+        self.create_subscription(EpisodeEvent, "episode_event", self.on_event, QOS_LATCHED)
+        self.create_subscription(MoveResult, "move_result", self.on_move_result, QOS_STEP)
+        self._flags = SensorFlags()
+
+    @guarded("map")
+    def on_map(self, msg: OccupancyGrid) -> None:
+        grid = occupancy_to_grid(msg, max_side=self.p["max_grid_side"])
+        self.maps[_stamp_key(msg.info.map_load_time)] = grid
+        while len(self.maps) > 4:
+            self.maps.pop(next(iter(self.maps)))
+        self._try_activate()
+
+    @guarded("episode_event")
+    def on_event(self, msg: EpisodeEvent) -> None:
+        if msg.event == EpisodeEvent.START:
+            self.pending = msg
+            self._try_activate()
+        elif msg.event == EpisodeEvent.END:
+            if msg.episode == self.episode:
+                self.episode = None
+                self.grid = None
+        else:
+            raise BadInput(f"unknown episode event kind {msg.event} (0 start, 1 end)")
+
+    def _try_activate(self) -> None:
+        ev = self.pending
+        if ev is None:
+            return
+        grid = self.maps.get(_stamp_key(ev.header.stamp))
+        if grid is None:
+            return                      # the map of this episode has not arrived yet
+        self.pending = None
+        rows, cols = grid.shape
+        if (ev.rows, ev.cols) != (rows, cols) or not (0 <= ev.start_row < rows and 0 <= ev.start_col < cols):
+            raise BadInput(f"episode {ev.episode}: start ({ev.start_row}, {ev.start_col}) or size "
+                           f"{ev.rows} x {ev.cols} does not fit the {rows} x {cols} map")
+        self.grid = grid
+        self.episode = int(ev.episode)
+        start = (int(ev.start_row), int(ev.start_col))
+        view = self.sensor.structure_view(grid, start)
+        self.view_pub.publish(grid_to_occupancy(view, frame_id=self.p["frame_id"], stamp=ev.header.stamp))
+        self.last_step = -1
+        self._publish_flags(0, start, ev.header.stamp)
+
+    def _publish_flags(self, step: int, cell: tuple[int, int], stamp) -> None:
+        msg = reading_to_msg(self.sensor.sense(self.grid, cell), self.episode, step, msg=self._flags)
+        msg.header.stamp = stamp
+        self.last_step = step
+        self.last_flags = msg
+        self.flags_pub.publish(msg)
+
+    @guarded("move_result")
+    def on_move_result(self, msg: MoveResult) -> None:
+        if self.grid is None or msg.episode != self.episode:
+            self.get_logger().warning(f"dropped move_result (episode {msg.episode}, step {msg.step}): "
+                                      f"current episode is {self.episode}")
+            return
+        if msg.step == self.last_step and self.last_flags is not None:
+            self.get_logger().info(f"re-sent sensor_flags for episode {msg.episode} step {msg.step} (retry)")
+            self.flags_pub.publish(self.last_flags)
+            return
+        if msg.step < self.last_step:
+            self.get_logger().warning(f"dropped stale move_result (episode {msg.episode}, step {msg.step}): "
+                                      f"already at step {self.last_step}")
+            return
+        if msg.step > self.last_step + 1:
+            self.get_logger().warning(f"move_result jumped from step {self.last_step} to {msg.step} "
+                                      "(missed messages or a restart); sensing at the reported cell")
+        rows, cols = self.grid.shape
+        if not (0 <= msg.row < rows and 0 <= msg.col < cols):
+            raise BadInput(f"move_result cell ({msg.row}, {msg.col}) is outside the {rows} x {cols} map")
+        self._publish_flags(int(msg.step), (int(msg.row), int(msg.col)), msg.header.stamp)
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(VisionNode, argv, name="vision")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
