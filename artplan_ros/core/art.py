@@ -1,0 +1,572 @@
+"""ART networks for the structural assignment problem (paper, sec. 3.2).
+
+- ``ShadowedART``: the paper's modified fuzzy ART with shadowed hidden layer
+  (sec. 3.2.2, steps 1-16, eqs. 3-14): CCS initiation, training, working mode.
+- ``FuzzyART``: standard fuzzy ART (Carpenter, Grossberg & Rosen 1991) on
+  complement-coded input; gives exactly the labels of artlib's FuzzyART.
+- ``ART1``: binary ART1 with fast learning (Carpenter & Grossberg 1987).
+
+All three share ``_ARTBase``: weights live in one preallocated (capacity, d)
+array grown by doubling; one compiled kernel scores every output neuron and
+learns a whole batch of samples, so a sample costs O(N * d). Readings of the
+paper are recorded in docs/readings/art.md.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .ccs import seek_cluster_centres
+from .shadow import check_shadow_params, shadow_transform
+from .types import Recognition
+
+STATE_FORMAT = "artplan_ros.art"
+STATE_VERSION = 1
+
+_FUZZY, _ART1, _SHADOWED = 0, 1, 2
+_UPDATES = ("text", "printed")
+
+
+@njit(cache=True, nogil=True)
+def _run(kind, X, start, W, wsum, counts, N, alpha, rho, beta, printed, learn,
+         labels, choices, news):
+    """Present X[start:] one by one; returns (next sample, N). Stops early when W is full.
+
+    kind 0 fuzzy ART: T = |I^w| / (alpha + |w|), match |I^w| / (d/2) >= rho,
+      w <- beta (I^w) + (1 - beta) w, new w = I (fast commit).
+    kind 1 ART1: T = L |I^w| / (L - 1 + |w|) (alpha holds L), match |I^w| / |I| >= rho,
+      w <- I^w, new w = I.
+    kind 2 shadowed ART: T = |X*^W| / |X*vW| (eqs. 6-8) is choice and match (step 11),
+      new W = X* (eq. 10), update eqs. 11-14 (printed) or w <- w + beta (x* - w) (text).
+    Sums run sequentially over the cells, as artlib's numba kernels do.
+    """
+    P, d = X.shape
+    cap = W.shape[0]
+    half = d // 2
+    for i in range(start, P):
+        x = X[i]
+        best = -1
+        best_t = -np.inf
+        top_t = 0.0
+        xnorm = 0.0
+        if kind == _ART1:
+            for j in range(d):
+                xnorm += x[j]
+        for k in range(N):                       # choice function of every output neuron
+            s_and = 0.0
+            if kind == _SHADOWED:
+                s_or = 0.0
+                for j in range(d):
+                    a = x[j]
+                    b = W[k, j]
+                    if a < b:
+                        s_and += a
+                        s_or += b
+                    else:
+                        s_and += b
+                        s_or += a
+                t = s_and / s_or if s_or > 0.0 else 1.0      # eq. 6
+                m = t                                         # step 11: T is also the match
+            else:
+                for j in range(d):
+                    a = x[j]
+                    b = W[k, j]
+                    s_and += a if a < b else b
+                if kind == _FUZZY:
+                    t = s_and / (alpha + wsum[k])
+                    m = s_and / half
+                else:
+                    t = alpha * s_and / (alpha - 1.0 + wsum[k])
+                    m = s_and / xnorm if xnorm > 0.0 else 1.0
+            if t != t:                           # NaN choice: never a candidate (artlib)
+                continue
+            if t > top_t:
+                top_t = t
+            if m >= rho and t > best_t:          # best T among resonating neurons, ties -> lower k
+                best = k
+                best_t = t
+        if best >= 0:
+            labels[i] = best
+            choices[i] = best_t
+            news[i] = False
+            if learn:
+                s = 0.0
+                for j in range(d):
+                    a = x[j]
+                    w = W[best, j]
+                    if kind == _FUZZY:
+                        w = beta * (a if a < w else w) + (1.0 - beta) * w
+                    elif kind == _ART1:
+                        w = a if a < w else w
+                    elif printed:
+                        if a < w:
+                            w = (1.0 - beta) * (w - a)           # eq. 11
+                        elif a > w and w > 0.0:
+                            w = (1.0 + beta) * (a - w)           # eq. 12
+                        elif a > w:
+                            w = beta * a                         # eq. 13
+                        # a == w: unchanged                         eq. 14
+                    else:
+                        w = w + beta * (a - w)                   # text reading of eqs. 11-14
+                    W[best, j] = w
+                    s += abs(w)
+                wsum[best] = s
+                counts[best] += 1
+        elif not learn:
+            labels[i] = -1
+            choices[i] = top_t
+            news[i] = False
+        else:
+            if N == cap:
+                return i, N
+            s = 0.0
+            for j in range(d):                   # step 12 + eq. 10: new neuron, W = input
+                W[N, j] = x[j]
+                s += abs(x[j])
+            wsum[N] = s
+            counts[N] = 1
+            labels[i] = N
+            if kind == _FUZZY:
+                choices[i] = s / (alpha + s)
+            elif kind == _ART1:
+                choices[i] = alpha * s / (alpha - 1.0 + s)
+            else:
+                choices[i] = 1.0
+            news[i] = True
+            N += 1
+    return P, N
+
+
+def _check_unit(name: str, value, low_open: bool, high_open: bool) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a number, got {value!r}")
+    v = float(value)
+    lo_ok = v > 0.0 if low_open else v >= 0.0
+    hi_ok = v < 1.0 if high_open else v <= 1.0
+    if not (lo_ok and hi_ok and math.isfinite(v)):
+        lo, hi = "(" if low_open else "[", ")" if high_open else "]"
+        raise ValueError(f"{name} must be in {lo}0, 1{hi}, got {value!r}")
+    return v
+
+
+class _ARTBase:
+    """Shared machinery: weights, counts, learn/classify/fit, save/load."""
+
+    _KIND = -1
+    _INITIAL_CAPACITY = 16
+
+    def __init__(self) -> None:
+        self._dim: int | None = None
+        self._W = np.zeros((0, 0), dtype=np.float64)
+        self._wsum = np.zeros(0, dtype=np.float64)
+        self._counts = np.zeros(0, dtype=np.int64)
+        self._N = 0
+        self.n_samples = 0
+
+    # -- subclass hooks -------------------------------------------------------------------
+    def _params(self) -> dict:
+        raise NotImplementedError
+
+    def _kernel_args(self) -> tuple[float, float, float, bool]:
+        """(alpha, rho, beta, printed) for the kernel."""
+        raise NotImplementedError
+
+    def _prepare(self, X: np.ndarray) -> np.ndarray:
+        """A batch of raw samples -> (P, d) float64 C-contiguous kernel input."""
+        raise NotImplementedError
+
+    def _weight_max(self) -> float:
+        return 1.0
+
+    # -- storage ----------------------------------------------------------------------------
+    @property
+    def n_classes(self) -> int:
+        """N, the number of output neurons (classes)."""
+        return self._N
+
+    @property
+    def weights(self) -> np.ndarray:
+        """A copy of the (N, d) weights W_k."""
+        return self._W[:self._N].copy()
+
+    @property
+    def counts(self) -> np.ndarray:
+        """How many samples each neuron has learned (a copy)."""
+        return self._counts[:self._N].copy()
+
+    def reset(self) -> None:
+        """Forget everything (N = 0); the input size is kept."""
+        self._N = 0
+        self.n_samples = 0
+        if self._dim is not None:
+            self._alloc(self._dim, self._INITIAL_CAPACITY)
+
+    def _alloc(self, d: int, cap: int) -> None:
+        W = np.zeros((cap, d), dtype=np.float64)
+        wsum = np.zeros(cap, dtype=np.float64)
+        counts = np.zeros(cap, dtype=np.int64)
+        n = self._N
+        if n:
+            W[:n] = self._W[:n]
+            wsum[:n] = self._wsum[:n]
+            counts[:n] = self._counts[:n]
+        self._W, self._wsum, self._counts = W, wsum, counts
+
+    def _check_dim(self, d: int) -> None:
+        if self._dim is None:
+            self._dim = int(d)
+            self._alloc(self._dim, self._INITIAL_CAPACITY)
+        elif d != self._dim:
+            raise ValueError(f"input has {d} values, the network was built for {self._dim}")
+
+    def _present(self, Xp: np.ndarray, learn: bool):
+        """Run the kernel over prepared samples; grows the weight array by doubling."""
+        P = Xp.shape[0]
+        self._check_dim(Xp.shape[1])
+        labels = np.empty(P, dtype=np.int64)
+        choices = np.empty(P, dtype=np.float64)
+        news = np.zeros(P, dtype=np.bool_)
+        alpha, rho, beta, printed = self._kernel_args()
+        i = 0
+        while True:
+            i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._counts, self._N,
+                              alpha, rho, beta, printed, learn, labels, choices, news)
+            if i >= P:
+                break
+            self._alloc(self._dim, 2 * self._W.shape[0])
+        if learn:
+            self.n_samples += P
+        return labels, choices, news
+
+    # -- the interface ------------------------------------------------------------------------
+    def _one(self, x, learn: bool) -> Recognition:
+        Xp = self._prepare(np.asarray(x)[None])
+        labels, choices, news = self._present(Xp, learn)
+        return Recognition(class_id=int(labels[0]), choice=float(choices[0]),
+                           new_class=bool(news[0]), n_classes=self._N, learned=learn)
+
+    def learn(self, x) -> Recognition:
+        """Working mode: choose (or create) the class of one sample and update its weights."""
+        return self._one(x, True)
+
+    def classify(self, x) -> Recognition:
+        """Inspect only: the class one sample would trigger, no update; -1 if none resonates."""
+        return self._one(x, False)
+
+    def learn_many(self, X) -> np.ndarray:
+        """learn() for each sample of a batch in order; returns the labels."""
+        return self._present(self._prepare(np.asarray(X)), True)[0]
+
+    def classify_many(self, X) -> np.ndarray:
+        """classify() for each sample of a batch (no learning); -1 where no class resonates."""
+        X = np.asarray(X)
+        if self._dim is None:
+            return np.full(X.shape[0], -1, dtype=np.int64)
+        return self._present(self._prepare(X), False)[0]
+
+    def fit(self, X) -> np.ndarray:
+        """Start from an empty network and learn every sample once, in order; returns labels."""
+        self.reset()
+        self.labels_ = self.learn_many(X)
+        return self.labels_
+
+    # -- save / load ------------------------------------------------------------------------
+    def _extra_state(self) -> dict:
+        return {}
+
+    def to_state(self) -> dict:
+        """Plain dict (versioned, no pickle): parameters, weights (N, d), counts (N,)."""
+        state = {
+            "format": STATE_FORMAT,
+            "version": STATE_VERSION,
+            "network": type(self).__name__,
+            "params": self._params(),
+            "dim": -1 if self._dim is None else int(self._dim),
+            "n_classes": int(self._N),
+            "n_samples": int(self.n_samples),
+            "weights": self._W[:self._N].copy(),
+            "counts": self._counts[:self._N].copy(),
+        }
+        state.update(self._extra_state())
+        return state
+
+    def _load_extra(self, state: dict) -> None:
+        pass
+
+    @classmethod
+    def from_state(cls, state: dict):
+        """Rebuild a network from to_state(); raises ValueError naming what is wrong."""
+        if not isinstance(state, dict):
+            raise ValueError(f"state must be a dict, got {type(state).__name__}")
+        for key in ("format", "version", "network", "params", "dim", "n_classes", "weights", "counts"):
+            if key not in state:
+                raise ValueError(f"state is missing key {key!r}")
+        if state["format"] != STATE_FORMAT:
+            raise ValueError(f"state format is {state['format']!r}, expected {STATE_FORMAT!r}")
+        if state["version"] != STATE_VERSION:
+            raise ValueError(f"state version {state['version']!r} is not supported (expected {STATE_VERSION})")
+        if state["network"] != cls.__name__:
+            raise ValueError(f"state holds a {state['network']!r}, not a {cls.__name__}")
+        if not isinstance(state["params"], dict):
+            raise ValueError("state params must be a dict")
+        try:
+            net = cls(**state["params"])
+        except TypeError as exc:
+            raise ValueError(f"state params are invalid: {exc}") from None
+        n = _state_int(state, "n_classes", 0)
+        dim = _state_int(state, "dim", -1)
+        net.n_samples = _state_int(state, "n_samples", 0) if "n_samples" in state else 0
+        W = np.asarray(state["weights"])
+        counts = np.asarray(state["counts"])
+        if W.dtype.kind not in "fiu":
+            raise ValueError(f"state weights must be numeric, got dtype {W.dtype}")
+        if counts.dtype.kind not in "iu":
+            raise ValueError(f"state counts must be integers, got dtype {counts.dtype}")
+        if n > 0 and dim < 1:
+            raise ValueError("state has classes but no input size (dim)")
+        if W.shape != (n, max(dim, 0)) and not (n == 0 and W.size == 0):
+            raise ValueError(f"state weights have shape {W.shape}, expected {(n, dim)}")
+        if counts.shape != (n,):
+            raise ValueError(f"state counts have shape {counts.shape}, expected {(n,)}")
+        if n and not np.all(np.isfinite(W)):
+            raise ValueError("state weights contain NaN or infinity")
+        wmax = net._weight_max()
+        if n and (W.min() < 0.0 or W.max() > wmax):
+            raise ValueError(f"state weights must lie in [0, {wmax}]")
+        if n and counts.min() < 1:
+            raise ValueError("state counts must be >= 1")
+        net._load_extra(state)
+        if dim >= 1:
+            net._check_dim(dim)
+            net._alloc(dim, max(net._INITIAL_CAPACITY, 1 << max(n - 1, 0).bit_length()))
+            net._W[:n] = W
+            net._counts[:n] = counts
+            net._N = n
+            for k in range(n):                       # sequential sums, as the kernel keeps them
+                net._wsum[k] = _seq_sum(net._W[k])
+        return net
+
+
+@njit(cache=True)
+def _seq_sum(w):
+    s = 0.0
+    for j in range(w.shape[0]):
+        s += abs(w[j])
+    return s
+
+
+def _state_int(state: dict, key: str, minimum: int) -> int:
+    v = state[key]
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < minimum:
+        raise ValueError(f"state {key} must be an integer >= {minimum}, got {v!r}")
+    return int(v)
+
+
+def _binary(X: np.ndarray, ndim: int, what: str) -> np.ndarray:
+    """Validate a batch of 0/1 samples with `ndim` dims per sample; returns bool."""
+    X = np.asarray(X)
+    if X.ndim != ndim + 1:
+        raise ValueError(f"{what} must have {ndim} dimension(s) per sample, got shape {X.shape[1:]}")
+    if X.dtype == np.bool_:
+        return X
+    if X.dtype.kind not in "fiu" or not np.all((X == 0) | (X == 1)):
+        raise ValueError(f"{what} must hold only 0 and 1")
+    return X.astype(bool)
+
+
+def complement_code(X: np.ndarray, lower=0.0, upper=1.0) -> np.ndarray:
+    """Min-max scale each column from [lower, upper] to [0, 1] and complement code: I = (a, 1 - a).
+
+    With lower=0, upper=1 this equals artlib's prepare_data after set_data_bounds(zeros, ones).
+    """
+    X = np.asarray(X, dtype=np.float64)
+    X = X.reshape(X.shape[0], -1) if X.ndim > 2 else np.atleast_2d(X)
+    lo = np.broadcast_to(np.asarray(lower, dtype=np.float64), X.shape[1:])
+    hi = np.broadcast_to(np.asarray(upper, dtype=np.float64), X.shape[1:])
+    rng = hi - lo
+    a = np.zeros_like(X)
+    ok = rng != 0
+    a[:, ok] = (X[:, ok] - lo[ok]) / rng[ok]
+    return np.hstack([a, 1.0 - a])
+
+
+class FuzzyART(_ARTBase):
+    """Standard fuzzy ART (Carpenter, Grossberg & Rosen 1991) on complement-coded input.
+
+    T_j = |I ^ w_j| / (alpha + |w_j|); resonance if |I ^ w_j| / |I| >= rho, tried in
+    descending T (ties to the lower index); w_j <- beta (I ^ w_j) + (1 - beta) w_j;
+    a new category starts at w = I whatever beta is (as artlib). Input rows must be
+    complement coded in [0, 1] (see ``complement_code``).
+    """
+
+    _KIND = _FUZZY
+
+    def __init__(self, rho: float = 0.75, alpha: float = 1e-3, beta: float = 1.0):
+        super().__init__()
+        self.rho = _check_unit("rho", rho, False, False)
+        if isinstance(alpha, bool) or not isinstance(alpha, (int, float, np.integer, np.floating)) \
+                or not (float(alpha) >= 0.0 and math.isfinite(float(alpha))):
+            raise ValueError(f"alpha must be a number >= 0, got {alpha!r}")
+        self.alpha = float(alpha)
+        self.beta = _check_unit("beta", beta, True, False)
+
+    def _params(self) -> dict:
+        return {"rho": self.rho, "alpha": self.alpha, "beta": self.beta}
+
+    def _kernel_args(self):
+        return self.alpha, self.rho, self.beta, False
+
+    @staticmethod
+    def prepare_data(X) -> np.ndarray:
+        """Grids or vectors in [0, 1] -> complement-coded rows (artlib with bounds 0 and 1)."""
+        return complement_code(X)
+
+    def _prepare(self, X: np.ndarray) -> np.ndarray:
+        if X.ndim != 2:
+            raise ValueError(f"FuzzyART takes prepared (P, d) rows, got shape {X.shape}")
+        X = np.ascontiguousarray(X, dtype=np.float64)
+        d = X.shape[1]
+        if d == 0 or d % 2:
+            raise ValueError(f"complement-coded input needs an even, non-zero length, got {d}")
+        if not np.all((X >= 0.0) & (X <= 1.0)):
+            raise ValueError("fuzzy ART input must lie in [0, 1] (use complement_code)")
+        if not np.all(np.abs(X.sum(axis=1) - d / 2) <= 0.01):
+            raise ValueError("fuzzy ART input is not complement coded (use complement_code)")
+        return X
+
+
+class ART1(_ARTBase):
+    """ART1 with fast learning (Carpenter & Grossberg 1987) on binary vectors or grids.
+
+    T_j = L |I ^ w_j| / (L - 1 + |w_j|); resonance if |I ^ w_j| / |I| >= rho (best T
+    first, ties to the lower index); w_j <- I ^ w_j; a new category starts at w = I.
+    """
+
+    _KIND = _ART1
+
+    def __init__(self, rho: float = 0.7, L: float = 2.0):
+        super().__init__()
+        self.rho = _check_unit("rho", rho, False, False)
+        if isinstance(L, bool) or not isinstance(L, (int, float, np.integer, np.floating)) \
+                or not (float(L) > 1.0 and math.isfinite(float(L))):
+            raise ValueError(f"L must be a number > 1, got {L!r}")
+        self.L = float(L)
+
+    def _params(self) -> dict:
+        return {"rho": self.rho, "L": self.L}
+
+    def _kernel_args(self):
+        return self.L, self.rho, 1.0, False
+
+    def _prepare(self, X: np.ndarray) -> np.ndarray:
+        X = np.asarray(X)
+        if X.ndim < 2:
+            raise ValueError(f"ART1 takes a batch of binary samples, got shape {X.shape}")
+        flat = X.reshape(X.shape[0], -1)
+        return np.ascontiguousarray(_binary(flat, 1, "ART1 input"), dtype=np.float64)
+
+
+class ShadowedART(_ARTBase):
+    """The modified fuzzy ART with shadowed hidden layer (paper, sec. 3.2.2).
+
+    Input: (n, m) binary work-space matrices X (1 = obstacle). The hidden layer
+    maps X -> X* (shadow_transform, step 4); T_k = |X* ^ W_k| / |X* v W_k| (eqs.
+    6-8) is both choice and match: the best neuron (eq. 9) is triggered if
+    T >= rho (step 11), else a new neuron is made (step 12) with W = X* (eq. 10);
+    a triggered neuron learns (eqs. 11-14; update="text" moves W toward X* at
+    rate beta, update="printed" applies eqs. 11-13 as printed). ``fit`` runs the
+    initiation (CCS, eqs. 3-5, at most c_max centres) and the training phase;
+    ``learn`` is the working mode, which keeps learning and may create classes.
+    """
+
+    _KIND = _SHADOWED
+
+    def __init__(self, rho: float = 0.5, beta: float = 0.1, c_max: int = 24,
+                 shadow_depth: int = 2, shadow_decay: float = 0.5, first_centre: str = "min",
+                 update: str = "text", shadow_metric: str = "chessboard"):
+        super().__init__()
+        self.rho = _check_unit("rho", rho, False, False)            # similarity coefficient
+        self.beta = _check_unit("beta", beta, True, False)          # learning rate
+        if isinstance(c_max, bool) or not isinstance(c_max, (int, np.integer)) or c_max < 1:
+            raise ValueError(f"c_max must be an integer >= 1, got {c_max!r}")
+        self.c_max = int(c_max)                                     # C_max, step 1
+        check_shadow_params(shadow_depth, shadow_decay, shadow_metric)
+        self.shadow_depth = int(shadow_depth)
+        self.shadow_decay = float(shadow_decay)
+        self.shadow_metric = str(shadow_metric)
+        if first_centre not in ("min", "max"):
+            raise ValueError(f"first_centre must be 'min' or 'max', got {first_centre!r}")
+        self.first_centre = first_centre
+        if update not in _UPDATES:
+            raise ValueError(f"update must be one of {_UPDATES}, got {update!r}")
+        self.update = update
+        self.input_shape: tuple[int, int] | None = None
+        self.centres_ = np.zeros(0, dtype=np.int64)
+
+    def _params(self) -> dict:
+        return {"rho": self.rho, "beta": self.beta, "c_max": self.c_max,
+                "shadow_depth": self.shadow_depth, "shadow_decay": self.shadow_decay,
+                "first_centre": self.first_centre, "update": self.update,
+                "shadow_metric": self.shadow_metric}
+
+    def _kernel_args(self):
+        return 0.0, self.rho, self.beta, self.update == "printed"
+
+    def _weight_max(self) -> float:
+        return 1.0 + self.beta if self.update == "printed" else 1.0
+
+    def shadow(self, X) -> np.ndarray:
+        """X -> X* with this network's depth, decay and metric (step 4)."""
+        return shadow_transform(X, self.shadow_depth, self.shadow_decay, self.shadow_metric)
+
+    def _binary_maps(self, X: np.ndarray) -> np.ndarray:
+        Xb = _binary(X, 2, "ShadowedART input")
+        shape = tuple(int(s) for s in Xb.shape[1:])
+        if self.input_shape is None:
+            self.input_shape = shape
+        elif shape != self.input_shape:
+            raise ValueError(f"input matrices are {shape}, the network was built for {self.input_shape}")
+        return Xb
+
+    def _prepare(self, X: np.ndarray) -> np.ndarray:
+        Xb = self._binary_maps(X)
+        return np.ascontiguousarray(self.shadow(Xb).reshape(Xb.shape[0], -1))
+
+    def fit(self, X) -> np.ndarray:
+        """The initiation and training phases in batch; returns each sample's label.
+
+        Steps 2-6: CCS picks at most c_max centres (order-free); steps 7-14: the
+        centres are presented first; steps 8-15: then every sample in the given
+        order. The label of a sample is the class it triggered in that pass.
+        """
+        Xb = self._binary_maps(np.asarray(X))
+        self.reset()
+        P = Xb.shape[0]
+        Xs = np.ascontiguousarray(self.shadow(Xb).reshape(P, -1))   # step 4
+        if P == 0:
+            self.labels_ = np.zeros(0, dtype=np.int64)
+            return self.labels_
+        self.centres_ = seek_cluster_centres(Xb, Xs, self.c_max, self.first_centre)  # steps 3-6
+        self._present(np.ascontiguousarray(Xs[self.centres_]), True)                  # step 7
+        self.labels_ = self._present(Xs, True)[0]                                      # step 8
+        return self.labels_
+
+    def _extra_state(self) -> dict:
+        return {"input_shape": [] if self.input_shape is None else list(self.input_shape)}
+
+    def _load_extra(self, state: dict) -> None:
+        shape = state.get("input_shape", [])
+        if not isinstance(shape, (list, tuple)) or len(shape) not in (0, 2) \
+                or not all(isinstance(s, (int, np.integer)) and not isinstance(s, bool) and s >= 1
+                           for s in shape):
+            raise ValueError(f"state input_shape must be [] or [n, m], got {shape!r}")
+        dim = state["dim"]
+        if shape:
+            if int(shape[0]) * int(shape[1]) != dim:
+                raise ValueError(f"state input_shape {list(shape)} does not match dim {dim}")
+            self.input_shape = (int(shape[0]), int(shape[1]))
+        elif dim != -1:
+            raise ValueError("state has an input size (dim) but no input_shape")
