@@ -44,14 +44,14 @@ def plot_phase(episodes: Sequence[dict], path: str | Path, title: str) -> Path:
               label="output neurons N")
     ax_n.set_ylabel("number of output neurons N", color="tab:red")
     ax_n.tick_params(axis="y", labelcolor="tab:red")
-    if n:
-        ax_n.set_ylim(0, max(n) * 1.15 + 1)
     new = [(xi, ni) for xi, ni, e in zip(x, n, eps) if e["new_class"]]
     if new:
         ax_n.plot(*zip(*new), linestyle="none", marker="^", color="tab:red", markersize=5,
                   label="new class")
-    if k:
-        ax_k.set_ylim(0, max(max(k) * 1.15, 1.0))
+    if k:   # one scale on both axes: k ~ N when every class is solved as well as on average
+        top = max(max(k), max(n), 1.0) * 1.15
+        ax_k.set_ylim(0, top)
+        ax_n.set_ylim(0, top)
     if x:
         ax_k.set_xlim(0.5, max(x) + 0.5)
     lines = ax_k.get_legend_handles_labels()
