@@ -248,7 +248,10 @@ def _check_art(art: Any) -> int:
     except (ValueError, TypeError, KeyError, IndexError, AttributeError, OverflowError) as exc:
         raise KnowledgeFileError(f"experience.art: not a valid ART network "
                                  f"({type(exc).__name__}: {exc})"[:500]) from None
-    diff = first_difference(art, normalize_state(again, "experience.art"), "experience.art")
+    # keys the network added since the file was written (new parameters with defaults) are fine;
+    # a key of the file the network does not know, or a value it would change, is not
+    diff = first_difference(art, normalize_state(again, "experience.art"), "experience.art",
+                            extra_ok=True)
     if diff is not None:
         raise KnowledgeFileError(f"experience.art: inconsistent network: {diff}"[:500])
     return n
@@ -466,8 +469,10 @@ def load_knowledge_or_new(path: str | Path | None, factory):
 # comparing states (tests, the kill loop)
 
 
-def first_difference(a: Any, b: Any, where: str = "state") -> str | None:
-    """None if two states are exactly equal (arrays: same dtype, shape, bytes), else where they differ."""
+def first_difference(a: Any, b: Any, where: str = "state", extra_ok: bool = False) -> str | None:
+    """None if two states are exactly equal (arrays: same dtype, shape, bytes), else where they differ.
+
+    extra_ok: mappings of `b` may have keys `a` lacks (a newer writer's defaults)."""
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         if not (isinstance(a, np.ndarray) and isinstance(b, np.ndarray)):
             return f"{where}: array vs {type(b if isinstance(a, np.ndarray) else a).__name__}"
@@ -477,10 +482,10 @@ def first_difference(a: Any, b: Any, where: str = "state") -> str | None:
             return f"{where}: array values differ"
         return None
     if isinstance(a, dict) and isinstance(b, dict):
-        if set(a) != set(b):
-            return f"{where}: keys {sorted(set(a) ^ set(b))} differ"
+        if (not set(a) <= set(b)) if extra_ok else set(a) != set(b):
+            return f"{where}: keys {sorted((set(a) - set(b)) if extra_ok else set(a) ^ set(b))} differ"
         for k in a:
-            d = first_difference(a[k], b[k], f"{where}.{k}")
+            d = first_difference(a[k], b[k], f"{where}.{k}", extra_ok)
             if d:
                 return d
         return None
@@ -488,7 +493,7 @@ def first_difference(a: Any, b: Any, where: str = "state") -> str | None:
         if len(a) != len(b):
             return f"{where}: length {len(a)} vs {len(b)}"
         for i, (x, y) in enumerate(zip(a, b)):
-            d = first_difference(x, y, f"{where}[{i}]")
+            d = first_difference(x, y, f"{where}[{i}]", extra_ok)
             if d:
                 return d
         return None

@@ -271,3 +271,16 @@ def test_stale_temp_of_a_dead_process_is_removed_but_a_live_ones_kept(tmp_path):
     live.write_text("in flight")
     save_state(tmp_path / "k.json", _state())
     assert not dead.exists() and live.exists()
+
+
+def test_file_without_a_newer_art_parameter_loads_with_its_default():
+    """An older file lacking a parameter the network gained since still loads (same ART state version)."""
+    doc = _doc()
+    params = doc["experience"]["art"]["params"]
+    name = sorted(params)[-1]
+    del params[name]
+    state = decode_state(_resealed(doc), source="k.json")
+    assert name not in state["art"]["params"]
+    doc = _doc()
+    doc["experience"]["art"]["params"]["no_such_param"] = 1
+    _refused(_resealed(doc), "experience.art", "no_such_param")
