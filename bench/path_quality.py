@@ -36,9 +36,16 @@ FAMILIES = ("identical", "shifted", "moved")
 SHAPES = ("wall", "offset_wall", "cup", "lshape", "staggered")
 
 
+_SHORTEST: dict = {}
+
+
 def shortest(grid, start, goal) -> int:
-    """BFS shortest 4-connected path length (the limit)."""
-    return shortest_path_length(grid, tuple(start), tuple(goal))
+    """BFS shortest 4-connected path length (the limit); memoised per world."""
+    g = np.asarray(grid, dtype=bool)
+    key = (g.shape, g.tobytes(), tuple(start), tuple(goal))
+    if key not in _SHORTEST:
+        _SHORTEST[key] = shortest_path_length(g, tuple(start), tuple(goal))
+    return _SHORTEST[key]
 
 
 @dataclass(frozen=True)

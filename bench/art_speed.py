@@ -1,0 +1,180 @@
+"""ART throughput: our ShadowedART and FuzzyART vs every FuzzyART backend of artlib, one run.
+
+Inputs (seeded): the 134 training grids of 20x20 (core.generator) and 2,000
+random 64x64 grids of rectangles; rho in {0.5, 0.7, 0.9}, beta in {1.0, 0.1}.
+A contender's time is one whole fit over the grids in the given order (best
+of several runs; the contenders alternate within each round). Fuzzy ART
+contenders all fit the same complement-coded array (artlib's preparation with
+the data bounds fixed at 0 and 1, which is ``FuzzyART.prepare_data``); the
+shadowed ART fits the raw binary grids, so its shadow transform and CCS
+initiation are inside its time. Our fuzzy ART's labels must equal artlib's in
+every configuration. Run ``python -m bench.art_speed [--quick]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import warnings
+
+import numpy as np
+
+from bench.common import interleaved_best, md_table, report, verdict
+
+RHOS = (0.5, 0.7, 0.9)
+BETAS = (1.0, 0.1)
+ALPHA = 1e-3
+
+
+def grids_20(seed: int | None = None) -> np.ndarray:
+    """The 134 training grids (20x20) of the default set."""
+    from artplan_ros.core.generator import generate_training_set
+    sets = generate_training_set() if seed is None else generate_training_set(seed)
+    return np.array([s.grid for s in sets], dtype=np.uint8)
+
+
+def grids_random(count: int, size: int, seed: int = 64) -> np.ndarray:
+    """`count` seeded size x size grids, each 2-6 rectangles (structure-view-like density)."""
+    rng = random.Random(seed)
+    out = np.zeros((count, size, size), dtype=np.uint8)
+    s = size / 20.0
+    for g in out:
+        for _ in range(rng.randint(2, 6)):
+            h, w = rng.randint(1, max(1, round(3 * s))), rng.randint(2, max(2, round(8 * s)))
+            r, c = rng.randint(0, size - h), rng.randint(0, size - w)
+            g[r:r + h, c:c + w] = 1
+    return out
+
+
+def artlib_backends() -> tuple[dict, list[str]]:
+    """Every FuzzyART (clustering) backend artlib offers here: name -> factory(rho, beta)."""
+    import artlib
+    out, notes = {}, []
+    out["artlib python (numba)"] = lambda rho, beta: artlib.FuzzyART(rho=rho, alpha=ALPHA,
+                                                                      beta=beta)
+    try:
+        from artlib.optimized.backends.cpp.FuzzyART import FuzzyART as CppFuzzyART
+        out["artlib c++"] = lambda rho, beta: CppFuzzyART(rho=rho, alpha=ALPHA, beta=beta)
+    except ImportError as exc:  # pragma: no cover - depends on the wheel
+        notes.append(f"artlib c++ backend unavailable: {exc}")
+    try:
+        import torch  # noqa: F401
+        notes.append("torch is installed, but artlib's torch backend exists only for "
+                     "FuzzyARTMAP (supervised), not for FuzzyART clustering")
+    except ImportError:
+        notes.append("artlib's torch backend: PyTorch is not installed (and artlib offers it "
+                     "only for FuzzyARTMAP, supervised); not measured")
+    return out, notes
+
+
+def _artlib_fit(factory, rho, beta, Xp):
+    def run():
+        m = factory(rho, beta)
+        m.set_data_bounds(np.zeros(Xp.shape[1] // 2), np.ones(Xp.shape[1] // 2))
+        m.fit(Xp)
+        return np.asarray(m.labels_, dtype=np.int64)
+    return run
+
+
+def blas_info() -> str:
+    try:
+        from threadpoolctl import threadpool_info
+        return "; ".join(f"{i.get('internal_api')} {i.get('version')} "
+                         f"{i.get('architecture', '')} threads={i.get('num_threads')}"
+                         for i in threadpool_info())
+    except Exception as exc:  # noqa: BLE001
+        return f"threadpoolctl unavailable ({exc})"
+
+
+def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
+    from artplan_ros.core.art import FuzzyART, ShadowedART
+
+    repeats = repeats or 2
+    n64 = 300 if quick else 2000
+    datasets = [("134 x 20x20", grids_20()), (f"{n64} x 64x64", grids_random(n64, 64))]
+    backends, notes = artlib_backends()
+    warnings.filterwarnings("ignore")
+    # warm up every compiled kernel on a tiny input
+    tiny = datasets[0][1][:4]
+    tp = FuzzyART.prepare_data(tiny.reshape(4, -1))
+    FuzzyART(rho=0.5, beta=1.0, alpha=ALPHA).fit(tp)
+    ShadowedART(rho=0.5, beta=0.1).fit(tiny)
+    for f in backends.values():
+        _artlib_fit(f, 0.5, 1.0, tp)()
+
+    rows, target_rows, results = [], [], {}
+    all_equal = True
+    for dname, grids in datasets:
+        P = grids.shape[0]
+        Xp = FuzzyART.prepare_data(grids.reshape(P, -1))
+        for rho in RHOS:
+            for beta in BETAS:
+                cont = [("ours fuzzy", lambda: FuzzyART(rho=rho, beta=beta, alpha=ALPHA).fit(Xp)),
+                        ("ours shadowed", lambda: ShadowedART(rho=rho, beta=beta).fit(grids))]
+                slow = []
+                for name, f in backends.items():
+                    if "python" in name and quick and P > 200:
+                        slow.append(name)          # too slow for the quick mode
+                        continue
+                    cont.append((name, _artlib_fit(f, rho, beta, Xp)))
+                best = interleaved_best(cont, 4 * repeats if P <= 200 else repeats)
+                rate = {k: P / v[0] for k, v in best.items()}
+                lab = {k: np.asarray(v[1]) for k, v in best.items()}
+                ours = lab["ours fuzzy"]
+                eq = {k: bool(np.array_equal(ours, lab[k])) for k in backends if k in lab}
+                all_equal &= all(eq.values())
+                art_rates = {k: rate[k] for k in backends if k in rate}
+                fastest = max(art_rates, key=art_rates.get)
+                r_f = rate["ours fuzzy"] / art_rates[fastest]
+                r_s = rate["ours shadowed"] / art_rates[fastest]
+                results[(dname, rho, beta)] = {"rates": rate, "equal": eq, "fastest": fastest,
+                                               "fuzzy_ratio": r_f, "shadow_ratio": r_s}
+                rows.append([dname, rho, beta, f"{rate['ours fuzzy']:,.0f}",
+                             f"{rate['ours shadowed']:,.0f}"]
+                            + [f"{rate[k]:,.0f}" if k in rate else "skipped (quick)"
+                               for k in backends]
+                            + [f"{r_f:.2f}x", f"{r_s:.2f}x",
+                               f"{int(ours.max()) + 1} / " + "/".join(
+                                   str(int(lab[k].max()) + 1) for k in backends if k in lab),
+                               "yes" if all(eq.values()) else
+                               "NO: " + ",".join(k for k, v in eq.items() if not v)])
+    fr = [v["fuzzy_ratio"] for v in results.values()]
+    sr = [v["shadow_ratio"] for v in results.values()]
+    target_rows = [
+        ["our FuzzyART >= artlib's fastest backend (every configuration)",
+         f"min {min(fr):.2f}x, median {float(np.median(fr)):.2f}x, max {max(fr):.2f}x",
+         verdict(min(fr) >= 1.0)],
+        ["our ShadowedART (shadow transform + CCS included) >= 0.5x artlib's fastest",
+         f"min {min(sr):.2f}x, median {float(np.median(sr)):.2f}x, max {max(sr):.2f}x",
+         verdict(min(sr) >= 0.5)],
+        ["our FuzzyART labels == artlib's labels (every configuration, every backend run)",
+         "all equal" if all_equal else "differences, see table", verdict(all_equal)],
+    ]
+    head = (["grids", "rho", "beta", "ours fuzzy /s", "ours shadowed /s"]
+            + [f"{k} /s" for k in backends]
+            + ["fuzzy / fastest artlib", "shadowed / fastest artlib",
+               "classes ours / artlib", "labels equal"])
+    body = "\n".join([
+        f"Samples per second of one whole fit (best of {repeats} interleaved runs on 64x64, "
+        f"{4 * repeats} on 20x20); alpha = {ALPHA}. "
+        + ("Quick mode: 300 of the 2,000 64x64 grids, artlib's python backend on the 20x20 "
+           "set only. " if quick else "")
+        + "Backends: " + ", ".join(backends) + ". " + " ".join(notes)
+        + f" BLAS: {blas_info()}.", "",
+        md_table(head, rows), "", md_table(["target", "measured", "verdict"], target_rows)])
+    report("ART speed: ours vs artlib FuzzyART", body, "bench.art_speed", write)
+    return results
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--repeats", type=int)
+    ap.add_argument("--no-write", action="store_true")
+    a = ap.parse_args(argv)
+    run(a.quick, a.repeats, not a.no_write)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,327 @@
+"""Graph speed: lock-step steps/s and per-step latency through the node graph vs a bare
+three-process rclpy relay ring of the same messages (the transport ceiling), in one run.
+
+The ring is planner -> ``move`` (artplan_msgs/Move) -> world -> ``move_result``
+(MoveResult) -> vision -> ``sensor_flags`` (SensorFlags) -> planner: the graph's
+topics, message types and QoS, with nothing but relaying in the three
+processes. The same passive probe (a subscriber in this process) timestamps
+every ``sensor_flags`` message in both, so both are measured the same way: a
+step is the interval between consecutive flags of one episode. Ring and graph
+runs alternate; the best run of each counts. Also the wall time of the default
+``artplan experiment`` with each engine. Run ``python -m bench.graph_speed [--quick]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import fcntl
+import json
+import os
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+from bench.common import REPO, md_table, report, verdict
+
+_LOCK_DIR = Path(os.environ.get("ARTPLAN_DOMAIN_LOCKS", "/tmp/artplan-domain-locks"))
+_DOMAIN_IDS = [*range(1, 102), *range(215, 233)]
+
+
+def allocate_domain() -> tuple[int, object]:
+    """A ROS_DOMAIN_ID no test or benchmark holds (same flock files as the test suite)."""
+    _LOCK_DIR.mkdir(parents=True, exist_ok=True)
+    start = (os.getpid() * 13) % len(_DOMAIN_IDS)
+    for i in range(len(_DOMAIN_IDS)):
+        d = _DOMAIN_IDS[(start + i) % len(_DOMAIN_IDS)]
+        fh = open(_LOCK_DIR / f"{d}.lock", "w")
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.close()
+            continue
+        return d, fh
+    raise RuntimeError("no free ROS_DOMAIN_ID")
+
+
+# --- the bare ring -----------------------------------------------------------------------
+def ring_node(role: str, steps: int, warmup: int) -> int:
+    """One process of the ring. role: planner (drives and times), world or vision (relay)."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from artplan_msgs.msg import Move, MoveResult, SensorFlags
+    from artplan_ros.nodes.common import QOS_STEP
+
+    rclpy.init()
+    node = rclpy.create_node(f"ring_{role}")
+    ex = SingleThreadedExecutor()
+    ex.add_node(node)
+    if role == "world":
+        pub = node.create_publisher(MoveResult, "move_result", QOS_STEP)
+        out = MoveResult()
+        out.header.frame_id = "map"
+
+        def on_move(m):
+            out.episode, out.step, out.direction = m.episode, m.step, m.direction
+            out.requested = out.moved = m.distance
+            out.row, out.col = 10, 10
+            pub.publish(out)
+        node.create_subscription(Move, "move", on_move, QOS_STEP)
+    elif role == "vision":
+        pub = node.create_publisher(SensorFlags, "sensor_flags", QOS_STEP)
+        out = SensorFlags()
+        out.header.frame_id = "map"
+        out.near_range, out.far_range = 1, 4
+
+        def on_result(m):
+            out.episode, out.step, out.row, out.col = m.episode, m.step, m.row, m.col
+            out.free_front = out.free_left = out.free_right = out.free_back = 3
+            pub.publish(out)
+        node.create_subscription(MoveResult, "move_result", on_result, QOS_STEP)
+    if role != "planner":
+        signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt))
+        try:
+            ex.spin()
+        except (KeyboardInterrupt, Exception):  # noqa: BLE001 - shutdown
+            pass
+        return 0
+
+    pub = node.create_publisher(Move, "move", QOS_STEP)
+    got = {"step": -1}
+    node.create_subscription(SensorFlags, "sensor_flags",
+                             lambda m: got.__setitem__("step", m.step), QOS_STEP)
+    deadline = time.monotonic() + 60
+    while not (pub.get_subscription_count() > 0) and time.monotonic() < deadline:
+        ex.spin_once(timeout_sec=0.05)
+    msg = Move()
+    msg.header.frame_id = "map"
+    msg.distance = 1
+    rtts = []
+    step = 0
+    ok_in_row = 0
+    while ok_in_row < warmup and time.monotonic() < deadline:   # discovery of the whole ring
+        step += 1
+        msg.step = step
+        pub.publish(msg)
+        t_end = time.monotonic() + 0.5
+        while got["step"] != step and time.monotonic() < t_end:
+            ex.spin_once(timeout_sec=0.05)
+        ok_in_row = ok_in_row + 1 if got["step"] == step else 0
+    msg.episode = 1
+    for _ in range(steps):
+        step += 1
+        msg.step = step
+        t0 = time.perf_counter()
+        pub.publish(msg)
+        while got["step"] != step:
+            ex.spin_once(timeout_sec=1.0)
+        rtts.append(time.perf_counter() - t0)
+    print(json.dumps({"rtts": rtts}), flush=True)
+    node.destroy_node()
+    rclpy.shutdown()
+    return 0
+
+
+class Probe:
+    """Passive sensor_flags subscriber in this process: (time, episode, step) of every message."""
+
+    def __init__(self, domain: int):
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+        from artplan_msgs.msg import SensorFlags
+        from artplan_ros.nodes.common import QOS_STEP
+
+        self.ctx = Context()
+        rclpy.init(context=self.ctx, domain_id=domain)
+        self.node = rclpy.create_node("bench_probe", context=self.ctx)
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.ex.add_node(self.node)
+        self.stamps: list[tuple[float, int, int]] = []
+        self.node.create_subscription(
+            SensorFlags, "sensor_flags",
+            lambda m: self.stamps.append((time.perf_counter(), m.episode, m.step)), QOS_STEP)
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _spin(self):
+        while not self.stop.is_set():
+            self.ex.spin_once(timeout_sec=0.05)
+
+    def close(self) -> list[tuple[float, int, int]]:
+        self.stop.set()
+        self.thread.join(5)
+        self.node.destroy_node()
+        self.ctx.shutdown()
+        return self.stamps
+
+
+def step_intervals(stamps) -> tuple[list[float], float]:
+    """Intervals between consecutive flags of one episode (step k-1 -> k), and the overall span."""
+    iv = [b[0] - a[0] for a, b in zip(stamps, stamps[1:]) if b[1] == a[1] and b[2] == a[2] + 1]
+    span = stamps[-1][0] - stamps[0][0] if len(stamps) > 1 else float("nan")
+    return iv, span
+
+
+def _env(domain: int) -> dict:
+    env = dict(os.environ)
+    env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+               PYTHONUNBUFFERED="1")
+    env["PYTHONPATH"] = str(REPO) + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
+def run_ring(steps: int, domain: int) -> dict:
+    """The three ring processes once; returns the driver's RTTs and the probe's intervals."""
+    env = _env(domain)
+    probe = Probe(domain)
+    cmd = [sys.executable, "-m", "bench.graph_speed", "--ring-node"]
+    relays = [subprocess.Popen(cmd + [r], env=env, stdin=subprocess.DEVNULL, cwd=REPO)
+              for r in ("world", "vision")]
+    try:
+        drv = subprocess.run(cmd + ["planner", "--steps", str(steps)], env=env, cwd=REPO,
+                             stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=300)
+    finally:
+        for p in relays:
+            p.send_signal(signal.SIGTERM)
+        for p in relays:
+            try:
+                p.wait(10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+        stamps = probe.close()
+    if drv.returncode != 0:
+        raise RuntimeError(f"ring driver failed: {drv.stderr[-2000:]}")
+    line = [ln for ln in drv.stdout.splitlines() if ln.startswith("{")][-1]
+    rtts = json.loads(line)["rtts"]
+    iv, _ = step_intervals([s for s in stamps if s[1] == 1])
+    return {"rtts": rtts, "intervals": iv}
+
+
+def run_graph_once(scenarios: Path, domain: int, out_dir: Path) -> dict:
+    """The product's graph (run_graph) on a scenario file, with the probe on sensor_flags."""
+    from artplan_ros.graph import run_graph
+
+    probe = Probe(domain)
+    t0 = time.perf_counter()
+    try:
+        results = run_graph(scenarios, seed=1, out_dir=out_dir, domain_id=domain, timeout=900,
+                            env=_env(domain))
+    finally:
+        stamps = probe.close()
+    wall = time.perf_counter() - t0
+    iv, span = step_intervals(stamps)
+    steps = sum(r.moves for r in results)
+    return {"intervals": iv, "span": span, "wall": wall, "steps": steps,
+            "episodes": len(results), "flags": len(stamps)}
+
+
+def run_experiment_cli(engine: str, out_dir: Path) -> float:
+    """Wall time of the default `artplan experiment --engine ENGINE` (a fresh process)."""
+    cmd = [sys.executable, "-m", "artplan_ros", "experiment", "--engine", engine,
+           "--out", str(out_dir)]
+    t0 = time.perf_counter()
+    p = subprocess.run(cmd, cwd=REPO, stdin=subprocess.DEVNULL, capture_output=True, text=True,
+                       timeout=1200)
+    wall = time.perf_counter() - t0
+    if p.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed ({p.returncode}): {p.stderr[-2000:]}")
+    return wall
+
+
+def _pct(xs, q):
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, int(q * len(xs)))] if xs else float("nan")
+
+
+def run(quick: bool, repeats: int | None = None, write: bool = True,
+        experiment: bool = True) -> dict:
+    repeats = repeats or (2 if quick else 3)
+    steps = 1000 if quick else 3000
+    scen = REPO / "config" / "scenarios" / ("random.yaml" if quick else "training.yaml")
+    domain, lock = allocate_domain()
+    rings, graphs = [], []
+    tmp = Path(tempfile.mkdtemp(prefix="bench-graph-"))
+    for r in range(repeats):
+        order = ("ring", "graph") if r % 2 == 0 else ("graph", "ring")
+        for what in order:
+            if what == "ring":
+                rings.append(run_ring(steps, domain))
+            else:
+                graphs.append(run_graph_once(scen, domain, tmp / f"g{r}"))
+    exp = {}
+    if experiment:
+        for r in range(1 if quick else 2):
+            for eng in (("graph", "inprocess") if r % 2 == 0 else ("inprocess", "graph")):
+                w = run_experiment_cli(eng, tmp / f"exp-{eng}-{r}")
+                exp[eng] = min(exp.get(eng, w), w)
+    lock.close()
+
+    def rate(iv):
+        return 1.0 / statistics.fmean(iv) if iv else float("nan")
+    best_ring = max(rings, key=lambda x: rate(x["intervals"]))
+    best_graph = max(graphs, key=lambda x: rate(x["intervals"]))
+    ring_rate, graph_rate = rate(best_ring["intervals"]), rate(best_graph["intervals"])
+    ring_rtt_rate = 1.0 / statistics.fmean(best_ring["rtts"])
+    overall = best_graph["steps"] / best_graph["span"]
+    ms = lambda v: v * 1e3  # noqa: E731
+    rows = [
+        ["bare ring (3 processes, same msgs/QoS)", f"{ring_rate:.0f}", f"{ring_rtt_rate:.0f}",
+         f"{ms(_pct(best_ring['intervals'], .5)):.2f}", f"{ms(_pct(best_ring['intervals'], .99)):.2f}",
+         len(best_ring["intervals"]), "-"],
+        ["our graph, steps within episodes", f"{graph_rate:.0f}", "-",
+         f"{ms(_pct(best_graph['intervals'], .5)):.2f}", f"{ms(_pct(best_graph['intervals'], .99)):.2f}",
+         len(best_graph["intervals"]), f"{best_graph['episodes']} episodes, {scen.name}"],
+        ["our graph, all steps / flags span (incl. episode start, classify, commit)",
+         f"{overall:.0f}", "-", "-", "-", best_graph["steps"],
+         f"run_graph wall {best_graph['wall']:.1f} s"],
+    ]
+    ratio = graph_rate / ring_rate
+    ratio_all = overall / ring_rate
+    targets = [["graph lock-step rate >= 80% of the bare ring", f"{100 * ratio:.0f}%",
+                verdict(ratio >= 0.8)],
+               ["graph rate incl. episode overhead vs ring", f"{100 * ratio_all:.0f}%",
+                verdict(ratio_all >= 0.8)]]
+    if exp:
+        targets.append(["default `artplan experiment` over the graph < 60 s",
+                        f"{exp['graph']:.1f} s", verdict(exp["graph"] < 60)])
+        targets.append(["default `artplan experiment` in process (reference)",
+                        f"{exp['inprocess']:.1f} s (graph / inprocess = "
+                        f"{exp['graph'] / exp['inprocess']:.1f}x)", "reference"])
+    body = "\n".join([
+        f"Best of {repeats} alternating runs each; ring {steps} round trips; the probe "
+        "(a passive `sensor_flags` subscriber in the benchmark process) times both the same way. "
+        "Steps/s = 1 / mean interval between consecutive flags of one episode.", "",
+        md_table(["contender", "steps/s (probe)", "steps/s (driver RTT)", "p50 ms", "p99 ms",
+                  "steps timed", "notes"], rows), "",
+        md_table(["target", "measured", "verdict"], targets), "",
+        "All runs (steps/s by probe): ring " + ", ".join(f"{rate(x['intervals']):.0f}" for x in rings)
+        + "; graph " + ", ".join(f"{rate(x['intervals']):.0f}" for x in graphs)
+        + (("; experiment wall s: " + ", ".join(f"{k} {v:.1f}" for k, v in exp.items())) if exp else "")])
+    report("Graph speed: node graph vs bare rclpy ring", body, "bench.graph_speed", write)
+    return {"ring": ring_rate, "graph": graph_rate, "ratio": ratio, "experiment": exp}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--repeats", type=int)
+    ap.add_argument("--no-experiment", action="store_true", help="skip the experiment wall times")
+    ap.add_argument("--no-write", action="store_true")
+    ap.add_argument("--ring-node", metavar="ROLE", help=argparse.SUPPRESS)
+    ap.add_argument("--steps", type=int, default=1000, help=argparse.SUPPRESS)
+    a = ap.parse_args(argv)
+    if a.ring_node:
+        return ring_node(a.ring_node, a.steps, warmup=20)
+    run(a.quick, a.repeats, not a.no_write, not a.no_experiment)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,145 @@
+"""Scaling: cost per sample of the shadowed ART over grid size (20x20..256x256) and class
+count (10..1,000), and of one planning episode over map size (20x20..256x256).
+
+ART: a ShadowedART holding N classes (weights are shadowed random grids, loaded
+through ``from_state`` so building the network costs nothing) learns new samples
+one at a time in working mode (``learn``: shadow transform + choice over all N
+classes + update), as the recogniser does each episode. The growth exponents
+are fitted in log-log space and compared with O(N x n x m).
+
+Planning: one tabula-rasa episode of our in-process planner on a seeded n x n
+world whose start-goal line is blocked (bench.path_quality's worlds), with
+Bug2 timed on the same world alongside as a reference.
+Run ``python -m bench.scaling [--quick]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import random
+import time
+
+import numpy as np
+
+from bench.common import interleaved_best, md_table, report
+
+
+def _net(N: int, n: int, seed: int = 0):
+    """A ShadowedART with N classes on n x n inputs (rho high: every sample is new)."""
+    from artplan_ros.core.art import ShadowedART
+    from bench.art_speed import grids_random
+
+    base = ShadowedART(rho=0.999, beta=0.1)
+    bases = base.shadow(grids_random(min(N, 16), n, seed)).reshape(min(N, 16), -1)
+    rng = np.random.default_rng(seed)
+    W = np.empty((N, n * n))
+    for k in range(N):
+        W[k] = np.roll(bases[k % len(bases)], int(rng.integers(0, n * n)))
+    state = base.to_state()
+    state.update(dim=n * n, n_classes=N, weights=W, counts=np.ones(N, dtype=np.int64),
+                 input_shape=[n, n])
+    return ShadowedART.from_state(state)
+
+
+def art_cost(N: int, n: int, samples: int, repeats: int) -> float:
+    """Seconds per learn() of one n x n sample on a network of N classes: the median call
+    of each repeat, best repeat (robust to load spikes from other processes)."""
+    from bench.art_speed import grids_random
+    X = grids_random(samples, n, seed=999)
+    best = float("inf")
+    for _ in range(repeats):
+        net = _net(N, n)
+        ts = []
+        for x in X:
+            t0 = time.perf_counter()
+            net.learn(x)
+            ts.append(time.perf_counter() - t0)
+        best = min(best, float(np.median(ts)))
+    return best
+
+
+def slope(xs, ys) -> float:
+    """Least-squares slope of log(y) over log(x)."""
+    lx, ly = np.log(np.asarray(xs, float)), np.log(np.asarray(ys, float))
+    return float(np.polyfit(lx, ly, 1)[0])
+
+
+def episode(n: int, seed: int):
+    """(our seconds, Bug2 seconds, our path/shortest, moves) for one episode on an n x n world."""
+    from bench.baselines.bug2 import bug2
+    from bench.path_quality import make_layout, run_ours, shortest
+    s = make_layout(n, random.Random(seed)).scenario(f"s{n}")
+    shortest(s.grid, s.start, s.goal)                       # memoised: not in the timing
+    best = interleaved_best([("ours", lambda: run_ours([s], seed)[0]),
+                             ("bug2", lambda: bug2(s.grid, s.start, s.goal))], 3)
+    ep = best["ours"][1]
+    return best["ours"][0], best["bug2"][0], ep.length / shortest(s.grid, s.start, s.goal), \
+        ep.moves, ep.reached
+
+
+def run(quick: bool, write: bool = True) -> dict:
+    sizes = (20, 32, 64, 128, 256)
+    classes = (10, 100, 1000)
+    repeats = 2 if quick else 3
+    _net(10, 20).learn(np.zeros((20, 20), np.uint8))        # compile the kernel
+    rows, cost = [], {}
+    for n in sizes:
+        for N in classes:
+            if quick and n == 256 and N == 1000:
+                continue
+            samples = 20 if n * n * N < 4e6 else (5 if n * n * N < 7e7 else 2)
+            c = art_cost(N, n, samples, repeats)
+            cost[(n, N)] = c
+            rows.append([f"{n}x{n}", N, f"{c * 1e3:.3f}", f"{c / (N * n * n) * 1e9:.2f}",
+                         f"{1 / c:,.0f}"])
+    cells = [n * n for n in sizes]
+    s_cells = {N: slope(cells, [cost[(n, N)] for n in sizes]) for N in classes
+               if all((n, N) in cost for n in sizes)}
+    s_N = {n: slope(classes, [cost[(n, N)] for N in classes]) for n in sizes
+           if all((n, N) in cost for N in classes)}
+    keys = list(cost)
+    s_all = slope([N * n * n for n, N in keys], [cost[k] for k in keys])
+
+    ep_rows, ep_t = [], []
+    for n in sizes:
+        t, tb, ratio, moves, ok = episode(n, seed=n)
+        ep_t.append(t)
+        ep_rows.append([f"{n}x{n}", f"{t * 1e3:.1f}", f"{tb * 1e3:.2f}", f"{t / tb:.0f}x",
+                        moves, f"{ratio:.2f}", "yes" if ok else "no"])
+    s_ep = slope(cells, ep_t)
+    body = "\n".join([
+        f"ART: seconds per `learn` of one sample (median call, best of {repeats} repeats); 'ns per N*n*m' is that "
+        "cost over classes x cells. " + ("Quick mode skips 256x256 with 1000 classes. "
+                                         if quick else ""), "",
+        md_table(["grid", "classes N", "ms / sample", "ns per N*n*m", "samples/s"], rows), "",
+        "Fitted growth (log-log slope; O(N x n x m) means 1.0 in each):", "",
+        md_table(["over", "slope"],
+                 [[f"cells n*m at N={N}", f"{v:.2f}"] for N, v in s_cells.items()]
+                 + [[f"classes N at {n}x{n}", f"{v:.2f}"] for n, v in s_N.items()]
+                 + [["N*n*m, all points", f"{s_all:.2f}"]]), "",
+        "One planning episode (tabula rasa: an empty recogniser, fixed 20x20 structure view), "
+        "best of 3, Bug2 timed alongside on the same world:", "",
+        md_table(["map", "ours ms", "Bug2 ms", "ours / Bug2", "our moves", "len/short",
+                  "reached"], ep_rows), "",
+        f"Episode time grows as (n*m)^{s_ep:.2f} over this range. The ART part of an episode "
+        "does not grow with the map: the recogniser sees the fixed 20x20 structure view, so "
+        "its cost is O(N x 20 x 20) per episode; the map size enters through the path length "
+        "(more sense/decide/act steps) and the planner's memory of known cells (its goal-directed "
+        "replanning searches the bounding box of everything known on each replanning step)."])
+    report("Scaling: shadowed ART and one planning episode", body, "bench.scaling", write)
+    return {"cost": cost, "slope_cells": s_cells, "slope_N": s_N, "slope_all": s_all,
+            "slope_episode": s_ep}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--no-write", action="store_true")
+    a = ap.parse_args(argv)
+    run(a.quick, not a.no_write)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
