@@ -28,6 +28,7 @@ STATE_VERSION = 1
 
 _FUZZY, _ART1, _SHADOWED = 0, 1, 2
 _UPDATES = ("text", "printed")
+_POLARITIES = ("minority", "obstacle")
 
 
 @njit(cache=True, nogil=True)
@@ -484,9 +485,10 @@ class ShadowedART(_ARTBase):
 
     _KIND = _SHADOWED
 
-    def __init__(self, rho: float = 0.5, beta: float = 0.1, c_max: int = 24,
-                 shadow_depth: int = 2, shadow_decay: float = 0.5, first_centre: str = "min",
-                 update: str = "text", shadow_metric: str = "chessboard"):
+    def __init__(self, rho: float = 0.5, beta: float = 0.03, c_max: int = 256,
+                 shadow_depth: int = 3, shadow_decay: float = 0.6, first_centre: str = "min",
+                 update: str = "text", shadow_metric: str = "chessboard",
+                 polarity: str = "minority"):
         super().__init__()
         self.rho = _check_unit("rho", rho, False, False)            # similarity coefficient
         self.beta = _check_unit("beta", beta, True, False)          # learning rate
@@ -503,6 +505,9 @@ class ShadowedART(_ARTBase):
         if update not in _UPDATES:
             raise ValueError(f"update must be one of {_UPDATES}, got {update!r}")
         self.update = update
+        if polarity not in _POLARITIES:
+            raise ValueError(f"polarity must be one of {_POLARITIES}, got {polarity!r}")
+        self.polarity = polarity
         self.input_shape: tuple[int, int] | None = None
         self.centres_ = np.zeros(0, dtype=np.int64)
 
@@ -510,7 +515,7 @@ class ShadowedART(_ARTBase):
         return {"rho": self.rho, "beta": self.beta, "c_max": self.c_max,
                 "shadow_depth": self.shadow_depth, "shadow_decay": self.shadow_decay,
                 "first_centre": self.first_centre, "update": self.update,
-                "shadow_metric": self.shadow_metric}
+                "shadow_metric": self.shadow_metric, "polarity": self.polarity}
 
     def _kernel_args(self):
         return 0.0, self.rho, self.beta, self.update == "printed"
@@ -518,9 +523,21 @@ class ShadowedART(_ARTBase):
     def _weight_max(self) -> float:
         return 1.0 + self.beta if self.update == "printed" else 1.0
 
+    def structure(self, X) -> np.ndarray:
+        """The cells the hidden layer shadows: the obstacles, or (polarity="minority") whichever
+        of obstacle/free is in the minority of each matrix (density > 1/2 is inverted)."""
+        X = np.asarray(X).astype(bool)
+        if self.polarity == "obstacle":
+            return X
+        flat = X.reshape((-1,) + X.shape[-2:])
+        dense = flat.reshape(flat.shape[0], -1).mean(axis=1) > 0.5
+        out = flat ^ dense[:, None, None]
+        return out.reshape(X.shape)
+
     def shadow(self, X) -> np.ndarray:
-        """X -> X* with this network's depth, decay and metric (step 4)."""
-        return shadow_transform(X, self.shadow_depth, self.shadow_decay, self.shadow_metric)
+        """X -> X* with this network's polarity, depth, decay and metric (step 4)."""
+        return shadow_transform(self.structure(X), self.shadow_depth, self.shadow_decay,
+                                self.shadow_metric)
 
     def _binary_maps(self, X: np.ndarray) -> np.ndarray:
         Xb = _binary(X, 2, "ShadowedART input")
@@ -549,7 +566,7 @@ class ShadowedART(_ARTBase):
         if P == 0:
             self.labels_ = np.zeros(0, dtype=np.int64)
             return self.labels_
-        self.centres_ = seek_cluster_centres(Xb, Xs, self.c_max, self.first_centre)  # steps 3-6
+        self.centres_ = seek_cluster_centres(self.structure(Xb), Xs, self.c_max, self.first_centre)  # steps 3-6
         self._present(np.ascontiguousarray(Xs[self.centres_]), True)                  # step 7
         self.labels_ = self._present(Xs, True)[0]                                      # step 8
         return self.labels_

@@ -1,0 +1,68 @@
+"""Cluster-centre seeking, eqs. 3-5."""
+
+import numpy as np
+import pytest
+
+from artplan_ros.core.ccs import density, relative_similarity, seek_cluster_centres
+from artplan_ros.core.shadow import shadow_transform
+
+
+def sample_set(seed=0, P=30, n=10):
+    rng = np.random.default_rng(seed)
+    X = np.zeros((P, n, n), dtype=np.uint8)
+    for x in X:
+        r, c = rng.integers(0, n - 3, 2)
+        x[r:r + rng.integers(1, 3), c:c + rng.integers(1, 6)] = 1
+    return X
+
+
+def test_density_is_eq3():
+    X = sample_set()
+    np.testing.assert_array_equal(density(X), X.reshape(len(X), -1).sum(1))
+
+
+def test_relative_similarity_is_eq4():
+    X = sample_set()
+    Xs = shadow_transform(X)
+    Y = Xs[[0, 3, 5]]
+    s = relative_similarity(Xs, Y)
+    for p in range(len(X)):
+        brute = sum((Xs[p] * y).sum() for y in Y) / (len(Y) * Xs[p].sum())
+        assert s[p] == pytest.approx(brute)
+
+
+def test_first_centre_min_or_max_density_then_min_similarity():
+    X = sample_set()
+    Xs = shadow_transform(X)
+    c = seek_cluster_centres(X, Xs, 5)
+    assert density(X)[c[0]] == density(X).min()
+    cm = seek_cluster_centres(X, Xs, 5, first="max")
+    assert density(X)[cm[0]] == density(X).max()
+    # eq. 5: the second centre has the minimum S_p against the first
+    s = relative_similarity(Xs, Xs[c[:1]])
+    s[c[0]] = np.inf
+    assert s[c[1]] == pytest.approx(s.min())
+    assert len(c) == 5 and len(set(c.tolist())) == 5
+
+
+def test_centres_do_not_depend_on_order():
+    X = sample_set(seed=3, P=40)
+    Xs = shadow_transform(X)
+    ref = X[seek_cluster_centres(X, Xs, 12)]
+    for seed in range(5):
+        o = np.random.default_rng(seed).permutation(len(X))
+        got = X[o][seek_cluster_centres(X[o], Xs[o], 12)]
+        np.testing.assert_array_equal(got, ref)
+
+
+def test_stops_at_cmax_or_when_no_sample_remains_and_skips_duplicates():
+    X = sample_set(P=6)
+    X = np.concatenate([X, X])                     # every matrix twice
+    Xs = shadow_transform(X)
+    c = seek_cluster_centres(X, Xs, 100)
+    assert len(c) == len(np.unique(X.reshape(len(X), -1), axis=0))
+    assert len(seek_cluster_centres(X, Xs, 2)) == 2
+    with pytest.raises(ValueError):
+        seek_cluster_centres(X, Xs, 0)
+    with pytest.raises(ValueError):
+        seek_cluster_centres(X, Xs, 3, first="median")

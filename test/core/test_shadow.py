@@ -1,0 +1,62 @@
+"""The shadowed hidden layer X -> X* (sec. 3.2.2, step 4)."""
+
+import numpy as np
+import pytest
+
+from artplan_ros.core.shadow import shadow_transform
+
+
+def one_cell(n=9):
+    x = np.zeros((n, n), dtype=np.uint8)
+    x[n // 2, n // 2] = 1
+    return x
+
+
+def test_levels_fall_with_distance():
+    xs = shadow_transform(one_cell(), depth=2, decay=0.5)
+    c = 4
+    assert xs[c, c] == 1.0
+    assert xs[c, c + 1] == 0.5 and xs[c + 1, c + 1] == 0.5      # chessboard ring 1
+    assert xs[c, c + 2] == 0.25 and xs[c - 2, c - 2] == 0.25   # ring 2
+    assert xs[c, c + 3] == 0.0                                 # beyond the depth
+    assert xs.dtype == np.float64 and xs.min() >= 0 and xs.max() <= 1
+
+
+@pytest.mark.parametrize("depth,decay", [(2, 0.5), (3, 0.7), (4, 0.6)])
+def test_depth_and_decay_parameters(depth, decay):
+    xs = shadow_transform(one_cell(11), depth=depth, decay=decay)
+    row = xs[5, 5:]
+    expected = [decay ** d if d <= depth else 0.0 for d in range(6)]
+    np.testing.assert_allclose(row, expected)
+    assert np.all(np.diff(row) <= 0)
+
+
+def test_depth_zero_is_identity_and_empty_map_has_no_shadow():
+    x = one_cell()
+    np.testing.assert_array_equal(shadow_transform(x, depth=0), x.astype(float))
+    assert not shadow_transform(np.zeros((5, 5))).any()
+
+
+def test_batch_equals_each_map_and_metrics():
+    rng = np.random.default_rng(0)
+    X = (rng.random((6, 12, 12)) < 0.05).astype(np.uint8)
+    X[0] = 0
+    batch = shadow_transform(X, 3, 0.6)
+    for x, xs in zip(X, batch):
+        np.testing.assert_array_equal(shadow_transform(x, 3, 0.6), xs)
+    tx = shadow_transform(one_cell(), 2, 0.5, metric="taxicab")
+    assert tx[5, 5] == 0.25 and tx[4, 5] == 0.5 and tx[6, 6] == 0.0
+    eu = shadow_transform(one_cell(), 2, 0.5, metric="euclidean")
+    assert eu[4, 5] == 0.5 and 0.25 < eu[5, 5] < 0.5
+
+
+@pytest.mark.parametrize("kw", [dict(depth=-1), dict(depth=1.5), dict(decay=0.0), dict(decay=1.0),
+                                dict(metric="cosine")])
+def test_bad_parameters(kw):
+    with pytest.raises(ValueError):
+        shadow_transform(one_cell(), **kw)
+
+
+def test_bad_shape():
+    with pytest.raises(ValueError):
+        shadow_transform(np.zeros(5))
