@@ -86,7 +86,7 @@ def run(quick: bool, write: bool = True) -> dict:
     rows, cost = [], {}
     for n in sizes:
         for N in classes:
-            if quick and n == 256 and N == 1000:
+            if quick and n * n * N > 2e7:
                 continue
             samples = 20 if n * n * N < 4e6 else (5 if n * n * N < 7e7 else 2)
             c = art_cost(N, n, samples, repeats)
@@ -110,7 +110,7 @@ def run(quick: bool, write: bool = True) -> dict:
     s_ep = slope(cells, ep_t)
     body = "\n".join([
         f"ART: seconds per `learn` of one sample (median call, best of {repeats} repeats); 'ns per N*n*m' is that "
-        "cost over classes x cells. " + ("Quick mode skips 256x256 with 1000 classes. "
+        "cost over classes x cells. " + ("Quick mode skips N*n*m > 2e7. "
                                          if quick else ""), "",
         md_table(["grid", "classes N", "ms / sample", "ns per N*n*m", "samples/s"], rows), "",
         "Fitted growth (log-log slope; O(N x n x m) means 1.0 in each):", "",

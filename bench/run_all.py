@@ -1,0 +1,41 @@
+"""Every benchmark in its quick mode, one after the other; each appends its own section.
+
+Run ``python -m bench.run_all`` (add ``--full`` for the full sizes, ``--no-write`` to only
+print). The graph benchmark's experiment wall times are left out of the quick run
+unless ``--with-experiment`` is given (two whole experiments would take most of
+the five-minute budget on this 2-core machine).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from bench import art_speed, graph_speed, path_quality, scaling
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--full", action="store_true", help="full sizes (tens of minutes)")
+    ap.add_argument("--with-experiment", action="store_true",
+                    help="quick mode too: time the default experiment with each engine")
+    ap.add_argument("--no-write", action="store_true")
+    a = ap.parse_args(argv)
+    quick, write = not a.full, not a.no_write
+    times = {}
+    for name, fn in (
+            ("art_speed", lambda: art_speed.run(quick, write=write)),
+            ("scaling", lambda: scaling.run(quick, write=write)),
+            ("path_quality", lambda: path_quality.run(quick, write=write)),
+            ("graph_speed", lambda: graph_speed.run(
+                quick, write=write, experiment=a.full or a.with_experiment))):
+        t0 = time.perf_counter()
+        fn()
+        times[name] = time.perf_counter() - t0
+    print("wall seconds: " + ", ".join(f"{k} {v:.0f}" for k, v in times.items())
+          + f", total {sum(times.values()):.0f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
