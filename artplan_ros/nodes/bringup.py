@@ -104,15 +104,8 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
     return args, ros_args
 
 
-def write_overrides(items: list[str], names: list[str]) -> Path:
-    """`-p name:=value` items as a params file with a `/**/<node>:` section per node.
-
-    A plain `-p` would lose to the `/**/<node>:` keys of the parameter file (rcl
-    prefers the node-specific entry), so the overrides are written node-specific
-    too and passed last, where they win.
-    """
-    import tempfile
-
+def parse_overrides(items: list[str]) -> dict:
+    """`-p name:=value` items -> {name: value} (values parsed as YAML, as rcl does)."""
     import yaml
 
     values = {}
@@ -121,7 +114,20 @@ def write_overrides(items: list[str], names: list[str]) -> Path:
             raise SystemExit(f"bringup: error: -p {item!r} is not NAME:=VALUE")
         k, v = item.split(":=", 1)
         values[k.strip()] = yaml.safe_load(v) if v.strip() else ""
-    doc = {f"/**/{n}": {"ros__parameters": dict(values)} for n in names}
+    return values
+
+
+def write_overrides(per_node: dict[str, dict]) -> Path:
+    """Overrides as a params file with a `/**/<node>:` section per node, passed last.
+
+    A plain `-p` would lose to the `/**/<node>:` keys of the parameter file (rcl
+    prefers the node-specific entry), so the overrides are node-specific too.
+    """
+    import tempfile
+
+    import yaml
+
+    doc = {f"/**/{n}": {"ros__parameters": dict(v)} for n, v in per_node.items() if v}
     fd, path = tempfile.mkstemp(prefix="artplan-bringup-", suffix=".yaml")
     with os.fdopen(fd, "w") as fh:
         yaml.dump(doc, fh, Dumper=_no_aliases_dumper())
@@ -164,7 +170,16 @@ def build_children(args, ros_args: list[str]) -> list[Child]:
     log_dir = Path(args.log_dir) if args.log_dir else None
     if log_dir is not None:
         log_dir.mkdir(parents=True, exist_ok=True)
-    overrides = write_overrides(args.param, names) if args.param else None
+    common = parse_overrides(args.param)
+    per_node = {n: dict(common) for n in names}
+    if "recorder" in per_node:
+        if args.run_name:
+            per_node["recorder"]["run_name"] = args.run_name
+        if args.bag_dir:
+            per_node["recorder"]["bag_dir"] = args.bag_dir
+    if args.record and "planner" in per_node:
+        per_node["planner"]["wait_for_recorder"] = True
+    overrides = write_overrides(per_node) if any(per_node.values()) else None
     children = []
     for name in names:
         argv = [sys.executable, "-m", f"artplan_ros.nodes.{name}", "--ros-args"]
@@ -173,13 +188,6 @@ def build_children(args, ros_args: list[str]) -> list[Child]:
             argv += ["-r", f"__ns:={ns}"]
         for f in files:
             argv += ["--params-file", str(f)]
-        if name == "recorder":
-            if args.run_name:
-                argv += ["-p", f"run_name:={args.run_name}"]
-            if args.bag_dir:
-                argv += ["-p", f"bag_dir:={args.bag_dir}"]
-        if name == "planner" and args.record:
-            argv += ["-p", "wait_for_recorder:=true"]
         if overrides is not None:
             argv += ["--params-file", str(overrides)]
         argv += ros_args

@@ -18,6 +18,7 @@ from __future__ import annotations
 import faulthandler
 import functools
 import math
+import os
 import signal
 import sys
 import threading
@@ -56,6 +57,14 @@ QOS_LATCHED = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=1,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
+#: Episode start/end events: reliable + transient-local, depth 10 (not 1: an END
+#: is followed at once by the next START, and depth 1 would let the START
+#: overwrite the END before a slow reader such as the recorder has it). A late
+#: joiner gets the recent events, the last of them is the current state.
+QOS_EVENTS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=10,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
 #: The lock-step ring (move, move_result, sensor_flags) and the pose stream.
 #: Reliable so no step is lost; volatile because a stale step is useless
 #: (the planner retries a step that timed out).
@@ -89,7 +98,7 @@ TOPICS: tuple[Topic, ...] = (
           "the goal state g"),
     Topic("pose", "geometry_msgs/msg/PoseStamped", QOS_STEP, "world",
           "the robot state s(t) after each move"),
-    Topic("episode_event", "artplan_msgs/msg/EpisodeEvent", QOS_LATCHED, "world",
+    Topic("episode_event", "artplan_msgs/msg/EpisodeEvent", QOS_EVENTS, "world",
           "start / end of an episode (one scenario)"),
     Topic("move_result", "artplan_msgs/msg/MoveResult", QOS_STEP, "world",
           "the new state s(t+1) after action a; collision = the move stopped at contact"),
@@ -308,7 +317,28 @@ def _now() -> float:
 
 
 def run_node(factory: Callable[[threading.Event], ArtNode], argv: list[str] | None = None,
-             name: str = "artplan") -> int:
+             name: str = "artplan", fast_exit: bool = True) -> int:
+    """Run the node program and end the process with its exit code (see _run_node).
+
+    With `fast_exit` the process ends right after the clean shutdown (atexit
+    hooks run, files are closed) without the interpreter's slow teardown of
+    numba/LLVM and the DDS libraries, which took seconds and could outlast a
+    supervisor's stop timeout.
+    """
+    code = _run_node(factory, argv, name)
+    if fast_exit:
+        import atexit
+        try:
+            atexit._run_exitfuncs()
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(code)
+    return code
+
+
+def _run_node(factory: Callable[[threading.Event], ArtNode], argv: list[str] | None,
+              name: str) -> int:
     """Start rclpy, build the node, spin it, stop cleanly; returns the process exit code.
 
     SIGINT and SIGTERM set a stop flag (rclpy's own handlers are disabled, so

@@ -38,7 +38,7 @@ from artplan_ros.convert import (
     plan_to_msg, result_to_msg)
 from artplan_ros.core.planner import PARAMETERS as PLANNER_PARAMETERS, Planner
 from artplan_ros.nodes.common import (
-    QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, run_node)
+    QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, run_node)
 
 #: core.Planner keyword arguments, declared 1:1 as parameters (same names, defaults, ranges)
 PLANNER_PARAMS = [Param(name, default, desc, lo, hi)
@@ -104,7 +104,7 @@ class PlannerNode(ArtNode):
         self.flags_sub = self.create_subscription(SensorFlags, "sensor_flags", self.on_flags, QOS_STEP)
         self.result_sub = self.create_subscription(MoveResult, "move_result", self.on_move_result, QOS_STEP)
         self.view_sub = self.create_subscription(OccupancyGrid, "structure_view", self.on_view, QOS_LATCHED)
-        self.create_subscription(EpisodeEvent, "episode_event", self.on_event, QOS_LATCHED)
+        self.create_subscription(EpisodeEvent, "episode_event", self.on_event, QOS_EVENTS)
         self.create_subscription(Empty, "recorder_ready", self.on_recorder_ready, QOS_LATCHED)
         self.start_cli = self.create_client(StartEpisode, "start_episode")
         self.classify_cli = self.create_client(Classify, "classify")

@@ -161,6 +161,17 @@ class RecorderNode(ArtNode):
                 self.get_logger().info("all topics matched; recorder ready")
                 self._ready_timer.cancel()
 
+    def run(self, executor) -> None:
+        """Spin until stopped, then drain what DDS still holds (bounded) before closing."""
+        super().run(executor)
+        quiet_since, last = time.monotonic(), -1
+        end = time.monotonic() + 2.0
+        while time.monotonic() < end and time.monotonic() - quiet_since < 0.3:
+            executor.spin_once(timeout_sec=0.05)
+            total = sum(self.counts.values())
+            if total != last:
+                quiet_since, last = time.monotonic(), total
+
     def on_shutdown(self) -> None:
         """Close the bag: writes the MCAP summary and metadata.yaml."""
         if self.writer is not None:

@@ -56,7 +56,7 @@ def read_bag(path: str | Path, topics: list[str] | None = None):
         reader = Reader(path)
         reader.open()
     except (ReaderError, OSError, ValueError, KeyError) as exc:
-        raise BagError(f"bag {path} cannot be opened: {exc}") from None
+        raise BagError(f"bag {path} cannot be opened: it is truncated or damaged ({exc})") from None
     try:
         conns = [c for c in reader.connections
                  if not topics or c.topic in topics or c.topic.rsplit("/", 1)[-1] in topics]

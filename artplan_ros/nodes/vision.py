@@ -17,6 +17,7 @@ from artplan_ros.nodes._signals import install_early
 if __name__ == "__main__":
     install_early()     # before the slow imports: a signal now still gives exit 0
 
+import inspect
 import sys
 
 from artplan_msgs.msg import EpisodeEvent, MoveResult, SensorFlags
@@ -25,18 +26,32 @@ from nav_msgs.msg import OccupancyGrid
 from artplan_ros.convert import MAX_GRID_SIDE, grid_to_occupancy, occupancy_to_grid, reading_to_msg
 from artplan_ros.core.vision import VisionSensor
 from artplan_ros.nodes.common import (
-    QOS_LATCHED, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, run_node)
+    QOS_EVENTS, QOS_LATCHED, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, run_node)
+
+_SENSOR_DOC = {
+    "near_range": ("near sensor loop: obstacle flag when an obstacle is within this many cells", 1, 64),
+    "far_range": ("far sensor loop: look-ahead in cells; free_* counts are capped at it", 1, 64),
+    "view_rows": ("rows of the robot-relative structure view (the ART input matrix n)", 1, 256),
+    "view_cols": ("columns of the structure view (m)", 1, 256),
+    "rows_behind": ("rows of the structure view behind the robot", 0, 255),
+    "outside": ("value of structure-view cells outside the map (0 free, 1 obstacle)", 0, 1),
+}
+
+
+def _sensor_params() -> list[Param]:
+    """VisionSensor's keyword arguments 1:1 as parameters (defaults read from its signature)."""
+    sig = inspect.signature(VisionSensor.__init__)
+    out = []
+    for name, prm in sig.parameters.items():
+        if name == "self":
+            continue
+        desc, lo, hi = _SENSOR_DOC.get(name, (f"VisionSensor {name}", None, None))
+        out.append(Param(name, prm.default, desc, lo, hi))
+    return out
+
 
 #: the VisionSensor keyword arguments, declared 1:1 as parameters
-SENSOR_PARAMS = [
-    Param("near_range", 1, "near sensor loop: obstacle flag when an obstacle is within this many cells",
-          1, 64),
-    Param("far_range", 4, "far sensor loop: look-ahead in cells; free_* counts are capped at it", 1, 64),
-    Param("view_rows", 20, "rows of the robot-relative structure view (the ART input matrix n)", 1, 256),
-    Param("view_cols", 20, "columns of the structure view (m)", 1, 256),
-    Param("rows_behind", 2, "rows of the structure view behind the robot", 0, 255),
-    Param("outside", 0, "value of structure-view cells outside the map (0 free, 1 obstacle)", 0, 1),
-]
+SENSOR_PARAMS = _sensor_params()
 
 
 def _stamp_key(t) -> tuple[int, int]:
@@ -68,7 +83,7 @@ class VisionNode(ArtNode):
         self.flags_pub = self.create_publisher(SensorFlags, "sensor_flags", QOS_STEP)
         self.view_pub = self.create_publisher(OccupancyGrid, "structure_view", QOS_LATCHED)
         self.create_subscription(OccupancyGrid, "map", self.on_map, QOS_LATCHED)
-        self.create_subscription(EpisodeEvent, "episode_event", self.on_event, QOS_LATCHED)
+        self.create_subscription(EpisodeEvent, "episode_event", self.on_event, QOS_EVENTS)
         self.create_subscription(MoveResult, "move_result", self.on_move_result, QOS_STEP)
         self._flags = SensorFlags()
 

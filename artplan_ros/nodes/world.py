@@ -32,7 +32,7 @@ from artplan_ros.core.scenarios import ScenarioError, load_scenarios
 from artplan_ros.core.shortest import shortest_path_length
 from artplan_ros.core.workspace import WorkSpace
 from artplan_ros.nodes.common import (
-    QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, run_node)
+    QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, run_node)
 
 
 class WorldNode(ArtNode):
@@ -69,7 +69,7 @@ class WorldNode(ArtNode):
 
         self.map_pub = self.create_publisher(OccupancyGrid, "map", QOS_LATCHED)
         self.goal_pub = self.create_publisher(PoseStamped, "goal", QOS_LATCHED)
-        self.event_pub = self.create_publisher(EpisodeEvent, "episode_event", QOS_LATCHED)
+        self.event_pub = self.create_publisher(EpisodeEvent, "episode_event", QOS_EVENTS)
         self.pose_pub = self.create_publisher(PoseStamped, "pose", QOS_STEP)
         self.result_pub = self.create_publisher(MoveResult, "move_result", QOS_STEP)
         self.create_subscription(MoveMsg, "move", self.on_move, QOS_STEP)

@@ -1,0 +1,154 @@
+"""Helpers for tests that run real rclpy nodes over Fast DDS (no mocks).
+
+- the `ros_env` fixture (test/conftest.py) gives each test its own
+  ROS_DOMAIN_ID (a lock file per id, safe across pytest processes) with
+  localhost-only discovery; `lease_domain()` takes one more (module fixtures);
+- `procs` fixture: starts node programs as child processes (own process group,
+  output to a log file) and stops every one in teardown: SIGTERM, then SIGKILL.
+- `RosClient`: an rclpy context + node + executor in the test process, with a
+  bounded `spin_until`.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SMOKE = REPO / "config" / "scenarios" / "smoke.yaml"
+PARAMS_FILE = REPO / "config" / "artplan.yaml"
+
+
+def lease_domain():
+    """(domain id, lock handle) from conftest's allocator: one lock dir for every test process."""
+    from conftest import allocate_domain_id
+    return allocate_domain_id()
+
+
+def ros_environment(domain_id: int) -> dict:
+    """Environment for child processes on `domain_id` with localhost-only discovery."""
+    env = dict(os.environ)
+    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+               RMW_IMPLEMENTATION="rmw_fastrtps_cpp", PYTHONUNBUFFERED="1")
+    env.pop("ROS_STATIC_PEERS", None)
+    return env
+
+
+class Proc:
+    """One child process with its log file."""
+
+    def __init__(self, name: str, popen: subprocess.Popen, log: Path):
+        self.name, self.popen, self.log = name, popen, log
+
+    @property
+    def pid(self) -> int:
+        return self.popen.pid
+
+    def output(self) -> str:
+        return self.log.read_text(errors="replace") if self.log.exists() else ""
+
+    def wait(self, timeout: float) -> int:
+        return self.popen.wait(timeout)
+
+    def signal(self, sig: int) -> None:
+        if self.popen.poll() is None:
+            self.popen.send_signal(sig)
+
+
+class Procs:
+    """Starts node programs; stop_all() ends every one (SIGTERM, then SIGKILL of the group)."""
+
+    def __init__(self, log_dir: Path, env: dict):
+        self.log_dir, self.env, self.items = log_dir, env, []
+
+    def start(self, name: str, argv: list[str], env: dict | None = None) -> Proc:
+        log = self.log_dir / f"{name}-{len(self.items)}.log"
+        with open(log, "wb") as out:
+            p = subprocess.Popen(argv, env=env or self.env, stdout=out, stderr=subprocess.STDOUT,
+                                 stdin=subprocess.DEVNULL, start_new_session=True, cwd=REPO)
+        proc = Proc(name, p, log)
+        self.items.append(proc)
+        return proc
+
+    def node(self, name: str, *ros_args: str, module: str | None = None, args: tuple = ()) -> Proc:
+        """python -m artplan_ros.nodes.<module or name> [args] --ros-args <ros_args>."""
+        argv = [sys.executable, "-m", f"artplan_ros.nodes.{module or name}", *args]
+        if ros_args:
+            argv += ["--ros-args", *ros_args]
+        return self.start(name, argv)
+
+    def stop_all(self, timeout: float = 10.0) -> None:
+        for p in self.items:
+            p.signal(signal.SIGTERM)
+        deadline = time.monotonic() + timeout
+        for p in self.items:
+            try:
+                p.popen.wait(max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                pass
+            if p.popen.poll() is None:
+                try:
+                    os.killpg(p.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                p.popen.wait(5)
+
+
+@pytest.fixture
+def procs(tmp_path, ros_env):
+    group = Procs(tmp_path, ros_env)
+    try:
+        yield group
+    finally:
+        group.stop_all()
+
+
+class RosClient:
+    """rclpy in the test process: own context on the test's domain, one node, one executor."""
+
+    def __init__(self, name: str = "artplan_test"):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def spin_until(self, predicate, timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if predicate():
+                return True
+            self.executor.spin_once(timeout_sec=0.05)
+        return bool(predicate())
+
+    def call(self, client, request, timeout: float = 30.0):
+        assert client.wait_for_service(timeout_sec=timeout), f"service {client.srv_name} not available"
+        fut = client.call_async(request)
+        assert self.spin_until(fut.done, timeout), f"no answer from {client.srv_name}"
+        return fut.result()
+
+    def node_names(self) -> set[str]:
+        return {n for n, _ns in self.node.get_node_names_and_namespaces()}
+
+    def close(self) -> None:
+        self.executor.shutdown(timeout_sec=1.0)
+        self.node.destroy_node()
+        self.context.try_shutdown()
+
+
+@pytest.fixture
+def ros(ros_env):
+    client = RosClient()
+    try:
+        yield client
+    finally:
+        client.close()
