@@ -117,62 +117,90 @@ BAD_GRIDS = [
 @pytest.mark.parametrize("case,make,words", BAD_GRIDS, ids=[c[0] for c in BAD_GRIDS])
 def test_bad_occupancy_grid_in_classify(case, make, words, probe, recognizer, intact):
     """The recognizer refuses a bad structure view with the reason and keeps serving."""
-    resp = _classify(probe, make(), episode=100 + [c[0] for c in BAD_GRIDS].index(case))
+    mark = len(recognizer.text())
+    episode = 100 + [c[0] for c in BAD_GRIDS].index(case)
+    resp = _classify(probe, make(), episode=episode)
     assert not resp.ok and words in resp.error, resp.error
-    recognizer.wait_log(f"rejected classify (robot 'probe', episode")
-    assert words in recognizer.wait_log(words)
+    line = recognizer.wait_log(f"rejected classify (robot 'probe', episode {episode})", after=mark)
+    assert words in line, line
+
+
+@pytest.fixture(scope="module")
+def vision(domain):
+    node = NodeProc("vision", domain)
+    yield node
+    node.stop()
 
 
 @pytest.mark.parametrize("case,make,words", BAD_GRIDS, ids=[c[0] for c in BAD_GRIDS])
-def test_bad_occupancy_grid_on_the_map_topic(case, make, words, domain, probe, intact):
+def test_bad_occupancy_grid_on_the_map_topic(case, make, words, vision, probe, intact):
     """The vision node logs the bad map and then serves the next valid episode."""
     from artplan_msgs.msg import EpisodeEvent, SensorFlags
+    from builtin_interfaces.msg import Time
     from nav_msgs.msg import OccupancyGrid
     from artplan_ros.convert import grid_to_occupancy
     from artplan_ros.nodes.common import QOS_LATCHED, QOS_STEP
-    vision = NodeProc("vision", domain, tag=f"-{case}")
+    mark = len(vision.text())
+    n = [c[0] for c in BAD_GRIDS].index(case)
+    map_pub = probe.node.create_publisher(OccupancyGrid, "map", QOS_LATCHED)
+    ev_pub = probe.node.create_publisher(EpisodeEvent, "episode_event", QOS_LATCHED)
+    flags = []
+    sub = probe.node.create_subscription(SensorFlags, "sensor_flags", flags.append, QOS_STEP)
     try:
-        map_pub = probe.node.create_publisher(OccupancyGrid, "map", QOS_LATCHED)
-        ev_pub = probe.node.create_publisher(EpisodeEvent, "episode_event", QOS_LATCHED)
-        flags = []
-        sub = probe.node.create_subscription(SensorFlags, "sensor_flags", flags.append, QOS_STEP)
         probe.wait_matched(map_pub, 120)
         map_pub.publish(make())
-        assert words in vision.wait_log(f"rejected map: ")
-        assert words in vision.wait_log(words)
+        assert words in vision.wait_log(words, after=mark)
+        assert "rejected map: " in vision.wait_log(words, after=mark)
         # still serving: a valid map + START event gives the step-0 sensor flags
-        sc = generate_smoke_set()[0]
-        stamp_ns = 7 * 10**9 + [c[0] for c in BAD_GRIDS].index(case)
-        from builtin_interfaces.msg import Time
-        stamp = Time(sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9)
+        sc = generate_smoke_set()[n % len(generate_smoke_set())]
+        stamp = Time(sec=7 + n, nanosec=0)
         map_pub.publish(grid_to_occupancy(sc.grid, stamp=stamp))
-        ev = EpisodeEvent(event=EpisodeEvent.START, episode=3, scenario=sc.name,
+        ev = EpisodeEvent(event=EpisodeEvent.START, episode=30 + n, scenario=sc.name,
                           start_row=sc.start[0], start_col=sc.start[1], goal_row=sc.goal[0],
                           goal_col=sc.goal[1], rows=sc.grid.shape[0], cols=sc.grid.shape[1])
         ev.header.stamp = stamp
         ev_pub.publish(ev)
-        assert probe.spin_until(lambda: any(f.episode == 3 and f.step == 0 for f in flags), 30), \
-            vision.text()[-2000:]
-        f = next(f for f in flags if f.episode == 3)
+        assert probe.spin_until(lambda: any(f.episode == 30 + n and f.step == 0 for f in flags), 30), \
+            vision.text()[mark:][-2000:]
+        f = next(f for f in flags if f.episode == 30 + n)
         assert (f.row, f.col) == sc.start
         assert vision.proc.poll() is None
     finally:
         probe.node.destroy_subscription(sub)
         probe.node.destroy_publisher(map_pub)
         probe.node.destroy_publisher(ev_pub)
-        vision.stop()
 
 
 # --- world: moves, protocol order, parameters, scenario file ------------------------------
 
+@pytest.fixture(scope="module")
+def world_node(domain, world_files):
+    scen, _ = world_files
+    node = NodeProc("world", domain, {"scenario_file": str(scen)})
+    yield node
+    node.stop()
+
+
+class _Logged:
+    """A node's log seen from an offset (this test's lines only)."""
+
+    def __init__(self, node):
+        self.node, self.proc, self.mark = node, node.proc, len(node.text())
+
+    def wait_log(self, needle, timeout=60.0):
+        return self.node.wait_log(needle, timeout, after=self.mark)
+
+    def text(self):
+        return self.node.text()[self.mark:]
+
+
 @pytest.fixture
-def world(domain, world_files, probe, request):
-    """A running world with episode 0 started; yields (node, move publisher, results list)."""
+def world(world_node, probe):
+    """The running world with episode 0 (re)started; yields (node log, move publisher, results list)."""
     from artplan_msgs.msg import Move, MoveResult
     from artplan_msgs.srv import StartEpisode
     from artplan_ros.nodes.common import QOS_STEP
-    scen, _ = world_files
-    node = NodeProc("world", domain, {"scenario_file": str(scen)}, tag=f"-{request.node.name}")
+    node = _Logged(world_node)
     results = []
     pub = probe.node.create_publisher(Move, "move", QOS_STEP)
     sub = probe.node.create_subscription(MoveResult, "move_result", results.append, QOS_STEP)
@@ -184,7 +212,6 @@ def world(domain, world_files, probe, request):
     finally:
         probe.node.destroy_publisher(pub)
         probe.node.destroy_subscription(sub)
-        node.stop()
 
 
 def _move(episode, step, direction, distance):
@@ -234,9 +261,10 @@ def test_commit_before_classify_is_refused(probe, recognizer, intact):
     from artplan_msgs.srv import CommitEpisode
     req = CommitEpisode.Request(episode=1, robot="early", class_id=999, has_plan=False,
                                 path_length=3, reached_goal=True)
+    mark = len(recognizer.text())
     resp = probe.call(CommitEpisode, "commit_episode", req)
     assert not resp.ok and "class id 999 is unknown" in resp.error, resp.error
-    recognizer.wait_log("rejected commit_episode (robot 'early', episode 1): class id 999 is unknown")
+    recognizer.wait_log(after=mark, needle="rejected commit_episode (robot 'early', episode 1): class id 999 is unknown")
 
 
 def test_out_of_range_parameter_at_run_time(probe, world, recognizer, intact):
@@ -309,6 +337,8 @@ def test_damaged_knowledge_file(damage, domain, world_files, probe, intact):
     words = "not valid JSON (truncated or altered?)" if damage == "truncated" else "checksum mismatch"
     assert f"cannot start the recognizer: {copy}: {words}" in node.text(), node.text()
     assert copy.read_bytes() == data, "the refused file was modified"
+    if damage == "altered":
+        return                  # the truncated case shows the restart with the good file
     # the same recognizer program with the good file serves in that namespace
     shutil.copy(know, domain / "good-copy.json")
     good = NodeProc("recognizer", domain, {"knowledge_file": str(domain / "good-copy.json")},
