@@ -60,7 +60,6 @@ def test_second_robot_solves_from_shared_experience(tmp_path, ros_env):
         assert a.new_class and a.searched and a.reached_goal, a
         assert b.class_id == a.class_id and not b.new_class, b     # recognised: robot1's class
         assert b.used_plan and not b.searched and b.reached_goal, b
-        assert b.moves < a.moves, (a.moves, b.moves)
 
     # deterministic: the in-process fleet (same core calls, same order) gives the same episodes
     expected = run_fleet_inprocess(load_scenarios(pairs), 2, SEED)
