@@ -47,7 +47,12 @@ def _netns_unavailable() -> str | None:
     res = _ip("netns", "add", probe, check=False)
     if res.returncode != 0:
         return f"`ip netns add` failed here: {res.stderr.strip()}"
-    _ip("netns", "del", probe, check=False)
+    try:
+        res = _ip("netns", "exec", probe, "sh", "-c", _OWN_SHM, "sh", "true", check=False)
+    finally:
+        _ip("netns", "del", probe, check=False)
+    if res.returncode != 0:
+        return f"cannot give a test host its own /dev/shm (mount tmpfs): {res.stderr.strip()}"
     return None
 
 
