@@ -15,7 +15,7 @@ import time
 from collections import deque
 from dataclasses import dataclass, field
 
-from .plans import ActionPlan, correct_distance, synthesize_plan, total_reward
+from .plans import ActionPlan, synthesize_plan, total_reward
 from .reward import immediate_reward
 from .search import SearchStrategy, Situation
 from .types import Direction, EpisodeResult, Move, MoveOutcome, Recognition, SensorReading
@@ -30,8 +30,11 @@ PARAMETERS = {
     "patience": (150, 1, 100000, "moves of the paper's search before goal-directed replanning"),
     "loop_visits": (4, 2, 1000, "search stops at one cell that count as a loop (then replanning)"),
     "delta": (1, 1, 8, "Delta, the length learning parameter of eq. 2 (cells)"),
-    "max_corrections": (3, 0, 64, "eq. 2 corrections per episode before a plan counts as failed"),
-    "shift_tolerance": (2, 0, 16, "cells a forward plan move may end early before the next turn"),
+    "max_corrections": (4, 0, 64, "eq. 2 Delta steps past d + shift_tolerance before a plan "
+                        "move's side counts as blocked (mirror once, then search)"),
+    "shift_tolerance": (2, 0, 16, "cells a plan's obstacle may have shifted: a forward plan move "
+                        "runs on this far past d to contact, a sideways one probes this far "
+                        "before its Delta corrections count"),
     "redraw_each_step": (False, None, None, "literal reading: draw R every time step 3 runs"),
     "literal_reversal": (False, None, None, "literal reading: reverse by 4 * step"),
     "memory": (True, None, None, "B in front also when a remembered obstacle is ahead"),
@@ -53,6 +56,7 @@ class EpisodeSummary:
     corrections: int = 0
     plan_failed: bool = False
     replanned: bool = False
+    reversed: bool = False
     trace: list = field(default_factory=list)   # the Moves issued, in order
 
     def to_result(self, index: int, phase: str, scenario: str, paradigm: str,
@@ -66,7 +70,7 @@ class EpisodeSummary:
             collisions=self.collisions, total_reward=self.total_reward,
             knowledge_level=knowledge_level, n_classes=n_classes, shortest_path=shortest_path,
             extra={"corrections": self.corrections, "plan_failed": self.plan_failed,
-                   "replanned": self.replanned})
+                   "replanned": self.replanned, "reversed": self.reversed})
 
 
 class Planner:
@@ -102,9 +106,11 @@ class Planner:
         self.pos = self.start
         self.known_free: set = {self.start}
         self.known_blocked: set = set()
-        self.queue = deque([d.direction, d.distance, d.distance] for d in plan.moves) if plan else deque()
+        # [direction, stored length d, cells moved so far, clearance it must open (None: not decided)]
+        self.queue = deque([m.direction, m.distance, 0, None] for m in plan.moves) if plan else deque()
+        self.reversed = False
+        self._field = None                  # replanning's cached breadth-first field
         self.mode = "plan" if plan is not None and plan.moves else "search"
-        self.last_lateral: Direction | None = None
         self.pending: str | None = None     # what the issued move was for
         self.block_row: int | None = None   # row of the obstacle that last blocked the search
         self.trace: list[Move] = []
@@ -163,9 +169,7 @@ class Planner:
         self.rewards.append(immediate_reward(before, outcome, self.goal))        # r(s, a)
         self.distances.append(max(outcome.moved, 1))
         if self.pending == "plan" and self.queue:
-            self.queue[0][1] -= outcome.moved
-            if d in (L, R):
-                self.last_lateral = d
+            self.queue[0][2] += outcome.moved
             self.used_plan = True
         self.strategy.observe(outcome)
         self.pending = None
@@ -180,7 +184,8 @@ class Planner:
             moves=len(self.trace), collisions=self.collisions,
             total_reward=total_reward(self.distances, self.rewards),              # U, eq. 1
             used_plan=self.used_plan, searched=self.searched, corrections=self.corrections,
-            plan_failed=self.plan_failed, replanned=self.replanned, trace=list(self.trace))
+            plan_failed=self.plan_failed, replanned=self.replanned, reversed=self.reversed,
+            trace=list(self.trace))
         plan = None
         if reached:
             plan = synthesize_plan(self.known_free, self.start, self.goal)
@@ -215,59 +220,126 @@ class Planner:
                 return rr
         return r - 1
 
-    # --- following an experienced plan, eq. 2 corrections --------------------
+    # --- following an experienced plan, eq. 2 driven by the sensor -----------
     def _plan_move(self, reading: SensorReading) -> Move | None:
-        delta = self.params["delta"]
+        """The next move of the recalled plan, used as a paradigm (docs/readings/planning.md).
+
+        Each plan move keeps its direction; its length d is the stored length corrected
+        by the sensor, d(t+1) = f(s(t+1)) (eq. 2): a forward move runs its stored length,
+        cut at contact (d - Delta) or run on to contact within shift_tolerance past d
+        before a turn (d + Delta); a sideways (or backward) move before a forward
+        (sideways) one is the avoidance: it runs its stored length, cut at contact,
+        then continues in steps of Delta (d + Delta) until the way the next move needs
+        is clear. A side that stays blocked past d + shift_tolerance + max_corrections
+        Delta steps is reversed once (the plan is mirrored, the paper's opposite
+        direction); a second failure, or a blocked forward move the plan does not
+        expect, hands over to the search.
+        hands over to the search."""
+        p = self.params
+        tol, delta, far = p["shift_tolerance"], p["delta"], reading.far_range
         while self.queue:
-            d, rem, orig = self.queue[0]
-            if rem <= 0:
+            seg = self.queue[0]
+            d, want, done = seg[0], seg[1], seg[2]
+            nxt = self.queue[1][0] if len(self.queue) > 1 else None
+            nxt_len = self.queue[1][1] if len(self.queue) > 1 else 0
+            free = reading.free(d)
+            (r, c), (gr, gc) = self.pos, self.goal
+            rows_left = r - gr
+            if d == F:
+                if free == 0 and nxt not in (L, R) and done < want - tol and rows_left > 0:
+                    return self._fail_plan()           # blocked where the plan expects none
+                if rows_left <= 0 or free == 0:
+                    if done < want:
+                        self.corrections += 1          # d(t+1) < d: the obstacle is nearer
+                    self.queue.popleft()
+                    continue
+                if done >= want:
+                    # run on to contact when it is in sight within the tolerance
+                    if nxt in (L, R) and free < far and done + free <= want + tol:
+                        self.corrections += 1          # d(t+1) > d
+                        return self._issue(Move(F, min(free, rows_left)))
+                    self.queue.popleft()
+                    continue
+                return self._issue(Move(F, min(self._reach(want - done, free, far, 0),
+                                               rows_left)))
+            lateral = d in (L, R)
+            guard = F if lateral else nxt           # the way this move opens
+            if seg[3] is None:                      # decided when the move starts
+                need = max(1, min(far, nxt_len, rows_left if guard == F else far))
+                opens = nxt == F if lateral else nxt in (L, R)
+                seg[3] = need if opens and reading.free(guard) < need else 0
+            need = seg[3]
+            if need:                                # "until the way is clear"
+                if done > 0 and reading.free(guard) >= need:
+                    if done < want:
+                        self.corrections += 1          # d(t+1) < d
+                    self.queue.popleft()
+                    continue
+                limit = want + tol + delta * p["max_corrections"]
+                if free == 0 or done >= limit:
+                    if lateral and self._reverse_plan():
+                        continue
+                    if not lateral and free > 0:
+                        self.queue.popleft()           # let the sideways move try
+                        continue
+                    return self._fail_plan()
+                if done < want:
+                    step = self._reach(want - done, free, far, 0)
+                else:
+                    if done >= want:
+                        self.corrections += 1          # d(t+1) > d: d + Delta
+                    step = min(delta, free)
+                return self._issue(Move(d, step))
+            # a move with nothing to open: its stored length, cut by what the sensor sees
+            if done >= want or free == 0:
+                if done < want:
+                    self.corrections += 1
                 self.queue.popleft()
                 continue
-            free = reading.free(d)
-            if free == 0:
-                if d in (L, R):
-                    # d(t+1) < d: the lateral move is shorter here; keep the rest of the plan
-                    self.queue[0][1] = 0
-                    self.corrections += 1
+            rest = want - done
+            if lateral and c != gc and (d == R) == (gc > c):
+                rest = min(rest, abs(gc - c))          # never past the goal column
+                if rest == 0:
+                    self.queue.popleft()
                     continue
-                nxt = self.queue[1][0] if len(self.queue) > 1 else None
-                if rem <= self.params["shift_tolerance"] and nxt in (L, R, None):
-                    # d(t+1) < d: the obstacle is nearer; turn here (eq. 2, d - Delta)
-                    self.queue[0][1] = 0
-                    self.corrections += 1
-                    continue
-                side = self._correction_side()
-                if (side is not None and reading.free(side) > 0
-                        and self.corrections < self.params["max_corrections"]):
-                    # d(t+1) > d: lengthen the lateral offset by Delta (eq. 2) and keep going
-                    self.corrections += 1
-                    self._shift_next_lateral(side, delta)
-                    self.pending = "correction"
-                    return Move(side, min(delta, reading.free(side)))
-                self.plan_failed = True
-                self.mode = "search"
-                self.queue.clear()
-                return None
-            step = rem if free >= reading.far_range else min(rem, free)
-            self.pending = "plan"
-            return Move(d, step)
+            if d == B:
+                rest = min(rest, free) if free < far else rest
+            return self._issue(Move(d, self._reach(rest, free, far, 0)))
         self.mode = "search"                       # plan done: approach the goal (P)
         return None
 
-    def _correction_side(self) -> Direction | None:
-        if self.last_lateral is not None:
-            return self.last_lateral
-        return next((d for d, rem, _ in self.queue if d in (L, R) and rem > 0), None)
+    @staticmethod
+    def _reach(rest: int, free: int, far: int, tol: int) -> int:
+        """Cells to move toward a stored length `rest`: to contact when the obstacle is in
+        sight, else the stored length (less `tol`, never less than what is seen)."""
+        if free < far:
+            return max(1, min(rest, free))
+        return max(1, min(rest, far), rest - tol)
 
-    def _shift_next_lateral(self, side: Direction, delta: int) -> None:
-        """Keep the rest of the plan aligned after a sideways correction of Delta."""
-        for item in self.queue:
+    def _issue(self, move: Move) -> Move:
+        self.pending = "plan"
+        return move
+
+    def _reverse_plan(self) -> bool:
+        """The side the plan chose stays blocked: try the mirrored plan once (the paper's
+        'opposite direction'): back along this move and on to the other side."""
+        if self.reversed:
+            return False
+        self.reversed = True
+        self.corrections += 1
+        seg = self.queue[0]
+        seg[0] = seg[0].opposite
+        seg[2] = -seg[2]                            # first come back to where the move began
+        for item in list(self.queue)[1:]:
             if item[0] in (L, R):
-                if item[0] == side:
-                    item[1] = max(0, item[1] - delta)
-                else:
-                    item[1] = correct_distance(item[1], item[1] + 1, delta)
-                return
+                item[0] = item[0].opposite
+        return True
+
+    def _fail_plan(self) -> None:
+        self.plan_failed = True
+        self.mode = "search"
+        self.queue.clear()
+        return None
 
     # --- the paper's search around the programmed path P ---------------------
     def _approach(self, reading: SensorReading) -> tuple[Move | None, bool]:
@@ -310,30 +382,60 @@ class Planner:
     # --- last resort: goal-directed replanning on the robot's own memory -----
     def _replan_move(self, reading: SensorReading) -> Move | None:
         """Shortest path to the goal through cells not known blocked (unknown = free),
-        inside the box of everything known plus a margin; first straight segment."""
-        cells = self.known_free | self.known_blocked | {self.goal, self.pos}
-        r0 = min(x[0] for x in cells) - 1
-        r1 = max(x[0] for x in cells) + 1
-        c0 = min(x[1] for x in cells) - 1
-        c1 = max(x[1] for x in cells) + 1
-        prev = {self.goal: None}
-        q = deque([self.goal])
-        while q and self.pos not in prev:
-            cur = q.popleft()
-            for d in Direction:
-                dr, dc = d.delta
-                nxt = (cur[0] + dr, cur[1] + dc)
-                if (r0 <= nxt[0] <= r1 and c0 <= nxt[1] <= c1 and nxt not in prev
-                        and nxt not in self.known_blocked):
-                    prev[nxt] = cur
-                    q.append(nxt)
-        if self.pos not in prev:
+        inside the box of the known obstacles, the goal and the robot plus a margin;
+        first straight segment. The breadth-first field from the goal is kept until
+        the known-blocked set changes or the robot leaves its box."""
+        blocked = self.known_blocked
+        pos, goal = self.pos, self.goal
+        cache = self._field
+        if cache is None or cache[0] != len(blocked) or pos not in cache[2]:
+            rows = [x[0] for x in blocked]
+            cols = [x[1] for x in blocked]
+            r0 = min(rows + [goal[0], pos[0], self.start[0]]) - 1
+            r1 = max(rows + [goal[0], pos[0], self.start[0]]) + 1
+            c0 = min(cols + [goal[1], pos[1], self.start[1]]) - 1
+            c1 = max(cols + [goal[1], pos[1], self.start[1]]) + 1
+            nxt_of = {goal: None}                    # cell -> next cell toward the goal
+            q = deque([goal])
+            while q:
+                cur = q.popleft()
+                cr, cc = cur
+                for nb in ((cr - 1, cc), (cr + 1, cc), (cr, cc - 1), (cr, cc + 1)):
+                    if (nb not in nxt_of and r0 <= nb[0] <= r1 and c0 <= nb[1] <= c1
+                            and nb not in blocked):
+                        nxt_of[nb] = cur
+                        q.append(nb)
+            inside = _Box(r0, r1, c0, c1)
+            cache = self._field = (len(blocked), nxt_of, inside)
+        nxt_of = cache[1]
+        if pos not in nxt_of:
             return None
-        nxt = prev[self.pos]
-        d = next(k for k in Direction if (nxt[0] - self.pos[0], nxt[1] - self.pos[1]) == k.delta)
-        n, cur = 0, self.pos
-        while cur != self.goal and prev[cur] is not None and \
-                (prev[cur][0] - cur[0], prev[cur][1] - cur[1]) == d.delta and n < reading.free(d):
-            cur, n = prev[cur], n + 1
+        nxt = nxt_of[pos]
+        if nxt is None:
+            return None
+        step = (nxt[0] - pos[0], nxt[1] - pos[1])
+        d = _BY_DELTA[step]
+        limit = reading.free(d)
+        n, cur = 0, pos
+        while n < limit:
+            ahead = nxt_of.get(cur)
+            if ahead is None or (ahead[0] - cur[0], ahead[1] - cur[1]) != step:
+                break
+            cur, n = ahead, n + 1
         self.pending = "replan"
         return Move(d, max(1, n))
+
+
+class _Box:
+    """Inclusive row/column bounds; `cell in box`."""
+
+    __slots__ = ("r0", "r1", "c0", "c1")
+
+    def __init__(self, r0: int, r1: int, c0: int, c1: int):
+        self.r0, self.r1, self.c0, self.c1 = r0, r1, c0, c1
+
+    def __contains__(self, cell) -> bool:
+        return self.r0 <= cell[0] <= self.r1 and self.c0 <= cell[1] <= self.c1
+
+
+_BY_DELTA = {d.delta: d for d in Direction}

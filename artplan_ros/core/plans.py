@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import heapq
+from collections import deque
 from dataclasses import dataclass, field, replace
 from typing import Iterable, Sequence
 
@@ -111,12 +112,45 @@ def fewest_turn_path(free: set, start: tuple[int, int], goal: tuple[int, int]) -
     return None
 
 
+def forward_first_path(free: set, start: tuple[int, int],
+                       goal: tuple[int, int]) -> list[tuple[int, int]] | None:
+    """Shortest 4-connected path over the cells in `free`; among shortest, the one that
+    goes forward whenever it can, else keeps its direction: its turns lie where the
+    robot met an obstacle (so the sensor can time them when the plan is reused)."""
+    if start not in free or goal not in free:
+        return None
+    dist = {goal: 0}
+    q = deque([goal])
+    while q and start not in dist:
+        cur = q.popleft()
+        k = dist[cur] + 1
+        for dr, dc in _STEP.values():
+            nb = (cur[0] + dr, cur[1] + dc)
+            if nb in free and nb not in dist:
+                dist[nb] = k
+                q.append(nb)
+    if start not in dist:
+        return None
+    path, cur, last = [start], start, None
+    order = list(_STEP.values())
+    while cur != goal:
+        want = dist[cur] - 1
+        prefs = [_STEP[Direction.FORWARD]] + ([last] if last else []) + order
+        for step in prefs:
+            nb = (cur[0] + step[0], cur[1] + step[1])
+            if dist.get(nb) == want:
+                cur, last = nb, step
+                break
+        path.append(cur)
+    return path
+
+
 def synthesize_plan(known_free: set, start: tuple[int, int], goal: tuple[int, int],
                     scenario: str = "") -> ActionPlan | None:
     """The plan of the moves that contributed: the shortest path over the cells the robot
     itself visited or sensed free (never the hidden map), so loops and back-and-forth
     moves drop out; run-length coded into Pl(lm(d), rm(d), fm(d), bm(d))."""
-    cells = fewest_turn_path(known_free, start, goal)
+    cells = forward_first_path(known_free, start, goal)
     if cells is None:
         return None
     moves = moves_from_cells(cells)
