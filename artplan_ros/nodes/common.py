@@ -238,6 +238,13 @@ def check(cond: bool, message: str) -> None:
 # Callbacks, stopping, spinning
 
 
+#: The one timeout every spin_once call uses. rclpy's executor keeps its
+#: ready-callback generator only while spin_once is called with the same
+#: arguments; a changing timeout rebuilt the wait set on every call and cost a
+#: fresh wait per message, so deadlines are checked here instead.
+SPIN_PERIOD = 0.1
+
+
 class Stopped(Exception):
     """Raised inside a long wait when SIGINT/SIGTERM asked the node to stop."""
 
@@ -290,7 +297,7 @@ class ArtNode(Node):
     def run(self, executor: SingleThreadedExecutor) -> None:
         """Spin until stopped; subclasses with a driver loop override this."""
         while not self.stop.is_set() and not self.done:
-            executor.spin_once(timeout_sec=0.2)
+            executor.spin_once(timeout_sec=SPIN_PERIOD)
 
     def spin_until(self, executor: SingleThreadedExecutor, predicate: Callable[[], bool],
                    timeout: float) -> bool:
@@ -301,13 +308,14 @@ class ArtNode(Node):
         if predicate():
             return True
         deadline = _now() + timeout
+        spin = executor.spin_once
+        stop = self.stop
         while True:
-            if self.stop.is_set():
+            if stop.is_set():
                 raise Stopped()
-            left = deadline - _now()
-            if left <= 0:
+            if _now() >= deadline:
                 return predicate()
-            executor.spin_once(timeout_sec=min(left, 0.2))
+            spin(timeout_sec=SPIN_PERIOD)
             if predicate():
                 return True
 

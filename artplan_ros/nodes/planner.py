@@ -24,6 +24,7 @@ if __name__ == "__main__":
 
 import json
 import sys
+import time
 from pathlib import Path
 
 from artplan_msgs.msg import ActionPlan as ActionPlanMsg
@@ -120,6 +121,7 @@ class PlannerNode(ArtNode):
         self.recorder_ready = False
         self._move = MoveMsg()
         self.results: list = []
+        self.timing = dict.fromkeys(("start", "classify", "steps", "moves", "commit+report"), 0.0)
 
     # --- callbacks: keep only the awaited step -------------------------------
     def on_flags(self, msg: SensorFlags) -> None:
@@ -234,7 +236,12 @@ class PlannerNode(ArtNode):
                     break
             last = index - 1
             self.spin_until(ex, lambda: last in self.ended, min(1.0, self.p["step_timeout"]))
-            self.get_logger().info(f"finished {len(self.results)} episodes")
+            tm = self.timing
+            rate = tm["moves"] / tm["steps"] if tm["steps"] > 0 else 0.0
+            self.get_logger().info(
+                f"finished {len(self.results)} episodes, {tm['moves']:.0f} moves; seconds in start "
+                f"{tm['start']:.2f}, classify {tm['classify']:.2f}, steps {tm['steps']:.2f} "
+                f"({rate:.0f} steps/s), commit+report {tm['commit+report']:.2f}")
         except GiveUp as exc:
             self.get_logger().error(str(exc))
             self.exit_code = 1
@@ -246,8 +253,12 @@ class PlannerNode(ArtNode):
 
     def run_episode(self, ex, index: int) -> int:
         """One episode in the order of engine.run_episode; returns the file's scenario count."""
+        tm = self.timing
+        t0 = time.perf_counter()
         resp, view, flags0 = self._start(ex, index)
         ev = resp.event
+        t1 = time.perf_counter()
+        tm["start"] += t1 - t0
         cres = self._call(ex, self.classify_cli,
                           Classify.Request(episode=index, robot=self.robot, view=view, learn=self.p["learn"]),
                           f"the recognizer to classify episode {index}")
@@ -264,6 +275,8 @@ class PlannerNode(ArtNode):
         self.plan_pub.publish(plan_msg)
 
         reading = msg_to_reading(flags0)
+        t2 = time.perf_counter()
+        tm["classify"] += t2 - t1
         cells = [start]
         step = 0
         mmsg = self._move
@@ -277,6 +290,9 @@ class PlannerNode(ArtNode):
             cells.append(outcome.position)
             reading = msg_to_reading(flags)
         self.expect = -1
+        t3 = time.perf_counter()
+        tm["steps"] += t3 - t2
+        tm["moves"] += step
         summary, new_plan = planner.finish()
 
         creq = CommitEpisode.Request(episode=index, robot=self.robot, class_id=recognition.class_id,
@@ -290,6 +306,7 @@ class PlannerNode(ArtNode):
         result = summary.to_result(index, self.p["phase"], ev.scenario, ev.paradigm, recognition,
                                    cm.knowledge_level, cm.n_classes, int(ev.shortest_path))
         self._report(result, cells, ev.rows)
+        tm["commit+report"] += time.perf_counter() - t3
         return int(resp.count)
 
     def _report(self, result, cells, rows: int) -> None:

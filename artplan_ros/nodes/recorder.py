@@ -30,7 +30,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from std_msgs.msg import Empty
 
 from artplan_ros.nodes.common import (
-    QOS_LATCHED, TOPICS, ArtNode, Param, StartupError, run_node)
+    QOS_LATCHED, SPIN_PERIOD, TOPICS, ArtNode, Param, StartupError, run_node)
 
 BAG_VERSION = 9          # the rosbag2 metadata version ROS 2 Jazzy writes
 STORAGE = "mcap"
@@ -167,7 +167,7 @@ class RecorderNode(ArtNode):
         quiet_since, last = time.monotonic(), -1
         end = time.monotonic() + 2.0
         while time.monotonic() < end and time.monotonic() - quiet_since < 0.3:
-            executor.spin_once(timeout_sec=0.05)
+            executor.spin_once(timeout_sec=SPIN_PERIOD)
             total = sum(self.counts.values())
             if total != last:
                 quiet_since, last = time.monotonic(), total

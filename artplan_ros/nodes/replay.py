@@ -28,7 +28,7 @@ from pathlib import Path
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 
-from artplan_ros.nodes.common import ArtNode, Param, StartupError, run_node
+from artplan_ros.nodes.common import SPIN_PERIOD, ArtNode, Param, StartupError, run_node
 from artplan_ros.nodes.recorder import msg_class, qos_from_rosbags
 
 _DEFAULT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
@@ -130,7 +130,7 @@ class ReplayNode(ArtNode):
                     left = due - time.monotonic()
                     if left <= 0:
                         break
-                    ex.spin_once(timeout_sec=min(left, 0.1))
+                    ex.spin_once(timeout_sec=SPIN_PERIOD) if left > SPIN_PERIOD else time.sleep(left)
             if self.stop.is_set():
                 return
             self.pubs[cid].publish(data)

@@ -62,7 +62,7 @@ class VisionNode(ArtNode):
     """Keeps the current episode's grid and answers each move result with sensor flags."""
 
     PARAMS = SENSOR_PARAMS + [
-        Param("frame_id", "base_link", "frame of the structure view (robot-relative)"),
+        Param("view_frame_id", "base_link", "frame of the structure view (robot-relative)"),
         Param("max_grid_side", MAX_GRID_SIDE, "largest map side accepted from the map topic", 1, 4096),
     ]
 
@@ -123,7 +123,7 @@ class VisionNode(ArtNode):
         self.episode = int(ev.episode)
         start = (int(ev.start_row), int(ev.start_col))
         view = self.sensor.structure_view(grid, start)
-        self.view_pub.publish(grid_to_occupancy(view, frame_id=self.p["frame_id"], stamp=ev.header.stamp))
+        self.view_pub.publish(grid_to_occupancy(view, frame_id=self.p["view_frame_id"], stamp=ev.header.stamp))
         self.last_step = -1
         self._publish_flags(0, start, ev.header.stamp)
 
