@@ -188,3 +188,45 @@ def test_parameters_validated_and_documented():
         Planner(seed=1, small_step=0)
     for name, (default, lo, hi, doc) in PARAMETERS.items():
         assert doc and (lo is None or lo <= default <= hi)
+
+
+def test_mirrored_structure_reverses_the_plan_once_instead_of_searching():
+    # learned round the right end; the mirror image has its gap on the left
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Move
+    right_gap = "...G...\n.......\n#####..\n.......\n...S..."
+    left_gap = "...G...\n.......\n..#####\n.......\n...S..."
+    p = Planner(seed=4)
+    s0, plan = episode(scenario_from_text("r", right_gap), p,
+                       plan=ActionPlan((Move(F, 1), Move(R, 2), Move(F, 3), Move(L, 2)), 8.0))
+    assert s0.reached_goal and not s0.reversed and s0.path_length == 8
+    s, _ = episode(scenario_from_text("l", left_gap), p, plan=plan)
+    assert s.reached_goal and s.used_plan and s.reversed
+    assert not s.searched and not s.plan_failed
+    assert s.trace[1].direction == R and any(m.direction == L for m in s.trace[2:4])
+
+
+def test_forward_plan_move_runs_on_to_contact_before_its_turn():
+    # the plan met the wall after 1 cell; here it is 2 cells away: fm runs on, no search
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Move
+    lower = "...G...\n.......\n#####..\n.......\n.......\n...S..."
+    plan = ActionPlan((Move(F, 1), Move(R, 2), Move(F, 3), Move(L, 2)), 8.0)
+    s, _ = episode(scenario_from_text("low", lower), Planner(seed=1), plan=plan)
+    assert s.reached_goal and not s.searched and s.corrections >= 1
+    assert s.path_length == shortest_path_length(scenario_from_text("low", lower).grid,
+                                                 (5, 3), (0, 3))
+
+
+def test_replanning_field_is_reused_until_a_new_obstacle_is_known():
+    scen = scenario_from_text("wall", WALL)
+    p = Planner(seed=1)
+    p.begin_episode(scen.start, scen.goal, REC)
+    reading = VisionSensor().sense(scen.grid, scen.start)
+    p._remember(reading)
+    first = p._replan_move(reading)
+    field = p._field
+    assert p._replan_move(reading) == first and p._field is field      # cached
+    p.known_blocked.add((scen.start[0] - 1, scen.start[1]))            # a new obstacle ahead
+    moved = p._replan_move(reading)
+    assert p._field is not field and moved.direction in (L, R)

@@ -45,10 +45,14 @@ def test_synthesis_uses_only_known_free_cells():
     assert synthesize_plan(free - {(1, 2)}, (3, 0), (0, 0)) is None
 
 
-def test_fewest_turns_among_shortest():
+def test_forward_first_among_shortest():
+    # turns where the robot met an obstacle: forward as far as it can, then sideways
     free = {(r, c) for r in range(4) for c in range(4)}
     plan = synthesize_plan(free, (3, 0), (0, 3))
-    assert len(plan.moves) == 2 and plan.path_length == 6
+    assert plan.moves == (Move(F, 3), Move(R, 3))
+    wall = free - {(1, 0), (1, 1)}              # an obstacle two cells up: go up to it, round it
+    plan = synthesize_plan(wall, (3, 0), (0, 3))
+    assert plan.moves == (Move(F, 1), Move(R, 2), Move(F, 2), Move(R, 1))
 
 
 def test_moves_from_cells_run_length():
