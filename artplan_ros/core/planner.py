@@ -383,11 +383,19 @@ class Planner:
     def _replan_move(self, reading: SensorReading) -> Move | None:
         """Shortest path to the goal through cells not known blocked (unknown = free),
         inside the box of the known obstacles, the goal and the robot plus a margin;
-        first straight segment. The breadth-first field from the goal is kept until
-        the known-blocked set changes or the robot leaves its box."""
+        first straight segment. The breadth-first field from the goal is kept while no
+        newly known obstacle lies on the way it gives from the robot (then that way is
+        still a shortest one) and the robot stays inside its box."""
         blocked = self.known_blocked
         pos, goal = self.pos, self.goal
         cache = self._field
+        if cache is not None and cache[0] != len(blocked) and pos in cache[1]:
+            # blocked cells only get added, so distances only grow: the cached way from here
+            # is still a shortest one unless a newly known obstacle lies on it
+            nxt_of, cur = cache[1], pos
+            while cur is not None and cur not in blocked:
+                cur = nxt_of[cur]
+            cache = self._field = (len(blocked), nxt_of, cache[2]) if cur is None else None
         if cache is None or cache[0] != len(blocked) or pos not in cache[2]:
             rows = [x[0] for x in blocked]
             cols = [x[1] for x in blocked]
