@@ -31,8 +31,11 @@ _UPDATES = ("text", "printed")
 _POLARITIES = ("minority", "obstacle")
 
 
+_SAFE = 1.0 + 1e-9   # a bound is inflated by this before it may rule a neuron out (rounding)
+
+
 @njit(cache=True, nogil=True)
-def _run(kind, X, start, W, wsum, counts, N, alpha, rho, beta, printed, learn,
+def _run(kind, X, start, W, wsum, WB, blk, counts, N, alpha, rho, beta, printed, learn,
          labels, choices, news):
     """Present X[start:] one by one; returns (next sample, N). Stops early when W is full.
 
@@ -43,20 +46,76 @@ def _run(kind, X, start, W, wsum, counts, N, alpha, rho, beta, printed, learn,
     kind 2 shadowed ART: T = |X*^W| / |X*vW| (eqs. 6-8) is choice and match (step 11),
       new W = X* (eq. 10), update eqs. 11-14 (printed) or w <- w + beta (x* - w) (text).
     Sums run sequentially over the cells, as artlib's numba kernels do.
+
+    Exact pruning (the labels, choices and weights are those of scoring every neuron):
+    blk maps each cell to a block and WB[k] holds neuron k's block sums. Per block,
+    sum min(x, w) <= min(sum x, sum w) and sum max(x, w) >= max(sum x, sum w), so the
+    block sums bound |x^w| (fuzzy ART) and the Jaccard T (shadowed ART; first by the
+    masses alone) from above. A neuron is skipped only when its bound, inflated by
+    _SAFE, shows it can neither resonate nor beat the best resonating neuron so far
+    (and, when nothing resonates and the best T is reported, not raise that T).
+    Cells where the input is 0 add exactly 0 to |x^w| and are skipped there.
     """
     P, d = X.shape
     cap = W.shape[0]
+    nb = WB.shape[1]
     half = d // 2
+    xb = np.zeros(nb)
+    nz = np.empty(d, dtype=np.int64)
     for i in range(start, P):
         x = X[i]
         best = -1
         best_t = -np.inf
         top_t = 0.0
         xnorm = 0.0
-        if kind == _ART1:
-            for j in range(d):
-                xnorm += x[j]
+        nnz = 0
+        for b in range(nb):
+            xb[b] = 0.0
+        for j in range(d):
+            a = x[j]
+            xnorm += a
+            if a != 0.0:
+                nz[nnz] = j
+                nnz += 1
+                xb[blk[j]] += a
         for k in range(N):                       # choice function of every output neuron
+            if kind != _ART1:                    # upper bounds on T and on the match
+                den = alpha + wsum[k]
+                if kind == _SHADOWED:
+                    lo = xnorm if xnorm < wsum[k] else wsum[k]
+                    hi = wsum[k] if xnorm < wsum[k] else xnorm
+                    tb = lo / hi if hi > 0.0 else 1.0
+                    mb = tb
+                    skip = (mb * _SAFE < rho if learn else mb * _SAFE < rho and tb * _SAFE < top_t) \
+                        or tb * _SAFE < best_t
+                    if not skip:
+                        sa = 0.0
+                        so = 0.0
+                        for b in range(nb):
+                            u = xb[b]
+                            v = WB[k, b]
+                            if u < v:
+                                sa += u
+                                so += v
+                            else:
+                                sa += v
+                                so += u
+                        tb = sa / so if so > 0.0 else 1.0
+                        mb = tb
+                elif den > 0.0:
+                    sa = 0.0
+                    for b in range(nb):
+                        u = xb[b]
+                        v = WB[k, b]
+                        sa += u if u < v else v
+                    tb = sa / den
+                    mb = sa / half
+                else:
+                    tb = np.inf
+                    mb = np.inf
+                if (mb * _SAFE < rho if learn else mb * _SAFE < rho and tb * _SAFE < top_t) \
+                        or tb * _SAFE < best_t:
+                    continue
             s_and = 0.0
             if kind == _SHADOWED:
                 s_or = 0.0
@@ -72,7 +131,8 @@ def _run(kind, X, start, W, wsum, counts, N, alpha, rho, beta, printed, learn,
                 t = s_and / s_or if s_or > 0.0 else 1.0      # eq. 6
                 m = t                                         # step 11: T is also the match
             else:
-                for j in range(d):
+                for q in range(nnz):             # x = 0 cells add min(0, w) = 0
+                    j = nz[q]
                     a = x[j]
                     b = W[k, j]
                     s_and += a if a < b else b
@@ -95,6 +155,8 @@ def _run(kind, X, start, W, wsum, counts, N, alpha, rho, beta, printed, learn,
             news[i] = False
             if learn:
                 s = 0.0
+                for b in range(nb):
+                    WB[best, b] = 0.0
                 for j in range(d):
                     a = x[j]
                     w = W[best, j]
@@ -114,6 +176,7 @@ def _run(kind, X, start, W, wsum, counts, N, alpha, rho, beta, printed, learn,
                         w = w + beta * (a - w)                   # text reading of eqs. 11-14
                     W[best, j] = w
                     s += abs(w)
+                    WB[best, blk[j]] += w
                 wsum[best] = s
                 counts[best] += 1
         elif not learn:
@@ -127,6 +190,8 @@ def _run(kind, X, start, W, wsum, counts, N, alpha, rho, beta, printed, learn,
             for j in range(d):                   # step 12 + eq. 10: new neuron, W = input
                 W[N, j] = x[j]
                 s += abs(x[j])
+            for b in range(nb):
+                WB[N, b] = xb[b]
             wsum[N] = s
             counts[N] = 1
             labels[i] = N
@@ -139,6 +204,23 @@ def _run(kind, X, start, W, wsum, counts, N, alpha, rho, beta, printed, learn,
             news[i] = True
             N += 1
     return P, N
+
+
+@njit(cache=True, nogil=True)
+def _block_sums(W, blk, WB):
+    """WB[k, b] = sum of W[k, j] over the cells j of block b."""
+    for k in range(W.shape[0]):
+        for b in range(WB.shape[1]):
+            WB[k, b] = 0.0
+        for j in range(W.shape[1]):
+            WB[k, blk[j]] += W[k, j]
+
+
+def _tiles(n: int, m: int, th: int, tw: int) -> np.ndarray:
+    """Block index of each cell of a row-major (n, m) map cut into th x tw tiles."""
+    r = np.arange(n)[:, None] // th
+    c = np.arange(m)[None, :] // tw
+    return (r * (-(-m // tw)) + c).reshape(-1).astype(np.int64)
 
 
 def _check_unit(name: str, value, low_open: bool, high_open: bool) -> float:
@@ -164,6 +246,8 @@ class _ARTBase:
         self._W = np.zeros((0, 0), dtype=np.float64)
         self._wsum = np.zeros(0, dtype=np.float64)
         self._counts = np.zeros(0, dtype=np.int64)
+        self._blk = np.zeros(0, dtype=np.int64)           # block of each cell (pruning bounds)
+        self._WB = np.zeros((0, 0), dtype=np.float64)     # block sums of each neuron's weights
         self._N = 0
         self.n_samples = 0
 
@@ -181,6 +265,12 @@ class _ARTBase:
 
     def _weight_max(self) -> float:
         return 1.0
+
+    _BLOCK = 16
+
+    def _blocks(self, d: int) -> np.ndarray:
+        """Block index of each of the d inputs (the kernel's bounds): runs of _BLOCK cells."""
+        return (np.arange(d) // self._BLOCK).astype(np.int64)
 
     # -- storage ----------------------------------------------------------------------------
     @property
@@ -209,16 +299,20 @@ class _ARTBase:
         W = np.zeros((cap, d), dtype=np.float64)
         wsum = np.zeros(cap, dtype=np.float64)
         counts = np.zeros(cap, dtype=np.int64)
+        nb = int(self._blk.max()) + 1 if self._blk.size else 0
+        WB = np.zeros((cap, nb), dtype=np.float64)
         n = self._N
         if n:
             W[:n] = self._W[:n]
             wsum[:n] = self._wsum[:n]
             counts[:n] = self._counts[:n]
-        self._W, self._wsum, self._counts = W, wsum, counts
+            WB[:n] = self._WB[:n]
+        self._W, self._wsum, self._counts, self._WB = W, wsum, counts, WB
 
     def _check_dim(self, d: int) -> None:
         if self._dim is None:
             self._dim = int(d)
+            self._blk = self._blocks(self._dim)
             self._alloc(self._dim, self._INITIAL_CAPACITY)
         elif d != self._dim:
             raise ValueError(f"input has {d} values, the network was built for {self._dim}")
@@ -233,7 +327,8 @@ class _ARTBase:
         alpha, rho, beta, printed = self._kernel_args()
         i = 0
         while True:
-            i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._counts, self._N,
+            i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB, self._blk,
+                              self._counts, self._N,
                               alpha, rho, beta, printed, learn, labels, choices, news)
             if i >= P:
                 break
@@ -348,6 +443,7 @@ class _ARTBase:
             net._N = n
             for k in range(n):                       # sequential sums, as the kernel keeps them
                 net._wsum[k] = _seq_sum(net._W[k])
+            _block_sums(net._W[:n], net._blk, net._WB[:n])
         return net
 
 
@@ -522,6 +618,15 @@ class ShadowedART(_ARTBase):
 
     def _weight_max(self) -> float:
         return 1.0 + self.beta if self.update == "printed" else 1.0
+
+    _TILE = 4
+
+    def _blocks(self, d: int) -> np.ndarray:
+        """_TILE x _TILE tiles of the input matrix: the kernel's bounds stay tight for
+        structures that do not overlap."""
+        if self.input_shape is None or self.input_shape[0] * self.input_shape[1] != d:
+            return super()._blocks(d)
+        return _tiles(*self.input_shape, self._TILE, self._TILE)
 
     def structure(self, X) -> np.ndarray:
         """The cells the hidden layer shadows: the obstacles, or (polarity="minority") whichever

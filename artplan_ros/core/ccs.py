@@ -11,8 +11,10 @@ input, so the centres do not depend on the order of the samples.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 _TIE = 1e-12   # relative tolerance under which two S_p (or densities) count as equal
+_DENSE_BYTES = 1 << 23   # X* larger than this (8 MB): sparse increments in CCS
 
 
 def density(X: np.ndarray) -> np.ndarray:
@@ -39,14 +41,23 @@ def relative_similarity(Xs: np.ndarray, centres: np.ndarray) -> np.ndarray:
 
 
 def canonical_rank(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(rank, group): lexicographic rank of each binary matrix and an id shared by identical ones."""
+    """(rank, group): lexicographic rank of each binary matrix and an id shared by identical ones.
+
+    Identical matrices get consecutive ranks in their input order; groups are numbered
+    in lexicographic order (bytes of the row-major bit-packed matrix).
+    """
     P = X.shape[0]
     packed = np.packbits(np.asarray(X).reshape(P, -1).astype(bool), axis=1)
-    _, first, group = np.unique(packed, axis=0, return_index=True, return_inverse=True)
-    group = group.reshape(-1)
-    order = np.lexsort((np.arange(P), group))   # identical matrices share a group; groups are sorted
+    keys = [row.tobytes() for row in packed]
+    order = sorted(range(P), key=keys.__getitem__)      # stable: ties keep the input order
     rank = np.empty(P, dtype=np.int64)
     rank[order] = np.arange(P)
+    group = np.empty(P, dtype=np.int64)
+    g, prev = -1, None
+    for i in order:
+        if keys[i] != prev:
+            g, prev = g + 1, keys[i]
+        group[i] = g
     return rank, group
 
 
@@ -61,6 +72,93 @@ def _pick(values: np.ndarray, rank: np.ndarray, mode: str) -> int:
         close = np.abs(values - best) <= tol
         cand = np.flatnonzero(close & finite)
     return int(cand[np.argmin(rank[cand])])
+
+
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
+def _dot(a, b):
+    """a . b with the sum reassociated (SIMD); rounding differs from a sequential sum by ~1e-16."""
+    s = 0.0
+    for j in range(a.shape[0]):
+        s += a[j] * b[j]
+    return s
+
+
+@njit(cache=True, nogil=True)
+def _seek(xs, mass, rank, group, first, n_max, tie, sparse):
+    """Steps 5-6 repeated: each next centre has the minimum S_p (eq. 4) over the samples not
+    identical to a centre; near-ties (relative `tie`) go to the lowest rank.
+
+    S_p needs x*_p . sum_l y_l; the dot products are kept per sample and grow by x*_p . y_C
+    for each new centre (only for samples still free), so a centre costs O(P d). With
+    `sparse` (large inputs, where streaming all of X* per centre is memory bound) the
+    increment is scattered from a column-wise copy of X*'s non-zero cells instead.
+    """
+    P, d = xs.shape
+    if sparse:
+        colptr = np.zeros(d + 1, dtype=np.int64)
+        for i in range(P):
+            for j in range(d):
+                if xs[i, j] != 0.0:
+                    colptr[j + 1] += 1
+        for j in range(d):
+            colptr[j + 1] += colptr[j]
+        rows = np.empty(colptr[d], dtype=np.int32)
+        vals = np.empty(colptr[d], dtype=np.float64)
+        pos = colptr[:d].copy()
+        for i in range(P):
+            for j in range(d):
+                v = xs[i, j]
+                if v != 0.0:
+                    rows[pos[j]] = i
+                    vals[pos[j]] = v
+                    pos[j] += 1
+    else:
+        colptr = np.zeros(1, dtype=np.int64)
+        rows = np.zeros(0, dtype=np.int32)
+        vals = np.zeros(0, dtype=np.float64)
+    centres = np.empty(n_max, dtype=np.int64)
+    free = np.ones(P, dtype=np.bool_)
+    dots = np.zeros(P, dtype=np.float64)
+    s = np.empty(P, dtype=np.float64)
+    p = first
+    C = 0
+    while True:
+        centres[C] = p
+        C += 1
+        n_free = 0
+        gp = group[p]
+        for i in range(P):
+            if free[i] and group[i] == gp:
+                free[i] = False
+            if free[i]:
+                n_free += 1
+        if C >= n_max or n_free == 0:
+            break
+        y = xs[p]
+        if sparse:
+            for j in range(d):
+                if y[j] != 0.0:
+                    for t in range(colptr[j], colptr[j + 1]):
+                        dots[rows[t]] += vals[t] * y[j]
+        best = np.inf
+        any_finite = False
+        for i in range(P):
+            if free[i]:
+                if not sparse:
+                    dots[i] += _dot(xs[i], y)                               # sum_l x*_p . y_l
+                v = dots[i] / (C * mass[i]) if mass[i] != 0.0 else np.inf   # eq. 4
+                s[i] = v
+                if v < np.inf:
+                    any_finite = True
+                    if v < best:
+                        best = v
+        tol = tie * max(1.0, abs(best))
+        p = -1
+        for i in range(P):                      # eq. 5: S_min, near-ties to the lowest rank
+            if free[i] and (not any_finite or (s[i] < np.inf and abs(s[i] - best) <= tol)):
+                if p < 0 or rank[i] < rank[p]:
+                    p = i
+    return centres[:C].copy()
 
 
 def seek_cluster_centres(X: np.ndarray, Xs: np.ndarray, c_max: int,
@@ -79,21 +177,8 @@ def seek_cluster_centres(X: np.ndarray, Xs: np.ndarray, c_max: int,
         return np.zeros(0, dtype=np.int64)
     rank, group = canonical_rank(X)
     dn = density(X)                                   # eq. 3
-    centres = [_pick(dn, rank, first)]
-    free = group != group[centres[0]]
-    xs = Xs.reshape(P, -1)
-    ysum = xs[centres[0]].astype(np.float64).copy()
+    c0 = _pick(dn, rank, first)
+    xs = np.ascontiguousarray(Xs.reshape(P, -1), dtype=np.float64)
     mass = xs.sum(axis=1)
-    dots = xs @ ysum
-    while len(centres) < min(int(c_max), P) and free.any():
-        C = len(centres)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            s = dots / (C * mass)                     # eq. 4, incremental sum over the centres
-        s[mass == 0] = np.inf
-        s[~free] = np.nan                             # X*_p != Y_l
-        p = _pick(s, rank, "min")                     # eq. 5: S_min
-        centres.append(p)
-        free &= group != group[p]
-        dots += xs @ xs[p]
-        ysum += xs[p]
-    return np.asarray(centres, dtype=np.int64)
+    sparse = xs.nbytes > _DENSE_BYTES
+    return _seek(xs, mass, rank, group, c0, min(int(c_max), P), _TIE, sparse)

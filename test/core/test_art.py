@@ -47,8 +47,9 @@ def test_vigilance_new_neuron_and_classify_does_not_learn():
 
 
 def _one_class_net(update, w_value, beta=0.1):
-    """A 1-class network whose weight is w_value everywhere (rho 0: always resonates)."""
-    net = ShadowedART(rho=0.0, beta=beta, update=update)
+    """A 1-class network whose weight is w_value everywhere (rho 0: always resonates;
+    shadow decay 0.5, so a cell next to an obstacle has x* = 0.5)."""
+    net = ShadowedART(rho=0.0, beta=beta, update=update, shadow_decay=0.5)   # level 1 = 0.5
     net.learn(bar(5, 4, 8, n=9))
     st = net.to_state()
     st["weights"] = np.full_like(st["weights"], w_value)
@@ -189,3 +190,46 @@ def test_fuzzy_art_rejects_unprepared_input():
         net.fit(np.ones((3, 8)))
     with pytest.raises(ValueError):
         FuzzyART(rho=1.5, alpha=0.001, beta=1.0)
+
+
+def _reference_shadowed(net, X, learn=True):
+    """Steps 9-13 in plain numpy, scoring every neuron (no pruning): labels, weights."""
+    Xs = net.shadow(X).reshape(len(X), -1)
+    W = []
+    labels = []
+    for x in Xs:
+        if W:
+            A = np.asarray(W)
+            T = np.minimum(x, A).sum(1) / np.maximum(x, A).sum(1)
+            k = int(np.argmax(T))
+            if T[k] >= net.rho:
+                labels.append(k)
+                if learn:
+                    W[k] = W[k] + net.beta * (x - W[k])
+                continue
+        labels.append(len(W) if learn else -1)
+        if learn:
+            W.append(x.copy())
+    return np.asarray(labels), np.asarray(W)
+
+
+@pytest.mark.parametrize("rho", [0.3, 0.5, 0.8])
+def test_pruned_kernel_equals_scoring_every_neuron(rho):
+    """The kernel's bounds skip neurons; its labels and weights are those of the full scan,
+    on sparse maps where most neurons are skipped and on dense ones where few are."""
+    rng = np.random.default_rng(int(rho * 10))
+    for density in (0.03, 0.3):
+        X = (rng.random((150, 16, 16)) < density).astype(np.uint8)
+        net = ShadowedART(rho=rho, beta=0.2, polarity="obstacle")
+        got = net.learn_many(X)
+        ref, W = _reference_shadowed(ShadowedART(rho=rho, beta=0.2, polarity="obstacle"), X)
+        np.testing.assert_array_equal(got, ref)
+        np.testing.assert_allclose(net.weights, W, rtol=0, atol=1e-12)
+        # classify: the reported best T when nothing resonates is the full scan's too
+        Q = (rng.random((40, 16, 16)) < density).astype(np.uint8)
+        Qs = net.shadow(Q).reshape(len(Q), -1)
+        A = net.weights
+        T = (np.minimum(Qs[:, None], A).sum(2) / np.maximum(Qs[:, None], A).sum(2)).max(1)
+        recs = [net.classify(q) for q in Q]
+        np.testing.assert_allclose([r.choice for r in recs], T, rtol=1e-12, atol=0)
+        assert [r.class_id >= 0 for r in recs] == list(T >= rho)

@@ -66,3 +66,31 @@ def test_stops_at_cmax_or_when_no_sample_remains_and_skips_duplicates():
         seek_cluster_centres(X, Xs, 0)
     with pytest.raises(ValueError):
         seek_cluster_centres(X, Xs, 3, first="median")
+
+
+def _brute_centres(X, Xs, c_max, first="min"):
+    """Eqs. 3-5 from scratch at every step: S_p against all centres, then the pick."""
+    from artplan_ros.core.ccs import _pick, canonical_rank
+    rank, group = canonical_rank(X)
+    centres = [_pick(density(X), rank, first)]
+    while len(centres) < min(c_max, len(X)):
+        s = relative_similarity(Xs, Xs[centres])
+        free = ~np.isin(group, group[centres])
+        if not free.any():
+            break
+        s[~free] = np.nan
+        centres.append(_pick(s, rank, "min"))
+    return np.asarray(centres)
+
+
+@pytest.mark.parametrize("sparse", [False, True])
+def test_incremental_centres_equal_the_brute_force_both_paths(sparse, monkeypatch):
+    """The incremental dot products (dense or sparse path) pick the brute-force centres."""
+    import artplan_ros.core.ccs as ccs
+    monkeypatch.setattr(ccs, "_DENSE_BYTES", -1 if sparse else 1 << 40)
+    for seed in range(3):
+        X = sample_set(seed=seed, P=60, n=12)
+        Xs = shadow_transform(X, 3, 0.6)
+        for first in ("min", "max"):
+            np.testing.assert_array_equal(seek_cluster_centres(X, Xs, 40, first),
+                                          _brute_centres(X, Xs, 40, first))

@@ -60,3 +60,31 @@ def test_bad_parameters(kw):
 def test_bad_shape():
     with pytest.raises(ValueError):
         shadow_transform(np.zeros(5))
+
+
+def _reference(x, depth, decay, metric):
+    """One scipy distance transform per map, as the first implementation did."""
+    from scipy import ndimage
+    out = np.zeros(x.shape, dtype=np.float64)
+    for p, ob in enumerate(x.astype(bool)):
+        if not ob.any():
+            continue
+        d = ndimage.distance_transform_cdt(~ob, metric=metric).astype(np.float64)
+        near = d <= depth
+        out[p][near] = np.power(decay, d[near])
+    return out
+
+
+@pytest.mark.parametrize("metric", ["chessboard", "taxicab"])
+@pytest.mark.parametrize("depth", [1, 3, 6])
+def test_stack_transform_equals_per_map_distance_transform(metric, depth):
+    """The whole-stack dilation gives bit for bit scipy's per-map distance transform,
+    with obstacles on the border, empty and full maps, and planes that never mix."""
+    rng = np.random.default_rng(depth)
+    X = (rng.random((40, 13, 9)) < 0.04).astype(np.uint8)
+    X[0] = 0
+    X[1] = 1
+    X[2, 0, :] = 1
+    X[3, :, -1] = 1
+    np.testing.assert_array_equal(shadow_transform(X, depth, 0.6, metric),
+                                  _reference(X, depth, 0.6, metric))
