@@ -74,6 +74,14 @@ def load_knowledge_file(path: str, factory):
     return load_knowledge_or_new(path, factory)
 
 
+#: the recognizer's own parameters, besides the Experience/ShadowedART ones
+RECOGNIZER_EXTRA_PARAMS = [
+    Param("knowledge_file", "", "knowledge file: loaded at start if it exists, saved after "
+          "each commit; empty = keep the experience in memory only"),
+    Param("max_view_side", MAX_GRID_SIDE, "largest structure-view side accepted", 1, 4096),
+]
+
+
 class RecognizerNode(ArtNode):
     """Holds one Experience; classify / commit_episode services, recognition topic."""
 
@@ -82,11 +90,7 @@ class RecognizerNode(ArtNode):
             self.EXP_PARAMS = experience_params()
         except Exception as exc:  # noqa: BLE001 - the core must be importable to start
             raise StartupError(f"cannot import the ART network (core/art.py): {exc}") from None
-        self.PARAMS = self.EXP_PARAMS + [
-            Param("knowledge_file", "", "knowledge file: loaded at start if it exists, saved after "
-                  "each commit; empty = keep the experience in memory only"),
-            Param("max_view_side", MAX_GRID_SIDE, "largest structure-view side accepted", 1, 4096),
-        ]
+        self.PARAMS = self.EXP_PARAMS + RECOGNIZER_EXTRA_PARAMS
         super().__init__("recognizer", stop, **kw)
         from artplan_ros.core.experience import Experience
 

@@ -1,0 +1,35 @@
+"""config/artplan.yaml equals what the nodes declare, so the file cannot drift from the code."""
+
+from __future__ import annotations
+
+import yaml
+
+from conftest import REPO
+from artplan_ros.nodes import params_file
+
+PARAMS_FILE = REPO / "config" / "artplan.yaml"
+
+
+def test_committed_file_is_the_generated_one():
+    assert PARAMS_FILE.read_text() == params_file.render(), (
+        "config/artplan.yaml has drifted from the declared parameters: regenerate it with "
+        "`python -m artplan_ros.nodes.params_file > config/artplan.yaml`")
+
+
+def test_every_declared_parameter_is_in_the_file_with_its_default():
+    values = yaml.safe_load(PARAMS_FILE.read_text())["/**"]["ros__parameters"]
+    for node, params in params_file.node_params():
+        for p in params:
+            assert p.name in values, f"{node}.{p.name} missing from the file"
+            assert values[p.name] == p.default and type(values[p.name]) is type(p.default), \
+                f"{node}.{p.name}: file has {values[p.name]!r}, node declares {p.default!r}"
+
+
+def test_a_changed_default_changes_the_file(monkeypatch):
+    from artplan_ros.nodes.world import WorldNode
+
+    changed = [p if p.name != "max_move_distance" else type(p)(p.name, 7, p.description, p.lo, p.hi)
+               for p in WorldNode.PARAMS]
+    monkeypatch.setattr(WorldNode, "PARAMS", changed)
+    assert "max_move_distance: 7" in params_file.render()
+    assert params_file.render() != PARAMS_FILE.read_text()
