@@ -32,10 +32,11 @@ _POLARITIES = ("minority", "obstacle")
 
 
 _SAFE = 1.0 + 1e-9   # a bound is inflated by this before it may rule a neuron out (rounding)
+_MIN_BOUNDED = 4     # block bounds only from this many neurons on (below, they cost more than they save)
 
 
 @njit(cache=True, nogil=True)
-def _run(kind, X, start, W, wsum, WB, blk, counts, N, alpha, rho, beta, printed, learn,
+def _run(kind, X, start, W, wsum, WB, bcell, bptr, counts, N, alpha, rho, beta, printed, learn,
          labels, choices, news):
     """Present X[start:] one by one; returns (next sample, N). Stops early when W is full.
 
@@ -48,7 +49,7 @@ def _run(kind, X, start, W, wsum, WB, blk, counts, N, alpha, rho, beta, printed,
     Sums run sequentially over the cells, as artlib's numba kernels do.
 
     Exact pruning (the labels, choices and weights are those of scoring every neuron):
-    blk maps each cell to a block and WB[k] holds neuron k's block sums. Per block,
+    block b holds the cells bcell[bptr[b]:bptr[b + 1]] and WB[k] holds neuron k's block sums. Per block,
     sum min(x, w) <= min(sum x, sum w) and sum max(x, w) >= max(sum x, sum w), so the
     block sums bound |x^w| (fuzzy ART) and the Jaccard T (shadowed ART; first by the
     masses alone) from above. A neuron is skipped only when its bound, inflated by
@@ -69,52 +70,44 @@ def _run(kind, X, start, W, wsum, WB, blk, counts, N, alpha, rho, beta, printed,
         top_t = 0.0
         xnorm = 0.0
         nnz = 0
-        for b in range(nb):
-            xb[b] = 0.0
-        for j in range(d):
-            a = x[j]
-            xnorm += a
-            if a != 0.0:
-                nz[nnz] = j
-                nnz += 1
-                xb[blk[j]] += a
+        if kind != _FUZZY:                       # |I| = d / 2 for complement-coded input
+            for j in range(d):
+                xnorm += x[j]
+        for j in range(d):                       # branch-free: nz[:nnz] = cells with x != 0
+            nz[nnz] = j
+            nnz += x[j] != 0.0
+        bounded = N >= _MIN_BOUNDED and kind != _ART1
+        if bounded:
+            _gather_sums(x, bcell, bptr, xb)
         for k in range(N):                       # choice function of every output neuron
-            if kind != _ART1:                    # upper bounds on T and on the match
-                den = alpha + wsum[k]
+            if kind == _SHADOWED:                # T <= min(|x|, |w|) / max(|x|, |w|)
+                lo = xnorm if xnorm < wsum[k] else wsum[k]
+                hi = wsum[k] if xnorm < wsum[k] else xnorm
+                tb = lo / hi if hi > 0.0 else 1.0
+                if _ruled_out(tb, tb, rho, best_t, top_t, learn):
+                    continue
+            if bounded and (kind == _SHADOWED or alpha + wsum[k] > 0.0):
+                wb = WB[k]
+                if wb[0] != wb[0]:               # stale (NaN): recompute this neuron's block sums
+                    _gather_sums(W[k], bcell, bptr, wb)
+                sa = 0.0
+                so = 0.0
+                for b in range(nb):
+                    u = xb[b]
+                    v = wb[b]
+                    if u < v:
+                        sa += u
+                        so += v
+                    else:
+                        sa += v
+                        so += u
                 if kind == _SHADOWED:
-                    lo = xnorm if xnorm < wsum[k] else wsum[k]
-                    hi = wsum[k] if xnorm < wsum[k] else xnorm
-                    tb = lo / hi if hi > 0.0 else 1.0
+                    tb = sa / so if so > 0.0 else 1.0
                     mb = tb
-                    skip = (mb * _SAFE < rho if learn else mb * _SAFE < rho and tb * _SAFE < top_t) \
-                        or tb * _SAFE < best_t
-                    if not skip:
-                        sa = 0.0
-                        so = 0.0
-                        for b in range(nb):
-                            u = xb[b]
-                            v = WB[k, b]
-                            if u < v:
-                                sa += u
-                                so += v
-                            else:
-                                sa += v
-                                so += u
-                        tb = sa / so if so > 0.0 else 1.0
-                        mb = tb
-                elif den > 0.0:
-                    sa = 0.0
-                    for b in range(nb):
-                        u = xb[b]
-                        v = WB[k, b]
-                        sa += u if u < v else v
-                    tb = sa / den
-                    mb = sa / half
                 else:
-                    tb = np.inf
-                    mb = np.inf
-                if (mb * _SAFE < rho if learn else mb * _SAFE < rho and tb * _SAFE < top_t) \
-                        or tb * _SAFE < best_t:
+                    tb = sa / (alpha + wsum[k])
+                    mb = sa / half
+                if _ruled_out(tb, mb, rho, best_t, top_t, learn):
                     continue
             s_and = 0.0
             if kind == _SHADOWED:
@@ -154,17 +147,21 @@ def _run(kind, X, start, W, wsum, WB, blk, counts, N, alpha, rho, beta, printed,
             choices[i] = best_t
             news[i] = False
             if learn:
-                s = 0.0
-                for b in range(nb):
-                    WB[best, b] = 0.0
-                for j in range(d):
-                    a = x[j]
-                    w = W[best, j]
-                    if kind == _FUZZY:
-                        w = beta * (a if a < w else w) + (1.0 - beta) * w
-                    elif kind == _ART1:
-                        w = a if a < w else w
-                    elif printed:
+                wk = W[best]
+                if kind == _FUZZY:
+                    for j in range(d):
+                        a = x[j]
+                        w = wk[j]
+                        wk[j] = beta * (a if a < w else w) + (1.0 - beta) * w
+                elif kind == _ART1:
+                    for j in range(d):
+                        a = x[j]
+                        w = wk[j]
+                        wk[j] = a if a < w else w
+                elif printed:
+                    for j in range(d):
+                        a = x[j]
+                        w = wk[j]
                         if a < w:
                             w = (1.0 - beta) * (w - a)           # eq. 11
                         elif a > w and w > 0.0:
@@ -172,12 +169,15 @@ def _run(kind, X, start, W, wsum, WB, blk, counts, N, alpha, rho, beta, printed,
                         elif a > w:
                             w = beta * a                         # eq. 13
                         # a == w: unchanged                         eq. 14
-                    else:
-                        w = w + beta * (a - w)                   # text reading of eqs. 11-14
-                    W[best, j] = w
-                    s += abs(w)
-                    WB[best, blk[j]] += w
+                        wk[j] = w
+                else:
+                    for j in range(d):
+                        wk[j] = wk[j] + beta * (x[j] - wk[j])    # text reading of eqs. 11-14
+                s = 0.0
+                for j in range(d):
+                    s += abs(wk[j])
                 wsum[best] = s
+                WB[best, 0] = np.nan             # block sums stale until a bound needs them
                 counts[best] += 1
         elif not learn:
             labels[i] = -1
@@ -190,8 +190,11 @@ def _run(kind, X, start, W, wsum, WB, blk, counts, N, alpha, rho, beta, printed,
             for j in range(d):                   # step 12 + eq. 10: new neuron, W = input
                 W[N, j] = x[j]
                 s += abs(x[j])
-            for b in range(nb):
-                WB[N, b] = xb[b]
+            if bounded:
+                for b in range(nb):
+                    WB[N, b] = xb[b]
+            else:
+                WB[N, 0] = np.nan
             wsum[N] = s
             counts[N] = 1
             labels[i] = N
@@ -206,14 +209,32 @@ def _run(kind, X, start, W, wsum, WB, blk, counts, N, alpha, rho, beta, printed,
     return P, N
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _ruled_out(tb, mb, rho, best_t, top_t, learn):
+    """Bounds tb >= T and mb >= match show the neuron can neither resonate nor beat the best
+    resonating T so far (classify: nor raise the best T reported when nothing resonates)."""
+    if tb * _SAFE < best_t:
+        return True
+    if learn:
+        return mb * _SAFE < rho
+    return mb * _SAFE < rho and tb * _SAFE < top_t
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _gather_sums(x, bcell, bptr, out):
+    """out[b] = sum of x over the cells bcell[bptr[b]:bptr[b + 1]] of block b."""
+    for b in range(out.shape[0]):
+        acc = 0.0
+        for t in range(bptr[b], bptr[b + 1]):
+            acc += x[bcell[t]]
+        out[b] = acc
+
+
 @njit(cache=True, nogil=True)
-def _block_sums(W, blk, WB):
+def _block_sums(W, bcell, bptr, WB):
     """WB[k, b] = sum of W[k, j] over the cells j of block b."""
     for k in range(W.shape[0]):
-        for b in range(WB.shape[1]):
-            WB[k, b] = 0.0
-        for j in range(W.shape[1]):
-            WB[k, blk[j]] += W[k, j]
+        _gather_sums(W[k], bcell, bptr, WB[k])
 
 
 def _tiles(n: int, m: int, th: int, tw: int) -> np.ndarray:
@@ -313,6 +334,9 @@ class _ARTBase:
         if self._dim is None:
             self._dim = int(d)
             self._blk = self._blocks(self._dim)
+            self._bcell = np.argsort(self._blk, kind="stable").astype(np.int64)
+            self._bptr = np.searchsorted(self._blk[self._bcell],
+                                         np.arange(int(self._blk.max()) + 2)).astype(np.int64)
             self._alloc(self._dim, self._INITIAL_CAPACITY)
         elif d != self._dim:
             raise ValueError(f"input has {d} values, the network was built for {self._dim}")
@@ -327,8 +351,8 @@ class _ARTBase:
         alpha, rho, beta, printed = self._kernel_args()
         i = 0
         while True:
-            i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB, self._blk,
-                              self._counts, self._N,
+            i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB, self._bcell,
+                              self._bptr, self._counts, self._N,
                               alpha, rho, beta, printed, learn, labels, choices, news)
             if i >= P:
                 break
@@ -443,7 +467,7 @@ class _ARTBase:
             net._N = n
             for k in range(n):                       # sequential sums, as the kernel keeps them
                 net._wsum[k] = _seq_sum(net._W[k])
-            _block_sums(net._W[:n], net._blk, net._WB[:n])
+            _block_sums(net._W[:n], net._bcell, net._bptr, net._WB[:n])
         return net
 
 
@@ -453,6 +477,26 @@ def _seq_sum(w):
     for j in range(w.shape[0]):
         s += abs(w[j])
     return s
+
+
+@njit(cache=True, nogil=True, fastmath={"reassoc"})
+def _check_complement_coded(X):
+    """0 if every value lies in [0, 1] and every row sums to d/2 (+-0.01); 1 if a value is
+    outside [0, 1] (or NaN); 2 if a row's sum is off."""
+    P, d = X.shape
+    bad = 0
+    for i in range(P):
+        s = 0.0
+        ok = True
+        for j in range(d):
+            v = X[i, j]
+            ok &= v >= 0.0 and v <= 1.0
+            s += v
+        if not ok:
+            return 1
+        if not abs(s - d / 2) <= 0.01:
+            bad = 2
+    return bad
 
 
 def _state_int(state: dict, key: str, minimum: int) -> int:
@@ -528,9 +572,10 @@ class FuzzyART(_ARTBase):
         d = X.shape[1]
         if d == 0 or d % 2:
             raise ValueError(f"complement-coded input needs an even, non-zero length, got {d}")
-        if not np.all((X >= 0.0) & (X <= 1.0)):
+        bad = _check_complement_coded(X)
+        if bad == 1:
             raise ValueError("fuzzy ART input must lie in [0, 1] (use complement_code)")
-        if not np.all(np.abs(X.sum(axis=1) - d / 2) <= 0.01):
+        if bad == 2:
             raise ValueError("fuzzy ART input is not complement coded (use complement_code)")
         return X
 
