@@ -14,7 +14,6 @@ runs alternate; the best run of each counts. Also the wall time of the default
 from __future__ import annotations
 
 import argparse
-import fcntl
 import json
 import os
 import signal
@@ -28,24 +27,10 @@ from pathlib import Path
 
 from bench.common import REPO, md_table, report, verdict
 
-_LOCK_DIR = Path(os.environ.get("ARTPLAN_DOMAIN_LOCKS", "/tmp/artplan-domain-locks"))
-_DOMAIN_IDS = [*range(1, 102), *range(215, 233)]
-
-
 def allocate_domain() -> tuple[int, object]:
     """A ROS_DOMAIN_ID no test or benchmark holds (same flock files as the test suite)."""
-    _LOCK_DIR.mkdir(parents=True, exist_ok=True)
-    start = (os.getpid() * 13) % len(_DOMAIN_IDS)
-    for i in range(len(_DOMAIN_IDS)):
-        d = _DOMAIN_IDS[(start + i) % len(_DOMAIN_IDS)]
-        fh = open(_LOCK_DIR / f"{d}.lock", "w")
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            fh.close()
-            continue
-        return d, fh
-    raise RuntimeError("no free ROS_DOMAIN_ID")
+    from artplan_ros.domains import allocate_domain_id
+    return allocate_domain_id()
 
 
 # --- the bare ring -----------------------------------------------------------------------
