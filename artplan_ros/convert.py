@@ -145,8 +145,19 @@ def msg_to_outcome(msg: MoveResultMsg) -> MoveOutcome:
                        reached_goal=bool(msg.reached_goal))
 
 
+def flags_to_outcome(m: SensorFlagsMsg) -> MoveOutcome:
+    """The move outcome vision forwards inside SensorFlags (step >= 1); BadInput if inconsistent."""
+    if m.direction > 3 or m.requested < 1 or m.moved > m.requested:
+        raise BadInput(f"sensor_flags step {m.step} carries an inconsistent move outcome: direction "
+                       f"{m.direction}, requested {m.requested}, moved {m.moved}")
+    return MoveOutcome(move=Move(Direction(m.direction), int(m.requested)), moved=int(m.moved),
+                       collision=bool(m.collision), position=(int(m.row), int(m.col)),
+                       reached_goal=bool(m.reached_goal))
+
+
 def reading_to_msg(r: SensorReading, episode: int, step: int,
-                   msg: SensorFlagsMsg | None = None) -> SensorFlagsMsg:
+                   msg: SensorFlagsMsg | None = None, outcome: MoveResultMsg | None = None) -> SensorFlagsMsg:
+    """SensorReading -> SensorFlags; `outcome`: the MoveResult this reading follows (None at step 0)."""
     out = msg if msg is not None else SensorFlagsMsg()
     out.episode = int(episode)
     out.step = int(step)
@@ -157,6 +168,12 @@ def reading_to_msg(r: SensorReading, episode: int, step: int,
     out.free_front, out.free_left = int(r.free_front), int(r.free_left)
     out.free_right, out.free_back = int(r.free_right), int(r.free_back)
     out.near_range, out.far_range = int(r.near_range), int(r.far_range)
+    if outcome is None:
+        out.direction = out.requested = out.moved = 0
+        out.collision = out.reached_goal = False
+    else:       # the world's MoveResult message forwarded as is
+        out.direction, out.requested, out.moved = outcome.direction, outcome.requested, outcome.moved
+        out.collision, out.reached_goal = outcome.collision, outcome.reached_goal
     return out
 
 

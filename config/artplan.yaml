@@ -85,7 +85,7 @@
     startup_timeout: 60.0
     # seconds to wait for one service answer before retrying [0.01, 600.0]
     service_timeout: 5.0
-    # seconds to wait for a step's move_result and sensor_flags (or an episode's structure view) before re-sending [0.01, 600.0]
+    # seconds to wait for a step's sensor_flags (with its move result) (or an episode's structure view) before re-sending [0.01, 600.0]
     step_timeout: 2.0
     # retries of one wait before the planner gives up (exit code 1) [0, 100000]
     max_retries: 10

@@ -308,7 +308,12 @@ class ArtNode(Node):
         if predicate():
             return True
         deadline = _now() + timeout
-        spin = executor.spin_once
+        hot = getattr(self, "hot_loop", None)
+        if hot is not None:
+            def spin(timeout_sec):
+                hot.wait(min(timeout_sec, max(deadline - _now(), 0.0)))
+        else:
+            spin = executor.spin_once
         stop = self.stop
         while True:
             if stop.is_set():
@@ -322,6 +327,75 @@ class ArtNode(Node):
 
 def _now() -> float:
     return time.monotonic()
+
+
+class HotLoop:
+    """A lean wait loop for the lock-step ring: one rcl wait per message on the hot path.
+
+    rclpy's SingleThreadedExecutor.spin_once costs several hundred microseconds
+    of Python per callback (it rebuilds the wait set through context managers,
+    wraps every callback in a Task, and so on), paid three times per step. This
+    loop waits on one wait set that holds every subscription, service, client
+    and timer of the node; a message on a `hot` subscription (the ring topic the
+    node answers) is taken and handed to its callback directly, anything else
+    ready (services, latched topics, client answers, timers) is left to the
+    executor (`spin_once(timeout_sec=0)`), so every other behaviour is rclpy's own.
+    """
+
+    def __init__(self, node: Node, executor: SingleThreadedExecutor, hot: list) -> None:
+        self.node, self.executor = node, executor
+        self.hot = list(hot)
+        self._hot_ptrs = {sub.handle.pointer for sub in self.hot}
+        self._ws = None
+        self._sizes = None
+
+    def _wait_set(self, subs, clis, srvs, tmrs):
+        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+        sizes = (len(subs), len(clis), len(srvs), len(tmrs))
+        if self._ws is None or sizes != self._sizes:
+            self._ws = _rclpy.WaitSet(sizes[0], 0, sizes[3], sizes[1], sizes[2], 0,
+                                      self.node.context.handle)
+            self._sizes = sizes
+        return self._ws
+
+    def wait(self, timeout_sec: float) -> bool:
+        """Wait once, at most `timeout_sec`; True when a hot message was handled."""
+        node = self.node
+        subs, clis, srvs, tmrs = (list(node.subscriptions), list(node.clients),
+                                  list(node.services), list(node.timers))
+        ws = self._wait_set(subs, clis, srvs, tmrs)
+        ws.clear_entities()
+        for e in subs:
+            ws.add_subscription(e.handle)
+        for e in clis:
+            ws.add_client(e.handle)
+        for e in srvs:
+            ws.add_service(e.handle)
+        for e in tmrs:
+            ws.add_timer(e.handle)
+        ws.wait(int(timeout_sec * 1e9))
+        ready = ws.get_ready_entities("subscription")
+        handled = False
+        cold = bool(ws.get_ready_entities("service") or ws.get_ready_entities("client")
+                    or ws.get_ready_entities("timer"))
+        for sub in self.hot:
+            if sub.handle.pointer in ready:
+                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                if taken is not None:
+                    sub.callback(taken[0])
+                    handled = True
+        if not cold:
+            hot_ptrs = self._hot_ptrs
+            cold = any(p not in hot_ptrs for p in ready)
+        if cold or not (ready or handled):     # idle timeout: let rclpy see its waitables too
+            self.executor.spin_once(timeout_sec=0)
+        return handled
+
+    def spin(self, node: "ArtNode") -> None:
+        """ArtNode.run with this loop: until stopped or done."""
+        stop = node.stop
+        while not stop.is_set() and not node.done:
+            self.wait(SPIN_PERIOD)
 
 
 def run_node(factory: Callable[[threading.Event], ArtNode], argv: list[str] | None = None,

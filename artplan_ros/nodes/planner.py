@@ -3,7 +3,8 @@
 For each scenario index in order it calls the world's `start_episode`, waits
 for the vision node's `structure_view` and step-0 `sensor_flags` of that
 episode, asks the recognizer to `classify` the view, then runs the ring
-(move k -> world -> move_result k -> vision -> sensor_flags k -> planner) until
+(move k -> world -> move_result k -> vision -> sensor_flags k -> planner; the
+flags carry move k's outcome, so the planner wakes once per step) until
 core.Planner.decide returns None, and finally calls `commit_episode` and
 publishes `episode_result`, `action_plan` and the executed `path`. The core
 calls happen in exactly the order of engine.run_episode (docs/architecture.md),
@@ -29,17 +30,18 @@ from pathlib import Path
 
 from artplan_msgs.msg import ActionPlan as ActionPlanMsg
 from artplan_msgs.msg import EpisodeEvent, EpisodeResult as EpisodeResultMsg
-from artplan_msgs.msg import Move as MoveMsg, MoveResult, SensorFlags
+from artplan_msgs.msg import Move as MoveMsg, SensorFlags
 from artplan_msgs.srv import Classify, CommitEpisode, StartEpisode
 from nav_msgs.msg import OccupancyGrid, Path as PathMsg
 from std_msgs.msg import Empty
 
 from artplan_ros.convert import (
-    cell_to_pose, move_to_msg, msg_to_outcome, msg_to_plan, msg_to_reading, msg_to_recognition,
+    cell_to_pose, flags_to_outcome, move_to_msg, msg_to_plan, msg_to_reading, msg_to_recognition,
     plan_to_msg, result_to_msg)
 from artplan_ros.core.planner import PARAMETERS as PLANNER_PARAMETERS, Planner
 from artplan_ros.nodes.common import (
-    QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, run_node)
+    QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, HotLoop, Param, StartupError, guarded,
+    run_node)
 
 #: core.Planner keyword arguments, declared 1:1 as parameters (same names, defaults, ranges)
 PLANNER_PARAMS = [Param(name, default, desc, lo, hi)
@@ -75,7 +77,7 @@ class PlannerNode(ArtNode):
               0.1, 3600.0, live=True),
         Param("service_timeout", 5.0, "seconds to wait for one service answer before retrying",
               0.01, 600.0, live=True),
-        Param("step_timeout", 2.0, "seconds to wait for a step's move_result and sensor_flags "
+        Param("step_timeout", 2.0, "seconds to wait for a step's sensor_flags (with its move result) "
               "(or an episode's structure view) before re-sending", 0.01, 600.0, live=True),
         Param("max_retries", 10, "retries of one wait before the planner gives up (exit code 1)",
               0, 100000, live=True),
@@ -103,7 +105,6 @@ class PlannerNode(ArtNode):
         self.path_pub = self.create_publisher(PathMsg, "path", QOS_REPORT)
         self.result_pub = self.create_publisher(EpisodeResultMsg, "episode_result", QOS_REPORT)
         self.flags_sub = self.create_subscription(SensorFlags, "sensor_flags", self.on_flags, QOS_STEP)
-        self.result_sub = self.create_subscription(MoveResult, "move_result", self.on_move_result, QOS_STEP)
         self.view_sub = self.create_subscription(OccupancyGrid, "structure_view", self.on_view, QOS_LATCHED)
         self.create_subscription(EpisodeEvent, "episode_event", self.on_event, QOS_EVENTS)
         self.create_subscription(Empty, "recorder_ready", self.on_recorder_ready, QOS_LATCHED)
@@ -113,15 +114,15 @@ class PlannerNode(ArtNode):
 
         # what the callbacks fill in for the driver loop
         self.episode = -1          # episode (scenario index) being run
-        self.expect = -1           # step whose move_result / sensor_flags are awaited
+        self.expect = -1           # step whose sensor_flags are awaited
         self.flags: SensorFlags | None = None
-        self.outcome: MoveResult | None = None
         self.views: dict[tuple[int, int], OccupancyGrid] = {}
         self.ended: set[int] = set()
         self.recorder_ready = False
         self._move = MoveMsg()
         self.results: list = []
         self.timing = dict.fromkeys(("start", "classify", "steps", "moves", "commit+report"), 0.0)
+        self.hot_loop = None       # set in run(): sensor_flags straight to on_flags (common.HotLoop)
 
     # --- callbacks: keep only the awaited step -------------------------------
     def on_flags(self, msg: SensorFlags) -> None:
@@ -129,13 +130,6 @@ class PlannerNode(ArtNode):
             self.flags = msg
         else:
             self.get_logger().warning(f"dropped sensor_flags (episode {msg.episode}, step {msg.step}): "
-                                      f"awaiting episode {self.episode} step {self.expect}")
-
-    def on_move_result(self, msg: MoveResult) -> None:
-        if msg.episode == self.episode and msg.step == self.expect:
-            self.outcome = msg
-        elif not (msg.episode == self.episode and msg.step < self.expect):
-            self.get_logger().warning(f"dropped move_result (episode {msg.episode}, step {msg.step}): "
                                       f"awaiting episode {self.episode} step {self.expect}")
 
     @guarded("structure_view")
@@ -173,7 +167,7 @@ class PlannerNode(ArtNode):
             "recognizer service classify": self.classify_cli.service_is_ready,
             "recognizer service commit_episode": self.commit_cli.service_is_ready,
             "world subscribing to move": lambda: self.move_pub.get_subscription_count() > 0,
-            "world publishing move_result": lambda: self.result_sub.get_publisher_count() > 0,
+            "vision subscribing to move_result": lambda: self.count_subscribers("move_result") > 0,
             "vision publishing sensor_flags": lambda: self.flags_sub.get_publisher_count() > 0,
             "vision publishing structure_view": lambda: self.view_sub.get_publisher_count() > 0,
         }
@@ -206,25 +200,25 @@ class PlannerNode(ArtNode):
                 f"{self.p['step_timeout']:.2f} s; restarting the episode (attempt {attempt + 1})")
         raise GiveUp(f"gave up on episode {index}: the vision node sent no structure view")
 
-    def _step(self, ex, move_msg: MoveMsg):
-        """Publish move k and wait for move_result k and sensor_flags k (re-send on timeout)."""
+    def _step(self, ex, move_msg: MoveMsg) -> SensorFlags:
+        """Publish move k and wait for sensor_flags k, which carry move k's outcome (re-send on timeout).
+
+        One wake-up per step: vision forwards the world's move_result inside the flags."""
         self.flags = None
-        self.outcome = None
-        both = lambda: self.flags is not None and self.outcome is not None  # noqa: E731
+        got = lambda: self.flags is not None  # noqa: E731
         for attempt in range(self.p["max_retries"] + 1):
             self.move_pub.publish(move_msg)
-            if self.spin_until(ex, both, self.p["step_timeout"]):
-                return self.outcome, self.flags
-            missing = [n for n, v in (("move_result from the world", self.outcome),
-                                      ("sensor_flags from vision", self.flags)) if v is None]
+            if self.spin_until(ex, got, self.p["step_timeout"]):
+                return self.flags
             self.get_logger().warning(
-                f"waiting for {' and '.join(missing)} (episode {move_msg.episode}, step {move_msg.step}) "
+                f"waiting for sensor_flags from vision (episode {move_msg.episode}, step {move_msg.step}) "
                 f"after {self.p['step_timeout']:.2f} s; re-sending the move (attempt {attempt + 1})")
         raise GiveUp(f"gave up on episode {move_msg.episode} step {move_msg.step}: no "
-                     f"{' and '.join(missing)}")
+                     "sensor_flags from vision (with the world's move result)")
 
     # --- the episode loop ------------------------------------------------------
     def run(self, ex) -> None:
+        self.hot_loop = HotLoop(self, ex, [self.flags_sub])
         try:
             self._wait_startup(ex)
             index = self.p["start_index"]
@@ -284,8 +278,8 @@ class PlannerNode(ArtNode):
             step += 1
             self.expect = step
             move_to_msg(move, index, step, msg=mmsg)
-            res_msg, flags = self._step(ex, mmsg)
-            outcome = msg_to_outcome(res_msg)
+            flags = self._step(ex, mmsg)
+            outcome = flags_to_outcome(flags)
             planner.observe(outcome)
             cells.append(outcome.position)
             reading = msg_to_reading(flags)

@@ -30,7 +30,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from std_msgs.msg import Empty
 
 from artplan_ros.nodes.common import (
-    QOS_LATCHED, SPIN_PERIOD, TOPICS, ArtNode, Param, StartupError, run_node)
+    QOS_LATCHED, SPIN_PERIOD, TOPICS, ArtNode, HotLoop, Param, StartupError, run_node)
 
 BAG_VERSION = 9          # the rosbag2 metadata version ROS 2 Jazzy writes
 STORAGE = "mcap"
@@ -162,12 +162,16 @@ class RecorderNode(ArtNode):
                 self._ready_timer.cancel()
 
     def run(self, executor) -> None:
-        """Spin until stopped, then drain what DDS still holds (bounded) before closing."""
-        super().run(executor)
+        """Spin until stopped, then drain what DDS still holds (bounded) before closing.
+
+        Every recorded topic is hot (common.HotLoop): its raw CDR bytes go straight
+        to the writer, four messages a step without the executor's overhead."""
+        loop = HotLoop(self, executor, self._subs)
+        loop.spin(self)
         quiet_since, last = time.monotonic(), -1
         end = time.monotonic() + 2.0
         while time.monotonic() < end and time.monotonic() - quiet_since < 0.3:
-            executor.spin_once(timeout_sec=SPIN_PERIOD)
+            loop.wait(SPIN_PERIOD)
             total = sum(self.counts.values())
             if total != last:
                 quiet_since, last = time.monotonic(), total

@@ -4,7 +4,8 @@ At each episode start (a START EpisodeEvent paired with the map of the same
 episode stamp, `info.map_load_time`) it publishes the robot-relative
 `structure_view` (the ART input) and the step-0 `sensor_flags`; after each
 `move_result` (episode e, step k) it publishes `sensor_flags` (e, k) sensed at
-the robot's new cell. A repeated step re-sends the cached flags (the planner's
+the robot's new cell, with the move's outcome copied in (so the planner needs
+only `sensor_flags`: one wake-up per step). A repeated step re-sends the cached flags (the planner's
 retry), older steps and other episodes are dropped with a log line. Sensing is
 a pure function of the map and the cell, so a restarted vision node resumes
 from the latched map and event.
@@ -26,7 +27,7 @@ from nav_msgs.msg import OccupancyGrid
 from artplan_ros.convert import MAX_GRID_SIDE, grid_to_occupancy, occupancy_to_grid, reading_to_msg
 from artplan_ros.core.vision import VisionSensor
 from artplan_ros.nodes.common import (
-    QOS_EVENTS, QOS_LATCHED, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, run_node)
+    QOS_EVENTS, QOS_LATCHED, QOS_STEP, ArtNode, BadInput, HotLoop, Param, StartupError, guarded, run_node)
 
 _SENSOR_DOC = {
     "near_range": ("near sensor loop: obstacle flag when an obstacle is within this many cells", 1, 64),
@@ -84,8 +85,12 @@ class VisionNode(ArtNode):
         self.view_pub = self.create_publisher(OccupancyGrid, "structure_view", QOS_LATCHED)
         self.create_subscription(OccupancyGrid, "map", self.on_map, QOS_LATCHED)
         self.create_subscription(EpisodeEvent, "episode_event", self.on_event, QOS_EVENTS)
-        self.create_subscription(MoveResult, "move_result", self.on_move_result, QOS_STEP)
+        self.result_sub = self.create_subscription(MoveResult, "move_result", self.on_move_result, QOS_STEP)
         self._flags = SensorFlags()
+
+    def run(self, executor) -> None:
+        """Spin with the hot loop: a `move_result` goes straight to on_move_result (common.HotLoop)."""
+        HotLoop(self, executor, [self.result_sub]).spin(self)
 
     @guarded("map")
     def on_map(self, msg: OccupancyGrid) -> None:
@@ -127,8 +132,9 @@ class VisionNode(ArtNode):
         self.last_step = -1
         self._publish_flags(0, start, ev.header.stamp)
 
-    def _publish_flags(self, step: int, cell: tuple[int, int], stamp) -> None:
-        msg = reading_to_msg(self.sensor.sense(self.grid, cell), self.episode, step, msg=self._flags)
+    def _publish_flags(self, step: int, cell: tuple[int, int], stamp, outcome: MoveResult | None = None) -> None:
+        msg = reading_to_msg(self.sensor.sense(self.grid, cell), self.episode, step, msg=self._flags,
+                             outcome=outcome)
         msg.header.stamp = stamp
         self.last_step = step
         self.last_flags = msg
@@ -154,7 +160,7 @@ class VisionNode(ArtNode):
         rows, cols = self.grid.shape
         if not (0 <= msg.row < rows and 0 <= msg.col < cols):
             raise BadInput(f"move_result cell ({msg.row}, {msg.col}) is outside the {rows} x {cols} map")
-        self._publish_flags(int(msg.step), (int(msg.row), int(msg.col)), msg.header.stamp)
+        self._publish_flags(int(msg.step), (int(msg.row), int(msg.col)), msg.header.stamp, outcome=msg)
 
 
 def main(argv: list[str] | None = None) -> int:

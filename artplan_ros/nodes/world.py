@@ -32,7 +32,8 @@ from artplan_ros.core.scenarios import ScenarioError, load_scenarios
 from artplan_ros.core.shortest import shortest_path_length
 from artplan_ros.core.workspace import WorkSpace
 from artplan_ros.nodes.common import (
-    QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, run_node)
+    QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, HotLoop, Param, StartupError, guarded,
+    run_node)
 
 
 class WorldNode(ArtNode):
@@ -72,12 +73,16 @@ class WorldNode(ArtNode):
         self.event_pub = self.create_publisher(EpisodeEvent, "episode_event", QOS_EVENTS)
         self.pose_pub = self.create_publisher(PoseStamped, "pose", QOS_STEP)
         self.result_pub = self.create_publisher(MoveResult, "move_result", QOS_STEP)
-        self.create_subscription(MoveMsg, "move", self.on_move, QOS_STEP)
+        self.move_sub = self.create_subscription(MoveMsg, "move", self.on_move, QOS_STEP)
         self.create_subscription(EpisodeResult, "episode_result", self.on_episode_result, QOS_REPORT)
         self.create_service(StartEpisode, "start_episode", self.on_start_episode)
         self._pose = PoseStamped()
         self._result = MoveResult()
         self.get_logger().info(f"loaded {len(self.scenarios)} scenarios from {path}")
+
+    def run(self, executor) -> None:
+        """Spin with the hot loop: a `move` goes straight to on_move (common.HotLoop)."""
+        HotLoop(self, executor, [self.move_sub]).spin(self)
 
     def _episode_stamp(self):
         """A strictly increasing stamp that names one episode start (map_load_time)."""

@@ -22,3 +22,11 @@ uint16 free_right
 uint16 free_back
 uint16 near_range
 uint16 far_range
+# The world's answer to move `step` (its MoveResult, forwarded by vision), so the
+# planner wakes once per step: the lock-step loop is the ring planner -> world ->
+# vision -> planner. Step 0 (episode start) follows no move: all zero.
+uint8 direction        # the move's direction (Move.FORWARD ...)
+uint16 requested       # cells asked for
+uint16 moved           # cells actually moved
+bool collision         # the move stopped at contact
+bool reached_goal
