@@ -191,10 +191,36 @@ def test_translation_and_rotation_beat_fuzzy_art(data):
     assert ours["shift"] > fuzzy["shift"] and ours["rotation"] > fuzzy["rotation"]
 
 
+def failure_causes(net, X, moved):
+    """Where a moved sample misses its original's class: no class resonates (vigilance),
+    another class wins while the original's T is below rho, or another class beats a
+    still resonating original."""
+    base = net.classify_many(X)
+    W = net.weights
+    none = below = beaten = total = 0
+    for M in moved:
+        lab = net.classify_many(M)
+        Ms = net.shadow(M).reshape(len(M), -1)
+        miss = lab != base
+        T = (np.minimum(Ms[:, None], W).sum(2) / np.maximum(Ms[:, None], W).sum(2))
+        t_orig = T[np.arange(len(M)), base]
+        none += int((miss & (lab < 0)).sum())
+        below += int((miss & (lab >= 0) & (t_orig < net.rho)).sum())
+        beaten += int((miss & (lab >= 0) & (t_orig >= net.rho)).sum())
+        total += len(M)
+    return none / total, below / total, beaten / total
+
+
 @pytest.mark.xfail(strict=True, reason="measured below 90 % with the default parameters (see docs/readings/art.md)")
 def test_translation_and_rotation_reach_90_percent(data):
     name, X, _ = data
     ours, _ = rates_for(name, X)
+    net, _ = fit_shadowed(X)
+    for kind, moved in (("shift", [np.array([shift(x, *s) for x in X]) for s in SHIFTS]),
+                        ("rotation", [np.array([rotate(x, a) for x in X]) for a in ANGLES])):
+        none, below, beaten = failure_causes(net, X, moved)
+        print(f"\n[{name}] {kind} misses: no class {none:.3f}, other class with original below rho "
+              f"{below:.3f}, original beaten while resonating {beaten:.3f}")
     assert ours["shift"] >= 0.9 and ours["rotation"] >= 0.9
 
 
