@@ -268,6 +268,8 @@ class _ARTBase:
         self._wsum = np.zeros(0, dtype=np.float64)
         self._counts = np.zeros(0, dtype=np.int64)
         self._blk = np.zeros(0, dtype=np.int64)           # block of each cell (pruning bounds)
+        self._bcell = np.zeros(0, dtype=np.int64)         # cells sorted by block
+        self._bptr = np.zeros(1, dtype=np.int64)          # block b: _bcell[_bptr[b]:_bptr[b + 1]]
         self._WB = np.zeros((0, 0), dtype=np.float64)     # block sums of each neuron's weights
         self._N = 0
         self.n_samples = 0
