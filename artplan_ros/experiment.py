@@ -5,7 +5,7 @@ an experience loaded from a knowledge file (or fresh), the scenarios solved in
 the given order, the experience saved to a knowledge file. Both engines run a
 phase the same way (docs/architecture.md), so a seed gives the same episodes.
 
-The experiment (docs/readings/experiment.md):
+The experiment (docs/paper-readings.md):
   train-organized  a robot with no experience, config/scenarios/training.yaml in file order;
   train-random     a fresh robot, the same 134 samples in a seeded random order;
   test             the robot trained in organised order (its knowledge file) solving

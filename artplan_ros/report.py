@@ -124,7 +124,7 @@ def render_report(summary: dict, figures: list[str] | None = None) -> str:
     lines += ["", "Definitions: a sample number is the 1-based position in its phase; "
               "\"solved from experience\" = followed a stored plan, never searched, reached the "
               "goal; path ratios are over episodes that reached the goal, using the breadth-first "
-              "shortest path; k is eqs. 15-16 as read in docs/readings. The paper reports no "
+              "shortest path; k is eqs. 15-16 as read in docs/paper-readings.md. The paper reports no "
               "path-length numbers, only the k curves.", ""]
     if figures:
         lines += ["## Figures", ""]

@@ -9,7 +9,7 @@
 All three share ``_ARTBase``: weights live in one preallocated (capacity, d)
 array grown by doubling; one compiled kernel scores every output neuron and
 learns a whole batch of samples, so a sample costs O(N * d). Readings of the
-paper are recorded in docs/readings/art.md.
+paper are recorded in docs/paper-readings.md.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ map is checked solvable by breadth-first search. Run
 ``python -m artplan_ros.core.generator --out config/scenarios``.
 
 Maps are ROWS x COLS = 20 x 20; the start is near the bottom, the goal in row 1.
-The paradigms (see docs/readings/planning.md):
+The paradigms (see docs/paper-readings.md):
 
 - ``wall``: one bar across the path, roughly centred on the start column.
 - ``offset_wall``: a bar over the start column reaching far to one side and

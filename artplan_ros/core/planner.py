@@ -222,7 +222,7 @@ class Planner:
 
     # --- following an experienced plan, eq. 2 driven by the sensor -----------
     def _plan_move(self, reading: SensorReading) -> Move | None:
-        """The next move of the recalled plan, used as a paradigm (docs/readings/planning.md).
+        """The next move of the recalled plan, used as a paradigm (docs/paper-readings.md).
 
         Each plan move keeps its direction; its length d is the stored length corrected
         by the sensor, d(t+1) = f(s(t+1)) (eq. 2): a forward move runs its stored length,

@@ -3,7 +3,7 @@
 Obstacle cells keep the value 1; a free cell whose distance to the nearest
 obstacle is d (1 <= d <= depth) gets the shadow intensity decay**d, so the
 shadow falls with distance and is `depth` levels deep; farther cells stay 0.
-The binary input becomes an analogue matrix. See docs/readings/art.md.
+The binary input becomes an analogue matrix. See docs/paper-readings.md.
 """
 
 from __future__ import annotations

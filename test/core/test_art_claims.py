@@ -211,7 +211,7 @@ def failure_causes(net, X, moved):
     return none / total, below / total, beaten / total
 
 
-@pytest.mark.xfail(strict=True, reason="measured below 90 % with the default parameters (see docs/readings/art.md)")
+@pytest.mark.xfail(strict=True, reason="measured below 90 % with the default parameters (see docs/paper-readings.md)")
 def test_translation_and_rotation_reach_90_percent(data):
     name, X, _ = data
     ours, _ = rates_for(name, X)
