@@ -109,12 +109,14 @@ class RecognizerNode(ArtNode):
         if loaded:
             self.get_logger().info(f"loaded knowledge from {self.knowledge_path}: "
                                    f"{self.experience.n_classes} classes, {len(self.experience.library)} plans")
-        self._warm_up(factory)
         self._classify_cache: dict[str, tuple] = {}
         self._commit_cache: dict[str, tuple] = {}
         self.rec_pub = self.create_publisher(RecognitionMsg, "recognition", QOS_REPORT)
         self.create_service(Classify, "classify", self.on_classify)
         self.create_service(CommitEpisode, "commit_episode", self.on_commit)
+        # after the services exist: DDS discovery (its own threads) and the other
+        # nodes' start-up overlap the compile; a request waits in DDS until we spin
+        self._warm_up(factory)
 
     def _warm_up(self, factory) -> None:
         """Compile the ART kernels (numba) on a throw-away experience before serving,
