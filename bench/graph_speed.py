@@ -127,7 +127,7 @@ class Probe:
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(self.node)
         self.stamps: list[tuple[float, int, int]] = []
-        self.node.create_subscription(
+        self.sub = self.node.create_subscription(
             SensorFlags, "sensor_flags",
             lambda m: self.stamps.append((time.perf_counter(), m.episode, m.step)), QOS_STEP)
         self.stop = threading.Event()
@@ -135,8 +135,19 @@ class Probe:
         self.thread.start()
 
     def _spin(self):
+        """Take each message straight from an rcl wait set (no executor), so the probe keeps up
+        with a graph faster than rclpy's executor; the same for the ring and the graph."""
+        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+        ws = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, self.ctx.handle)
+        sub = self.sub
         while not self.stop.is_set():
-            self.ex.spin_once(timeout_sec=0.05)
+            ws.clear_entities()
+            ws.add_subscription(sub.handle)
+            ws.wait(50_000_000)
+            if ws.get_ready_entities("subscription"):
+                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                if taken is not None:
+                    sub.callback(taken[0])
 
     def close(self) -> list[tuple[float, int, int]]:
         self.stop.set()
@@ -147,8 +158,12 @@ class Probe:
 
 
 def step_intervals(stamps) -> tuple[list[float], float]:
-    """Intervals between consecutive flags of one episode (step k-1 -> k), and the overall span."""
-    iv = [b[0] - a[0] for a, b in zip(stamps, stamps[1:]) if b[1] == a[1] and b[2] == a[2] + 1]
+    """Intervals between consecutive flags of one episode (step k-1 -> k, k >= 2), and the overall span.
+
+    Step 0 -> 1 is left out: in the graph it holds the episode's classify and plan
+    recall (per-episode work, counted in the 'all steps' row), not a lock-step move."""
+    iv = [b[0] - a[0] for a, b in zip(stamps, stamps[1:])
+          if b[1] == a[1] and b[2] == a[2] + 1 and a[2] >= 1]
     span = stamps[-1][0] - stamps[0][0] if len(stamps) > 1 else float("nan")
     return iv, span
 
@@ -282,7 +297,10 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
     body = "\n".join([
         f"Best of {repeats} alternating runs each; ring {steps} round trips; the probe "
         "(a passive `sensor_flags` subscriber in the benchmark process) times both the same way. "
-        "Steps/s = 1 / mean interval between consecutive flags of one episode.", "",
+        "Steps/s = 1 / mean interval between consecutive flags of one episode (step k-1 -> k, "
+        "k >= 2: step 0 -> 1 holds the episode's classify). The probe takes each message straight "
+        "from an rcl wait set, so it keeps up with both (an executor-spun probe saturated near "
+        "190 msgs/s and capped both rates).", "",
         md_table(["contender", "steps/s (probe)", "steps/s (driver RTT)", "p50 ms", "p99 ms",
                   "steps timed", "notes"], rows), "",
         md_table(["target", "measured", "verdict"], targets), "",
