@@ -34,12 +34,16 @@ def allocate_domain() -> tuple[int, object]:
 
 
 # --- the bare ring -----------------------------------------------------------------------
-def ring_node(role: str, steps: int, warmup: int) -> int:
-    """One process of the ring. role: planner (drives and times), world or vision (relay)."""
+def ring_node(role: str, steps: int, warmup: int, lean: bool = False) -> int:
+    """One process of the ring. role: planner (drives and times), world or vision (relay).
+
+    `lean`: wait with the same direct rcl wait loop the nodes use (HotLoop)
+    instead of rclpy's executor, so the ceiling is not the executor's overhead.
+    """
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from artplan_msgs.msg import Move, MoveResult, SensorFlags
-    from artplan_ros.nodes.common import QOS_STEP
+    from artplan_ros.nodes.common import QOS_STEP, HotLoop
 
     rclpy.init()
     node = rclpy.create_node(f"ring_{role}")
@@ -55,7 +59,7 @@ def ring_node(role: str, steps: int, warmup: int) -> int:
             out.requested = out.moved = m.distance
             out.row, out.col = 10, 10
             pub.publish(out)
-        node.create_subscription(Move, "move", on_move, QOS_STEP)
+        hot = node.create_subscription(Move, "move", on_move, QOS_STEP)
     elif role == "vision":
         pub = node.create_publisher(SensorFlags, "sensor_flags", QOS_STEP)
         out = SensorFlags()
@@ -66,22 +70,30 @@ def ring_node(role: str, steps: int, warmup: int) -> int:
             out.episode, out.step, out.row, out.col = m.episode, m.step, m.row, m.col
             out.free_front = out.free_left = out.free_right = out.free_back = 3
             pub.publish(out)
-        node.create_subscription(MoveResult, "move_result", on_result, QOS_STEP)
+        hot = node.create_subscription(MoveResult, "move_result", on_result, QOS_STEP)
+    else:
+        pub = node.create_publisher(Move, "move", QOS_STEP)
+        got = {"step": -1}
+        hot = node.create_subscription(SensorFlags, "sensor_flags",
+                                       lambda m: got.__setitem__("step", m.step), QOS_STEP)
+    if lean:
+        loop = HotLoop(node, ex, hot=[hot])
+        spin_once = loop.wait
+    else:
+        def spin_once(timeout_sec):
+            ex.spin_once(timeout_sec=timeout_sec)
     if role != "planner":
         signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt))
         try:
-            ex.spin()
+            while True:
+                spin_once(1.0)
         except (KeyboardInterrupt, Exception):  # noqa: BLE001 - shutdown
             pass
         return 0
 
-    pub = node.create_publisher(Move, "move", QOS_STEP)
-    got = {"step": -1}
-    node.create_subscription(SensorFlags, "sensor_flags",
-                             lambda m: got.__setitem__("step", m.step), QOS_STEP)
     deadline = time.monotonic() + 60
     while not (pub.get_subscription_count() > 0) and time.monotonic() < deadline:
-        ex.spin_once(timeout_sec=0.05)
+        spin_once(0.05)
     msg = Move()
     msg.header.frame_id = "map"
     msg.distance = 1
@@ -94,7 +106,7 @@ def ring_node(role: str, steps: int, warmup: int) -> int:
         pub.publish(msg)
         t_end = time.monotonic() + 0.5
         while got["step"] != step and time.monotonic() < t_end:
-            ex.spin_once(timeout_sec=0.05)
+            spin_once(0.05)
         ok_in_row = ok_in_row + 1 if got["step"] == step else 0
     msg.episode = 1
     for _ in range(steps):
@@ -103,7 +115,7 @@ def ring_node(role: str, steps: int, warmup: int) -> int:
         t0 = time.perf_counter()
         pub.publish(msg)
         while got["step"] != step:
-            ex.spin_once(timeout_sec=1.0)
+            spin_once(1.0)
         rtts.append(time.perf_counter() - t0)
     print(json.dumps({"rtts": rtts}), flush=True)
     node.destroy_node()
@@ -176,11 +188,11 @@ def _env(domain: int) -> dict:
     return env
 
 
-def run_ring(steps: int, domain: int) -> dict:
+def run_ring(steps: int, domain: int, lean: bool = False) -> dict:
     """The three ring processes once; returns the driver's RTTs and the probe's intervals."""
     env = _env(domain)
     probe = Probe(domain)
-    cmd = [sys.executable, "-m", "bench.graph_speed", "--ring-node"]
+    cmd = [sys.executable, "-m", "bench.graph_speed"] + (["--lean"] if lean else []) + ["--ring-node"]
     relays = [subprocess.Popen(cmd + [r], env=env, stdin=subprocess.DEVNULL, cwd=REPO)
               for r in ("world", "vision")]
     try:
@@ -246,13 +258,15 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
     steps = 1000 if quick else 3000
     scen = REPO / "config" / "scenarios" / ("random.yaml" if quick else "training.yaml")
     domain, lock = allocate_domain()
-    rings, graphs = [], []
+    rings, lean_rings, graphs = [], [], []
     tmp = Path(tempfile.mkdtemp(prefix="bench-graph-"))
     for r in range(repeats):
-        order = ("ring", "graph") if r % 2 == 0 else ("graph", "ring")
+        order = ("ring", "lean", "graph") if r % 2 == 0 else ("graph", "lean", "ring")
         for what in order:
             if what == "ring":
                 rings.append(run_ring(steps, domain))
+            elif what == "lean":
+                lean_rings.append(run_ring(steps, domain, lean=True))
             else:
                 graphs.append(run_graph_once(scen, domain, tmp / f"g{r}"))
     exp = {}
@@ -265,16 +279,20 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
 
     def rate(iv):
         return 1.0 / statistics.fmean(iv) if iv else float("nan")
-    best_ring = max(rings, key=lambda x: rate(x["intervals"]))
+    best_exec = max(rings, key=lambda x: rate(x["intervals"]))
+    best_lean = max(lean_rings, key=lambda x: rate(x["intervals"]))
     best_graph = max(graphs, key=lambda x: rate(x["intervals"]))
+    # The ceiling is the faster of the two bare rings (executor-spun or lean wait loop).
+    best_ring = max((best_exec, best_lean), key=lambda x: rate(x["intervals"]))
     ring_rate, graph_rate = rate(best_ring["intervals"]), rate(best_graph["intervals"])
-    ring_rtt_rate = 1.0 / statistics.fmean(best_ring["rtts"])
     overall = best_graph["steps"] / best_graph["span"]
     ms = lambda v: v * 1e3  # noqa: E731
-    rows = [
-        ["bare ring (3 processes, same msgs/QoS)", f"{ring_rate:.0f}", f"{ring_rtt_rate:.0f}",
-         f"{ms(_pct(best_ring['intervals'], .5)):.2f}", f"{ms(_pct(best_ring['intervals'], .99)):.2f}",
-         len(best_ring["intervals"]), "-"],
+    rows = [[label, f"{rate(x['intervals']):.0f}", f"{1.0 / statistics.fmean(x['rtts']):.0f}",
+             f"{ms(_pct(x['intervals'], .5)):.2f}", f"{ms(_pct(x['intervals'], .99)):.2f}",
+             len(x["intervals"]), "ceiling" if x is best_ring else "-"]
+            for label, x in (("bare ring, rclpy executor (3 processes, same msgs/QoS)", best_exec),
+                             ("bare ring, lean rcl wait loop (as the nodes use)", best_lean))]
+    rows += [
         ["our graph, steps within episodes", f"{graph_rate:.0f}", "-",
          f"{ms(_pct(best_graph['intervals'], .5)):.2f}", f"{ms(_pct(best_graph['intervals'], .99)):.2f}",
          len(best_graph["intervals"]), f"{best_graph['episodes']} episodes, {scen.name}"],
@@ -284,7 +302,7 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
     ]
     ratio = graph_rate / ring_rate
     ratio_all = overall / ring_rate
-    targets = [["graph lock-step rate >= 80% of the bare ring", f"{100 * ratio:.0f}%",
+    targets = [["graph lock-step rate >= 80% of the faster bare ring", f"{100 * ratio:.0f}%",
                 verdict(ratio >= 0.8)],
                ["graph rate incl. episode overhead vs ring", f"{100 * ratio_all:.0f}%",
                 verdict(ratio_all >= 0.8)]]
@@ -305,6 +323,7 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
                   "steps timed", "notes"], rows), "",
         md_table(["target", "measured", "verdict"], targets), "",
         "All runs (steps/s by probe): ring " + ", ".join(f"{rate(x['intervals']):.0f}" for x in rings)
+        + "; lean ring " + ", ".join(f"{rate(x['intervals']):.0f}" for x in lean_rings)
         + "; graph " + ", ".join(f"{rate(x['intervals']):.0f}" for x in graphs)
         + (("; experiment wall s: " + ", ".join(f"{k} {v:.1f}" for k, v in exp.items())) if exp else "")])
     report("Graph speed: node graph vs bare rclpy ring", body, "bench.graph_speed", write)
@@ -318,10 +337,11 @@ def main(argv=None) -> int:
     ap.add_argument("--no-experiment", action="store_true", help="skip the experiment wall times")
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--ring-node", metavar="ROLE", help=argparse.SUPPRESS)
+    ap.add_argument("--lean", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--steps", type=int, default=1000, help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     if a.ring_node:
-        return ring_node(a.ring_node, a.steps, warmup=20)
+        return ring_node(a.ring_node, a.steps, warmup=20, lean=a.lean)
     run(a.quick, a.repeats, not a.no_write, not a.no_experiment)
     return 0
 
