@@ -89,7 +89,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--knowledge", metavar="FILE",
                    help="knowledge file: loaded at start if it exists, saved at the end")
     r.add_argument("--out", metavar="DIR", help="output directory (default out/run-<time>)")
-    r.add_argument("--bag", action="store_true", help="record a bag of the graph run under DIR/bags/")
+    r.add_argument("--bag", action="store_true", help="record a bag of the graph run under bags/<DIR name>/run/")
     r.set_defaults(func=cmd_run)
 
     e = sub.add_parser("experiment", help="the paper's section 4 on the embedded default sets")
@@ -195,8 +195,6 @@ def cmd_run(args) -> int:
           f"{s.get('used_plan', 0)} followed a stored plan, N={s.get('classes', 0)} classes, "
           f"k={s.get('k_final', 0.0):.3f} ({args.engine}, {output.wall_time_s:.1f} s)")
     files = {"results": results, **output.files}
-    if args.bag:
-        files["bags"] = out / "bags"
     _print_paths(files)
     print(f"output directory: {out}")
     return 0
@@ -229,8 +227,6 @@ def cmd_experiment(args) -> int:
     files.update({f.stem: f for f in figures})
     files["report"] = report
     files.update(output.files)
-    if args.engine == "graph":
-        files["bags"] = out / "bags"
     _print_paths(files)
     print(f"output directory: {out}")
     return 0

@@ -233,6 +233,10 @@ class RunOutput:
     wall_time_s: float = 0.0
 
 
+#: where graph runs record their bags: bags/<output folder name>/<phase>/ (relative to the working directory)
+BAGS_ROOT = Path("bags")
+
+
 def run_file(scenarios_file: str | Path, engine, *, seed: int, out_dir: Path,
              knowledge: Path | None = None, bag: bool = False,
              progress_factory: Callable[[str, int], tuple[Progress, Callable[[], None]]] | None = None
@@ -241,6 +245,8 @@ def run_file(scenarios_file: str | Path, engine, *, seed: int, out_dir: Path,
     scenarios_file = Path(scenarios_file)
     scenarios = read_scenarios(scenarios_file)
     knowledge_in = knowledge if knowledge is not None and knowledge.exists() else None
+    if bag and engine.name == "graph":
+        engine.bag_dir = BAGS_ROOT / out_dir.name
     t0 = time.monotonic()
     progress, close = (progress_factory("run", len(scenarios)) if progress_factory
                        else (None, lambda: None))
@@ -252,6 +258,8 @@ def run_file(scenarios_file: str | Path, engine, *, seed: int, out_dir: Path,
         close()
     wall = time.monotonic() - t0
     files = {"knowledge": knowledge} if knowledge is not None and knowledge.exists() else {}
+    if bag and engine.name == "graph":
+        files["bags"] = engine.bag_dir
     return RunOutput(list(episodes), out_dir, files, {"run": wall}, wall)
 
 
@@ -280,7 +288,7 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
     times: dict[str, float] = {}
     t_all = time.monotonic()
     if engine.name == "graph":
-        engine.bag_dir = out_dir / "bags"
+        engine.bag_dir = BAGS_ROOT / out_dir.name
     for phase, scenarios, file, k_in, k_out in plan:
         t0 = time.monotonic()
         progress, close = (progress_factory(phase, len(scenarios)) if progress_factory
@@ -298,5 +306,7 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
              "knowledge_organized": kn_dir / "organized.json",
              "knowledge_random": kn_dir / "random.json",
              "knowledge_experienced": kn_dir / "experienced.json"}
+    if engine.name == "graph":
+        files["bags"] = engine.bag_dir
     files = {k: v for k, v in files.items() if v.exists()}
     return RunOutput(episodes, out_dir, files, times, time.monotonic() - t_all)
