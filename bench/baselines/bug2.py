@@ -16,9 +16,11 @@ happen (the sensor is read before each move).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
+
+from bench.baselines import PathRun
 
 # headings: 0 north (row - 1), 1 east, 2 south, 3 west
 _DELTA = ((-1, 0), (0, 1), (1, 0), (0, -1))
@@ -49,21 +51,11 @@ def m_line(start: tuple[int, int], goal: tuple[int, int]) -> list[tuple[int, int
 
 
 @dataclass
-class Bug2Result:
-    """One run: success, path in cells (including the start), moves, collisions."""
+class Bug2Result(PathRun):
+    """One run: success, path in cells (including the start), why it stopped, collisions."""
 
-    reached_goal: bool
-    path: list = field(default_factory=list)
     stop_reason: str = ""
     collisions: int = 0
-
-    @property
-    def path_length(self) -> int:
-        return len(self.path) - 1
-
-    @property
-    def moves(self) -> int:
-        return self.path_length
 
 
 class ContactSensor:

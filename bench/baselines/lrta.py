@@ -15,29 +15,21 @@ blocked): the same contact information Bug2 and our planner get.
 from __future__ import annotations
 
 import random
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
+
+from bench.baselines import PathRun
 
 _DELTA = ((-1, 0), (1, 0), (0, -1), (0, 1))
 
 
 @dataclass
-class TrialResult:
+class TrialResult(PathRun):
     """One trial: success, path in cells (including the start), how many h values rose."""
 
-    reached_goal: bool
-    path: list = field(default_factory=list)
     updates: int = 0
     collisions: int = 0
-
-    @property
-    def path_length(self) -> int:
-        return len(self.path) - 1
-
-    @property
-    def moves(self) -> int:
-        return self.path_length
 
 
 class LRTAStar:
