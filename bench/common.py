@@ -50,8 +50,11 @@ def machine_info() -> dict:
 
 def command_line(module: str | None = None) -> str:
     """The exact command that produced this run (module form)."""
-    mod = module or Path(sys.argv[0]).stem
-    return "python -m " + mod + "".join(" " + shlex.quote(a) for a in sys.argv[1:])
+    args = "".join(" " + shlex.quote(a) for a in sys.argv[1:])
+    main = Path(sys.argv[0]).stem
+    if module and main != module.rsplit(".", 1)[-1]:   # run from another benchmark (run_all)
+        return f"python -m bench.{main}{args}  # its {module} part"
+    return "python -m " + (module or main) + args
 
 
 def timed(fn: Callable[[], object]) -> tuple[float, object]:
