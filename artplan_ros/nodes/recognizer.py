@@ -150,12 +150,8 @@ class RecognizerNode(ArtNode):
             resp.recognition.header.stamp = self.get_clock().now().to_msg()
             self.rec_pub.publish(resp.recognition)
             self._classify_cache[req.robot] = (key, resp)
-        except BadInput as exc:
-            self.get_logger().error(f"rejected classify (robot '{req.robot}', episode {req.episode}): {exc}")
-            resp.ok, resp.error = False, str(exc)
         except Exception as exc:  # noqa: BLE001 - the service must answer
-            self.get_logger().error(f"classify failed: {type(exc).__name__}: {exc}")
-            resp.ok, resp.error = False, f"{type(exc).__name__}: {exc}"
+            self._refuse("classify", req, resp, exc)
         return resp
 
     def on_commit(self, req: CommitEpisode.Request, resp: CommitEpisode.Response):
@@ -181,13 +177,18 @@ class RecognizerNode(ArtNode):
                                             f"(the file keeps its last good content): {exc}")
                     resp.error = f"knowledge not saved: {exc}"
             self._commit_cache[req.robot] = (key, resp)
-        except BadInput as exc:
-            self.get_logger().error(f"rejected commit_episode (robot '{req.robot}', episode {req.episode}): {exc}")
-            resp.ok, resp.error = False, str(exc)
         except Exception as exc:  # noqa: BLE001 - the service must answer
-            self.get_logger().error(f"commit_episode failed: {type(exc).__name__}: {exc}")
-            resp.ok, resp.error = False, f"{type(exc).__name__}: {exc}"
+            self._refuse("commit_episode", req, resp, exc)
         return resp
+
+    def _refuse(self, service: str, req, resp, exc: Exception) -> None:
+        """Answer ok=False with the reason: bad input named as such, anything else by its type."""
+        if isinstance(exc, BadInput):
+            self.get_logger().error(f"rejected {service} (robot '{req.robot}', episode {req.episode}): {exc}")
+            resp.ok, resp.error = False, str(exc)
+        else:
+            self.get_logger().error(f"{service} failed: {type(exc).__name__}: {exc}")
+            resp.ok, resp.error = False, f"{type(exc).__name__}: {exc}"
 
 
 def main(argv: list[str] | None = None) -> int:
