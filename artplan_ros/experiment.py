@@ -49,25 +49,13 @@ def scenarios_dir() -> Path:
 
 
 def read_scenarios(path: str | Path) -> list[Scenario]:
-    """load_scenarios with every failure as a ScenarioError naming the file (never a traceback)."""
-    path = Path(path)
+    """load_scenarios, with an error the parser did not name still a ScenarioError (never a traceback)."""
     try:
-        scenarios = load_scenarios(path)
+        return load_scenarios(path)
     except ScenarioError:
         raise
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such scenario file") from None
-    except IsADirectoryError:
-        raise ScenarioError(f"{path}: is a directory, not a scenario file") from None
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read ({exc.strerror or exc})") from None
-    except (ValueError, TypeError, AttributeError) as exc:   # anything the parser did not name
+    except (ValueError, TypeError, AttributeError) as exc:
         raise ScenarioError(f"{path}: malformed scenario file ({exc})") from None
-    if not scenarios:
-        raise ScenarioError(f"{path}: the list 'scenarios' is empty")
-    return scenarios
 
 
 def random_order(n: int, seed: int) -> list[int]:

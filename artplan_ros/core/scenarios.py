@@ -117,13 +117,22 @@ def parse_scenarios(text: str, source: str = "<string>") -> list[Scenario]:
 
 
 def load_scenarios(path: str | Path) -> list[Scenario]:
-    """Read and parse a scenario YAML file."""
+    """Read and parse a scenario YAML file; every failure is a ScenarioError naming the file."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such scenario file") from None
+    except IsADirectoryError:
+        raise ScenarioError(f"{path}: is a directory, not a scenario file") from None
     except UnicodeDecodeError as exc:
-        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start})") from None
-    return parse_scenarios(text, source=str(path))
+        raise ScenarioError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    scenarios = parse_scenarios(text, source=str(path))
+    if not scenarios:
+        raise ScenarioError(f"{path}: the list 'scenarios' is empty")
+    return scenarios
 
 
 class _Block(str):

@@ -53,12 +53,8 @@ class WorldNode(ArtNode):
             raise StartupError("parameter 'scenario_file' is empty: give the scenario YAML file")
         try:
             self.scenarios = load_scenarios(path)
-        except FileNotFoundError:
-            raise StartupError(f"scenario file {path} does not exist") from None
-        except (ScenarioError, OSError, UnicodeDecodeError) as exc:
+        except ScenarioError as exc:
             raise StartupError(f"cannot load scenario file: {exc}") from None
-        if not self.scenarios:
-            raise StartupError(f"scenario file {path} holds no scenarios")
         self.frame = self.p["frame_id"]
         self.res = self.p["resolution"]
         self.ws: WorkSpace | None = None
