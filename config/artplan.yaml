@@ -108,8 +108,10 @@
     update: text
     # distance of the shadow: chessboard, taxicab or euclidean
     shadow_metric: chessboard
-    # ShadowedART polarity
+    # cells the shadow falls around: 'minority' (obstacle or free, whichever is rarer) or 'obstacle'
     polarity: minority
+    # 'none' (the paper) or 'centroid': centre each structure before shadowing, so translated structures match (beyond the paper)
+    registration: none
     # knowledge file: loaded at start if it exists, saved after each commit; empty = keep the experience in memory only
     knowledge_file: ""
     # largest structure-view side accepted [1, 4096]

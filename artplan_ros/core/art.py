@@ -29,6 +29,13 @@ STATE_VERSION = 1
 _FUZZY, _ART1, _SHADOWED = 0, 1, 2
 _UPDATES = ("text", "printed")
 _POLARITIES = ("minority", "obstacle")
+_REGISTRATIONS = ("none", "centroid")
+
+#: Beyond the paper: the ShadowedART keywords under which every claim of sec. 3.2 holds on
+#: the default data, translation and rotation included (docs/paper-readings.md, part 2).
+#: Same as config/recognizer-registered.yaml. The defaults stay the paper's reading.
+REGISTERED_PARAMS = {"registration": "centroid", "rho": 0.65, "beta": 0.003,
+                     "shadow_depth": 6, "shadow_decay": 0.85}
 
 
 _SAFE = 1.0 + 1e-9   # a bound is inflated by this before it may rule a neuron out (rounding)
@@ -261,6 +268,8 @@ class _ARTBase:
 
     _KIND = -1
     _INITIAL_CAPACITY = 16
+    #: values that states saved before a parameter existed were made with
+    _PARAMS_BEFORE_THEY_EXISTED: dict = {}
 
     def __init__(self) -> None:
         self._dim: int | None = None
@@ -435,7 +444,7 @@ class _ARTBase:
         if not isinstance(state["params"], dict):
             raise ValueError("state params must be a dict")
         try:
-            net = cls(**state["params"])
+            net = cls(**{**cls._PARAMS_BEFORE_THEY_EXISTED, **state["params"]})
         except TypeError as exc:
             raise ValueError(f"state params are invalid: {exc}") from None
         n = _state_int(state, "n_classes", 0)
@@ -518,6 +527,27 @@ def _binary(X: np.ndarray, ndim: int, what: str) -> np.ndarray:
     if X.dtype.kind not in "fiu" or not np.all((X == 0) | (X == 1)):
         raise ValueError(f"{what} must hold only 0 and 1")
     return X.astype(bool)
+
+
+def register_centroid(S: np.ndarray) -> np.ndarray:
+    """(P, n, m) boolean -> (P, 2n-1, 2m-1): each map moved so the rounded centroid of its
+    true cells lands on the frame's centre (n-1, m-1); nothing falls off. The centroid is
+    rounded half up in integer arithmetic, so a map translated by (a, b) cells (and not
+    clipped) gives exactly the same output. Empty maps stay empty."""
+    S = np.asarray(S, dtype=bool)
+    P, n, m = S.shape
+    out = np.zeros((P, 2 * n - 1, 2 * m - 1), dtype=bool)
+    p, r, c = np.nonzero(S)
+    if p.size == 0:
+        return out
+    count = np.bincount(p, minlength=P).astype(np.int64)
+    rsum = np.bincount(p, weights=r, minlength=P).astype(np.int64)   # exact: integer sums
+    csum = np.bincount(p, weights=c, minlength=P).astype(np.int64)
+    safe = np.maximum(count, 1)
+    r0 = (2 * rsum + safe) // (2 * safe)      # floor(mean + 1/2)
+    c0 = (2 * csum + safe) // (2 * safe)
+    out[p, r + (n - 1) - r0[p], c + (m - 1) - c0[p]] = True
+    return out
 
 
 def complement_code(X: np.ndarray, lower=0.0, upper=1.0) -> np.ndarray:
@@ -624,14 +654,19 @@ class ShadowedART(_ARTBase):
     rate beta, update="printed" applies eqs. 11-13 as printed). ``fit`` runs the
     initiation (CCS, eqs. 3-5, at most c_max centres) and the training phase;
     ``learn`` is the working mode, which keeps learning and may create classes.
+
+    registration="centroid" (beyond the paper, see docs/paper-readings.md) places
+    each structure with its centroid at the centre of a (2n-1, 2m-1) frame before
+    shadowing, so a translated structure has exactly the X* of its original.
     """
 
     _KIND = _SHADOWED
+    _PARAMS_BEFORE_THEY_EXISTED = {"registration": "none"}
 
     def __init__(self, rho: float = 0.5, beta: float = 0.03, c_max: int = 256,
                  shadow_depth: int = 3, shadow_decay: float = 0.6, first_centre: str = "min",
                  update: str = "text", shadow_metric: str = "chessboard",
-                 polarity: str = "minority"):
+                 polarity: str = "minority", registration: str = "none"):
         super().__init__()
         self.rho = _check_unit("rho", rho, False, False)            # similarity coefficient
         self.beta = _check_unit("beta", beta, True, False)          # learning rate
@@ -651,6 +686,9 @@ class ShadowedART(_ARTBase):
         if polarity not in _POLARITIES:
             raise ValueError(f"polarity must be one of {_POLARITIES}, got {polarity!r}")
         self.polarity = polarity
+        if registration not in _REGISTRATIONS:
+            raise ValueError(f"registration must be one of {_REGISTRATIONS}, got {registration!r}")
+        self.registration = registration
         self.input_shape: tuple[int, int] | None = None
         self.centres_ = np.zeros(0, dtype=np.int64)
 
@@ -658,7 +696,8 @@ class ShadowedART(_ARTBase):
         return {"rho": self.rho, "beta": self.beta, "c_max": self.c_max,
                 "shadow_depth": self.shadow_depth, "shadow_decay": self.shadow_decay,
                 "first_centre": self.first_centre, "update": self.update,
-                "shadow_metric": self.shadow_metric, "polarity": self.polarity}
+                "shadow_metric": self.shadow_metric, "polarity": self.polarity,
+                "registration": self.registration}
 
     def _kernel_args(self):
         return 0.0, self.rho, self.beta, self.update == "printed"
@@ -668,26 +707,37 @@ class ShadowedART(_ARTBase):
 
     _TILE = 4
 
+    def frame_shape(self, shape: tuple[int, int] | None = None) -> tuple[int, int] | None:
+        """Shape of the hidden layer's matrices for (n, m) input: (n, m), or (2n-1, 2m-1)
+        with registration="centroid"."""
+        shape = self.input_shape if shape is None else shape
+        if shape is None or self.registration == "none":
+            return shape
+        return (2 * shape[0] - 1, 2 * shape[1] - 1)
+
     def _blocks(self, d: int) -> np.ndarray:
         """_TILE x _TILE tiles of the input matrix: the kernel's bounds stay tight for
         structures that do not overlap."""
-        if self.input_shape is None or self.input_shape[0] * self.input_shape[1] != d:
+        frame = self.frame_shape()
+        if frame is None or frame[0] * frame[1] != d:
             return super()._blocks(d)
-        return _tiles(*self.input_shape, self._TILE, self._TILE)
+        return _tiles(*frame, self._TILE, self._TILE)
 
     def structure(self, X) -> np.ndarray:
         """The cells the hidden layer shadows: the obstacles, or (polarity="minority") whichever
-        of obstacle/free is in the minority of each matrix (density > 1/2 is inverted)."""
+        of obstacle/free is in the minority of each matrix (density > 1/2 is inverted); with
+        registration="centroid", centred in the larger frame (register_centroid)."""
         X = np.asarray(X).astype(bool)
-        if self.polarity == "obstacle":
-            return X
         flat = X.reshape((-1,) + X.shape[-2:])
-        dense = flat.reshape(flat.shape[0], -1).mean(axis=1) > 0.5
-        out = flat ^ dense[:, None, None]
-        return out.reshape(X.shape)
+        if self.polarity == "minority":
+            dense = flat.reshape(flat.shape[0], -1).mean(axis=1) > 0.5
+            flat = flat ^ dense[:, None, None]
+        if self.registration == "centroid":
+            flat = register_centroid(flat)
+        return flat.reshape(X.shape[:-2] + flat.shape[-2:])
 
     def shadow(self, X) -> np.ndarray:
-        """X -> X* with this network's polarity, depth, decay and metric (step 4)."""
+        """X -> X* with this network's polarity, registration, depth, decay and metric (step 4)."""
         return shadow_transform(self.structure(X), self.shadow_depth, self.shadow_decay,
                                 self.shadow_metric)
 
@@ -734,8 +784,10 @@ class ShadowedART(_ARTBase):
             raise ValueError(f"state input_shape must be [] or [n, m], got {shape!r}")
         dim = state["dim"]
         if shape:
-            if int(shape[0]) * int(shape[1]) != dim:
-                raise ValueError(f"state input_shape {list(shape)} does not match dim {dim}")
+            frame = self.frame_shape((int(shape[0]), int(shape[1])))
+            if frame[0] * frame[1] != dim:
+                raise ValueError(f"state input_shape {list(shape)} does not match dim {dim} "
+                                 f"(registration {self.registration!r})")
             self.input_shape = (int(shape[0]), int(shape[1]))
         elif dim != -1:
             raise ValueError("state has an input size (dim) but no input_shape")

@@ -40,6 +40,10 @@ ART_RANGES = {
     "first_centre": (None, None, "first CCS centre: 'min' or 'max' density"),
     "update": (None, None, "weight update: 'text' (toward X* at rate beta) or 'printed' (eqs. 11-13)"),
     "shadow_metric": (None, None, "distance of the shadow: chessboard, taxicab or euclidean"),
+    "polarity": (None, None, "cells the shadow falls around: 'minority' (obstacle or free, whichever "
+                             "is rarer) or 'obstacle'"),
+    "registration": (None, None, "'none' (the paper) or 'centroid': centre each structure before "
+                                 "shadowing, so translated structures match (beyond the paper)"),
 }
 
 

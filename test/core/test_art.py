@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from artplan_ros.core.art import ART1, FuzzyART, ShadowedART, complement_code
+from artplan_ros.core.art import ART1, FuzzyART, ShadowedART, complement_code, register_centroid
 from artplan_ros.core.types import Recognition
 
 
@@ -213,16 +213,18 @@ def _reference_shadowed(net, X, learn=True):
     return np.asarray(labels), np.asarray(W)
 
 
+@pytest.mark.parametrize("registration", ["none", "centroid"])
 @pytest.mark.parametrize("rho", [0.3, 0.5, 0.8])
-def test_pruned_kernel_equals_scoring_every_neuron(rho):
+def test_pruned_kernel_equals_scoring_every_neuron(rho, registration):
     """The kernel's bounds skip neurons; its labels and weights are those of the full scan,
     on sparse maps where most neurons are skipped and on dense ones where few are."""
     rng = np.random.default_rng(int(rho * 10))
     for density in (0.03, 0.3):
         X = (rng.random((150, 16, 16)) < density).astype(np.uint8)
-        net = ShadowedART(rho=rho, beta=0.2, polarity="obstacle")
+        make = lambda: ShadowedART(rho=rho, beta=0.2, polarity="obstacle", registration=registration)
+        net = make()
         got = net.learn_many(X)
-        ref, W = _reference_shadowed(ShadowedART(rho=rho, beta=0.2, polarity="obstacle"), X)
+        ref, W = _reference_shadowed(make(), X)
         np.testing.assert_array_equal(got, ref)
         np.testing.assert_allclose(net.weights, W, rtol=0, atol=1e-12)
         # classify: the reported best T when nothing resonates is the full scan's too
@@ -233,3 +235,71 @@ def test_pruned_kernel_equals_scoring_every_neuron(rho):
         recs = [net.classify(q) for q in Q]
         np.testing.assert_allclose([r.choice for r in recs], T, rtol=1e-12, atol=0)
         assert [r.class_id >= 0 for r in recs] == list(T >= rho)
+
+
+def _blob(rng, n=12, m=14):
+    x = np.zeros((n, m), dtype=np.uint8)
+    x[3:9, 4:10] = rng.random((6, 6)) < 0.4
+    return x
+
+
+def test_centroid_registration_makes_a_translated_structure_identical():
+    """Unclipped translations by up to 3 cells give bit-identical registered maps; nothing is
+    lost, and the rounded centroid lands on the frame's centre."""
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        x = _blob(rng)
+        if not x.any():
+            continue
+        ref = register_centroid(x[None])[0]
+        assert ref.shape == (23, 27) and ref.sum() == x.sum()
+        r, c = np.nonzero(ref)
+        assert np.floor(r.mean() + 0.5) == 11 and np.floor(c.mean() + 0.5) == 13
+        for dr, dc in [(-3, 0), (2, 3), (0, -3), (3, -2), (1, 1)]:
+            moved = np.roll(x, (dr, dc), axis=(0, 1))        # the blob lies inside: nothing wraps
+            np.testing.assert_array_equal(register_centroid(moved[None])[0], ref)
+
+
+def test_centroid_rounds_half_up_and_empty_maps_stay_empty():
+    x = np.zeros((2, 4, 4), dtype=bool)
+    x[0, 1, 1] = x[0, 2, 1] = True                           # row centroid 1.5 -> 2
+    out = register_centroid(x)
+    assert out.shape == (2, 7, 7) and not out[1].any()
+    assert np.argwhere(out[0]).tolist() == [[2, 3], [3, 3]]  # rows 1, 2 moved by 3 - 2 = +1
+
+
+def test_registered_network_recognises_a_shifted_structure_exactly():
+    rng = np.random.default_rng(5)
+    x = _blob(rng)
+    plain, reg = ShadowedART(rho=0.9), ShadowedART(rho=0.9, registration="centroid")
+    plain.learn(x)
+    reg.learn(x)
+    moved = np.roll(x, (2, -2), axis=(0, 1))
+    assert plain.classify(moved).class_id == -1               # the paper's reading: too far
+    rec = reg.classify(moved)
+    assert rec.class_id == 0 and rec.choice == 1.0
+    assert reg.weights.shape == (1, 23 * 27)
+
+
+def test_registered_state_round_trip_and_older_states():
+    rng = np.random.default_rng(6)
+    X = np.array([_blob(rng) for _ in range(8)])
+    net = ShadowedART(rho=0.6, registration="centroid")
+    net.learn_many(X)
+    st = net.to_state()
+    assert st["params"]["registration"] == "centroid" and st["dim"] == 23 * 27
+    back = ShadowedART.from_state(st)
+    assert back.registration == "centroid"
+    np.testing.assert_array_equal(back.classify_many(X), net.classify_many(X))
+    # a state saved before the parameter existed was made without registration
+    old = ShadowedART(rho=0.6)
+    old.learn_many(X)
+    ost = old.to_state()
+    ost["params"] = {k: v for k, v in ost["params"].items() if k != "registration"}
+    assert ShadowedART.from_state(ost).registration == "none"
+    # a registered state whose frame does not fit its input shape is refused, naming it
+    st["params"] = dict(st["params"], registration="none")
+    with pytest.raises(ValueError, match="registration"):
+        ShadowedART.from_state(st)
+    with pytest.raises(ValueError, match="registration"):
+        ShadowedART(registration="pca")

@@ -3,6 +3,10 @@
 Run with ``pytest -s`` to see the numbers. Data: the default training structures
 (config/scenarios/training.yaml, as the robot sees them through
 VisionSensor.structure_view) and a set of six paradigms generated here.
+Networks: the paper's reading (ShadowedART's defaults) and, beyond the paper,
+the registered recognizer (core.art.REGISTERED_PARAMS: structures centred before
+shadowing). Every claim is tested on both; only the registered one reaches the
+issue's 90 % for translation and rotation.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ import pytest
 from scipy import ndimage
 from sklearn.metrics import adjusted_rand_score
 
-from artplan_ros.core.art import FuzzyART, ShadowedART, complement_code
+from artplan_ros.core.art import REGISTERED_PARAMS, FuzzyART, ShadowedART, complement_code
 
 REPO = Path(__file__).resolve().parents[2]
 TRAINING = REPO / "config" / "scenarios" / "training.yaml"
@@ -79,6 +83,7 @@ def training_set():
 
 
 DATASETS = ["training", "generated"]
+PRESETS = {"paper": {}, "registered": REGISTERED_PARAMS}
 
 
 @pytest.fixture(scope="module", params=DATASETS)
@@ -92,8 +97,13 @@ def data(request):
     return request.param, X, y
 
 
-def fit_shadowed(X):
-    net = ShadowedART()
+@pytest.fixture(scope="module", params=list(PRESETS))
+def preset(request):
+    return request.param
+
+
+def fit_shadowed(X, preset="paper"):
+    net = ShadowedART(**PRESETS[preset])
     return net, net.fit(X)
 
 
@@ -135,16 +145,18 @@ def order_runs(fit, X):
 _CACHE: dict = {}
 
 
-def order_numbers(name, X):
-    if name not in _CACHE:
-        _CACHE[name] = (order_runs(fit_shadowed, X), order_runs(fit_fuzzy, X))
-    return _CACHE[name]
+def order_numbers(name, X, preset):
+    key = ("orders", name, preset)
+    if key not in _CACHE:
+        _CACHE[key] = (order_runs(lambda Xo: fit_shadowed(Xo, preset), X), order_runs(fit_fuzzy, X))
+    return _CACHE[key]
 
 
-def test_order_invariance(data):
+def test_order_invariance(data, preset):
     name, X, _ = data
-    (counts, min_ari), (f_counts, f_min_ari) = order_numbers(name, X)
-    print(f"\n[{name}] shadowed ART classes per order (organised first): {counts}, min ARI {min_ari:.3f}")
+    (counts, min_ari), (f_counts, f_min_ari) = order_numbers(name, X, preset)
+    print(f"\n[{name}] shadowed ART ({preset}) classes per order (organised first): {counts}, "
+          f"min ARI {min_ari:.3f}")
     print(f"[{name}] fuzzy ART    classes per order (organised first): {f_counts}, min ARI {f_min_ari:.3f}")
     assert len(set(counts)) == 1, f"class count depends on the order: {counts}"
     assert min_ari >= 0.9
@@ -174,20 +186,22 @@ def transform_rates(net, X, prepare=lambda a: a):
     return rates
 
 
-def rates_for(name, X):
-    key = ("rates", name)
+def rates_for(name, X, preset):
+    key = ("rates", name, preset)
     if key not in _CACHE:
-        net, _ = fit_shadowed(X)
+        net, _ = fit_shadowed(X, preset)
         fnet, _ = fit_fuzzy(X)
         _CACHE[key] = (transform_rates(net, X), transform_rates(fnet, X, complement_code))
     return _CACHE[key]
 
 
-def test_translation_and_rotation_beat_fuzzy_art(data):
+def test_translation_and_rotation_beat_fuzzy_art(data, preset):
     name, X, _ = data
-    ours, fuzzy = rates_for(name, X)
-    print(f"\n[{name}] shift by 1-2 cells (16 moves): shadowed {ours['shift']:.3f}, fuzzy {fuzzy['shift']:.3f}")
-    print(f"[{name}] rotation <= 15 deg (6 angles):  shadowed {ours['rotation']:.3f}, fuzzy {fuzzy['rotation']:.3f}")
+    ours, fuzzy = rates_for(name, X, preset)
+    print(f"\n[{name}] shift by 1-2 cells (16 moves): shadowed ({preset}) {ours['shift']:.3f}, "
+          f"fuzzy {fuzzy['shift']:.3f}")
+    print(f"[{name}] rotation <= 15 deg (6 angles):  shadowed ({preset}) {ours['rotation']:.3f}, "
+          f"fuzzy {fuzzy['rotation']:.3f}")
     assert ours["shift"] > fuzzy["shift"] and ours["rotation"] > fuzzy["rotation"]
 
 
@@ -211,27 +225,31 @@ def failure_causes(net, X, moved):
     return none / total, below / total, beaten / total
 
 
-@pytest.mark.xfail(strict=True, reason="measured below 90 % with the default parameters (see docs/paper-readings.md)")
-def test_translation_and_rotation_reach_90_percent(data):
+@pytest.mark.parametrize("preset", [
+    pytest.param("paper", marks=pytest.mark.xfail(
+        strict=True, reason="the paper's reading stays below 90 % (see docs/paper-readings.md)")),
+    "registered"])
+def test_translation_and_rotation_reach_90_percent(data, preset):
     name, X, _ = data
-    ours, _ = rates_for(name, X)
-    net, _ = fit_shadowed(X)
+    ours, _ = rates_for(name, X, preset)
+    net, _ = fit_shadowed(X, preset)
     for kind, moved in (("shift", [np.array([shift(x, *s) for x in X]) for s in SHIFTS]),
                         ("rotation", [np.array([rotate(x, a) for x in X]) for a in ANGLES])):
         none, below, beaten = failure_causes(net, X, moved)
-        print(f"\n[{name}] {kind} misses: no class {none:.3f}, other class with original below rho "
+        print(f"\n[{name}] ({preset}) {kind} misses: no class {none:.3f}, other class with original below rho "
               f"{below:.3f}, original beaten while resonating {beaten:.3f}")
     assert ours["shift"] >= 0.9 and ours["rotation"] >= 0.9
 
 
-def test_no_forgetting(data):
+def test_no_forgetting(data, preset):
     name, X, _ = data
-    net, labels = fit_shadowed(X)
+    net, labels = fit_shadowed(X, preset)
     again = net.classify_many(X)
     fnet, flabels = fit_fuzzy(X)
     f_lost = int((fnet.classify_many(complement_code(X)) != flabels).sum())
     lost = int((again != labels).sum())
-    print(f"\n[{name}] samples no longer triggering their class: shadowed {lost}/{len(X)}, fuzzy {f_lost}/{len(X)}")
+    print(f"\n[{name}] samples no longer triggering their class: shadowed ({preset}) {lost}/{len(X)}, "
+          f"fuzzy {f_lost}/{len(X)}")
     assert lost == 0
 
 
@@ -243,13 +261,15 @@ def test_forgetting_check_can_fail():
     assert (net.classify_many(X) != labels).any()
 
 
-def test_density(data):
+def test_density(data, preset):
     """Inverting obstacle and free cells in a sparse set: ARI of classes vs paradigms is unchanged."""
     name, X, y = data
     assert X.mean() < 0.2
     scores = {}
-    for label, make in (("shadowed", ShadowedART), ("shadowed polarity=obstacle",
-                                                     lambda: ShadowedART(polarity="obstacle"))):
+    kw = PRESETS[preset]
+    for label, make in ((f"shadowed ({preset})", lambda: ShadowedART(**kw)),
+                        (f"shadowed ({preset}) polarity=obstacle",
+                         lambda: ShadowedART(**kw, polarity="obstacle"))):
         a = adjusted_rand_score(y, make().fit(X))
         b = adjusted_rand_score(y, make().fit(1 - X))
         scores[label] = (a, b)
@@ -258,7 +278,7 @@ def test_density(data):
     for label, (a, b) in scores.items():
         print(f"\n[{name}] ARI(classes, paradigms) {label}: sparse {a:.3f}, inverted {b:.3f}")
     print(f"[{name}] ARI(classes, paradigms) fuzzy ART: sparse {fa:.3f}, inverted {fb:.3f}")
-    a, b = scores["shadowed"]
+    a, b = scores[f"shadowed ({preset})"]
     assert abs(a - b) <= 0.05
-    a, b = scores["shadowed polarity=obstacle"]
+    a, b = scores[f"shadowed ({preset}) polarity=obstacle"]
     assert abs(a - b) > 0.05, "the literal reading is density-blind too: the test shows nothing"

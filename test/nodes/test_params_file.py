@@ -33,3 +33,16 @@ def test_a_changed_default_changes_the_file(monkeypatch):
     monkeypatch.setattr(WorldNode, "PARAMS", changed)
     assert "max_move_distance: 7" in params_file.render()
     assert params_file.render() != PARAMS_FILE.read_text()
+
+
+def test_registered_recognizer_file_is_the_preset_and_only_declared_names():
+    """config/recognizer-registered.yaml = core.art.REGISTERED_PARAMS, with declared names and types."""
+    from artplan_ros.core.art import REGISTERED_PARAMS
+    from artplan_ros.nodes.recognizer import experience_params
+
+    values = yaml.safe_load((REPO / "config" / "recognizer-registered.yaml").read_text())["/**"]["ros__parameters"]
+    assert values == REGISTERED_PARAMS
+    declared = {p.name: p for p in experience_params()}
+    for name, value in values.items():
+        assert name in declared, f"{name} is not a recognizer parameter"
+        assert type(value) is type(declared[name].default), name
