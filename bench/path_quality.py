@@ -201,14 +201,15 @@ class Episode:
         return self.length / self.shortest
 
 
-def run_ours(scenarios: list[Scenario], seed: int) -> list[Episode]:
-    """Our planner with one Planner + Experience across the encounters (lock-step, in process)."""
+def run_ours(scenarios: list[Scenario], seed: int, art_params: dict | None = None) -> list[Episode]:
+    """Our planner with one Planner + Experience across the encounters (lock-step, in process);
+    art_params: ShadowedART keywords (None: the paper's reading)."""
     from artplan_ros.core.experience import Experience
     from artplan_ros.core.planner import Planner
     from artplan_ros.core.vision import VisionSensor
     from artplan_ros.core.workspace import WorkSpace
 
-    planner, experience, vision = Planner(seed=seed), Experience(), VisionSensor()
+    planner, experience, vision = Planner(seed=seed), Experience(**(art_params or {})), VisionSensor()
     out = []
     for s in scenarios:
         world = WorkSpace(s)
@@ -251,7 +252,14 @@ def run_lrta(scenarios: list[Scenario], seed: int) -> list[Episode]:
     return out
 
 
-METHODS = (("ours", run_ours), ("bug2", run_bug2), ("lrta*", run_lrta))
+def run_ours_registered(scenarios: list[Scenario], seed: int) -> list[Episode]:
+    """run_ours with the registered recognizer (core.art.REGISTERED_PARAMS, beyond the paper)."""
+    from artplan_ros.core.art import REGISTERED_PARAMS
+    return run_ours(scenarios, seed, REGISTERED_PARAMS)
+
+
+METHODS = (("ours", run_ours), ("ours registered", run_ours_registered), ("bug2", run_bug2),
+           ("lrta*", run_lrta))
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
@@ -333,7 +341,7 @@ def run(quick: bool, worlds: int | None = None, encounters: int | None = None,
                 t0 = time.perf_counter()
                 runs = [fn(f, seed + i) for i, f in enumerate(fams)]
                 secs[name] = secs.get(name, 0.0) + time.perf_counter() - t0
-                s = summarise(runs, fam, name == "ours")
+                s = summarise(runs, fam, name.startswith("ours"))
                 results[(n, fam, name)] = s
                 conv = ("-" if s["conv_median"] is None else f"{s['conv_median']:g}")
                 rows.append([f"{n}x{n}", fam, name, f"{100 * s['success']:.0f}%",
@@ -393,7 +401,9 @@ def _body(rows, conv_rows, results, worlds, encounters, secs) -> str:
             "later eps solved from recalled plan", "of those, no new search"]
     txt = [f"{worlds} seeded worlds per size, {encounters} encounters per family; ratios are "
            "mean path length over the BFS shortest of successful episodes. Ours: a fresh "
-           "Planner + Experience per family (tabula rasa at encounter 1), in-process lock-step. "
+           "Planner + Experience per family (tabula rasa at encounter 1), in-process lock-step; "
+           "'ours registered' recognises with core.art.REGISTERED_PARAMS (structures centred "
+           "before shadowing, beyond the paper), 'ours' with the paper's reading. "
            "Bug2 keeps no memory; LRTA* keeps h while the goal stays (reset in `moved`, where "
            "the goal moves). Moves are commands (ours: fm(d) etc.; baselines: one cell each). "
            "'Plan stops changing' compares the exact move sequence (identical family) or its "
