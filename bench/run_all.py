@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from bench import art_speed, graph_speed, path_quality, scaling
+from bench import art_speed, graph_speed, path_quality, recognizer_presets, scaling
 
 
 def main(argv=None) -> int:
@@ -27,6 +27,7 @@ def main(argv=None) -> int:
             ("art_speed", lambda: art_speed.run(quick, write=write)),
             ("scaling", lambda: scaling.run(quick, write=write)),
             ("path_quality", lambda: path_quality.run(quick, write=write)),
+            ("recognizer_presets", lambda: recognizer_presets.run(graph=not quick, write=write)),
             ("graph_speed", lambda: graph_speed.run(
                 quick, write=write, experiment=a.full or a.with_experiment))):
         t0 = time.perf_counter()
