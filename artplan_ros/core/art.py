@@ -304,6 +304,11 @@ class _ARTBase:
         """Block index of each of the d inputs (the kernel's bounds): runs of _BLOCK cells."""
         return (np.arange(d) // self._BLOCK).astype(np.int64)
 
+    @property
+    def params(self) -> dict:
+        """The constructor keywords this network was made with (a copy)."""
+        return dict(self._params())
+
     # -- storage ----------------------------------------------------------------------------
     @property
     def n_classes(self) -> int:

@@ -113,6 +113,7 @@ class RecognizerNode(ArtNode):
         if loaded:
             self.get_logger().info(f"loaded knowledge from {self.knowledge_path}: "
                                    f"{self.experience.n_classes} classes, {len(self.experience.library)} plans")
+            self._warn_if_network_differs(kwargs)
         self._classify_cache: dict[str, tuple] = {}
         self._commit_cache: dict[str, tuple] = {}
         self.rec_pub = self.create_publisher(RecognitionMsg, "recognition", QOS_REPORT)
@@ -121,6 +122,16 @@ class RecognizerNode(ArtNode):
         # after the services exist: DDS discovery (its own threads) and the other
         # nodes' start-up overlap the compile; a request waits in DDS until we spin
         self._warm_up(factory)
+
+    def _warn_if_network_differs(self, given: dict) -> None:
+        """A loaded network keeps the parameters it learned with; say so where the node's differ."""
+        saved = getattr(self.experience.art, "params", {})
+        diff = [f"{k} {saved[k]!r} (parameter: {v!r})" for k, v in given.items()
+                if k in saved and saved[k] != v]
+        if diff:
+            self.get_logger().warning(
+                f"the network in {self.knowledge_path} keeps the values it learned with: "
+                + ", ".join(diff) + "; start without the file (or with another one) to use the parameters")
 
     def _warm_up(self, factory) -> None:
         """Compile the ART kernels (numba) on a throw-away experience before serving,

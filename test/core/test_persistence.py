@@ -284,3 +284,17 @@ def test_file_without_a_newer_art_parameter_loads_with_its_default():
     doc = _doc()
     doc["experience"]["art"]["params"]["no_such_param"] = 1
     _refused(_resealed(doc), "experience.art", "no_such_param")
+
+
+def test_file_from_before_registration_loads_with_the_papers_reading(tmp_path):
+    """Files written before `registration` existed hold networks of the paper's reading: they
+    load as registration 'none' and recall exactly as before."""
+    exp = trained_experience(episodes=8)          # the experience _doc() holds
+    doc = _doc()
+    del doc["experience"]["art"]["params"]["registration"]
+    path = tmp_path / "old.knowledge.json"
+    path.write_bytes(_resealed(doc))
+    back = load_knowledge(path)
+    assert back.art.registration == "none"
+    view = VisionSensor().structure_view(_scenarios()[0].grid, _scenarios()[0].start)
+    assert back.recall(view, learn=False)[0] == exp.recall(view, learn=False)[0]

@@ -54,3 +54,39 @@ def test_registered_recognizer_node_recognises_a_shifted_structure(procs, ros):
     cls, moved_cls, choice = got["registered"]
     assert moved_cls == cls and choice == pytest.approx(1.0), got
     assert got["paper"][1] == -1, f"the paper's reading recognises the shift too: the test shows nothing ({got})"
+
+
+def _wait_output(proc, needle: str, timeout: float) -> bool:
+    import time
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if needle in proc.output():
+            return True
+        if proc.popen.poll() is not None:
+            break
+        time.sleep(0.1)
+    return needle in proc.output()
+
+
+def test_a_loaded_network_keeps_its_values_and_the_node_says_so(procs, tmp_path):
+    """The preset given with a knowledge file made by the paper's reading: the file's network
+    is used (nothing learned is reinterpreted) and the log names every value that differs."""
+    from knowledge_helpers import trained_experience
+
+    from artplan_ros.core.persistence import save_knowledge
+
+    know = tmp_path / "paper.knowledge.json"
+    save_knowledge(know, trained_experience(episodes=4))
+    before = know.read_bytes()
+    node = procs.node("recognizer", "--params-file", str(PARAMS_FILE), "--params-file", str(PRESET_FILE),
+                      "-p", f"knowledge_file:={know}")
+    assert _wait_output(node, "keeps the values it learned with", 120), node.output()[-2000:]
+    line = next(l for l in node.output().splitlines() if "keeps the values" in l)
+    assert "registration 'none' (parameter: 'centroid')" in line and "rho 0.5 (parameter: 0.65)" in line, line
+    assert node.popen.poll() is None and know.read_bytes() == before
+
+
+def test_an_unknown_registration_stops_the_node_with_the_reason(procs):
+    node = procs.node("recognizer", "--params-file", str(PARAMS_FILE), "-p", "registration:=pca")
+    assert node.wait(120) == 2, node.output()[-2000:]
+    assert "registration must be one of" in node.output() and "Traceback" not in node.output()
