@@ -68,13 +68,16 @@ if ! fresh msgs "$msgs" || [ ! -d install/share/artplan_msgs ]; then
 fi
 
 # 3b. the ament_python package (symlinked, so source edits need no rebuild)
-pkg=$( (cat setup.py setup.cfg package.xml; ls config config/scenarios 2>/dev/null) | sha256sum | cut -c1-16)
+pkg=$( (cat setup.py setup.cfg package.xml scripts/setup.sh; ls config config/scenarios 2>/dev/null) | sha256sum | cut -c1-16)
 if ! fresh pkg "$pkg" || [ ! -e install/lib/artplan_ros/planner ]; then
   log "building artplan_ros"
   "${COLCON[@]}" --paths . --symlink-install --event-handlers console_cohesion- summary- \
     >"$ROOT/log/colcon-pkg.txt" 2>&1 \
     || { log "colcon build of artplan_ros failed:"; tail -40 "$ROOT/log/colcon-pkg.txt" >&2; exit 1; }
-  "$VPY" -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e . \
+  # --use-pep517: an editable wheel, so pip writes the console scripts to .venv/bin. Without
+  # it the venv's own pip (23.x) runs `setup.py develop`, which follows setup.cfg's [develop]
+  # script_dir (the ros2 run layout, meant for colcon) and leaves .venv/bin without them.
+  "$VPY" -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation --use-pep517 -e . \
     >"$ROOT/log/pip-editable.txt" 2>&1 \
     || { log "pip install -e . failed:"; tail -20 "$ROOT/log/pip-editable.txt" >&2; exit 1; }
   mark pkg "$pkg"

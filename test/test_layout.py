@@ -33,6 +33,19 @@ def test_ros2_run_finds_every_executable(name):
     assert path.read_text().startswith("#!"), "console script must have a shebang"
 
 
+@pytest.mark.parametrize("name", EXECUTABLES + ["artplan"])
+def test_venv_has_every_console_script(name):
+    """The README's `.venv/bin/<name>`: pip's editable install puts each entry point there,
+    run by the venv's Python."""
+    import sys
+
+    path = Path(sys.prefix) / "bin" / name
+    assert path.is_file() and os.access(path, os.X_OK), f"{path} is missing (scripts/setup.sh)"
+    text = path.read_text()
+    module = "artplan_ros.cli" if name == "artplan" else f"artplan_ros.nodes.{name}"
+    assert text.startswith(f"#!{sys.prefix}/bin/python") and f"from {module} import main" in text, text
+
+
 def test_unknown_package_is_not_found():
     with pytest.raises(FileNotFoundError):
         resolve_like_ros2run("artplan_does_not_exist", "world")
