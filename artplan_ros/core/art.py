@@ -743,8 +743,11 @@ class ShadowedART(_ARTBase):
 
     def shadow(self, X) -> np.ndarray:
         """X -> X* with this network's polarity, registration, depth, decay and metric (step 4)."""
-        return shadow_transform(self.structure(X), self.shadow_depth, self.shadow_decay,
-                                self.shadow_metric)
+        return self._shadow_of(self.structure(X))
+
+    def _shadow_of(self, S: np.ndarray) -> np.ndarray:
+        """X* of matrices already passed through structure()."""
+        return shadow_transform(S, self.shadow_depth, self.shadow_decay, self.shadow_metric)
 
     def _binary_maps(self, X: np.ndarray) -> np.ndarray:
         Xb = _binary(X, 2, "ShadowedART input")
@@ -769,11 +772,12 @@ class ShadowedART(_ARTBase):
         Xb = self._binary_maps(np.asarray(X))
         self.reset()
         P = Xb.shape[0]
-        Xs = np.ascontiguousarray(self.shadow(Xb).reshape(P, -1))   # step 4
+        S = self.structure(Xb)
+        Xs = np.ascontiguousarray(self._shadow_of(S).reshape(P, -1))   # step 4
         if P == 0:
             self.labels_ = np.zeros(0, dtype=np.int64)
             return self.labels_
-        self.centres_ = seek_cluster_centres(self.structure(Xb), Xs, self.c_max, self.first_centre)  # steps 3-6
+        self.centres_ = seek_cluster_centres(S, Xs, self.c_max, self.first_centre)  # steps 3-6
         self._present(np.ascontiguousarray(Xs[self.centres_]), True)                  # step 7
         self.labels_ = self._present(Xs, True)[0]                                      # step 8
         return self.labels_
