@@ -27,9 +27,7 @@ PRESETS = {"paper": {}, "registered": REGISTERED_PARAMS}
 def training_views() -> np.ndarray:
     from artplan_ros.core.vision import VisionSensor
     from artplan_ros.experiment import read_scenarios, scenarios_dir
-    vision = VisionSensor()
-    return np.array([vision.structure_view(s.grid, s.start)
-                     for s in read_scenarios(scenarios_dir() / "training.yaml")])
+    return VisionSensor().structure_views(read_scenarios(scenarios_dir() / "training.yaml"))
 
 
 def experiment_summary(engine_name: str, art_params: dict, out_dir: Path) -> dict:

@@ -75,3 +75,9 @@ class VisionSensor:
         if rs < re and cs < ce:
             view[rs - r0:re - r0, cs - c0:ce - c0] = grid[rs:re, cs:ce]
         return view
+
+    def structure_views(self, scenarios) -> np.ndarray:
+        """(P, view_rows, view_cols) uint8: the structure view at each scenario's start, the
+        samples the recognizer is trained and tested on."""
+        return np.array([self.structure_view(s.grid, s.start) for s in scenarios],
+                        dtype=np.uint8).reshape(-1, self.view_rows, self.view_cols)

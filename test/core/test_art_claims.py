@@ -76,10 +76,8 @@ def generated_set(seed: int = 7, per: int = 20, n: int = 20):
 def training_set():
     from artplan_ros.core.scenarios import load_scenarios
     from artplan_ros.core.vision import VisionSensor
-    vision = VisionSensor()
     scen = load_scenarios(TRAINING)
-    return (np.array([vision.structure_view(s.grid, s.start) for s in scen]),
-            np.array([s.paradigm for s in scen]))
+    return VisionSensor().structure_views(scen), np.array([s.paradigm for s in scen])
 
 
 DATASETS = ["training", "generated"]

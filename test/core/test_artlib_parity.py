@@ -42,8 +42,7 @@ def generated_grids(count: int = 200, size: int = 20, seed: int = 4) -> np.ndarr
 def training_views() -> np.ndarray:
     from artplan_ros.core.scenarios import load_scenarios
     from artplan_ros.core.vision import VisionSensor
-    vision = VisionSensor()
-    return np.array([vision.structure_view(s.grid, s.start) for s in load_scenarios(TRAINING)])
+    return VisionSensor().structure_views(load_scenarios(TRAINING))
 
 
 def _datasets():

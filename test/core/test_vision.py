@@ -56,6 +56,15 @@ def test_structure_view_is_robot_relative():
     assert np.array_equal(v.structure_view(shifted, (6, 4)), view)
 
 
+def test_structure_views_stack_one_view_per_scenario():
+    s = scen()
+    v = VisionSensor(view_rows=6, view_cols=6, rows_behind=1)
+    views = v.structure_views([s, s])
+    assert views.shape == (2, 6, 6) and views.dtype == np.uint8
+    assert np.array_equal(views[1], v.structure_view(s.grid, s.start))
+    assert v.structure_views([]).shape == (0, 6, 6)
+
+
 def test_outside_fill():
     s = scen()
     v = VisionSensor(view_rows=4, view_cols=4, rows_behind=1, outside=1)
