@@ -149,11 +149,9 @@ class RecognizerNode(ArtNode):
     def on_classify(self, req: Classify.Request, resp: Classify.Response):
         key = (req.episode, bytes(memoryview(req.view.data).cast("B")) if req.view.data else b"",
                req.view.info.width, req.view.info.height, req.learn)
-        cached = self._classify_cache.get(req.robot)
-        if cached is not None and cached[0] == key:
-            self.get_logger().info(f"repeated classify of robot '{req.robot}' episode {req.episode}: "
-                                   "sent the cached answer")
-            return cached[1]
+        cached = self._repeated(self._classify_cache, "classify", req, key)
+        if cached is not None:
+            return cached
         try:
             view = occupancy_to_grid(req.view, max_side=self.p["max_view_side"])
             rec, plan = self.experience.recall(view, learn=bool(req.learn))
@@ -171,11 +169,9 @@ class RecognizerNode(ArtNode):
 
     def on_commit(self, req: CommitEpisode.Request, resp: CommitEpisode.Response):
         key = (req.episode, req.class_id, req.has_plan, req.path_length, req.reached_goal)
-        cached = self._commit_cache.get(req.robot)
-        if cached is not None and cached[0] == key:
-            self.get_logger().info(f"repeated commit of robot '{req.robot}' episode {req.episode}: "
-                                   "sent the cached answer")
-            return cached[1]
+        cached = self._repeated(self._commit_cache, "commit", req, key)
+        if cached is not None:
+            return cached
         try:
             if req.class_id >= max(self.experience.n_classes, 0) or req.class_id < -1:
                 raise BadInput(f"class id {req.class_id} is unknown (the network has "
@@ -195,6 +191,15 @@ class RecognizerNode(ArtNode):
         except Exception as exc:  # noqa: BLE001 - the service must answer
             self._refuse("commit_episode", req, resp, exc)
         return resp
+
+    def _repeated(self, cache: dict, what: str, req, key: tuple):
+        """The answer already sent to this robot for the same request (a retry), else None."""
+        cached = cache.get(req.robot)
+        if cached is None or cached[0] != key:
+            return None
+        self.get_logger().info(f"repeated {what} of robot '{req.robot}' episode {req.episode}: "
+                               "sent the cached answer")
+        return cached[1]
 
     def _refuse(self, service: str, req, resp, exc: Exception) -> None:
         """Answer ok=False with the reason: bad input named as such, anything else by its type."""
