@@ -28,6 +28,8 @@ from typing import Any
 
 import numpy as np
 
+from .files import read_input_file
+
 FORMAT_NAME = "artplan-knowledge"
 FORMAT_VERSION = 1
 #: Largest knowledge file `load_knowledge` reads (a guard against a wrong path, e.g. a bag).
@@ -423,21 +425,8 @@ def save_state(path: str | Path, state: dict) -> None:
 
 def load_state(path: str | Path) -> dict:
     """Read, parse and validate a knowledge file into an experience state dict."""
-    path = Path(path)
-    try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise KnowledgeFileError(f"{path}: file is {size} bytes, larger than the "
-                                     f"{MAX_FILE_BYTES}-byte limit: not a knowledge file")
-        with open(path, "rb") as fh:
-            data = fh.read(MAX_FILE_BYTES + 1)
-    except FileNotFoundError:
-        raise KnowledgeFileError(f"{path}: no such knowledge file") from None
-    except IsADirectoryError:
-        raise KnowledgeFileError(f"{path}: is a directory, not a knowledge file") from None
-    except OSError as exc:
-        raise KnowledgeFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
-    return decode_state(data, str(path))
+    data = read_input_file(path, "knowledge file", KnowledgeFileError, MAX_FILE_BYTES)
+    return decode_state(data, str(Path(path)))
 
 
 def save_knowledge(path: str | Path, experience) -> None:

@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .files import read_input_file
+
 MIN_SIZE = 5
 MAX_SIZE = 256
 _CHARS = set(".#SG")
@@ -119,16 +121,11 @@ def parse_scenarios(text: str, source: str = "<string>") -> list[Scenario]:
 def load_scenarios(path: str | Path) -> list[Scenario]:
     """Read and parse a scenario YAML file; every failure is a ScenarioError naming the file."""
     path = Path(path)
+    data = read_input_file(path, "scenario file", ScenarioError)
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such scenario file") from None
-    except IsADirectoryError:
-        raise ScenarioError(f"{path}: is a directory, not a scenario file") from None
+        text = data.decode("utf-8").replace("\r\n", "\n").replace("\r", "\n")   # as text mode reads
     except UnicodeDecodeError as exc:
         raise ScenarioError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read ({exc.strerror or exc})") from None
     scenarios = parse_scenarios(text, source=str(path))
     if not scenarios:
         raise ScenarioError(f"{path}: the list 'scenarios' is empty")
