@@ -339,7 +339,7 @@ def test_bringup_reports_a_crashed_child_by_name(procs, ros, tmp_path):
                                 str(tmp_path / "logs"), "--params-file", str(PARAMS_FILE), "-p",
                                 f"scenario_file:={SMOKE}", "-p", "exit_when_done:=false"])
     assert _wait_nodes(ros, {"world", "vision", "planner", "recognizer"}, 90), b.output()
-    pid = int(next(line.split()[1] for line in os.popen(f"ps -o ppid=,pid=,args= --ppid {b.pid}")
+    pid = int(next(line.split()[1] for line in os.popen(f"ps -ww -o ppid=,pid=,args= --ppid {b.pid}")
                    if "artplan_ros.nodes.vision" in line))
     os.kill(pid, signal.SIGKILL)
     assert b.wait(30) == 1, b.output()
