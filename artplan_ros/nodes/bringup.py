@@ -257,8 +257,13 @@ def stop_all(children: list[Child], timeout: float, sig: int) -> bool:
             try:
                 rc = c.proc.wait(max(0.0, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
-                print(f"[bringup] node '{c.name}' did not stop within {timeout:.1f} s; killing it",
-                      file=sys.stderr, flush=True)
+                print(f"[bringup] node '{c.name}' did not stop within {timeout:.1f} s; killing it "
+                      "(its thread stacks are in its output)", file=sys.stderr, flush=True)
+                c.proc.send_signal(signal.SIGUSR1)      # faulthandler (run_node): where it hangs
+                try:
+                    c.proc.wait(0.5)
+                except subprocess.TimeoutExpired:
+                    pass
                 c.proc.kill()
                 rc = c.proc.wait()
                 ok = False
