@@ -285,7 +285,7 @@ def cluster_labels(grids, mode: str, rho=None, beta=None, alpha=None, cmax=None)
     given = {k: v for k, v in (("rho", rho), ("beta", beta), ("alpha", alpha), ("c_max", cmax))
              if v is not None}
     if mode == "shadowed":
-        return [int(v) for v in art.ShadowedART(**given).fit(grids)]
+        return [int(v) for v in art.ShadowedART(**{**art.RECOGNIZER_DEFAULTS, **given}).fit(grids)]
     if mode == "fuzzy":
         model = art.FuzzyART(**given)
         return [int(v) for v in model.fit(art.FuzzyART.prepare_data(grids))]

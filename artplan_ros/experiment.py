@@ -78,12 +78,7 @@ def core_params(params_file: str | Path | None = None) -> dict[str, dict]:
     Experience (knowledge_reading + ShadowedART). So the in-process engine runs
     with the values the graph runs with.
     """
-    import inspect
-
     import yaml
-
-    from .core.planner import PARAMETERS as PLANNER_PARAMS
-    from .core.vision import VisionSensor
 
     if params_file is None:
         from .nodes.bringup import default_params_file
@@ -103,24 +98,60 @@ def core_params(params_file: str | Path | None = None) -> dict[str, dict]:
         vals = sec.get("ros__parameters", {}) if isinstance(sec, dict) else {}
         return vals if isinstance(vals, dict) else {}
 
-    def kwargs_of(fn) -> set[str]:
-        return {n for n, p in inspect.signature(fn).parameters.items()
-                if n != "self" and p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)}
-
-    try:
-        from .core.art import ShadowedART
-        art_keys = kwargs_of(ShadowedART.__init__)
-    except ImportError:
-        art_keys = set()
-    accepted = {"planner": set(PLANNER_PARAMS), "vision": kwargs_of(VisionSensor.__init__),
-                "recognizer": art_keys | {"knowledge_reading"}}
     out: dict[str, dict] = {}
-    for node, keys in accepted.items():
+    for node, keys in _core_keys().items():
         merged = {**section("/**"), **section(f"/**/{node}"), **section(node)}
         vals = {k: v for k, v in merged.items() if k in keys}
         if vals:
             out[node] = vals
     return out
+
+
+def _core_keys() -> dict[str, set[str]]:
+    """Per node, the parameter names that are keyword arguments of its core object."""
+    import inspect
+
+    from .core.art import ShadowedART
+    from .core.planner import PARAMETERS as PLANNER_PARAMS
+    from .core.vision import VisionSensor
+
+    def kwargs_of(fn) -> set[str]:
+        return {n for n, p in inspect.signature(fn).parameters.items()
+                if n != "self" and p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)}
+
+    return {"planner": set(PLANNER_PARAMS), "vision": kwargs_of(VisionSensor.__init__),
+            "recognizer": kwargs_of(ShadowedART.__init__) | {"knowledge_reading"}}
+
+
+def with_overrides(base: dict[str, dict], overrides: dict | None) -> dict[str, dict]:
+    """core_params() updated by a graph run's parameter overrides ({'rho': 0.6} or
+    {'recognizer': {...}}, as graph.split_params reads them), core keys only."""
+    from .graph import split_params
+
+    common, per_node = split_params(overrides)
+    out = {node: dict(vals) for node, vals in base.items()}
+    for node, keys in _core_keys().items():
+        vals = {**{k: v for k, v in common.items() if k in keys},
+                **{k: v for k, v in per_node.get(node, {}).items() if k in keys}}
+        if vals:
+            out.setdefault(node, {}).update(vals)
+    return out
+
+
+def initiate_knowledge(training: Sequence[Scenario], path: Path, params: dict[str, dict]) -> Path:
+    """The initiation phase (sec. 3.2.2, steps 2-7) as a knowledge file: a fresh robot's network
+    initiated with the CCS centres among all the training structures (the views the robot
+    will see at each training start), with an empty plan library. Both engines' training
+    phases start from it, so they see the same network."""
+    from .core.experience import Experience
+    from .core.persistence import save_knowledge
+    from .core.vision import VisionSensor
+
+    experience = Experience(**params.get("recognizer", {}))
+    experience.initiate(VisionSensor(**params.get("vision", {})).structure_views(training))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    save_knowledge(path, experience)
+    return path
 
 
 class InprocessEngine:
@@ -130,6 +161,10 @@ class InprocessEngine:
 
     def __init__(self, params: dict | None = None):
         self.params = params if params is not None else core_params()
+
+    def core_params(self) -> dict[str, dict]:
+        """The core constructor arguments this engine's phases run with."""
+        return self.params
 
     def run_phase(self, scenarios: Sequence[Scenario], scenarios_file: Path, *, seed: int,
                   phase: str, out_dir: Path, knowledge_in: Path | None = None,
@@ -164,6 +199,10 @@ class GraphEngine:
         self.env = env
         self.bag_dir = Path(bag_dir) if bag_dir is not None else None
         self.graph_kwargs = graph_kwargs
+
+    def core_params(self) -> dict[str, dict]:
+        """The core constructor arguments the nodes run with: the parameter file's, overridden."""
+        return with_overrides(core_params(), self.params)
 
     def run_phase(self, scenarios: Sequence[Scenario], scenarios_file: Path, *, seed: int,
                   phase: str, out_dir: Path, knowledge_in: Path | None = None,
@@ -252,8 +291,13 @@ def run_file(scenarios_file: str | Path, engine, *, seed: int, out_dir: Path,
 
 
 def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = None,
-                   progress_factory=None) -> RunOutput:
-    """The three phases of section 4; writes scenario orders and knowledge files under out_dir."""
+                   progress_factory=None, initiation: bool = True) -> RunOutput:
+    """The three phases of section 4; writes scenario orders and knowledge files under out_dir.
+
+    With `initiation` (the paper's protocol) each training run starts from a network that
+    CCS initiated with the most distinctive training structures (knowledge/initiated.json);
+    without it, from an empty network (the order-invariance check's control).
+    """
     data_dir = Path(data_dir) if data_dir is not None else scenarios_dir()
     training_file, random_file = data_dir / "training.yaml", data_dir / "random.yaml"
     training = read_scenarios(training_file)
@@ -267,9 +311,11 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
     shuffled_file.write_text(dump_scenarios(
         shuffled, header=f"{training_file.name} in the random order of seed {seed} "
                          f"(random.Random({seed}).shuffle)"), encoding="utf-8")
+    initiated = (initiate_knowledge(training, kn_dir / "initiated.json", engine.core_params())
+                 if initiation else None)
     plan = [
-        ("train-organized", training, training_file, None, kn_dir / "organized.json"),
-        ("train-random", shuffled, shuffled_file, None, kn_dir / "random.json"),
+        ("train-organized", training, training_file, initiated, kn_dir / "organized.json"),
+        ("train-random", shuffled, shuffled_file, initiated, kn_dir / "random.json"),
         ("test", random_set, random_file, kn_dir / "organized.json", kn_dir / "experienced.json"),
     ]
     episodes: list[EpisodeResult] = []
@@ -291,6 +337,7 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
             close()
         times[phase] = time.monotonic() - t0
     files = {"scenarios_random_order": shuffled_file,
+             "knowledge_initiated": kn_dir / "initiated.json",
              "knowledge_organized": kn_dir / "organized.json",
              "knowledge_random": kn_dir / "random.json",
              "knowledge_experienced": kn_dir / "experienced.json"}

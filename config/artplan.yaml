@@ -31,7 +31,7 @@
     # rows of the robot-relative structure view (the ART input matrix n) [1, 256]
     view_rows: 20
     # columns of the structure view (m) [1, 256]
-    view_cols: 20
+    view_cols: 7
     # rows of the structure view behind the robot [0, 255]
     rows_behind: 2
     # value of structure-view cells outside the map (0 free, 1 obstacle) [0, 1]
@@ -63,6 +63,10 @@
     literal_reversal: false
     # B in front also when a remembered obstacle is ahead
     memory: true
+    # eq. 2: a recalled plan's move lengths follow the sensor, d(t+1) = f(s(t+1)), and the corrected lengths are offered back to the class; off: the stored lengths are replayed as they are
+    length_learning: true
+    # times a recalled plan's avoidance (from its first side move on) is applied again to an obstacle the plan did not expect, before the search [0, 16]
+    plan_repeats: 2
     # seed of the planner's random generator; -1 = the local computer timer [-1, 9223372036854775807]
     seed: -1
     # phase label of the episode results (train-organized, train-random, test, run)
@@ -93,15 +97,15 @@
     # reading of eqs. 15-16 for k: 'careful' or 'printed' (see core/knowledge.py)
     knowledge_reading: careful
     # similarity coefficient (vigilance) rho: T >= rho triggers a neuron (step 11) [0.0, 1.0]
-    rho: 0.5
+    rho: 0.7
     # learning rate beta of the triggered neuron (eqs. 11-14), in (0, 1] [0.0, 1.0]
     beta: 0.03
     # C_max: most cluster centres the initiation (CCS, eqs. 3-5) seeks [1, 100000]
-    c_max: 256
+    c_max: 33
     # depth in cells of the shadowed hidden layer X -> X* [0, 64]
-    shadow_depth: 3
+    shadow_depth: 4
     # decay of the shadow per cell, in (0, 1) [0.0, 1.0]
-    shadow_decay: 0.6
+    shadow_decay: 0.85
     # first CCS centre: 'min' or 'max' density
     first_centre: min
     # weight update: 'text' (toward X* at rate beta) or 'printed' (eqs. 11-13)
@@ -111,7 +115,7 @@
     # cells the shadow falls around: 'minority' (obstacle or free, whichever is rarer) or 'obstacle'
     polarity: minority
     # 'none' (the paper) or 'centroid': centre each structure before shadowing, so translated structures match (beyond the paper)
-    registration: none
+    registration: centroid
     # knowledge file: loaded at start if it exists, saved after each commit; empty = keep the experience in memory only
     knowledge_file: ""
     # largest structure-view side accepted [1, 4096]

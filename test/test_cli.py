@@ -124,7 +124,8 @@ def test_cluster_labels_are_stable_and_equal_the_library(tmp_path, capsys, mode,
     if "cmax" in kw:
         kw["c_max"] = kw.pop("cmax")
     if mode == "shadowed":
-        direct = art.ShadowedART(**kw).fit(grids.copy())
+        # the command's defaults are the robot's recognizer (what the experiment uses)
+        direct = art.ShadowedART(**{**art.RECOGNIZER_DEFAULTS, **kw}).fit(grids.copy())
     elif mode == "fuzzy":
         direct = art.FuzzyART(**kw).fit(art.FuzzyART.prepare_data(grids.copy()))
     else:

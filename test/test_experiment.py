@@ -19,6 +19,7 @@ from sklearn.metrics import adjusted_rand_score
 
 from artplan_ros.cli import main
 from artplan_ros.report import ROW_LABELS, parse_report_table
+from artplan_ros.core.persistence import load_knowledge
 from artplan_ros.results import summarize
 
 REPO = Path(__file__).resolve().parents[1]
@@ -58,9 +59,15 @@ def test_phases_follow_the_protocol(experiment):
     assert [e["scenario"] for e in by["test"]] == random_set
     for phase, sel in by.items():
         assert [e["index"] for e in sel] == list(range(len(sel))), phase
-    # both trainings start with no experience; the test robot is the organised one
-    assert by["train-organized"][0]["new_class"] and by["train-organized"][0]["n_classes"] == 1
-    assert by["train-random"][0]["new_class"] and by["train-random"][0]["n_classes"] == 1
+    # both trainings start from the network CCS initiated with the training structures
+    # (no plans yet); the test robot is the organised one
+    out, _ = experiment
+    initiated = load_knowledge(out / "knowledge" / "initiated.json")
+    n0 = initiated.n_classes
+    assert 1 <= n0 <= len(training) // 4 and len(initiated.library) == 0
+    for phase in ("train-organized", "train-random"):
+        first = by[phase][0]
+        assert first["n_classes"] == n0 + int(first["new_class"]) and not first["used_plan"], phase
     first = by["test"][0]
     assert first["n_classes"] == by["train-organized"][-1]["n_classes"] + int(first["new_class"])
     for e in eps:

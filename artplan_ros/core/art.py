@@ -37,6 +37,20 @@ _REGISTRATIONS = ("none", "centroid")
 REGISTERED_PARAMS = {"registration": "centroid", "rho": 0.65, "beta": 0.003,
                      "shadow_depth": 6, "shadow_decay": 0.85}
 
+#: The paper's reading: ShadowedART's constructor defaults, named (config/recognizer-paper.yaml).
+PAPER_PARAMS = {"registration": "none", "rho": 0.5, "beta": 0.03, "c_max": 256,
+                "shadow_depth": 3, "shadow_decay": 0.6}
+
+#: The robot's recognizer: what the nodes declare, config/artplan.yaml holds, the experiment
+#: and `artplan cluster --mode shadowed` use. Chosen for generalisation (issue 13) on the
+#: training structures and on held-out random sets (generator seeds 500-504), never on a
+#: test set; with the 7-column structure view (core.vision.VIEW_DEFAULTS). CCS initiates the
+#: network with at most c_max = 33 (a quarter of the 134 training samples) centres.
+#: docs/paper-readings.md (part 2) has the reasons, BENCHMARKS.md the trade-off table.
+#: The constructor's own defaults stay the paper's reading (config/recognizer-paper.yaml).
+RECOGNIZER_DEFAULTS = {"registration": "centroid", "rho": 0.7, "beta": 0.03, "c_max": 33,
+                       "shadow_depth": 4, "shadow_decay": 0.85}
+
 
 _SAFE = 1.0 + 1e-9   # a bound is inflated by this before it may rule a neuron out (rounding)
 _MIN_BOUNDED = 4     # block bounds only from this many neurons on (below, they cost more than they save)
@@ -769,18 +783,37 @@ class ShadowedART(_ARTBase):
         centres are presented first; steps 8-15: then every sample in the given
         order. The label of a sample is the class it triggered in that pass.
         """
+        Xs = self._initiate(X)
+        if Xs.shape[0] == 0:
+            self.labels_ = np.zeros(0, dtype=np.int64)
+            return self.labels_
+        self.labels_ = self._present(Xs, True)[0]                                      # step 8
+        return self.labels_
+
+    def initiate(self, X) -> np.ndarray:
+        """The initiation phase alone (steps 2-7): forget everything, let CCS pick at most
+        c_max of the samples X as centres and present them; returns the centres' indices.
+
+        The training phase (step 8) then presents the samples one by one: in the robot,
+        one per training episode (working-mode ``learn``), so the episodes' classes come
+        from a network that the most distinctive structures initiated, whatever their order.
+        """
+        self._initiate(X)
+        return self.centres_.copy()
+
+    def _initiate(self, X) -> np.ndarray:
+        """Steps 2-7; returns every sample's X* (flattened) for step 8."""
         Xb = self._binary_maps(np.asarray(X))
         self.reset()
         P = Xb.shape[0]
         S = self.structure(Xb)
         Xs = np.ascontiguousarray(self._shadow_of(S).reshape(P, -1))   # step 4
         if P == 0:
-            self.labels_ = np.zeros(0, dtype=np.int64)
-            return self.labels_
+            self.centres_ = np.zeros(0, dtype=np.int64)
+            return Xs
         self.centres_ = seek_cluster_centres(S, Xs, self.c_max, self.first_centre)  # steps 3-6
         self._present(np.ascontiguousarray(Xs[self.centres_]), True)                  # step 7
-        self.labels_ = self._present(Xs, True)[0]                                      # step 8
-        return self.labels_
+        return Xs
 
     def _extra_state(self) -> dict:
         return {"input_shape": [] if self.input_shape is None else list(self.input_shape)}

@@ -31,6 +31,12 @@ class Experience:
     def n_classes(self) -> int:
         return int(self.art.n_classes)
 
+    def initiate(self, views) -> np.ndarray:
+        """The initiation phase (sec. 3.2.2, steps 2-7): the network, emptied, is initiated
+        with the cluster centres CCS finds among the training structure views; returns
+        their indices. The plan library and k are kept (they hold no classes yet)."""
+        return self.art.initiate(np.asarray(views, dtype=np.uint8))
+
     def recall(self, view: np.ndarray, learn: bool = True) -> tuple[Recognition, ActionPlan | None]:
         """Classify the structure view (working mode learns) and return its class's plan."""
         x = np.asarray(view, dtype=np.uint8)

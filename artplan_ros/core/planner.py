@@ -15,7 +15,7 @@ import time
 from collections import deque
 from dataclasses import dataclass, field
 
-from .plans import ActionPlan, synthesize_plan, total_reward
+from .plans import ActionPlan, better, correct_distance, plan_rewards, synthesize_plan, total_reward
 from .reward import immediate_reward
 from .search import SearchStrategy, Situation
 from .types import Direction, EpisodeResult, Move, MoveOutcome, Recognition, SensorReading
@@ -38,6 +38,11 @@ PARAMETERS = {
     "redraw_each_step": (False, None, None, "literal reading: draw R every time step 3 runs"),
     "literal_reversal": (False, None, None, "literal reading: reverse by 4 * step"),
     "memory": (True, None, None, "B in front also when a remembered obstacle is ahead"),
+    "length_learning": (True, None, None, "eq. 2: a recalled plan's move lengths follow the "
+                        "sensor, d(t+1) = f(s(t+1)), and the corrected lengths are offered back "
+                        "to the class; off: the stored lengths are replayed as they are"),
+    "plan_repeats": (2, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
+                     "is applied again to an obstacle the plan did not expect, before the search"),
 }
 
 
@@ -57,6 +62,8 @@ class EpisodeSummary:
     plan_failed: bool = False
     replanned: bool = False
     reversed: bool = False
+    plan_failed_at: int | None = None           # index of the plan move where the plan was left
+    fallback_reason: str | None = None          # why the robot fell back to the search
     trace: list = field(default_factory=list)   # the Moves issued, in order
 
     def to_result(self, index: int, phase: str, scenario: str, paradigm: str,
@@ -70,7 +77,8 @@ class EpisodeSummary:
             collisions=self.collisions, total_reward=self.total_reward,
             knowledge_level=knowledge_level, n_classes=n_classes, shortest_path=shortest_path,
             extra={"corrections": self.corrections, "plan_failed": self.plan_failed,
-                   "replanned": self.replanned, "reversed": self.reversed})
+                   "replanned": self.replanned, "reversed": self.reversed,
+                   "plan_failed_at": self.plan_failed_at, "fallback_reason": self.fallback_reason})
 
 
 class Planner:
@@ -108,6 +116,10 @@ class Planner:
         self.known_blocked: set = set()
         # [direction, stored length d, cells moved so far, clearance it must open (None: not decided)]
         self.queue = deque([m.direction, m.distance, 0, None] for m in plan.moves) if plan else deque()
+        self.segments = list(self.queue)    # the same lists, kept after they leave the queue
+        self.plan_failed_at: int | None = None
+        self.fallback_reason: str | None = None
+        self.repeats = 0                    # times the plan's avoidance was applied again
         self.reversed = False
         self._field = None                  # replanning's cached breadth-first field
         self.mode = "plan" if plan is not None and plan.moves else "search"
@@ -185,14 +197,61 @@ class Planner:
             total_reward=total_reward(self.distances, self.rewards),              # U, eq. 1
             used_plan=self.used_plan, searched=self.searched, corrections=self.corrections,
             plan_failed=self.plan_failed, replanned=self.replanned, reversed=self.reversed,
+            plan_failed_at=self.plan_failed_at, fallback_reason=self.fallback_reason,
             trace=list(self.trace))
         plan = None
         if reached:
             plan = synthesize_plan(self.known_free, self.start, self.goal)
+            corrected = self._corrected_plan()
+            if corrected is not None and (plan is None or better(corrected, plan)):
+                plan = corrected
             if plan is not None and self.recognition is not None:
                 plan = ActionPlan(plan.moves, plan.total_reward, self.recognition.class_id)
         self._active = False
         return summary, plan
+
+    def _corrected_plan(self) -> ActionPlan | None:
+        """The recalled plan with each move's length corrected by c(d) (eq. 2) toward the
+        length d(t+1) the sensor made the robot move, when it was followed to the goal
+        without falling back to the search: the candidate the length learning offers."""
+        if (not self.params["length_learning"] or self.plan is None or not self.used_plan
+                or self.plan_failed_at is not None):
+            return None
+        delta = self.params["delta"]
+        moves = tuple(Move(seg[0], correct_distance(seg[1], abs(seg[2]), delta)
+                           if seg[2] else seg[1]) for seg in self.segments)
+        # followed from the start it ends at the goal only if every move's d(t+1) was reached
+        pos = self.start
+        for m in moves:
+            dr, dc = m.direction.delta
+            pos = (pos[0] + dr * m.distance, pos[1] + dc * m.distance)
+        if pos != self.goal:
+            return None
+        u = total_reward([m.distance for m in moves], plan_rewards(self.start, self.goal, moves))
+        return ActionPlan(moves=moves, total_reward=u)
+
+    def _reanchor(self) -> bool:
+        """An obstacle in front that the plan did not expect (the plan is done, or it goes
+        forward here): apply the plan's avoidance again from here, its moves from the first
+        side move on, as the paradigm it is (sec. 3.1), at most plan_repeats times."""
+        if not self.params["length_learning"] or self.repeats >= self.params["plan_repeats"]:
+            return False
+        first = next((i for i, seg in enumerate(self.segments) if seg[0] in (L, R)), None)
+        if first is None:
+            return False
+        self.repeats += 1
+        self.reversed = False
+        self.queue = deque([seg[0], seg[1], 0, None] for seg in self.segments[first:])
+        return True
+
+    def _plan_step(self) -> int:
+        """Index (in the recalled plan) of the move being followed."""
+        return len(self.segments) - len(self.queue)
+
+    def _fall_back(self, reason: str) -> None:
+        """Record where and why the plan was left for the search (results.json)."""
+        if self.plan_failed_at is None:
+            self.plan_failed_at, self.fallback_reason = self._plan_step(), reason
 
     # --- memory --------------------------------------------------------------
     def _remember(self, reading: SensorReading) -> None:
@@ -236,6 +295,8 @@ class Planner:
         expect, hands over to the search.
         hands over to the search."""
         p = self.params
+        if not p["length_learning"]:
+            return self._replay_move(reading)
         tol, delta, far = p["shift_tolerance"], p["delta"], reading.far_range
         while self.queue:
             seg = self.queue[0]
@@ -247,7 +308,9 @@ class Planner:
             rows_left = r - gr
             if d == F:
                 if free == 0 and nxt not in (L, R) and done < want - tol and rows_left > 0:
-                    return self._fail_plan()           # blocked where the plan expects none
+                    if self._reanchor():
+                        continue
+                    return self._fail_plan("blocked ahead where the plan goes forward")
                 if rows_left <= 0 or free == 0:
                     if done < want:
                         self.corrections += 1          # d(t+1) < d: the obstacle is nearer
@@ -282,7 +345,8 @@ class Planner:
                     if not lateral and free > 0:
                         self.queue.popleft()           # let the sideways move try
                         continue
-                    return self._fail_plan()
+                    return self._fail_plan("the side the plan avoids on stays blocked"
+                                           if lateral else "blocked where the plan backs out")
                 if done < want:
                     step = self._reach(want - done, free, far, 0)
                 else:
@@ -306,6 +370,20 @@ class Planner:
                 rest = min(rest, free) if free < far else rest
             return self._issue(Move(d, self._reach(rest, free, far, 0)))
         self.mode = "search"                       # plan done: approach the goal (P)
+        return None
+
+    def _replay_move(self, reading: SensorReading) -> Move | None:
+        """length_learning off: the stored moves with their stored lengths d, no sensor
+        correction; a move the sensor shows blocked hands over to the search."""
+        while self.queue:
+            d, want, done = self.queue[0][0], self.queue[0][1], self.queue[0][2]
+            if done >= want:
+                self.queue.popleft()
+                continue
+            if reading.free(d) == 0:
+                return self._fail_plan("a stored move is blocked (no length learning)")
+            return self._issue(Move(d, want - done))
+        self.mode = "search"
         return None
 
     @staticmethod
@@ -335,7 +413,8 @@ class Planner:
                 item[0] = item[0].opposite
         return True
 
-    def _fail_plan(self) -> None:
+    def _fail_plan(self, reason: str) -> None:
+        self._fall_back(reason)
         self.plan_failed = True
         self.mode = "search"
         self.queue.clear()
@@ -371,8 +450,19 @@ class Planner:
                       free_front=0 if front else reading.free_front, free_left=reading.free_left,
                       free_right=reading.free_right, free_back=reading.free_back,
                       forward_limit=max(0, self.pos[0] - self.goal[0]))
+        if front and path_blocked and self.used_plan and not self.plan_failed and self._reanchor():
+            self.mode = "plan"
+            move = self._plan_move(reading)
+            if move is not None:
+                return move
         decision = self.strategy.step(s, self.rng)
         if decision.branch in ("avoid", "reverse", "larger", "backward"):
+            if self.used_plan:
+                self._fall_back("an obstacle after the plan's last move")
+            elif self.fallback_reason is None and not self.segments:
+                self.fallback_reason = ("a new class: no plan yet" if self.recognition is not None
+                                        and self.recognition.new_class
+                                        else "no stored plan for the class")
             self.searched = True
             if decision.branch != "backward":
                 self.block_row = self._obstacle_row_ahead()

@@ -15,6 +15,11 @@ from .types import Direction, SensorReading
 
 _ORDER = (Direction.FORWARD, Direction.BACKWARD, Direction.LEFT, Direction.RIGHT)
 
+#: The robot's structure view (what the vision node declares; the constructor keeps the
+#: full 20 x 20 window): 7 columns, the start column and 3 on each side, the corridor in
+#: which the random structures put an obstacle (docs/paper-readings.md, part 1).
+VIEW_DEFAULTS = {"view_cols": 7}
+
 
 class VisionSensor:
     """Parameters: near_range 1..far_range, far_range 1..64 cells; view_rows x view_cols

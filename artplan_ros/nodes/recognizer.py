@@ -62,7 +62,7 @@ def experience_params() -> list[Param]:
         lo, hi, desc = ART_RANGES.get(name, (None, None, f"ShadowedART {name}"))
         if isinstance(prm.default, float) and lo is None:
             lo, hi = -1e9, 1e9
-        specs.append(Param(name, prm.default, desc, lo, hi))
+        specs.append(Param(name, art.RECOGNIZER_DEFAULTS.get(name, prm.default), desc, lo, hi))
     return specs
 
 

@@ -25,7 +25,7 @@ from artplan_msgs.msg import EpisodeEvent, MoveResult, SensorFlags
 from nav_msgs.msg import OccupancyGrid
 
 from artplan_ros.convert import MAX_GRID_SIDE, grid_to_occupancy, occupancy_to_grid, reading_to_msg
-from artplan_ros.core.vision import VisionSensor
+from artplan_ros.core.vision import VIEW_DEFAULTS, VisionSensor
 from artplan_ros.nodes.common import (
     QOS_EVENTS, QOS_LATCHED, QOS_STEP, ArtNode, BadInput, HotLoop, Param, StartupError, guarded, run_node)
 
@@ -47,7 +47,7 @@ def _sensor_params() -> list[Param]:
         if name == "self":
             continue
         desc, lo, hi = _SENSOR_DOC.get(name, (f"VisionSensor {name}", None, None))
-        out.append(Param(name, prm.default, desc, lo, hi))
+        out.append(Param(name, VIEW_DEFAULTS.get(name, prm.default), desc, lo, hi))
     return out
 
 

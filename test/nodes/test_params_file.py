@@ -35,6 +35,24 @@ def test_a_changed_default_changes_the_file(monkeypatch):
     assert params_file.render() != PARAMS_FILE.read_text()
 
 
+def test_paper_recognizer_file_is_the_constructor_defaults():
+    """config/recognizer-paper.yaml = core.art.PAPER_PARAMS (ShadowedART's own defaults) + the
+    full view; the graph's defaults are RECOGNIZER_DEFAULTS and VIEW_DEFAULTS."""
+    import inspect
+
+    from artplan_ros.core.art import PAPER_PARAMS, RECOGNIZER_DEFAULTS, ShadowedART
+    from artplan_ros.core.vision import VIEW_DEFAULTS, VisionSensor
+
+    values = yaml.safe_load((REPO / "config" / "recognizer-paper.yaml").read_text())["/**"]["ros__parameters"]
+    assert values == {**PAPER_PARAMS, "view_cols": 20}
+    sig = inspect.signature(ShadowedART.__init__).parameters
+    assert {k: sig[k].default for k in PAPER_PARAMS} == PAPER_PARAMS
+    assert inspect.signature(VisionSensor.__init__).parameters["view_cols"].default == 20
+    graph = yaml.safe_load(PARAMS_FILE.read_text())["/**"]["ros__parameters"]
+    assert {k: graph[k] for k in RECOGNIZER_DEFAULTS} == RECOGNIZER_DEFAULTS
+    assert {k: graph[k] for k in VIEW_DEFAULTS} == VIEW_DEFAULTS
+
+
 def test_registered_recognizer_file_is_the_preset_and_only_declared_names():
     """config/recognizer-registered.yaml = core.art.REGISTERED_PARAMS, with declared names and types."""
     from artplan_ros.core.art import REGISTERED_PARAMS

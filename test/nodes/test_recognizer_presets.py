@@ -17,6 +17,7 @@ from ros_helpers import PARAMS_FILE, REPO, procs, ros  # noqa: F401
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 PRESET_FILE = REPO / "config" / "recognizer-registered.yaml"
+PAPER_FILE = REPO / "config" / "recognizer-paper.yaml"
 
 
 def _view():
@@ -35,7 +36,8 @@ def test_registered_recognizer_node_recognises_a_shifted_structure(procs, ros):
     from artplan_ros.convert import grid_to_occupancy
 
     base = ("--params-file", str(PARAMS_FILE))
-    nodes = {"paper": procs.node("recognizer", *base, "-r", "__ns:=/paper"),
+    nodes = {"paper": procs.node("recognizer", *base, "--params-file", str(PAPER_FILE),
+                                 "-r", "__ns:=/paper"),
              "registered": procs.node("recognizer", *base, "--params-file", str(PRESET_FILE),
                                       "-r", "__ns:=/registered")}
     x = _view()
