@@ -29,14 +29,18 @@ TOPICS = ["map", "goal", "pose", "episode_event", "move_result", "sensor_flags",
 
 
 def inprocess(scenarios_file: Path, seed: int):
-    """The reference: the same core objects, in-process, defaults as the nodes'."""
+    """The reference: the same core objects, in-process, with the nodes' declared defaults
+    (config/artplan.yaml, as experiment.core_params reads it)."""
     from artplan_ros.core.engine import run_scenarios
     from artplan_ros.core.experience import Experience
     from artplan_ros.core.planner import Planner
     from artplan_ros.core.scenarios import load_scenarios
     from artplan_ros.core.vision import VisionSensor
+    from artplan_ros.experiment import core_params
 
-    return run_scenarios(load_scenarios(scenarios_file), Planner(seed), Experience(), VisionSensor())
+    p = core_params()
+    return run_scenarios(load_scenarios(scenarios_file), Planner(seed, **p.get("planner", {})),
+                         Experience(**p.get("recognizer", {})), VisionSensor(**p.get("vision", {})))
 
 
 @pytest.fixture(scope="module")
