@@ -65,8 +65,10 @@
     memory: true
     # eq. 2: a recalled plan's move lengths follow the sensor, d(t+1) = f(s(t+1)), and the corrected lengths are offered back to the class; off: the stored lengths are replayed as they are
     length_learning: true
+    # beyond the paper: mirror a recalled plan whose first side move goes toward the longer side of the obstacle the structure view shows ahead
+    retarget: true
     # times a recalled plan's avoidance (from its first side move on) is applied again to an obstacle the plan did not expect, before the search [0, 16]
-    plan_repeats: 2
+    plan_repeats: 8
     # seed of the planner's random generator; -1 = the local computer timer [-1, 9223372036854775807]
     seed: -1
     # phase label of the episode results (train-organized, train-random, test, run)

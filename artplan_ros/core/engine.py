@@ -18,8 +18,10 @@ def run_episode(scenario: Scenario, planner: Planner, experience: Experience,
     """Classify, begin, sense/decide/apply/observe until done, finish, commit."""
     grid = scenario.grid
     world = WorkSpace(scenario)
-    recognition, plan = experience.recall(vision.structure_view(grid, scenario.start))
-    planner.begin_episode(scenario.start, scenario.goal, recognition, plan)
+    view = vision.structure_view(grid, scenario.start)
+    recognition, plan = experience.recall(view)
+    planner.begin_episode(scenario.start, scenario.goal, recognition, plan, view=view,
+                          view_robot=vision.robot_cell)
     reading = vision.sense(grid, scenario.start)
     while (move := planner.decide(reading)) is not None:
         outcome = world.apply(move)

@@ -15,6 +15,8 @@ import time
 from collections import deque
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .plans import ActionPlan, better, correct_distance, plan_rewards, synthesize_plan, total_reward
 from .reward import immediate_reward
 from .search import SearchStrategy, Situation
@@ -41,7 +43,9 @@ PARAMETERS = {
     "length_learning": (True, None, None, "eq. 2: a recalled plan's move lengths follow the "
                         "sensor, d(t+1) = f(s(t+1)), and the corrected lengths are offered back "
                         "to the class; off: the stored lengths are replayed as they are"),
-    "plan_repeats": (2, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
+    "retarget": (True, None, None, "beyond the paper: mirror a recalled plan whose first side "
+                 "move goes toward the longer side of the obstacle the structure view shows ahead"),
+    "plan_repeats": (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      "is applied again to an obstacle the plan did not expect, before the search"),
 }
 
@@ -106,7 +110,7 @@ class Planner:
 
     # --- episode -------------------------------------------------------------
     def begin_episode(self, start, goal, recognition: Recognition | None = None,
-                      plan: ActionPlan | None = None) -> None:
+                      plan: ActionPlan | None = None, view=None, view_robot=None) -> None:
         self.start = (int(start[0]), int(start[1]))
         self.goal = (int(goal[0]), int(goal[1]))
         self.recognition = recognition
@@ -120,6 +124,10 @@ class Planner:
         self.plan_failed_at: int | None = None
         self.fallback_reason: str | None = None
         self.repeats = 0                    # times the plan's avoidance was applied again
+        self.retargeted = False
+        self.view = view if self.params["retarget"] else None
+        self.view_robot = view_robot
+        self._retarget()
         self.reversed = False
         self._field = None                  # replanning's cached breadth-first field
         self.mode = "plan" if plan is not None and plan.moves else "search"
@@ -230,6 +238,41 @@ class Planner:
         u = total_reward([m.distance for m in moves], plan_rewards(self.start, self.goal, moves))
         return ActionPlan(moves=moves, total_reward=u)
 
+    def _retarget(self) -> bool:
+        """Point the plan's avoidance at the side where the obstacle ahead ends sooner, as the
+        structure view shows it from here: the plan's side moves are mirrored (L <-> R, the
+        paper's 'opposite direction') when its next one goes the other way. True if mirrored."""
+        if self.view is None or self.view_robot is None:
+            return False
+        first = next((item for item in self.queue if item[0] in (L, R)), None)
+        side = shorter_side(self.view, self._view_cell()) if first is not None else None
+        if side is None or first[0] == side:
+            return False
+        for item in self.queue:
+            if item[0] in (L, R):
+                item[0] = item[0].opposite
+        self.retargeted = True
+        return True
+
+    def _view_cell(self) -> tuple[int, int]:
+        """The robot's cell in the structure view taken at the start."""
+        return (self.view_robot[0] + self.pos[0] - self.start[0],
+                self.view_robot[1] + self.pos[1] - self.start[1])
+
+    def _view_clearance(self, side: Direction) -> int | None:
+        """view_clearance from here in the structure view taken at the start (None without one)."""
+        if self.view is None or self.view_robot is None:
+            return None
+        return view_clearance(self.view, self._view_cell(), side)
+
+    def _column_clear(self) -> bool:
+        """The structure view shows no obstacle ahead in the robot's column (False without a view)."""
+        if self.view is None or self.view_robot is None:
+            return False
+        r, c = self._view_cell()
+        v = self.view
+        return 0 <= c < v.shape[1] and not np.any(v[:max(0, min(r, v.shape[0])), c])
+
     def _reanchor(self) -> bool:
         """An obstacle in front that the plan did not expect (the plan is done, or it goes
         forward here): apply the plan's avoidance again from here, its moves from the first
@@ -242,6 +285,7 @@ class Planner:
         self.repeats += 1
         self.reversed = False
         self.queue = deque([seg[0], seg[1], 0, None] for seg in self.segments[first:])
+        self._retarget()
         return True
 
     def _plan_step(self) -> int:
@@ -331,6 +375,15 @@ class Planner:
                 need = max(1, min(far, nxt_len, rows_left if guard == F else far))
                 opens = nxt == F if lateral else nxt in (L, R)
                 seg[3] = need if opens and reading.free(guard) < need else 0
+                if opens and not seg[3] and done == 0 and (d == B or self._column_clear()):
+                    self.corrections += 1          # d(t+1) = 0: the way is open already
+                    self.queue.popleft()
+                    continue
+                if seg[3] and lateral and done == 0:
+                    seen = self._view_clearance(d)
+                    if seen is not None and seen != want:
+                        self.corrections += 1      # d(t+1) = f(s(t+1)): the view shows the end
+                        seg[1] = want = seen
             need = seg[3]
             if need:                                # "until the way is clear"
                 if done > 0 and reading.free(guard) >= need:
@@ -537,3 +590,39 @@ class _Box:
 
 
 _BY_DELTA = {d.delta: d for d in Direction}
+
+
+def view_clearance(view, robot, side: Direction) -> int | None:
+    """Cells the robot at `robot` (row, col) in a structure view must move toward `side` until
+    the obstacle straight ahead ends, in its row of first contact, along a row below it that
+    the view shows free; None with nothing ahead, a blocked way there, or an obstacle that
+    runs out of the view."""
+    v = np.asarray(view).astype(bool)
+    r, c = int(robot[0]), int(robot[1])
+    if not 0 <= c < v.shape[1]:
+        return None
+    ahead = np.nonzero(v[:max(0, min(r, v.shape[0])), c])[0]
+    if ahead.size == 0:
+        return None
+    contact, step = int(ahead[-1]), (-1 if side == Direction.LEFT else 1)
+    below = v[contact + 1] if contact + 1 < v.shape[0] else np.zeros(v.shape[1], dtype=bool)
+    k = 1
+    while 0 <= c + k * step < v.shape[1]:
+        if below[c + k * step]:
+            return None                            # a pocket: the way along the obstacle is shut
+        if not v[contact, c + k * step]:
+            return k
+        k += 1
+    return None
+
+
+def shorter_side(view, robot) -> Direction | None:
+    """The side (L or R) on which the obstacle straight ahead of the robot in a structure view
+    ends sooner (view_clearance); a side without a clearance in the view counts as longer;
+    None when neither side has one or both are alike."""
+    left, right = view_clearance(view, robot, L), view_clearance(view, robot, R)
+    if left == right or (left is None and right is None):
+        return None
+    if left is None or right is None:
+        return R if left is None else L
+    return L if left < right else R

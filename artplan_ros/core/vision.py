@@ -63,6 +63,11 @@ class VisionSensor:
             free_front=f, free_left=l, free_right=r, free_back=b,
             near_range=near, far_range=far)
 
+    @property
+    def robot_cell(self) -> tuple[int, int]:
+        """(row, col) of the robot in its structure view."""
+        return self.view_rows - self.rows_behind - 1, self.view_cols // 2
+
     def structure_view(self, grid: np.ndarray, pos: tuple[int, int]) -> np.ndarray:
         """Robot-relative window (uint8, 1 = obstacle) of the work space in front of the robot.
 

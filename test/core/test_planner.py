@@ -37,11 +37,12 @@ WALL = """\
 ...................."""
 
 
-def episode(scen: Scenario, planner: Planner, plan=None, vision=None):
+def episode(scen: Scenario, planner: Planner, plan=None, vision=None, with_view=False):
     """The lock-step loop, checking every outcome against the map."""
     vision = vision or VisionSensor()
     world = WorkSpace(scen)
-    planner.begin_episode(scen.start, scen.goal, REC, plan)
+    view = vision.structure_view(scen.grid, scen.start) if with_view else None
+    planner.begin_episode(scen.start, scen.goal, REC, plan, view=view, view_robot=vision.robot_cell)
     reading = vision.sense(scen.grid, scen.start)
     while (move := planner.decide(reading)) is not None:
         out = world.apply(move)
@@ -230,3 +231,55 @@ def test_replanning_field_is_reused_until_a_new_obstacle_is_known():
     p.known_blocked.add((scen.start[0] - 1, scen.start[1]))            # a new obstacle ahead
     moved = p._replan_move(reading)
     assert p._field is not field and moved.direction in (L, R)
+
+
+# --- re-targeting a recalled plan by the structure view (beyond the paper) ------------------
+
+def _view_of(text: str):
+    scen = scenario_from_text("v", text)
+    vision = VisionSensor()
+    return scen, vision.structure_view(scen.grid, scen.start), vision.robot_cell
+
+
+OFFSET = WALL.replace(".....#########......", "...........#######..")   # columns 11-17
+
+
+def test_shorter_side_and_clearance_read_the_view():
+    from artplan_ros.core.planner import shorter_side, view_clearance
+    _, view, robot = _view_of(OFFSET)          # the bar spans columns 11-17, the robot is in 9
+    assert view_clearance(view, robot, L) is None and shorter_side(view, robot) is None
+    _, view, robot = _view_of(WALL)            # columns 5-13 from column 9: 5 left, 5 right
+    assert view_clearance(view, robot, L) == 5 and view_clearance(view, robot, R) == 5
+    assert shorter_side(view, robot) is None
+    lopsided = WALL.replace(".....#########......", "...#########........")  # columns 3-11
+    _, view, robot = _view_of(lopsided)
+    assert view_clearance(view, robot, R) == 3 and view_clearance(view, robot, L) == 7
+    assert shorter_side(view, robot) == R
+    pocket = lopsided.splitlines()
+    pocket[11] = "...........#........"                 # a leg below the bar's right end
+    _, view, robot = _view_of("\n".join(pocket))
+    assert view_clearance(view, robot, R) is None and shorter_side(view, robot) == L
+
+
+def _plan_left(n: int):
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Move
+    return ActionPlan((Move(F, 7), Move(L, n), Move(F, 10), Move(R, n)), 0.0, 0)
+
+
+@pytest.mark.parametrize("retarget", [True, False])
+def test_a_plan_going_the_long_way_round_is_mirrored_only_with_the_view(retarget):
+    """Bar 3-11, robot in 9: the plan learned 'left 7' elsewhere; with the view it goes right
+    (3 cells, the view's clearance), without the view it keeps left."""
+    scen = scenario_from_text("lopsided", WALL.replace(".....#########......", "...#########........"))
+    p = Planner(seed=0, retarget=retarget)
+    summary, _ = episode(scen, p, _plan_left(7), with_view=True)
+    sides = [m.direction for m in summary.trace if m.direction in (L, R)]
+    assert summary.reached_goal and not summary.searched and summary.used_plan
+    shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
+    if retarget:
+        assert p.retargeted and sides[0] == R
+        assert summary.path_length == shortest
+    else:
+        assert not p.retargeted and sides[0] == L
+        assert summary.path_length > shortest
