@@ -60,6 +60,24 @@ def grid_to_occupancy(grid: np.ndarray, *, frame_id: str = "map", resolution: fl
     return out
 
 
+def view_to_msg(view: np.ndarray, robot: tuple[int, int], **kwargs) -> OccupancyGrid:
+    """A structure view -> OccupancyGrid in the robot's frame: the origin puts the robot's cell
+    `robot` (row, col) at (0, 0), so a reader finds where the robot is (view_robot_cell)."""
+    msg = grid_to_occupancy(view, **kwargs)
+    res = msg.info.resolution
+    msg.info.origin.position.x = -float(robot[1]) * res
+    msg.info.origin.position.y = -float(msg.info.height - 1 - robot[0]) * res
+    return msg
+
+
+def view_robot_cell(msg: OccupancyGrid) -> tuple[int, int]:
+    """(row, col) of the robot in a structure view made by view_to_msg."""
+    res = float(msg.info.resolution)
+    col = int(round(-msg.info.origin.position.x / res))
+    row = int(msg.info.height) - 1 - int(round(-msg.info.origin.position.y / res))
+    return row, col
+
+
 def occupancy_to_grid(msg: OccupancyGrid, *, max_side: int = MAX_GRID_SIDE) -> np.ndarray:
     """OccupancyGrid -> uint8 (row, col) grid (1 = obstacle); BadInput if malformed."""
     w, h = int(msg.info.width), int(msg.info.height)

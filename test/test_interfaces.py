@@ -114,3 +114,20 @@ def test_cdr_bytes_match_rosbags_typestore():
                                "artplan_msgs/msg/SensorFlags")
     again = deserialize_message(bytes(back), SensorFlags)
     assert again == flags
+
+
+@pytest.mark.parametrize("shape, robot", [((20, 7), (17, 3)), ((20, 20), (17, 10)), ((5, 9), (0, 8))])
+def test_structure_view_message_says_where_the_robot_is(shape, robot):
+    """The vision node's view is in the robot's frame (origin puts the robot at 0, 0), so the
+    planner reads the robot's cell back from the message alone."""
+    import numpy as np
+
+    from artplan_ros.convert import occupancy_to_grid, view_robot_cell, view_to_msg
+
+    view = (np.random.default_rng(1).random(shape) < 0.3).astype(np.uint8)
+    msg = view_to_msg(view, robot, frame_id="base_link", resolution=0.5)
+    assert view_robot_cell(msg) == robot
+    assert (occupancy_to_grid(msg) == view).all()
+    x = msg.info.origin.position.x + robot[1] * 0.5          # the robot cell's position
+    y = msg.info.origin.position.y + (shape[0] - 1 - robot[0]) * 0.5
+    assert (x, y) == (0.0, 0.0)

@@ -37,7 +37,7 @@ from std_msgs.msg import Empty
 
 from artplan_ros.convert import (
     cell_to_pose, flags_to_outcome, move_to_msg, msg_to_plan, msg_to_reading, msg_to_recognition,
-    plan_to_msg, result_to_msg)
+    occupancy_to_grid, plan_to_msg, result_to_msg, view_robot_cell)
 from artplan_ros.core.planner import PARAMETERS as PLANNER_PARAMETERS, Planner
 from artplan_ros.nodes.common import (
     QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, HotLoop, Param, StartupError, guarded,
@@ -262,7 +262,8 @@ class PlannerNode(ArtNode):
         plan = msg_to_plan(cres.plan) if cres.has_plan else None
         start, goal = (ev.start_row, ev.start_col), (ev.goal_row, ev.goal_col)
         planner = self.planner
-        planner.begin_episode(start, goal, recognition, plan)
+        planner.begin_episode(start, goal, recognition, plan, view=occupancy_to_grid(view),
+                              view_robot=view_robot_cell(view))
         plan_msg = plan_to_msg(plan, recognition.class_id)
         plan_msg.header.stamp = self.get_clock().now().to_msg()
         plan_msg.header.frame_id = self.p["frame_id"]

@@ -24,7 +24,8 @@ import sys
 from artplan_msgs.msg import EpisodeEvent, MoveResult, SensorFlags
 from nav_msgs.msg import OccupancyGrid
 
-from artplan_ros.convert import MAX_GRID_SIDE, grid_to_occupancy, occupancy_to_grid, reading_to_msg
+from artplan_ros.convert import (MAX_GRID_SIDE, occupancy_to_grid, reading_to_msg,
+                                 view_to_msg)
 from artplan_ros.core.vision import VIEW_DEFAULTS, VisionSensor
 from artplan_ros.nodes.common import (
     QOS_EVENTS, QOS_LATCHED, QOS_STEP, ArtNode, BadInput, HotLoop, Param, StartupError, guarded, run_node)
@@ -128,7 +129,8 @@ class VisionNode(ArtNode):
         self.episode = int(ev.episode)
         start = (int(ev.start_row), int(ev.start_col))
         view = self.sensor.structure_view(grid, start)
-        self.view_pub.publish(grid_to_occupancy(view, frame_id=self.p["view_frame_id"], stamp=ev.header.stamp))
+        self.view_pub.publish(view_to_msg(view, self.sensor.robot_cell, frame_id=self.p["view_frame_id"],
+                                          stamp=ev.header.stamp))
         self.last_step = -1
         self._publish_flags(0, start, ev.header.stamp)
 
