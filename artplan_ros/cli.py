@@ -2,7 +2,8 @@
 
     artplan run --scenarios FILE [--engine graph|inprocess] [--seed N] [--knowledge FILE]
                 [--out DIR] [--bag]
-    artplan experiment [--engine graph|inprocess] [--seed N] [--out DIR]
+    artplan experiment [--engine graph|inprocess] [--seed N | --seeds A-B|A,B,..]
+                [--test FILE]... [--random-sets K] [--out DIR]
     artplan cluster GRIDS.npz --mode shadowed|fuzzy|art1 [--rho R] [--beta B] [--alpha A]
                 [--cmax C] [--json]
 
@@ -51,6 +52,39 @@ def _seed(text: str) -> int:
     return value
 
 
+MAX_SEEDS = 1000
+MAX_RANDOM_SETS = 100
+
+
+def _seeds(text: str) -> list[int]:
+    """--seeds: an inclusive range A-B or a comma list A,B,C (no repeats)."""
+    text = text.strip()
+    if "-" in text and "," not in text:
+        lo, _, hi = text.partition("-")
+        a, b = _seed(lo.strip()), _seed(hi.strip())
+        if a > b:
+            raise argparse.ArgumentTypeError(f"seed range {text!r} is empty (A-B needs A <= B)")
+        if b - a + 1 > MAX_SEEDS:
+            raise argparse.ArgumentTypeError(f"at most {MAX_SEEDS} seeds, {text!r} has {b - a + 1}")
+        return list(range(a, b + 1))
+    seeds = [_seed(part.strip()) for part in text.split(",")]
+    if len(set(seeds)) != len(seeds):
+        raise argparse.ArgumentTypeError(f"a seed is repeated in {text!r}")
+    if len(seeds) > MAX_SEEDS:
+        raise argparse.ArgumentTypeError(f"at most {MAX_SEEDS} seeds, {text!r} has {len(seeds)}")
+    return seeds
+
+
+def _random_sets(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if not 0 <= value <= MAX_RANDOM_SETS:
+        raise argparse.ArgumentTypeError(f"must be 0..{MAX_RANDOM_SETS}, got {value}")
+    return value
+
+
 def _unit(name: str, lo: float, hi: float, lo_open: bool = False):
     def parse(text: str) -> float:
         try:
@@ -95,8 +129,18 @@ def build_parser() -> argparse.ArgumentParser:
     e = sub.add_parser("experiment", help="the paper's section 4 on the embedded default sets")
     e.add_argument("--engine", choices=("graph", "inprocess"), default="graph",
                    help="graph (default) or inprocess")
-    e.add_argument("--seed", type=_seed, default=DEFAULT_SEED,
-                   help="seed of the planners and of the random training order")
+    which = e.add_mutually_exclusive_group()
+    which.add_argument("--seed", type=_seed, default=DEFAULT_SEED,
+                       help="seed of the planners and of the random training order (default 0)")
+    which.add_argument("--seeds", type=_seeds, metavar="A-B|A,B,..",
+                       help="run the protocol once per seed (inclusive range or comma list) into "
+                            "DIR/seed-<n>/; report per-seed rows and mean ± sd")
+    e.add_argument("--test", action="append", metavar="FILE",
+                   help="scenario file of the test phase instead of the default random set "
+                        "(may be repeated)")
+    e.add_argument("--random-sets", type=_random_sets, default=0, metavar="K",
+                   help="also test on K random sets generated from the generator seeds "
+                        "1000..1000+K-1 (written to DIR/scenarios/random-s<seed>.yaml)")
     e.add_argument("--out", metavar="DIR", help="output directory (default out/experiment-<time>)")
     e.set_defaults(func=cmd_experiment)
 
@@ -200,36 +244,84 @@ def cmd_run(args) -> int:
     return 0
 
 
-def cmd_experiment(args) -> int:
-    from .experiment import run_experiment, scenarios_dir
+def _write_seed_outputs(out: Path, output, engine: str, seed: int, data_dir: Path,
+                        tests: list, figures: bool = True) -> tuple[dict, list[Path]]:
+    """results.json, knowledge.csv, report.md (and the figures) of one seed's protocol."""
     from .plots import plot_experiment
-    from .report import measurements, ROW_LABELS, PAPER, write_report
+    from .report import write_report
     from .results import summarize, write_knowledge_csv, write_results
 
-    data_dir = scenarios_dir()
-    out = _out_dir(args.out, "experiment")
-    output = run_experiment(_engine(args.engine), seed=args.seed, out_dir=out, data_dir=data_dir,
-                            progress_factory=_progress_factory())
-    summary = summarize(output.episodes, command="experiment", engine=args.engine,
-                        seed=args.seed, data=str(data_dir),
+    summary = summarize(output.episodes, command="experiment", engine=engine,
+                        seed=seed, data=str(data_dir),
+                        test_files={name: str(path) for name, path in tests},
                         wall_time_s=round(output.wall_time_s, 3),
                         phase_wall_time_s={k: round(v, 3) for k, v in output.phase_times.items()})
-    results = out / "results.json"
-    write_results(results, output.episodes, summary)
+    write_results(out / "results.json", output.episodes, summary)
     write_knowledge_csv(out / "knowledge.csv", output.episodes)
-    figures = plot_experiment(output.episodes, out)
-    report = write_report(out / "report.md", summary, [str(f) for f in figures])
-    cells = measurements(summary)
-    print(f"experiment ({args.engine}, seed {args.seed}, {output.wall_time_s:.1f} s):")
+    figs = plot_experiment(output.episodes, out) if figures else []
+    write_report(out / "report.md", summary, [str(f) for f in figs])
+    return summary, figs
+
+
+def cmd_experiment(args) -> int:
+    from .experiment import read_scenarios, run_experiment, scenarios_dir, test_sets
+    from .report import PAPER, ROW_LABELS, measurements, spread_measurements
+
+    for path in args.test or ():
+        read_scenarios(path)                        # fail fast, exit 2, before any output
+    data_dir = scenarios_dir()
+    out = _out_dir(args.out, "experiment")
+    tests = test_sets(args.test, args.random_sets, out, data_dir)
+    if args.seeds is None:
+        output = run_experiment(_engine(args.engine), seed=args.seed, out_dir=out,
+                                data_dir=data_dir, tests=tests,
+                                progress_factory=_progress_factory())
+        summary, figures = _write_seed_outputs(out, output, args.engine, args.seed, data_dir, tests)
+        cells = measurements(summary)
+        print(f"experiment ({args.engine}, seed {args.seed}, {output.wall_time_s:.1f} s):")
+        extra = output.files
+    else:
+        summary, figures, wall = _experiment_over_seeds(args, out, data_dir, tests)
+        cells = spread_measurements(summary)
+        print(f"experiment ({args.engine}, seeds {', '.join(map(str, args.seeds))}, {wall:.1f} s), "
+              f"mean ± sd:")
+        extra = {f"seed-{s}": out / f"seed-{s}" for s in args.seeds}
     for key, label in ROW_LABELS.items():
         print(f"  {label}: {cells[key]}  [paper: {PAPER[key]}]")
-    files = {"results": results, "knowledge.csv": out / "knowledge.csv"}
+    files = {"results": out / "results.json", "knowledge.csv": out / "knowledge.csv"}
     files.update({f.stem: f for f in figures})
-    files["report"] = report
-    files.update(output.files)
+    files["report"] = out / "report.md"
+    files.update(extra)
     _print_paths(files)
     print(f"output directory: {out}")
     return 0
+
+
+def _experiment_over_seeds(args, out: Path, data_dir: Path, tests: list):
+    """`--seeds`: the protocol per seed (its files in seed-<n>/), then the spread over seeds."""
+    from .experiment import run_experiments
+    from .plots import plot_experiment
+    from .report import write_report
+    from .results import summarize_seeds, write_knowledge_csv, write_results
+
+    per_seed: list[dict] = []
+
+    def on_seed(seed: int, output) -> None:
+        per_seed.append(_write_seed_outputs(output.out_dir, output, args.engine, seed, data_dir,
+                                            tests, figures=False)[0])
+
+    runs = run_experiments(_engine(args.engine), args.seeds, out_dir=out, data_dir=data_dir,
+                           tests=tests, progress_factory=_progress_factory(), on_seed=on_seed)
+    summary = summarize_seeds(per_seed, command="experiment", engine=args.engine,
+                              data=str(data_dir),
+                              test_files={name: str(path) for name, path in tests},
+                              wall_time_s=round(runs.wall_time_s, 3))
+    episodes = runs.episodes
+    write_results(out / "results.json", episodes, summary)
+    write_knowledge_csv(out / "knowledge.csv", episodes)
+    figures = plot_experiment(episodes, out)
+    write_report(out / "report.md", summary, [str(f) for f in figures])
+    return summary, figures, runs.wall_time_s
 
 
 def load_grids(path: str | Path):

@@ -8,8 +8,12 @@ phase the same way (docs/architecture.md), so a seed gives the same episodes.
 The experiment (docs/paper-readings.md):
   train-organized  a robot with no experience, config/scenarios/training.yaml in file order;
   train-random     a fresh robot, the same 134 samples in a seeded random order;
-  test             the robot trained in organised order (its knowledge file) solving
-                   config/scenarios/random.yaml.
+  test             the robot trained in random order (its knowledge file) solving
+                   config/scenarios/random.yaml (or `--test FILE`), and, with
+                   `--random-sets K`, each of K generated random sets, every one
+                   from the same trained knowledge.
+`run_experiments` repeats the protocol for several seeds (`--seeds`), each
+seed in its own folder seed-<n>/.
 """
 
 from __future__ import annotations
@@ -28,6 +32,8 @@ from .core.types import EpisodeResult
 ENGINES = ("graph", "inprocess")
 PHASE_FILES = {"train-organized": "training.yaml", "train-random": "training.yaml",
                "test": "random.yaml"}
+#: the training run whose knowledge every test phase starts from (docs/paper-readings.md part 3)
+TEST_KNOWLEDGE = "random.json"
 Progress = Callable[[EpisodeResult], None]
 
 
@@ -169,7 +175,8 @@ class InprocessEngine:
     def run_phase(self, scenarios: Sequence[Scenario], scenarios_file: Path, *, seed: int,
                   phase: str, out_dir: Path, knowledge_in: Path | None = None,
                   knowledge_out: Path | None = None, bag: bool = False,
-                  progress: Progress | None = None) -> list[EpisodeResult]:
+                  progress: Progress | None = None,
+                  run_name: str | None = None) -> list[EpisodeResult]:
         from .core.engine import run_scenarios
         from .core.experience import Experience
         from .core.persistence import load_knowledge, save_knowledge
@@ -207,7 +214,9 @@ class GraphEngine:
     def run_phase(self, scenarios: Sequence[Scenario], scenarios_file: Path, *, seed: int,
                   phase: str, out_dir: Path, knowledge_in: Path | None = None,
                   knowledge_out: Path | None = None, bag: bool = False,
-                  progress: Progress | None = None) -> list[EpisodeResult]:
+                  progress: Progress | None = None,
+                  run_name: str | None = None) -> list[EpisodeResult]:
+        """`run_name` (default: the phase) names the run and its bag folder."""
         from .graph import run_graph
 
         knowledge = None
@@ -223,14 +232,15 @@ class GraphEngine:
             kwargs["env"] = self.env
         if progress is not None:
             kwargs["progress"] = progress
+        run_name = run_name or phase
         results = run_graph(scenarios_file, seed=seed, out_dir=out_dir, phase=phase,
                             start_index=0, knowledge=knowledge, bag=bag, params=self.params,
-                            run_name=phase, **kwargs)
+                            run_name=run_name, **kwargs)
         if bag and self.bag_dir is not None:          # gather every phase's bag in one place
-            src = Path(out_dir) / "bags" / phase
-            if src.is_dir() and src.resolve() != (self.bag_dir / phase).resolve():
+            src = Path(out_dir) / "bags" / run_name
+            if src.is_dir() and src.resolve() != (self.bag_dir / run_name).resolve():
                 self.bag_dir.mkdir(parents=True, exist_ok=True)
-                dst = self.bag_dir / phase
+                dst = self.bag_dir / run_name
                 if dst.exists():
                     shutil.rmtree(dst)
                 shutil.move(str(src), str(dst))
@@ -290,18 +300,70 @@ def run_file(scenarios_file: str | Path, engine, *, seed: int, out_dir: Path,
     return RunOutput(list(episodes), out_dir, files, {"run": wall}, wall)
 
 
+def default_test_files(data_dir: Path | None = None) -> list[tuple[str, Path]]:
+    """The test sets of a default experiment: [("random", <data>/random.yaml)]."""
+    data_dir = Path(data_dir) if data_dir is not None else scenarios_dir()
+    return [("random", data_dir / "random.yaml")]
+
+
+def test_sets(files: Sequence[str | Path] | None, random_sets: int, out_dir: Path,
+              data_dir: Path | None = None) -> list[tuple[str, Path]]:
+    """The (name, file) test sets of an experiment.
+
+    `files` (`--test FILE`, in order) replace the default random set; a set's
+    name is its file's stem, made unique with -2, -3, ... `random_sets` K adds
+    the K generated sets of core.generator.random_set_seeds(K) (generator seeds
+    1000 .. 1000 + K - 1), written to <out_dir>/scenarios/random-s<seed>.yaml.
+    Each file is read here, so a bad one fails before any phase runs.
+    """
+    from .core.generator import random_set_seeds, random_set_text
+
+    chosen = ([Path(f) for f in files] if files else
+              [p for _, p in default_test_files(data_dir)])
+    out: list[tuple[str, Path]] = []
+    for path in chosen:
+        read_scenarios(path)
+        out.append((path.stem, path))
+    if random_sets:
+        scen_dir = Path(out_dir) / "scenarios"
+        scen_dir.mkdir(parents=True, exist_ok=True)
+        for seed in random_set_seeds(random_sets):
+            path = scen_dir / f"random-s{seed}.yaml"
+            path.write_text(random_set_text(seed), encoding="utf-8")
+            out.append((path.stem, path))
+    seen: dict[str, int] = {}
+    unique = []
+    for name, path in out:
+        seen[name] = seen.get(name, 0) + 1
+        unique.append((name if seen[name] == 1 else f"{name}-{seen[name]}", path))
+    return unique
+
+
+def _label(episodes: Sequence[EpisodeResult], seed: int, test_set: str | None) -> None:
+    """Every episode says which seed ran it and which test set it belongs to (None: training)."""
+    for ep in episodes:
+        ep.extra["seed"] = int(seed)
+        ep.extra["test_set"] = test_set
+
+
 def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = None,
-                   progress_factory=None, initiation: bool = True) -> RunOutput:
+                   progress_factory=None, initiation: bool = True,
+                   tests: Sequence[tuple[str, Path]] | None = None,
+                   bag_dir: Path | None = None) -> RunOutput:
     """The three phases of section 4; writes scenario orders and knowledge files under out_dir.
 
     With `initiation` (the paper's protocol) each training run starts from a network that
     CCS initiated with the most distinctive training structures (knowledge/initiated.json);
     without it, from an empty network (the order-invariance check's control).
+    `tests`: the (name, file) test sets (default: the embedded random set); each
+    runs as one `test` phase starting from the random-order run's knowledge.
+    `bag_dir`: where graph bags go (default bags/<out_dir name>).
     """
     data_dir = Path(data_dir) if data_dir is not None else scenarios_dir()
-    training_file, random_file = data_dir / "training.yaml", data_dir / "random.yaml"
+    training_file = data_dir / "training.yaml"
     training = read_scenarios(training_file)
-    random_set = read_scenarios(random_file)
+    tests = list(tests) if tests is not None else default_test_files(data_dir)
+    test_scenarios = [(name, file, read_scenarios(file)) for name, file in tests]
     order = random_order(len(training), seed)
     shuffled = [training[i] for i in order]
     scen_dir, kn_dir = out_dir / "scenarios", out_dir / "knowledge"
@@ -313,35 +375,93 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
                          f"(random.Random({seed}).shuffle)"), encoding="utf-8")
     initiated = (initiate_knowledge(training, kn_dir / "initiated.json", engine.core_params())
                  if initiation else None)
+    # (phase, scenarios, file, knowledge in, knowledge out, test set, run name)
     plan = [
-        ("train-organized", training, training_file, initiated, kn_dir / "organized.json"),
-        ("train-random", shuffled, shuffled_file, initiated, kn_dir / "random.json"),
-        ("test", random_set, random_file, kn_dir / "organized.json", kn_dir / "experienced.json"),
+        ("train-organized", training, training_file, initiated, kn_dir / "organized.json", None,
+         "train-organized"),
+        ("train-random", shuffled, shuffled_file, initiated, kn_dir / "random.json", None,
+         "train-random"),
     ]
+    experienced = {}
+    for j, (name, file, scenarios) in enumerate(test_scenarios):
+        k_out = kn_dir / ("experienced.json" if j == 0 else f"experienced-{name}.json")
+        experienced[name] = k_out
+        plan.append(("test", scenarios, file, kn_dir / TEST_KNOWLEDGE, k_out, name,
+                     "test" if j == 0 else f"test-{name}"))
     episodes: list[EpisodeResult] = []
     times: dict[str, float] = {}
     t_all = time.monotonic()
     if engine.name == "graph":
-        engine.bag_dir = BAGS_ROOT / out_dir.name
-    for phase, scenarios, file, k_in, k_out in plan:
+        engine.bag_dir = Path(bag_dir) if bag_dir is not None else BAGS_ROOT / out_dir.name
+    for phase, scenarios, file, k_in, k_out, test_set, run_name in plan:
         t0 = time.monotonic()
-        progress, close = (progress_factory(phase, len(scenarios)) if progress_factory
+        progress, close = (progress_factory(run_name, len(scenarios)) if progress_factory
                            else (None, lambda: None))
         try:
-            episodes += engine.run_phase(scenarios, file, seed=seed, phase=phase,
-                                         out_dir=out_dir / "graph" / phase
-                                         if engine.name == "graph" else out_dir,
-                                         knowledge_in=k_in, knowledge_out=k_out,
-                                         bag=engine.name == "graph", progress=progress)
+            results = engine.run_phase(scenarios, file, seed=seed, phase=phase,
+                                       out_dir=out_dir / "graph" / run_name
+                                       if engine.name == "graph" else out_dir,
+                                       knowledge_in=k_in, knowledge_out=k_out,
+                                       bag=engine.name == "graph", progress=progress,
+                                       run_name=run_name)
         finally:
             close()
-        times[phase] = time.monotonic() - t0
+        _label(results, seed, test_set)
+        episodes += results
+        times[run_name] = times.get(run_name, 0.0) + time.monotonic() - t0
     files = {"scenarios_random_order": shuffled_file,
              "knowledge_initiated": kn_dir / "initiated.json",
              "knowledge_organized": kn_dir / "organized.json",
-             "knowledge_random": kn_dir / "random.json",
-             "knowledge_experienced": kn_dir / "experienced.json"}
+             "knowledge_random": kn_dir / "random.json"}
+    for j, (name, k_out) in enumerate(experienced.items()):
+        files["knowledge_experienced" if j == 0 else f"knowledge_experienced_{name}"] = k_out
     if engine.name == "graph":
         files["bags"] = engine.bag_dir
     files = {k: v for k, v in files.items() if v.exists()}
     return RunOutput(episodes, out_dir, files, times, time.monotonic() - t_all)
+
+
+@dataclass
+class SeedsOutput:
+    """What run_experiments produced: one RunOutput per seed, in the order given."""
+
+    runs: dict[int, RunOutput]
+    out_dir: Path
+    tests: list[tuple[str, Path]]
+    wall_time_s: float = 0.0
+
+    @property
+    def episodes(self) -> list[EpisodeResult]:
+        return [e for run in self.runs.values() for e in run.episodes]
+
+
+def run_experiments(engine, seeds: Sequence[int], *, out_dir: Path, data_dir: Path | None = None,
+                    tests: Sequence[tuple[str, Path]] | None = None,
+                    progress_factory=None, on_seed: Callable[[int, RunOutput], None] | None = None,
+                    initiation: bool = True) -> SeedsOutput:
+    """The protocol once per seed (run_experiment into <out_dir>/seed-<n>/), the same test sets.
+
+    Each seed seeds its planners and its random training order; graph bags go
+    to bags/<out_dir name>/seed-<n>/. `on_seed(seed, output)` is called after
+    each seed (the CLI writes that seed's files there).
+    """
+    if not seeds:
+        raise ExperimentError("--seeds: no seed given")
+    if len(set(seeds)) != len(seeds):
+        raise ExperimentError(f"--seeds: a seed is repeated ({', '.join(map(str, seeds))})")
+    data_dir = Path(data_dir) if data_dir is not None else scenarios_dir()
+    tests = list(tests) if tests is not None else default_test_files(data_dir)
+    t0 = time.monotonic()
+    runs: dict[int, RunOutput] = {}
+    for seed in seeds:
+        sub = Path(out_dir) / f"seed-{seed}"
+        pf = None
+        if progress_factory is not None:
+            def pf(phase, total, _seed=seed):
+                return progress_factory(f"seed {_seed} {phase}", total)
+        runs[seed] = run_experiment(engine, seed=seed, out_dir=sub, data_dir=data_dir,
+                                    progress_factory=pf, tests=tests, initiation=initiation,
+                                    bag_dir=BAGS_ROOT / Path(out_dir).name / sub.name)
+        if on_seed is not None:
+            on_seed(seed, runs[seed])
+    return SeedsOutput(runs, Path(out_dir), tests, time.monotonic() - t0)

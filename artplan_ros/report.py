@@ -2,6 +2,8 @@
 
 Every number in the report comes from the `summary` of results.json (itself
 computed from the episode list), so the report can be checked against the file.
+A run over several seeds gets the same claims as mean +/- sd, one row per seed
+and per test set (render_seeds_report).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ PAPER = {
     "classes_random": "15",
     "partitions_identical": "yes (15 classes in both runs)",
     "k_max_sample_random": "about 65",
+    "k_plateau_sample_random": "by 65, then stable",
     "new_classes_test": "3",
     "solved_from_experience_test": "17 of 20 (all but the 3 new classes)",
     "path_first": "not reported",
@@ -24,6 +27,7 @@ ROW_LABELS = {
     "classes_random": "Classes formed, random order (134 samples)",
     "partitions_identical": "Same partition in both orders (adjusted Rand index)",
     "k_max_sample_random": "Sample at which k first reaches its maximum, random order",
+    "k_plateau_sample_random": "Sample at which k first reaches 95 % of its maximum, random order",
     "new_classes_test": "New classes on the 20 random structures",
     "solved_from_experience_test": "Random structures solved from experience without searching",
     "path_first": "Mean path length / shortest path, first encounter (new class)",
@@ -55,6 +59,7 @@ def measurements(summary: dict) -> dict[str, str]:
                                  f"{fmt(agree['identical'])} (ARI {fmt(agree['adjusted_rand_index'])})"),
         "k_max_sample_random": (f"{fmt(rnd.get('k_max_sample'))} (k max {fmt(rnd.get('k_max'))})"
                                 if rnd.get("episodes") else "n/a"),
+        "k_plateau_sample_random": fmt(rnd.get("k_plateau_sample")) if rnd.get("episodes") else "n/a",
         "new_classes_test": fmt(test.get("new_classes")),
         "solved_from_experience_test": (f"{fmt(test.get('solved_from_experience'))} of "
                                         f"{fmt(test.get('episodes'))}" if test.get("episodes")
@@ -83,6 +88,9 @@ def differences(summary: dict) -> list[str]:
     if rnd.get("episodes") and not 50 <= rnd.get("k_max_sample", 0) <= 80:
         out.append(f"In the random-order run k first reached its maximum at sample "
                    f"{rnd['k_max_sample']}, not about 65.")
+    if rnd.get("episodes") and rnd.get("k_plateau_sample", 0) > 70:
+        out.append(f"In the random-order run k first came within 5 % of its maximum at sample "
+                   f"{rnd['k_plateau_sample']}, not by about 65.")
     if test.get("episodes"):
         if test.get("new_classes") != 3:
             out.append(f"The experienced robot created {test['new_classes']} new classes on the "
@@ -111,8 +119,8 @@ def render_report(summary: dict, figures: list[str] | None = None) -> str:
     lines += ["", "## Per phase", "",
               "| Phase | Episodes | Reached goal | Classes at start | New classes | Classes at end "
               "| Used a plan | Searched | Solved from experience | k final | k max (sample) "
-              "| Collisions |",
-              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+              "| Collisions | k plateau (sample) |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for phase, s in summary.get("phases", {}).items():
         if not s.get("episodes"):
             continue
@@ -120,16 +128,129 @@ def render_report(summary: dict, figures: list[str] | None = None) -> str:
             f"| {phase} | {s['episodes']} | {s['reached_goal']} | {s['classes_at_start']} "
             f"| {s['new_classes']} | {s['classes']} | {s['used_plan']} | {s['searched']} "
             f"| {s['solved_from_experience']} | {fmt(s['k_final'])} "
-            f"| {fmt(s['k_max'])} ({s['k_max_sample']}) | {s['collisions']} |")
+            f"| {fmt(s['k_max'])} ({s['k_max_sample']}) | {s['collisions']} "
+            f"| {s['k_plateau_sample']} |")
     lines += ["", "Definitions: a sample number is the 1-based position in its phase; "
               "\"solved from experience\" = followed a stored plan, never searched, reached the "
-              "goal; path ratios are over episodes that reached the goal, using the breadth-first "
+              "goal; the k plateau is the first sample with k >= 95 % of the phase's maximum; "
+              "path ratios are over episodes that reached the goal, using the breadth-first "
               "shortest path; k is eqs. 15-16 as read in docs/paper-readings.md. The paper reports no "
               "path-length numbers, only the k curves.", ""]
-    if figures:
-        lines += ["## Figures", ""]
-        lines += [f"![{Path(f).stem}]({Path(f).name})" for f in figures]
-        lines.append("")
+    lines += _test_sets_table(summary.get("test_sets", {}))
+    lines += _figures(figures)
+    return "\n".join(lines)
+
+
+def _figures(figures) -> list[str]:
+    if not figures:
+        return []
+    return (["## Figures", ""] + [f"![{Path(f).stem}]({Path(f).name})" for f in figures] + [""])
+
+
+def _test_sets_table(sets: dict) -> list[str]:
+    """One row per test set (each from the random-order run's knowledge)."""
+    if not sets:
+        return []
+    lines = ["## Test sets", "",
+             "Each test set starts from the knowledge of the random-order training run.", "",
+             "| Test set | Episodes | Reached goal | New classes | Solved from experience | Searched "
+             "| k plateau (sample) |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for name, s in sets.items():
+        if s.get("episodes"):
+            lines.append(f"| {name} | {s['episodes']} | {s['reached_goal']} | {s['new_classes']} "
+                         f"| {s['solved_from_experience']} | {s['searched']} "
+                         f"| {s['k_plateau_sample']} |")
+    return lines + [""]
+
+
+def pm(mean, sd, digits: int = 3) -> str:
+    """mean +/- sd as the multi-seed report prints it ("n/a" parts for nulls)."""
+    return f"{fmt(mean, digits)} ± {fmt(sd, digits)}"
+
+
+def _get(d: dict | None, *keys):
+    for k in keys:
+        if not isinstance(d, dict):
+            return None
+        d = d.get(k)
+    return d
+
+
+def spread_measurements(summary: dict) -> dict[str, str]:
+    """Row id -> "mean ± sd" cell over the seeds of a multi-seed summary."""
+    mean, sd = summary.get("mean", {}), summary.get("sd", {})
+
+    def cell(*keys) -> str:
+        return pm(_get(mean, *keys), _get(sd, *keys))
+
+    org, rnd, test = (("phases", p) for p in ("train-organized", "train-random", "test"))
+    return {
+        "classes_organized": cell(*org, "classes"),
+        "classes_random": cell(*rnd, "classes"),
+        "partitions_identical": (f"ARI {cell('partition_agreement', 'adjusted_rand_index')}; "
+                                 f"identical in {fmt(_get(mean, 'partition_agreement', 'identical'))}"
+                                 f" of the seeds"),
+        "k_max_sample_random": f"{cell(*rnd, 'k_max_sample')} (k max {cell(*rnd, 'k_max')})",
+        "k_plateau_sample_random": cell(*rnd, "k_plateau_sample"),
+        "new_classes_test": cell(*test, "new_classes"),
+        "solved_from_experience_test": (f"{cell(*test, 'solved_from_experience')} of "
+                                        f"{fmt(_get(mean, *test, 'episodes'), 0)}"),
+        "path_first": cell("path_over_shortest", "first_encounter"),
+        "path_experience": cell("path_over_shortest", "with_experience"),
+    }
+
+
+def render_seeds_report(summary: dict, figures: list[str] | None = None) -> str:
+    """report.md of a multi-seed run: claims as mean ± sd, per-seed rows, per-test-set rows."""
+    per = summary.get("per_seed", [])
+    cells = spread_measurements(summary)
+    lines = ["# artplan experiment: paper section 4 vs this run, over seeds", ""]
+    meta = [f"engine `{summary.get('engine', '?')}`",
+            f"seeds {', '.join(str(s) for s in summary.get('seeds', []))}"]
+    if summary.get("wall_time_s") is not None:
+        meta.append(f"wall time {fmt(summary['wall_time_s'], 1)} s")
+    lines += ["Run: " + ", ".join(meta) + ". Each seed seeds the planners and the random "
+              "training order; its own files are in seed-<n>/. Cells are mean ± sample sd "
+              "(n - 1) over the seeds.", ""]
+    lines += [f"| Claim | Paper | Mean ± sd over {len(per)} seeds |", "| --- | --- | --- |"]
+    for key, label in ROW_LABELS.items():
+        lines.append(f"| {label} | {PAPER[key]} | {cells[key]} |")
+    names = list(summary.get("mean", {}).get("test_sets", {}))
+    lines += ["", "## Per seed", "",
+              "| Seed | Classes, organised | Classes, random | ARI | k max sample, random "
+              "| k plateau sample, random | "
+              + " | ".join(f"New classes / solved from experience, {n}" for n in names)
+              + " | Path / shortest, first encounter | Path / shortest, with experience |",
+              "| " + " | ".join(["---"] * (8 + len(names))) + " |"]
+    for s in per:
+        ph = s.get("phases", {})
+        sets = s.get("test_sets", {})
+        lines.append(
+            f"| {s.get('seed')} | {fmt(_get(ph, 'train-organized', 'classes'))} "
+            f"| {fmt(_get(ph, 'train-random', 'classes'))} "
+            f"| {fmt(_get(s, 'partition_agreement', 'adjusted_rand_index'))} "
+            f"| {fmt(_get(ph, 'train-random', 'k_max_sample'))} "
+            f"| {fmt(_get(ph, 'train-random', 'k_plateau_sample'))} | "
+            + " | ".join(f"{fmt(_get(sets, n, 'new_classes'))} / "
+                         f"{fmt(_get(sets, n, 'solved_from_experience'))}" for n in names)
+            + f" | {fmt(_get(s, 'path_over_shortest', 'first_encounter'))} "
+              f"| {fmt(_get(s, 'path_over_shortest', 'with_experience'))} |")
+    if names:
+        lines += ["", "## Test sets, mean ± sd over the seeds", "",
+                  "Each test set starts from the knowledge of the random-order training run.", "",
+                  "| Test set | Episodes | Reached goal | New classes | Solved from experience "
+                  "| Searched |", "| --- | --- | --- | --- | --- | --- |"]
+        for n in names:
+            def c(key, n=n):
+                return pm(_get(summary, "mean", "test_sets", n, key),
+                          _get(summary, "sd", "test_sets", n, key))
+            lines.append(f"| {n} | {fmt(_get(summary, 'mean', 'test_sets', n, 'episodes'), 0)} "
+                         f"| {c('reached_goal')} | {c('new_classes')} "
+                         f"| {c('solved_from_experience')} | {c('searched')} |")
+    lines += ["", "Definitions as in a single-seed report.md (docs/paper-readings.md part 3); "
+              "the figures draw the mean over the seeds as a line and mean ± sd as a band.", ""]
+    lines += _figures(figures)
     return "\n".join(lines)
 
 
@@ -145,6 +266,8 @@ def parse_report_table(text: str) -> dict[str, str]:
 
 
 def write_report(path: str | Path, summary: dict, figures: list[str] | None = None) -> Path:
+    """report.md of a single-seed summary, or of a multi-seed one (it has `per_seed`)."""
     path = Path(path)
-    path.write_text(render_report(summary, figures), encoding="utf-8")
+    render = render_seeds_report if "per_seed" in summary else render_report
+    path.write_text(render(summary, figures), encoding="utf-8")
     return path

@@ -3,6 +3,8 @@
 results.json holds a top-level list `episodes` (EpisodeResult.to_dict, in the
 order run) and a `summary` computed from those episodes only, so anyone can
 recompute every summary number (and every number of report.md) from the list.
+A run over several seeds (`--seeds`) has a summary of per-seed summaries
+(`per_seed`) and their `mean` and `sd` (summarize_seeds).
 """
 
 from __future__ import annotations
@@ -10,12 +12,17 @@ from __future__ import annotations
 import csv
 import json
 import math
+import statistics
 from pathlib import Path
 from typing import Iterable, Sequence
 
 PHASES = ("train-organized", "train-random", "test", "run")
 KNOWLEDGE_COLUMNS = ("phase", "index", "sample", "scenario", "paradigm", "class_id",
                      "new_class", "used_plan", "reached_goal", "knowledge_level", "n_classes")
+#: extra knowledge.csv columns, written when the episodes carry them (experiments)
+KNOWLEDGE_EXTRA_COLUMNS = ("seed", "test_set")
+#: the k plateau: the first sample whose k is at least this share of the phase's maximum
+PLATEAU_SHARE = 0.95
 
 
 class ResultsError(ValueError):
@@ -56,7 +63,8 @@ def phase_summary(episodes: Sequence[dict]) -> dict:
 
     new_classes counts episodes that created an output neuron; solved_from_experience
     counts episodes that followed a stored plan, never searched and reached the goal;
-    k_max_sample is the 1-based sample number at which k first reached its maximum.
+    k_max_sample is the 1-based sample number at which k first reached its maximum,
+    k_plateau_sample the first at which k >= PLATEAU_SHARE * that maximum.
     """
     eps = list(episodes)
     if not eps:
@@ -64,6 +72,7 @@ def phase_summary(episodes: Sequence[dict]) -> dict:
     ks = [float(e["knowledge_level"]) for e in eps]
     k_max = max(ks)
     first_max = ks.index(k_max)
+    plateau = next((i for i, k in enumerate(ks) if k >= PLATEAU_SHARE * k_max), first_max)
     n_final = int(eps[-1]["n_classes"])
     n_start = n_final - sum(1 for e in eps if e["new_class"])
     first = [e for e in eps if e["new_class"]]
@@ -81,6 +90,7 @@ def phase_summary(episodes: Sequence[dict]) -> dict:
         "k_final": ks[-1],
         "k_max": k_max,
         "k_max_sample": first_max + 1,
+        "k_plateau_sample": plateau + 1,
         "collisions": sum(int(e["collisions"]) for e in eps),
         "mean_path_over_shortest": _mean(_ratio(e) for e in eps),
         "mean_path_over_shortest_first_encounter": _mean(_ratio(e) for e in first),
@@ -104,14 +114,33 @@ def partition_agreement(episodes: Sequence[dict], phase_a: str = "train-organize
             "identical": bool(ari == 1.0)}
 
 
+def test_set_names(episodes: Sequence[dict]) -> list[str]:
+    """The test sets of the `test` episodes, in the order they ran."""
+    return list(dict.fromkeys(e["test_set"] for e in episodes
+                              if e["phase"] == "test" and e.get("test_set") is not None))
+
+
 def summarize(episodes: Sequence, **meta) -> dict:
-    """The `summary` object: per-phase numbers, the partition agreement, and `meta`."""
+    """The `summary` object: per-phase numbers, the partition agreement, and `meta`.
+
+    With several test sets, `phases.test` is the first one's (the default random
+    set, or the first --test FILE) and `test_sets` holds every set's numbers.
+    """
     eps = [_as_dict(e) for e in episodes]
     phases = [p for p in PHASES if any(e["phase"] == p for e in eps)]
     phases += sorted({e["phase"] for e in eps} - set(phases))
+    names = test_set_names(eps)
+
+    def of_phase(p: str) -> list[dict]:
+        sel = [e for e in eps if e["phase"] == p]
+        return [e for e in sel if e.get("test_set") == names[0]] if p == "test" and names else sel
+
     out = dict(meta)
     out["episodes"] = len(eps)
-    out["phases"] = {p: phase_summary([e for e in eps if e["phase"] == p]) for p in phases}
+    out["phases"] = {p: phase_summary(of_phase(p)) for p in phases}
+    if names:
+        out["test_sets"] = {n: phase_summary([e for e in eps if e["phase"] == "test"
+                                              and e.get("test_set") == n]) for n in names}
     agreement = partition_agreement(eps)
     if agreement is not None:
         out["partition_agreement"] = agreement
@@ -123,6 +152,51 @@ def summarize(episodes: Sequence, **meta) -> dict:
         "with_experience": _mean(_ratio(e) for e in experienced),
         "with_experience_solved": sum(1 for e in experienced if _ratio(e) is not None),
     }
+    return _jsonable(out)
+
+
+def _across(values: list, stat):
+    """`stat` over one summary key's values across seeds (recursing into dicts).
+
+    Numbers (booleans as 0/1) give stat(numbers), seeds without the key or with
+    null are left out; any other value is kept if every seed has the same one,
+    else null.
+    """
+    present = [v for v in values if v is not None]
+    if not present:
+        return None
+    if all(isinstance(v, dict) for v in present):
+        keys = list(dict.fromkeys(k for v in present for k in v))
+        return {k: _across([v.get(k) for v in present], stat) for k in keys}
+    if all(isinstance(v, (int, float)) for v in present):
+        return stat([float(v) for v in present])
+    return present[0] if all(v == present[0] for v in present) else None
+
+
+def _mean_of(values: list[float]) -> float:
+    return statistics.fmean(values)
+
+
+def _sd_of(values: list[float]) -> float | None:
+    """Sample standard deviation (n - 1); null for a single value."""
+    return statistics.stdev(values) if len(values) >= 2 else None
+
+
+def aggregate(summaries: Sequence[dict]) -> tuple[dict, dict]:
+    """(mean, sd) of per-seed summaries: the same keys as one summary (see _across)."""
+    per = [_jsonable(s) for s in summaries]
+    return _across(per, _mean_of) or {}, _across(per, _sd_of) or {}
+
+
+def summarize_seeds(per_seed: Sequence[dict], **meta) -> dict:
+    """The summary of a run over several seeds: meta, `per_seed`, `mean` and `sd`."""
+    mean, sd = aggregate(per_seed)
+    out = dict(meta)
+    out["seeds"] = [s.get("seed") for s in per_seed]
+    out["episodes"] = sum(int(s.get("episodes", 0)) for s in per_seed)
+    out["per_seed"] = list(per_seed)
+    out["mean"] = mean
+    out["sd"] = sd
     return _jsonable(out)
 
 
@@ -160,12 +234,16 @@ def write_knowledge_csv(path: str | Path, episodes: Sequence) -> None:
     import io
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(KNOWLEDGE_COLUMNS)
-    for e in (_as_dict(e) for e in episodes):
+    eps = [_as_dict(e) for e in episodes]
+    columns = KNOWLEDGE_COLUMNS + tuple(c for c in KNOWLEDGE_EXTRA_COLUMNS
+                                        if any(c in e for e in eps))
+    w.writerow(columns)
+    for e in eps:
         row = dict(e, sample=int(e["index"]) + 1)
         w.writerow([(repr(float(row[c])) if c == "knowledge_level" else
-                     int(row[c]) if isinstance(row[c], bool) else row[c])
-                    for c in KNOWLEDGE_COLUMNS])
+                     int(row[c]) if isinstance(row[c], bool) else
+                     "" if row.get(c) is None else row[c])
+                    for c in columns])
     _atomic_write(Path(path), buf.getvalue())
 
 
@@ -176,6 +254,10 @@ def read_knowledge_csv(path: str | Path) -> list[dict]:
     for r in rows:
         for c in ("index", "sample", "class_id", "n_classes"):
             r[c] = int(r[c])
+        if "seed" in r:
+            r["seed"] = int(r["seed"])
+        if "test_set" in r:
+            r["test_set"] = r["test_set"] or None
         for c in ("new_class", "used_plan", "reached_goal"):
             r[c] = bool(int(r[c]))
         r["knowledge_level"] = float(r["knowledge_level"])
