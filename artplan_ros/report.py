@@ -180,6 +180,8 @@ def _get(d: dict | None, *keys):
 def spread_measurements(summary: dict) -> dict[str, str]:
     """Row id -> "mean ± sd" cell over the seeds of a multi-seed summary."""
     mean, sd = summary.get("mean", {}), summary.get("sd", {})
+    per = summary.get("per_seed", [])
+    identical = sum(1 for s in per if _get(s, "partition_agreement", "identical"))
 
     def cell(*keys) -> str:
         return pm(_get(mean, *keys), _get(sd, *keys))
@@ -189,8 +191,7 @@ def spread_measurements(summary: dict) -> dict[str, str]:
         "classes_organized": cell(*org, "classes"),
         "classes_random": cell(*rnd, "classes"),
         "partitions_identical": (f"ARI {cell('partition_agreement', 'adjusted_rand_index')}; "
-                                 f"identical in {fmt(_get(mean, 'partition_agreement', 'identical'))}"
-                                 f" of the seeds"),
+                                 f"identical in {identical} of {len(per)} seeds"),
         "k_max_sample_random": f"{cell(*rnd, 'k_max_sample')} (k max {cell(*rnd, 'k_max')})",
         "k_plateau_sample_random": cell(*rnd, "k_plateau_sample"),
         "new_classes_test": cell(*test, "new_classes"),

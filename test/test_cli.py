@@ -180,7 +180,16 @@ def _bad_inputs(tmp: Path) -> dict:
     binary = tmp / "binary.yaml"
     binary.write_bytes(b"\xff\xfe\x00garbage\x81")
     run = ["run", "--engine", "inprocess", "--out", str(tmp / "o"), "--scenarios"]
+    exp = ["experiment", "--engine", "inprocess", "--out", str(tmp / "o")]
     return {
+        "--seed with --seeds": (exp + ["--seed", "1", "--seeds", "0-2"], "not allowed with"),
+        "empty seed range": (exp + ["--seeds", "4-2"], "4-2"),
+        "seed list not numbers": (exp + ["--seeds", "0,x"], "'x'"),
+        "repeated seed": (exp + ["--seeds", "1,2,1"], "repeated"),
+        "seed range out of range": (exp + ["--seeds", "0-9999999999"], "seed"),
+        "negative random sets": (exp + ["--random-sets", "-1"], "--random-sets"),
+        "missing test file": (exp + ["--test", str(tmp / "nope-test.yaml")], "nope-test.yaml"),
+        "malformed test file": (exp + ["--test", str(ragged)], "ragged"),
         "missing scenario file": (run + [str(tmp / "nope.yaml")], "nope.yaml"),
         "scenario path is a directory": (run + [str(tmp)], str(tmp)),
         "bad YAML": (run + [str(yaml_bad)], "bad.yaml"),
@@ -214,6 +223,8 @@ def _bad_inputs(tmp: Path) -> dict:
 
 
 CASES = [
+    "--seed with --seeds", "empty seed range", "seed list not numbers", "repeated seed",
+    "seed range out of range", "negative random sets", "missing test file", "malformed test file",
     "missing scenario file", "scenario path is a directory", "bad YAML", "ragged rows",
     "two starts", "unknown character", "empty scenario list", "no scenarios key", "not UTF-8",
     "corrupt knowledge file", "--out is a file", "--bag without graph", "bad seed",
@@ -234,6 +245,8 @@ def test_malformed_input_exits_2_with_one_line(tmp_path, capsys, case):
     assert needle in err, (needle, err)
     assert captured.out == ""
     assert not (tmp_path / "o" / "results.json").exists()
+    if argv[0] == "experiment":
+        assert not (tmp_path / "o").exists()            # refused before any output
 
 
 def test_malformed_input_from_the_real_command_has_no_traceback(tmp_path):
@@ -246,6 +259,16 @@ def test_malformed_input_from_the_real_command_has_no_traceback(tmp_path):
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
         assert proc.stdout == ""
+
+
+@pytest.mark.parametrize("text, seeds", [("0-4", [0, 1, 2, 3, 4]), ("3", [3]), ("7-7", [7]),
+                                         ("5,1,9", [5, 1, 9]), (" 2 - 3 ", [2, 3])])
+def test_seeds_take_a_range_or_a_list(text, seeds):
+    from artplan_ros.cli import build_parser
+    args = build_parser().parse_args(["experiment", "--seeds", text])
+    assert args.seeds == seeds
+    assert build_parser().parse_args(["experiment"]).seeds is None        # --seed stays the default
+    assert build_parser().parse_args(["experiment"]).seed == 0
 
 
 def test_help_and_no_command():
