@@ -264,14 +264,14 @@ def _write_seed_outputs(out: Path, output, engine: str, seed: int, data_dir: Pat
 
 
 def cmd_experiment(args) -> int:
-    from .experiment import read_scenarios, run_experiment, scenarios_dir, test_sets
+    from .experiment import choose_test_sets, read_scenarios, run_experiment, scenarios_dir
     from .report import PAPER, ROW_LABELS, measurements, spread_measurements
 
     for path in args.test or ():
         read_scenarios(path)                        # fail fast, exit 2, before any output
     data_dir = scenarios_dir()
     out = _out_dir(args.out, "experiment")
-    tests = test_sets(args.test, args.random_sets, out, data_dir)
+    tests = choose_test_sets(args.test, args.random_sets, out, data_dir)
     if args.seeds is None:
         output = run_experiment(_engine(args.engine), seed=args.seed, out_dir=out,
                                 data_dir=data_dir, tests=tests,

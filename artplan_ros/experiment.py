@@ -306,7 +306,7 @@ def default_test_files(data_dir: Path | None = None) -> list[tuple[str, Path]]:
     return [("random", data_dir / "random.yaml")]
 
 
-def test_sets(files: Sequence[str | Path] | None, random_sets: int, out_dir: Path,
+def choose_test_sets(files: Sequence[str | Path] | None, random_sets: int, out_dir: Path,
               data_dir: Path | None = None) -> list[tuple[str, Path]]:
     """The (name, file) test sets of an experiment.
 

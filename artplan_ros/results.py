@@ -114,7 +114,7 @@ def partition_agreement(episodes: Sequence[dict], phase_a: str = "train-organize
             "identical": bool(ari == 1.0)}
 
 
-def test_set_names(episodes: Sequence[dict]) -> list[str]:
+def ordered_test_sets(episodes: Sequence[dict]) -> list[str]:
     """The test sets of the `test` episodes, in the order they ran."""
     return list(dict.fromkeys(e["test_set"] for e in episodes
                               if e["phase"] == "test" and e.get("test_set") is not None))
@@ -129,7 +129,7 @@ def summarize(episodes: Sequence, **meta) -> dict:
     eps = [_as_dict(e) for e in episodes]
     phases = [p for p in PHASES if any(e["phase"] == p for e in eps)]
     phases += sorted({e["phase"] for e in eps} - set(phases))
-    names = test_set_names(eps)
+    names = ordered_test_sets(eps)
 
     def of_phase(p: str) -> list[dict]:
         sel = [e for e in eps if e["phase"] == p]
