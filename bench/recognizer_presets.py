@@ -1,4 +1,4 @@
-"""The paper's recognizer vs the registered one (core.art.REGISTERED_PARAMS), side by side.
+"""The paper's recognizer, the registered one and the graph's default, side by side.
 
 The same default experiment (three phases, seed 0) with each recognizer, in process
 (and over the node graph with --graph), plus the time of one batch fit on the 134
@@ -18,20 +18,24 @@ from pathlib import Path
 
 import numpy as np
 
-from artplan_ros.core.art import REGISTERED_PARAMS, ShadowedART
+from artplan_ros.core.art import PAPER_PARAMS, RECOGNIZER_DEFAULTS, REGISTERED_PARAMS, ShadowedART
+from artplan_ros.core.vision import VIEW_DEFAULTS
 from bench.common import interleaved_best, md_table, report
 
-PRESETS = {"paper": {}, "registered": REGISTERED_PARAMS}
+#: name: (ShadowedART keywords, structure-view keywords); "default" = the graph's defaults
+PRESETS = {"paper": (PAPER_PARAMS, {"view_cols": 20}),
+           "registered": (REGISTERED_PARAMS, {"view_cols": 20}),
+           "default": (RECOGNIZER_DEFAULTS, VIEW_DEFAULTS)}
 
 
-def training_views() -> np.ndarray:
+def training_views(view: dict) -> np.ndarray:
     from artplan_ros.core.vision import VisionSensor
     from artplan_ros.experiment import read_scenarios, scenarios_dir
-    return VisionSensor().structure_views(read_scenarios(scenarios_dir() / "training.yaml"))
+    return VisionSensor(**view).structure_views(read_scenarios(scenarios_dir() / "training.yaml"))
 
 
-def experiment_summary(engine_name: str, art_params: dict, out_dir: Path) -> dict:
-    """results.json's summary of the default experiment with these ShadowedART keywords."""
+def experiment_summary(engine_name: str, art_params: dict, view: dict, out_dir: Path) -> dict:
+    """results.json's summary of the default experiment with these ShadowedART and view keywords."""
     from artplan_ros.experiment import (BAGS_ROOT, GraphEngine, InprocessEngine, core_params,
                                         run_experiment)
     from artplan_ros.results import summarize
@@ -39,9 +43,10 @@ def experiment_summary(engine_name: str, art_params: dict, out_dir: Path) -> dic
     if engine_name == "inprocess":
         params = core_params()
         params["recognizer"] = {**params.get("recognizer", {}), **art_params}
+        params["vision"] = {**params.get("vision", {}), **view}
         engine = InprocessEngine(params)
     else:
-        engine = GraphEngine(params={"recognizer": dict(art_params)} if art_params else None)
+        engine = GraphEngine(params={"recognizer": dict(art_params), "vision": dict(view)})
     t0 = time.perf_counter()
     try:
         out = run_experiment(engine, seed=0, out_dir=out_dir)
@@ -72,28 +77,29 @@ def _ph(summary: dict, phase: str) -> dict:
 
 
 def run(graph: bool = False, write: bool = True) -> dict:
-    X = training_views()
-    fits = interleaved_best([(name, lambda kw=kw: ShadowedART(**kw).fit(X)) for name, kw in PRESETS.items()],
-                            repeats=5)
+    views = {name: training_views(view) for name, (_, view) in PRESETS.items()}
+    fits = interleaved_best([(name, lambda kw=kw, X=views[name]: ShadowedART(**kw).fit(X))
+                             for name, (kw, _) in PRESETS.items()], repeats=5)
     engines = ["inprocess"] + (["graph"] if graph else [])
     summaries = {}
     with tempfile.TemporaryDirectory() as tmp:
         for engine in engines:
-            for name, kw in PRESETS.items():
+            for name, (kw, view) in PRESETS.items():
                 summaries[(engine, name)] = experiment_summary(
-                    engine, kw, Path(tmp) / f"artplan-presets-{engine}-{name}")
+                    engine, kw, view, Path(tmp) / f"artplan-presets-{engine}-{name}")
     body = [f"Registered = `core.art.REGISTERED_PARAMS` = {REGISTERED_PARAMS} "
-            "(= config/recognizer-registered.yaml); paper = ShadowedART's defaults.", ""]
+            "(= config/recognizer-registered.yaml); paper = ShadowedART's defaults "
+            "(`PAPER_PARAMS`, config/recognizer-paper.yaml), both on the 20-column view; default = "
+            f"the graph's (`RECOGNIZER_DEFAULTS` {RECOGNIZER_DEFAULTS}, view {VIEW_DEFAULTS}).", ""]
     for engine in engines:
-        head = ["default experiment, seed 0, " + engine, "paper", "registered"]
-        rows = [[label, get(summaries[(engine, "paper")]), get(summaries[(engine, "registered")])]
-                for label, get in ROWS]
+        head = ["default experiment, seed 0, " + engine] + list(PRESETS)
+        rows = [[label] + [get(summaries[(engine, name)]) for name in PRESETS] for label, get in ROWS]
         body += [md_table(head, rows), ""]
     body.append("One batch fit (CCS + training) on the 134 training views, best of 5: " + ", ".join(
         f"{name} {1e3 * fits[name][0]:.1f} ms ({len(set(fits[name][1].tolist()))} classes)"
         for name in PRESETS)
         + ". The claims of sec. 3.2 for both: `pytest -s test/core/test_art_claims.py`.")
-    report("Recognizer presets: the paper's reading vs registered", "\n".join(body),
+    report("Recognizer presets: the paper's reading, registered, the default", "\n".join(body),
            "bench.recognizer_presets", write)
     return summaries
 
