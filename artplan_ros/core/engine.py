@@ -29,7 +29,7 @@ def run_episode(scenario: Scenario, planner: Planner, experience: Experience,
         reading = vision.sense(grid, outcome.position)
     summary, new_plan = planner.finish()
     _, k, n = experience.commit(recognition.class_id, new_plan, summary.path_length,
-                                summary.reached_goal)
+                                summary.reached_goal, summary.plan_failed_at is not None)
     return summary.to_result(index, phase, scenario.name, scenario.paradigm, recognition, k, n,
                              shortest_path_length(grid, scenario.start, scenario.goal))
 

@@ -45,12 +45,13 @@ class Experience:
         return rec, plan
 
     def commit(self, class_id: int, plan: ActionPlan | None, path_length: int,
-               reached_goal: bool) -> tuple[bool, float, int]:
-        """Keep `plan` if better than the stored one; record the path for k (eqs. 15-16)."""
+               reached_goal: bool, plan_failed: bool = False) -> tuple[bool, float, int]:
+        """Keep `plan` if better than the stored one, or in its place when the stored plan
+        failed on this episode (its negative reward); record the path for k (eqs. 15-16)."""
         self.episodes += 1
         stored = False
         if reached_goal and class_id >= 0:
-            stored = self.library.offer(class_id, plan)
+            stored = self.library.offer(class_id, plan, replace_stored=plan_failed)
             self.knowledge.record(class_id, path_length)
         return stored, self.knowledge_level(), self.n_classes
 

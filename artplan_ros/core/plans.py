@@ -177,14 +177,16 @@ class PlanLibrary:
     def get(self, class_id: int) -> ActionPlan | None:
         return self.plans.get(int(class_id))
 
-    def offer(self, class_id: int, plan: ActionPlan | None, used: bool = False) -> bool:
-        """Store `plan` for the class if it is better than the stored one; True if stored."""
+    def offer(self, class_id: int, plan: ActionPlan | None, used: bool = False,
+              replace_stored: bool = False) -> bool:
+        """Store `plan` for the class if it is better than the stored one (eq. 1), or whatever
+        its U when `replace_stored` (the stored plan failed: punished); True if stored."""
         class_id = int(class_id)
         old = self.plans.get(class_id)
         if old is not None and used:
             old = replace(old, uses=old.uses + 1)
             self.plans[class_id] = old
-        if plan is None or class_id < 0 or not better(plan, old):
+        if plan is None or class_id < 0 or not (replace_stored or better(plan, old)):
             return False
         self.plans[class_id] = replace(plan, class_id=class_id, uses=old.uses if old else 0)
         return True

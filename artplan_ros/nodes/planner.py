@@ -292,7 +292,8 @@ class PlannerNode(ArtNode):
 
         creq = CommitEpisode.Request(episode=index, robot=self.robot, class_id=recognition.class_id,
                                      has_plan=new_plan is not None, path_length=summary.path_length,
-                                     reached_goal=summary.reached_goal)
+                                     reached_goal=summary.reached_goal,
+                                     plan_failed=summary.plan_failed_at is not None)
         if new_plan is not None:
             creq.plan = plan_to_msg(new_plan)
         cm = self._call(ex, self.commit_cli, creq, f"the recognizer to commit episode {index}")

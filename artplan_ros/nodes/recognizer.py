@@ -168,7 +168,7 @@ class RecognizerNode(ArtNode):
         return resp
 
     def on_commit(self, req: CommitEpisode.Request, resp: CommitEpisode.Response):
-        key = (req.episode, req.class_id, req.has_plan, req.path_length, req.reached_goal)
+        key = (req.episode, req.class_id, req.has_plan, req.path_length, req.reached_goal, req.plan_failed)
         cached = self._repeated(self._commit_cache, "commit", req, key)
         if cached is not None:
             return cached
@@ -178,7 +178,7 @@ class RecognizerNode(ArtNode):
                                f"{self.experience.n_classes} classes)")
             plan = msg_to_plan(req.plan) if req.has_plan else None
             stored, k, n = self.experience.commit(int(req.class_id), plan, int(req.path_length),
-                                                  bool(req.reached_goal))
+                                                  bool(req.reached_goal), bool(req.plan_failed))
             resp.ok, resp.stored, resp.knowledge_level, resp.n_classes = True, bool(stored), float(k), int(n)
             if self.knowledge_path:
                 try:

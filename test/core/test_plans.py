@@ -70,3 +70,20 @@ def test_library_keeps_the_better_plan_and_round_trips():
     assert not lib.offer(-1, short) and lib.get(7) is None
     again = PlanLibrary.from_state(lib.to_state())
     assert again.get(2) == lib.get(2)
+
+
+def test_a_failed_plan_is_replaced_whatever_the_new_plans_u():
+    """Keep-if-better by U (eq. 1), except after the stored plan failed on an episode of its
+    class: then the plan that did reach the goal takes its place (the failure's punishment)."""
+    from artplan_ros.core.plans import ActionPlan, PlanLibrary
+    from artplan_ros.core.types import Direction, Move
+
+    straight = ActionPlan((Move(Direction.FORWARD, 10),), 10.0)
+    detour = ActionPlan((Move(Direction.FORWARD, 4), Move(Direction.LEFT, 3),
+                         Move(Direction.FORWARD, 6), Move(Direction.RIGHT, 3)), 14.5)
+    lib = PlanLibrary()
+    assert lib.offer(0, straight)
+    assert not lib.offer(0, detour)                       # worse by U: kept out
+    assert lib.get(0).moves == straight.moves
+    assert lib.offer(0, detour, replace_stored=True)      # the straight plan failed
+    assert lib.get(0).moves == detour.moves
