@@ -202,26 +202,34 @@ class Episode:
 
 
 def run_ours(scenarios: list[Scenario], seed: int, art_params: dict | None = None) -> list[Episode]:
-    """Our planner with one Planner + Experience across the encounters (lock-step, in process);
-    art_params: ShadowedART keywords (None: the paper's reading)."""
+    """Our planner with one Planner + Experience across the encounters (lock-step, in process),
+    with the graph's defaults (config/artplan.yaml); art_params: ShadowedART keywords that
+    replace the default recognizer (with the full 20-column view, as the presets were made)."""
     from artplan_ros.core.experience import Experience
     from artplan_ros.core.planner import Planner
     from artplan_ros.core.vision import VisionSensor
     from artplan_ros.core.workspace import WorkSpace
+    from artplan_ros.experiment import core_params
 
-    planner, experience, vision = Planner(seed=seed), Experience(**(art_params or {})), VisionSensor()
+    p = core_params()
+    vision_kw = p.get("vision", {}) if art_params is None else {**p.get("vision", {}), "view_cols": 20}
+    planner = Planner(seed=seed, **p.get("planner", {}))
+    experience = Experience(**(p.get("recognizer", {}) if art_params is None else art_params))
+    vision = VisionSensor(**vision_kw)
     out = []
     for s in scenarios:
         world = WorkSpace(s)
-        rec, plan = experience.recall(vision.structure_view(s.grid, s.start))
-        planner.begin_episode(s.start, s.goal, rec, plan)
+        view = vision.structure_view(s.grid, s.start)
+        rec, plan = experience.recall(view)
+        planner.begin_episode(s.start, s.goal, rec, plan, view=view, view_robot=vision.robot_cell)
         reading = vision.sense(s.grid, s.start)
         while (move := planner.decide(reading)) is not None:
             outcome = world.apply(move)
             planner.observe(outcome)
             reading = vision.sense(s.grid, outcome.position)
         summary, new_plan = planner.finish()
-        experience.commit(rec.class_id, new_plan, summary.path_length, summary.reached_goal)
+        experience.commit(rec.class_id, new_plan, summary.path_length, summary.reached_goal,
+                          summary.plan_failed_at is not None)
         key = tuple((int(m.direction), m.distance) for m in summary.trace)
         out.append(Episode(summary.reached_goal, summary.path_length,
                            shortest(s.grid, s.start, s.goal), summary.moves, summary.collisions,

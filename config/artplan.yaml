@@ -67,6 +67,8 @@
     length_learning: true
     # beyond the paper: mirror a recalled plan whose first side move goes toward the longer side of the obstacle the structure view shows ahead
     retarget: true
+    # eq. 2 tried shorter: an avoidance side move of a recalled plan first goes d - Delta and checks the way (no cost: it goes on if still blocked)
+    explore: true
     # times a recalled plan's avoidance (from its first side move on) is applied again to an obstacle the plan did not expect, before the search [0, 16]
     plan_repeats: 8
     # seed of the planner's random generator; -1 = the local computer timer [-1, 9223372036854775807]

@@ -45,6 +45,8 @@ PARAMETERS = {
                         "to the class; off: the stored lengths are replayed as they are"),
     "retarget": (True, None, None, "beyond the paper: mirror a recalled plan whose first side "
                  "move goes toward the longer side of the obstacle the structure view shows ahead"),
+    "explore": (True, None, None, "eq. 2 tried shorter: an avoidance side move of a recalled plan "
+                "first goes d - Delta and checks the way (no cost: it goes on if still blocked)"),
     "plan_repeats": (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      "is applied again to an obstacle the plan did not expect, before the search"),
 }
@@ -66,6 +68,7 @@ class EpisodeSummary:
     plan_failed: bool = False
     replanned: bool = False
     reversed: bool = False
+    explored: bool = False                      # a plan move tried shorter (eq. 2, `explore`)
     plan_failed_at: int | None = None           # index of the plan move where the plan was left
     fallback_reason: str | None = None          # why the robot fell back to the search
     trace: list = field(default_factory=list)   # the Moves issued, in order
@@ -81,7 +84,7 @@ class EpisodeSummary:
             collisions=self.collisions, total_reward=self.total_reward,
             knowledge_level=knowledge_level, n_classes=n_classes, shortest_path=shortest_path,
             extra={"corrections": self.corrections, "plan_failed": self.plan_failed,
-                   "replanned": self.replanned, "reversed": self.reversed,
+                   "replanned": self.replanned, "reversed": self.reversed, "explored": self.explored,
                    "plan_failed_at": self.plan_failed_at, "fallback_reason": self.fallback_reason})
 
 
@@ -124,6 +127,7 @@ class Planner:
         self.plan_failed_at: int | None = None
         self.fallback_reason: str | None = None
         self.repeats = 0                    # times the plan's avoidance was applied again
+        self.explored = False               # a side move tried d - Delta (eq. 2 exploration)
         self.retargeted = False
         self.view = view if self.params["retarget"] else None
         self.view_robot = view_robot
@@ -205,7 +209,8 @@ class Planner:
             total_reward=total_reward(self.distances, self.rewards),              # U, eq. 1
             used_plan=self.used_plan, searched=self.searched, corrections=self.corrections,
             plan_failed=self.plan_failed, replanned=self.replanned, reversed=self.reversed,
-            plan_failed_at=self.plan_failed_at, fallback_reason=self.fallback_reason,
+            explored=self.explored, plan_failed_at=self.plan_failed_at,
+            fallback_reason=self.fallback_reason,
             trace=list(self.trace))
         plan = None
         if reached:
@@ -266,12 +271,14 @@ class Planner:
         return view_clearance(self.view, self._view_cell(), side)
 
     def _column_clear(self) -> bool:
-        """The structure view shows no obstacle ahead in the robot's column (False without a view)."""
+        """The structure view shows the robot's column free up to the goal row (False without a
+        view, or when the goal row lies beyond the view: what is there is not known)."""
         if self.view is None or self.view_robot is None:
             return False
         r, c = self._view_cell()
+        top = self.view_robot[0] + self.goal[0] - self.start[0]      # the goal row in the view
         v = self.view
-        return 0 <= c < v.shape[1] and not np.any(v[:max(0, min(r, v.shape[0])), c])
+        return 0 <= c < v.shape[1] and 0 <= top <= r and not np.any(v[top:min(r, v.shape[0]), c])
 
     def _reanchor(self) -> bool:
         """An obstacle in front that the plan did not expect (the plan is done, or it goes
@@ -384,6 +391,10 @@ class Planner:
                     if seen is not None and seen != want:
                         self.corrections += 1      # d(t+1) = f(s(t+1)): the view shows the end
                         seg[1] = want = seen
+                    if seen is None and p["explore"] and want > delta:
+                        self.explored = True       # d - Delta first (eq. 2), then on if blocked
+                        return self._issue(Move(d, min(self._reach(want, free, far, 0),
+                                                       want - delta)))
             need = seg[3]
             if need:                                # "until the way is clear"
                 if done > 0 and reading.free(guard) >= need:

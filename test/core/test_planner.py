@@ -204,7 +204,8 @@ def test_mirrored_structure_reverses_the_plan_once_instead_of_searching():
     s, _ = episode(scenario_from_text("l", left_gap), p, plan=plan)
     assert s.reached_goal and s.used_plan and s.reversed
     assert not s.searched and not s.plan_failed
-    assert s.trace[1].direction == R and any(m.direction == L for m in s.trace[2:4])
+    sides = [m.direction for m in s.trace if m.direction in (L, R)]
+    assert sides[0] == R and L in sides[1:4]            # right first, then the mirrored side
 
 
 def test_forward_plan_move_runs_on_to_contact_before_its_turn():
@@ -283,3 +284,44 @@ def test_a_plan_going_the_long_way_round_is_mirrored_only_with_the_view(retarget
     else:
         assert not p.retargeted and sides[0] == L
         assert summary.path_length > shortest
+
+
+def _encounters(text: str, plan, n: int, **params):
+    """n encounters of one world, each following the better of the stored and the new plan."""
+    from artplan_ros.core.plans import better
+    scen = scenario_from_text("w", text)
+    p, lengths = Planner(seed=3, **params), []
+    for _ in range(n):
+        s, new = episode(scen, p, plan=plan)
+        assert s.reached_goal and not s.searched
+        lengths.append(s.path_length)
+        if new is not None and better(new, plan):
+            plan = new
+    return lengths, s
+
+
+def test_exploration_shortens_an_overshooting_plan_over_encounters():
+    """The stored plan sidesteps 8 where 5 clears the bar: each encounter tries d - Delta first
+    (eq. 2), so the path shrinks toward the shortest; without exploration it stays."""
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Move
+    plan = ActionPlan((Move(F, 7), Move(L, 8), Move(F, 10), Move(R, 8)), 33.0)
+    scen = scenario_from_text("w", WALL)
+    shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
+    explored, last = _encounters(WALL, plan, 5)
+    fixed, _ = _encounters(WALL, plan, 5, explore=False)
+    assert last.explored
+    assert all(b <= a for a, b in zip(explored, explored[1:]))      # never longer
+    assert explored[4] < explored[1] and explored[4] - shortest < fixed[4] - shortest
+    assert fixed[1] == fixed[4] > shortest
+
+
+def test_exploration_that_fails_costs_nothing():
+    """Where the stored side move is just long enough, trying d - Delta first and going on
+    gives the stored plan's path exactly."""
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Move
+    plan = ActionPlan((Move(F, 7), Move(L, 5), Move(F, 10), Move(R, 5)), 27.0)
+    explored, last = _encounters(WALL, plan, 2)
+    fixed, _ = _encounters(WALL, plan, 2, explore=False)
+    assert last.explored and explored == fixed
