@@ -246,13 +246,17 @@ class Planner:
     def _retarget(self) -> bool:
         """Point the plan's avoidance at the side where the obstacle ahead ends sooner, as the
         structure view shows it from here: the plan's side moves are mirrored (L <-> R, the
-        paper's 'opposite direction') when its next one goes the other way. True if mirrored."""
+        paper's 'opposite direction') when its next one goes the other way and is too short to
+        clear the obstacle on its own side (else the experience wins). True if mirrored."""
         if self.view is None or self.view_robot is None:
             return False
         first = next((item for item in self.queue if item[0] in (L, R)), None)
         side = shorter_side(self.view, self._view_cell()) if first is not None else None
         if side is None or first[0] == side:
             return False
+        mine = view_clearance(self.view, self._view_cell(), first[0])
+        if mine is not None and first[1] >= mine:
+            return False                       # the plan's own side move clears it: experience wins
         for item in self.queue:
             if item[0] in (L, R):
                 item[0] = item[0].opposite
