@@ -270,11 +270,12 @@ def _plan_left(n: int):
 
 @pytest.mark.parametrize("retarget", [True, False])
 def test_a_plan_going_the_long_way_round_is_mirrored_only_with_the_view(retarget):
-    """Bar 3-11, robot in 9: the plan learned 'left 7' elsewhere; with the view it goes right
-    (3 cells, the view's clearance), without the view it keeps left."""
+    """Bar 3-11, robot in 9: the plan learned 'left 4' elsewhere, too short to clear this bar on
+    the left (7); with the view it goes right (3 cells, the view's clearance), without the view
+    it keeps left and sidesteps on until the way is clear."""
     scen = scenario_from_text("lopsided", WALL.replace(".....#########......", "...#########........"))
     p = Planner(seed=0, retarget=retarget)
-    summary, _ = episode(scen, p, _plan_left(7), with_view=True)
+    summary, _ = episode(scen, p, _plan_left(4), with_view=True)
     sides = [m.direction for m in summary.trace if m.direction in (L, R)]
     assert summary.reached_goal and not summary.searched and summary.used_plan
     shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
@@ -325,3 +326,13 @@ def test_exploration_that_fails_costs_nothing():
     explored, last = _encounters(WALL, plan, 2)
     fixed, _ = _encounters(WALL, plan, 2, explore=False)
     assert last.explored and explored == fixed
+
+
+def test_a_plan_whose_side_move_clears_the_obstacle_is_not_mirrored():
+    """The same bar with a plan that goes 'left 7': it clears the bar on its own side, so the
+    experience wins over the view's shorter side."""
+    scen = scenario_from_text("lopsided", WALL.replace(".....#########......", "...#########........"))
+    p = Planner(seed=0)
+    summary, _ = episode(scen, p, _plan_left(7), with_view=True)
+    assert summary.reached_goal and not p.retargeted
+    assert [m.direction for m in summary.trace if m.direction in (L, R)][0] == L
