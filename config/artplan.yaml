@@ -65,7 +65,7 @@
     memory: true
     # eq. 2: a recalled plan's move lengths follow the sensor, d(t+1) = f(s(t+1)), and the corrected lengths are offered back to the class; off: the stored lengths are replayed as they are
     length_learning: true
-    # beyond the paper: mirror a recalled plan whose first side move goes toward the longer side of the obstacle the structure view shows ahead
+    # beyond the paper: the start's structure view re-targets a recalled plan (mirrored toward the shorter side of the obstacle ahead, side moves as long as the view shows, needless ones skipped)
     retarget: true
     # eq. 2 tried shorter: an avoidance side move of a recalled plan first goes d - Delta and checks the way (no cost: it goes on if still blocked)
     explore: true

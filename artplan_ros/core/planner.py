@@ -43,8 +43,9 @@ PARAMETERS = {
     "length_learning": (True, None, None, "eq. 2: a recalled plan's move lengths follow the "
                         "sensor, d(t+1) = f(s(t+1)), and the corrected lengths are offered back "
                         "to the class; off: the stored lengths are replayed as they are"),
-    "retarget": (True, None, None, "beyond the paper: mirror a recalled plan whose first side "
-                 "move goes toward the longer side of the obstacle the structure view shows ahead"),
+    "retarget": (True, None, None, "beyond the paper: the start's structure view re-targets a "
+                 "recalled plan (mirrored toward the shorter side of the obstacle ahead, side moves "
+                 "as long as the view shows, needless ones skipped)"),
     "explore": (True, None, None, "eq. 2 tried shorter: an avoidance side move of a recalled plan "
                 "first goes d - Delta and checks the way (no cost: it goes on if still blocked)"),
     "plan_repeats": (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
@@ -251,10 +252,11 @@ class Planner:
         if self.view is None or self.view_robot is None:
             return False
         first = next((item for item in self.queue if item[0] in (L, R)), None)
-        side = shorter_side(self.view, self._view_cell()) if first is not None else None
+        here = self._view_cell()
+        side = shorter_side(self.view, here) if first is not None else None
         if side is None or first[0] == side:
             return False
-        mine = view_clearance(self.view, self._view_cell(), first[0])
+        mine = view_clearance(self.view, here, first[0])
         if mine is not None and first[1] >= mine:
             return False                       # the plan's own side move clears it: experience wins
         for item in self.queue:
@@ -347,8 +349,7 @@ class Planner:
         is clear. A side that stays blocked past d + shift_tolerance + max_corrections
         Delta steps is reversed once (the plan is mirrored, the paper's opposite
         direction); a second failure, or a blocked forward move the plan does not
-        expect, hands over to the search.
-        hands over to the search."""
+        expect, hands over to the search."""
         p = self.params
         if not p["length_learning"]:
             return self._replay_move(reading)
