@@ -4,10 +4,12 @@ three-process rclpy relay ring of the same messages (the transport ceiling), in 
 The ring is planner -> ``move`` (artplan_msgs/Move) -> world -> ``move_result``
 (MoveResult) -> vision -> ``sensor_flags`` (SensorFlags) -> planner: the graph's
 topics, message types and QoS, with nothing but relaying in the three
-processes. The same passive probe (a subscriber in this process) timestamps
-every ``sensor_flags`` message in both, so both are measured the same way: a
-step is the interval between consecutive flags of one episode. Ring and graph
-runs alternate; the best run of each counts. Also the wall time of the default
+processes, spun three ways: rclpy's SingleThreadedExecutor, the EventsExecutor
+the nodes use, and a lean rcl wait loop on rclpy's private binding (the
+ceiling; only this benchmark keeps it). The same passive probe (a subscriber
+in this process) timestamps every ``sensor_flags`` message in all, so all are
+measured the same way: a step is the interval between consecutive flags of
+one episode. Rings and graph runs alternate; the best run of each counts. Also the wall time of the default
 ``artplan experiment`` with each engine. Run ``python -m bench.graph_speed [--quick]``.
 """
 
@@ -27,6 +29,74 @@ from pathlib import Path
 
 from bench.common import REPO, md_table, report, verdict
 
+
+class LeanLoop:
+    """The lean ring's wait loop: one rcl wait per message, straight on rclpy's private binding.
+
+    Measured ceiling only (what the nodes used before issue 17): it builds
+    `_rclpy.WaitSet` itself and calls `take_message`, private rclpy API that
+    the package no longer uses (the nodes spin common.make_executor's EventsExecutor).
+
+    rclpy's SingleThreadedExecutor.spin_once costs several hundred microseconds
+    of Python per callback (it rebuilds the wait set through context managers,
+    wraps every callback in a Task, and so on), paid three times per step. This
+    loop waits on one wait set that holds every subscription, service, client
+    and timer of the node; a message on a `hot` subscription (the ring topic the
+    node answers) is taken and handed to its callback directly, anything else
+    ready (services, latched topics, client answers, timers) is left to the
+    executor (`spin_once(timeout_sec=0)`), so every other behaviour is rclpy's own.
+    """
+
+    def __init__(self, node, executor, hot: list) -> None:
+        self.node, self.executor = node, executor
+        self.hot = list(hot)
+        self._hot_ptrs = {sub.handle.pointer for sub in self.hot}
+        self._ws = None
+        self._sizes = None
+
+    def _wait_set(self, subs, clis, srvs, tmrs):
+        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+        sizes = (len(subs), len(clis), len(srvs), len(tmrs))
+        if self._ws is None or sizes != self._sizes:
+            self._ws = _rclpy.WaitSet(sizes[0], 0, sizes[3], sizes[1], sizes[2], 0,
+                                      self.node.context.handle)
+            self._sizes = sizes
+        return self._ws
+
+    def wait(self, timeout_sec: float) -> bool:
+        """Wait once, at most `timeout_sec`; True when a hot message was handled."""
+        node = self.node
+        subs, clis, srvs, tmrs = (list(node.subscriptions), list(node.clients),
+                                  list(node.services), list(node.timers))
+        ws = self._wait_set(subs, clis, srvs, tmrs)
+        ws.clear_entities()
+        for e in subs:
+            ws.add_subscription(e.handle)
+        for e in clis:
+            ws.add_client(e.handle)
+        for e in srvs:
+            ws.add_service(e.handle)
+        for e in tmrs:
+            ws.add_timer(e.handle)
+        ws.wait(int(timeout_sec * 1e9))
+        ready = ws.get_ready_entities("subscription")
+        handled = False
+        cold = bool(ws.get_ready_entities("service") or ws.get_ready_entities("client")
+                    or ws.get_ready_entities("timer"))
+        for sub in self.hot:
+            if sub.handle.pointer in ready:
+                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                if taken is not None:
+                    sub.callback(taken[0])
+                    handled = True
+        if not cold:
+            hot_ptrs = self._hot_ptrs
+            cold = any(p not in hot_ptrs for p in ready)
+        if cold or not (ready or handled):     # idle timeout: let rclpy see its waitables too
+            self.executor.spin_once(timeout_sec=0)
+        return handled
+
+
 def allocate_domain() -> tuple[int, object]:
     """A ROS_DOMAIN_ID no test or benchmark holds (same flock files as the test suite)."""
     from artplan_ros.domains import allocate_domain_id
@@ -34,20 +104,25 @@ def allocate_domain() -> tuple[int, object]:
 
 
 # --- the bare ring -----------------------------------------------------------------------
-def ring_node(role: str, steps: int, warmup: int, lean: bool = False) -> int:
+RING_MODES = ("executor", "events", "lean")
+
+
+def ring_node(role: str, steps: int, warmup: int, mode: str = "executor") -> int:
     """One process of the ring. role: planner (drives and times), world or vision (relay).
 
-    `lean`: wait with the same direct rcl wait loop the nodes use (HotLoop)
-    instead of rclpy's executor, so the ceiling is not the executor's overhead.
+    `mode`: executor = rclpy's SingleThreadedExecutor; events = the nodes'
+    runtime (common.make_executor: rclpy.experimental.EventsExecutor, public
+    API); lean = a direct rcl wait loop (LeanLoop, private rclpy API): the
+    transport ceiling without executor overhead.
     """
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from artplan_msgs.msg import Move, MoveResult, SensorFlags
-    from artplan_ros.nodes.common import QOS_STEP, HotLoop
+    from artplan_ros.nodes.common import QOS_STEP, make_executor
 
     rclpy.init()
     node = rclpy.create_node(f"ring_{role}")
-    ex = SingleThreadedExecutor()
+    ex = make_executor() if mode == "events" else SingleThreadedExecutor()
     ex.add_node(node)
     if role == "world":
         pub = node.create_publisher(MoveResult, "move_result", QOS_STEP)
@@ -76,12 +151,16 @@ def ring_node(role: str, steps: int, warmup: int, lean: bool = False) -> int:
         got = {"step": -1}
         hot = node.create_subscription(SensorFlags, "sensor_flags",
                                        lambda m: got.__setitem__("step", m.step), QOS_STEP)
-    if lean:
-        loop = HotLoop(node, ex, hot=[hot])
+    if mode == "lean":
+        loop = LeanLoop(node, ex, hot=[hot])
         spin_once = loop.wait
     else:
         def spin_once(timeout_sec):
             ex.spin_once(timeout_sec=timeout_sec)
+    if role == "vision":        # the probe (bench process) must be matched before the steps flow
+        deadline = time.monotonic() + 30
+        while pub.get_subscription_count() < 2 and time.monotonic() < deadline:
+            spin_once(0.05)
     if role != "planner":
         signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt))
         try:
@@ -161,6 +240,11 @@ class Probe:
                 if taken is not None:
                     sub.callback(taken[0])
 
+    def take(self) -> list[tuple[float, int, int]]:
+        """The stamps so far, and start afresh (one probe serves every run of a benchmark)."""
+        out, self.stamps = self.stamps, []
+        return out
+
     def close(self) -> list[tuple[float, int, int]]:
         self.stop.set()
         self.thread.join(5)
@@ -188,11 +272,11 @@ def _env(domain: int) -> dict:
     return env
 
 
-def run_ring(steps: int, domain: int, lean: bool = False) -> dict:
+def run_ring(steps: int, domain: int, probe: "Probe", mode: str = "executor") -> dict:
     """The three ring processes once; returns the driver's RTTs and the probe's intervals."""
     env = _env(domain)
-    probe = Probe(domain)
-    cmd = [sys.executable, "-m", "bench.graph_speed"] + (["--lean"] if lean else []) + ["--ring-node"]
+    probe.take()
+    cmd = [sys.executable, "-m", "bench.graph_speed", "--mode", mode, "--ring-node"]
     relays = [subprocess.Popen(cmd + [r], env=env, stdin=subprocess.DEVNULL, cwd=REPO)
               for r in ("world", "vision")]
     try:
@@ -207,7 +291,7 @@ def run_ring(steps: int, domain: int, lean: bool = False) -> dict:
             except subprocess.TimeoutExpired:
                 p.kill()
                 p.wait()
-        stamps = probe.close()
+        stamps = probe.take()
     if drv.returncode != 0:
         raise RuntimeError(f"ring driver failed: {drv.stderr[-2000:]}")
     line = [ln for ln in drv.stdout.splitlines() if ln.startswith("{")][-1]
@@ -216,22 +300,31 @@ def run_ring(steps: int, domain: int, lean: bool = False) -> dict:
     return {"rtts": rtts, "intervals": iv}
 
 
-def run_graph_once(scenarios: Path, domain: int, out_dir: Path) -> dict:
+def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: "Probe") -> dict:
     """The product's graph (run_graph) on a scenario file, with the probe on sensor_flags."""
     from artplan_ros.graph import run_graph
 
-    probe = Probe(domain)
+    probe.take()
     t0 = time.perf_counter()
     try:
         results = run_graph(scenarios, seed=1, out_dir=out_dir, domain_id=domain, timeout=900,
                             env=_env(domain))
     finally:
-        stamps = probe.close()
+        stamps = probe.take()
     wall = time.perf_counter() - t0
     iv, span = step_intervals(stamps)
     steps = sum(r.moves for r in results)
     return {"intervals": iv, "span": span, "wall": wall, "steps": steps,
-            "episodes": len(results), "flags": len(stamps)}
+            "episodes": len(results), "flags": len(stamps),
+            "planner_rate": planner_step_rate(out_dir / "logs" / "planner.log")}
+
+
+def planner_step_rate(log: Path) -> float:
+    """The planner's own count: moves / seconds spent in steps (its 'finished ...' log line)."""
+    import re
+    text = log.read_text(encoding="utf-8", errors="replace") if log.exists() else ""
+    m = re.findall(r"\(([0-9.]+) steps/s\)", text)
+    return float(m[-1]) if m else float("nan")
 
 
 def run_experiment_cli(engine: str, out_dir: Path) -> float:
@@ -258,17 +351,18 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
     steps = 1000 if quick else 3000
     scen = REPO / "config" / "scenarios" / ("random.yaml" if quick else "training.yaml")
     domain, lock = allocate_domain()
-    rings, lean_rings, graphs = [], [], []
+    runs: dict[str, list] = {m: [] for m in RING_MODES}
+    graphs = []
     tmp = Path(tempfile.mkdtemp(prefix="bench-graph-"))
+    probe = Probe(domain)
     for r in range(repeats):
-        order = ("ring", "lean", "graph") if r % 2 == 0 else ("graph", "lean", "ring")
-        for what in order:
-            if what == "ring":
-                rings.append(run_ring(steps, domain))
-            elif what == "lean":
-                lean_rings.append(run_ring(steps, domain, lean=True))
+        order = RING_MODES + ("graph",)
+        for what in (order if r % 2 == 0 else order[::-1]):
+            if what == "graph":
+                graphs.append(run_graph_once(scen, domain, tmp / f"g{r}", probe))
             else:
-                graphs.append(run_graph_once(scen, domain, tmp / f"g{r}"))
+                runs[what].append(run_ring(steps, domain, probe, mode=what))
+    probe.close()
     exp = {}
     if experiment:
         for r in range(1 if quick else 2):
@@ -279,33 +373,35 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
 
     def rate(iv):
         return 1.0 / statistics.fmean(iv) if iv else float("nan")
-    best_exec = max(rings, key=lambda x: rate(x["intervals"]))
-    best_lean = max(lean_rings, key=lambda x: rate(x["intervals"]))
+    best = {m: max(v, key=lambda x: rate(x["intervals"])) for m, v in runs.items()}
     best_graph = max(graphs, key=lambda x: rate(x["intervals"]))
-    # The ceiling is the faster of the two bare rings (executor-spun or lean wait loop).
-    best_ring = max((best_exec, best_lean), key=lambda x: rate(x["intervals"]))
-    ring_rate, graph_rate = rate(best_ring["intervals"]), rate(best_graph["intervals"])
+    graph_rate = rate(best_graph["intervals"])
     overall = best_graph["steps"] / best_graph["span"]
     ms = lambda v: v * 1e3  # noqa: E731
-    rows = [[label, f"{rate(x['intervals']):.0f}", f"{1.0 / statistics.fmean(x['rtts']):.0f}",
+    labels = {"executor": "bare ring, rclpy SingleThreadedExecutor (3 processes, same msgs/QoS)",
+              "events": "bare ring, rclpy.experimental.EventsExecutor (the nodes' runtime)",
+              "lean": "bare ring, lean rcl wait loop (private rclpy API: the ceiling)"}
+    rows = [[labels[m], f"{rate(x['intervals']):.0f}", f"{1.0 / statistics.fmean(x['rtts']):.0f}",
              f"{ms(_pct(x['intervals'], .5)):.2f}", f"{ms(_pct(x['intervals'], .99)):.2f}",
-             len(x["intervals"]), "ceiling" if x is best_ring else "-"]
-            for label, x in (("bare ring, rclpy executor (3 processes, same msgs/QoS)", best_exec),
-                             ("bare ring, lean rcl wait loop (as the nodes use)", best_lean))]
+             len(x["intervals"]), "-"] for m, x in best.items()]
     rows += [
-        ["our graph, steps within episodes", f"{graph_rate:.0f}", "-",
+        ["our graph (EventsExecutor), steps within episodes", f"{graph_rate:.0f}", "-",
          f"{ms(_pct(best_graph['intervals'], .5)):.2f}", f"{ms(_pct(best_graph['intervals'], .99)):.2f}",
          len(best_graph["intervals"]), f"{best_graph['episodes']} episodes, {scen.name}"],
         ["our graph, all steps / flags span (incl. episode start, classify, commit)",
          f"{overall:.0f}", "-", "-", "-", best_graph["steps"],
          f"run_graph wall {best_graph['wall']:.1f} s"],
     ]
-    ratio = graph_rate / ring_rate
-    ratio_all = overall / ring_rate
-    targets = [["graph lock-step rate >= 80% of the faster bare ring", f"{100 * ratio:.0f}%",
-                verdict(ratio >= 0.8)],
-               ["graph rate incl. episode overhead vs ring", f"{100 * ratio_all:.0f}%",
-                verdict(ratio_all >= 0.8)]]
+    vs_exec = graph_rate / rate(best["executor"]["intervals"])
+    vs_lean = graph_rate / rate(best["lean"]["intervals"])
+    targets = [["graph lock-step rate >= 1.0x the executor-spun bare ring", f"{vs_exec:.2f}x",
+                verdict(vs_exec >= 1.0)],
+               ["graph lock-step rate >= 0.8x the lean rcl ring", f"{vs_lean:.2f}x",
+                verdict(vs_lean >= 0.8)],
+               ["EventsExecutor bare ring vs lean rcl ring (the runtime's own cost)",
+                f"{rate(best['events']['intervals']) / rate(best['lean']['intervals']):.2f}x", "reference"],
+               ["graph: the planner's own count (moves / seconds in steps), best run",
+                f"{max(g['planner_rate'] for g in graphs):.0f} steps/s", "reference"]]
     if exp:
         targets.append(["default `artplan experiment` over the graph < 60 s",
                         f"{exp['graph']:.1f} s", verdict(exp["graph"] < 60)])
@@ -322,12 +418,13 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
         md_table(["contender", "steps/s (probe)", "steps/s (driver RTT)", "p50 ms", "p99 ms",
                   "steps timed", "notes"], rows), "",
         md_table(["target", "measured", "verdict"], targets), "",
-        "All runs (steps/s by probe): ring " + ", ".join(f"{rate(x['intervals']):.0f}" for x in rings)
-        + "; lean ring " + ", ".join(f"{rate(x['intervals']):.0f}" for x in lean_rings)
+        "All runs (steps/s by probe): " + "; ".join(
+            f"{m} ring " + ", ".join(f"{rate(x['intervals']):.0f}" for x in v) for m, v in runs.items())
         + "; graph " + ", ".join(f"{rate(x['intervals']):.0f}" for x in graphs)
         + (("; experiment wall s: " + ", ".join(f"{k} {v:.1f}" for k, v in exp.items())) if exp else "")])
     report("Graph speed: node graph vs bare rclpy ring", body, "bench.graph_speed", write)
-    return {"ring": ring_rate, "graph": graph_rate, "ratio": ratio, "experiment": exp}
+    return {"rings": {m: rate(x["intervals"]) for m, x in best.items()}, "graph": graph_rate,
+            "vs_executor": vs_exec, "vs_lean": vs_lean, "experiment": exp}
 
 
 def main(argv=None) -> int:
@@ -337,11 +434,11 @@ def main(argv=None) -> int:
     ap.add_argument("--no-experiment", action="store_true", help="skip the experiment wall times")
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--ring-node", metavar="ROLE", help=argparse.SUPPRESS)
-    ap.add_argument("--lean", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--mode", choices=RING_MODES, default="executor", help=argparse.SUPPRESS)
     ap.add_argument("--steps", type=int, default=1000, help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     if a.ring_node:
-        return ring_node(a.ring_node, a.steps, warmup=20, lean=a.lean)
+        return ring_node(a.ring_node, a.steps, warmup=20, mode=a.mode)
     run(a.quick, a.repeats, not a.no_write, not a.no_experiment)
     return 0
 

@@ -8,8 +8,10 @@ what they share in one place so the nodes stay short:
 - `Param` / `declare_params`: every tunable is a declared ROS parameter with a
   description and a range; an out-of-range value at start-up becomes a
   `StartupError` (exit code 2), at run time a rejected SetParameters result;
-- `run_node`: rclpy start-up without rclpy's own signal handlers, so SIGINT and
-  SIGTERM both end the spin loop and the process exits 0;
+- `make_executor` / `ArtNode.spin`: rclpy's EventsExecutor (public API), the
+  lock-step ring's speed without a wait-set rebuild per message; `stop_on_signals` / `init_ros` / `startup_failed`:
+  the pieces of every node's main() (SIGINT and SIGTERM end the spin loop and
+  the process exits 0; a start-up error is one line and exit code 2);
 - `guarded`: callbacks never crash a node on bad input; they log what was wrong.
 """
 
@@ -18,7 +20,6 @@ from __future__ import annotations
 import faulthandler
 import functools
 import math
-import os
 import signal
 import sys
 import threading
@@ -44,6 +45,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
+from artplan_ros.errors import BadInput, StartupError
 from artplan_ros.nodes import _signals
 
 # ---------------------------------------------------------------------------
@@ -133,14 +135,6 @@ SERVICES = {
 
 # ---------------------------------------------------------------------------
 # Parameters
-
-
-class StartupError(Exception):
-    """A node cannot start (bad parameter, unreadable file): exit code 2, no traceback."""
-
-
-class BadInput(ValueError):
-    """A message or request that a callback refuses; logged, the node keeps serving."""
 
 
 @dataclass(frozen=True)
@@ -238,10 +232,9 @@ def check(cond: bool, message: str) -> None:
 # Callbacks, stopping, spinning
 
 
-#: The one timeout every spin_once call uses. rclpy's executor keeps its
-#: ready-callback generator only while spin_once is called with the same
-#: arguments; a changing timeout rebuilt the wait set on every call and cost a
-#: fresh wait per message, so deadlines are checked here instead.
+#: The one timeout every spin_once call uses: the longest a stop request
+#: (SIGINT/SIGTERM, see stop_on_signals) waits to be seen, and the granularity
+#: of every bounded wait (deadlines are checked between spin_once calls).
 SPIN_PERIOD = 0.1
 
 
@@ -269,7 +262,7 @@ def guarded(what: str):
 
 
 class ArtNode(Node):
-    """Base of the artplan nodes: declared parameters, stop flag, an efficient spin loop."""
+    """Base of the artplan nodes: declared parameters, stop flag, spinning and a clean stop."""
 
     #: set by the subclass: the node's parameters
     PARAMS: list[Param] = []
@@ -294,6 +287,29 @@ class ArtNode(Node):
     def on_shutdown(self) -> None:
         """Hook: called once after the spin loop ended (close files, save state)."""
 
+    def spin(self) -> None:
+        """Spin this node (make_executor) until stopped or done, then stop cleanly.
+
+        `run` is the node's loop; `on_shutdown` runs after it whatever happened,
+        and the executor is shut down before the caller destroys the node, so
+        no wait set still holds the node's entities then. A StartupError found
+        while running (a file that cannot be written) gives exit code 2.
+        """
+        executor = make_executor(self.context)
+        executor.add_node(self)
+        try:
+            self.run(executor)
+        except Stopped:
+            pass
+        except StartupError as exc:
+            print(f"[{self.get_name()}] error: {exc}", file=sys.stderr, flush=True)
+            self.exit_code = 2
+        finally:
+            try:
+                self.on_shutdown()
+            finally:
+                executor.shutdown(timeout_sec=1.0)
+
     def run(self, executor: SingleThreadedExecutor) -> None:
         """Spin until stopped; subclasses with a driver loop override this."""
         while not self.stop.is_set() and not self.done:
@@ -304,23 +320,18 @@ class ArtNode(Node):
         """Spin until `predicate()` is true (True) or `timeout` seconds pass (False).
 
         Raises Stopped when a signal asked the node to stop, so no wait outlives Ctrl-C.
+        Every wait uses SPIN_PERIOD (see there); the deadline is checked between waits.
         """
         if predicate():
             return True
         deadline = _now() + timeout
-        hot = getattr(self, "hot_loop", None)
-        if hot is not None:
-            def spin(timeout_sec):
-                hot.wait(min(timeout_sec, max(deadline - _now(), 0.0)))
-        else:
-            spin = executor.spin_once
         stop = self.stop
         while True:
             if stop.is_set():
                 raise Stopped()
             if _now() >= deadline:
                 return predicate()
-            spin(timeout_sec=SPIN_PERIOD)
+            executor.spin_once(timeout_sec=SPIN_PERIOD)
             if predicate():
                 return True
 
@@ -329,151 +340,59 @@ def _now() -> float:
     return time.monotonic()
 
 
-class HotLoop:
-    """A lean wait loop for the lock-step ring: one rcl wait per message on the hot path.
+def make_executor(context=None):
+    """The executor every node spins: rclpy.experimental.EventsExecutor (public rclpy API).
 
-    rclpy's SingleThreadedExecutor.spin_once costs several hundred microseconds
-    of Python per callback (it rebuilds the wait set through context managers,
-    wraps every callback in a Task, and so on), paid three times per step. This
-    loop waits on one wait set that holds every subscription, service, client
-    and timer of the node; a message on a `hot` subscription (the ring topic the
-    node answers) is taken and handed to its callback directly, anything else
-    ready (services, latched topics, client answers, timers) is left to the
-    executor (`spin_once(timeout_sec=0)`), so every other behaviour is rclpy's own.
+    rclpy's SingleThreadedExecutor builds a new wait set from every entity of
+    the node on each wake (a node has seven parameter services and two event
+    handlers per topic: some 30 entities, 250-450 us a wake here), paid three
+    times per lock-step step. The EventsExecutor (C++, in the Jazzy rclpy
+    wheels used here, 7.1.6) is told by the middleware which entity has work and runs that
+    callback, so a ring message is handled as soon as it arrives and nothing
+    is rebuilt per message; callbacks still run one at a time in the spinning
+    thread. bench/graph_speed.py measures it against both bare rings. An rclpy
+    without it gets the SingleThreadedExecutor (same behaviour, slower).
     """
-
-    def __init__(self, node: Node, executor: SingleThreadedExecutor, hot: list) -> None:
-        self.node, self.executor = node, executor
-        self.hot = list(hot)
-        self._hot_ptrs = {sub.handle.pointer for sub in self.hot}
-        self._ws = None
-        self._sizes = None
-
-    def _wait_set(self, subs, clis, srvs, tmrs):
-        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
-        sizes = (len(subs), len(clis), len(srvs), len(tmrs))
-        if self._ws is None or sizes != self._sizes:
-            self._ws = _rclpy.WaitSet(sizes[0], 0, sizes[3], sizes[1], sizes[2], 0,
-                                      self.node.context.handle)
-            self._sizes = sizes
-        return self._ws
-
-    def wait(self, timeout_sec: float) -> bool:
-        """Wait once, at most `timeout_sec`; True when a hot message was handled."""
-        node = self.node
-        subs, clis, srvs, tmrs = (list(node.subscriptions), list(node.clients),
-                                  list(node.services), list(node.timers))
-        ws = self._wait_set(subs, clis, srvs, tmrs)
-        ws.clear_entities()
-        for e in subs:
-            ws.add_subscription(e.handle)
-        for e in clis:
-            ws.add_client(e.handle)
-        for e in srvs:
-            ws.add_service(e.handle)
-        for e in tmrs:
-            ws.add_timer(e.handle)
-        ws.wait(int(timeout_sec * 1e9))
-        ready = ws.get_ready_entities("subscription")
-        handled = False
-        cold = bool(ws.get_ready_entities("service") or ws.get_ready_entities("client")
-                    or ws.get_ready_entities("timer"))
-        for sub in self.hot:
-            if sub.handle.pointer in ready:
-                taken = sub.handle.take_message(sub.msg_type, sub.raw)
-                if taken is not None:
-                    sub.callback(taken[0])
-                    handled = True
-        if not cold:
-            hot_ptrs = self._hot_ptrs
-            cold = any(p not in hot_ptrs for p in ready)
-        if cold or not (ready or handled):     # idle timeout: let rclpy see its waitables too
-            self.executor.spin_once(timeout_sec=0)
-        return handled
-
-    def spin(self, node: "ArtNode") -> None:
-        """ArtNode.run with this loop: until stopped or done."""
-        stop = node.stop
-        while not stop.is_set() and not node.done:
-            self.wait(SPIN_PERIOD)
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        return SingleThreadedExecutor(context=context)
+    return EventsExecutor(context=context)
 
 
-def run_node(factory: Callable[[threading.Event], ArtNode], argv: list[str] | None = None,
-             name: str = "artplan", fast_exit: bool = True) -> int:
-    """Run the node program and end the process with its exit code (see _run_node).
+def stop_on_signals() -> threading.Event:
+    """SIGINT and SIGTERM set the returned event: the spin loop ends and the program exits 0.
 
-    With `fast_exit` the process ends right after the clean shutdown (atexit
-    hooks run, files are closed) without the interpreter's slow teardown of
-    numba/LLVM and the DDS libraries, which took seconds and could outlast a
-    supervisor's stop timeout.
+    rclpy's own handlers are not installed (rclpy.init with SignalHandlerOptions.NO):
+    they shut the context down at once, so the recorder could no longer drain
+    what DDS still holds and a callback could be cut in the middle. A wait
+    lasts at most SPIN_PERIOD, so the flag is seen within that. A signal that
+    came while the program was still importing (nodes/_signals.py) counts too.
+    `kill -USR1 <pid>` dumps every thread's stack (faulthandler).
     """
-    code = _run_node(factory, argv, name)
-    if fast_exit:
-        import atexit
-        try:
-            atexit._run_exitfuncs()
-        finally:
-            sys.stdout.flush()
-            sys.stderr.flush()
-            os._exit(code)
-    return code
-
-
-def _run_node(factory: Callable[[threading.Event], ArtNode], argv: list[str] | None,
-              name: str) -> int:
-    """Start rclpy, build the node, spin it, stop cleanly; returns the process exit code.
-
-    SIGINT and SIGTERM set a stop flag (rclpy's own handlers are disabled, so
-    Ctrl-C does not raise inside a callback) and the process exits 0. A
-    StartupError is printed as one clear line and gives exit code 2.
-    """
-    argv = list(sys.argv if argv is None else argv)
     stop = threading.Event()
 
-    def on_signal(signum, _frame):
+    def on_signal(_signum, _frame):
         stop.set()
 
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    faulthandler.register(signal.SIGUSR1, all_threads=True)   # `kill -USR1 <pid>`: dump stacks
-    if _signals.PENDING:                # a signal arrived while the program was importing
-        return 0
-    context = rclpy.Context()
-    node = None
-    code = 0
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_signal)
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
+    if _signals.PENDING:
+        stop.set()
+    return stop
+
+
+def init_ros(args: list[str] | None = None) -> None:
+    """rclpy.init without rclpy's signal handlers; bad --ros-args become a StartupError."""
     try:
-        try:
-            rclpy.init(args=argv, context=context, signal_handler_options=SignalHandlerOptions.NO)
-        except Exception as exc:  # noqa: BLE001 - rcl refuses bad --ros-args / params files
-            print(f"[{name}] error: cannot start ROS: {str(exc).splitlines()[0]}", file=sys.stderr, flush=True)
-            return 2
-        try:
-            node = factory(stop, context=context)
-        except StartupError as exc:
-            print(f"[{name}] error: {exc}", file=sys.stderr, flush=True)
-            return 2
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        try:
-            node.run(executor)
-        except Stopped:
-            pass
-        finally:
-            node.on_shutdown()
-        code = node.exit_code
-        executor.shutdown(timeout_sec=1.0)
-    except StartupError as exc:
-        print(f"[{name}] error: {exc}", file=sys.stderr, flush=True)
-        code = 2
-    finally:
-        if node is not None:
-            try:
-                node.destroy_node()
-            except Exception:  # noqa: BLE001 - shutting down anyway
-                pass
-        try:
-            context.try_shutdown()
-        except Exception:  # noqa: BLE001
-            pass
-        for s, h in old.items():
-            signal.signal(s, h)
-    return code
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as exc:  # noqa: BLE001 - rcl refuses bad --ros-args / params files
+        raise StartupError(f"cannot start ROS: {str(exc).splitlines()[0]}") from None
+
+
+def startup_failed(name: str, exc: Exception) -> int:
+    """Print the one line of a start-up error, shut rclpy down, return exit code 2."""
+    print(f"[{name}] error: {exc}", file=sys.stderr, flush=True)
+    rclpy.try_shutdown()
+    return 2

@@ -28,6 +28,8 @@ import sys
 import time
 from pathlib import Path
 
+import rclpy
+from rclpy.executors import ExternalShutdownException
 from artplan_msgs.msg import ActionPlan as ActionPlanMsg
 from artplan_msgs.msg import EpisodeEvent, EpisodeResult as EpisodeResultMsg
 from artplan_msgs.msg import Move as MoveMsg, SensorFlags
@@ -40,8 +42,8 @@ from artplan_ros.convert import (
     occupancy_to_grid, plan_to_msg, result_to_msg, view_robot_cell)
 from artplan_ros.core.planner import PARAMETERS as PLANNER_PARAMETERS, Planner
 from artplan_ros.nodes.common import (
-    QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, HotLoop, Param, StartupError, guarded,
-    run_node)
+    QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded,
+    init_ros, startup_failed, stop_on_signals)
 
 #: core.Planner keyword arguments, declared 1:1 as parameters (same names, defaults, ranges)
 PLANNER_PARAMS = [Param(name, default, desc, lo, hi)
@@ -122,7 +124,6 @@ class PlannerNode(ArtNode):
         self._move = MoveMsg()
         self.results: list = []
         self.timing = dict.fromkeys(("start", "classify", "steps", "moves", "commit+report"), 0.0)
-        self.hot_loop = None       # set in run(): sensor_flags straight to on_flags (common.HotLoop)
 
     # --- callbacks: keep only the awaited step -------------------------------
     def on_flags(self, msg: SensorFlags) -> None:
@@ -218,7 +219,6 @@ class PlannerNode(ArtNode):
 
     # --- the episode loop ------------------------------------------------------
     def run(self, ex) -> None:
-        self.hot_loop = HotLoop(self, ex, [self.flags_sub])
         try:
             self._wait_startup(ex)
             index = self.p["start_index"]
@@ -323,8 +323,22 @@ class PlannerNode(ArtNode):
         self.result_pub.publish(msg)
 
 
-def main(argv: list[str] | None = None) -> int:
-    return run_node(PlannerNode, argv, name="planner")
+def main(args: list[str] | None = None) -> int:
+    """`ros2 run artplan_ros planner`: exit 0 after Ctrl-C/SIGTERM, 2 with one line if it cannot start."""
+    stop = stop_on_signals()
+    try:
+        init_ros(args)
+        node = PlannerNode(stop)
+    except StartupError as exc:
+        return startup_failed("planner", exc)
+    try:
+        node.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return node.exit_code
 
 
 if __name__ == "__main__":

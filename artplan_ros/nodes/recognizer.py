@@ -23,11 +23,14 @@ if __name__ == "__main__":
 import inspect
 import sys
 
+import rclpy
+from rclpy.executors import ExternalShutdownException
 from artplan_msgs.msg import Recognition as RecognitionMsg
 from artplan_msgs.srv import Classify, CommitEpisode
 
 from artplan_ros.convert import MAX_GRID_SIDE, msg_to_plan, occupancy_to_grid, plan_to_msg, recognition_to_msg
-from artplan_ros.nodes.common import QOS_REPORT, ArtNode, BadInput, Param, StartupError, run_node
+from artplan_ros.nodes.common import (
+    QOS_REPORT, ArtNode, BadInput, Param, StartupError, init_ros, startup_failed, stop_on_signals)
 
 #: ShadowedART keyword arguments: description and range (the constructor checks the rest,
 #: e.g. the open interval of shadow_decay, and a refusal stops the node with exit code 2)
@@ -211,8 +214,22 @@ class RecognizerNode(ArtNode):
             resp.ok, resp.error = False, f"{type(exc).__name__}: {exc}"
 
 
-def main(argv: list[str] | None = None) -> int:
-    return run_node(RecognizerNode, argv, name="recognizer")
+def main(args: list[str] | None = None) -> int:
+    """`ros2 run artplan_ros recognizer`: exit 0 after Ctrl-C/SIGTERM, 2 with one line if it cannot start."""
+    stop = stop_on_signals()
+    try:
+        init_ros(args)
+        node = RecognizerNode(stop)
+    except StartupError as exc:
+        return startup_failed("recognizer", exc)
+    try:
+        node.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return node.exit_code
 
 
 if __name__ == "__main__":

@@ -21,16 +21,19 @@ if __name__ == "__main__":
     install_early()     # before the slow imports: a signal now still gives exit 0
 
 import importlib
-import os
 import sys
 import time
 from pathlib import Path
 
+import rclpy
+from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Empty
 
 from artplan_ros.nodes.common import (
-    QOS_LATCHED, SPIN_PERIOD, TOPICS, ArtNode, HotLoop, Param, StartupError, run_node)
+    QOS_LATCHED, SPIN_PERIOD, TOPICS, ArtNode, Param, StartupError, init_ros,
+    startup_failed, stop_on_signals)
+from artplan_ros.share import msg_share_dir
 
 BAG_VERSION = 9          # the rosbag2 metadata version ROS 2 Jazzy writes
 STORAGE = "mcap"
@@ -39,14 +42,10 @@ _INFINITE = (9223372036, 854775807)
 
 
 def msg_dir() -> Path:
-    """The artplan_msgs .msg folder: the installed share/ (AMENT_PREFIX_PATH) or the repo's msg_defs/."""
-    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
-        cand = Path(prefix) / "share" / "artplan_msgs" / "msg"
-        if prefix and cand.is_dir():
-            return cand
-    cand = Path(__file__).resolve().parents[2] / "msg_defs" / "msg"
-    if cand.is_dir():
-        return cand
+    """The artplan_msgs .msg folder: share/artplan_msgs/msg (ament index) or the repo's msg_defs/."""
+    found = msg_share_dir()
+    if found is not None:
+        return found
     raise FileNotFoundError("artplan_msgs .msg files not found (neither share/artplan_msgs/msg "
                             "on AMENT_PREFIX_PATH nor msg_defs/msg in the source tree)")
 
@@ -164,14 +163,12 @@ class RecorderNode(ArtNode):
     def run(self, executor) -> None:
         """Spin until stopped, then drain what DDS still holds (bounded) before closing.
 
-        Every recorded topic is hot (common.HotLoop): its raw CDR bytes go straight
-        to the writer, four messages a step without the executor's overhead."""
-        loop = HotLoop(self, executor, self._subs)
-        loop.spin(self)
+        Every subscription is raw, so the CDR bytes go straight to the writer."""
+        super().run(executor)
         quiet_since, last = time.monotonic(), -1
         end = time.monotonic() + 2.0
         while time.monotonic() < end and time.monotonic() - quiet_since < 0.3:
-            loop.wait(SPIN_PERIOD)
+            executor.spin_once(timeout_sec=SPIN_PERIOD)
             total = sum(self.counts.values())
             if total != last:
                 quiet_since, last = time.monotonic(), total
@@ -185,8 +182,22 @@ class RecorderNode(ArtNode):
             self.get_logger().info(f"bag closed: {self.path} ({total} messages)")
 
 
-def main(argv: list[str] | None = None) -> int:
-    return run_node(RecorderNode, argv, name="recorder")
+def main(args: list[str] | None = None) -> int:
+    """`ros2 run artplan_ros recorder`: exit 0 after Ctrl-C/SIGTERM, 2 with one line if it cannot start."""
+    stop = stop_on_signals()
+    try:
+        init_ros(args)
+        node = RecorderNode(stop)
+    except StartupError as exc:
+        return startup_failed("recorder", exc)
+    try:
+        node.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return node.exit_code
 
 
 if __name__ == "__main__":

@@ -25,10 +25,13 @@ import sys
 import time
 from pathlib import Path
 
+import rclpy
+from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 
-from artplan_ros.nodes.common import SPIN_PERIOD, ArtNode, Param, StartupError, run_node
+from artplan_ros.nodes.common import (
+    SPIN_PERIOD, ArtNode, Param, StartupError, init_ros, startup_failed, stop_on_signals)
 from artplan_ros.nodes.recorder import msg_class, qos_from_rosbags
 
 _DEFAULT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
@@ -152,10 +155,24 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     return args
 
 
-def main(argv: list[str] | None = None) -> int:
-    argv = list(sys.argv if argv is None else argv)
-    args = parse_args(remove_ros_args(argv)[1:])
-    return run_node(lambda stop, **kw: ReplayNode(stop, args=args, **kw), argv, name="replay")
+def main(args: list[str] | None = None) -> int:
+    """`ros2 run artplan_ros replay BAG`: exit 0 after the bag or Ctrl-C/SIGTERM, 2 if it cannot start."""
+    argv = list(sys.argv if args is None else args)
+    options = parse_args(remove_ros_args(argv)[1:])
+    stop = stop_on_signals()
+    try:
+        init_ros(argv)
+        node = ReplayNode(stop, args=options)
+    except StartupError as exc:
+        return startup_failed("replay", exc)
+    try:
+        node.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return node.exit_code
 
 
 if __name__ == "__main__":

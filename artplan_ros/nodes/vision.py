@@ -21,6 +21,8 @@ if __name__ == "__main__":
 import inspect
 import sys
 
+import rclpy
+from rclpy.executors import ExternalShutdownException
 from artplan_msgs.msg import EpisodeEvent, MoveResult, SensorFlags
 from nav_msgs.msg import OccupancyGrid
 
@@ -28,7 +30,8 @@ from artplan_ros.convert import (MAX_GRID_SIDE, occupancy_to_grid, reading_to_ms
                                  view_to_msg)
 from artplan_ros.core.vision import VIEW_DEFAULTS, VisionSensor
 from artplan_ros.nodes.common import (
-    QOS_EVENTS, QOS_LATCHED, QOS_STEP, ArtNode, BadInput, HotLoop, Param, StartupError, guarded, run_node)
+    QOS_EVENTS, QOS_LATCHED, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, init_ros,
+    startup_failed, stop_on_signals)
 
 _SENSOR_DOC = {
     "near_range": ("near sensor loop: obstacle flag when an obstacle is within this many cells", 1, 64),
@@ -88,10 +91,6 @@ class VisionNode(ArtNode):
         self.create_subscription(EpisodeEvent, "episode_event", self.on_event, QOS_EVENTS)
         self.result_sub = self.create_subscription(MoveResult, "move_result", self.on_move_result, QOS_STEP)
         self._flags = SensorFlags()
-
-    def run(self, executor) -> None:
-        """Spin with the hot loop: a `move_result` goes straight to on_move_result (common.HotLoop)."""
-        HotLoop(self, executor, [self.result_sub]).spin(self)
 
     @guarded("map")
     def on_map(self, msg: OccupancyGrid) -> None:
@@ -165,8 +164,22 @@ class VisionNode(ArtNode):
         self._publish_flags(int(msg.step), (int(msg.row), int(msg.col)), msg.header.stamp, outcome=msg)
 
 
-def main(argv: list[str] | None = None) -> int:
-    return run_node(VisionNode, argv, name="vision")
+def main(args: list[str] | None = None) -> int:
+    """`ros2 run artplan_ros vision`: exit 0 after Ctrl-C/SIGTERM, 2 with one line if it cannot start."""
+    stop = stop_on_signals()
+    try:
+        init_ros(args)
+        node = VisionNode(stop)
+    except StartupError as exc:
+        return startup_failed("vision", exc)
+    try:
+        node.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return node.exit_code
 
 
 if __name__ == "__main__":

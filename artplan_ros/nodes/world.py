@@ -21,6 +21,8 @@ if __name__ == "__main__":
 
 import sys
 
+import rclpy
+from rclpy.executors import ExternalShutdownException
 from artplan_msgs.msg import EpisodeEvent, EpisodeResult, Move as MoveMsg, MoveResult
 from artplan_msgs.srv import StartEpisode
 from geometry_msgs.msg import PoseStamped
@@ -32,8 +34,8 @@ from artplan_ros.core.scenarios import ScenarioError, load_scenarios
 from artplan_ros.core.shortest import shortest_path_length
 from artplan_ros.core.workspace import WorkSpace
 from artplan_ros.nodes.common import (
-    QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, HotLoop, Param, StartupError, guarded,
-    run_node)
+    QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded,
+    init_ros, startup_failed, stop_on_signals)
 
 
 class WorldNode(ArtNode):
@@ -75,10 +77,6 @@ class WorldNode(ArtNode):
         self._pose = PoseStamped()
         self._result = MoveResult()
         self.get_logger().info(f"loaded {len(self.scenarios)} scenarios from {path}")
-
-    def run(self, executor) -> None:
-        """Spin with the hot loop: a `move` goes straight to on_move (common.HotLoop)."""
-        HotLoop(self, executor, [self.move_sub]).spin(self)
 
     def _episode_stamp(self):
         """A strictly increasing stamp that names one episode start (map_load_time)."""
@@ -172,8 +170,22 @@ class WorldNode(ArtNode):
             self._publish_event(EpisodeEvent.END)
 
 
-def main(argv: list[str] | None = None) -> int:
-    return run_node(WorldNode, argv, name="world")
+def main(args: list[str] | None = None) -> int:
+    """`ros2 run artplan_ros world`: exit 0 after Ctrl-C/SIGTERM, 2 with one line if it cannot start."""
+    stop = stop_on_signals()
+    try:
+        init_ros(args)
+        node = WorldNode(stop)
+    except StartupError as exc:
+        return startup_failed("world", exc)
+    try:
+        node.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return node.exit_code
 
 
 if __name__ == "__main__":
