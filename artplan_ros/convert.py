@@ -29,7 +29,7 @@ from nav_msgs.msg import OccupancyGrid
 
 from artplan_ros.core.types import (
     Direction, EpisodeResult, Move, MoveOutcome, Recognition, SensorReading)
-from artplan_ros.nodes.common import BadInput
+from artplan_ros.errors import BadInput
 
 #: the largest grid side accepted from a message (the scenario format's limit)
 MAX_GRID_SIDE = 256

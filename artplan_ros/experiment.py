@@ -18,7 +18,6 @@ seed in its own folder seed-<n>/.
 
 from __future__ import annotations
 
-import os
 import random
 import shutil
 import time
@@ -28,6 +27,7 @@ from typing import Callable, Sequence
 
 from .core.scenarios import Scenario, ScenarioError, dump_scenarios, load_scenarios
 from .core.types import EpisodeResult
+from .share import default_params_file, share_file
 
 ENGINES = ("graph", "inprocess")
 PHASE_FILES = {"train-organized": "training.yaml", "train-random": "training.yaml",
@@ -42,16 +42,12 @@ class ExperimentError(ValueError):
 
 
 def scenarios_dir() -> Path:
-    """config/scenarios of the source tree, else share/artplan_ros/config/scenarios."""
-    src = Path(__file__).resolve().parents[1] / "config" / "scenarios"
-    if (src / "training.yaml").is_file():
-        return src
-    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
-        cand = Path(prefix) / "share" / "artplan_ros" / "config" / "scenarios"
-        if prefix and (cand / "training.yaml").is_file():
-            return cand
-    raise ExperimentError(f"{src}: the embedded default scenarios (training.yaml, random.yaml) "
-                          "are missing")
+    """config/scenarios: share/artplan_ros/config/scenarios (ament index) or the source tree's."""
+    found = share_file("config", "scenarios", "training.yaml")
+    if found is None:
+        raise ExperimentError("config/scenarios: the embedded default scenarios (training.yaml, "
+                              "random.yaml) are missing")
+    return found.parent
 
 
 def read_scenarios(path: str | Path) -> list[Scenario]:
@@ -87,7 +83,6 @@ def core_params(params_file: str | Path | None = None) -> dict[str, dict]:
     import yaml
 
     if params_file is None:
-        from .nodes.bringup import default_params_file
         params_file = default_params_file()
     if params_file is None:
         return {}

@@ -1,10 +1,12 @@
 """Fleet mode: K robots (/robot1../robotK) that pool what they learn in ONE experience.
 
-Each robot runs its own world, vision and planner (a `bringup --nodes
-world,vision,planner --namespace /robotN`); one recognizer (`bringup --nodes
-recognizer --namespace /fleet`) holds the single Experience (ART network + plan
-library + k) that every robot classifies against and commits to. The recognizer
-node spins one SingleThreadedExecutor (nodes/common.run_node) and its service
+Each robot runs its own world, vision and planner: the one launch file
+(launch/artplan.launch.yaml, read by bringup) with `--nodes world,vision,planner
+--namespace /robotN` and the launch arguments scenario_file, classify and
+commit_episode (the remaps); one recognizer (`bringup --nodes recognizer
+--namespace /fleet`) holds the single Experience (ART network + plan library +
+k) that every robot classifies against and commits to. The recognizer node
+spins one single-threaded executor (nodes/common.make_executor) and its service
 callbacks share the node's default mutually exclusive group, so requests are
 handled strictly one at a time: concurrent robots never interleave inside
 recall or commit.
@@ -332,7 +334,6 @@ def run_fleet(scenarios_file, robots: int, *, seed: int, out_dir, schedule: str 
     on top of config/artplan.yaml. Raises FleetError naming the failing robot.
     """
     from artplan_ros.graph import result_from_dict, write_params_file
-    from artplan_ros.nodes.bringup import default_params_file
 
     run_env = dict(os.environ if env is None else env)
     run_env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -346,10 +347,8 @@ def run_fleet(scenarios_file, robots: int, *, seed: int, out_dir, schedule: str 
     shares = deal(load_scenarios(scenarios_file), robots)
     names = [robot_name(i) for i in range(robots)]
     extra = {k: dict(v) for k, v in (params or {}).items()}
-    base = default_params_file()
+    # every robot and the recognizer: the one launch file (bringup reads it) with a namespace
     bringup = [sys.executable, "-m", "artplan_ros.nodes.bringup"]
-    if base is not None:
-        bringup += ["--params-file", str(base)]
 
     rec = dict(extra.get("recognizer", {}))
     if knowledge is not None:
@@ -381,12 +380,12 @@ def run_fleet(scenarios_file, robots: int, *, seed: int, out_dir, schedule: str 
                        "results_file": str(results_files[name].resolve())}
             per_node = {**{k: v for k, v in extra.items() if k in ("world", "vision")},
                         "planner": planner}
-            per_node["world"] = {**per_node.get("world", {}), "scenario_file": str(sfile.resolve())}
             pfile = write_params_file(out / f"{tag}-params.yaml", {}, per_node)
             start(tag, bringup + ["--params-file", str(pfile), "--namespace", name,
                                   "--nodes", "world,vision,planner", "--log-dir", str(logs / tag),
-                                  "--ros-args", "-r", f"classify:={target}classify",
-                                  "-r", f"commit_episode:={target}commit_episode"])
+                                  f"scenario_file:={sfile.resolve()}",      # the launch arguments
+                                  f"classify:={target}classify",
+                                  f"commit_episode:={target}commit_episode"])
         deadline = t0 + timeout
         robots_left = set(names)
         while robots_left:

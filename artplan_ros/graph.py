@@ -24,8 +24,10 @@ from typing import Callable
 import yaml
 
 from artplan_ros.core.types import EpisodeResult
+from artplan_ros.launch_file import default_launch_file, read_launch
 
-NODE_SECTIONS = ("world", "vision", "planner", "recognizer", "recorder")
+#: the launch file's node names (launch/artplan.launch.yaml: the graph's shape, written once)
+NODE_SECTIONS = tuple(spec.name for spec in read_launch(default_launch_file()))
 _RESULT_FIELDS = {f.name for f in fields(EpisodeResult)} - {"extra"}
 
 
@@ -97,8 +99,6 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
     `bag`: also record out_dir/bags/<run_name>/. `timeout` bounds the whole run.
     Raises GraphError naming the failing node and quoting its log.
     """
-    from artplan_ros.nodes.bringup import default_params_file
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     logs = out / "logs"
@@ -112,15 +112,15 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
     planner = per_node.setdefault("planner", {})
     planner.update(seed=int(seed if seed is not None else -1), phase=phase, start_index=int(start_index),
                    results_file=str(results_file.resolve()))
-    per_node.setdefault("world", {})["scenario_file"] = str(Path(scenarios_file).resolve())
     if knowledge is not None:
         per_node.setdefault("recognizer", {})["knowledge_file"] = str(Path(knowledge).resolve())
     run_params = write_params_file(out / "graph-params.yaml", common, per_node)
 
-    base = Path(params_file) if params_file else default_params_file()
-    cmd = [sys.executable, "-m", "artplan_ros.nodes.bringup", "--log-dir", str(logs)]
-    if base is not None:
-        cmd += ["--params-file", str(base)]
+    # the graph's shape is the launch file's (bringup reads it); the run adds its parameters
+    cmd = [sys.executable, "-m", "artplan_ros.nodes.bringup", "--log-dir", str(logs),
+           f"scenario_file:={Path(scenarios_file).resolve()}"]
+    if params_file:
+        cmd += ["--params-file", str(params_file)]
     cmd += ["--params-file", str(run_params)]
     if namespace:
         cmd += ["--namespace", namespace]
@@ -173,7 +173,7 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
                 proc.wait()
     if proc.returncode != 0:
         detail = _tail(logs / "bringup.log")
-        for name in ("planner", "world", "vision", "recognizer", "recorder"):
+        for name in NODE_SECTIONS:
             t = _tail(logs / f"{name}.log", 8)
             if t and ("error" in t.lower() or "traceback" in t.lower()):
                 detail += f"\n--- {name}.log ---\n{t}"

@@ -39,3 +39,8 @@ def msg_share_dir() -> Path | None:
         if cand is not None and cand.is_dir():
             return cand
     return None
+
+
+def default_params_file() -> Path | None:
+    """config/artplan.yaml: the parameters every node gets (installed share/ or the source tree)."""
+    return share_file("config", "artplan.yaml")

@@ -68,7 +68,7 @@ if ! fresh msgs "$msgs" || [ ! -d install/share/artplan_msgs ]; then
 fi
 
 # 3b. the ament_python package (symlinked, so source edits need no rebuild)
-pkg=$( (cat setup.py setup.cfg package.xml scripts/setup.sh; ls config config/scenarios 2>/dev/null) | sha256sum | cut -c1-16)
+pkg=$( (cat setup.py setup.cfg package.xml scripts/setup.sh; ls config config/scenarios launch 2>/dev/null) | sha256sum | cut -c1-16)
 if ! fresh pkg "$pkg" || [ ! -e install/lib/artplan_ros/planner ]; then
   log "building artplan_ros"
   "${COLCON[@]}" --paths . --symlink-install --event-handlers console_cohesion- summary- \

@@ -1,9 +1,11 @@
 """bringup: start the artplan graph as separate processes and supervise them.
 
-ros2 launch is not installable here, so this small supervisor plays its part:
-it starts world, vision, planner and recognizer (and the recorder with
-`--record`) as separate processes, each with the parameter file(s), the
-namespace and the domain id; forwards SIGINT/SIGTERM to them; stops every
+ros2 launch is not installable here, so this small supervisor plays its part.
+It reads the same launch file (launch/artplan.launch.yaml, through
+artplan_ros.launch_file) and starts its nodes world, vision, planner and
+recognizer (and the recorder with `--record`) as separate processes, each with
+the launch file's parameters and remaps, then bringup's own parameter files,
+the namespace and the domain id; forwards SIGINT/SIGTERM to them; stops every
 child (SIGTERM, then SIGKILL after `--stop-timeout`); and exits 0. A child that
 dies is reported by name with its exit code (exit 1, or 2 when a child refused
 its parameters); a child named in `--respawn` is started again instead. When
@@ -11,7 +13,8 @@ the planner has finished its scenario file (it exits 0) the graph is done: the
 others are stopped (the recorder last, so the bag holds everything) and
 bringup exits 0.
 
-    bringup [--params-file F] [--namespace /robot1] [--domain-id 7] [--record]
+    bringup [--launch-file F] [NAME:=VALUE ...]   # launch arguments, as for ros2 launch
+            [--params-file F] [--namespace /robot1] [--domain-id 7] [--record]
             [--run-name NAME] [--bag-dir bags] [--log-dir DIR] [-p name:=value ...]
             [--ros-args ...]   # passed on to every child
 """
@@ -27,19 +30,12 @@ import sys
 import time
 from pathlib import Path
 
+from artplan_ros.launch_file import LaunchFileError, default_launch_file, read_launch, write_values_file
+
+#: the nodes bringup starts unless --nodes says otherwise (the recorder: with --record)
 GRAPH = ("recognizer", "world", "vision", "planner")
-ALL_NODES = GRAPH + ("recorder",)
+PACKAGE = "artplan_ros"
 _PR_SET_PDEATHSIG = 1
-
-
-def default_params_file() -> Path | None:
-    """config/artplan.yaml: installed share/artplan_ros/config or the source tree's config/."""
-    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
-        cand = Path(prefix) / "share" / "artplan_ros" / "config" / "artplan.yaml"
-        if prefix and cand.is_file():
-            return cand
-    cand = Path(__file__).resolve().parents[2] / "config" / "artplan.yaml"
-    return cand if cand.is_file() else None
 
 
 def _child_setup() -> None:  # runs in the child before exec
@@ -85,14 +81,20 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
         i = argv.index("--ros-args")
         argv, ros_args = argv[:i], argv[i + 1:]
     ap = argparse.ArgumentParser(prog="bringup", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--params-file", action="append", default=None,
-                    help="parameter YAML for every node (repeatable; default config/artplan.yaml)")
-    ap.add_argument("--namespace", default="", help="namespace of the whole graph, e.g. /robot1")
+    ap.add_argument("launch_args", nargs="*", metavar="NAME:=VALUE",
+                    help="launch arguments of the launch file (as for ros2 launch)")
+    ap.add_argument("--launch-file", default=None,
+                    help="ROS 2 YAML launch file (default share/artplan_ros/launch/artplan.launch.yaml)")
+    ap.add_argument("--params-file", action="append", default=[],
+                    help="parameter YAML for every node, after the launch file's (repeatable)")
+    ap.add_argument("--namespace", default="", help="namespace of the whole graph, e.g. /robot1 "
+                    "(the launch argument `namespace`)")
     ap.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID of the graph (0..232)")
     ap.add_argument("--record", action="store_true", help="also start the recorder")
     ap.add_argument("--run-name", default="", help="recorder bag folder name")
     ap.add_argument("--bag-dir", default="", help="recorder bag parent folder")
-    ap.add_argument("--nodes", default=",".join(GRAPH), help="comma-separated nodes to start")
+    ap.add_argument("--nodes", default=",".join(GRAPH),
+                    help="comma-separated nodes of the launch file to start (node `name`s)")
     ap.add_argument("--log-dir", default="", help="write each child's output to <dir>/<name>.log")
     ap.add_argument("--respawn", default="", help="comma-separated nodes to restart if they die")
     ap.add_argument("--stop-timeout", type=float, default=5.0, help="seconds before SIGKILL on stop")
@@ -123,19 +125,26 @@ def write_overrides(per_node: dict[str, dict]) -> Path:
     A plain `-p` would lose to the `/**/<node>:` keys of the parameter file (rcl
     prefers the node-specific entry), so the overrides are node-specific too.
     """
-    import tempfile
-
     import yaml
 
     doc = {f"/**/{n}": {"ros__parameters": dict(v)} for n, v in per_node.items() if v}
-    fd, path = tempfile.mkstemp(prefix="artplan-bringup-", suffix=".yaml")
-    with os.fdopen(fd, "w") as fh:
+    path = _temp_file("overrides")
+    with open(path, "w", encoding="utf-8") as fh:
         yaml.dump(doc, fh, Dumper=_no_aliases_dumper())
-    _TEMP_FILES.append(Path(path))
-    return Path(path)
+    return path
 
 
 _TEMP_FILES: list[Path] = []
+
+
+def _temp_file(what: str) -> Path:
+    """A temporary .yaml file, removed when bringup ends."""
+    import tempfile
+
+    fd, path = tempfile.mkstemp(prefix=f"artplan-bringup-{what}-", suffix=".yaml")
+    os.close(fd)
+    _TEMP_FILES.append(Path(path))
+    return Path(path)
 
 
 def _no_aliases_dumper():
@@ -147,6 +156,19 @@ def _no_aliases_dumper():
     return NoAliases
 
 
+def launch_arguments(args) -> dict[str, str]:
+    """The NAME:=VALUE launch arguments, with --namespace as the argument `namespace`."""
+    values = {}
+    for item in args.launch_args:
+        if ":=" not in item:
+            raise SystemExit(f"bringup: error: launch argument {item!r} is not NAME:=VALUE")
+        k, v = item.split(":=", 1)
+        values[k.strip()] = v
+    if args.namespace:
+        values["namespace"] = args.namespace
+    return values
+
+
 def build_children(args, ros_args: list[str]) -> list[Child]:
     env = dict(os.environ)
     if args.domain_id is not None:
@@ -154,19 +176,32 @@ def build_children(args, ros_args: list[str]) -> list[Child]:
             raise SystemExit(f"bringup: error: --domain-id {args.domain_id} is out of range 0..232")
         env["ROS_DOMAIN_ID"] = str(args.domain_id)
     files = args.params_file
-    if files is None:
-        default = default_params_file()
-        files = [str(default)] if default else []
     for f in files:
         if not Path(f).is_file():
             raise SystemExit(f"bringup: error: parameter file {f} does not exist")
+    try:
+        launch_path = Path(args.launch_file) if args.launch_file else default_launch_file()
+        specs = {s.name: s for s in read_launch(launch_path, launch_arguments(args))}
+    except LaunchFileError as exc:
+        raise SystemExit(f"bringup: error: {exc}") from None
+    for spec in specs.values():
+        if spec.pkg != PACKAGE:
+            raise SystemExit(f"bringup: error: {launch_path}: node '{spec.name}' is from package "
+                             f"'{spec.pkg}'; bringup starts {PACKAGE} executables only")
+        for p in spec.params:
+            if isinstance(p, Path) and not p.is_file():
+                raise SystemExit(f"bringup: error: {launch_path}: parameter file {p} of node "
+                                 f"'{spec.name}' does not exist")
     names = [n.strip() for n in args.nodes.split(",") if n.strip()]
-    unknown = [n for n in names if n not in ALL_NODES]
+    unknown = [n for n in names if n not in specs]
     if unknown:
-        raise SystemExit(f"bringup: error: unknown node(s) {unknown}; known: {list(ALL_NODES)}")
+        raise SystemExit(f"bringup: error: unknown node(s) {unknown}; the launch file has {list(specs)}")
     if args.record and "recorder" not in names:
-        names.insert(0, "recorder")
-    names.sort(key=lambda n: (n != "recorder",))    # recorder first
+        if "recorder" not in specs:
+            raise SystemExit(f"bringup: error: --record, but {launch_path} has no node 'recorder'")
+        names.append("recorder")
+    order = list(specs)
+    names.sort(key=order.index)                     # the launch file's order (recorder first)
     log_dir = Path(args.log_dir) if args.log_dir else None
     if log_dir is not None:
         log_dir.mkdir(parents=True, exist_ok=True)
@@ -182,10 +217,9 @@ def build_children(args, ros_args: list[str]) -> list[Child]:
     overrides = write_overrides(per_node) if any(per_node.values()) else None
     children = []
     for name in names:
-        argv = [sys.executable, "-m", f"artplan_ros.nodes.{name}", "--ros-args"]
-        if args.namespace:
-            ns = args.namespace if args.namespace.startswith("/") else "/" + args.namespace
-            argv += ["-r", f"__ns:={ns}"]
+        spec = specs[name]
+        values = write_values_file(spec, _temp_file(f"{name}-launch-params"))
+        argv = [sys.executable, "-m", f"{PACKAGE}.nodes.{spec.exec}", "--ros-args", *spec.ros_args(values)]
         for f in files:
             argv += ["--params-file", str(f)]
         if overrides is not None:
