@@ -57,3 +57,169 @@ def test_interface_package_is_indexed():
             if Path(p, "share/ament_index/resource_index/packages/artplan_msgs").is_file()]
     assert hits, "artplan_msgs is not in the ament index of any prefix"
     assert Path(hits[0], "share/artplan_msgs/msg/SensorFlags.msg").is_file()
+
+
+# ---------------------------------------------------------------------------
+# Layering: nothing imports upward (issue 17)
+
+import ast  # noqa: E402
+import sys  # noqa: E402
+import xml.etree.ElementTree as ET  # noqa: E402
+
+PACKAGE_DIR = REPO / "artplan_ros"
+#: modules below the node layer: they must not import artplan_ros.nodes (or a node module)
+LOWER = sorted(PACKAGE_DIR.glob("core/*.py")) + [
+    PACKAGE_DIR / n for n in ("convert.py", "results.py", "experiment.py", "errors.py", "share.py",
+                              "launch_file.py")]
+ROS_MODULES = ("rclpy", "rcl_interfaces", "std_msgs", "nav_msgs", "geometry_msgs", "artplan_msgs",
+               "builtin_interfaces", "ament_index_python")
+
+
+def imported_modules(path: Path, root: Path = REPO) -> list[tuple[int, str]]:
+    """(line, absolute module name) of every import in `path` (under `root`), function-level ones included."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    package = ".".join(path.relative_to(root).with_suffix("").parts[:-1])
+    out = []
+    for n in ast.walk(tree):
+        if isinstance(n, ast.Import):
+            out += [(n.lineno, a.name) for a in n.names]
+        elif isinstance(n, ast.ImportFrom):
+            if n.level:
+                base = package.split(".")[: len(package.split(".")) - n.level + 1]
+                mod = ".".join(base + ([n.module] if n.module else []))
+            else:
+                mod = n.module
+            out += [(n.lineno, mod)] + [(n.lineno, f"{mod}.{a.name}") for a in n.names]
+    return out
+
+
+def upward_imports(files, root: Path = REPO) -> list[str]:
+    bad = []
+    for f in files:
+        rel = f.relative_to(root)
+        for line, mod in imported_modules(f, root):
+            if mod == "artplan_ros.nodes" or mod.startswith("artplan_ros.nodes."):
+                bad.append(f"{rel}:{line}: imports {mod}")
+            if rel.parts[:2] == ("artplan_ros", "core") or f.name == "errors.py":
+                if mod.split(".")[0] in ROS_MODULES:
+                    bad.append(f"{rel}:{line}: ROS-free module imports {mod}")
+    return bad
+
+
+def test_no_module_below_the_nodes_imports_upward():
+    assert len(LOWER) > 15, LOWER
+    bad = upward_imports(LOWER)
+    assert not bad, "\n".join(bad)
+
+
+def test_the_upward_import_check_catches_one(tmp_path):
+    planted = tmp_path / "artplan_ros" / "core" / "planted.py"
+    planted.parent.mkdir(parents=True)
+    planted.write_text("def f():\n    from ..nodes.common import BadInput\n    import rclpy\n")
+    bad = upward_imports([planted], root=tmp_path)
+    assert bad == ["artplan_ros/core/planted.py:2: imports artplan_ros.nodes.common",
+                   "artplan_ros/core/planted.py:2: imports artplan_ros.nodes.common.BadInput",
+                   "artplan_ros/core/planted.py:3: ROS-free module imports rclpy"], bad
+
+
+def test_share_folders_come_from_the_ament_index():
+    """No hand-written AMENT_PREFIX_PATH loop is left in the package (ament_index_python does it)."""
+    hits = [str(p.relative_to(REPO)) for p in PACKAGE_DIR.rglob("*.py")
+            if "AMENT_PREFIX_PATH" in p.read_text(encoding="utf-8")]
+    assert not hits, hits
+
+
+# ---------------------------------------------------------------------------
+# Dependencies declared where ROS users look (issue 17)
+
+#: third-party Python modules -> rosdep key (ROS packages: the module name is the key)
+ROSDEP = {"numpy": "python3-numpy", "scipy": "python3-scipy", "numba": "python3-numba",
+          "yaml": "python3-yaml", "matplotlib": "python3-matplotlib", "tqdm": "python3-tqdm",
+          "sklearn": "python3-sklearn", "rosbags": "python3-rosbags-pip", "pytest": "python3-pytest",
+          "hypothesis": "python3-hypothesis", "PIL": "python3-pil", "mcap": "python3-mcap-pip",
+          "mcap_ros2": "python3-mcap-ros2-support-pip", "artlib": "python3-artlib-pip"}
+#: built by scripts/setup.sh from msg_defs/ (not on PyPI); colcon builds it from the workspace
+BUILT_HERE = {"artplan_msgs"}
+#: the test suite's own helper modules
+TEST_HELPERS = {"conftest", "ros_helpers", "rel_helpers", "knowledge_helpers", "bench"}
+
+
+def third_party_imports(files) -> dict[str, str]:
+    """Top-level module -> first file:line importing it, for modules outside the stdlib and the package."""
+    out: dict[str, str] = {}
+    for f in files:
+        for line, mod in imported_modules(f):
+            top = mod.split(".")[0]
+            if top in sys.stdlib_module_names or top in ("artplan_ros", "__future__") or top in TEST_HELPERS:
+                continue
+            if top.startswith("test_"):
+                continue
+            out.setdefault(top, f"{f.relative_to(REPO)}:{line}")
+    return out
+
+
+def requirement_names() -> set[str]:
+    names = set()
+    for line in (REPO / "requirements.in").read_text().splitlines():
+        line = line.split("#", 1)[0].strip()
+        if line:
+            names.add(line.split("[")[0].split("=")[0].split("<")[0].split(">")[0].strip().lower()
+                      .replace("_", "-"))
+    return names
+
+
+def package_xml_keys() -> dict[str, set[str]]:
+    root = ET.parse(REPO / "package.xml").getroot()
+    keys: dict[str, set[str]] = {"exec": set(), "test": set()}
+    for el in root:
+        if el.tag in ("exec_depend", "depend", "run_depend"):
+            keys["exec"].add(el.text.strip())
+        elif el.tag == "test_depend":
+            keys["test"].add(el.text.strip())
+    return keys
+
+
+def undeclared(imports: dict[str, str], xml_keys: set[str], reqs: set[str]) -> list[str]:
+    from importlib.metadata import packages_distributions
+
+    dists = packages_distributions()
+    bad = []
+    for mod, where in sorted(imports.items()):
+        key = mod if mod in ROS_MODULES else ROSDEP.get(mod)
+        if key is None:
+            bad.append(f"{mod} ({where}): no rosdep key known; add it to package.xml and ROSDEP here")
+            continue
+        if key not in xml_keys:
+            bad.append(f"{mod} ({where}): package.xml lacks <{'exec' if xml_keys else 'test'}_depend>{key}")
+        if mod in BUILT_HERE:
+            continue
+        wanted = ({f"ros-jazzy-{mod.replace('_', '-')}"} if mod in ROS_MODULES
+                  else {d.lower().replace("_", "-") for d in dists.get(mod, [mod])})
+        if not wanted & reqs:
+            bad.append(f"{mod} ({where}): requirements.in names none of {sorted(wanted)}")
+    return bad
+
+
+def test_every_run_time_import_is_declared():
+    """artplan_ros/ imports -> requirements.in (directly) and package.xml <exec_depend> with its rosdep key."""
+    imports = third_party_imports(PACKAGE_DIR.rglob("*.py"))
+    assert {"rclpy", "numpy", "numba", "yaml"} <= set(imports), imports     # the walk saw the package
+    bad = undeclared(imports, package_xml_keys()["exec"], requirement_names())
+    assert not bad, "\n".join(bad)
+
+
+def test_every_test_import_is_declared():
+    """test/ imports that the package itself does not need -> package.xml <test_depend> and requirements.in."""
+    keys = package_xml_keys()
+    imports = third_party_imports(REPO.joinpath("test").rglob("*.py"))
+    assert {"pytest", "hypothesis", "artlib"} <= set(imports), imports
+    bad = undeclared(imports, keys["exec"] | keys["test"], requirement_names())
+    assert not bad, "\n".join(bad)
+
+
+def test_the_declaration_check_catches_an_undeclared_import():
+    imports = {"numba": "x.py:1", "rclpy": "x.py:2", "requests": "x.py:3"}
+    bad = undeclared(imports, {"rclpy"}, {"ros-jazzy-rclpy"})
+    assert bad == ["numba (x.py:1): package.xml lacks <exec_depend>python3-numba",
+                   "numba (x.py:1): requirements.in names none of ['numba']",
+                   "requests (x.py:3): no rosdep key known; add it to package.xml and ROSDEP here"], bad

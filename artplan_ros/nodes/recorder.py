@@ -47,7 +47,7 @@ def msg_dir() -> Path:
     if found is not None:
         return found
     raise FileNotFoundError("artplan_msgs .msg files not found (neither share/artplan_msgs/msg "
-                            "on AMENT_PREFIX_PATH nor msg_defs/msg in the source tree)")
+                            "in the ament index nor msg_defs/msg in the source tree)")
 
 
 def make_typestore():
