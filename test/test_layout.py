@@ -69,8 +69,8 @@ import xml.etree.ElementTree as ET  # noqa: E402
 PACKAGE_DIR = REPO / "artplan_ros"
 #: modules below the node layer: they must not import artplan_ros.nodes (or a node module)
 LOWER = sorted(PACKAGE_DIR.glob("core/*.py")) + [
-    PACKAGE_DIR / n for n in ("convert.py", "results.py", "experiment.py", "errors.py", "share.py",
-                              "launch_file.py")]
+    PACKAGE_DIR / n for n in ("convert.py", "results.py", "experiment.py", "graph.py", "fleet.py",
+                              "errors.py", "share.py", "launch_file.py")]
 ROS_MODULES = ("rclpy", "rcl_interfaces", "std_msgs", "nav_msgs", "geometry_msgs", "artplan_msgs",
                "builtin_interfaces", "ament_index_python")
 

@@ -292,6 +292,20 @@ def test_two_namespaced_graphs_on_one_domain_do_not_cross_talk(tmp_path, ros_env
             assert "dropped" not in log, log
 
 
+def _children(pid: int) -> list[int]:
+    """The pids of the live child processes of `pid` (from /proc)."""
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                stat = (d / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(d.name))
+    return out
+
+
 def _wait_nodes(ros: RosClient, names: set[str], timeout: float) -> bool:
     return ros.spin_until(lambda: names <= ros.node_names(), timeout)
 
@@ -328,10 +342,14 @@ def test_bringup_forwards_signals_and_exits_0(procs, ros, tmp_path, sig):
                                 str(tmp_path / "logs"), "--params-file", str(PARAMS_FILE), "-p",
                                 f"scenario_file:={SMOKE}", "-p", "exit_when_done:=false"])
     assert _wait_nodes(ros, {"world", "vision", "planner", "recognizer"}, 90), b.output()
+    children = _children(b.pid)
+    assert len(children) == 4, children
     time.sleep(1.0)
     b.signal(sig)
     assert b.wait(30) == 0, b.output()
-    assert ros.spin_until(lambda: not ({"world", "vision", "planner", "recognizer"} & ros.node_names()), 20)
+    # the node processes are gone (bringup reaped them): checked on the processes, not through
+    # DDS discovery, whose view of a vanished participant lags on a loaded machine
+    assert not [pid for pid in children if Path(f"/proc/{pid}").exists()], children
     for name in ("world", "vision", "planner", "recognizer"):
         assert "Traceback" not in (tmp_path / "logs" / f"{name}.log").read_text()
 
