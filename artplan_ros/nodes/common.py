@@ -369,6 +369,11 @@ def stop_on_signals() -> threading.Event:
     lasts at most SPIN_PERIOD, so the flag is seen within that. A signal that
     came while the program was still importing (nodes/_signals.py) counts too.
     `kill -USR1 <pid>` dumps every thread's stack (faulthandler).
+
+    The node mains end with `gc.freeze()` after rclpy.try_shutdown: the
+    interpreter's exit then skips the garbage collector's final passes over
+    numba's and rclpy's object graphs (0.4-1.4 s here), so a node exits well
+    within a second of the signal without leaving Python by os._exit.
     """
     stop = threading.Event()
 

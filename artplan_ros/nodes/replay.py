@@ -21,6 +21,7 @@ if __name__ == "__main__":
     install_early()     # before the slow imports: a signal now still gives exit 0
 
 import argparse
+import gc
 import sys
 import time
 from pathlib import Path
@@ -172,6 +173,7 @@ def main(args: list[str] | None = None) -> int:
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
+        gc.freeze()          # exit without the collector's last passes (common.stop_on_signals)
     return node.exit_code
 
 

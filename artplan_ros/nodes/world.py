@@ -19,6 +19,7 @@ from artplan_ros.nodes._signals import install_early
 if __name__ == "__main__":
     install_early()     # before the slow imports: a signal now still gives exit 0
 
+import gc
 import sys
 
 import rclpy
@@ -185,6 +186,7 @@ def main(args: list[str] | None = None) -> int:
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
+        gc.freeze()          # exit without the collector's last passes (common.stop_on_signals)
     return node.exit_code
 
 
