@@ -2,15 +2,15 @@
 
 A node program imports rclpy and the message packages (about a second). A
 signal in that window would kill it with the default action (exit 130/143);
-installing these handlers first records the signal instead, and `run_node`
-then exits 0 at once. Only tiny standard-library imports here.
+installing these handlers first records the signal instead, and
+`common.stop_on_signals` then sets the stop flag at once (the node exits 0). Only tiny standard-library imports here.
 """
 
 from __future__ import annotations
 
 import signal
 
-#: signals received before run_node took over
+#: signals received before common.stop_on_signals took over
 PENDING: list[int] = []
 
 
@@ -19,6 +19,6 @@ def _record(signum, _frame) -> None:
 
 
 def install_early() -> None:
-    """Record SIGINT/SIGTERM from now on (run_node replaces these handlers)."""
+    """Record SIGINT/SIGTERM from now on (common.stop_on_signals replaces these handlers)."""
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _record)

@@ -293,7 +293,7 @@ def stop_all(children: list[Child], timeout: float, sig: int) -> bool:
             except subprocess.TimeoutExpired:
                 print(f"[bringup] node '{c.name}' did not stop within {timeout:.1f} s; killing it "
                       "(its thread stacks are in its output)", file=sys.stderr, flush=True)
-                c.proc.send_signal(signal.SIGUSR1)      # faulthandler (run_node): where it hangs
+                c.proc.send_signal(signal.SIGUSR1)      # faulthandler: where it hangs
                 try:
                     c.proc.wait(0.5)
                 except subprocess.TimeoutExpired:
