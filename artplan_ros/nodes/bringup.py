@@ -102,7 +102,7 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
                     help="do not stop the graph when the planner has finished its scenario file")
     ap.add_argument("-p", "--param", action="append", default=[], metavar="NAME:=VALUE",
                     help="parameter override for every node")
-    args = ap.parse_args(argv)
+    args = ap.parse_intermixed_args(argv)      # launch arguments may stand between options
     return args, ros_args
 
 
