@@ -1,15 +1,16 @@
 """The `artplan` command line (also `python -m artplan_ros`).
 
     artplan run --scenarios FILE [--engine graph|inprocess] [--seed N] [--knowledge FILE]
-                [--out DIR] [--bag]
+                [--out DIR] [--bag] [--namespace NS] [--strict]
     artplan experiment [--engine graph|inprocess] [--seed N | --seeds A-B|A,B,..]
-                [--test FILE]... [--random-sets K] [--out DIR]
+                [--test FILE]... [--random-sets K] [--out DIR] [--strict]
     artplan cluster GRIDS.npz --mode shadowed|fuzzy|art1 [--rho R] [--beta B] [--alpha A]
                 [--cmax C] [--json]
 
 Errors in arguments or input files exit with status 2 and one line naming the
-file and the problem; any other failure exits 1 with one line (set
-ARTPLAN_DEBUG=1 for the traceback).
+file and the problem; a run whose knowledge could not be saved, or whose
+knowledge file is in use by another run, exits 1 with `artplan run: error: ...`;
+any other failure exits 1 with one line (set ARTPLAN_DEBUG=1 for the traceback).
 """
 
 from __future__ import annotations
@@ -124,6 +125,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="knowledge file: loaded at start if it exists, saved at the end")
     r.add_argument("--out", metavar="DIR", help="output directory (default out/run-<time>)")
     r.add_argument("--bag", action="store_true", help="record a bag of the graph run under bags/<DIR name>/run/")
+    r.add_argument("--namespace", metavar="NS",
+                   help="namespace of the graph's nodes (default /artplan/<run id>: a run of its own)")
+    r.add_argument("--strict", action="store_true",
+                   help="a parameter name no node declares is an error, not a warning (graph)")
     r.set_defaults(func=cmd_run)
 
     e = sub.add_parser("experiment", help="the paper's section 4 on the embedded default sets")
@@ -142,6 +147,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also test on K random sets generated from the generator seeds "
                         "1000..1000+K-1 (written to DIR/scenarios/random-s<seed>.yaml)")
     e.add_argument("--out", metavar="DIR", help="output directory (default out/experiment-<time>)")
+    e.add_argument("--strict", action="store_true",
+                   help="a parameter name no node declares is an error, not a warning (graph)")
     e.set_defaults(func=cmd_experiment)
 
     c = sub.add_parser("cluster", help="cluster the array 'grids' (P x n x m, 0/1) of an .npz")
@@ -197,9 +204,14 @@ def _progress_factory(enabled: bool = True):
     return factory
 
 
-def _engine(name: str):
+def _engine(name: str, args=None):
     from .experiment import make_engine
-    return make_engine(name)
+    if name != "graph" or args is None:
+        return make_engine(name)
+    kw = {"strict": bool(getattr(args, "strict", False))}
+    if getattr(args, "namespace", None):
+        kw["namespace"] = args.namespace
+    return make_engine(name, **kw)
 
 
 def _print_paths(files: dict) -> None:
@@ -213,7 +225,7 @@ def _print_paths(files: dict) -> None:
 
 
 def cmd_run(args) -> int:
-    from .core.persistence import load_knowledge
+    from .core.persistence import check_not_locked, load_knowledge
     from .experiment import read_scenarios, run_file
     from .results import summarize, write_results
 
@@ -225,10 +237,11 @@ def cmd_run(args) -> int:
             load_knowledge(knowledge)                   # refuse a bad file before running
         elif not knowledge.parent.is_dir():
             raise CliError(f"{knowledge}: the knowledge file's directory does not exist")
+        check_not_locked(knowledge)                     # one writer at a time: refuse before any process
     if args.bag and args.engine != "graph":
         raise CliError("--bag records the graph run: it needs --engine graph")
     out = _out_dir(args.out, "run")
-    output = run_file(scenarios_file, _engine(args.engine), seed=args.seed, out_dir=out,
+    output = run_file(scenarios_file, _engine(args.engine, args), seed=args.seed, out_dir=out,
                       knowledge=knowledge, bag=args.bag, progress_factory=_progress_factory())
     summary = summarize(output.episodes, command="run", engine=args.engine, seed=args.seed,
                         scenarios=str(scenarios_file), wall_time_s=round(output.wall_time_s, 3))
@@ -273,7 +286,7 @@ def cmd_experiment(args) -> int:
     out = _out_dir(args.out, "experiment")
     tests = choose_test_sets(args.test, args.random_sets, out, data_dir)
     if args.seeds is None:
-        output = run_experiment(_engine(args.engine), seed=args.seed, out_dir=out,
+        output = run_experiment(_engine(args.engine, args), seed=args.seed, out_dir=out,
                                 data_dir=data_dir, tests=tests,
                                 progress_factory=_progress_factory())
         summary, figures = _write_seed_outputs(out, output, args.engine, args.seed, data_dir, tests)
@@ -310,7 +323,7 @@ def _experiment_over_seeds(args, out: Path, data_dir: Path, tests: list):
         per_seed.append(_write_seed_outputs(output.out_dir, output, args.engine, seed, data_dir,
                                             tests, figures=False)[0])
 
-    runs = run_experiments(_engine(args.engine), args.seeds, out_dir=out, data_dir=data_dir,
+    runs = run_experiments(_engine(args.engine, args), args.seeds, out_dir=out, data_dir=data_dir,
                            tests=tests, progress_factory=_progress_factory(), on_seed=on_seed)
     summary = summarize_seeds(per_seed, command="experiment", engine=args.engine,
                               data=str(data_dir),
@@ -416,7 +429,7 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:       # argparse: --help (0) or a usage error (2)
         return int(exc.code or 0)
-    from .core.persistence import KnowledgeFileError
+    from .core.persistence import KnowledgeFileError, KnowledgeInUse, KnowledgeNotSaved
     from .core.scenarios import ScenarioError
     from .experiment import ExperimentError
     from .results import ResultsError
@@ -426,6 +439,9 @@ def main(argv: list[str] | None = None) -> int:
     except (CliError, ScenarioError, KnowledgeFileError, ExperimentError, ResultsError) as exc:
         print(f"artplan {args.command}: error: {one_line(exc)}", file=sys.stderr)
         return EXIT_USAGE
+    except (KnowledgeNotSaved, KnowledgeInUse) as exc:     # the run failed: nothing learned is lost silently
+        print(f"artplan {args.command}: error: {one_line(exc)}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print(f"artplan {args.command}: interrupted", file=sys.stderr)
         return 130

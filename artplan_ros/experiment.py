@@ -179,19 +179,28 @@ class InprocessEngine:
                   run_name: str | None = None) -> list[EpisodeResult]:
         from .core.engine import run_scenarios
         from .core.experience import Experience
-        from .core.persistence import load_knowledge, save_knowledge
+        from .core.persistence import load_knowledge
         from .core.planner import Planner
         from .core.vision import VisionSensor
 
+        from .core.persistence import FALLBACK_NAME, KnowledgeLock, KnowledgeNotSaved, save_with_fallback
+
         p = self.params
-        experience = (load_knowledge(knowledge_in) if knowledge_in is not None
-                      else Experience(**p.get("recognizer", {})))
-        planner = Planner(seed=seed, **p.get("planner", {}))
-        vision = VisionSensor(**p.get("vision", {}))
-        results = run_scenarios(scenarios, planner, experience, vision, phase=phase,
-                                start_index=0, progress=progress)
-        if knowledge_out is not None:
-            save_knowledge(knowledge_out, experience)
+        lock = KnowledgeLock(knowledge_out).acquire() if knowledge_out is not None else None
+        try:
+            experience = (load_knowledge(knowledge_in) if knowledge_in is not None
+                          else Experience(**p.get("recognizer", {})))
+            planner = Planner(seed=seed, **p.get("planner", {}))
+            vision = VisionSensor(**p.get("vision", {}))
+            results = run_scenarios(scenarios, planner, experience, vision, phase=phase,
+                                    start_index=0, progress=progress)
+            if knowledge_out is not None:
+                why = save_with_fallback(knowledge_out, experience, Path(out_dir) / FALLBACK_NAME)
+                if why is not None:
+                    raise KnowledgeNotSaved(f"knowledge not saved: {why}")
+        finally:
+            if lock is not None:
+                lock.release()
         return results
 
 

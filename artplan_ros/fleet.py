@@ -23,6 +23,10 @@ forwards and counts: robots run concurrently, the recognizer still serialises,
 but which robot's request comes first depends on timing, so the results are
 not reproducible (each robot's own episodes stay valid).
 
+Like a single graph run, a fleet run is isolated (docs/architecture.md, "Runs"):
+everything lives under `/artplan/<run id>/` (`.../robotN`, `.../fleet`) and every
+node gets the run id, so two fleets on one domain cannot mix.
+
 The scenario set is dealt out round-robin: robot i gets scenarios i, i+K,
 i+2K, ... of the file, so under `turns` the experience sees the views in file
 order whatever K is.
@@ -155,7 +159,7 @@ class Sequencer:
     """
 
     def __init__(self, robots: Sequence[str], counts: Sequence[int], schedule: str,
-                 domain_id: int, forward_timeout: float = 120.0):
+                 domain_id: int, forward_timeout: float = 120.0, namespace: str = FLEET_NS):
         import rclpy
         from artplan_msgs.srv import Classify, CommitEpisode
         from rclpy.callback_groups import ReentrantCallbackGroup
@@ -173,8 +177,8 @@ class Sequencer:
         self.busy: list[float] = []                           # recognizer round trips, s
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=int(domain_id))
-        self.node = rclpy.create_node(SEQUENCER, namespace=FLEET_NS, context=self.context)
-        self.client_node = rclpy.create_node(SEQUENCER + "_client", namespace=FLEET_NS,
+        self.node = rclpy.create_node(SEQUENCER, namespace=namespace, context=self.context)
+        self.client_node = rclpy.create_node(SEQUENCER + "_client", namespace=namespace,
                                              context=self.context)
         group = ReentrantCallbackGroup()
         self.node.create_service(Classify, "~/classify", self._on_classify, callback_group=group)
@@ -331,7 +335,8 @@ def run_fleet(scenarios_file, robots: int, *, seed: int, out_dir, schedule: str 
     `params`: per node extra parameters ({'planner': {...}, 'recognizer': {...}, ...}),
     on top of config/artplan.yaml. Raises FleetError naming the failing robot.
     """
-    from artplan_ros.graph import result_from_dict, write_params_file
+    from artplan_ros.core.persistence import FALLBACK_NAME
+    from artplan_ros.graph import new_run_id, result_from_dict, run_namespace, write_params_file
     from artplan_ros.nodes.bringup import default_params_file
 
     run_env = dict(os.environ if env is None else env)
@@ -351,9 +356,13 @@ def run_fleet(scenarios_file, robots: int, *, seed: int, out_dir, schedule: str 
     if base is not None:
         bringup += ["--params-file", str(base)]
 
-    rec = dict(extra.get("recognizer", {}))
+    run_id = new_run_id()
+    base_ns = run_namespace(run_id)
+    fleet_ns = base_ns + FLEET_NS
+    rec = {**extra.get("recognizer", {}), "run_id": run_id}
     if knowledge is not None:
         rec["knowledge_file"] = str(Path(knowledge).resolve())
+        rec["knowledge_fallback"] = str(out.resolve() / FALLBACK_NAME)
     rec_params = write_params_file(out / "recognizer-params.yaml", {}, {"recognizer": rec})
     procs: dict[str, subprocess.Popen] = {}
     results_files = {}
@@ -365,10 +374,10 @@ def run_fleet(scenarios_file, robots: int, *, seed: int, out_dir, schedule: str 
                                            stdin=subprocess.DEVNULL, start_new_session=True)
 
     t0 = time.monotonic()
-    seq = Sequencer(names, [len(s) for s in shares], schedule, domain_id)
-    target = f"{FLEET_NS}/{SEQUENCER}/"            # free: the sequencer forwards without waiting
+    seq = Sequencer(names, [len(s) for s in shares], schedule, domain_id, namespace=fleet_ns)
+    target = f"{fleet_ns}/{SEQUENCER}/"            # free: the sequencer forwards without waiting
     try:
-        start("recognizer", bringup + ["--params-file", str(rec_params), "--namespace", FLEET_NS,
+        start("recognizer", bringup + ["--params-file", str(rec_params), "--namespace", fleet_ns,
                                        "--nodes", "recognizer", "--log-dir", str(logs / "recognizer")])
         for i, (name, share) in enumerate(zip(names, shares)):
             tag = name.strip("/")
@@ -378,15 +387,16 @@ def run_fleet(scenarios_file, robots: int, *, seed: int, out_dir, schedule: str 
             results_files[name].unlink(missing_ok=True)
             planner = {"service_timeout": 30.0, "max_retries": 100, **extra.get("planner", {}),
                        "seed": robot_seed(seed, i), "phase": phase, "start_index": 0,
-                       "results_file": str(results_files[name].resolve())}
-            per_node = {**{k: v for k, v in extra.items() if k in ("world", "vision")},
-                        "planner": planner}
-            per_node["world"] = {**per_node.get("world", {}), "scenario_file": str(sfile.resolve())}
+                       "results_file": str(results_files[name].resolve()), "run_id": run_id, "robot": name}
+            per_node = {k: {**extra.get(k, {}), "run_id": run_id} for k in ("world", "vision")}
+            per_node["planner"] = planner
+            per_node["world"]["scenario_file"] = str(sfile.resolve())
             pfile = write_params_file(out / f"{tag}-params.yaml", {}, per_node)
-            start(tag, bringup + ["--params-file", str(pfile), "--namespace", name,
+            start(tag, bringup + ["--params-file", str(pfile), "--namespace", base_ns + name,
                                   "--nodes", "world,vision,planner", "--log-dir", str(logs / tag),
                                   "--ros-args", "-r", f"classify:={target}classify",
-                                  "-r", f"commit_episode:={target}commit_episode"])
+                                  "-r", f"commit_episode:={target}commit_episode",
+                                  "-r", f"resume:={fleet_ns}/resume"])
         deadline = t0 + timeout
         robots_left = set(names)
         while robots_left:

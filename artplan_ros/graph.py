@@ -7,12 +7,22 @@ file (one JSON line per episode, the full EpisodeResult including `extra`),
 and returns the episodes once the planner has finished the file and bringup has
 stopped every node. Nothing here runs an algorithm: the nodes call the core in
 the order of engine.run_episode, so a seed gives the in-process engine's episodes.
+
+Each run is isolated (docs/architecture.md, "Runs"): it gets a run id, its nodes
+live under `/artplan/<run id>` (unless a namespace is given) and every node gets
+`run_id`, so two runs on one machine and one domain cannot hear each other. A
+run is failed only when data are missing: a node killed at the stop after the
+last episode is a warning; knowledge that was not saved (the file's episode
+count is short) is `KnowledgeNotSaved`, naming the file, the error and the
+fallback `<out>/knowledge.unsaved.json`.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
+import secrets
 import signal
 import subprocess
 import sys
@@ -26,11 +36,24 @@ import yaml
 from artplan_ros.core.types import EpisodeResult
 
 NODE_SECTIONS = ("world", "vision", "planner", "recognizer", "recorder")
+#: the nodes that take the run id
+RUN_NODES = ("world", "vision", "planner", "recognizer")
+#: the parent namespace of every run's nodes: /artplan/<run id>/...
+RUNS_NS = "/artplan"
 _RESULT_FIELDS = {f.name for f in fields(EpisodeResult)} - {"extra"}
 
 
 class GraphError(RuntimeError):
     """The graph run failed; the message names the node and quotes its log."""
+
+
+def new_run_id() -> str:
+    """A run id that is also a valid ROS name token: run_<pid>_<6 hex digits>."""
+    return f"run_{os.getpid()}_{secrets.token_hex(3)}"
+
+
+def run_namespace(run_id: str) -> str:
+    return f"{RUNS_NS}/{run_id}"
 
 
 def result_from_dict(d: dict) -> EpisodeResult:
@@ -88,16 +111,25 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
               namespace: str | None = None, domain_id: int | None = None, timeout: float = 600.0,
               run_name: str | None = None, env: dict | None = None,
               progress: Callable[[EpisodeResult], None] | None = None,
-              params_file=None) -> list[EpisodeResult]:
+              params_file=None, run_id: str | None = None, strict: bool = False) -> list[EpisodeResult]:
     """Run `scenarios_file` over the node graph; the per-episode results in order.
 
     `params`: node parameters, either per node ({'planner': {...}, 'vision': {...},
     'recognizer': {...}}) or flat (given to every node). `knowledge`: the
     recognizer's knowledge file (loaded if it exists, saved after each episode).
     `bag`: also record out_dir/bags/<run_name>/. `timeout` bounds the whole run.
-    Raises GraphError naming the failing node and quoting its log.
+    `namespace`: default `/artplan/<run id>`. `strict`: unknown parameter names are errors.
+    Raises GraphError naming the failing node and quoting its log, KnowledgeNotSaved
+    when the knowledge file does not hold the run's episodes.
     """
-    from artplan_ros.nodes.bringup import default_params_file
+    from artplan_ros.core.persistence import FALLBACK_NAME
+    from artplan_ros.core.scenarios import load_scenarios
+    from artplan_ros.nodes.bringup import EXIT_KILLED_AT_STOP, default_params_file
+    from artplan_ros.nodes.params_file import declared
+
+    run_id = run_id or new_run_id()
+    if not namespace:
+        namespace = run_namespace(run_id)
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -106,15 +138,27 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
     if results_file.exists():
         results_file.unlink()
     common, per_node = split_params(params)
+    known = declared()
     for node in NODE_SECTIONS:         # node-specific keys: they win over the base file's
-        per_node[node] = {**common, **per_node.get(node, {})}
-    common = {}
+        mine = {k: v for k, v in common.items() if k in known.get(node, ())}
+        per_node[node] = {**mine, **per_node.get(node, {})}
+    # a flat key no node declares stays under /** (bringup warns about it, naming the closest name)
+    common = {k: v for k, v in common.items() if not any(k in names for names in known.values())}
+    for node in RUN_NODES:
+        per_node[node]["run_id"] = run_id
     planner = per_node.setdefault("planner", {})
     planner.update(seed=int(seed if seed is not None else -1), phase=phase, start_index=int(start_index),
                    results_file=str(results_file.resolve()))
     per_node.setdefault("world", {})["scenario_file"] = str(Path(scenarios_file).resolve())
+    fallback = out.resolve() / FALLBACK_NAME
+    fallback.unlink(missing_ok=True)
+    knowledge_before = _episodes_in(knowledge)
     if knowledge is not None:
-        per_node.setdefault("recognizer", {})["knowledge_file"] = str(Path(knowledge).resolve())
+        per_node["recognizer"].update(knowledge_file=str(Path(knowledge).resolve()),
+                                      knowledge_fallback=str(fallback))
+    stop_at = int(per_node["planner"].get("stop_index", -1))
+    n_scen = len(load_scenarios(scenarios_file))
+    expected = (min(stop_at, n_scen) if stop_at >= 0 else n_scen) - int(start_index)
     run_params = write_params_file(out / "graph-params.yaml", common, per_node)
 
     base = Path(params_file) if params_file else default_params_file()
@@ -122,8 +166,9 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
     if base is not None:
         cmd += ["--params-file", str(base)]
     cmd += ["--params-file", str(run_params)]
-    if namespace:
-        cmd += ["--namespace", namespace]
+    cmd += ["--namespace", namespace]
+    if strict:
+        cmd += ["--strict"]
     if domain_id is not None:
         cmd += ["--domain-id", str(int(domain_id))]
     if bag:
@@ -136,6 +181,7 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
         proc = subprocess.Popen(cmd, env=run_env, stdout=blog, stderr=subprocess.STDOUT,
                                 stdin=subprocess.DEVNULL, start_new_session=True)
     results: list[EpisodeResult] = []
+    seen: set[int] = set()
     offset = 0
     deadline = time.monotonic() + timeout
 
@@ -150,6 +196,9 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
         for line in chunk[:end].splitlines():
             if line.strip():
                 res = result_from_dict(json.loads(line))
+                if res.index in seen:      # a restarted planner's restored row: one per scenario
+                    continue
+                seen.add(res.index)
                 results.append(res)
                 if progress is not None:
                     progress(res)
@@ -171,11 +220,51 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
             except subprocess.TimeoutExpired:
                 os.killpg(proc.pid, signal.SIGKILL)
                 proc.wait()
-    if proc.returncode != 0:
+    if proc.returncode not in (0, EXIT_KILLED_AT_STOP) or len(results) < expected:
         detail = _tail(logs / "bringup.log")
         for name in ("planner", "world", "vision", "recognizer", "recorder"):
             t = _tail(logs / f"{name}.log", 8)
             if t and ("error" in t.lower() or "traceback" in t.lower()):
                 detail += f"\n--- {name}.log ---\n{t}"
-        raise GraphError(f"graph run failed (bringup exit code {proc.returncode}); logs in {logs}\n{detail}")
+        missing = f", {len(results)} of {expected} episodes" if len(results) < expected else ""
+        raise GraphError(f"graph run failed (bringup exit code {proc.returncode}{missing}); logs in {logs}\n{detail}")
+    if knowledge is not None:
+        _check_saved(Path(knowledge), knowledge_before + len(results), fallback, logs)
+    if proc.returncode == EXIT_KILLED_AT_STOP:
+        hung = re.findall(r"node '(\w+)' did not stop", _tail(logs / "bringup.log", 40))
+        names = ", ".join(f"'{n}'" for n in dict.fromkeys(hung)) or "a node"
+        print(f"artplan: warning: node {names} did not stop after the last episode and was killed; "
+              f"the run's data are complete (logs in {logs})", file=sys.stderr, flush=True)
     return results
+
+
+def _episodes_in(knowledge) -> int:
+    """Episodes counted in the knowledge file (0 if absent or unreadable: the recognizer refuses it)."""
+    from artplan_ros.core.persistence import KnowledgeFileError, load_state
+
+    if knowledge is None or not Path(knowledge).exists():
+        return 0
+    try:
+        return int(load_state(knowledge)["episodes"])
+    except KnowledgeFileError:
+        return 0
+
+
+_THROTTLE_TAIL = re.compile(r" \(\d+ more like it in the last \d+ s\)$")
+
+
+def _check_saved(knowledge: Path, expected: int, fallback: Path, logs: Path) -> None:
+    """KnowledgeNotSaved unless the knowledge file counts `expected` episodes."""
+    from artplan_ros.core.persistence import KnowledgeNotSaved
+
+    got = _episodes_in(knowledge)
+    if got == expected:
+        return
+    why = ""
+    for line in _tail(logs / "recognizer.log", 400).splitlines():
+        if "knowledge not saved: " in line:
+            why = _THROTTLE_TAIL.sub("", line.split("knowledge not saved: ", 1)[1].strip())
+    if not why:
+        kept = f"kept in {fallback}" if fallback.exists() else "no fallback was written"
+        why = f"{knowledge}: it holds {got} episodes, the run committed {expected}; {kept}"
+    raise KnowledgeNotSaved(f"knowledge not saved: {why}")

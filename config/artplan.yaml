@@ -23,6 +23,8 @@
     resolution: 1.0
     # largest move distance (cells) accepted from a Move [1, 65535]
     max_move_distance: 256
+    # id of the graph run (graph.py sets it): artplan messages and requests of another run are dropped; empty = a graph started by hand
+    run_id: ""
     # --- vision ---
     # near sensor loop: obstacle flag when an obstacle is within this many cells [1, 64]
     near_range: 1
@@ -124,6 +126,8 @@
     knowledge_file: ""
     # largest structure-view side accepted [1, 4096]
     max_view_side: 256
+    # where the experience is saved when knowledge_file cannot be written (disk full, read-only); empty = nowhere
+    knowledge_fallback: ""
     # --- recorder ---
     # folder the bags are written under (bags/<run-name>/)
     bag_dir: bags

@@ -18,6 +18,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/Classify.srv"
   "srv/CommitEpisode.srv"
   "srv/StartEpisode.srv"
+  "srv/Resume.srv"
   DEPENDENCIES std_msgs nav_msgs geometry_msgs
 )
 

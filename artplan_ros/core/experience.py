@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .knowledge import KnowledgeLevel
+from .ledger import RunLedger
 from .plans import ActionPlan, PlanLibrary
 from .types import Recognition
 
@@ -26,6 +27,7 @@ class Experience:
         self.library = PlanLibrary()
         self.knowledge = KnowledgeLevel(reading=knowledge_reading)
         self.episodes = 0
+        self.ledger = RunLedger()      # served over a network: tickets and committed runs (core/ledger.py)
 
     @property
     def n_classes(self) -> int:
@@ -60,8 +62,11 @@ class Experience:
 
     def to_state(self) -> dict:
         """Plain dict of JSON-able values and numpy arrays (no pickle)."""
-        return {"format": 1, "episodes": self.episodes, "art": self.art.to_state(),
-                "plans": self.library.to_state(), "knowledge": self.knowledge.to_state()}
+        state = {"format": 1, "episodes": self.episodes, "art": self.art.to_state(),
+                 "plans": self.library.to_state(), "knowledge": self.knowledge.to_state()}
+        if self.ledger.runs:            # only a served experience has runs: the in-process one stays as it was
+            state["runs"] = self.ledger.to_state()
+        return state
 
     @classmethod
     def from_state(cls, state: dict, art_cls=None) -> "Experience":
@@ -71,4 +76,5 @@ class Experience:
         exp.library = PlanLibrary.from_state(state.get("plans", {}))
         exp.knowledge = KnowledgeLevel.from_state(state.get("knowledge", {}))
         exp.episodes = int(state.get("episodes", 0))
+        exp.ledger = RunLedger.from_state(state.get("runs", {}))
         return exp

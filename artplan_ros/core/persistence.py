@@ -50,6 +50,18 @@ class KnowledgeFileError(ValueError):
     """A knowledge file that cannot be loaded or saved; the message names the file and the problem."""
 
 
+class KnowledgeInUse(RuntimeError):
+    """The knowledge file is locked by another run; the message names the other process."""
+
+
+class KnowledgeNotSaved(RuntimeError):
+    """A run's knowledge could not be saved: `FILE: OS ERROR; kept in FALLBACK` (the run fails, exit 1)."""
+
+
+#: where a run keeps its experience when the knowledge file cannot be written
+FALLBACK_NAME = "knowledge.unsaved.json"
+
+
 # ---------------------------------------------------------------------------
 # encoding: state dict <-> JSON-able tree
 
@@ -272,8 +284,14 @@ def _arrays(tree: Any, where: str):
 
 def check_state(state: Any) -> None:
     """Validate an experience state dict (decoded arrays); raise KnowledgeFileError naming the problem."""
-    _keys(state, _EXPERIENCE_KEYS, "experience")
+    _keys(state, _EXPERIENCE_KEYS, "experience", optional={"runs"})
     _int(state["format"], "experience.format", 1, 1)
+    if "runs" in state:             # the recognizer's committed runs (core/ledger.py)
+        from .ledger import RunLedger
+        try:
+            RunLedger.from_state(state["runs"])
+        except ValueError as exc:
+            raise KnowledgeFileError(f"experience.{exc}"[:500]) from None
     _int(state["episodes"], "experience.episodes", 0)
     n_classes = _check_art(state["art"])
     _check_plans(state["plans"], n_classes)
@@ -452,6 +470,102 @@ def load_knowledge_or_new(path: str | Path | None, factory):
     if path and Path(path).exists():
         return load_knowledge(path), True
     return factory(), False
+
+
+# ---------------------------------------------------------------------------
+# one writer at a time: an advisory lock on <file>.lock
+
+
+def lock_path(path: str | Path) -> Path:
+    path = Path(path)
+    return path.with_name(path.name + ".lock")
+
+
+def _me() -> str:
+    try:
+        with open("/proc/self/cmdline", "rb") as fh:
+            cmd = " ".join(a.decode(errors="replace") for a in fh.read().split(b"\0") if a)
+    except OSError:
+        cmd = ""
+    return f"process {os.getpid()} on {os.uname().nodename}" + (f" ({cmd[:160]})" if cmd else "")
+
+
+class KnowledgeLock:
+    """An exclusive advisory lock (fcntl.flock) on `<file>.lock` while a run uses the knowledge file.
+
+    The lock file holds a line naming its holder, so a refused run can say who
+    has the file. flock locks die with their process, so a killed run never
+    leaves a stale lock (the file itself stays; it is empty of meaning then).
+    A lock file that cannot be created (a read-only directory: nobody can write
+    the knowledge there either) is no lock and no error.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.fd: int | None = None
+
+    def acquire(self) -> "KnowledgeLock":
+        import fcntl
+        lp = lock_path(self.path)
+        try:
+            fd = os.open(lp, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError:
+            try:
+                fd = os.open(lp, os.O_RDONLY)
+            except OSError:
+                return self
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 4096, 0).decode("utf-8", errors="replace").strip() or "another process"
+            os.close(fd)
+            raise KnowledgeInUse(f"{self.path}: the knowledge file is in use by {holder}; "
+                                 "one run at a time may write it (wait for that run, or use another file)")\
+                from None
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, (_me() + "\n").encode(), 0)
+        except OSError:
+            pass                      # a full disk: the lock holds, the holder stays unnamed
+        self.fd = fd
+        return self
+
+    def release(self) -> None:
+        if self.fd is not None:
+            os.close(self.fd)         # closing drops the flock
+            self.fd = None
+
+    def __enter__(self) -> "KnowledgeLock":
+        return self.acquire()
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+
+def check_not_locked(path: str | Path) -> None:
+    """KnowledgeInUse if another process holds the file's lock (a probe: takes and drops it)."""
+    KnowledgeLock(path).acquire().release()
+
+
+def save_with_fallback(path: str | Path, experience, fallback: str | Path | None) -> str | None:
+    """Save to `path`; None when saved. Else save to `fallback` and return the one-line reason:
+    `FILE: OS ERROR; kept in FALLBACK` (or that the fallback could not be written either)."""
+    try:
+        save_knowledge(path, experience)
+        return None
+    except KnowledgeFileError as exc:
+        cause = exc.__cause__
+        why = (cause.strerror or str(cause)) if isinstance(cause, OSError) else str(exc)
+    text = f"{path}: {why}"
+    if not fallback:
+        return text + "; no fallback file was given"
+    try:
+        save_knowledge(fallback, experience)
+    except KnowledgeFileError as exc:
+        cause = exc.__cause__
+        fwhy = (cause.strerror or str(cause)) if isinstance(cause, OSError) else str(exc)
+        return text + f"; the fallback {fallback} could not be written either: {fwhy}"
+    return text + f"; kept in {fallback}"
 
 
 # ---------------------------------------------------------------------------

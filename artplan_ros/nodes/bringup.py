@@ -9,10 +9,15 @@ dies is reported by name with its exit code (exit 1, or 2 when a child refused
 its parameters); a child named in `--respawn` is started again instead. When
 the planner has finished its scenario file (it exits 0) the graph is done: the
 others are stopped (the recorder last, so the bag holds everything) and
-bringup exits 0.
+bringup exits 0, or EXIT_KILLED_AT_STOP (3) when a node had to be killed at the
+stop (it hung: the run's data may still be complete, graph.py checks them).
+
+Parameter files and `-p` overrides are checked before any node starts: a name
+no node would read is a warning naming the closest known name
+(params_file.check_files); with `--strict` (or `strict_params: true`) an error.
 
     bringup [--params-file F] [--namespace /robot1] [--domain-id 7] [--record]
-            [--run-name NAME] [--bag-dir bags] [--log-dir DIR] [-p name:=value ...]
+            [--run-name NAME] [--bag-dir bags] [--log-dir DIR] [-p name:=value ...] [--strict]
             [--ros-args ...]   # passed on to every child
 """
 
@@ -28,6 +33,8 @@ import time
 from pathlib import Path
 
 GRAPH = ("recognizer", "world", "vision", "planner")
+#: exit code: the graph finished, but a node did not stop and was killed (graph.py: data complete?)
+EXIT_KILLED_AT_STOP = 3
 ALL_NODES = GRAPH + ("recorder",)
 _PR_SET_PDEATHSIG = 1
 
@@ -100,6 +107,8 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
                     help="do not stop the graph when the planner has finished its scenario file")
     ap.add_argument("-p", "--param", action="append", default=[], metavar="NAME:=VALUE",
                     help="parameter override for every node")
+    ap.add_argument("--strict", action="store_true",
+                    help="a parameter name no node declares is an error (exit 2), not a warning")
     args = ap.parse_args(argv)
     return args, ros_args
 
@@ -147,6 +156,18 @@ def _no_aliases_dumper():
     return NoAliases
 
 
+def check_params(files: list[str], overrides: dict, strict: bool) -> None:
+    """Warn (stderr) about parameter names no node would read; SystemExit(2) with --strict."""
+    from artplan_ros.nodes.params_file import check_files
+
+    warnings, strict_in_files = check_files(files, overrides)
+    strict = strict or strict_in_files
+    for w in warnings:
+        print(f"[bringup] {'error' if strict else 'warning'}: {w}", file=sys.stderr, flush=True)
+    if warnings and strict:
+        raise SystemExit(2)
+
+
 def build_children(args, ros_args: list[str]) -> list[Child]:
     env = dict(os.environ)
     if args.domain_id is not None:
@@ -171,6 +192,8 @@ def build_children(args, ros_args: list[str]) -> list[Child]:
     if log_dir is not None:
         log_dir.mkdir(parents=True, exist_ok=True)
     common = parse_overrides(args.param)
+    check_params(files, common, args.strict)
+    common.pop("strict_params", None)
     per_node = {n: dict(common) for n in names}
     if "recorder" in per_node:
         if args.run_name:
@@ -234,18 +257,20 @@ def supervise(children: list[Child], args) -> int:
             break
     if stop_sig:
         reason = f"signal {signal.Signals(stop_sig[0]).name}"
-    stopped_ok = stop_all(children, args.stop_timeout, signal.SIGINT if stop_sig[:1] == [signal.SIGINT]
-                          else signal.SIGTERM)
+    stopped = stop_all(children, args.stop_timeout, signal.SIGINT if stop_sig[:1] == [signal.SIGINT]
+                       else signal.SIGTERM)
     if reason:
         print(f"[bringup] stopped ({reason})", file=sys.stderr, flush=True)
-    if code == 0 and not stopped_ok:
-        code = 1
+    if code == 0 and stopped != "ok":
+        code = EXIT_KILLED_AT_STOP if stopped == "killed" else 1
     return code
 
 
-def stop_all(children: list[Child], timeout: float, sig: int) -> bool:
-    """Stop the nodes (the recorder last); True if every child exited 0 (or had already)."""
+def stop_all(children: list[Child], timeout: float, sig: int) -> str:
+    """Stop the nodes (the recorder last): 'ok' if every child exited 0 (or had already),
+    'failed' if one exited with an error, else 'killed' if one had to be killed."""
     ok = True
+    killed = False
     groups = [[c for c in children if c.name != "recorder"], [c for c in children if c.name == "recorder"]]
     for group in groups:
         for c in group:
@@ -266,12 +291,12 @@ def stop_all(children: list[Child], timeout: float, sig: int) -> bool:
                     pass
                 c.proc.kill()
                 rc = c.proc.wait()
-                ok = False
+                killed = True
                 continue
             if rc != 0:
                 print(f"[bringup] node '{c.name}' exited with code {rc}", file=sys.stderr, flush=True)
                 ok = False
-    return ok
+    return "failed" if not ok else ("killed" if killed else "ok")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -8,8 +8,10 @@ Generating it keeps it equal to the code: `python -m artplan_ros.nodes.params_fi
 
 from __future__ import annotations
 
+import difflib
 import json
 import sys
+from pathlib import Path
 
 HEADER = """\
 # Parameters of the whole artplan graph: `--ros-args --params-file config/artplan.yaml`.
@@ -69,6 +71,80 @@ def render() -> str:
             lines.append(f"    # {p.description}{rng}")
             lines.append(f"    {p.name}: {_value(p.default)}")
     return "\n".join(lines) + "\n"
+
+
+#: names bringup itself reads from the parameter files (not given to any node)
+BRINGUP_NAMES = ("strict_params",)
+
+
+def declared() -> dict[str, set[str]]:
+    """{node name: the parameter names it declares} (rclpy's own use_sim_time included)."""
+    return {node: {p.name for p in params} | {"use_sim_time"} for node, params in node_params()}
+
+
+def _closest(name: str, known) -> str:
+    near = difflib.get_close_matches(name, sorted(known), n=1, cutoff=0.6)
+    return f"did you mean '{near[0]}'?" if near else "no known name is close"
+
+
+def unknown_names(doc, source: str, known: dict[str, set[str]] | None = None) -> list[str]:
+    """Warnings for the names of one parameter document that no node would read.
+
+    A name under `/**:` that no node of the graph declares, or under a node's
+    own section (`/**/planner:`, `planner:`, `/robot1/planner:`) that this node
+    does not declare, is named with the closest known name (difflib). Sections
+    of nodes that are not artplan's (another stack's) are not checked."""
+    known = declared() if known is None else known
+    every = set().union(*known.values()) | set(BRINGUP_NAMES)
+    out = []
+    if not isinstance(doc, dict):
+        return out
+    for section, body in doc.items():
+        values = body.get("ros__parameters") if isinstance(body, dict) else None
+        if not isinstance(values, dict):
+            continue
+        key = str(section)
+        node = key.rstrip("/").rsplit("/", 1)[-1]
+        if node == "**":
+            names, whose = every, "no node of the graph declares it"
+        elif node in known:
+            names, whose = known[node] | set(BRINGUP_NAMES), f"node '{node}' does not declare it"
+        else:
+            continue
+        for name in values:
+            if name not in names:
+                out.append(f"parameter '{name}' in {source} (section '{key}'): {whose}; "
+                           f"{_closest(name, names)}")
+    return out
+
+
+def check_files(files, overrides: dict | None = None,
+                known: dict[str, set[str]] | None = None) -> tuple[list[str], bool]:
+    """(warnings, strict) for parameter files and `-p` overrides (given to every node).
+
+    `strict` is true when a file's `/**:` section or an override sets
+    `strict_params: true`. Identical warnings come once, with their count."""
+    import yaml
+
+    known = declared() if known is None else known
+    found: list[str] = []
+    strict = False
+    for f in files:
+        try:
+            doc = yaml.safe_load(Path(f).read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, yaml.YAMLError):
+            continue                        # rcl refuses the file itself, naming it
+        found += unknown_names(doc, str(f), known)
+        if isinstance(doc, dict):
+            top = (doc.get("/**") or {}).get("ros__parameters") or {}
+            strict = strict or (isinstance(top, dict) and top.get("strict_params") is True)
+    if overrides:
+        found += unknown_names({"/**": {"ros__parameters": dict(overrides)}}, "-p", known)
+        strict = strict or overrides.get("strict_params") is True
+    counts: dict[str, int] = {}
+    for w in found:
+        counts[w] = counts.get(w, 0) + 1
+    return [w + (f" ({n} times)" if n > 1 else "") for w, n in counts.items()], strict
 
 
 def main() -> int:

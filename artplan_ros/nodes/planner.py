@@ -13,7 +13,17 @@ so a seed gives the same episodes as the in-process engine.
 Every wait is bounded: a lost step is re-sent (the world and vision re-send
 their cached answer for a repeated step), a service call is retried, and after
 `max_retries` the planner gives up with a log line naming what it waited for
-(exit code 1). Messages of another episode or step are dropped with a log line.
+(exit code 1). Messages of another episode or step are dropped with a log line
+(throttled), as are artplan messages of another run (nodes/isolation.py).
+
+Resume (docs/architecture.md): at start the planner asks the recognizer which
+episodes of its run, robot and phase are committed; it continues after the
+last, with the random generator state committed with it, and appends any
+committed result row its results file lacks. So a planner killed and started
+again (bringup --respawn planner) ends with one result per scenario and the
+episodes of an uninterrupted run. A commit refused for a stale ticket (the
+recognizer was restarted between classify and commit) runs the episode again
+from the random state it began with.
 """
 
 from __future__ import annotations
@@ -31,17 +41,19 @@ from pathlib import Path
 from artplan_msgs.msg import ActionPlan as ActionPlanMsg
 from artplan_msgs.msg import EpisodeEvent, EpisodeResult as EpisodeResultMsg
 from artplan_msgs.msg import Move as MoveMsg, SensorFlags
-from artplan_msgs.srv import Classify, CommitEpisode, StartEpisode
+from artplan_msgs.srv import Classify, CommitEpisode, Resume, StartEpisode
 from nav_msgs.msg import OccupancyGrid, Path as PathMsg
 from std_msgs.msg import Empty
 
 from artplan_ros.convert import (
     cell_to_pose, flags_to_outcome, move_to_msg, msg_to_plan, msg_to_reading, msg_to_recognition,
     occupancy_to_grid, plan_to_msg, result_to_msg, view_robot_cell)
+from artplan_ros.core.ledger import STALE_TICKET, rng_from_text, rng_to_text
 from artplan_ros.core.planner import PARAMETERS as PLANNER_PARAMETERS, Planner
 from artplan_ros.nodes.common import (
     QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, HotLoop, Param, StartupError, guarded,
     run_node)
+from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
 
 #: core.Planner keyword arguments, declared 1:1 as parameters (same names, defaults, ranges)
 PLANNER_PARAMS = [Param(name, default, desc, lo, hi)
@@ -50,6 +62,14 @@ PLANNER_PARAMS = [Param(name, default, desc, lo, hi)
 
 class GiveUp(Exception):
     """A bounded wait ran out of retries; the message names what was awaited."""
+
+
+class StaleTicket(Exception):
+    """The recognizer no longer knows the episode's classify ticket (it was restarted)."""
+
+
+class PastEnd(Exception):
+    """The scenario index is past the end of the world's file."""
 
 
 def _key(stamp) -> tuple[int, int]:
@@ -81,6 +101,7 @@ class PlannerNode(ArtNode):
               "(or an episode's structure view) before re-sending", 0.01, 600.0, live=True),
         Param("max_retries", 10, "retries of one wait before the planner gives up (exit code 1)",
               0, 100000, live=True),
+        RUN_ID_PARAM,
     ]
 
     def __init__(self, stop, **kw) -> None:
@@ -92,6 +113,8 @@ class PlannerNode(ArtNode):
         except (ValueError, TypeError) as exc:
             raise StartupError(f"planner parameters rejected: {exc}") from None
         self.robot = self.p["robot"] or self.get_namespace()
+        self.throttled = ThrottledLog(self.get_logger())
+        self.guard = RunGuard(self, self.p["run_id"], self.throttled)
         self.results_path = Path(self.p["results_file"]) if self.p["results_file"] else None
         if self.results_path is not None:
             try:
@@ -111,6 +134,7 @@ class PlannerNode(ArtNode):
         self.start_cli = self.create_client(StartEpisode, "start_episode")
         self.classify_cli = self.create_client(Classify, "classify")
         self.commit_cli = self.create_client(CommitEpisode, "commit_episode")
+        self.resume_cli = self.create_client(Resume, "resume")
 
         # what the callbacks fill in for the driver loop
         self.episode = -1          # episode (scenario index) being run
@@ -119,18 +143,21 @@ class PlannerNode(ArtNode):
         self.views: dict[tuple[int, int], OccupancyGrid] = {}
         self.ended: set[int] = set()
         self.recorder_ready = False
-        self._move = MoveMsg()
+        self._move = self.guard.stamp(MoveMsg())
         self.results: list = []
         self.timing = dict.fromkeys(("start", "classify", "steps", "moves", "commit+report"), 0.0)
         self.hot_loop = None       # set in run(): sensor_flags straight to on_flags (common.HotLoop)
 
     # --- callbacks: keep only the awaited step -------------------------------
     def on_flags(self, msg: SensorFlags) -> None:
+        if not self.guard.accepts("sensor_flags", msg):
+            return
         if msg.episode == self.episode and msg.step == self.expect:
             self.flags = msg
         else:
-            self.get_logger().warning(f"dropped sensor_flags (episode {msg.episode}, step {msg.step}): "
-                                      f"awaiting episode {self.episode} step {self.expect}")
+            self.throttled.warning("stray sensor_flags",
+                                   f"dropped sensor_flags (episode {msg.episode}, step {msg.step}): "
+                                   f"awaiting episode {self.episode} step {self.expect}")
 
     @guarded("structure_view")
     def on_view(self, msg: OccupancyGrid) -> None:
@@ -139,6 +166,8 @@ class PlannerNode(ArtNode):
             self.views.pop(next(iter(self.views)))
 
     def on_event(self, msg: EpisodeEvent) -> None:
+        if not self.guard.accepts("episode_event", msg):
+            return
         if msg.event == EpisodeEvent.END:
             self.ended.add(int(msg.episode))
 
@@ -166,6 +195,7 @@ class PlannerNode(ArtNode):
             "world service start_episode": self.start_cli.service_is_ready,
             "recognizer service classify": self.classify_cli.service_is_ready,
             "recognizer service commit_episode": self.commit_cli.service_is_ready,
+            "recognizer service resume": self.resume_cli.service_is_ready,
             "world subscribing to move": lambda: self.move_pub.get_subscription_count() > 0,
             "vision subscribing to move_result": lambda: self.count_subscribers("move_result") > 0,
             "vision publishing sensor_flags": lambda: self.flags_sub.get_publisher_count() > 0,
@@ -185,9 +215,11 @@ class PlannerNode(ArtNode):
         self.episode, self.expect = index, 0
         for attempt in range(self.p["max_retries"] + 1):
             self.flags = None
-            resp = self._call(ex, self.start_cli, StartEpisode.Request(index=index),
+            resp = self._call(ex, self.start_cli, StartEpisode.Request(index=index, run_id=self.guard.run_id),
                               f"the world to start episode {index}")
             if not resp.ok:
+                if index >= resp.count > 0:
+                    raise PastEnd()
                 raise GiveUp(f"world refused to start episode {index}: {resp.error}")
             ev = resp.event
             key = _key(ev.header.stamp)
@@ -221,12 +253,14 @@ class PlannerNode(ArtNode):
         self.hot_loop = HotLoop(self, ex, [self.flags_sub])
         try:
             self._wait_startup(ex)
-            index = self.p["start_index"]
-            while not self.stop.is_set():
-                count = self.run_episode(ex, index)
+            index = max(self.p["start_index"], self._resume(ex))
+            stop_at = self.p["stop_index"]
+            while not self.stop.is_set() and not (stop_at >= 0 and index >= stop_at):
+                count = self._run_episode_again_if_stale(ex, index)
+                if count is None:            # resumed past the end of the file
+                    break
                 index += 1
-                stop_at = self.p["stop_index"]
-                if index >= count or (stop_at >= 0 and index >= stop_at):
+                if index >= count:
                     break
             last = index - 1
             self.spin_until(ex, lambda: last in self.ended, min(1.0, self.p["step_timeout"]))
@@ -245,6 +279,57 @@ class PlannerNode(ArtNode):
         else:
             super().run(ex)
 
+    def _resume(self, ex) -> int:
+        """Ask the recognizer what this run has committed; the scenario index to go on with.
+
+        Restores the random generator state committed with the last episode and
+        appends the committed result rows the results file lacks."""
+        rr = self._call(ex, self.resume_cli, Resume.Request(run_id=self.guard.run_id, robot=self.robot,
+                                                            phase=self.p["phase"]),
+                        "the recognizer to say where to resume")
+        if not rr.ok:
+            raise GiveUp(f"recognizer refused resume: {rr.error}")
+        committed = [int(e) for e in rr.committed]
+        if not committed:
+            return 0
+        try:
+            rng_from_text(self.planner.rng, rr.rng_state)
+        except ValueError as exc:
+            raise GiveUp(f"cannot resume: {exc}") from None
+        have = set()
+        if self.results_path is not None:
+            for line in self.results_path.read_text(encoding="utf-8").splitlines():
+                try:
+                    row = json.loads(line)
+                except ValueError:
+                    continue
+                if row.get("phase") == self.p["phase"]:
+                    have.add(row.get("index"))
+            missing = [row for e, row in zip(committed, rr.results) if e not in have and row]
+            if missing:
+                with self.results_path.open("a", encoding="utf-8") as fh:
+                    fh.writelines(row + "\n" for row in missing)
+        self.get_logger().warning(f"resuming after episode {committed[-1]}: {len(committed)} episodes of "
+                                  f"this run were committed before (a restart); "
+                                  f"{len(committed) - len(have & set(committed))} result rows restored")
+        return committed[-1] + 1
+
+    def _run_episode_again_if_stale(self, ex, index: int) -> int | None:
+        """run_episode; a commit refused for a stale ticket runs the episode again from its start state.
+
+        None when `index` is past the end of the world's file (a resume after the last episode)."""
+        for attempt in range(self.p["max_retries"] + 1):
+            rng_before = self.planner.rng.getstate()
+            try:
+                return self.run_episode(ex, index)
+            except StaleTicket as exc:
+                self.planner.rng.setstate(rng_before)
+                self.get_logger().warning(f"{exc}; running episode {index} again (attempt {attempt + 1})")
+            except PastEnd:
+                return None
+        raise GiveUp(f"gave up on episode {index}: its commit was refused as stale "
+                     f"{self.p['max_retries'] + 1} times")
+
     def run_episode(self, ex, index: int) -> int:
         """One episode in the order of engine.run_episode; returns the file's scenario count."""
         tm = self.timing
@@ -253,9 +338,11 @@ class PlannerNode(ArtNode):
         ev = resp.event
         t1 = time.perf_counter()
         tm["start"] += t1 - t0
-        cres = self._call(ex, self.classify_cli,
-                          Classify.Request(episode=index, robot=self.robot, view=view, learn=self.p["learn"]),
-                          f"the recognizer to classify episode {index}")
+        creq = Classify.Request(episode=index, robot=self.robot, view=view, learn=self.p["learn"],
+                                run_id=self.guard.run_id, phase=self.p["phase"],
+                                start_row=ev.start_row, start_col=ev.start_col,
+                                goal_row=ev.goal_row, goal_col=ev.goal_col)
+        cres = self._call(ex, self.classify_cli, creq, f"the recognizer to classify episode {index}")
         if not cres.ok:
             raise GiveUp(f"recognizer refused episode {index}: {cres.error}")
         recognition = msg_to_recognition(cres.recognition)
@@ -264,7 +351,7 @@ class PlannerNode(ArtNode):
         planner = self.planner
         planner.begin_episode(start, goal, recognition, plan, view=occupancy_to_grid(view),
                               view_robot=view_robot_cell(view))
-        plan_msg = plan_to_msg(plan, recognition.class_id)
+        plan_msg = self.guard.stamp(plan_to_msg(plan, recognition.class_id))
         plan_msg.header.stamp = self.get_clock().now().to_msg()
         plan_msg.header.frame_id = self.p["frame_id"]
         self.plan_pub.publish(plan_msg)
@@ -290,14 +377,20 @@ class PlannerNode(ArtNode):
         tm["moves"] += step
         summary, new_plan = planner.finish()
 
+        row = summary.to_result(index, self.p["phase"], ev.scenario, ev.paradigm, recognition,
+                                0.0, 0, int(ev.shortest_path)).to_dict()   # k and N: the recognizer's
         creq = CommitEpisode.Request(episode=index, robot=self.robot, class_id=recognition.class_id,
                                      has_plan=new_plan is not None, path_length=summary.path_length,
                                      reached_goal=summary.reached_goal,
-                                     plan_failed=summary.plan_failed_at is not None)
+                                     plan_failed=summary.plan_failed_at is not None, run_id=self.guard.run_id,
+                                     phase=self.p["phase"], ticket=cres.ticket,
+                                     rng_state=rng_to_text(planner.rng), result_json=json.dumps(row))
         if new_plan is not None:
-            creq.plan = plan_to_msg(new_plan)
+            creq.plan = self.guard.stamp(plan_to_msg(new_plan))
         cm = self._call(ex, self.commit_cli, creq, f"the recognizer to commit episode {index}")
         if not cm.ok:
+            if cm.error.startswith(STALE_TICKET):
+                raise StaleTicket(f"recognizer refused to commit episode {index}: {cm.error}")
             raise GiveUp(f"recognizer refused to commit episode {index}: {cm.error}")
         result = summary.to_result(index, self.p["phase"], ev.scenario, ev.paradigm, recognition,
                                    cm.knowledge_level, cm.n_classes, int(ev.shortest_path))
@@ -318,7 +411,7 @@ class PlannerNode(ArtNode):
         path.poses = [cell_to_pose(c, rows, resolution=self.p["resolution"], frame_id=self.p["frame_id"],
                                    stamp=now) for c in cells]
         self.path_pub.publish(path)
-        msg = result_to_msg(result)
+        msg = self.guard.stamp(result_to_msg(result))
         msg.header.stamp = now
         self.result_pub.publish(msg)
 

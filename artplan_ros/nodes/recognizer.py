@@ -9,8 +9,19 @@ robot that calls it; the single-threaded executor serialises the requests.
 A repeated request of the same robot and episode (a planner retry after a lost
 answer) gets the cached answer, so the network never learns one view twice.
 With `knowledge_file` set, the experience is loaded at start (a refused file
-stops the node with exit code 2 and is never overwritten) and saved atomically
-after each commit (core/persistence.py).
+stops the node with exit code 2 and is never overwritten), the file is locked
+against a second writer (core/persistence.KnowledgeLock: a locked file stops
+the node with exit code 2 naming the holder) and saved atomically after each
+commit; a save that fails goes to `knowledge_fallback` and is logged
+("knowledge not saved: FILE: ERROR; kept in FALLBACK"), graph.py turns it into
+the run's exit 1.
+
+The ticket protocol (core/ledger.py, docs/architecture.md): a classify answer
+carries a ticket; a commit must present it (same run, robot, phase, episode,
+the ticket's class, a path no shorter than start->goal's Manhattan distance)
+or is refused with the reason, logged once; a commit of an episode already
+committed gets the first answer and counts nothing. `resume` tells a restarted
+planner what its run has committed and hands back its random generator state.
 """
 
 from __future__ import annotations
@@ -22,12 +33,14 @@ if __name__ == "__main__":
 
 import inspect
 import sys
+from pathlib import Path
 
 from artplan_msgs.msg import Recognition as RecognitionMsg
-from artplan_msgs.srv import Classify, CommitEpisode
+from artplan_msgs.srv import Classify, CommitEpisode, Resume
 
 from artplan_ros.convert import MAX_GRID_SIDE, msg_to_plan, occupancy_to_grid, plan_to_msg, recognition_to_msg
 from artplan_ros.nodes.common import QOS_REPORT, ArtNode, BadInput, Param, StartupError, run_node
+from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
 
 #: ShadowedART keyword arguments: description and range (the constructor checks the rest,
 #: e.g. the open interval of shadow_decay, and a refusal stops the node with exit code 2)
@@ -66,12 +79,6 @@ def experience_params() -> list[Param]:
     return specs
 
 
-def save_knowledge_file(path: str, experience) -> None:
-    """Save the experience atomically (core/persistence.py owns the format)."""
-    from artplan_ros.core.persistence import save_knowledge
-    save_knowledge(path, experience)
-
-
 def load_knowledge_file(path: str, factory):
     """(experience, loaded): the saved experience, or factory() when the file does not exist yet."""
     from artplan_ros.core.persistence import load_knowledge_or_new
@@ -83,6 +90,9 @@ RECOGNIZER_EXTRA_PARAMS = [
     Param("knowledge_file", "", "knowledge file: loaded at start if it exists, saved after "
           "each commit; empty = keep the experience in memory only"),
     Param("max_view_side", MAX_GRID_SIDE, "largest structure-view side accepted", 1, 4096),
+    Param("knowledge_fallback", "", "where the experience is saved when knowledge_file cannot be "
+          "written (disk full, read-only); empty = nowhere"),
+    RUN_ID_PARAM,
 ]
 
 
@@ -100,6 +110,17 @@ class RecognizerNode(ArtNode):
 
         kwargs = {p.name: self.p[p.name] for p in self.EXP_PARAMS}
         self.knowledge_path = self.p["knowledge_file"]
+        self.fallback = self.p["knowledge_fallback"]
+        self.throttled = ThrottledLog(self.get_logger())
+        self.guard = RunGuard(self, self.p["run_id"], self.throttled)
+        self.unsaved: str | None = None       # why the last save failed (None: the file is current)
+        self.lock = None
+        if self.knowledge_path:
+            from artplan_ros.core.persistence import KnowledgeInUse, KnowledgeLock
+            try:
+                self.lock = KnowledgeLock(self.knowledge_path).acquire()
+            except KnowledgeInUse as exc:
+                raise StartupError(str(exc)) from None
 
         def factory():
             return Experience(**kwargs)
@@ -114,11 +135,11 @@ class RecognizerNode(ArtNode):
             self.get_logger().info(f"loaded knowledge from {self.knowledge_path}: "
                                    f"{self.experience.n_classes} classes, {len(self.experience.library)} plans")
             self._warn_if_network_differs(kwargs)
-        self._classify_cache: dict[str, tuple] = {}
-        self._commit_cache: dict[str, tuple] = {}
+        self._classify_cache: dict[tuple, tuple] = {}
         self.rec_pub = self.create_publisher(RecognitionMsg, "recognition", QOS_REPORT)
         self.create_service(Classify, "classify", self.on_classify)
         self.create_service(CommitEpisode, "commit_episode", self.on_commit)
+        self.create_service(Resume, "resume", self.on_resume)
         # after the services exist: DDS discovery (its own threads) and the other
         # nodes' start-up overlap the compile; a request waits in DDS until we spin
         self._warm_up(factory)
@@ -147,54 +168,108 @@ class RecognizerNode(ArtNode):
         tmp.recall(b, learn=False)
 
     def on_classify(self, req: Classify.Request, resp: Classify.Response):
+        refused = self.guard.refusal("classify", req)
+        if refused:
+            resp.ok, resp.error = False, refused
+            return resp
+        start, goal = (req.start_row, req.start_col), (req.goal_row, req.goal_col)
         key = (req.episode, bytes(memoryview(req.view.data).cast("B")) if req.view.data else b"",
-               req.view.info.width, req.view.info.height, req.learn)
+               req.view.info.width, req.view.info.height, req.learn, req.phase, start, goal)
         cached = self._repeated(self._classify_cache, "classify", req, key)
         if cached is not None:
             return cached
         try:
+            ledger = self.experience.ledger
+            if ledger.is_committed(req.run_id, req.robot, req.phase, req.episode):
+                raise BadInput(f"episode {req.episode} of this run and phase is already committed "
+                               "(a restarted planner resumes after it: call resume)")
             view = occupancy_to_grid(req.view, max_side=self.p["max_view_side"])
             rec, plan = self.experience.recall(view, learn=bool(req.learn))
+            ticket = ledger.issue(req.run_id, req.robot, req.phase, req.episode, rec.class_id, start, goal)
             resp.ok = True
-            resp.recognition = recognition_to_msg(rec, req.episode)
+            resp.ticket = ticket.number
+            resp.recognition = self.guard.stamp(recognition_to_msg(rec, req.episode))
             resp.has_plan = plan is not None
             if plan is not None:
-                resp.plan = plan_to_msg(plan)
+                resp.plan = self.guard.stamp(plan_to_msg(plan))
             resp.recognition.header.stamp = self.get_clock().now().to_msg()
             self.rec_pub.publish(resp.recognition)
-            self._classify_cache[req.robot] = (key, resp)
+            self._classify_cache[(req.run_id, req.robot)] = (key, resp)
         except Exception as exc:  # noqa: BLE001 - the service must answer
             self._refuse("classify", req, resp, exc)
         return resp
 
     def on_commit(self, req: CommitEpisode.Request, resp: CommitEpisode.Response):
-        key = (req.episode, req.class_id, req.has_plan, req.path_length, req.reached_goal, req.plan_failed)
-        cached = self._repeated(self._commit_cache, "commit", req, key)
-        if cached is not None:
-            return cached
+        from artplan_ros.core.ledger import CommitRefused
+        refused = self.guard.refusal("commit_episode", req)
+        if refused:
+            resp.ok, resp.error = False, refused
+            return resp
         try:
             if req.class_id >= max(self.experience.n_classes, 0) or req.class_id < -1:
                 raise BadInput(f"class id {req.class_id} is unknown (the network has "
                                f"{self.experience.n_classes} classes)")
+            ledger = self.experience.ledger
+            ids = (req.run_id, req.robot, req.phase, int(req.episode))
+            try:
+                status = ledger.check_commit(*ids, int(req.ticket), int(req.class_id), int(req.path_length),
+                                             bool(req.reached_goal), req.rng_state, req.result_json)
+            except CommitRefused as exc:
+                raise BadInput(str(exc)) from None
+            if status == "duplicate":
+                stored, k, n = ledger.answer(*ids)
+                resp.ok, resp.duplicate, resp.stored, resp.knowledge_level, resp.n_classes = True, True, stored, k, n
+                self.get_logger().info(f"duplicate commit of robot '{req.robot}' episode {req.episode} "
+                                       "(already committed): sent the first answer, nothing counted again")
+                return resp
             plan = msg_to_plan(req.plan) if req.has_plan else None
             stored, k, n = self.experience.commit(int(req.class_id), plan, int(req.path_length),
                                                   bool(req.reached_goal), bool(req.plan_failed))
+            ledger.record(*ids, int(req.ticket), req.rng_state, req.result_json, bool(stored), float(k), int(n))
             resp.ok, resp.stored, resp.knowledge_level, resp.n_classes = True, bool(stored), float(k), int(n)
-            if self.knowledge_path:
-                try:
-                    save_knowledge_file(self.knowledge_path, self.experience)
-                except (OSError, ValueError) as exc:
-                    self.get_logger().error(f"knowledge not saved to {self.knowledge_path} "
-                                            f"(the file keeps its last good content): {exc}")
-                    resp.error = f"knowledge not saved: {exc}"
-            self._commit_cache[req.robot] = (key, resp)
+            if self.knowledge_path and not self._save():
+                resp.error = f"knowledge not saved: {self.unsaved}"
         except Exception as exc:  # noqa: BLE001 - the service must answer
             self._refuse("commit_episode", req, resp, exc)
         return resp
 
+    def on_resume(self, req: Resume.Request, resp: Resume.Response):
+        refused = self.guard.refusal("resume", req)
+        if refused:
+            resp.ok, resp.error = False, refused
+            return resp
+        committed, rng_state, results = self.experience.ledger.resume(req.run_id, req.robot, req.phase)
+        resp.ok, resp.committed, resp.rng_state, resp.results = True, committed, rng_state, results
+        if committed:
+            self.get_logger().info(f"resume of robot '{req.robot}' phase '{req.phase}': {len(committed)} "
+                                   f"episodes committed, the last {committed[-1]}")
+        return resp
+
+    def _save(self) -> bool:
+        """Save the experience; on failure keep it in the fallback and log why (throttled). True if saved."""
+        from artplan_ros.core.persistence import save_with_fallback
+        why = save_with_fallback(self.knowledge_path, self.experience, self.fallback)
+        if why is None:
+            if self.unsaved is not None:
+                self.get_logger().info(f"knowledge saved to {self.knowledge_path} again")
+                if self.fallback:
+                    Path(self.fallback).unlink(missing_ok=True)
+            self.unsaved = None
+            return True
+        self.unsaved = why
+        self.throttled.warning(f"save:{why}", f"knowledge not saved: {why}")
+        return False
+
+    def on_shutdown(self) -> None:
+        """A last try of a save that failed (the disk may have room again); then drop the lock."""
+        if self.knowledge_path and self.unsaved is not None and not self._save():
+            self.get_logger().error(f"knowledge not saved: {self.unsaved}")
+        if self.lock is not None:
+            self.lock.release()
+
     def _repeated(self, cache: dict, what: str, req, key: tuple):
         """The answer already sent to this robot for the same request (a retry), else None."""
-        cached = cache.get(req.robot)
+        cached = cache.get((req.run_id, req.robot))
         if cached is None or cached[0] != key:
             return None
         self.get_logger().info(f"repeated {what} of robot '{req.robot}' episode {req.episode}: "

@@ -29,6 +29,7 @@ from artplan_ros.convert import (MAX_GRID_SIDE, occupancy_to_grid, reading_to_ms
 from artplan_ros.core.vision import VIEW_DEFAULTS, VisionSensor
 from artplan_ros.nodes.common import (
     QOS_EVENTS, QOS_LATCHED, QOS_STEP, ArtNode, BadInput, HotLoop, Param, StartupError, guarded, run_node)
+from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
 
 _SENSOR_DOC = {
     "near_range": ("near sensor loop: obstacle flag when an obstacle is within this many cells", 1, 64),
@@ -66,6 +67,7 @@ class VisionNode(ArtNode):
     PARAMS = SENSOR_PARAMS + [
         Param("view_frame_id", "base_link", "frame of the structure view (robot-relative)"),
         Param("max_grid_side", MAX_GRID_SIDE, "largest map side accepted from the map topic", 1, 4096),
+        RUN_ID_PARAM,
     ]
 
     def __init__(self, stop, **kw) -> None:
@@ -76,6 +78,8 @@ class VisionNode(ArtNode):
             raise StartupError(f"vision sensor parameters rejected: {exc} "
                                f"(near_range={self.p['near_range']}, far_range={self.p['far_range']}, "
                                f"view_rows={self.p['view_rows']}, rows_behind={self.p['rows_behind']})") from None
+        self.throttled = ThrottledLog(self.get_logger())
+        self.guard = RunGuard(self, self.p["run_id"], self.throttled)
         self.maps: dict[tuple[int, int], object] = {}   # episode stamp -> grid (a few latest)
         self.pending: EpisodeEvent | None = None
         self.grid = None
@@ -87,7 +91,7 @@ class VisionNode(ArtNode):
         self.create_subscription(OccupancyGrid, "map", self.on_map, QOS_LATCHED)
         self.create_subscription(EpisodeEvent, "episode_event", self.on_event, QOS_EVENTS)
         self.result_sub = self.create_subscription(MoveResult, "move_result", self.on_move_result, QOS_STEP)
-        self._flags = SensorFlags()
+        self._flags = self.guard.stamp(SensorFlags())
 
     def run(self, executor) -> None:
         """Spin with the hot loop: a `move_result` goes straight to on_move_result (common.HotLoop)."""
@@ -103,6 +107,8 @@ class VisionNode(ArtNode):
 
     @guarded("episode_event")
     def on_event(self, msg: EpisodeEvent) -> None:
+        if not self.guard.accepts("episode_event", msg):
+            return
         if msg.event == EpisodeEvent.START:
             self.pending = msg
             self._try_activate()
@@ -144,8 +150,10 @@ class VisionNode(ArtNode):
 
     @guarded("move_result")
     def on_move_result(self, msg: MoveResult) -> None:
+        if not self.guard.accepts("move_result", msg):
+            return
         if self.grid is None or msg.episode != self.episode:
-            self.get_logger().warning(f"dropped move_result (episode {msg.episode}, step {msg.step}): "
+            self.throttled.warning("stray move_result", f"dropped move_result (episode {msg.episode}, step {msg.step}): "
                                       f"current episode is {self.episode}")
             return
         if msg.step == self.last_step and self.last_flags is not None:
@@ -153,7 +161,7 @@ class VisionNode(ArtNode):
             self.flags_pub.publish(self.last_flags)
             return
         if msg.step < self.last_step:
-            self.get_logger().warning(f"dropped stale move_result (episode {msg.episode}, step {msg.step}): "
+            self.throttled.warning("stale move_result", f"dropped stale move_result (episode {msg.episode}, step {msg.step}): "
                                       f"already at step {self.last_step}")
             return
         if msg.step > self.last_step + 1:

@@ -34,6 +34,7 @@ from artplan_ros.core.workspace import WorkSpace
 from artplan_ros.nodes.common import (
     QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, HotLoop, Param, StartupError, guarded,
     run_node)
+from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
 
 
 class WorldNode(ArtNode):
@@ -44,6 +45,7 @@ class WorldNode(ArtNode):
         Param("frame_id", "map", "frame of the map, pose and goal messages"),
         Param("resolution", 1.0, "cell size in metres in the published map and poses", 0.001, 1000.0),
         Param("max_move_distance", 256, "largest move distance (cells) accepted from a Move", 1, 65535),
+        RUN_ID_PARAM,
     ]
 
     def __init__(self, stop, **kw) -> None:
@@ -57,6 +59,8 @@ class WorldNode(ArtNode):
             raise StartupError(f"cannot load scenario file: {exc}") from None
         self.frame = self.p["frame_id"]
         self.res = self.p["resolution"]
+        self.throttled = ThrottledLog(self.get_logger())
+        self.guard = RunGuard(self, self.p["run_id"], self.throttled)
         self.ws: WorkSpace | None = None
         self.shortest = 0
         self.episode: int | None = None
@@ -73,7 +77,7 @@ class WorldNode(ArtNode):
         self.create_subscription(EpisodeResult, "episode_result", self.on_episode_result, QOS_REPORT)
         self.create_service(StartEpisode, "start_episode", self.on_start_episode)
         self._pose = PoseStamped()
-        self._result = MoveResult()
+        self._result = self.guard.stamp(MoveResult())
         self.get_logger().info(f"loaded {len(self.scenarios)} scenarios from {path}")
 
     def run(self, executor) -> None:
@@ -89,6 +93,10 @@ class WorldNode(ArtNode):
 
     def on_start_episode(self, req: StartEpisode.Request, resp: StartEpisode.Response):
         resp.count = len(self.scenarios)
+        refused = self.guard.refusal("start_episode", req)
+        if refused:
+            resp.ok, resp.error = False, refused
+            return resp
         try:
             if req.index >= len(self.scenarios):
                 raise BadInput(f"scenario index {req.index} is out of range: the file has "
@@ -124,9 +132,11 @@ class WorldNode(ArtNode):
 
     @guarded("move")
     def on_move(self, msg: MoveMsg) -> None:
+        if not self.guard.accepts("move", msg):
+            return
         if self.ws is None or msg.episode != self.episode:
-            self.get_logger().warning(
-                f"dropped move (episode {msg.episode}, step {msg.step}): "
+            self.throttled.warning(
+                "stray move", f"dropped move (episode {msg.episode}, step {msg.step}): "
                 f"current episode is {self.episode}")
             return
         if msg.step == self.last_step and self.last_result is not None:
@@ -134,8 +144,8 @@ class WorldNode(ArtNode):
             self.result_pub.publish(self.last_result)
             return
         if msg.step != self.last_step + 1:
-            self.get_logger().warning(
-                f"dropped out-of-order move (episode {msg.episode}, step {msg.step}): "
+            self.throttled.warning(
+                "out-of-order move", f"dropped out-of-order move (episode {msg.episode}, step {msg.step}): "
                 f"expected step {self.last_step + 1}")
             return
         move = msg_to_move(msg, max_distance=self.p["max_move_distance"])
@@ -158,7 +168,7 @@ class WorldNode(ArtNode):
                           shortest_path=int(self.shortest))
         ev.header.stamp = stamp
         ev.header.frame_id = self.frame
-        return ev
+        return self.guard.stamp(ev)
 
     def _publish_event(self, kind: int) -> None:
         self.event_pub.publish(self._event(kind, self.get_clock().now().to_msg()))
@@ -168,6 +178,8 @@ class WorldNode(ArtNode):
     @guarded("episode_result")
     def on_episode_result(self, msg: EpisodeResult) -> None:
         """The planner finished the episode: publish the END event (latched: no episode running)."""
+        if not self.guard.accepts("episode_result", msg):
+            return
         if self.ws is not None and msg.index == self.episode:
             self._publish_event(EpisodeEvent.END)
 

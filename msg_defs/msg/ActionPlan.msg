@@ -8,3 +8,4 @@ Move[] moves
 float64 total_reward
 uint32 path_length     # cells the plan moves in all
 uint32 uses            # episodes that have followed this plan
+string run_id          # the graph run it belongs to (docs/architecture.md); another run's is dropped

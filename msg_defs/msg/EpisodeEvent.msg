@@ -13,3 +13,4 @@ int32 goal_col
 uint32 rows
 uint32 cols
 int32 shortest_path      # BFS shortest 4-connected path start -> goal, -1 if none (evaluation only; the planner never sees the map)
+string run_id          # the graph run it belongs to (docs/architecture.md); another run's is dropped

@@ -17,3 +17,4 @@ bool searched          # the search strategy had to run in this episode
 float64 knowledge_level  # k (eqs. 15-16) after this episode
 uint32 n_classes       # N after this episode
 int32 shortest_path      # BFS shortest path length of the scenario (-1: unreachable), the yardstick for path_length
+string run_id          # the graph run it belongs to (docs/architecture.md); another run's is dropped

@@ -10,3 +10,4 @@ uint32 episode
 uint32 step            # lock-step counter, 1 for the first move of an episode
 uint8 direction
 uint16 distance        # cells, at least 1
+string run_id          # the graph run it belongs to (docs/architecture.md); another run's is dropped

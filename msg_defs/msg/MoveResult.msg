@@ -10,3 +10,4 @@ bool collision
 int32 row
 int32 col
 bool reached_goal
+string run_id          # the graph run it belongs to (docs/architecture.md); another run's is dropped

@@ -30,3 +30,4 @@ uint16 requested       # cells asked for
 uint16 moved           # cells actually moved
 bool collision         # the move stopped at contact
 bool reached_goal
+string run_id          # the graph run it belongs to (docs/architecture.md); another run's is dropped

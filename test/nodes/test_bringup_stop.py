@@ -22,7 +22,7 @@ def test_a_child_that_does_not_stop_leaves_its_stacks_and_is_killed(tmp_path, ca
     while "ready" not in log.read_text() and time.monotonic() < deadline:
         time.sleep(0.05)
     try:
-        assert stop_all([child], 1.0, signal.SIGTERM) is False
+        assert stop_all([child], 1.0, signal.SIGTERM) == "killed"
     finally:
         if child.proc.poll() is None:
             child.proc.kill()
