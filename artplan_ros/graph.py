@@ -111,7 +111,8 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
               namespace: str | None = None, domain_id: int | None = None, timeout: float = 600.0,
               run_name: str | None = None, env: dict | None = None,
               progress: Callable[[EpisodeResult], None] | None = None,
-              params_file=None, run_id: str | None = None, strict: bool = False) -> list[EpisodeResult]:
+              params_file=None, run_id: str | None = None, strict: bool = False,
+              respawn: str = "") -> list[EpisodeResult]:
     """Run `scenarios_file` over the node graph; the per-episode results in order.
 
     `params`: node parameters, either per node ({'planner': {...}, 'vision': {...},
@@ -119,6 +120,7 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
     recognizer's knowledge file (loaded if it exists, saved after each episode).
     `bag`: also record out_dir/bags/<run_name>/. `timeout` bounds the whole run.
     `namespace`: default `/artplan/<run id>`. `strict`: unknown parameter names are errors.
+    `respawn`: comma-separated nodes bringup starts again when they die.
     Raises GraphError naming the failing node and quoting its log, KnowledgeNotSaved
     when the knowledge file does not hold the run's episodes.
     """
@@ -169,6 +171,8 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
     cmd += ["--namespace", namespace]
     if strict:
         cmd += ["--strict"]
+    if respawn:
+        cmd += ["--respawn", respawn]
     if domain_id is not None:
         cmd += ["--domain-id", str(int(domain_id))]
     if bag:

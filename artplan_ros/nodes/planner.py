@@ -72,6 +72,14 @@ class PastEnd(Exception):
     """The scenario index is past the end of the world's file."""
 
 
+class RestartEpisode(Exception):
+    """A step got no answer after RESTART_AFTER sends (a restarted world or vision): run the episode again."""
+
+
+#: sends of one move before the episode is started again from its random state
+RESTART_AFTER = 3
+
+
 def _key(stamp) -> tuple[int, int]:
     return int(stamp.sec), int(stamp.nanosec)
 
@@ -245,6 +253,9 @@ class PlannerNode(ArtNode):
             self.get_logger().warning(
                 f"waiting for sensor_flags from vision (episode {move_msg.episode}, step {move_msg.step}) "
                 f"after {self.p['step_timeout']:.2f} s; re-sending the move (attempt {attempt + 1})")
+            if attempt + 1 >= RESTART_AFTER and attempt < self.p["max_retries"]:
+                raise RestartEpisode(f"no answer to move {move_msg.step} of episode {move_msg.episode} "
+                                     f"after {attempt + 1} sends (was the world or vision restarted?)")
         raise GiveUp(f"gave up on episode {move_msg.episode} step {move_msg.step}: no "
                      "sensor_flags from vision (with the world's move result)")
 
@@ -298,7 +309,12 @@ class PlannerNode(ArtNode):
             raise GiveUp(f"cannot resume: {exc}") from None
         have = set()
         if self.results_path is not None:
-            for line in self.results_path.read_text(encoding="utf-8").splitlines():
+            text = self.results_path.read_text(encoding="utf-8")
+            if text and not text.endswith("\n"):       # killed while writing a row: drop the torn end
+                text = text[:text.rfind("\n") + 1]
+                with self.results_path.open("r+", encoding="utf-8") as fh:
+                    fh.truncate(len(text.encode("utf-8")))
+            for line in text.splitlines():
                 try:
                     row = json.loads(line)
                 except ValueError:
@@ -322,13 +338,13 @@ class PlannerNode(ArtNode):
             rng_before = self.planner.rng.getstate()
             try:
                 return self.run_episode(ex, index)
-            except StaleTicket as exc:
-                self.planner.rng.setstate(rng_before)
+            except (StaleTicket, RestartEpisode) as exc:
+                self.planner.rng.setstate(rng_before)      # the episode again, as it began
                 self.get_logger().warning(f"{exc}; running episode {index} again (attempt {attempt + 1})")
             except PastEnd:
                 return None
-        raise GiveUp(f"gave up on episode {index}: its commit was refused as stale "
-                     f"{self.p['max_retries'] + 1} times")
+        raise GiveUp(f"gave up on episode {index}: started {self.p['max_retries'] + 1} times "
+                     "without a commit")
 
     def run_episode(self, ex, index: int) -> int:
         """One episode in the order of engine.run_episode; returns the file's scenario count."""

@@ -175,14 +175,16 @@ class RecognizerNode(ArtNode):
         start, goal = (req.start_row, req.start_col), (req.goal_row, req.goal_col)
         key = (req.episode, bytes(memoryview(req.view.data).cast("B")) if req.view.data else b"",
                req.view.info.width, req.view.info.height, req.learn, req.phase, start, goal)
+        ledger = self.experience.ledger
+        if ledger.is_committed(req.run_id, req.robot, req.phase, req.episode):
+            self._refuse("classify", req, resp, BadInput(
+                f"episode {req.episode} of this run and phase is already committed "
+                "(a restarted planner resumes after it: call resume)"))
+            return resp
         cached = self._repeated(self._classify_cache, "classify", req, key)
         if cached is not None:
             return cached
         try:
-            ledger = self.experience.ledger
-            if ledger.is_committed(req.run_id, req.robot, req.phase, req.episode):
-                raise BadInput(f"episode {req.episode} of this run and phase is already committed "
-                               "(a restarted planner resumes after it: call resume)")
             view = occupancy_to_grid(req.view, max_side=self.p["max_view_side"])
             rec, plan = self.experience.recall(view, learn=bool(req.learn))
             ticket = ledger.issue(req.run_id, req.robot, req.phase, req.episode, rec.class_id, start, goal)

@@ -1,5 +1,6 @@
 """A retried request (same robot, same episode, same content) gets the answer already sent,
-so a lost reply never makes the recognizer learn or commit twice. Real node, real Fast DDS."""
+so a lost reply never makes the recognizer learn or commit twice (a repeated commit is a
+duplicate of a committed episode: the first answer). Real node, real Fast DDS."""
 
 from __future__ import annotations
 
@@ -26,18 +27,22 @@ def test_repeated_classify_and_commit_are_answered_from_the_cache(procs, ros):
         r = ros.call(classify, Classify.Request(episode=1, robot=robot, view=grid_to_occupancy(view),
                                                 learn=True), 90)
         assert r.ok, (r.error, node.output()[-2000:])
-        return r.recognition
+        return r
 
-    first, again = ask("r1"), ask("r1")
+    first_r, again_r = ask("r1"), ask("r1")
+    first, again = first_r.recognition, again_r.recognition
     assert first.new_class and again.new_class and again.class_id == first.class_id, node.output()[-2000:]
-    assert ask("r2").new_class is False                   # another robot: a real, second recognition
+    assert again_r.ticket == first_r.ticket != 0                 # the retry carries the same ticket
+    assert ask("r2").recognition.new_class is False                   # another robot: a real, second recognition
     assert "repeated classify of robot 'r1' episode 1: sent the cached answer" in node.output()
 
     def done():
         r = ros.call(commit, CommitEpisode.Request(episode=1, robot="r1", class_id=first.class_id,
-                                                   has_plan=False, path_length=7, reached_goal=True))
+                                                   has_plan=False, path_length=7, reached_goal=True,
+                                                   ticket=first_r.ticket))
         assert r.ok, r.error
-        return r.knowledge_level, r.n_classes
+        return r.knowledge_level, r.n_classes, r.duplicate
 
-    assert done() == done()
-    assert "repeated commit of robot 'r1' episode 1: sent the cached answer" in node.output()
+    assert done()[:2] == done()[:2]
+    assert "duplicate commit of robot 'r1' episode 1 (already committed): sent the first answer" \
+        in node.output()
