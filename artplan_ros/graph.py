@@ -181,6 +181,8 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
     run_env = dict(os.environ if env is None else env)
     run_env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     logs.mkdir(parents=True, exist_ok=True)
+    print(f"artplan: graph run {run_id}: nodes in namespace {namespace} "
+          f"(ROS_DOMAIN_ID {run_env.get('ROS_DOMAIN_ID', '0')})", file=sys.stderr, flush=True)
     with open(logs / "bringup.log", "ab") as blog:
         proc = subprocess.Popen(cmd, env=run_env, stdout=blog, stderr=subprocess.STDOUT,
                                 stdin=subprocess.DEVNULL, start_new_session=True)

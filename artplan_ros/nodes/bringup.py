@@ -227,6 +227,10 @@ def supervise(children: list[Child], args) -> int:
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     respawn = {n.strip() for n in args.respawn.split(",") if n.strip()}
+    ns = args.namespace if not args.namespace or args.namespace.startswith("/") else "/" + args.namespace
+    print(f"[bringup] starting {', '.join(c.name for c in children)} in namespace {ns or '/'} "
+          f"(ROS_DOMAIN_ID {children[0].env.get('ROS_DOMAIN_ID', '0') if children else '?'})",
+          file=sys.stderr, flush=True)
     for c in children:
         c.start()
     code = 0
