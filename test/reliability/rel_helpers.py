@@ -76,6 +76,21 @@ class NodeProc:
         return self.proc.returncode
 
 
+def node_pid(module: str, marker: str) -> int | None:
+    """The pid of the process running `-m artplan_ros.nodes.<module>` whose command line has `marker`."""
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/cmdline", "rb") as fh:
+                argv = fh.read().decode(errors="replace").split("\0")
+        except OSError:
+            continue
+        if f"artplan_ros.nodes.{module}" in argv and any(marker in a for a in argv):
+            return int(entry)
+    return None
+
+
 def _ros_value(v) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"

@@ -20,26 +20,12 @@ import pytest
 from artplan_ros.core.generator import generate_training_set
 from artplan_ros.core.persistence import first_difference, load_state
 from artplan_ros.core.scenarios import dump_scenarios
+from rel_helpers import node_pid
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 EPISODES = 60
 SEED = 3
-
-
-def node_pid(module: str, marker: str) -> int | None:
-    """The pid of the process running `-m artplan_ros.nodes.<module>` whose command line has `marker`."""
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open(f"/proc/{entry}/cmdline", "rb") as fh:
-                argv = fh.read().decode(errors="replace").split("\0")
-        except OSError:
-            continue
-        if f"artplan_ros.nodes.{module}" in argv and any(marker in a for a in argv):
-            return int(entry)
-    return None
 
 
 def rows(path: Path) -> list[dict]:
@@ -59,7 +45,7 @@ def reference_knowledge(scen: Path, tmp: Path) -> dict:
     return load_state(know)
 
 
-@pytest.mark.parametrize("victim", ["planner"])
+@pytest.mark.parametrize("victim", ["planner", "world", "vision", "recognizer"])
 def test_killed_and_respawned_node_gives_one_row_per_scenario_and_the_same_knowledge(victim, tmp_path, ros_env):
     from artplan_ros.graph import run_graph
 
@@ -98,7 +84,11 @@ def test_killed_and_respawned_node_gives_one_row_per_scenario_and_the_same_knowl
     assert [r.index for r in box["results"]] == list(range(EPISODES))
     bringup = (out / "logs" / "bringup.log").read_text()
     assert f"node '{victim}' exited with code -9; restarting it" in bringup, bringup
-    assert "resuming after episode" in (out / "logs" / "planner.log").read_text()
+    planner_log = (out / "logs" / "planner.log").read_text()
+    if victim == "planner":
+        assert "resuming after episode" in planner_log
+    elif victim == "recognizer":     # a classify ticket died with it, or a commit was answered by the new one
+        assert "waiting for the recognizer" in planner_log
     got, ref = load_state(know), reference_knowledge(scen, tmp_path)
     assert got["episodes"] == EPISODES
     assert first_difference(without_runs(got), ref) is None, first_difference(without_runs(got), ref)
