@@ -127,7 +127,9 @@ SERVICES = {
     "classify": ("artplan_msgs/srv/Classify", "recognizer", "planner",
                  "recognise the structure view (ART, working mode keeps learning); returns the class's plan"),
     "commit_episode": ("artplan_msgs/srv/CommitEpisode", "recognizer", "planner",
-                       "offer the episode's plan to the plan library and update k"),
+                       "offer the episode's plan to the plan library and update k (with classify's ticket)"),
+    "resume": ("artplan_msgs/srv/Resume", "recognizer", "planner",
+               "the episodes a (re)started planner's run has committed and its random state"),
 }
 
 

@@ -51,7 +51,8 @@ def recorded(tmp_path_factory):
     domain, handle = lease_domain()
     out = tmp_path_factory.mktemp("graph")
     try:
-        results = run_graph(SMOKE, seed=SEED, out_dir=out, bag=True, run_name="smoke",
+        # the root namespace (not the run's own /artplan/<run id>), so the bag's topics are /map, ...
+        results = run_graph(SMOKE, seed=SEED, out_dir=out, bag=True, run_name="smoke", namespace="/",
                             env=ros_environment(domain), timeout=150)
     finally:
         handle.close()
