@@ -240,6 +240,8 @@ def cmd_run(args) -> int:
         check_not_locked(knowledge)                     # one writer at a time: refuse before any process
     if args.bag and args.engine != "graph":
         raise CliError("--bag records the graph run: it needs --engine graph")
+    if args.namespace and args.engine != "graph":
+        raise CliError("--namespace places the graph's nodes: it needs --engine graph")
     out = _out_dir(args.out, "run")
     output = run_file(scenarios_file, _engine(args.engine, args), seed=args.seed, out_dir=out,
                       knowledge=knowledge, bag=args.bag, progress_factory=_progress_factory())
