@@ -226,19 +226,26 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
             except subprocess.TimeoutExpired:
                 os.killpg(proc.pid, signal.SIGKILL)
                 proc.wait()
-    if proc.returncode not in (0, EXIT_KILLED_AT_STOP) or len(results) < expected:
+    hung = list(dict.fromkeys(re.findall(r"node '(\w+)' did not stop", _tail(logs / "bringup.log", 40))))
+    if proc.returncode not in (0, EXIT_KILLED_AT_STOP) or len(results) < expected or (bag and "recorder" in hung):
+        in_use = [line for line in _tail(logs / "recognizer.log", 20).splitlines()
+                  if "the knowledge file is in use by" in line]
+        if in_use:          # another run started on the file at the same instant: its lock won
+            from artplan_ros.core.persistence import KnowledgeInUse
+            raise KnowledgeInUse(in_use[-1].split("error: ", 1)[-1].strip())
         detail = _tail(logs / "bringup.log")
         for name in ("planner", "world", "vision", "recognizer", "recorder"):
             t = _tail(logs / f"{name}.log", 8)
             if t and ("error" in t.lower() or "traceback" in t.lower()):
                 detail += f"\n--- {name}.log ---\n{t}"
         missing = f", {len(results)} of {expected} episodes" if len(results) < expected else ""
+        if bag and "recorder" in hung:
+            missing += ", the recorder was killed at the stop: the bag may be incomplete"
         raise GraphError(f"graph run failed (bringup exit code {proc.returncode}{missing}); logs in {logs}\n{detail}")
     if knowledge is not None:
         _check_saved(Path(knowledge), knowledge_before + len(results), fallback, logs)
     if proc.returncode == EXIT_KILLED_AT_STOP:
-        hung = re.findall(r"node '(\w+)' did not stop", _tail(logs / "bringup.log", 40))
-        names = ", ".join(f"'{n}'" for n in dict.fromkeys(hung)) or "a node"
+        names = ", ".join(f"'{n}'" for n in hung) or "a node"
         print(f"artplan: warning: node {names} did not stop after the last episode and was killed; "
               f"the run's data are complete (logs in {logs})", file=sys.stderr, flush=True)
     return results

@@ -482,12 +482,24 @@ def lock_path(path: str | Path) -> Path:
 
 
 def _me() -> str:
+    """`process PID on HOST (what)`: what = the program (`-m` module and its sub-command) and its namespace."""
     try:
         with open("/proc/self/cmdline", "rb") as fh:
-            cmd = " ".join(a.decode(errors="replace") for a in fh.read().split(b"\0") if a)
+            argv = [a.decode(errors="replace") for a in fh.read().split(b"\0") if a]
     except OSError:
-        cmd = ""
-    return f"process {os.getpid()} on {os.uname().nodename}" + (f" ({cmd[:160]})" if cmd else "")
+        argv = []
+    what = ""
+    if "-m" in argv[:-1]:
+        i = argv.index("-m") + 1
+        words = [argv[i]]
+        words += [a for a in argv[i + 1:i + 2] if not a.startswith("-")]
+        what = " ".join(words)
+    elif argv:
+        what = Path(argv[0]).name
+    ns = [a.split(":=", 1)[1] for a in argv if a.startswith("__ns:=")]
+    if ns:
+        what += f" in namespace {ns[0]}"
+    return f"process {os.getpid()} on {os.uname().nodename}" + (f" ({what})" if what else "")
 
 
 class KnowledgeLock:

@@ -134,3 +134,22 @@ def test_a_knowledge_file_in_use_is_refused_naming_the_other_process(tmp_path, r
         assert node.wait_exit(120) == 2, node.text()[-2000:]
         assert f"is in use by process {os.getpid()}" in node.text(), node.text()[-2000:]
     assert not know.exists()
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+def test_two_runs_started_at_once_on_one_knowledge_file_never_lose_episodes(tmp_path, ros_env):
+    """One run gets the file, the other is refused naming it (or, had the first ended, goes on from it)."""
+    know = tmp_path / "shared.knowledge.json"
+    procs = [subprocess.Popen([sys.executable, "-m", "artplan_ros", "run", "--scenarios", str(SMOKE),
+                               "--engine", "graph", "--knowledge", str(know), "--out", str(tmp_path / f"out{i}")],
+                              env=ros_env, cwd=REPO, text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              stdin=subprocess.DEVNULL) for i in range(2)]
+    outs = [p.communicate(timeout=300) for p in procs]
+    codes = [p.returncode for p in procs]
+    assert 0 in codes, outs
+    for code, (_, err) in zip(codes, outs):
+        if code != 0:
+            assert code == 1 and "artplan run: error: " in err and "the knowledge file is in use by process" in err, err
+            assert len(err.strip().splitlines()[-1]) > 0 and "Traceback" not in err
+    assert load_state(know)["episodes"] == SMOKE_EPISODES * codes.count(0)   # no last-writer-wins
