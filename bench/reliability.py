@@ -179,8 +179,9 @@ def pairs(n: int, domain: int, work: Path) -> tuple[int, int, float]:
 # 3. forged and duplicate commits
 
 
-def forgeries(repeats: int, domain: int, work: Path) -> tuple[int, int, int, int, int]:
-    """(forged sent, accepted, refusals logged once, duplicates sent, duplicates counted)."""
+def forgeries(repeats: int, domain: int, work: Path) -> dict:
+    """Counts: forged commits of this run (each must be refused and logged once), of another run
+    (refused, one throttled line), duplicates of an honest commit (first answer, not counted)."""
     import rclpy
     from artplan_msgs.srv import Classify, CommitEpisode
     from rclpy.executors import SingleThreadedExecutor
@@ -212,7 +213,15 @@ def forgeries(repeats: int, domain: int, work: Path) -> tuple[int, int, int, int
         ex.spin_until_future_complete(fut, timeout_sec=60)
         return fut.result()
 
-    sent = accepted = once = dup_sent = 0
+    def logged(after: int, needle: str) -> int:
+        deadline = time.monotonic() + 2.0
+        while True:             # the node's log line may lag its answer a little
+            n = log.read_text(errors="replace")[after:].count(needle)
+            if n or time.monotonic() > deadline:
+                return n
+            time.sleep(0.02)
+
+    c = dict(same=0, same_accepted=0, same_once=0, other=0, other_accepted=0, dup=0, dup_not_first=0)
     try:
         smoke = generate_smoke_set()
         for ep in range(repeats):
@@ -220,35 +229,41 @@ def forgeries(repeats: int, domain: int, work: Path) -> tuple[int, int, int, int
             view = grid_to_occupancy(VisionSensor().structure_view(sc.grid, sc.start))
             (r0, c0), (r1, c1) = sc.start, sc.goal
             man = abs(r0 - r1) + abs(c0 - c1)
-            c = call(cls_cli, Classify.Request(episode=ep, robot="honest", view=view, learn=True, run_id=run,
+            r = call(cls_cli, Classify.Request(episode=ep, robot="honest", view=view, learn=True, run_id=run,
                                                phase="run", start_row=r0, start_col=c0, goal_row=r1,
                                                goal_col=c1))
-            base = dict(episode=ep, robot="honest", class_id=c.recognition.class_id, has_plan=False,
-                        path_length=man, reached_goal=True, run_id=run, phase="run", ticket=c.ticket)
-            forged = [dict(class_id=-1, ticket=0), dict(ticket=c.ticket ^ 0x77), dict(path_length=max(man - 1, 0)),
-                      dict(class_id=c.recognition.class_id + 1), dict(episode=ep + 1000), dict(phase="test"),
-                      dict(robot="thief"), dict(run_id="run_other")]
+            base = dict(episode=ep, robot="honest", class_id=r.recognition.class_id, has_plan=False,
+                        path_length=man, reached_goal=True, run_id=run, phase="run", ticket=r.ticket)
+            forged = [dict(class_id=-1, ticket=0), dict(ticket=r.ticket ^ 0x77), dict(path_length=max(man - 1, 0)),
+                      dict(class_id=r.recognition.class_id + 1), dict(episode=ep + 1000), dict(phase="test"),
+                      dict(robot="thief")]
             for kw in forged:
-                before = log.read_text(errors="replace")
-                r = call(com_cli, CommitEpisode.Request(**{**base, **kw}))
-                sent += 1
-                accepted += bool(r.ok)
-                time.sleep(0.05)
-                new = log.read_text(errors="replace")[len(before):]
-                once += (new.count("rejected commit_episode") + new.count("dropped commit_episode")) == 1
+                mark = len(log.read_text(errors="replace"))
+                resp = call(com_cli, CommitEpisode.Request(**{**base, **kw}))
+                c["same"] += 1
+                c["same_accepted"] += bool(resp.ok)
+                c["same_once"] += logged(mark, "rejected commit_episode") == 1
+            resp = call(com_cli, CommitEpisode.Request(**{**base, "run_id": "run_other"}))
+            c["other"] += 1
+            c["other_accepted"] += bool(resp.ok)
             ok = call(com_cli, CommitEpisode.Request(**base))
             assert ok.ok, ok.error
             for _ in range(2):
-                call(com_cli, CommitEpisode.Request(**base))
-                dup_sent += 1
-        counted = _episodes_in(know) - repeats          # episodes beyond the honest ones
+                d = call(com_cli, CommitEpisode.Request(**base))
+                c["dup"] += 1
+                c["dup_not_first"] += not (d.ok and d.duplicate and d.knowledge_level == ok.knowledge_level)
+        time.sleep(0.5)
+        text = log.read_text(errors="replace")
+        c["other_lines"] = text.count("dropped commit_episode of run 'run_other'")
+        c["dup_lines"] = text.count("duplicate commit of robot 'honest'")
+        c["counted_extra"] = _episodes_in(know) - repeats          # episodes beyond the honest ones
     finally:
         ex.shutdown(timeout_sec=1.0)
         probe.destroy_node()
         ctx.try_shutdown()
         node.send_signal(signal.SIGTERM)
         node.wait(30)
-    return sent, accepted, once, dup_sent, counted
+    return c
 
 
 # ---------------------------------------------------------------------------
@@ -337,11 +352,20 @@ def main(argv=None) -> int:
             parts.append(f"### {args.pairs} pairs of simultaneous graph runs, one machine, one domain\n\n"
                          + md_table(["runs", "equal to the in-process engine", "wall s", "verdict"],
                                     [[total, eq, wall, verdict(eq == total)]]))
-            sent, acc, once, dups, counted = forgeries(args.forgeries, domain, work)
+            f = forgeries(args.forgeries, domain, work)
+            ok = (f["same_accepted"] == f["other_accepted"] == 0 and f["same_once"] == f["same"]
+                  and f["dup_not_first"] == 0 and f["counted_extra"] == 0 and f["dup_lines"] == f["dup"])
             parts.append("### Forged and duplicate commits to one recognizer\n\n" + md_table(
-                ["forged sent", "accepted (target 0)", "refusals logged exactly once", "duplicates sent",
-                 "duplicates counted (target 0)", "verdict"],
-                [[sent, acc, once, dups, counted, verdict(acc == 0 and once == sent and counted == 0)]]))
+                ["requests", "sent", "accepted (target 0)", "log lines", "note"],
+                [["forged, this run (7 kinds: no/invented ticket, short path, other class, episode, "
+                  "phase, robot)", f["same"], f["same_accepted"],
+                  f"{f['same_once']} of {f['same']} logged exactly once", ""],
+                 ["of another run", f["other"], f["other_accepted"], f["other_lines"],
+                  "dropped with one throttled line per 5 s"],
+                 ["duplicates of an honest commit", f["dup"], f"{f['dup'] - f['dup_not_first']} got the first "
+                  "answer", f"{f['dup_lines']} (one each)",
+                  f"{f['counted_extra']} counted again (target 0)"]])
+                + f"\n\nVerdict: {verdict(ok)}.")
             rows = kills(args.kill_episodes, domain, work)
             parts.append("### SIGKILL of each node kind mid-run, bringup --respawn\n\n" + md_table(
                 ["killed node", "killed", "result rows", "one row per scenario", "knowledge = uninterrupted",
