@@ -336,7 +336,8 @@ def run_fleet(scenarios_file, robots: int, *, seed: int, out_dir, schedule: str 
     on top of config/artplan.yaml. Raises FleetError naming the failing robot.
     """
     from artplan_ros.core.persistence import FALLBACK_NAME
-    from artplan_ros.graph import new_run_id, result_from_dict, run_namespace, write_params_file
+    from artplan_ros.graph import (
+        _check_saved, _episodes_in, new_run_id, result_from_dict, run_namespace, write_params_file)
     from artplan_ros.nodes.bringup import default_params_file
 
     run_env = dict(os.environ if env is None else env)
@@ -360,6 +361,7 @@ def run_fleet(scenarios_file, robots: int, *, seed: int, out_dir, schedule: str 
     base_ns = run_namespace(run_id)
     fleet_ns = base_ns + FLEET_NS
     rec = {**extra.get("recognizer", {}), "run_id": run_id}
+    knowledge_before = _episodes_in(knowledge)
     if knowledge is not None:
         rec["knowledge_file"] = str(Path(knowledge).resolve())
         rec["knowledge_fallback"] = str(out.resolve() / FALLBACK_NAME)
@@ -434,6 +436,9 @@ def run_fleet(scenarios_file, robots: int, *, seed: int, out_dir, schedule: str 
                 res = result_from_dict(json.loads(line))
                 episodes.append(FleetEpisode(name, res.index * robots + i, res))
     episodes.sort(key=lambda e: e.order)
+    if knowledge is not None:       # every robot's episode is in the shared file, or the run fails
+        _check_saved(Path(knowledge), knowledge_before + len(episodes), out.resolve() / FALLBACK_NAME,
+                     logs / "recognizer")
     return FleetRun(episodes, wall, requests, order)
 
 
@@ -453,7 +458,7 @@ def main(argv: list[str] | None = None) -> int:
         run = run_fleet(args.scenarios, args.robots, seed=args.seed, out_dir=args.out,
                         schedule=args.schedule, knowledge=args.knowledge, domain_id=args.domain_id,
                         timeout=args.timeout)
-    except (FleetError, ValueError, OSError) as exc:
+    except (FleetError, ValueError, OSError, RuntimeError) as exc:   # RuntimeError: KnowledgeNotSaved
         print(f"fleet: error: {exc}", file=sys.stderr)
         return 1
     doc = {"robots": args.robots, "seed": args.seed, "schedule": args.schedule,
