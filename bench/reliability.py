@@ -372,8 +372,10 @@ def main(argv=None) -> int:
                  "wall s", "verdict"], rows))
     finally:
         handle.close()
-    body = "\n\n".join(parts) + (f"\n\nTotal {time.monotonic() - t_all:.0f} s on a shared, loaded machine "
-                                 "(other jobs running); counts are modest to fit it.\n")
+    body = "\n\n".join(parts) + (
+        f"\n\nTotal {time.monotonic() - t_all:.0f} s on a 2-core Debian 12 VM, shared/loaded (other agents "
+        f"running); counts are modest to fit it (N = {args.saves} runs per save case, {args.pairs} pairs, "
+        f"{args.forgeries} rounds of forgeries, {args.kill_episodes} scenarios per kill).\n")
     report("Reliability: knowledge saves, isolated runs, forged commits, respawned nodes", body,
            "bench.reliability", write=not args.no_write)
     return 0
