@@ -13,7 +13,8 @@ served over a network (docs/architecture.md, "The ticket protocol" and "Resume")
 - `record` closes the ticket and keeps, per run and stream (robot + phase), the
   committed episodes, their answers and result rows, and the planner's random
   generator state after the last one: `resume` hands them back to a restarted
-  planner. The committed part (not the tickets) is saved in the knowledge file
+  planner (the rows of the newest KEEP_RESULTS episodes only: a planner killed
+  between a commit and its row lacks at most the last one). The committed part (not the tickets) is saved in the knowledge file
   with the experience, in the same atomic write, so a restarted recognizer
   knows it too; the `MAX_RUNS` most recent runs are kept.
 """
@@ -30,6 +31,9 @@ from typing import Any
 MAX_RUNS = 8
 #: largest result row a commit may carry (bytes of JSON)
 MAX_RESULT_BYTES = 65536
+#: result rows kept per stream (the newest): a restarted planner lacks at most the last one,
+#: so older rows are blanked and the file stays small however long the run
+KEEP_RESULTS = 4
 #: the refusal reason that tells a planner its classify ticket is gone (recognizer restarted):
 #: it runs the episode again from the random state before it
 STALE_TICKET = "stale ticket"
@@ -154,6 +158,8 @@ class RunLedger:
         s["committed"].append(int(episode))
         s["answers"].append([bool(stored), float(k), int(n)])
         s["results"].append(json.dumps(row, sort_keys=True) if row is not None else "")
+        for i in range(max(0, len(s["results"]) - KEEP_RESULTS - 1), len(s["results"]) - KEEP_RESULTS):
+            s["results"][i] = ""
         s["rng_state"] = str(rng_state)
         # keep the most recent runs only (dicts keep insertion order; a touched run moves last)
         self.runs[run_id] = self.runs.pop(run_id)

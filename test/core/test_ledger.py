@@ -68,6 +68,16 @@ def test_a_new_classify_replaces_the_streams_open_ticket():
     assert ledger.check_commit("run_a", "/r", "run", 0, second.number, 3, 12, True) == "new"
 
 
+def test_only_the_newest_result_rows_are_kept():
+    ledger = RunLedger()
+    for ep in range(10):
+        t = ledger.issue("run_a", "/r", "run", ep, 0, START, GOAL)
+        ledger.record("run_a", "/r", "run", ep, t.number, "", json.dumps({"index": ep}), False, 0.0, 1)
+    committed, _, rows = ledger.resume("run_a", "/r", "run")
+    assert committed == list(range(10))
+    assert [json.loads(r)["index"] if r else None for r in rows] == [None] * 6 + [6, 7, 8, 9]
+
+
 def test_only_the_most_recent_runs_are_kept():
     ledger = RunLedger()
     for i in range(MAX_RUNS + 3):

@@ -153,3 +153,21 @@ def test_two_runs_started_at_once_on_one_knowledge_file_never_lose_episodes(tmp_
             assert code == 1 and "artplan run: error: " in err and "the knowledge file is in use by process" in err, err
             assert len(err.strip().splitlines()[-1]) > 0 and "Traceback" not in err
     assert load_state(know)["episodes"] == SMOKE_EPISODES * codes.count(0)   # no last-writer-wins
+
+
+def test_a_fallback_that_cannot_be_written_either_is_said_so(tmp_path):
+    """Both the knowledge file and the fallback on a read-only mount: the reason names both errors."""
+    from artplan_ros.core.persistence import save_with_fallback
+    from knowledge_helpers import trained_experience
+
+    src, ro = tmp_path / "src", tmp_path / "ro"
+    src.mkdir()
+    ro.mkdir()
+    with mounted("--bind", str(src), target=ro):
+        why = _mount("-o", "remount,bind,ro", str(ro))
+        if why:
+            pytest.skip(why)
+        know, fallback = ro / "k.json", ro / "knowledge.unsaved.json"
+        text = save_with_fallback(know, trained_experience(episodes=2), fallback)
+    assert text == (f"{know}: Read-only file system; the fallback {fallback} could not be written "
+                    "either: Read-only file system"), text
