@@ -73,7 +73,8 @@ def test_node_killed_and_restarted_mid_run(victim, waiting_for, ros_env, tmp_pat
     done = _results(results)
     assert [r["index"] for r in done] == list(range(EPISODES)), [r["index"] for r in done]
     final = load_knowledge(know)
-    # every episode was committed once; a commit whose answer died with the recognizer may be redone once
-    assert EPISODES <= final.episodes <= EPISODES + 1, final.episodes
+    # every episode was committed exactly once: a commit repeated after the recognizer died is a
+    # duplicate (the ledger in the knowledge file knows it), an episode whose ticket died is run again
+    assert final.episodes == EPISODES, final.episodes
     assert final.n_classes >= saved.n_classes and len(final.library) >= len(saved.library)
     assert done[-1]["n_classes"] == final.n_classes
