@@ -4,7 +4,7 @@
 # uses only the subset that interpreter knows: `arg` (name, default) and `node` (pkg, exec, name,
 # namespace, param `from:` or name/value, remap from/to), with $(var NAME) and
 # $(find-pkg-share PKG). bringup starts the recorder only with --record; ros2 launch starts all five.
-# A fleet robot is this file with namespace:=/robotN and the two recognizer services remapped.
+# A fleet robot is this file with namespace:=/robotN and the three recognizer services remapped.
 launch:
 - arg:
     name: namespace
@@ -21,6 +21,9 @@ launch:
 - arg:
     name: commit_episode
     default: commit_episode
+- arg:
+    name: resume
+    default: resume
 - node:
     pkg: artplan_ros
     exec: recorder
@@ -63,3 +66,5 @@ launch:
       to: $(var classify)
     - from: commit_episode
       to: $(var commit_episode)
+    - from: resume
+      to: $(var resume)

@@ -67,9 +67,11 @@ import sys  # noqa: E402
 import xml.etree.ElementTree as ET  # noqa: E402
 
 PACKAGE_DIR = REPO / "artplan_ros"
-#: modules below the node layer: they must not import artplan_ros.nodes (or a node module)
+#: modules below the node layer: they must not import artplan_ros.nodes (or a node module).
+#: graph.py is the one runner that starts the nodes and reads their declared parameter names
+#: and bringup's exit codes (issue 14), so it may import them, lazily, inside run_graph.
 LOWER = sorted(PACKAGE_DIR.glob("core/*.py")) + [
-    PACKAGE_DIR / n for n in ("convert.py", "results.py", "experiment.py", "graph.py", "fleet.py",
+    PACKAGE_DIR / n for n in ("convert.py", "results.py", "experiment.py", "fleet.py",
                               "errors.py", "share.py", "launch_file.py")]
 ROS_MODULES = ("rclpy", "rcl_interfaces", "std_msgs", "nav_msgs", "geometry_msgs", "artplan_msgs",
                "builtin_interfaces", "ament_index_python")
