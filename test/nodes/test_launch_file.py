@@ -28,7 +28,8 @@ def test_the_launch_file_describes_the_graph_in_the_supported_subset():
         ("artplan_ros", name, "/robot7") for name in ("recorder", "recognizer", "world", "vision", "planner")}
     by = {n.name: n for n in nodes}
     assert by["world"].values() == {"scenario_file": str(SMOKE)}
-    assert by["planner"].remaps == [("classify", "/fleet/sequencer/classify"), ("commit_episode", "commit_episode")]
+    assert by["planner"].remaps == [("classify", "/fleet/sequencer/classify"), ("commit_episode", "commit_episode"),
+                                    ("resume", "resume")]
     for n in nodes:                  # $(find-pkg-share artplan_ros)/config/artplan.yaml, resolved
         files = [p for p in n.params if isinstance(p, Path)]
         assert len(files) == 1 and files[0].name == "artplan.yaml" and files[0].is_file(), n
