@@ -255,6 +255,45 @@ def render_seeds_report(summary: dict, figures: list[str] | None = None) -> str:
     return "\n".join(lines)
 
 
+README_BEGIN = "<!-- results: begin (scripts/readme_results.py) -->"
+README_END = "<!-- results: end -->"
+
+
+def replace_readme_block(readme: str, block: str) -> str:
+    """The README text with its results block (between the markers) replaced by `block`."""
+    head, sep, rest = readme.partition(README_BEGIN)
+    _, sep2, tail = rest.partition(README_END)
+    if not sep or not sep2:
+        raise ValueError(f"README has no results markers ({README_BEGIN} ... {README_END})")
+    return f"{head}{README_BEGIN}\n{block}\n{README_END}{tail}"
+
+
+def readme_results_block(summary: dict) -> str:
+    """The README's results block for a multi-seed summary: the command, the claims as
+    mean +/- sd, and each test set's new classes and solved-from-experience counts."""
+    per = summary.get("per_seed", [])
+    cells = spread_measurements(summary)
+    lines = [f"Command: `{summary.get('readme_command', '?')}` (engine "
+             f"`{summary.get('engine', '?')}`, seeds "
+             f"{', '.join(str(s) for s in summary.get('seeds', []))}, "
+             f"{fmt(summary.get('wall_time_s'), 1)} s). Cells are mean ± sd over the seeds; "
+             "docs/results/report.md has the per-seed rows.", "",
+             f"| Claim | Paper | Mean ± sd over {len(per)} seeds |", "| --- | --- | --- |"]
+    for key, label in ROW_LABELS.items():
+        lines.append(f"| {label} | {PAPER[key]} | {cells[key]} |")
+    names = list(summary.get("mean", {}).get("test_sets", {}))
+    if names:
+        lines += ["", "| Test set (20 structures) | New classes | Solved from experience "
+                  "| Reached goal |", "| --- | --- | --- | --- |"]
+        for n in names:
+            def c(key, n=n):
+                return pm(_get(summary, "mean", "test_sets", n, key),
+                          _get(summary, "sd", "test_sets", n, key), 2)
+            lines.append(f"| {n} | {c('new_classes')} | {c('solved_from_experience')} "
+                         f"| {c('reached_goal')} |")
+    return "\n".join(lines)
+
+
 def parse_report_table(text: str) -> dict[str, str]:
     """Row id -> 'This run' cell of the claims table (for tests and tools)."""
     by_label = {v: k for k, v in ROW_LABELS.items()}
