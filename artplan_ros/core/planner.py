@@ -14,6 +14,7 @@ import random
 import time
 from collections import deque
 from dataclasses import dataclass, field
+from heapq import heappop, heappush
 
 import numpy as np
 
@@ -541,39 +542,26 @@ class Planner:
     # --- last resort: goal-directed replanning on the robot's own memory -----
     def _replan_move(self, reading: SensorReading) -> Move | None:
         """Shortest path to the goal through cells not known blocked (unknown = free),
-        inside the box of the known obstacles, the goal and the robot plus a margin;
-        first straight segment. The breadth-first field from the goal is kept while no
-        newly known obstacle lies on the way it gives from the robot (then that way is
-        still a shortest one) and the robot stays inside its box."""
+        inside the box of the known obstacles, the goal and the robot plus a margin (the
+        margin ring is free, so no path round the outside is shorter); first straight
+        segment. The way comes from an A* search from the robot to the goal (Manhattan
+        heuristic, _a_star_field), so its cost grows with the way and its detour, not with
+        the box. The way is kept while the robot is on it and no newly known obstacle lies
+        on it from the robot on (blocked cells only get added, so it is still shortest)."""
         blocked = self.known_blocked
         pos, goal = self.pos, self.goal
         cache = self._field
         if cache is not None and cache[0] != len(blocked) and pos in cache[1]:
-            # blocked cells only get added, so distances only grow: the cached way from here
-            # is still a shortest one unless a newly known obstacle lies on it
             nxt_of, cur = cache[1], pos
             while cur is not None and cur not in blocked:
                 cur = nxt_of[cur]
-            cache = self._field = (len(blocked), nxt_of, cache[2]) if cur is None else None
-        if cache is None or cache[0] != len(blocked) or pos not in cache[2]:
-            rows = [x[0] for x in blocked]
-            cols = [x[1] for x in blocked]
-            r0 = min(rows + [goal[0], pos[0], self.start[0]]) - 1
-            r1 = max(rows + [goal[0], pos[0], self.start[0]]) + 1
-            c0 = min(cols + [goal[1], pos[1], self.start[1]]) - 1
-            c1 = max(cols + [goal[1], pos[1], self.start[1]]) + 1
-            nxt_of = {goal: None}                    # cell -> next cell toward the goal
-            q = deque([goal])
-            while q:
-                cur = q.popleft()
-                cr, cc = cur
-                for nb in ((cr - 1, cc), (cr + 1, cc), (cr, cc - 1), (cr, cc + 1)):
-                    if (nb not in nxt_of and r0 <= nb[0] <= r1 and c0 <= nb[1] <= c1
-                            and nb not in blocked):
-                        nxt_of[nb] = cur
-                        q.append(nb)
-            inside = _Box(r0, r1, c0, c1)
-            cache = self._field = (len(blocked), nxt_of, inside)
+            cache = self._field = (len(blocked), nxt_of) if cur is None else None
+        if cache is None or cache[0] != len(blocked) or pos not in cache[1]:
+            cells = list(blocked) + [goal, pos, self.start]
+            rows = [x[0] for x in cells]
+            cols = [x[1] for x in cells]
+            inside = _Box(min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1)
+            cache = self._field = (len(blocked), _a_star_field(goal, pos, blocked, inside))
         nxt_of = cache[1]
         if pos not in nxt_of:
             return None
@@ -591,6 +579,61 @@ class Planner:
             cur, n = ahead, n + 1
         self.pending = "replan"
         return Move(d, max(1, n))
+
+
+def _a_star_field(goal, pos, blocked, inside) -> dict:
+    """A* from `pos` to `goal` on the 4-connected cells of `inside` not in `blocked`, with
+    h = Manhattan distance to the goal (consistent: the way found is a shortest one); ties
+    of f go to the larger g (nearer the goal), then to the first pushed, sideways before
+    up and down (the way leaves the robot sideways first, as the breadth-first field from
+    the goal that this replaces did). Returns the way (_straight_way), empty if the goal is
+    unreachable. Searching from the robot keeps the search small: the cells it must expand
+    (f below the way's length) lie in the robot's pocket before the obstacle, not on the
+    goal's side, so the cost grows with the way and its detour, not with the box."""
+    gr, gc = goal
+    g_of = {pos: 0}
+    closed = set()
+    heap = [(abs(pos[0] - gr) + abs(pos[1] - gc), 0, 0, pos)]
+    seq = 0
+    while heap:
+        _, neg_g, _, cur = heappop(heap)
+        if cur in closed:
+            continue
+        closed.add(cur)
+        if cur == goal:
+            return _straight_way(goal, pos, g_of, closed)
+        g = 1 - neg_g
+        cr, cc = cur
+        for nb in ((cr, cc - 1), (cr, cc + 1), (cr - 1, cc), (cr + 1, cc)):
+            if nb in closed or nb in blocked or nb not in inside:
+                continue
+            if g < g_of.get(nb, g + 1):
+                g_of[nb] = g
+                seq += 1
+                heappush(heap, (g + abs(nb[0] - gr) + abs(nb[1] - gc), -g, seq, nb))
+    return {}
+
+
+def _straight_way(goal, pos, g_of, closed) -> dict:
+    """The way back from the goal to the robot through closed cells whose distance from the
+    robot falls by one per step (a shortest way), keeping the direction of the last step
+    where it can (fewest turns, so fewest moves), else the first of up, down, left, right.
+    Returns {cell: next cell toward the goal (None at the goal)}."""
+    way, cur = {goal: None}, goal
+    step = None
+    while cur != pos:
+        want = g_of[cur] - 1
+        cr, cc = cur
+        options = ((cr - 1, cc), (cr + 1, cc), (cr, cc - 1), (cr, cc + 1))
+        if step is not None:
+            options = ((cr + step[0], cc + step[1]),) + options
+        for nb in options:
+            if nb in closed and g_of[nb] == want:
+                break
+        step = (nb[0] - cr, nb[1] - cc)
+        way[nb] = cur
+        cur = nb
+    return way
 
 
 class _Box:
