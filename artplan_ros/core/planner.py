@@ -15,6 +15,7 @@ import time
 from collections import deque
 from dataclasses import dataclass, field
 from heapq import heappop, heappush
+from operator import itemgetter
 
 import numpy as np
 
@@ -552,14 +553,17 @@ class Planner:
         pos, goal = self.pos, self.goal
         cache = self._field
         if cache is not None and cache[0] != len(blocked) and pos in cache[1]:
-            nxt_of, cur = cache[1], pos
-            while cur is not None and cur not in blocked:
-                cur = nxt_of[cur]
-            cache = self._field = (len(blocked), nxt_of) if cur is None else None
+            # the way's cells behind the robot were walked (free), so any known obstacle
+            # on the way lies ahead of it
+            keep = cache[1].keys().isdisjoint(blocked)
+            cache = self._field = (len(blocked), cache[1]) if keep else None
         if cache is None or cache[0] != len(blocked) or pos not in cache[1]:
-            cells = list(blocked) + [goal, pos, self.start]
-            rows = [x[0] for x in cells]
-            cols = [x[1] for x in cells]
+            ends = (goal, pos, self.start)
+            rows = [x[0] for x in ends]
+            cols = [x[1] for x in ends]
+            if blocked:
+                rows += [min(blocked)[0], max(blocked)[0]]
+                cols += [min(blocked, key=_COL)[1], max(blocked, key=_COL)[1]]
             inside = _Box(min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1)
             cache = self._field = (len(blocked), _a_star_field(goal, pos, blocked, inside))
         nxt_of = cache[1]
@@ -591,6 +595,7 @@ def _a_star_field(goal, pos, blocked, inside) -> dict:
     (f below the way's length) lie in the robot's pocket before the obstacle, not on the
     goal's side, so the cost grows with the way and its detour, not with the box."""
     gr, gc = goal
+    r0, r1, c0, c1 = inside.r0, inside.r1, inside.c0, inside.c1
     g_of = {pos: 0}
     closed = set()
     heap = [(abs(pos[0] - gr) + abs(pos[1] - gc), 0, 0, pos)]
@@ -605,12 +610,12 @@ def _a_star_field(goal, pos, blocked, inside) -> dict:
         g = 1 - neg_g
         cr, cc = cur
         for nb in ((cr, cc - 1), (cr, cc + 1), (cr - 1, cc), (cr + 1, cc)):
-            if nb in closed or nb in blocked or nb not in inside:
-                continue
-            if g < g_of.get(nb, g + 1):
+            nr, nc = nb
+            if (r0 <= nr <= r1 and c0 <= nc <= c1 and nb not in closed and nb not in blocked
+                    and g < g_of.get(nb, g + 1)):
                 g_of[nb] = g
                 seq += 1
-                heappush(heap, (g + abs(nb[0] - gr) + abs(nb[1] - gc), -g, seq, nb))
+                heappush(heap, (g + abs(nr - gr) + abs(nc - gc), -g, seq, nb))
     return {}
 
 
@@ -649,6 +654,7 @@ class _Box:
 
 
 _BY_DELTA = {d.delta: d for d in Direction}
+_COL = itemgetter(1)
 
 
 def view_clearance(view, robot, side: Direction) -> int | None:
