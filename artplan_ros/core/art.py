@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from .ccs import seek_cluster_centres
-from .shadow import check_shadow_params, shadow_transform
+from .shadow import check_shadow_params, level_table, ring_levels, shadow_transform
 from .types import Recognition
 
 STATE_FORMAT = "artplan_ros.art"
@@ -548,6 +548,51 @@ def _binary(X: np.ndarray, ndim: int, what: str) -> np.ndarray:
     return X.astype(bool)
 
 
+@njit(cache=True, nogil=True)
+def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs):
+    """ShadowedART.structure and its X* (step 4) of every (n, m) map of X in one pass:
+    S[p] = the structure (minority polarity, centroid registration), Xs[p] = table[level]
+    flattened. Integer arithmetic throughout, so the result is exactly that of
+    structure() + shadow_transform()."""
+    P, n, m = X.shape
+    fn, fm = S.shape[1], S.shape[2]
+    level = np.empty((fn, fm), dtype=np.int64)
+    for p in range(P):
+        count = 0
+        for r in range(n):
+            for c in range(m):
+                count += X[p, r, c] != 0
+        inv = minority and 2 * count > n * m          # density > 1/2: the free cells
+        for r in range(fn):
+            for c in range(fm):
+                S[p, r, c] = False
+        if centroid:
+            k = 0
+            rsum = 0
+            csum = 0
+            for r in range(n):
+                for c in range(m):
+                    if (X[p, r, c] != 0) != inv:
+                        k += 1
+                        rsum += r
+                        csum += c
+            if k > 0:
+                r0 = (2 * rsum + k) // (2 * k)        # floor(mean + 1/2), as register_centroid
+                c0 = (2 * csum + k) // (2 * k)
+                for r in range(n):
+                    for c in range(m):
+                        if (X[p, r, c] != 0) != inv:
+                            S[p, r + (n - 1) - r0, c + (m - 1) - c0] = True
+        else:
+            for r in range(n):
+                for c in range(m):
+                    S[p, r, c] = (X[p, r, c] != 0) != inv
+        ring_levels(S[p], depth, chess, level)
+        for r in range(fn):
+            for c in range(fm):
+                Xs[p, r * fm + c] = table[level[r, c]]
+
+
 def register_centroid(S: np.ndarray) -> np.ndarray:
     """(P, n, m) boolean -> (P, 2n-1, 2m-1): each map moved so the rounded centroid of its
     true cells lands on the frame's centre (n-1, m-1); nothing falls off. The centroid is
@@ -696,6 +741,7 @@ class ShadowedART(_ARTBase):
         self.shadow_depth = int(shadow_depth)
         self.shadow_decay = float(shadow_decay)
         self.shadow_metric = str(shadow_metric)
+        self._table = level_table(self.shadow_depth, self.shadow_decay)   # X* of each level
         if first_centre not in ("min", "max"):
             raise ValueError(f"first_centre must be 'min' or 'max', got {first_centre!r}")
         self.first_centre = first_centre
@@ -763,6 +809,22 @@ class ShadowedART(_ARTBase):
         """X* of matrices already passed through structure()."""
         return shadow_transform(S, self.shadow_depth, self.shadow_decay, self.shadow_metric)
 
+    def _structure_and_shadow(self, Xb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(structure(Xb), X* rows (P, d)) of validated binary maps, in one compiled pass
+        for the chessboard and taxicab metrics (same values as structure() + shadow())."""
+        if self.shadow_metric == "euclidean":
+            S = self.structure(Xb)
+            return S, np.ascontiguousarray(self._shadow_of(S).reshape(S.shape[0], -1))
+        P, n, m = Xb.shape
+        fn, fm = self.frame_shape((n, m))
+        S = np.empty((P, fn, fm), dtype=np.bool_)
+        Xs = np.empty((P, fn * fm), dtype=np.float64)
+        X8 = Xb.view(np.uint8) if Xb.dtype == np.bool_ else Xb
+        _structure_and_shadow(np.ascontiguousarray(X8), self.polarity == "minority",
+                              self.registration == "centroid", self.shadow_depth,
+                              self.shadow_metric == "chessboard", self._table, S, Xs)
+        return S, Xs
+
     def _binary_maps(self, X: np.ndarray) -> np.ndarray:
         Xb = _binary(X, 2, "ShadowedART input")
         shape = tuple(int(s) for s in Xb.shape[1:])
@@ -773,8 +835,7 @@ class ShadowedART(_ARTBase):
         return Xb
 
     def _prepare(self, X: np.ndarray) -> np.ndarray:
-        Xb = self._binary_maps(X)
-        return np.ascontiguousarray(self.shadow(Xb).reshape(Xb.shape[0], -1))
+        return self._structure_and_shadow(self._binary_maps(X))[1]
 
     def fit(self, X) -> np.ndarray:
         """The initiation and training phases in batch; returns each sample's label.
@@ -806,8 +867,7 @@ class ShadowedART(_ARTBase):
         Xb = self._binary_maps(np.asarray(X))
         self.reset()
         P = Xb.shape[0]
-        S = self.structure(Xb)
-        Xs = np.ascontiguousarray(self._shadow_of(S).reshape(P, -1))   # step 4
+        S, Xs = self._structure_and_shadow(Xb)                           # step 4
         if P == 0:
             self.centres_ = np.zeros(0, dtype=np.int64)
             return Xs

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 _TIE = 1e-12   # relative tolerance under which two S_p (or densities) count as equal
-_DENSE_BYTES = 1 << 23   # X* larger than this (8 MB): sparse increments in CCS
+_DENSE_BYTES = 1 << 23   # X* larger than this (8 MB): CCS refreshes over non-zero cells
 
 
 def density(X: np.ndarray) -> np.ndarray:
@@ -83,42 +83,61 @@ def _dot(a, b):
     return s
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _refresh(i, C, xs, mass, ysum, dots, seen, s, sparse, ptr, cols, vals):
+    """dots[i] = x*_i . sum_l y_l now; returns the exact S_i (eq. 4)."""
+    acc = 0.0
+    if sparse:
+        for t in range(ptr[i], ptr[i + 1]):
+            acc += vals[t] * ysum[cols[t]]
+    else:
+        acc = _dot(xs[i], ysum)
+    dots[i] = acc
+    seen[i] = C
+    s[i] = acc / (C * mass[i])
+    return s[i]
+
+
 @njit(cache=True, nogil=True)
 def _seek(xs, mass, rank, group, first, n_max, tie, sparse):
     """Steps 5-6 repeated: each next centre has the minimum S_p (eq. 4) over the samples not
     identical to a centre; near-ties (relative `tie`) go to the lowest rank.
 
-    S_p needs x*_p . sum_l y_l; the dot products are kept per sample and grow by x*_p . y_C
-    for each new centre (only for samples still free), so a centre costs O(P d). With
-    `sparse` (large inputs, where streaming all of X* per centre is memory bound) the
-    increment is scattered from a column-wise copy of X*'s non-zero cells instead.
+    S_p needs x*_p . sum_l y_l. The sum of the centres Y is kept; a sample's dot product
+    with it is refreshed only when needed (lazily): dot products only grow as centres are
+    added, so a stale one is a lower bound of S_p, and a sample whose bound lies above the
+    best exact S_p plus the tie tolerance can neither be the pick nor tie with it. Each
+    centre then costs O(P) plus one refresh per sample near the minimum, instead of one dot
+    product per remaining sample. A refresh is a dot product over d cells, or (`sparse`:
+    large inputs, where streaming all of X* is memory bound) over the sample's non-zero cells.
     """
     P, d = xs.shape
     if sparse:
-        colptr = np.zeros(d + 1, dtype=np.int64)
+        ptr = np.zeros(P + 1, dtype=np.int64)
         for i in range(P):
+            c = 0
             for j in range(d):
-                if xs[i, j] != 0.0:
-                    colptr[j + 1] += 1
-        for j in range(d):
-            colptr[j + 1] += colptr[j]
-        rows = np.empty(colptr[d], dtype=np.int32)
-        vals = np.empty(colptr[d], dtype=np.float64)
-        pos = colptr[:d].copy()
+                c += xs[i, j] != 0.0
+            ptr[i + 1] = ptr[i] + c
+        cols = np.empty(ptr[P], dtype=np.int64)
+        vals = np.empty(ptr[P], dtype=np.float64)
         for i in range(P):
+            t = ptr[i]
             for j in range(d):
                 v = xs[i, j]
                 if v != 0.0:
-                    rows[pos[j]] = i
-                    vals[pos[j]] = v
-                    pos[j] += 1
+                    cols[t] = j
+                    vals[t] = v
+                    t += 1
     else:
-        colptr = np.zeros(1, dtype=np.int64)
-        rows = np.zeros(0, dtype=np.int32)
+        ptr = np.zeros(1, dtype=np.int64)
+        cols = np.zeros(0, dtype=np.int64)
         vals = np.zeros(0, dtype=np.float64)
     centres = np.empty(n_max, dtype=np.int64)
     free = np.ones(P, dtype=np.bool_)
-    dots = np.zeros(P, dtype=np.float64)
+    ysum = np.zeros(d, dtype=np.float64)         # sum_l y_l over the centres so far
+    dots = np.zeros(P, dtype=np.float64)         # x*_p . ysum as of centre count seen[p]
+    seen = np.zeros(P, dtype=np.int64)
     s = np.empty(P, dtype=np.float64)
     p = first
     C = 0
@@ -135,27 +154,32 @@ def _seek(xs, mass, rank, group, first, n_max, tie, sparse):
         if C >= n_max or n_free == 0:
             break
         y = xs[p]
-        if sparse:
-            for j in range(d):
-                if y[j] != 0.0:
-                    for t in range(colptr[j], colptr[j + 1]):
-                        dots[rows[t]] += vals[t] * y[j]
-        best = np.inf
-        any_finite = False
-        for i in range(P):
+        for j in range(d):
+            ysum[j] += y[j]
+        lo = -1
+        for i in range(P):                        # lower bounds of S_p (eq. 4); the least
             if free[i]:
-                if not sparse:
-                    dots[i] += _dot(xs[i], y)                               # sum_l x*_p . y_l
-                v = dots[i] / (C * mass[i]) if mass[i] != 0.0 else np.inf   # eq. 4
-                s[i] = v
-                if v < np.inf:
-                    any_finite = True
+                s[i] = dots[i] / (C * mass[i]) if mass[i] != 0.0 else np.inf
+                if lo < 0 or s[i] < s[lo]:
+                    lo = i
+        best = np.inf
+        if s[lo] < np.inf:
+            best = _refresh(i=lo, C=C, xs=xs, mass=mass, ysum=ysum, dots=dots, seen=seen, s=s,
+                            sparse=sparse, ptr=ptr, cols=cols, vals=vals)
+            # best only falls below this first exact value, so every sample that can win or
+            # tie (bound <= best + tolerance) lies under this threshold: one pass refreshes all
+            thr = best + 2.0 * tie * max(1.0, abs(best))
+            for i in range(P):
+                if free[i] and seen[i] != C and s[i] <= thr:
+                    v = _refresh(i=i, C=C, xs=xs, mass=mass, ysum=ysum, dots=dots, seen=seen, s=s,
+                                 sparse=sparse, ptr=ptr, cols=cols, vals=vals)
                     if v < best:
                         best = v
+        any_finite = best < np.inf
         tol = tie * max(1.0, abs(best))
         p = -1
         for i in range(P):                      # eq. 5: S_min, near-ties to the lowest rank
-            if free[i] and (not any_finite or (s[i] < np.inf and abs(s[i] - best) <= tol)):
+            if free[i] and (not any_finite or (seen[i] == C and abs(s[i] - best) <= tol)):
                 if p < 0 or rank[i] < rank[p]:
                     p = i
     return centres[:C].copy()

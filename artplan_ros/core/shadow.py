@@ -9,6 +9,7 @@ The binary input becomes an analogue matrix. See docs/paper-readings.md.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from scipy import ndimage
 
 METRICS = ("chessboard", "taxicab", "euclidean")
@@ -31,19 +32,57 @@ def _distance(free: np.ndarray, metric: str) -> np.ndarray:
     return ndimage.distance_transform_cdt(free, metric=metric).astype(np.float64)
 
 
-def _grow(reached: np.ndarray, metric: str) -> np.ndarray:
-    """One in-plane dilation of a (P, n, m) boolean stack (planes never mix): by the
-    3x3 square (chessboard) or the 4-neighbour cross (taxicab); outside the map is free."""
-    up = np.zeros_like(reached)
-    up[:, :-1] = reached[:, 1:]
-    down = np.zeros_like(reached)
-    down[:, 1:] = reached[:, :-1]
-    col = reached | up | down                 # vertical neighbours (and the cell itself)
-    src = col if metric == "chessboard" else reached
-    out = col.copy()
-    out[:, :, :-1] |= src[:, :, 1:]
-    out[:, :, 1:] |= src[:, :, :-1]
-    return out
+@njit(cache=True, nogil=True)
+def ring_levels(ob, depth, chess, out):
+    """out[r, c] = min(distance to the nearest obstacle of the (n, m) map `ob`, depth + 1):
+    chessboard (8-neighbour) or taxicab (4-neighbour) distance, outside the map free. Two
+    raster passes (Rosenfeld & Pfaltz 1966), exact for these two metrics; the levels are
+    small integers, so there is no rounding anywhere."""
+    n, m = ob.shape
+    cap = depth + 1
+    for r in range(n):                    # forward: neighbours above and to the left
+        for c in range(m):
+            if ob[r, c]:
+                out[r, c] = 0
+                continue
+            v = cap
+            if r > 0:
+                v = min(v, out[r - 1, c] + 1)
+                if chess:
+                    if c > 0:
+                        v = min(v, out[r - 1, c - 1] + 1)
+                    if c < m - 1:
+                        v = min(v, out[r - 1, c + 1] + 1)
+            if c > 0:
+                v = min(v, out[r, c - 1] + 1)
+            out[r, c] = v
+    for r in range(n - 1, -1, -1):        # backward: neighbours below and to the right
+        for c in range(m - 1, -1, -1):
+            v = out[r, c]
+            if v == 0:
+                continue
+            if r < n - 1:
+                v = min(v, out[r + 1, c] + 1)
+                if chess:
+                    if c < m - 1:
+                        v = min(v, out[r + 1, c + 1] + 1)
+                    if c > 0:
+                        v = min(v, out[r + 1, c - 1] + 1)
+            if c < m - 1:
+                v = min(v, out[r, c + 1] + 1)
+            out[r, c] = v
+
+
+@njit(cache=True, nogil=True)
+def _stack_levels(maps, depth, chess, out):
+    for p in range(maps.shape[0]):
+        ring_levels(maps[p], depth, chess, out[p])
+
+
+def level_table(depth: int, decay: float) -> np.ndarray:
+    """X* value of each level: decay**d for d = 0..depth, then 0 beyond the shadow."""
+    levels = np.power(float(decay), np.arange(depth + 1, dtype=np.float64))
+    return np.append(levels, 0.0)
 
 
 def shadow_transform(x: np.ndarray, depth: int = 2, decay: float = 0.5,
@@ -53,9 +92,9 @@ def shadow_transform(x: np.ndarray, depth: int = 2, decay: float = 0.5,
     Intensity at distance d from the nearest obstacle is decay**d for d <= depth
     (1 on the obstacle itself). A map without obstacles maps to zeros.
 
-    Chessboard and taxicab: the whole stack at once, level d is the ring added
-    by the d-th in-plane dilation of the obstacles (the cells at integer distance
-    exactly d, as scipy's distance_transform_cdt gives them). Euclidean: one
+    Chessboard and taxicab: a compiled two-pass distance transform per map
+    (ring_levels), level d being the cells at integer distance exactly d, as
+    scipy's distance_transform_cdt gives them. Euclidean: one
     distance_transform_edt per map.
     """
     check_shadow_params(depth, decay, metric)
@@ -76,13 +115,6 @@ def shadow_transform(x: np.ndarray, depth: int = 2, decay: float = 0.5,
             near = d <= depth
             out[p][near] = np.power(decay, d[near])
         return out.reshape(x.shape)
-    levels = np.power(float(decay), np.arange(depth + 1, dtype=np.float64))   # decay**d, d = 0..depth
-    # level index per cell: 0 = obstacle, d = ring d, depth + 1 = beyond the shadow
-    level = np.where(maps, 0, depth + 1).astype(np.uint8)
-    reached = maps
-    for d in range(1, depth + 1):
-        grown = _grow(reached, metric)
-        level[grown & ~reached] = d
-        reached = grown
-    out = np.append(levels, 0.0)[level]
-    return out.reshape(x.shape)
+    level = np.empty(maps.shape, dtype=np.int64)
+    _stack_levels(maps, int(depth), metric == "chessboard", level)
+    return level_table(depth, decay)[level].reshape(x.shape)
