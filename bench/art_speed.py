@@ -7,14 +7,19 @@ of several runs; the contenders alternate within each round). Fuzzy ART
 contenders all fit the same complement-coded array (artlib's preparation with
 the data bounds fixed at 0 and 1, which is ``FuzzyART.prepare_data``); the
 shadowed ART fits the raw binary grids, so its shadow transform and CCS
-initiation are inside its time. Our fuzzy ART's labels must equal artlib's in
-every configuration. Run ``python -m bench.art_speed [--quick]``.
+initiation are inside its time. Beside each fit, two per-sample rows: ``learn``
+(one sample, working mode) and ``classify`` (one sample, no update), each
+contender presenting every sample once, one call per sample, to its own model
+fitted on the same set beforehand (not timed); artlib's are ``partial_fit`` and
+``predict`` of one row. Our fuzzy ART's labels must equal artlib's in every
+configuration and operation. Run ``python -m bench.art_speed [--quick]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import random
+import time
 import warnings
 
 import numpy as np
@@ -76,6 +81,55 @@ def _artlib_fit(factory, rho, beta, Xp):
     return run
 
 
+def _per_sample(make, call, samples):
+    """A contender for one-sample calls: make() builds a fitted model (not timed), then
+    call(model, sample) once per sample; returns (seconds, labels)."""
+    def run():
+        model = make()
+        t0 = time.perf_counter()
+        out = [call(model, x) for x in samples]
+        return time.perf_counter() - t0, np.asarray(out, dtype=np.int64)
+    return run
+
+
+def _interleaved_self_timed(contenders, repeats: int) -> dict:
+    """interleaved_best for contenders that time themselves (setup excluded)."""
+    best: dict = {}
+    items = list(contenders)
+    for r in range(repeats):
+        for name, fn in items[r % len(items):] + items[:r % len(items)]:
+            t, out = fn()
+            if name not in best or t < best[name][0]:
+                best[name] = (t, out)
+    return best
+
+
+def _ours(cls, rho, beta, data, **kw):
+    def make():
+        m = cls(rho=rho, beta=beta, **kw)
+        m.fit(data)
+        return m
+    return make
+
+
+def _artlib_model(factory, rho, beta, Xp):
+    def make():
+        m = factory(rho, beta)
+        m.set_data_bounds(np.zeros(Xp.shape[1] // 2), np.ones(Xp.shape[1] // 2))
+        m.fit(Xp)
+        return m
+    return make
+
+
+def _artlib_learn(m, x):
+    m.partial_fit(x[None])
+    return int(m.labels_[-1])
+
+
+def _artlib_classify(m, x):
+    return int(np.asarray(m.predict(x[None]))[0])
+
+
 def blas_info() -> str:
     try:
         from threadpoolctl import threadpool_info
@@ -104,6 +158,7 @@ def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
 
     rows, target_rows, results = [], [], {}
     all_equal = True
+    ops = ("fit", "learn (one sample)", "classify (one sample)")
     for dname, grids in datasets:
         P = grids.shape[0]
         Xp = FuzzyART.prepare_data(grids.reshape(P, -1))
@@ -117,46 +172,77 @@ def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
                         slow.append(name)          # too slow for the quick mode
                         continue
                     cont.append((name, _artlib_fit(f, rho, beta, Xp)))
-                best = interleaved_best(cont, 4 * repeats if P <= 200 else repeats)
-                rate = {k: P / v[0] for k, v in best.items()}
-                lab = {k: np.asarray(v[1]) for k, v in best.items()}
-                ours = lab["ours fuzzy"]
-                eq = {k: bool(np.array_equal(ours, lab[k])) for k in backends if k in lab}
-                all_equal &= all(eq.values())
-                art_rates = {k: rate[k] for k in backends if k in rate}
-                fastest = max(art_rates, key=art_rates.get)
-                r_f = rate["ours fuzzy"] / art_rates[fastest]
-                r_s = rate["ours shadowed"] / art_rates[fastest]
-                results[(dname, rho, beta)] = {"rates": rate, "equal": eq, "fastest": fastest,
-                                               "fuzzy_ratio": r_f, "shadow_ratio": r_s}
-                rows.append([dname, rho, beta, f"{rate['ours fuzzy']:,.0f}",
-                             f"{rate['ours shadowed']:,.0f}"]
-                            + [f"{rate[k]:,.0f}" if k in rate else "skipped (quick)"
-                               for k in backends]
-                            + [f"{r_f:.2f}x", f"{r_s:.2f}x",
-                               f"{int(ours.max()) + 1} / " + "/".join(
-                                   str(int(lab[k].max()) + 1) for k in backends if k in lab),
-                               "yes" if all(eq.values()) else
-                               "NO: " + ",".join(k for k, v in eq.items() if not v)])
-    fr = [v["fuzzy_ratio"] for v in results.values()]
-    sr = [v["shadow_ratio"] for v in results.values()]
-    target_rows = [
-        ["our FuzzyART >= artlib's fastest backend (every configuration)",
-         f"min {min(fr):.2f}x, median {float(np.median(fr)):.2f}x, max {max(fr):.2f}x",
-         verdict(min(fr) >= 1.0)],
-        ["our ShadowedART (shadow transform + CCS included) >= 0.5x artlib's fastest",
-         f"min {min(sr):.2f}x, median {float(np.median(sr)):.2f}x, max {max(sr):.2f}x",
-         verdict(min(sr) >= 0.5)],
-        ["our FuzzyART labels == artlib's labels (every configuration, every backend run)",
-         "all equal" if all_equal else "differences, see table", verdict(all_equal)],
-    ]
-    head = (["grids", "rho", "beta", "ours fuzzy /s", "ours shadowed /s"]
+                n_rep = 4 * repeats if P <= 200 else repeats
+                fit_best = interleaved_best(cont, n_rep)
+                per_op = {"fit": fit_best}
+                for op, ours_call, art_call in (
+                        ("learn (one sample)", lambda m, x: m.learn(x).class_id, _artlib_learn),
+                        ("classify (one sample)", lambda m, x: m.classify(x).class_id,
+                         _artlib_classify)):
+                    c2 = [("ours fuzzy", _per_sample(_ours(FuzzyART, rho, beta, Xp, alpha=ALPHA),
+                                                     ours_call, Xp)),
+                          ("ours shadowed", _per_sample(_ours(ShadowedART, rho, beta, grids),
+                                                        ours_call, grids))]
+                    for name, f in backends.items():
+                        if name not in slow:
+                            c2.append((name, _per_sample(_artlib_model(f, rho, beta, Xp),
+                                                         art_call, Xp)))
+                    per_op[op] = _interleaved_self_timed(c2, n_rep)
+                for op in ops:
+                    best = per_op[op]
+                    rate = {k: P / v[0] for k, v in best.items()}
+                    lab = {k: np.asarray(v[1]) for k, v in best.items()}
+                    ours = lab["ours fuzzy"]
+                    # classify: where no class resonates ours says -1, artlib's predict gives
+                    # its best-T class regardless of vigilance; compare where ours resonates
+                    res = ours >= 0
+                    eq = {k: bool(np.array_equal(ours[res], lab[k][res])) for k in backends
+                          if k in lab}
+                    all_equal &= all(eq.values())
+                    art_rates = {k: rate[k] for k in backends if k in rate}
+                    fastest = max(art_rates, key=art_rates.get)
+                    r_f = rate["ours fuzzy"] / art_rates[fastest]
+                    r_s = rate["ours shadowed"] / art_rates[fastest]
+                    results[(dname, rho, beta, op)] = {"rates": rate, "equal": eq,
+                                                       "fastest": fastest, "fuzzy_ratio": r_f,
+                                                       "shadow_ratio": r_s}
+                    rows.append([dname, rho, beta, op, f"{rate['ours fuzzy']:,.0f}",
+                                 f"{rate['ours shadowed']:,.0f}"]
+                                + [f"{rate[k]:,.0f}" if k in rate else "skipped (quick)"
+                                   for k in backends]
+                                + [f"{r_f:.2f}x", f"{r_s:.2f}x",
+                                   f"{int(ours.max()) + 1} / " + "/".join(
+                                       str(int(lab[k].max()) + 1) for k in backends if k in lab),
+                                   ("yes" if all(eq.values()) else
+                                    "NO: " + ",".join(k for k, v in eq.items() if not v))
+                                   + (f" ({int((~res).sum())} without resonance)"
+                                      if (~res).any() else "")])
+
+    def spread(key, op):
+        v = [r[key] for (_, _, _, o), r in results.items() if o == op]
+        return min(v), f"min {min(v):.2f}x, median {float(np.median(v)):.2f}x, max {max(v):.2f}x"
+
+    target_rows = []
+    for op in ops:
+        lo, text = spread("fuzzy_ratio", op)
+        target_rows.append([f"our FuzzyART {op} >= artlib's fastest backend (every configuration)",
+                            text, verdict(lo >= 1.0)])
+    for op in ops:
+        lo, text = spread("shadow_ratio", op)
+        target_rows.append([f"our ShadowedART {op} >= artlib's fastest FuzzyART (every "
+                            "configuration; shadow transform" + (" + CCS" if op == "fit" else "")
+                            + " included)", text, verdict(lo >= 1.0)])
+    target_rows.append(["our FuzzyART labels == artlib's labels (every configuration, operation "
+                        "and backend run)", "all equal" if all_equal else "differences, see table",
+                        verdict(all_equal)])
+    head = (["grids", "rho", "beta", "operation", "ours fuzzy /s", "ours shadowed /s"]
             + [f"{k} /s" for k in backends]
             + ["fuzzy / fastest artlib", "shadowed / fastest artlib",
                "classes ours / artlib", "labels equal"])
     body = "\n".join([
-        f"Samples per second of one whole fit (best of {repeats} interleaved runs on 64x64, "
-        f"{4 * repeats} on 20x20); alpha = {ALPHA}. "
+        f"Samples per second of one whole fit, and of one-sample learn and classify calls "
+        f"over every sample of the set on a model fitted on it (best of {repeats} "
+        f"interleaved runs on 64x64, {4 * repeats} on 20x20); alpha = {ALPHA}. "
         + ("Quick mode: 300 of the 2,000 64x64 grids, artlib's python backend on the 20x20 "
            "set only. " if quick else "")
         + "Backends: " + ", ".join(backends) + ". " + " ".join(notes)

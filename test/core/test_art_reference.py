@@ -1,0 +1,221 @@
+"""The compiled ShadowedART against a straightforward reference of the same equations.
+
+The reference below is written from the paper's steps as the code reads them
+(docs/paper-readings.md), in plain numpy loops and without any of the
+package's helpers: the structure (minority polarity, centroid registration),
+the shadow transform by brute-force distances, CCS (eqs. 3-5) recomputed from
+scratch at every step, the choice T = |x* ^ W| / |x* v W| (eqs. 6-8) over
+every neuron, the best one (eq. 9) triggered if T >= rho (step 11), a new
+neuron W = x* otherwise (step 12, eq. 10), and the learning rule (eqs. 11-14,
+or the text's w + beta (x* - w)). Sums run left to right (np.cumsum), as the
+kernel's loops do, so labels must be identical and weights equal within 1e-12.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from artplan_ros.core.art import REGISTERED_PARAMS, ShadowedART
+
+TRAINING = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "training.yaml"
+TIE = 1e-12
+
+
+class Reference:
+    """The same equations, one sample and one neuron at a time."""
+
+    def __init__(self, rho=0.5, beta=0.03, c_max=256, shadow_depth=3, shadow_decay=0.6,
+                 first_centre="min", update="text", shadow_metric="chessboard",
+                 polarity="minority", registration="none"):
+        self.rho, self.beta, self.c_max = rho, beta, c_max
+        self.depth, self.decay, self.first = shadow_depth, shadow_decay, first_centre
+        self.update, self.metric = update, shadow_metric
+        self.polarity, self.registration = polarity, registration
+        self.W: list[np.ndarray] = []
+
+    # step 4 and its inputs
+    def structure(self, x):
+        x = np.asarray(x).astype(bool)
+        n, m = x.shape
+        if self.polarity == "minority" and x.sum() * 2 > n * m:
+            x = ~x
+        if self.registration == "none":
+            return x
+        out = np.zeros((2 * n - 1, 2 * m - 1), dtype=bool)
+        cells = [(r, c) for r in range(n) for c in range(m) if x[r, c]]
+        if cells:
+            k = len(cells)
+            rs, cs = sum(r for r, _ in cells), sum(c for _, c in cells)
+            r0, c0 = (2 * rs + k) // (2 * k), (2 * cs + k) // (2 * k)   # round half up
+            for r, c in cells:
+                out[r + n - 1 - r0, c + m - 1 - c0] = True
+        return out
+
+    def shadow(self, s):
+        n, m = s.shape
+        obstacles = [(r, c) for r in range(n) for c in range(m) if s[r, c]]
+        out = np.zeros((n, m))
+        for r in range(n):
+            for c in range(m):
+                if not obstacles:
+                    continue
+                if self.metric == "chessboard":
+                    d = min(max(abs(r - a), abs(c - b)) for a, b in obstacles)
+                else:
+                    d = min(abs(r - a) + abs(c - b) for a, b in obstacles)
+                if d <= self.depth:
+                    out[r, c] = np.power(self.decay, float(d))
+        return out.ravel()
+
+    # steps 2-6: CCS
+    def centres(self, S, Xs):
+        P = len(S)
+        keys = [tuple(int(v) for v in s.ravel()) for s in S]     # lexicographic order
+        dens = [float(s.sum()) for s in S]                        # eq. 3
+
+        def pick(values, cand, mode="min"):
+            finite = [i for i in cand if np.isfinite(values[i])]
+            if not finite:
+                return min(cand, key=lambda i: (keys[i], i))
+            best = (min if mode == "min" else max)(values[i] for i in finite)
+            close = [i for i in finite if abs(values[i] - best) <= TIE * max(1.0, abs(best))]
+            return min(close, key=lambda i: (keys[i], i))           # ties: lexicographic first
+
+        c0 = pick(dens, range(P), self.first)
+        chosen = [c0]
+        while len(chosen) < min(self.c_max, P):
+            free = [i for i in range(P) if all(keys[i] != keys[c] for c in chosen)]
+            if not free:
+                break
+            s = {}
+            for i in free:                                        # eq. 4, from scratch
+                mass = Xs[i].sum()
+                s[i] = (sum(float(Xs[i] @ Xs[c]) for c in chosen) / (len(chosen) * mass)
+                        if mass > 0 else np.inf)
+            chosen.append(pick(s, free))                          # eq. 5
+        return chosen
+
+    # steps 8-15
+    def choice(self, x):
+        T = []
+        for w in self.W:                                          # eqs. 6-8
+            s_and = np.cumsum(np.minimum(x, w))[-1]
+            s_or = np.cumsum(np.maximum(x, w))[-1]
+            T.append(s_and / s_or if s_or > 0 else 1.0)
+        return T
+
+    def present(self, x, learn=True):
+        T = self.choice(x)
+        if T and max(T) >= self.rho:
+            k = int(np.argmax(T))                                 # eq. 9, ties to the lower k
+            if learn:
+                w = self.W[k]
+                if self.update == "text":
+                    self.W[k] = w + self.beta * (x - w)
+                else:
+                    new = w.copy()
+                    for j in range(len(w)):
+                        a, b = x[j], w[j]
+                        if a < b:
+                            new[j] = (1 - self.beta) * (b - a)    # eq. 11
+                        elif a > b and b > 0:
+                            new[j] = (1 + self.beta) * (a - b)    # eq. 12
+                        elif a > b:
+                            new[j] = self.beta * a                # eq. 13
+                    self.W[k] = new                               # a == b: eq. 14
+            return k
+        if not learn:
+            return -1
+        self.W.append(x.copy())                                   # step 12, eq. 10
+        return len(self.W) - 1
+
+    def fit(self, X):
+        S = [self.structure(x) for x in X]
+        Xs = [self.shadow(s) for s in S]
+        self.W = []
+        for c in self.centres(S, Xs):                             # step 7
+            self.present(Xs[c])
+        return [self.present(x) for x in Xs]                      # step 8
+
+    def learn(self, x):
+        return self.present(self.shadow(self.structure(x)))
+
+    def classify(self, x):
+        return self.present(self.shadow(self.structure(x)), learn=False)
+
+
+def random_structures(seed, P=40, n=10):
+    """Rectangles on n x n maps; a few dense maps (minority polarity inverts them), one
+    empty map and one duplicate (CCS excludes matrices identical to a centre)."""
+    rng = np.random.default_rng(seed)
+    X = np.zeros((P, n, n), dtype=np.uint8)
+    for x in X[1:]:
+        for _ in range(rng.integers(1, 4)):
+            r, c = rng.integers(0, n - 1, size=2)
+            x[r:r + rng.integers(1, 4), c:c + rng.integers(1, 5)] = 1
+    X[2:6] = 1 - X[2:6]
+    X[7] = X[9]
+    return X
+
+
+def training_views():
+    from artplan_ros.core.scenarios import load_scenarios
+    from artplan_ros.core.vision import VisionSensor
+    return VisionSensor().structure_views(load_scenarios(TRAINING))[::3]
+
+
+CONFIGS = {
+    "paper": {},
+    "printed": {"update": "printed", "rho": 0.6, "beta": 0.2},
+    "registered": dict(REGISTERED_PARAMS),
+    "taxicab, obstacle polarity, max first, c_max 5": {
+        "shadow_metric": "taxicab", "polarity": "obstacle", "first_centre": "max", "c_max": 5,
+        "rho": 0.4, "beta": 0.5},
+}
+
+
+def compare(kw, X, probe):
+    """fit on X, then learn and classify every probe sample: labels equal, weights 1e-12."""
+    fast, ref = ShadowedART(**kw), Reference(**kw)
+    fit_fast, fit_ref = fast.fit(X), ref.fit(X)
+    assert list(fit_fast) == fit_ref
+    np.testing.assert_allclose(fast.weights, np.array(ref.W), rtol=0, atol=1e-12)
+    for x in probe:
+        assert fast.classify(x).class_id == ref.classify(x)
+        assert fast.learn(x).class_id == ref.learn(x)
+    np.testing.assert_allclose(fast.weights, np.array(ref.W), rtol=0, atol=1e-12)
+    return fast, ref
+
+
+@pytest.mark.parametrize("name", list(CONFIGS))
+@pytest.mark.parametrize("seed", [0, 1])
+def test_random_structures_match_the_reference(name, seed):
+    X = random_structures(seed)
+    probe = random_structures(seed + 100, P=12)
+    fast, _ = compare(CONFIGS[name], X, probe)
+    assert 1 < fast.n_classes < len(X) + len(probe)   # neither one class nor all new
+
+
+@pytest.mark.skipif(not TRAINING.exists(), reason="config/scenarios/training.yaml not generated")
+@pytest.mark.parametrize("name", ["paper", "registered"])
+def test_generated_structures_match_the_reference(name):
+    X = training_views()
+    compare(CONFIGS[name], X[:30], X[30:])
+
+
+def test_the_comparison_notices_a_changed_equation():
+    """Sanity: the same comparison fails when the reference's vigilance or learning rate is
+    perturbed, so agreement above is not vacuous."""
+    X = random_structures(3)
+    fast = ShadowedART(rho=0.5, beta=0.3)
+    labels = list(fast.fit(X))
+    for changed in ({"rho": 0.6, "beta": 0.3}, {"rho": 0.5, "beta": 0.31}):
+        ref = Reference(**changed)
+        other = ref.fit(X)
+        assert other != labels or not np.allclose(
+            fast.weights, np.array(ref.W), rtol=0, atol=1e-12) or len(ref.W) != fast.n_classes
+    ref = Reference(rho=0.5, beta=0.3)
+    assert ref.fit(X) == labels                      # and unperturbed it agrees
