@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 _TIE = 1e-12   # relative tolerance under which two S_p (or densities) count as equal
-_DENSE_BYTES = 1 << 23   # X* larger than this (8 MB): CCS refreshes over non-zero cells
+_DENSE_BYTES = 1 << 24   # X* larger than this (16 MB): CCS scatters from X*'s non-zero cells
 
 
 def density(X: np.ndarray) -> np.ndarray:
@@ -84,14 +84,9 @@ def _dot(a, b):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _refresh(i, C, xs, mass, ysum, dots, seen, s, sparse, ptr, cols, vals):
+def _refresh(i, C, xs, mass, ysum, dots, seen, s):
     """dots[i] = x*_i . sum_l y_l now; returns the exact S_i (eq. 4)."""
-    acc = 0.0
-    if sparse:
-        for t in range(ptr[i], ptr[i + 1]):
-            acc += vals[t] * ysum[cols[t]]
-    else:
-        acc = _dot(xs[i], ysum)
+    acc = _dot(xs[i], ysum)
     dots[i] = acc
     seen[i] = C
     s[i] = acc / (C * mass[i])
@@ -99,7 +94,7 @@ def _refresh(i, C, xs, mass, ysum, dots, seen, s, sparse, ptr, cols, vals):
 
 
 @njit(cache=True, nogil=True)
-def _seek(xs, mass, rank, group, first, n_max, tie, sparse):
+def _seek(xs, mass, rank, group, first, n_max, tie):
     """Steps 5-6 repeated: each next centre has the minimum S_p (eq. 4) over the samples not
     identical to a centre; near-ties (relative `tie`) go to the lowest rank.
 
@@ -107,32 +102,10 @@ def _seek(xs, mass, rank, group, first, n_max, tie, sparse):
     with it is refreshed only when needed (lazily): dot products only grow as centres are
     added, so a stale one is a lower bound of S_p, and a sample whose bound lies above the
     best exact S_p plus the tie tolerance can neither be the pick nor tie with it. Each
-    centre then costs O(P) plus one refresh per sample near the minimum, instead of one dot
-    product per remaining sample. A refresh is a dot product over d cells, or (`sparse`:
-    large inputs, where streaming all of X* is memory bound) over the sample's non-zero cells.
+    centre then costs O(P) plus one refresh (a dot product over d cells) per sample near the
+    minimum, instead of one dot product per remaining sample.
     """
     P, d = xs.shape
-    if sparse:
-        ptr = np.zeros(P + 1, dtype=np.int64)
-        for i in range(P):
-            c = 0
-            for j in range(d):
-                c += xs[i, j] != 0.0
-            ptr[i + 1] = ptr[i] + c
-        cols = np.empty(ptr[P], dtype=np.int64)
-        vals = np.empty(ptr[P], dtype=np.float64)
-        for i in range(P):
-            t = ptr[i]
-            for j in range(d):
-                v = xs[i, j]
-                if v != 0.0:
-                    cols[t] = j
-                    vals[t] = v
-                    t += 1
-    else:
-        ptr = np.zeros(1, dtype=np.int64)
-        cols = np.zeros(0, dtype=np.int64)
-        vals = np.zeros(0, dtype=np.float64)
     centres = np.empty(n_max, dtype=np.int64)
     free = np.ones(P, dtype=np.bool_)
     ysum = np.zeros(d, dtype=np.float64)         # sum_l y_l over the centres so far
@@ -164,15 +137,13 @@ def _seek(xs, mass, rank, group, first, n_max, tie, sparse):
                     lo = i
         best = np.inf
         if s[lo] < np.inf:
-            best = _refresh(i=lo, C=C, xs=xs, mass=mass, ysum=ysum, dots=dots, seen=seen, s=s,
-                            sparse=sparse, ptr=ptr, cols=cols, vals=vals)
+            best = _refresh(i=lo, C=C, xs=xs, mass=mass, ysum=ysum, dots=dots, seen=seen, s=s)
             # best only falls below this first exact value, so every sample that can win or
             # tie (bound <= best + tolerance) lies under this threshold: one pass refreshes all
             thr = best + 2.0 * tie * max(1.0, abs(best))
             for i in range(P):
                 if free[i] and seen[i] != C and s[i] <= thr:
-                    v = _refresh(i=i, C=C, xs=xs, mass=mass, ysum=ysum, dots=dots, seen=seen, s=s,
-                                 sparse=sparse, ptr=ptr, cols=cols, vals=vals)
+                    v = _refresh(i=i, C=C, xs=xs, mass=mass, ysum=ysum, dots=dots, seen=seen, s=s)
                     if v < best:
                         best = v
         any_finite = best < np.inf
@@ -180,6 +151,71 @@ def _seek(xs, mass, rank, group, first, n_max, tie, sparse):
         p = -1
         for i in range(P):                      # eq. 5: S_min, near-ties to the lowest rank
             if free[i] and (not any_finite or (seen[i] == C and abs(s[i] - best) <= tol)):
+                if p < 0 or rank[i] < rank[p]:
+                    p = i
+    return centres[:C].copy()
+
+
+@njit(cache=True, nogil=True)
+def _seek_scatter(xs, mass, rank, group, first, n_max, tie):
+    """_seek for large inputs, where streaming X* is memory bound: the dot products
+    x*_p . sum_l y_l are kept for every sample and grow by x*_p . y_C for each new centre,
+    scattered from a column-wise copy of X*'s non-zero cells (O(non-zeros of y_C's columns))."""
+    P, d = xs.shape
+    colptr = np.zeros(d + 1, dtype=np.int64)     # column-wise copy of X*'s non-zero cells
+    for i in range(P):
+        for j in range(d):
+            if xs[i, j] != 0.0:
+                colptr[j + 1] += 1
+    for j in range(d):
+        colptr[j + 1] += colptr[j]
+    rows = np.empty(colptr[d], dtype=np.int32)
+    vals = np.empty(colptr[d], dtype=np.float64)
+    pos = colptr[:d].copy()
+    for i in range(P):
+        for j in range(d):
+            v = xs[i, j]
+            if v != 0.0:
+                rows[pos[j]] = i
+                vals[pos[j]] = v
+                pos[j] += 1
+    centres = np.empty(n_max, dtype=np.int64)
+    free = np.ones(P, dtype=np.bool_)
+    dots = np.zeros(P, dtype=np.float64)
+    s = np.empty(P, dtype=np.float64)
+    p = first
+    C = 0
+    while True:
+        centres[C] = p
+        C += 1
+        n_free = 0
+        gp = group[p]
+        for i in range(P):
+            if free[i] and group[i] == gp:
+                free[i] = False
+            if free[i]:
+                n_free += 1
+        if C >= n_max or n_free == 0:
+            break
+        y = xs[p]
+        for j in range(d):
+            if y[j] != 0.0:
+                for t in range(colptr[j], colptr[j + 1]):
+                    dots[rows[t]] += vals[t] * y[j]
+        best = np.inf
+        any_finite = False
+        for i in range(P):
+            if free[i]:
+                v = dots[i] / (C * mass[i]) if mass[i] != 0.0 else np.inf   # eq. 4
+                s[i] = v
+                if v < np.inf:
+                    any_finite = True
+                    if v < best:
+                        best = v
+        tol = tie * max(1.0, abs(best))
+        p = -1
+        for i in range(P):                      # eq. 5: S_min, near-ties to the lowest rank
+            if free[i] and (not any_finite or (s[i] < np.inf and abs(s[i] - best) <= tol)):
                 if p < 0 or rank[i] < rank[p]:
                     p = i
     return centres[:C].copy()
@@ -204,5 +240,6 @@ def seek_cluster_centres(X: np.ndarray, Xs: np.ndarray, c_max: int,
     c0 = _pick(dn, rank, first)
     xs = np.ascontiguousarray(Xs.reshape(P, -1), dtype=np.float64)
     mass = xs.sum(axis=1)
-    sparse = xs.nbytes > _DENSE_BYTES
-    return _seek(xs, mass, rank, group, c0, min(int(c_max), P), _TIE, sparse)
+    if xs.nbytes > _DENSE_BYTES:
+        return _seek_scatter(xs, mass, rank, group, c0, min(int(c_max), P), _TIE)
+    return _seek(xs, mass, rank, group, c0, min(int(c_max), P), _TIE)
