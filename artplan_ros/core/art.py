@@ -57,8 +57,8 @@ _MIN_BOUNDED = 4     # block bounds only from this many neurons on (below, they 
 
 
 @njit(cache=True, nogil=True)
-def _run(kind, X, start, W, wsum, WB, bcell, bptr, counts, N, alpha, rho, beta, printed, learn,
-         labels, choices, news):
+def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, beta, printed,
+         learn, labels, choices, news):
     """Present X[start:] one by one; returns (next sample, N). Stops early when W is full.
 
     kind 0 fuzzy ART: T = |I^w| / (alpha + |w|), match |I^w| / (d/2) >= rho,
@@ -77,10 +77,13 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, counts, N, alpha, rho, beta, 
     _SAFE, shows it can neither resonate nor beat the best resonating neuron so far
     (and, when nothing resonates and the best T is reported, not raise that T).
     Cells where the input is 0 add exactly 0 to |x^w| and are skipped there.
+    Two levels of blocks: WB[k, :nbf] are the fine blocks' sums, WB[k, nbf:] those of coarse
+    blocks (fine block b lies in coarse block cgrp[b]); the cheap coarse bound is tried first.
     """
     P, d = X.shape
     cap = W.shape[0]
     nb = WB.shape[1]
+    nbf = bptr.shape[0] - 1                      # fine blocks; nb - nbf coarse ones
     half = d // 2
     xb = np.zeros(nb)
     nz = np.empty(d, dtype=np.int64)
@@ -99,7 +102,7 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, counts, N, alpha, rho, beta, 
             nnz += x[j] != 0.0
         bounded = N >= _MIN_BOUNDED and kind != _ART1
         if bounded:
-            _gather_sums(x, bcell, bptr, xb)
+            _fill_sums(x, bcell, bptr, cgrp, xb)
         for k in range(N):                       # choice function of every output neuron
             if kind == _SHADOWED:                # T <= min(|x|, |w|) / max(|x|, |w|)
                 lo = xnorm if xnorm < wsum[k] else wsum[k]
@@ -110,10 +113,30 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, counts, N, alpha, rho, beta, 
             if bounded and (kind == _SHADOWED or alpha + wsum[k] > 0.0):
                 wb = WB[k]
                 if wb[0] != wb[0]:               # stale (NaN): recompute this neuron's block sums
-                    _gather_sums(W[k], bcell, bptr, wb)
+                    _fill_sums(W[k], bcell, bptr, cgrp, wb)
+                if nb > nbf:                     # coarse blocks first
+                    sa = 0.0
+                    so = 0.0
+                    for b in range(nbf, nb):
+                        u = xb[b]
+                        v = wb[b]
+                        if u < v:
+                            sa += u
+                            so += v
+                        else:
+                            sa += v
+                            so += u
+                    if kind == _SHADOWED:
+                        tb = sa / so if so > 0.0 else 1.0
+                        mb = tb
+                    else:
+                        tb = sa / (alpha + wsum[k])
+                        mb = sa / half
+                    if _ruled_out(tb, mb, rho, best_t, top_t, learn):
+                        continue
                 sa = 0.0
                 so = 0.0
-                for b in range(nb):
+                for b in range(nbf):
                     u = xb[b]
                     v = wb[b]
                     if u < v:
@@ -251,11 +274,22 @@ def _gather_sums(x, bcell, bptr, out):
         out[b] = acc
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _fill_sums(x, bcell, bptr, cgrp, out):
+    """out[:nbf] = x's fine block sums, out[nbf:] its coarse block sums (sums of fine ones)."""
+    nbf = bptr.shape[0] - 1
+    _gather_sums(x, bcell, bptr, out[:nbf])
+    for c in range(nbf, out.shape[0]):
+        out[c] = 0.0
+    for b in range(cgrp.shape[0]):
+        out[nbf + cgrp[b]] += out[b]
+
+
 @njit(cache=True, nogil=True)
-def _block_sums(W, bcell, bptr, WB):
-    """WB[k, b] = sum of W[k, j] over the cells j of block b."""
+def _block_sums(W, bcell, bptr, cgrp, WB):
+    """WB[k] = the fine and coarse block sums of W[k] (_fill_sums)."""
     for k in range(W.shape[0]):
-        _gather_sums(W[k], bcell, bptr, WB[k])
+        _fill_sums(W[k], bcell, bptr, cgrp, WB[k])
 
 
 def _tiles(n: int, m: int, th: int, tw: int) -> np.ndarray:
@@ -293,6 +327,7 @@ class _ARTBase:
         self._blk = np.zeros(0, dtype=np.int64)           # block of each cell (pruning bounds)
         self._bcell = np.zeros(0, dtype=np.int64)         # cells sorted by block
         self._bptr = np.zeros(1, dtype=np.int64)          # block b: _bcell[_bptr[b]:_bptr[b + 1]]
+        self._cgrp = np.zeros(0, dtype=np.int64)          # coarse block of each fine block
         self._WB = np.zeros((0, 0), dtype=np.float64)     # block sums of each neuron's weights
         self._N = 0
         self.n_samples = 0
@@ -317,6 +352,14 @@ class _ARTBase:
     def _blocks(self, d: int) -> np.ndarray:
         """Block index of each of the d inputs (the kernel's bounds): runs of _BLOCK cells."""
         return (np.arange(d) // self._BLOCK).astype(np.int64)
+
+    _MIN_COARSE = 32   # fine blocks from which a coarse level of bounds pays
+
+    def _coarse(self, nbf: int) -> np.ndarray:
+        """Coarse block of each of the nbf fine blocks (empty: no coarse level): runs of 8."""
+        if nbf < self._MIN_COARSE:
+            return np.zeros(0, dtype=np.int64)
+        return (np.arange(nbf) // 8).astype(np.int64)
 
     @property
     def params(self) -> dict:
@@ -351,6 +394,8 @@ class _ARTBase:
         wsum = np.zeros(cap, dtype=np.float64)
         counts = np.zeros(cap, dtype=np.int64)
         nb = int(self._blk.max()) + 1 if self._blk.size else 0
+        if self._cgrp.size:
+            nb += int(self._cgrp.max()) + 1
         WB = np.zeros((cap, nb), dtype=np.float64)
         n = self._N
         if n:
@@ -367,6 +412,7 @@ class _ARTBase:
             self._bcell = np.argsort(self._blk, kind="stable").astype(np.int64)
             self._bptr = np.searchsorted(self._blk[self._bcell],
                                          np.arange(int(self._blk.max()) + 2)).astype(np.int64)
+            self._cgrp = self._coarse(int(self._blk.max()) + 1)
             self._alloc(self._dim, self._INITIAL_CAPACITY)
         elif d != self._dim:
             raise ValueError(f"input has {d} values, the network was built for {self._dim}")
@@ -382,7 +428,7 @@ class _ARTBase:
         i = 0
         while True:
             i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB, self._bcell,
-                              self._bptr, self._counts, self._N,
+                              self._bptr, self._cgrp, self._counts, self._N,
                               alpha, rho, beta, printed, learn, labels, choices, news)
             if i >= P:
                 break
@@ -497,7 +543,7 @@ class _ARTBase:
             net._N = n
             for k in range(n):                       # sequential sums, as the kernel keeps them
                 net._wsum[k] = _seq_sum(net._W[k])
-            _block_sums(net._W[:n], net._bcell, net._bptr, net._WB[:n])
+            _block_sums(net._W[:n], net._bcell, net._bptr, net._cgrp, net._WB[:n])
         return net
 
 
@@ -787,6 +833,14 @@ class ShadowedART(_ARTBase):
         if frame is None or frame[0] * frame[1] != d:
             return super()._blocks(d)
         return _tiles(*frame, self._TILE, self._TILE)
+
+    def _coarse(self, nbf: int) -> np.ndarray:
+        """4 x 4 groups of the tiles (16 x 16 cells) as the coarse level."""
+        frame = self.frame_shape()
+        nt = None if frame is None else (-(-frame[0] // self._TILE), -(-frame[1] // self._TILE))
+        if nbf < self._MIN_COARSE or nt is None or nt[0] * nt[1] != nbf:
+            return super()._coarse(nbf)
+        return _tiles(nt[0], nt[1], 4, 4)
 
     def structure(self, X) -> np.ndarray:
         """The cells the hidden layer shadows: the obstacles, or (polarity="minority") whichever
