@@ -12,7 +12,8 @@ initiation are inside its time. Beside each fit, two per-sample rows: ``learn``
 contender presenting every sample once, one call per sample, to its own model
 fitted on the same set beforehand (not timed); artlib's are ``partial_fit`` and
 ``predict`` of one row. Our fuzzy ART's labels must equal artlib's in every
-configuration and operation. Run ``python -m bench.art_speed [--quick]``.
+configuration for fit and learn (artlib's predict skips the vigilance test, so
+classify labels are only counted). Run ``python -m bench.art_speed [--quick]``.
 """
 
 from __future__ import annotations
@@ -193,12 +194,16 @@ def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
                     rate = {k: P / v[0] for k, v in best.items()}
                     lab = {k: np.asarray(v[1]) for k, v in best.items()}
                     ours = lab["ours fuzzy"]
-                    # classify: where no class resonates ours says -1, artlib's predict gives
-                    # its best-T class regardless of vigilance; compare where ours resonates
-                    res = ours >= 0
-                    eq = {k: bool(np.array_equal(ours[res], lab[k][res])) for k in backends
-                          if k in lab}
-                    all_equal &= all(eq.values())
+                    eq = {k: bool(np.array_equal(ours, lab[k])) for k in backends if k in lab}
+                    if op.startswith("classify"):
+                        # artlib's predict is the best T with no vigilance test; ours is the
+                        # best T among resonating neurons (-1 if none): told apart, not judged
+                        same = min(int((ours == lab[k]).sum()) for k in backends if k in lab)
+                        agree = f"{same} of {P} same (artlib's predict has no vigilance test)"
+                    else:
+                        all_equal &= all(eq.values())
+                        agree = "yes" if all(eq.values()) else \
+                            "NO: " + ",".join(k for k, v in eq.items() if not v)
                     art_rates = {k: rate[k] for k in backends if k in rate}
                     fastest = max(art_rates, key=art_rates.get)
                     r_f = rate["ours fuzzy"] / art_rates[fastest]
@@ -213,10 +218,7 @@ def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
                                 + [f"{r_f:.2f}x", f"{r_s:.2f}x",
                                    f"{int(ours.max()) + 1} / " + "/".join(
                                        str(int(lab[k].max()) + 1) for k in backends if k in lab),
-                                   ("yes" if all(eq.values()) else
-                                    "NO: " + ",".join(k for k, v in eq.items() if not v))
-                                   + (f" ({int((~res).sum())} without resonance)"
-                                      if (~res).any() else "")])
+                                   agree])
 
     def spread(key, op):
         v = [r[key] for (_, _, _, o), r in results.items() if o == op]
@@ -232,13 +234,13 @@ def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
         target_rows.append([f"our ShadowedART {op} >= artlib's fastest FuzzyART (every "
                             "configuration; shadow transform" + (" + CCS" if op == "fit" else "")
                             + " included)", text, verdict(lo >= 1.0)])
-    target_rows.append(["our FuzzyART labels == artlib's labels (every configuration, operation "
-                        "and backend run)", "all equal" if all_equal else "differences, see table",
+    target_rows.append(["our FuzzyART labels == artlib's labels (every configuration, fit and "
+                        "learn, every backend run)", "all equal" if all_equal else "differences, see table",
                         verdict(all_equal)])
     head = (["grids", "rho", "beta", "operation", "ours fuzzy /s", "ours shadowed /s"]
             + [f"{k} /s" for k in backends]
             + ["fuzzy / fastest artlib", "shadowed / fastest artlib",
-               "classes ours / artlib", "labels equal"])
+               "classes ours / artlib", "labels equal (classify: agreement)"])
     body = "\n".join([
         f"Samples per second of one whole fit, and of one-sample learn and classify calls "
         f"over every sample of the set on a model fitted on it (best of {repeats} "
