@@ -65,6 +65,9 @@ def slope(xs, ys) -> float:
     return float(np.polyfit(lx, ly, 1)[0])
 
 
+EPISODE_REPEATS = 10   # episodes take milliseconds: best of 10 rides out load spikes
+
+
 def episode(n: int, seed: int):
     """(our seconds, Bug2 seconds, our path/shortest, moves) for one episode on an n x n world."""
     from bench.baselines.bug2 import bug2
@@ -72,7 +75,7 @@ def episode(n: int, seed: int):
     s = make_layout(n, random.Random(seed)).scenario(f"s{n}")
     shortest(s.grid, s.start, s.goal)                       # memoised: not in the timing
     best = interleaved_best([("ours", lambda: run_ours([s], seed)[0]),
-                             ("bug2", lambda: bug2(s.grid, s.start, s.goal))], 3)
+                             ("bug2", lambda: bug2(s.grid, s.start, s.goal))], EPISODE_REPEATS)
     ep = best["ours"][1]
     return best["ours"][0], best["bug2"][0], ep.length / shortest(s.grid, s.start, s.goal), \
         ep.moves, ep.reached
@@ -119,14 +122,14 @@ def run(quick: bool, write: bool = True) -> dict:
                  + [[f"classes N at {n}x{n}", f"{v:.2f}"] for n, v in s_N.items()]
                  + [["N*n*m, all points", f"{s_all:.2f}"]]), "",
         "One planning episode (tabula rasa: an empty recogniser, fixed 20x20 structure view), "
-        "best of 3, Bug2 timed alongside on the same world:", "",
+        f"best of {EPISODE_REPEATS}, Bug2 timed alongside on the same world:", "",
         md_table(["map", "ours ms", "Bug2 ms", "ours / Bug2", "our moves", "len/short",
                   "reached"], ep_rows), "",
         f"Episode time grows as (n*m)^{s_ep:.2f} over this range. The ART part of an episode "
         "does not grow with the map: the recogniser sees the fixed 20x20 structure view, so "
         "its cost is O(N x 20 x 20) per episode; the map size enters through the path length "
-        "(more sense/decide/act steps) and the planner's memory of known cells (its goal-directed "
-        "replanning searches the bounding box of everything known on each replanning step)."])
+        "(more sense/decide/act steps) and the planner's goal-directed replanning, an A* search "
+        "from the robot over its memory whose cost grows with the way and its detour."])
     report("Scaling: shadowed ART and one planning episode", body, "bench.scaling", write)
     return {"cost": cost, "slope_cells": s_cells, "slope_N": s_N, "slope_all": s_all,
             "slope_episode": s_ep}
