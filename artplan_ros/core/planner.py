@@ -545,18 +545,31 @@ class Planner:
         """Shortest path to the goal through cells not known blocked (unknown = free),
         inside the box of the known obstacles, the goal and the robot plus a margin (the
         margin ring is free, so no path round the outside is shorter); first straight
-        segment. The way comes from an A* search from the robot to the goal (Manhattan
-        heuristic, _a_star_field), so its cost grows with the way and its detour, not with
-        the box. The way is kept while the robot is on it and no newly known obstacle lies
-        on it from the robot on (blocked cells only get added, so it is still shortest)."""
+        segment. The way comes from an A* search from the robot (Manhattan heuristic,
+        _a_star_field), so its cost grows with the way and its detour, not with the box.
+        The way is kept while the robot is on it and no newly known obstacle lies on it
+        (blocked cells only get added, so it is still a shortest one). When one does, the
+        part of the way past the last such obstacle is still a shortest way from each of its
+        cells, so the new search ends where it meets that part."""
         blocked = self.known_blocked
         pos, goal = self.pos, self.goal
         cache = self._field
+        tail, old_way = {goal: 0}, None
         if cache is not None and cache[0] != len(blocked) and pos in cache[1]:
             # the way's cells behind the robot were walked (free), so any known obstacle
             # on the way lies ahead of it
-            keep = cache[1].keys().isdisjoint(blocked)
-            cache = self._field = (len(blocked), cache[1]) if keep else None
+            if cache[1].keys().isdisjoint(blocked):
+                cache = self._field = (len(blocked), cache[1], cache[2])
+            else:
+                old_way, rest, cur = cache[1], cache[2], pos
+                while cur is not None:
+                    if cur in blocked:
+                        tail = {}
+                    else:
+                        tail[cur] = rest[cur]
+                    cur = old_way[cur]
+                tail.pop(pos, None)
+                cache = self._field = None
         if cache is None or cache[0] != len(blocked) or pos not in cache[1]:
             ends = (goal, pos, self.start)
             rows = [x[0] for x in ends]
@@ -565,7 +578,8 @@ class Planner:
                 rows += [min(blocked)[0], max(blocked)[0]]
                 cols += [min(blocked, key=_COL)[1], max(blocked, key=_COL)[1]]
             inside = _Box(min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1)
-            cache = self._field = (len(blocked), _a_star_field(goal, pos, blocked, inside))
+            way, rest = _a_star_field(pos, tail, blocked, inside, goal, old_way)
+            cache = self._field = (len(blocked), way, rest)
         nxt_of = cache[1]
         if pos not in nxt_of:
             return None
@@ -585,28 +599,31 @@ class Planner:
         return Move(d, max(1, n))
 
 
-def _a_star_field(goal, pos, blocked, inside) -> dict:
-    """A* from `pos` to `goal` on the 4-connected cells of `inside` not in `blocked`, with
-    h = Manhattan distance to the goal (consistent: the way found is a shortest one); ties
-    of f go to the larger g (nearer the goal), then to the first pushed, sideways before
-    up and down (the way leaves the robot sideways first, as the breadth-first field from
-    the goal that this replaces did). Returns the way (_straight_way), empty if the goal is
-    unreachable. Searching from the robot keeps the search small: the cells it must expand
-    (f below the way's length) lie in the robot's pocket before the obstacle, not on the
-    goal's side, so the cost grows with the way and its detour, not with the box."""
+def _a_star_field(pos, tail, blocked, inside, goal, old_way) -> tuple[dict, dict]:
+    """A* from `pos` on the 4-connected cells of `inside` not in `blocked`, to the first
+    cell of `tail` ({cell: its exact distance to the goal along a known free shortest way};
+    at least the goal itself, 0), with h = that distance on `tail` and the Manhattan distance
+    to the goal elsewhere. Only cells off `tail` are expanded, where h is consistent, and h
+    is exact on `tail`, so the way found is a shortest one. Ties of f go to the larger g,
+    then to the first pushed, sideways before up and down (the way leaves the robot sideways
+    first, as the breadth-first field from the goal that this replaces did). Returns
+    ({cell: next cell toward the goal (None at the goal)}, {cell: steps to the goal}), both
+    empty if the goal is unreachable. Searching from the robot keeps the search small: the
+    cells it must expand (f below the way's length) lie in the robot's pocket before the
+    obstacle, not on the goal's side."""
     gr, gc = goal
     r0, r1, c0, c1 = inside.r0, inside.r1, inside.c0, inside.c1
     g_of = {pos: 0}
     closed = set()
-    heap = [(abs(pos[0] - gr) + abs(pos[1] - gc), 0, 0, pos)]
+    heap = [(tail.get(pos, abs(pos[0] - gr) + abs(pos[1] - gc)), 0, 0, pos)]
     seq = 0
     while heap:
         _, neg_g, _, cur = heappop(heap)
         if cur in closed:
             continue
         closed.add(cur)
-        if cur == goal:
-            return _straight_way(goal, pos, g_of, closed)
+        if cur in tail:
+            return _straight_way(cur, pos, g_of, closed, tail, old_way)
         g = 1 - neg_g
         cr, cc = cur
         for nb in ((cr, cc - 1), (cr, cc + 1), (cr - 1, cc), (cr + 1, cc)):
@@ -615,17 +632,26 @@ def _a_star_field(goal, pos, blocked, inside) -> dict:
                     and g < g_of.get(nb, g + 1)):
                 g_of[nb] = g
                 seq += 1
-                heappush(heap, (g + abs(nr - gr) + abs(nc - gc), -g, seq, nb))
-    return {}
+                h = tail.get(nb)
+                heappush(heap, (g + (abs(nr - gr) + abs(nc - gc) if h is None else h), -g, seq, nb))
+    return {}, {}
 
 
-def _straight_way(goal, pos, g_of, closed) -> dict:
-    """The way back from the goal to the robot through closed cells whose distance from the
-    robot falls by one per step (a shortest way), keeping the direction of the last step
-    where it can (fewest turns, so fewest moves), else the first of up, down, left, right.
-    Returns {cell: next cell toward the goal (None at the goal)}."""
-    way, cur = {goal: None}, goal
-    step = None
+def _straight_way(end, pos, g_of, closed, tail, old_way) -> tuple[dict, dict]:
+    """The way from the robot to `end` (a cell of the tail) back through closed cells whose
+    distance from the robot falls by one per step (a shortest way), keeping the direction of
+    the last step where it can (fewest turns, so fewest moves), else the first of up, down,
+    left, right; then on along the old way from `end` to the goal. Returns ({cell: next cell
+    toward the goal}, {cell: steps to the goal})."""
+    way, rest = {}, {}
+    cur = end
+    while cur is not None:                       # the old way's part the search reached
+        way[cur] = old_way[cur] if old_way is not None and cur in old_way else None
+        rest[cur] = tail[cur]
+        if way[cur] is None:
+            break
+        cur = way[cur]
+    cur, step = end, None
     while cur != pos:
         want = g_of[cur] - 1
         cr, cc = cur
@@ -637,8 +663,9 @@ def _straight_way(goal, pos, g_of, closed) -> dict:
                 break
         step = (nb[0] - cr, nb[1] - cc)
         way[nb] = cur
+        rest[nb] = rest[cur] + 1
         cur = nb
-    return way
+    return way, rest
 
 
 class _Box:

@@ -1,0 +1,110 @@
+"""Goal-directed replanning (Planner._replan_move): every way it follows is a shortest one.
+
+Each replanning step of whole episodes is checked against a plain breadth-first search
+on the robot's memory at that moment (unknown cells free, known blocked cells avoided,
+unbounded grid cut to a generous box): the way from the robot has exactly the shortest
+length, every step of it is to a 4-neighbour not known blocked, and the move issued
+follows its first straight segment.
+"""
+
+from __future__ import annotations
+
+import random
+from collections import deque
+
+import pytest
+
+from artplan_ros.core import planner as planner_mod
+from artplan_ros.core.planner import Planner
+from artplan_ros.core.vision import VisionSensor
+from artplan_ros.core.workspace import WorkSpace
+from bench.path_quality import make_layout
+
+
+def bfs_distance(start, goal, blocked, margin=40):
+    """Shortest 4-connected distance avoiding `blocked` (None if none within the box)."""
+    rows = [c[0] for c in blocked] + [start[0], goal[0]]
+    cols = [c[1] for c in blocked] + [start[1], goal[1]]
+    r0, r1, c0, c1 = min(rows) - margin, max(rows) + margin, min(cols) - margin, max(cols) + margin
+    dist = {start: 0}
+    q = deque([start])
+    while q:
+        cur = q.popleft()
+        if cur == goal:
+            return dist[cur]
+        r, c = cur
+        for nb in ((r - 1, c), (r + 1, c), (r, c - 1), (r, c + 1)):
+            if nb not in dist and nb not in blocked and r0 <= nb[0] <= r1 and c0 <= nb[1] <= c1:
+                dist[nb] = dist[cur] + 1
+                q.append(nb)
+    return None
+
+
+def run_checked(scenario, seed, monkeypatch):
+    checked = []
+    original = Planner._replan_move
+
+    def checking(self, reading):
+        move = original(self, reading)
+        want = bfs_distance(self.pos, self.goal, self.known_blocked)
+        if move is None:
+            assert want is None
+            return move
+        way = self._field[1]
+        cells, cur = [self.pos], self.pos
+        while way[cur] is not None:
+            nxt = way[cur]
+            assert abs(nxt[0] - cur[0]) + abs(nxt[1] - cur[1]) == 1
+            assert nxt not in self.known_blocked
+            cells.append(nxt)
+            cur = nxt
+        assert cur == self.goal and len(cells) - 1 == want       # a shortest way
+        dr, dc = move.direction.delta
+        assert cells[1] == (self.pos[0] + dr, self.pos[1] + dc)  # the move follows it
+        assert all(cells[k] == (self.pos[0] + dr * k, self.pos[1] + dc * k)
+                   for k in range(1, move.distance + 1))
+        checked.append(want)
+        return move
+
+    monkeypatch.setattr(Planner, "_replan_move", checking)
+    planner, vision, world = Planner(seed=seed), VisionSensor(), WorkSpace(scenario)
+    planner.begin_episode(scenario.start, scenario.goal)
+    reading = vision.sense(scenario.grid, scenario.start)
+    while (move := planner.decide(reading)) is not None:
+        outcome = world.apply(move)
+        planner.observe(outcome)
+        reading = vision.sense(scenario.grid, outcome.position)
+    summary, _ = planner.finish()
+    return summary, checked
+
+
+@pytest.mark.parametrize("n", [60, 128])
+def test_every_replanned_way_is_a_shortest_one(n, monkeypatch):
+    steps = 0
+    for seed in range(4):
+        scenario = make_layout(n, random.Random(seed * 7 + n)).scenario("w")
+        summary, checked = run_checked(scenario, seed, monkeypatch)
+        assert summary.reached_goal
+        steps += len(checked)
+    assert steps >= 10                  # the worlds do make the planner replan
+
+
+def test_a_wrong_tail_distance_is_caught(monkeypatch):
+    """Sanity: a search that trusts a too-long distance on the reused part of the old way
+    (stored steps + 2) gives ways longer than the shortest, and the check above fails."""
+    real = planner_mod._a_star_field
+
+    def skewed(pos, tail, blocked, inside, goal, old_way):
+        return real(pos, {c: d + 2 if c != goal else d for c, d in tail.items()},
+                    blocked, inside, goal, old_way)
+
+    monkeypatch.setattr(planner_mod, "_a_star_field", skewed)
+    failed = False
+    for seed in range(4):
+        scenario = make_layout(128, random.Random(seed * 7 + 128)).scenario("w")
+        try:
+            run_checked(scenario, seed, monkeypatch)
+        except AssertionError:
+            failed = True
+            break
+    assert failed
