@@ -136,7 +136,7 @@ class Planner:
         self.view_robot = view_robot
         self._retarget()
         self.reversed = False
-        self._field = None                  # replanning's cached breadth-first field
+        self._field = None                  # replanning's cached way (_replan_move)
         self.mode = "plan" if plan is not None and plan.moves else "search"
         self.pending: str | None = None     # what the issued move was for
         self.block_row: int | None = None   # row of the obstacle that last blocked the search

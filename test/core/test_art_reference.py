@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from artplan_ros.core.art import REGISTERED_PARAMS, ShadowedART
+from artplan_ros.core.art import RECOGNIZER_DEFAULTS, REGISTERED_PARAMS, ShadowedART
 
 TRAINING = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "training.yaml"
 TIE = 1e-12
@@ -171,6 +171,7 @@ CONFIGS = {
     "paper": {},
     "printed": {"update": "printed", "rho": 0.6, "beta": 0.2},
     "registered": dict(REGISTERED_PARAMS),
+    "recognizer defaults": dict(RECOGNIZER_DEFAULTS),
     "taxicab, obstacle polarity, max first, c_max 5": {
         "shadow_metric": "taxicab", "polarity": "obstacle", "first_centre": "max", "c_max": 5,
         "rho": 0.4, "beta": 0.5},
@@ -200,7 +201,7 @@ def test_random_structures_match_the_reference(name, seed):
 
 
 @pytest.mark.skipif(not TRAINING.exists(), reason="config/scenarios/training.yaml not generated")
-@pytest.mark.parametrize("name", ["paper", "registered"])
+@pytest.mark.parametrize("name", ["paper", "registered", "recognizer defaults"])
 def test_generated_structures_match_the_reference(name):
     X = training_views()
     compare(CONFIGS[name], X[:30], X[30:])
