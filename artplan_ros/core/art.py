@@ -97,9 +97,10 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
         if kind != _FUZZY:                       # |I| = d / 2 for complement-coded input
             for j in range(d):
                 xnorm += x[j]
-        for j in range(d):                       # branch-free: nz[:nnz] = cells with x != 0
-            nz[nnz] = j
-            nnz += x[j] != 0.0
+        if kind != _SHADOWED:                    # branch-free: nz[:nnz] = cells with x != 0
+            for j in range(d):
+                nz[nnz] = j
+                nnz += x[j] != 0.0
         bounded = N >= _MIN_BOUNDED and kind != _ART1
         if bounded:
             _fill_sums(x, bcell, bptr, cgrp, xb)
