@@ -220,3 +220,15 @@ def test_the_comparison_notices_a_changed_equation():
             fast.weights, np.array(ref.W), rtol=0, atol=1e-12) or len(ref.W) != fast.n_classes
     ref = Reference(rho=0.5, beta=0.3)
     assert ref.fit(X) == labels                      # and unperturbed it agrees
+
+
+@pytest.mark.parametrize("name", list(CONFIGS))
+def test_compiled_structure_and_shadow_equal_the_public_ones_and_the_reference(name):
+    """The one-pass compiled X* (what fit, learn and classify use) is bit-identical to
+    structure() + shadow() and to the reference's brute-force distances."""
+    X = random_structures(5, P=25, n=9)
+    net, ref = ShadowedART(**CONFIGS[name]), Reference(**CONFIGS[name])
+    S, Xs = net._structure_and_shadow(X.astype(bool))
+    np.testing.assert_array_equal(S, net.structure(X))
+    np.testing.assert_array_equal(Xs, net.shadow(X).reshape(len(X), -1))
+    np.testing.assert_array_equal(Xs, np.array([ref.shadow(ref.structure(x)) for x in X]))
