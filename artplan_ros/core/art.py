@@ -590,6 +590,10 @@ def _binary(X: np.ndarray, ndim: int, what: str) -> np.ndarray:
         raise ValueError(f"{what} must have {ndim} dimension(s) per sample, got shape {X.shape[1:]}")
     if X.dtype == np.bool_:
         return X
+    if X.dtype == np.uint8:                      # the usual maps: one reduction, no copy
+        if X.size and X.max() > 1:
+            raise ValueError(f"{what} must hold only 0 and 1")
+        return X.view(np.bool_)
     if X.dtype.kind not in "fiu" or not np.all((X == 0) | (X == 1)):
         raise ValueError(f"{what} must hold only 0 and 1")
     return X.astype(bool)
