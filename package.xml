@@ -26,11 +26,15 @@
   <!-- rosbags (bag writing and reading) is on PyPI only: the key follows rosdep's
        "-pip" convention; where a rosdistro lacks it, `pip install rosbags` (README). -->
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+  <!-- the live view (foxglove-sdk) is on PyPI only: the "-pip" convention as for rosbags -->
+  <exec_depend>python3-foxglove-sdk-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>builtin_interfaces</test_depend>
-  <test_depend>python3-pil</test_depend>
+  <test_depend>python3-websockets</test_depend>
+  <test_depend>action_msgs</test_depend>
   <!-- on PyPI only (see requirements.in): the "-pip" convention as for rosbags -->
   <test_depend>python3-mcap-pip</test_depend>
   <test_depend>python3-mcap-ros2-support-pip</test_depend>

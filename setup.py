@@ -5,7 +5,7 @@ from glob import glob
 from setuptools import find_packages, setup
 
 PACKAGE = "artplan_ros"
-NODES = ["world", "vision", "planner", "recognizer", "recorder", "bringup", "replay"]
+NODES = ["world", "vision", "planner", "recognizer", "recorder", "bringup", "replay", "live"]
 
 setup(
     name=PACKAGE,

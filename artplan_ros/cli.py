@@ -1,7 +1,7 @@
 """The `artplan` command line (also `python -m artplan_ros`).
 
     artplan run --scenarios FILE [--engine graph|inprocess] [--seed N] [--knowledge FILE]
-                [--out DIR] [--bag] [--namespace NS] [--strict]
+                [--out DIR] [--bag] [--namespace NS] [--strict] [--live [--live-port 8765]]
     artplan experiment [--engine graph|inprocess] [--seed N | --seeds A-B|A,B,..]
                 [--test FILE]... [--random-sets K] [--out DIR] [--strict]
     artplan cluster GRIDS.npz --mode shadowed|fuzzy|art1 [--rho R] [--beta B] [--alpha A]
@@ -109,6 +109,16 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"port must be an integer, got {text!r}") from None
+    if not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"port must be 1..65535, got {value}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="artplan", description="Robot planning by reinforcement learning and a "
                 "shadowed fuzzy ART network (Jerbic, Grolinger & Vranjes): runs, the paper's "
@@ -129,6 +139,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="namespace of the graph's nodes (default /artplan/<run id>: a run of its own)")
     r.add_argument("--strict", action="store_true",
                    help="a parameter name no node declares is an error, not a warning (graph)")
+    r.add_argument("--live", action="store_true",
+                   help="serve the running graph to Foxglove (ws://localhost:PORT, Foxglove WebSocket protocol)")
+    r.add_argument("--live-port", type=_port, default=None, metavar="PORT",
+                   help="port of the live view (default 8765; implies --live)")
     r.set_defaults(func=cmd_run)
 
     e = sub.add_parser("experiment", help="the paper's section 4 on the embedded default sets")
@@ -242,8 +256,15 @@ def cmd_run(args) -> int:
         raise CliError("--bag records the graph run: it needs --engine graph")
     if args.namespace and args.engine != "graph":
         raise CliError("--namespace places the graph's nodes: it needs --engine graph")
+    live = args.live or args.live_port is not None
+    if live and args.engine != "graph":
+        raise CliError("--live serves the graph run: it needs --engine graph")
     out = _out_dir(args.out, "run")
-    output = run_file(scenarios_file, _engine(args.engine, args), seed=args.seed, out_dir=out,
+    engine = _engine(args.engine, args)
+    if live:
+        engine.graph_kwargs["live_port"] = args.live_port or 8765
+        print(f"live view: connect Foxglove to ws://localhost:{args.live_port or 8765}", file=sys.stderr)
+    output = run_file(scenarios_file, engine, seed=args.seed, out_dir=out,
                       knowledge=knowledge, bag=args.bag, progress_factory=_progress_factory())
     summary = summarize(output.episodes, command="run", engine=args.engine, seed=args.seed,
                         scenarios=str(scenarios_file), wall_time_s=round(output.wall_time_s, 3))

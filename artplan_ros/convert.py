@@ -9,7 +9,12 @@ side). An OccupancyGrid's data starts at the origin and grows in +y, so grid
 row r is stored as occupancy row (rows - 1 - r): the map looks right in RViz
 (goal up) and cell (r, c) has its centre at x = (c + 0.5) * res,
 y = (rows - 1 - r + 0.5) * res. Obstacles are 100, free cells 0; on input any
-value >= 50 is an obstacle and -1 (unknown) is free.
+value >= 50 is an obstacle and -1 (unknown) is free, except where a map comes
+from another stack (`unknown_is_obstacle`: the world's map_source:=topic and
+the vision node, so both read an external map alike).
+
+Map-file episodes (core.mapframe) keep the map's resolution and origin and turn
+the robot-frame cells of the ring into metres with `frame_pose`.
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ from artplan_ros.core.types import (
 from artplan_ros.errors import BadInput
 
 #: the largest grid side accepted from a message (the scenario format's limit)
-MAX_GRID_SIDE = 256
+MAX_GRID_SIDE = 1024
 #: quaternion (z, w) of yaw = +90 deg: the robot faces forward, toward the goal (+y)
 _FORWARD_Z, _FORWARD_W = math.sin(math.pi / 4), math.cos(math.pi / 4)
 
@@ -42,7 +47,8 @@ _FORWARD_Z, _FORWARD_W = math.sin(math.pi / 4), math.cos(math.pi / 4)
 
 
 def grid_to_occupancy(grid: np.ndarray, *, frame_id: str = "map", resolution: float = 1.0,
-                      stamp=None, msg: OccupancyGrid | None = None) -> OccupancyGrid:
+                      stamp=None, msg: OccupancyGrid | None = None,
+                      origin: tuple[float, float] = (0.0, 0.0)) -> OccupancyGrid:
     """Binary (row, col) grid -> OccupancyGrid (0 free, 100 obstacle, goal side up)."""
     g = np.asarray(grid)
     rows, cols = g.shape
@@ -55,6 +61,7 @@ def grid_to_occupancy(grid: np.ndarray, *, frame_id: str = "map", resolution: fl
     out.info.width = int(cols)
     out.info.height = int(rows)
     out.info.origin.orientation.w = 1.0
+    out.info.origin.position.x, out.info.origin.position.y = float(origin[0]), float(origin[1])
     cells = np.where(g[::-1] != 0, 100, 0).astype(np.int8)
     out.data = array("b", cells.tobytes())
     return out
@@ -78,8 +85,10 @@ def view_robot_cell(msg: OccupancyGrid) -> tuple[int, int]:
     return row, col
 
 
-def occupancy_to_grid(msg: OccupancyGrid, *, max_side: int = MAX_GRID_SIDE) -> np.ndarray:
-    """OccupancyGrid -> uint8 (row, col) grid (1 = obstacle); BadInput if malformed."""
+def occupancy_to_grid(msg: OccupancyGrid, *, max_side: int = MAX_GRID_SIDE,
+                      unknown_is_obstacle: bool = False) -> np.ndarray:
+    """OccupancyGrid -> uint8 (row, col) grid (1 = obstacle; -1 too with `unknown_is_obstacle`);
+    BadInput if malformed."""
     w, h = int(msg.info.width), int(msg.info.height)
     if w < 1 or h < 1:
         raise BadInput(f"occupancy grid is empty ({w} x {h})")
@@ -94,7 +103,46 @@ def occupancy_to_grid(msg: OccupancyGrid, *, max_side: int = MAX_GRID_SIDE) -> n
         raise BadInput(f"occupancy grid data has {data.size} cells, width x height is {w} x {h} = {w * h}")
     if data.size and (int(data.min()) < -1 or int(data.max()) > 100):
         raise BadInput(f"occupancy grid values must be -1..100, found {int(data.min())}..{int(data.max())}")
-    return (data.reshape(h, w)[::-1] >= 50).astype(np.uint8)
+    cells = data.reshape(h, w)[::-1]
+    blocked = (cells >= 50) | (cells == -1) if unknown_is_obstacle else cells >= 50
+    return blocked.astype(np.uint8)
+
+
+def occupancy_frame(msg: OccupancyGrid):
+    """The map frame (core.mapframe.MapFrame, heading north) of an OccupancyGrid; BadInput for a
+    rotated origin (only maps whose axes are the frame's axes are work spaces)."""
+    from artplan_ros.core.mapframe import MapFrame
+    q = msg.info.origin.orientation
+    if abs(q.x) > 1e-9 or abs(q.y) > 1e-9 or abs(q.z) > 1e-9:
+        raise BadInput("occupancy grid origin is rotated; only an unrotated origin (yaw 0) is supported")
+    o = msg.info.origin.position
+    if not (math.isfinite(o.x) and math.isfinite(o.y)):
+        raise BadInput(f"occupancy grid origin must be finite, got ({o.x}, {o.y})")
+    return MapFrame(float(msg.info.resolution), float(o.x), float(o.y),
+                    (int(msg.info.height), int(msg.info.width)))
+
+
+def frame_pose(frame, cell: tuple[int, int], *, frame_id: str = "map", stamp=None,
+               msg: PoseStamped | None = None) -> PoseStamped:
+    """Robot-frame cell of a map-frame episode -> PoseStamped in metres, facing the heading.
+    For heading north, origin 0 this is exactly cell_to_pose."""
+    out = msg if msg is not None else PoseStamped()
+    out.header.frame_id = frame_id
+    if stamp is not None:
+        out.header.stamp = stamp
+    out.pose.position.x, out.pose.position.y = frame.metres(cell)
+    yaw = frame.yaw
+    out.pose.orientation.z, out.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+    return out
+
+
+def event_frame(ev):
+    """The MapFrame of an EpisodeEvent (None when the event carries no resolution)."""
+    from artplan_ros.core.mapframe import MapFrame
+    if not ev.resolution > 0:
+        return None
+    shape = (int(ev.rows), int(ev.cols)) if ev.heading % 2 == 0 else (int(ev.cols), int(ev.rows))
+    return MapFrame(float(ev.resolution), float(ev.origin_x), float(ev.origin_y), shape, int(ev.heading) % 4)
 
 
 def cell_to_pose(cell: tuple[int, int], rows: int, *, resolution: float = 1.0, frame_id: str = "map",

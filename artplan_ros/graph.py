@@ -42,6 +42,7 @@ NODE_SECTIONS = tuple(spec.name for spec in read_launch(default_launch_file()))
 RUN_NODES = ("world", "vision", "planner", "recognizer")
 #: the parent namespace of every run's nodes: /artplan/<run id>/...
 RUNS_NS = "/artplan"
+NODE_SECTIONS += ("live",)      # bringup's --live extra (not in the launch file)
 _RESULT_FIELDS = {f.name for f in fields(EpisodeResult)} - {"extra"}
 
 
@@ -114,7 +115,7 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
               run_name: str | None = None, env: dict | None = None,
               progress: Callable[[EpisodeResult], None] | None = None,
               params_file=None, run_id: str | None = None, strict: bool = False,
-              respawn: str = "") -> list[EpisodeResult]:
+              respawn: str = "", live_port: int | None = None) -> list[EpisodeResult]:
     """Run `scenarios_file` over the node graph; the per-episode results in order.
 
     `params`: node parameters, either per node ({'planner': {...}, 'vision': {...},
@@ -122,7 +123,8 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
     recognizer's knowledge file (loaded if it exists, saved after each episode).
     `bag`: also record out_dir/bags/<run_name>/. `timeout` bounds the whole run.
     `namespace`: default `/artplan/<run id>`. `strict`: unknown parameter names are errors.
-    `respawn`: comma-separated nodes bringup starts again when they die.
+    `respawn`: comma-separated nodes bringup starts again when they die. `live_port`: also
+    serve the graph to Foxglove on ws://localhost:<live_port> (the live node).
     Raises GraphError naming the failing node and quoting its log, KnowledgeNotSaved
     when the knowledge file does not hold the run's episodes.
     """
@@ -177,6 +179,8 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = "run", start_i
         cmd += ["--respawn", respawn]
     if domain_id is not None:
         cmd += ["--domain-id", str(int(domain_id))]
+    if live_port is not None:
+        cmd += ["--live", "--live-port", str(int(live_port))]
     if bag:
         cmd += ["--record", "--bag-dir", str((out / "bags").resolve()),
                 "--run-name", run_name or f"{phase}-{time.strftime('%Y%m%d-%H%M%S')}"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from bench import art_speed, graph_speed, path_quality, recognizer_presets, scaling
+from bench import art_speed, graph_speed, maps, path_quality, recognizer_presets, scaling
 
 
 def main(argv=None) -> int:
@@ -29,7 +29,8 @@ def main(argv=None) -> int:
             ("path_quality", lambda: path_quality.run(quick, write=write)),
             ("recognizer_presets", lambda: recognizer_presets.run(graph=not quick, write=write)),
             ("graph_speed", lambda: graph_speed.run(
-                quick, write=write, experiment=a.full or a.with_experiment))):
+                quick, write=write, experiment=a.full or a.with_experiment)),
+            ("maps", lambda: maps.main((["--quick"] if quick else []) + ([] if write else ["--no-write"])))):
         t0 = time.perf_counter()
         fn()
         times[name] = time.perf_counter() - t0

@@ -15,14 +15,22 @@
 /**:
   ros__parameters:
     # --- world ---
-    # scenario YAML file (the planning core's format); required
+    # scenario YAML file (the planning core's format); required unless map_source is topic
     scenario_file: ""
+    # file: the scenario file's maps, published on map; topic: the OccupancyGrid another node publishes on map (unknown -1 = obstacle), goal episodes only
+    map_source: file
+    # map_source topic: the robot's first position x (metres, frame map) [-1000000.0, 1000000.0]
+    start_x: 0.0
+    # map_source topic: the robot's first position y (metres, frame map) [-1000000.0, 1000000.0]
+    start_y: 0.0
     # frame of the map, pose and goal messages
     frame_id: map
     # cell size in metres in the published map and poses [0.001, 1000.0]
     resolution: 1.0
     # largest move distance (cells) accepted from a Move [1, 65535]
     max_move_distance: 256
+    # map_source topic: largest map side accepted from the map topic [1, 4096]
+    max_map_side: 1024
     # id of the graph run (graph.py sets it): artplan messages and requests of another run are dropped; empty = a graph started by hand
     run_id: ""
     # --- vision ---
@@ -41,7 +49,7 @@
     # frame of the structure view (robot-relative)
     view_frame_id: base_link
     # largest map side accepted from the map topic [1, 4096]
-    max_grid_side: 256
+    max_grid_side: 1024
     # --- planner ---
     # cells of a small search step (step 3) [1, 8]
     small_step: 2
@@ -91,6 +99,10 @@
     exit_when_done: true
     # wait for the recorder's recorder_ready before the first episode
     wait_for_recorder: false
+    # wait for the live node's live_ready before the first episode
+    wait_for_live: false
+    # serve the navigate action and goal_pose instead of running the scenario file: each goal is an episode from the robot's current pose
+    serve_goals: false
     # seconds to wait for the world, vision, recognizer (and recorder) [0.1, 3600.0]
     startup_timeout: 60.0
     # seconds to wait for one service answer before retrying [0.01, 600.0]
@@ -125,7 +137,7 @@
     # knowledge file: loaded at start if it exists, saved after each commit; empty = keep the experience in memory only
     knowledge_file: ""
     # largest structure-view side accepted [1, 4096]
-    max_view_side: 256
+    max_view_side: 1024
     # where the experience is saved when knowledge_file cannot be written (disk full, read-only); empty = nowhere
     knowledge_fallback: ""
     # --- recorder ---
@@ -135,3 +147,10 @@
     run_name: ""
     # seconds to wait after all topics matched before announcing ready (lets the publishers' side of the match settle) [0.0, 10.0]
     ready_grace: 0.3
+    # --- live ---
+    # address the Foxglove WebSocket server listens on (localhost)
+    live_host: "127.0.0.1"
+    # port of the Foxglove WebSocket server (ws://localhost:PORT) [1, 65535]
+    live_port: 8765
+    # CPU niceness added to this process: a viewer yields the CPU to the lock-step ring on a loaded machine (0 = as the other nodes) [0, 19]
+    live_nice: 10

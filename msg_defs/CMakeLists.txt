@@ -6,6 +6,7 @@ find_package(rosidl_default_generators REQUIRED)
 find_package(std_msgs REQUIRED)
 find_package(nav_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
+find_package(action_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SensorFlags.msg"
@@ -19,7 +20,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/CommitEpisode.srv"
   "srv/StartEpisode.srv"
   "srv/Resume.srv"
-  DEPENDENCIES std_msgs nav_msgs geometry_msgs
+  "action/Navigate.action"
+  DEPENDENCIES std_msgs nav_msgs geometry_msgs action_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -3,7 +3,7 @@
 <package format="3">
   <name>artplan_msgs</name>
   <version>0.1.0</version>
-  <description>Messages and services of artplan_ros: sensor flags, moves, action plans, ART recognition and episode results that no standard ROS message carries.</description>
+  <description>Messages, services and the Navigate action of artplan_ros: sensor flags, moves, action plans, ART recognition and episode results that no standard ROS message carries.</description>
   <maintainer email="maintainers@artplan.dev">artplan_ros maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -13,6 +13,7 @@
   <depend>std_msgs</depend>
   <depend>nav_msgs</depend>
   <depend>geometry_msgs</depend>
+  <depend>action_msgs</depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>
   <member_of_group>rosidl_interface_packages</member_of_group>

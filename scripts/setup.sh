@@ -58,7 +58,7 @@ mkdir -p "$ROOT/log"
 COLCON=(colcon --log-base "$ROOT/log" build --merge-install --build-base "$ROOT/build" --install-base "$ROOT/install")
 
 # 3a. the interface package
-msgs=$(digest msg_defs/CMakeLists.txt msg_defs/package.xml msg_defs/msg/*.msg msg_defs/srv/*.srv)
+msgs=$(digest msg_defs/CMakeLists.txt msg_defs/package.xml msg_defs/msg/*.msg msg_defs/srv/*.srv msg_defs/action/*.action)
 if ! fresh msgs "$msgs" || [ ! -d install/share/artplan_msgs ]; then
   log "building artplan_msgs (first run: about two minutes)"
   "${COLCON[@]}" --paths msg_defs --event-handlers console_cohesion- summary- \

@@ -177,6 +177,8 @@ def _bad_inputs(tmp: Path) -> dict:
     chars = _write(tmp / "chars.yaml", good.replace(".....G.", "..x..G.", 1))
     empty = _write(tmp / "empty.yaml", "scenarios: []\n")
     nolist = _write(tmp / "nolist.yaml", "maps: 3\n")
+    no_map = _write(tmp / "nomap.yaml", "scenarios:\n- name: m\n  map_file: gone/office.yaml\n"
+                    "  start: [0.5, 0.5]\n  goal: [2.5, 0.5]\n")
     binary = tmp / "binary.yaml"
     binary.write_bytes(b"\xff\xfe\x00garbage\x81")
     run = ["run", "--engine", "inprocess", "--out", str(tmp / "o"), "--scenarios"]
@@ -204,6 +206,9 @@ def _bad_inputs(tmp: Path) -> dict:
         "--out is a file": (["run", "--engine", "inprocess", "--scenarios", str(SMOKE), "--out",
                              str(tmp / "outfile")], "outfile"),
         "--bag without graph": (run + [str(SMOKE), "--bag"], "--bag"),
+        "--live without graph": (run + [str(SMOKE), "--live"], "--live"),
+        "bad live port": (run + [str(SMOKE), "--live-port", "70000"], "port must be 1..65535"),
+        "missing map file": (run + [str(no_map)], "office.yaml: no such map file"),
         "bad seed": (run + [str(SMOKE), "--seed", "-4"], "seed"),
         "unknown engine": (run + [str(SMOKE), "--engine", "warp"], "warp"),
         "missing npz": (["cluster", str(tmp / "none.npz"), "--mode", "fuzzy"], "none.npz"),
@@ -227,7 +232,8 @@ CASES = [
     "seed range out of range", "negative random sets", "missing test file", "malformed test file",
     "missing scenario file", "scenario path is a directory", "bad YAML", "ragged rows",
     "two starts", "unknown character", "empty scenario list", "no scenarios key", "not UTF-8",
-    "corrupt knowledge file", "--out is a file", "--bag without graph", "bad seed",
+    "corrupt knowledge file", "--out is a file", "--bag without graph", "--live without graph",
+    "bad live port", "missing map file", "bad seed",
     "unknown engine", "missing npz", "npz not a zip", "npy not npz", "bad npz key", "wrong dtype",
     "wrong shape", "values not 0/1", "zero grids", "rho out of range",
     "flag the mode does not use", "unknown mode"]

@@ -74,7 +74,9 @@ LOWER = sorted(PACKAGE_DIR.glob("core/*.py")) + [
     PACKAGE_DIR / n for n in ("convert.py", "results.py", "experiment.py", "fleet.py",
                               "errors.py", "share.py", "launch_file.py")]
 ROS_MODULES = ("rclpy", "rcl_interfaces", "std_msgs", "nav_msgs", "geometry_msgs", "artplan_msgs",
-               "builtin_interfaces", "ament_index_python")
+               "builtin_interfaces", "ament_index_python", "action_msgs")
+#: ROS modules whose wheel is the un-prefixed name the ros-jazzy-* wheels pin (requirements.in)
+ROS_WHEEL = {"action_msgs": "ros-action-msgs"}
 
 
 def imported_modules(path: Path, root: Path = REPO) -> list[tuple[int, str]]:
@@ -139,11 +141,12 @@ ROSDEP = {"numpy": "python3-numpy", "scipy": "python3-scipy", "numba": "python3-
           "yaml": "python3-yaml", "matplotlib": "python3-matplotlib", "tqdm": "python3-tqdm",
           "sklearn": "python3-sklearn", "rosbags": "python3-rosbags-pip", "pytest": "python3-pytest",
           "hypothesis": "python3-hypothesis", "PIL": "python3-pil", "mcap": "python3-mcap-pip",
-          "mcap_ros2": "python3-mcap-ros2-support-pip", "artlib": "python3-artlib-pip"}
+          "mcap_ros2": "python3-mcap-ros2-support-pip", "artlib": "python3-artlib-pip",
+          "foxglove": "python3-foxglove-sdk-pip", "websockets": "python3-websockets"}
 #: built by scripts/setup.sh from msg_defs/ (not on PyPI); colcon builds it from the workspace
 BUILT_HERE = {"artplan_msgs"}
 #: the test suite's own helper modules
-TEST_HELPERS = {"conftest", "ros_helpers", "rel_helpers", "knowledge_helpers", "bench"}
+TEST_HELPERS = {"conftest", "ros_helpers", "rel_helpers", "knowledge_helpers", "map_helpers", "bench"}
 
 
 def third_party_imports(files) -> dict[str, str]:
@@ -195,7 +198,7 @@ def undeclared(imports: dict[str, str], xml_keys: set[str], reqs: set[str]) -> l
             bad.append(f"{mod} ({where}): package.xml lacks <{'exec' if xml_keys else 'test'}_depend>{key}")
         if mod in BUILT_HERE:
             continue
-        wanted = ({f"ros-jazzy-{mod.replace('_', '-')}"} if mod in ROS_MODULES
+        wanted = ({ROS_WHEEL.get(mod, f"ros-jazzy-{mod.replace('_', '-')}")} if mod in ROS_MODULES
                   else {d.lower().replace("_", "-") for d in dists.get(mod, [mod])})
         if not wanted & reqs:
             bad.append(f"{mod} ({where}): requirements.in names none of {sorted(wanted)}")

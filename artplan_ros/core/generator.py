@@ -298,6 +298,22 @@ def generate_smoke_set() -> list[Scenario]:
     ]
 
 
+def walls_map(side: int, seed: int = 0, walls: int | None = None) -> np.ndarray:
+    """A side x side obstacle grid (True = obstacle) with a few straight walls and free corners:
+    a map-file work space for tests and benchmarks (bench.maps)."""
+    rng = np.random.default_rng(seed)
+    g = np.zeros((side, side), bool)
+    for _ in range(walls if walls is not None else max(2, side // 24)):
+        r, c = int(rng.integers(2, side - 2)), int(rng.integers(2, side - 2))
+        length = int(rng.integers(side // 8, side // 3))
+        if rng.random() < 0.5:
+            g[r, max(1, c - length // 2):min(side - 1, c + length // 2)] = True
+        else:
+            g[max(1, r - length // 2):min(side - 1, r + length // 2), c] = True
+    g[:3, :3] = g[-3:, -3:] = g[:3, -3:] = g[-3:, :3] = False
+    return g
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="config/scenarios", help="output directory")

@@ -15,9 +15,11 @@ import numpy as np
 import yaml
 
 from .files import read_input_file
+from .mapfile import MapData, MapFileError, load_map_file
+from .mapframe import MapFrame, heading_towards, to_robot_grid
 
 MIN_SIZE = 5
-MAX_SIZE = 256
+MAX_SIZE = 1024
 _CHARS = set(".#SG")
 
 
@@ -34,6 +36,9 @@ class Scenario:
     start: tuple[int, int]
     goal: tuple[int, int]
     paradigm: str = ""
+    #: where the grid sits in the map frame (map_file entries); None: the inline map, heading north
+    frame: MapFrame | None = None
+    map_file: str = ""
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -49,7 +54,8 @@ class Scenario:
     def __eq__(self, other: object) -> bool:
         return (isinstance(other, Scenario) and self.name == other.name
                 and self.paradigm == other.paradigm and self.start == other.start
-                and self.goal == other.goal and np.array_equal(self.grid, other.grid))
+                and self.goal == other.goal and self.frame == other.frame
+                and np.array_equal(self.grid, other.grid))
 
     __hash__ = None  # mutable array inside
 
@@ -86,8 +92,55 @@ def scenario_from_text(name: str, text: str, paradigm: str = "", where: str = "<
                     paradigm=str(paradigm or ""))
 
 
-def parse_scenarios(text: str, source: str = "<string>") -> list[Scenario]:
-    """Parse a scenario file's text; errors name `source`, the scenario and the problem."""
+def scenario_on_map(name: str, mp: MapData, start_xy, goal_xy, paradigm: str = "",
+                    where: str = "<text>", map_file: str = "") -> Scenario:
+    """A work space on a loaded map: start and goal (x, y) in metres in the map frame; the
+    robot faces the map axis closest to the goal bearing (core.mapframe)."""
+    def fail(problem: str) -> ScenarioError:
+        return ScenarioError(f"{where}: scenario {name!r}: {problem}")
+
+    base = MapFrame(mp.resolution, mp.origin_x, mp.origin_y, tuple(mp.grid.shape))
+    cells = []
+    for label, xy in (("start", start_xy), ("goal", goal_xy)):
+        if (not isinstance(xy, (list, tuple)) or len(xy) != 2
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
+                           for v in xy)):
+            raise fail(f"'{label}' must be [x, y] in metres, got {xy!r}")
+        cell = base.map_cell_at(float(xy[0]), float(xy[1]))
+        if not base.on_map(cell):
+            raise fail(f"{label} ({xy[0]}, {xy[1]}) m is off the map {mp.path}")
+        if mp.grid[cell]:
+            raise fail(f"{label} ({xy[0]}, {xy[1]}) m lies in an obstacle of {mp.path} (cell {cell})")
+        cells.append(cell)
+    if cells[0] == cells[1]:
+        raise fail("start and goal are the same cell")
+    frame = base.turned(heading_towards(cells[0], cells[1]))
+    return Scenario(name=str(name), grid=to_robot_grid(mp.grid, frame.heading),
+                    start=frame.robot_cell(cells[0]), goal=frame.robot_cell(cells[1]),
+                    paradigm=str(paradigm or ""), frame=frame, map_file=map_file)
+
+
+def _map_entry(entry: dict, name: str, source: str, base_dir: Path | None, cache: dict) -> Scenario:
+    """A `map_file` scenario entry; the map is loaded once per file."""
+    ref = entry["map_file"]
+    if not isinstance(ref, str) or not ref:
+        raise ScenarioError(f"{source}: scenario {name!r}: 'map_file' must be a path")
+    for key in ("start", "goal"):
+        if key not in entry:
+            raise ScenarioError(f"{source}: scenario {name!r}: a 'map_file' entry needs '{key}: [x, y]'")
+    path = Path(ref) if Path(ref).is_absolute() or base_dir is None else base_dir / ref
+    if path not in cache:
+        try:
+            cache[path] = load_map_file(path)
+        except MapFileError as exc:
+            raise ScenarioError(f"{source}: scenario {name!r}: {exc}") from None
+    return scenario_on_map(name, cache[path], entry["start"], entry["goal"], entry.get("paradigm", ""),
+                           where=source, map_file=ref)
+
+
+def parse_scenarios(text: str, source: str = "<string>", base_dir: str | Path | None = None) -> list[Scenario]:
+    """Parse a scenario file's text; errors name `source`, the scenario and the problem.
+    `map_file` paths are relative to `base_dir` (the scenario file's folder)."""
     if not isinstance(text, str):
         raise ScenarioError(f"{source}: expected text, got {type(text).__name__}")
     try:
@@ -102,6 +155,8 @@ def parse_scenarios(text: str, source: str = "<string>") -> list[Scenario]:
         raise ScenarioError(f"{source}: expected a top-level list 'scenarios'")
     out: list[Scenario] = []
     names: set[str] = set()
+    maps: dict = {}
+    base = Path(base_dir) if base_dir is not None else None
     for i, entry in enumerate(data["scenarios"]):
         label = f"#{i}"
         if not isinstance(entry, dict):
@@ -109,12 +164,17 @@ def parse_scenarios(text: str, source: str = "<string>") -> list[Scenario]:
         name = entry.get("name")
         if not isinstance(name, str) or not name:
             raise ScenarioError(f"{source}: scenario {label}: missing or non-string 'name'")
-        if "map" not in entry:
-            raise ScenarioError(f"{source}: scenario {name!r}: missing 'map'")
+        if "map" not in entry and "map_file" not in entry:
+            raise ScenarioError(f"{source}: scenario {name!r}: missing 'map' (or 'map_file')")
+        if "map" in entry and "map_file" in entry:
+            raise ScenarioError(f"{source}: scenario {name!r}: give either 'map' or 'map_file', not both")
         if name in names:
             raise ScenarioError(f"{source}: scenario {name!r}: duplicate name")
         names.add(name)
-        out.append(scenario_from_text(name, entry["map"], entry.get("paradigm", ""), where=source))
+        if "map_file" in entry:
+            out.append(_map_entry(entry, name, source, base, maps))
+        else:
+            out.append(scenario_from_text(name, entry["map"], entry.get("paradigm", ""), where=source))
     return out
 
 
@@ -126,7 +186,7 @@ def load_scenarios(path: str | Path) -> list[Scenario]:
         text = data.decode("utf-8").replace("\r\n", "\n").replace("\r", "\n")   # as text mode reads
     except UnicodeDecodeError as exc:
         raise ScenarioError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    scenarios = parse_scenarios(text, source=str(path))
+    scenarios = parse_scenarios(text, source=str(path), base_dir=path.parent)
     if not scenarios:
         raise ScenarioError(f"{path}: the list 'scenarios' is empty")
     return scenarios
@@ -148,7 +208,8 @@ _Dumper.add_representer(_Block, _block_representer)
 
 
 def dump_scenarios(scenarios: list[Scenario], header: str = "") -> str:
-    """YAML text in the scenario format (maps as block strings); parse_scenarios inverts it."""
+    """YAML text in the scenario format (maps as block strings); parse_scenarios inverts it.
+    A map_file scenario is written as its robot-frame grid (its map frame is not kept)."""
     items = []
     for s in scenarios:
         item = {"name": s.name}

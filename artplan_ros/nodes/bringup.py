@@ -3,7 +3,8 @@
 ros2 launch is not installable here, so this small supervisor plays its part.
 It reads the same launch file (launch/artplan.launch.yaml, through
 artplan_ros.launch_file) and starts its nodes world, vision, planner and
-recognizer (and the recorder with `--record`) as separate processes, each with
+recognizer (and the recorder with `--record`; the Foxglove live view with
+`--live`, which is not in the launch file) as separate processes, each with
 the launch file's parameters and remaps, then bringup's own parameter files,
 the namespace and the domain id; forwards SIGINT/SIGTERM to them; stops every
 child (SIGTERM, then SIGKILL after `--stop-timeout`); and exits 0. A child that
@@ -20,6 +21,7 @@ no node would read is a warning naming the closest known name
 
     bringup [--launch-file F] [NAME:=VALUE ...]   # launch arguments, as for ros2 launch
             [--params-file F] [--namespace /robot1] [--domain-id 7] [--record]
+            [--live [--live-port 8765]]
             [--run-name NAME] [--bag-dir bags] [--log-dir DIR] [-p name:=value ...] [--strict]
             [--ros-args ...]   # passed on to every child
 """
@@ -35,7 +37,8 @@ import sys
 import time
 from pathlib import Path
 
-from artplan_ros.launch_file import LaunchFileError, default_launch_file, read_launch, write_values_file
+from artplan_ros.launch_file import (
+    LaunchFileError, NodeSpec, default_launch_file, read_launch, write_values_file)
 
 #: the nodes bringup starts unless --nodes says otherwise (the recorder: with --record)
 GRAPH = ("recognizer", "world", "vision", "planner")
@@ -98,6 +101,8 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
                     "(the launch argument `namespace`)")
     ap.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID of the graph (0..232)")
     ap.add_argument("--record", action="store_true", help="also start the recorder")
+    ap.add_argument("--live", action="store_true", help="also start the live node (Foxglove WebSocket server)")
+    ap.add_argument("--live-port", type=int, default=None, help="the live node's port (default 8765)")
     ap.add_argument("--run-name", default="", help="recorder bag folder name")
     ap.add_argument("--bag-dir", default="", help="recorder bag parent folder")
     ap.add_argument("--nodes", default=",".join(GRAPH),
@@ -221,6 +226,14 @@ def build_children(args, ros_args: list[str]) -> list[Child]:
         if "recorder" not in specs:
             raise SystemExit(f"bringup: error: --record, but {launch_path} has no node 'recorder'")
         names.append("recorder")
+    if args.live and "live" not in specs:
+        # the live view is an extra of bringup's, not in the launch file (ros2 launch starts
+        # the graph without it): it gets the planner's namespace and parameter files
+        base = specs.get("planner") or next(iter(specs.values()))
+        specs["live"] = NodeSpec(PACKAGE, "live", "live", base.namespace,
+                                 [p for p in base.params if isinstance(p, Path)])
+    if args.live and "live" not in names:
+        names.append("live")
     order = list(specs)
     names.sort(key=order.index)                     # the launch file's order (recorder first)
     log_dir = Path(args.log_dir) if args.log_dir else None
@@ -235,8 +248,12 @@ def build_children(args, ros_args: list[str]) -> list[Child]:
             per_node["recorder"]["run_name"] = args.run_name
         if args.bag_dir:
             per_node["recorder"]["bag_dir"] = args.bag_dir
+    if "live" in per_node and args.live_port is not None:
+        per_node["live"]["live_port"] = int(args.live_port)
     if args.record and "planner" in per_node:
         per_node["planner"]["wait_for_recorder"] = True
+    if args.live and "planner" in per_node:       # the live view sees the whole run
+        per_node["planner"]["wait_for_live"] = True
     overrides = write_overrides(per_node) if any(per_node.values()) else None
     children = []
     for name in names:

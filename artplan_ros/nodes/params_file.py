@@ -32,6 +32,7 @@ HEADER = """\
 
 def node_params() -> list[tuple[str, list]]:
     """(node name, its Param list) for every node that declares parameters."""
+    from artplan_ros.nodes.live import LiveNode
     from artplan_ros.nodes.planner import PlannerNode
     from artplan_ros.nodes.recognizer import RECOGNIZER_EXTRA_PARAMS, experience_params
     from artplan_ros.nodes.recorder import RecorderNode
@@ -43,7 +44,7 @@ def node_params() -> list[tuple[str, list]]:
     recognizer = list(experience_params()) + list(RECOGNIZER_EXTRA_PARAMS)
     return [("world", WorldNode.PARAMS), ("vision", VisionNode.PARAMS),
             ("planner", PlannerNode.PARAMS), ("recognizer", recognizer),
-            ("recorder", RecorderNode.PARAMS)]
+            ("recorder", RecorderNode.PARAMS), ("live", LiveNode.PARAMS)]
 
 
 def _value(v) -> str:

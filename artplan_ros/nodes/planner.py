@@ -10,6 +10,11 @@ publishes `episode_result`, `action_plan` and the executed `path`. The core
 calls happen in exactly the order of engine.run_episode (docs/architecture.md),
 so a seed gives the same episodes as the in-process engine.
 
+With `serve_goals` the planner runs no scenario file: it serves goals
+(nodes/navigate.py: the `navigate` action and `goal_pose`), each one an
+episode from the robot's current cell on the world's current map, run by the
+same run_episode (so experience is used and updated as in scenario runs).
+
 Every wait is bounded: a lost step is re-sent (the world and vision re-send
 their cached answer for a repeated step), a service call is retried, and after
 `max_retries` the planner gives up with a log line naming what it waited for
@@ -49,8 +54,8 @@ from nav_msgs.msg import OccupancyGrid, Path as PathMsg
 from std_msgs.msg import Empty
 
 from artplan_ros.convert import (
-    cell_to_pose, flags_to_outcome, move_to_msg, msg_to_plan, msg_to_reading, msg_to_recognition,
-    occupancy_to_grid, plan_to_msg, result_to_msg, view_robot_cell)
+    cell_to_pose, event_frame, flags_to_outcome, frame_pose, move_to_msg, msg_to_plan, msg_to_reading,
+    msg_to_recognition, occupancy_to_grid, plan_to_msg, result_to_msg, view_robot_cell)
 from artplan_ros.core.ledger import STALE_TICKET, rng_from_text, rng_to_text
 from artplan_ros.core.planner import PARAMETERS as PLANNER_PARAMETERS, Planner
 from artplan_ros.nodes.common import (
@@ -83,6 +88,10 @@ class RestartEpisode(Exception):
 RESTART_AFTER = 3
 
 
+class Refused(GiveUp):
+    """The world or the recognizer refused a request (fatal for a scenario file, not for a goal)."""
+
+
 def _key(stamp) -> tuple[int, int]:
     return int(stamp.sec), int(stamp.nanosec)
 
@@ -102,8 +111,12 @@ class PlannerNode(ArtNode):
         Param("results_file", "", "append each episode's full result as a JSON line to this file"),
         Param("exit_when_done", True, "exit (code 0) after the last scenario; false = stay up"),
         Param("wait_for_recorder", False, "wait for the recorder's recorder_ready before the first episode"),
+        Param("wait_for_live", False, "wait for the live node's live_ready before the first episode"),
+        Param("serve_goals", False, "serve the navigate action and goal_pose instead of running the "
+              "scenario file: each goal is an episode from the robot's current pose"),
         Param("frame_id", "map", "frame of the path and pose messages"),
-        Param("resolution", 1.0, "cell size in metres (as the world's) for the path poses", 0.001, 1000.0),
+        Param("resolution", 1.0, "cell size in metres (as the world's) for the path poses of an episode "
+              "whose event carries no resolution (the event's map frame wins)", 0.001, 1000.0),
         Param("startup_timeout", 60.0, "seconds to wait for the world, vision, recognizer (and recorder)",
               0.1, 3600.0, live=True),
         Param("service_timeout", 5.0, "seconds to wait for one service answer before retrying",
@@ -142,6 +155,8 @@ class PlannerNode(ArtNode):
         self.view_sub = self.create_subscription(OccupancyGrid, "structure_view", self.on_view, QOS_LATCHED)
         self.create_subscription(EpisodeEvent, "episode_event", self.on_event, QOS_EVENTS)
         self.create_subscription(Empty, "recorder_ready", self.on_recorder_ready, QOS_LATCHED)
+        self.live_ready = False
+        self.create_subscription(Empty, "live_ready", self.on_live_ready, QOS_LATCHED)
         self.start_cli = self.create_client(StartEpisode, "start_episode")
         self.classify_cli = self.create_client(Classify, "classify")
         self.commit_cli = self.create_client(CommitEpisode, "commit_episode")
@@ -157,6 +172,11 @@ class PlannerNode(ArtNode):
         self._move = self.guard.stamp(MoveMsg())
         self.results: list = []
         self.timing = dict.fromkeys(("start", "classify", "steps", "moves", "commit+report"), 0.0)
+        self._frame, self._rows = None, 0
+        self.goals = None
+        if self.p["serve_goals"]:
+            from artplan_ros.nodes.navigate import GoalServer
+            self.goals = GoalServer(self, self.p["frame_id"])
 
     # --- callbacks: keep only the awaited step -------------------------------
     def on_flags(self, msg: SensorFlags) -> None:
@@ -183,6 +203,9 @@ class PlannerNode(ArtNode):
 
     def on_recorder_ready(self, _msg: Empty) -> None:
         self.recorder_ready = True
+
+    def on_live_ready(self, _msg: Empty) -> None:
+        self.live_ready = True
 
     # --- bounded waits ---------------------------------------------------------
     def _call(self, ex, client, req, what: str):
@@ -213,6 +236,8 @@ class PlannerNode(ArtNode):
         }
         if self.p["wait_for_recorder"]:
             checks["recorder_ready"] = lambda: self.recorder_ready
+        if self.p["wait_for_live"]:
+            checks["live_ready"] = lambda: self.live_ready
         missing = lambda: [k for k, f in checks.items() if not f()]  # noqa: E731
         if not self.spin_until(ex, lambda: not missing(), 1.0):
             self.get_logger().info(f"waiting for: {', '.join(missing())}")
@@ -220,17 +245,18 @@ class PlannerNode(ArtNode):
                 raise GiveUp(f"gave up after {self.p['startup_timeout']:.1f} s waiting for: "
                              f"{', '.join(missing())}")
 
-    def _start(self, ex, index: int):
+    def _start(self, ex, index: int, request: StartEpisode.Request | None = None):
         """start_episode + the episode's structure view and step-0 flags (re-started on timeout)."""
         self.episode, self.expect = index, 0
         for attempt in range(self.p["max_retries"] + 1):
             self.flags = None
-            resp = self._call(ex, self.start_cli, StartEpisode.Request(index=index, run_id=self.guard.run_id),
-                              f"the world to start episode {index}")
+            req = request or StartEpisode.Request(index=index)
+            req.run_id = self.guard.run_id
+            resp = self._call(ex, self.start_cli, req, f"the world to start episode {index}")
             if not resp.ok:
-                if index >= resp.count > 0:
+                if not req.to_goal and index >= resp.count > 0:
                     raise PastEnd()
-                raise GiveUp(f"world refused to start episode {index}: {resp.error}")
+                raise Refused(f"world refused to start episode {index}: {resp.error}")
             ev = resp.event
             key = _key(ev.header.stamp)
             ready = lambda: (key in self.views and self.flags is not None  # noqa: E731
@@ -263,6 +289,8 @@ class PlannerNode(ArtNode):
 
     # --- the episode loop ------------------------------------------------------
     def run(self, ex) -> None:
+        if self.goals is not None:
+            return self._serve_goals(ex)
         try:
             self._wait_startup(ex)
             index = max(self.p["start_index"], self._resume(ex))
@@ -347,12 +375,58 @@ class PlannerNode(ArtNode):
         raise GiveUp(f"gave up on episode {index}: started {self.p['max_retries'] + 1} times "
                      "without a commit")
 
-    def run_episode(self, ex, index: int) -> int:
-        """One episode in the order of engine.run_episode; returns the file's scenario count."""
+    def _serve_goals(self, ex) -> None:
+        """Goal mode: one episode per goal, until stopped (the action server's requests are
+        served by the executor while the episode's waits spin)."""
+        from artplan_ros.nodes.navigate import result
+        try:
+            self._wait_startup(ex)
+            self.get_logger().info("serving goals: navigate action and goal_pose")
+            index = self.p["start_index"]
+            while not self.stop.is_set():
+                if not self.spin_until(ex, lambda: self.goals.pending is not None, 1.0):
+                    continue
+                goal = self.goals.take()
+                if goal.cancel_requested:
+                    goal.finish(result(False, 0, None, "canceled"))
+                    continue
+                p = goal.pose.pose.position
+                req = StartEpisode.Request(index=index, to_goal=True, goal_x=float(p.x), goal_y=float(p.y))
+                try:
+                    res, path = self.run_episode(ex, index, request=req, target=goal)
+                except (Refused, StaleTicket, RestartEpisode) as exc:
+                    self.get_logger().error(f"goal ({p.x}, {p.y}) refused: {exc}")
+                    goal.finish(result(False, 0, None, str(exc)))
+                    continue
+                index += 1
+                goal.finish(result(res.reached_goal, res.path_length, path, res.stop_reason))
+                self.goals.active = None
+        except GiveUp as exc:
+            self.get_logger().error(str(exc))
+            self.exit_code = 1
+            for g in (self.goals.active, self.goals.pending):     # tell the clients why
+                if g is not None:
+                    g.finish(result(False, 0, None, f"the planner stopped: {exc}"))
+            self.spin_until(ex, lambda: False, 0.5)
+
+    def _feedback(self, goal, step: int, cell, class_id: int) -> None:
+        """Navigate feedback after a step: pose, step, recognised class, plan moves started."""
+        from artplan_msgs.action import Navigate
+        fb = Navigate.Feedback(step=int(step), class_id=int(class_id))
+        fb.current_pose = self._cell_pose(cell, self.get_clock().now().to_msg())
+        pl = self.planner
+        if pl.plan is not None and pl.plan.moves:
+            fb.plan_step = len(pl.plan.moves) - len(pl.queue)
+        goal.feedback(fb)
+
+    def run_episode(self, ex, index: int, request: StartEpisode.Request | None = None, target=None):
+        """One episode in the order of engine.run_episode; returns the file's scenario count
+        (a goal episode: its result and executed path, ended early when the goal is interrupted)."""
         tm = self.timing
         t0 = time.perf_counter()
-        resp, view, flags0 = self._start(ex, index)
+        resp, view, flags0 = self._start(ex, index, request)
         ev = resp.event
+        self._frame, self._rows = event_frame(ev), int(ev.rows)   # the world's map frame of this episode
         t1 = time.perf_counter()
         tm["start"] += t1 - t0
         creq = Classify.Request(episode=index, robot=self.robot, view=view, learn=self.p["learn"],
@@ -361,7 +435,7 @@ class PlannerNode(ArtNode):
                                 goal_row=ev.goal_row, goal_col=ev.goal_col)
         cres = self._call(ex, self.classify_cli, creq, f"the recognizer to classify episode {index}")
         if not cres.ok:
-            raise GiveUp(f"recognizer refused episode {index}: {cres.error}")
+            raise Refused(f"recognizer refused episode {index}: {cres.error}")
         recognition = msg_to_recognition(cres.recognition)
         plan = msg_to_plan(cres.plan) if cres.has_plan else None
         start, goal = (ev.start_row, ev.start_col), (ev.goal_row, ev.goal_col)
@@ -388,6 +462,12 @@ class PlannerNode(ArtNode):
             planner.observe(outcome)
             cells.append(outcome.position)
             reading = msg_to_reading(flags)
+            if target is not None:
+                self._feedback(target, step, outcome.position, recognition.class_id)
+                why = self.goals.interrupt()
+                if why:                 # preempted or canceled: the robot stops here
+                    planner.stop_reason = why
+                    break
         self.expect = -1
         t3 = time.perf_counter()
         tm["steps"] += t3 - t2
@@ -408,15 +488,24 @@ class PlannerNode(ArtNode):
         if not cm.ok:
             if cm.error.startswith(STALE_TICKET):
                 raise StaleTicket(f"recognizer refused to commit episode {index}: {cm.error}")
-            raise GiveUp(f"recognizer refused to commit episode {index}: {cm.error}")
+            raise Refused(f"recognizer refused to commit episode {index}: {cm.error}")
         result = summary.to_result(index, self.p["phase"], ev.scenario, ev.paradigm, recognition,
                                    cm.knowledge_level, cm.n_classes, int(ev.shortest_path))
-        self._report(result, cells, ev.rows)
+        path = self._report(result, cells, ev.rows)
         tm["commit+report"] += time.perf_counter() - t3
+        if target is not None:
+            return result, path
         return int(resp.count)
 
-    def _report(self, result, cells, rows: int) -> None:
-        """Results file line, episode_result and the executed path."""
+    def _cell_pose(self, cell, stamp):
+        """A ring cell as a PoseStamped: in metres on the event's map frame (as the world's pose)."""
+        if self._frame is None:
+            return cell_to_pose(cell, self._rows, resolution=self.p["resolution"],
+                                frame_id=self.p["frame_id"], stamp=stamp)
+        return frame_pose(self._frame, cell, frame_id=self.p["frame_id"], stamp=stamp)
+
+    def _report(self, result, cells, rows: int):
+        """Results file line, episode_result and the executed path (returned)."""
         self.results.append(result)
         if self.results_path is not None:
             with self.results_path.open("a", encoding="utf-8") as fh:
@@ -425,12 +514,16 @@ class PlannerNode(ArtNode):
         path = PathMsg()
         path.header.stamp = now
         path.header.frame_id = self.p["frame_id"]
-        path.poses = [cell_to_pose(c, rows, resolution=self.p["resolution"], frame_id=self.p["frame_id"],
-                                   stamp=now) for c in cells]
+        if self._frame is None:
+            path.poses = [cell_to_pose(c, rows, resolution=self.p["resolution"], frame_id=self.p["frame_id"],
+                                       stamp=now) for c in cells]
+        else:
+            path.poses = [frame_pose(self._frame, c, frame_id=self.p["frame_id"], stamp=now) for c in cells]
         self.path_pub.publish(path)
         msg = self.guard.stamp(result_to_msg(result))
         msg.header.stamp = now
         self.result_pub.publish(msg)
+        return path
 
 
 def main(args: list[str] | None = None) -> int:

@@ -9,6 +9,10 @@ only `sensor_flags`: one wake-up per step). A repeated step re-sends the cached 
 retry), older steps and other episodes are dropped with a log line. Sensing is
 a pure function of the map and the cell, so a restarted vision node resumes
 from the latched map and event.
+
+On a map-file or goal episode the event's heading turns the map into the robot
+frame (core.mapframe) before sensing; an external map's unknown cells (-1) are
+obstacles, as the world reads them (the world's own maps hold only 0 and 100).
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ from nav_msgs.msg import OccupancyGrid
 
 from artplan_ros.convert import (MAX_GRID_SIDE, occupancy_to_grid, reading_to_msg,
                                  view_to_msg)
+from artplan_ros.core.mapframe import to_robot_grid
 from artplan_ros.core.vision import VIEW_DEFAULTS, VisionSensor
 from artplan_ros.nodes.common import (
     QOS_EVENTS, QOS_LATCHED, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, init_ros,
@@ -99,7 +104,7 @@ class VisionNode(ArtNode):
 
     @guarded("map")
     def on_map(self, msg: OccupancyGrid) -> None:
-        grid = occupancy_to_grid(msg, max_side=self.p["max_grid_side"])
+        grid = occupancy_to_grid(msg, max_side=self.p["max_grid_side"], unknown_is_obstacle=True)
         self.maps[_stamp_key(msg.info.map_load_time)] = grid
         while len(self.maps) > 4:
             self.maps.pop(next(iter(self.maps)))
@@ -127,6 +132,8 @@ class VisionNode(ArtNode):
         if grid is None:
             return                      # the map of this episode has not arrived yet
         self.pending = None
+        if ev.heading % 4:
+            grid = to_robot_grid(grid, ev.heading)
         rows, cols = grid.shape
         if (ev.rows, ev.cols) != (rows, cols) or not (0 <= ev.start_row < rows and 0 <= ev.start_col < cols):
             raise BadInput(f"episode {ev.episode}: start ({ev.start_row}, {ev.start_col}) or size "

@@ -10,6 +10,15 @@ stale or out-of-order move is dropped with a log line.
 The map's `info.map_load_time` and the EpisodeEvent's header stamp are the same
 "episode stamp", so the vision node can pair an episode with its map without
 relying on the order of two topics.
+
+Map-file scenarios (core.mapfile) are published with the file's resolution and
+origin; the ring's cells are the robot frame's (core.mapframe) and the event
+says the heading. With `map_source:=topic` the work space is the
+`nav_msgs/OccupancyGrid` another node publishes on `map` (unknown = obstacle)
+and the world publishes no map; its episodes are goal episodes
+(`start_episode` with `to_goal`: from the robot's current cell to a goal in
+metres, what the planner's navigate action and goal_pose ask for), which also
+run on a scenario file's current map.
 """
 
 from __future__ import annotations
@@ -30,8 +39,11 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
 from rclpy.time import Time
 
-from artplan_ros.convert import cell_to_pose, grid_to_occupancy, msg_to_move, outcome_to_msg
-from artplan_ros.core.scenarios import ScenarioError, load_scenarios
+from artplan_ros.convert import (
+    MAX_GRID_SIDE, cell_to_pose, frame_pose, grid_to_occupancy, msg_to_move, occupancy_frame, occupancy_to_grid, outcome_to_msg)
+from artplan_ros.core.mapfile import MapData
+from artplan_ros.core.mapframe import MapFrame, to_map_grid
+from artplan_ros.core.scenarios import ScenarioError, load_scenarios, scenario_on_map
 from artplan_ros.core.shortest import shortest_path_length
 from artplan_ros.core.workspace import WorkSpace
 from artplan_ros.nodes.common import (
@@ -44,22 +56,38 @@ class WorldNode(ArtNode):
     """Holds the scenarios and the current WorkSpace; serves start_episode, applies moves."""
 
     PARAMS = [
-        Param("scenario_file", "", "scenario YAML file (the planning core's format); required"),
+        Param("scenario_file", "", "scenario YAML file (the planning core's format); required unless "
+              "map_source is topic"),
+        Param("map_source", "file", "file: the scenario file's maps, published on map; topic: the "
+              "OccupancyGrid another node publishes on map (unknown -1 = obstacle), goal episodes only"),
+        Param("start_x", 0.0, "map_source topic: the robot's first position x (metres, frame map)",
+              -1e6, 1e6),
+        Param("start_y", 0.0, "map_source topic: the robot's first position y (metres, frame map)",
+              -1e6, 1e6),
         Param("frame_id", "map", "frame of the map, pose and goal messages"),
         Param("resolution", 1.0, "cell size in metres in the published map and poses", 0.001, 1000.0),
         Param("max_move_distance", 256, "largest move distance (cells) accepted from a Move", 1, 65535),
+        Param("max_map_side", MAX_GRID_SIDE, "map_source topic: largest map side accepted from the map topic", 1, 4096),
         RUN_ID_PARAM,
     ]
 
     def __init__(self, stop, **kw) -> None:
         super().__init__("world", stop, **kw)
         path = self.p["scenario_file"]
-        if not path:
+        self.source = self.p["map_source"]
+        if self.source not in ("file", "topic"):
+            raise StartupError(f"parameter 'map_source' must be file or topic, got {self.source!r}")
+        self.scenarios = []
+        if self.source == "file" and not path:
             raise StartupError("parameter 'scenario_file' is empty: give the scenario YAML file")
         try:
-            self.scenarios = load_scenarios(path)
+            if path:
+                self.scenarios = load_scenarios(path)
         except ScenarioError as exc:
             raise StartupError(f"cannot load scenario file: {exc}") from None
+        self.sc = None                 # the running (or last) episode's Scenario
+        self.ext_map = None            # map_source topic: (MapData, map_load_time) of the last map
+        self.robot_map_cell = None     # the robot's map cell after the last episode
         self.frame = self.p["frame_id"]
         self.res = self.p["resolution"]
         self.throttled = ThrottledLog(self.get_logger())
@@ -71,7 +99,11 @@ class WorldNode(ArtNode):
         self.last_result: MoveResult | None = None
         self._last_stamp_ns = 0
 
-        self.map_pub = self.create_publisher(OccupancyGrid, "map", QOS_LATCHED)
+        if self.source == "topic":
+            self.create_subscription(OccupancyGrid, "map", self.on_external_map, QOS_LATCHED)
+            self.map_pub = None
+        else:
+            self.map_pub = self.create_publisher(OccupancyGrid, "map", QOS_LATCHED)
         self.goal_pub = self.create_publisher(PoseStamped, "goal", QOS_LATCHED)
         self.event_pub = self.create_publisher(EpisodeEvent, "episode_event", QOS_EVENTS)
         self.pose_pub = self.create_publisher(PoseStamped, "pose", QOS_STEP)
@@ -81,7 +113,10 @@ class WorldNode(ArtNode):
         self.create_service(StartEpisode, "start_episode", self.on_start_episode)
         self._pose = PoseStamped()
         self._result = self.guard.stamp(MoveResult())
-        self.get_logger().info(f"loaded {len(self.scenarios)} scenarios from {path}")
+        if self.source == "topic":
+            self.get_logger().info("map_source topic: waiting for an OccupancyGrid on map")
+        else:
+            self.get_logger().info(f"loaded {len(self.scenarios)} scenarios from {path}")
 
     def _episode_stamp(self):
         """A strictly increasing stamp that names one episode start (map_load_time)."""
@@ -97,29 +132,31 @@ class WorldNode(ArtNode):
             resp.ok, resp.error = False, refused
             return resp
         try:
-            if req.index >= len(self.scenarios):
+            if req.to_goal:
+                sc, map_stamp = self._goal_scenario(req)
+            elif req.index >= len(self.scenarios):
                 raise BadInput(f"scenario index {req.index} is out of range: the file has "
                                f"{len(self.scenarios)} scenarios (0..{len(self.scenarios) - 1})")
+            else:
+                sc, map_stamp = self.scenarios[req.index], None
             if self.episode is not None:      # a new start ends the running episode
                 self._publish_event(EpisodeEvent.END)
-            sc = self.scenarios[req.index]
+            self.sc = sc
             self.ws = WorkSpace(sc)
             self.shortest = shortest_path_length(sc.grid, sc.start, sc.goal)
             self.episode = int(req.index)
             self.last_step = 0
             self.last_result = None
-            stamp = self._episode_stamp()
+            stamp = map_stamp if map_stamp is not None else self._episode_stamp()
             ev = self._event(EpisodeEvent.START, stamp)
-            self.map_pub.publish(grid_to_occupancy(self.ws.grid, frame_id=self.frame,
-                                                   resolution=self.res, stamp=stamp))
-            self.goal_pub.publish(cell_to_pose(sc.goal, self.ws.rows, resolution=self.res,
-                                               frame_id=self.frame, stamp=stamp))
-            self.pose_pub.publish(cell_to_pose(sc.start, self.ws.rows, resolution=self.res,
-                                               frame_id=self.frame, stamp=stamp, msg=self._pose))
+            if self.map_pub is not None:
+                self.map_pub.publish(self._map_msg(sc, stamp))
+            self.goal_pub.publish(self._pose_msg(sc.goal, stamp, PoseStamped()))
+            self.pose_pub.publish(self._pose_msg(sc.start, stamp, self._pose))
             self.event_pub.publish(ev)
             resp.ok = True
             resp.event = ev
-        except BadInput as exc:
+        except (BadInput, ScenarioError) as exc:
             self.get_logger().error(f"rejected start_episode: {exc}")
             resp.ok = False
             resp.error = str(exc)
@@ -155,16 +192,73 @@ class WorldNode(ArtNode):
         res.header.stamp = stamp
         self.last_result = res
         self.result_pub.publish(res)
-        self.pose_pub.publish(cell_to_pose(outcome.position, self.ws.rows, resolution=self.res,
-                                           frame_id=self.frame, stamp=stamp, msg=self._pose))
+        self.pose_pub.publish(self._pose_msg(outcome.position, stamp, self._pose))
+
+    # --- map frames and goal episodes ----------------------------------------
+    def _frame(self, sc) -> MapFrame:
+        """sc's map frame; an inline scenario: the map itself at the `resolution` parameter."""
+        return sc.frame if sc.frame is not None else MapFrame(self.res, 0.0, 0.0, tuple(sc.grid.shape))
+
+    def _pose_msg(self, cell, stamp, msg: PoseStamped) -> PoseStamped:
+        if self.sc.frame is None:          # inline scenario: exactly as before map files
+            return cell_to_pose(cell, self.ws.rows, resolution=self.res, frame_id=self.frame,
+                                stamp=stamp, msg=msg)
+        return frame_pose(self.sc.frame, cell, frame_id=self.frame, stamp=stamp, msg=msg)
+
+    def _map_msg(self, sc, stamp) -> OccupancyGrid:
+        if sc.frame is None:
+            return grid_to_occupancy(sc.grid, frame_id=self.frame, resolution=self.res, stamp=stamp)
+        f = sc.frame
+        return grid_to_occupancy(to_map_grid(sc.grid, f.heading), frame_id=self.frame,
+                                 resolution=f.resolution, stamp=stamp, origin=(f.origin_x, f.origin_y))
+
+    @guarded("map")
+    def on_external_map(self, msg: OccupancyGrid) -> None:
+        """map_source topic: keep the latest map (used from the next episode on)."""
+        frame = occupancy_frame(msg)
+        grid = occupancy_to_grid(msg, max_side=self.p["max_map_side"], unknown_is_obstacle=True)
+        if self.ext_map is not None and self.ext_map[0].grid.shape != grid.shape:
+            self.robot_map_cell = None          # another map: start again from start_x, start_y
+        self.ext_map = (MapData("the map topic", grid.astype(bool), frame.resolution, frame.origin_x,
+                                frame.origin_y), msg.info.map_load_time)
+        self.get_logger().info(f"map from topic: {grid.shape[1]} x {grid.shape[0]} cells at "
+                               f"{frame.resolution} m, origin ({frame.origin_x}, {frame.origin_y})")
+
+    def _goal_scenario(self, req):
+        """The goal episode's Scenario: the current map, the robot's current cell, the goal in metres."""
+        if self.source == "topic":
+            if self.ext_map is None:
+                raise BadInput("no map received on the map topic yet (map_source topic)")
+            mp, stamp = self.ext_map      # its map_load_time pairs map and event in the vision node
+        else:
+            if not self.scenarios:
+                raise BadInput("the scenario file has no scenarios")
+            sc = self.sc if self.sc is not None else self.scenarios[0]
+            f = self._frame(sc)
+            mp = MapData(sc.name, to_map_grid(sc.grid, f.heading), f.resolution, f.origin_x, f.origin_y)
+            if self.ws is None:
+                self.robot_map_cell = f.map_cell(sc.start)
+            stamp = None
+        base = MapFrame(mp.resolution, mp.origin_x, mp.origin_y, tuple(mp.grid.shape))
+        if self.ws is not None and self.sc is not None and self._frame(self.sc).map_shape == base.map_shape:
+            self.robot_map_cell = self._frame(self.sc).map_cell(self.ws.position)   # where it is now
+        if self.robot_map_cell is None:
+            self.robot_map_cell = base.map_cell_at(self.p["start_x"], self.p["start_y"])
+        start_xy = base.metres(self.robot_map_cell)
+        sc = scenario_on_map(f"goal-{req.index}", mp, list(start_xy), [req.goal_x, req.goal_y],
+                             paradigm="goal", where="start_episode")
+        return sc, stamp
 
     def _event(self, kind: int, stamp) -> EpisodeEvent:
-        sc = self.scenarios[self.episode]
+        sc = self.sc
         ev = EpisodeEvent(event=kind, episode=self.episode, scenario=sc.name,
                           paradigm=sc.paradigm, start_row=int(sc.start[0]), start_col=int(sc.start[1]),
                           goal_row=int(sc.goal[0]), goal_col=int(sc.goal[1]),
                           rows=int(self.ws.rows), cols=int(self.ws.cols),
                           shortest_path=int(self.shortest))
+        f = self._frame(sc)
+        ev.heading, ev.resolution = int(f.heading), float(f.resolution)
+        ev.origin_x, ev.origin_y = float(f.origin_x), float(f.origin_y)
         ev.header.stamp = stamp
         ev.header.frame_id = self.frame
         return self.guard.stamp(ev)

@@ -73,11 +73,11 @@ def test_malformed_file(text, words):
         assert w in str(err.value)
 
 
-def test_large_map_256():
-    rows = ["." * 256 for _ in range(256)]
-    rows[0] = "G" + "." * 255
-    rows[-1] = "." * 255 + "S"
+def test_large_map_1024():
+    rows = ["." * 1024 for _ in range(1024)]
+    rows[0] = "G" + "." * 1023
+    rows[-1] = "." * 1023 + "S"
     (s,) = parse_scenarios(_one("\n".join(rows), "big"))
-    assert s.grid.shape == (256, 256) and s.start == (255, 255)
-    with pytest.raises(ScenarioError, match="257x"):
-        parse_scenarios(_one("\n".join(rows + ["." * 256]), "huge"))
+    assert s.grid.shape == (1024, 1024) and s.start == (1023, 1023)
+    with pytest.raises(ScenarioError, match="1025x"):
+        parse_scenarios(_one("\n".join(rows + ["." * 1024]), "huge"))

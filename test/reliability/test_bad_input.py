@@ -108,7 +108,7 @@ def _classify(probe, view, episode, robot="probe"):
 BAD_GRIDS = [
     ("data-length", lambda: _grid_msg(10, 10, [0] * 99), "data has 99 cells, width x height is 10 x 10 = 100"),
     ("zero-size", lambda: _grid_msg(0, 0, []), "occupancy grid is empty (0 x 0)"),
-    ("huge", lambda: _grid_msg(300, 300), "occupancy grid 300 x 300 exceeds the limit of 256 cells a side"),
+    ("huge", lambda: _grid_msg(1100, 30), "occupancy grid 1100 x 30 exceeds the limit of 1024 cells a side"),
     ("values", lambda: _grid_msg(10, 10, [0] * 50 + [120] + [-7] + [0] * 48), "values must be -1..100, found -7..120"),
     ("nan-resolution", lambda: _grid_msg(10, 10, resolution=math.nan), "resolution must be a positive finite number"),
 ]
