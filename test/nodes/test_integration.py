@@ -58,7 +58,8 @@ def test_384_map_file_graph_equals_inprocess(tmp_path):
     store, decoded = make_typestore(), {}
     with Reader(tmp_path / "out" / "bags" / "maps") as reader:
         for conn, _t, raw in reader.messages():
-            decoded.setdefault(conn.topic, []).append(store.deserialize_cdr(raw, conn.msgtype))
+            name = "/" + conn.topic.rsplit("/", 1)[-1]       # the run's namespace left off
+            decoded.setdefault(name, []).append(store.deserialize_cdr(raw, conn.msgtype))
     m = decoded["/map"][0]
     assert (m.info.width, m.info.height) == (384, 384)
     assert m.info.resolution == pytest.approx(0.05)          # float32 in MapMetaData
