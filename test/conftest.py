@@ -8,8 +8,13 @@ from pathlib import Path
 import pytest
 
 from artplan_ros.domains import allocate_domain_id  # noqa: F401 (used by helpers)
+from ros_helpers import Procs, RosClient
 
 REPO = Path(__file__).resolve().parents[1]
+
+# What the lint tests check: every Python file of the package, its tests, benchmarks and
+# scripts (relative to REPO; build/, install/ and log/ of colcon are not sources).
+LINT_PATHS = ('artplan_ros', 'bench', 'scripts', 'test', 'setup.py')
 
 
 @pytest.fixture
@@ -30,3 +35,30 @@ def ros_env(monkeypatch) -> dict[str, str]:
         monkeypatch.setenv(key, value)
     yield dict(os.environ)
     handle.close()
+
+
+@pytest.fixture
+def procs(tmp_path, ros_env):
+    """Node programs of one test (ros_helpers.Procs); every one is stopped in teardown."""
+    group = Procs(tmp_path, ros_env)
+    try:
+        yield group
+    finally:
+        group.stop_all()
+
+
+@pytest.fixture
+def ros(ros_env):
+    """Give an rclpy client (ros_helpers.RosClient) on the test's own domain; close it after."""
+    client = RosClient()
+    try:
+        yield client
+    finally:
+        client.close()
+
+
+@pytest.fixture
+def lint_paths(monkeypatch) -> list[str]:
+    """The paths a linter checks, run from the package root as `colcon test` does."""
+    monkeypatch.chdir(REPO)
+    return list(LINT_PATHS)

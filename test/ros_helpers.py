@@ -3,10 +3,11 @@
 - the `ros_env` fixture (test/conftest.py) gives each test its own
   ROS_DOMAIN_ID (a lock file per id, safe across pytest processes) with
   localhost-only discovery; `lease_domain()` takes one more (module fixtures);
-- `procs` fixture: starts node programs as child processes (own process group,
-  output to a log file) and stops every one in teardown: SIGTERM, then SIGKILL.
+- `Procs`: starts node programs as child processes (own process group, output
+  to a log file) and stops every one: SIGTERM, then SIGKILL;
 - `RosClient`: an rclpy context + node + executor in the test process, with a
   bounded `spin_until`.
+The `procs` and `ros` fixtures that wrap the two live in test/conftest.py.
 """
 
 from __future__ import annotations
@@ -17,8 +18,6 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-
-import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 SMOKE = REPO / "config" / "scenarios" / "smoke.yaml"
@@ -100,15 +99,6 @@ class Procs:
                 p.popen.wait(5)
 
 
-@pytest.fixture
-def procs(tmp_path, ros_env):
-    group = Procs(tmp_path, ros_env)
-    try:
-        yield group
-    finally:
-        group.stop_all()
-
-
 class RosClient:
     """rclpy in the test process: own context on the test's domain, one node, one executor."""
 
@@ -143,12 +133,3 @@ class RosClient:
         self.executor.shutdown(timeout_sec=1.0)
         self.node.destroy_node()
         self.context.try_shutdown()
-
-
-@pytest.fixture
-def ros(ros_env):
-    client = RosClient()
-    try:
-        yield client
-    finally:
-        client.close()

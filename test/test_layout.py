@@ -74,7 +74,7 @@ LOWER = sorted(PACKAGE_DIR.glob("core/*.py")) + [
     PACKAGE_DIR / n for n in ("convert.py", "results.py", "experiment.py", "fleet.py",
                               "errors.py", "share.py", "launch_file.py")]
 ROS_MODULES = ("rclpy", "rcl_interfaces", "std_msgs", "nav_msgs", "geometry_msgs", "artplan_msgs",
-               "builtin_interfaces", "ament_index_python", "action_msgs")
+               "builtin_interfaces", "ament_index_python", "action_msgs", "ament_flake8", "ament_pep257")
 #: ROS modules whose wheel is the un-prefixed name the ros-jazzy-* wheels pin (requirements.in)
 ROS_WHEEL = {"action_msgs": "ros-action-msgs"}
 
@@ -142,7 +142,8 @@ ROSDEP = {"numpy": "python3-numpy", "scipy": "python3-scipy", "numba": "python3-
           "sklearn": "python3-sklearn", "rosbags": "python3-rosbags-pip", "pytest": "python3-pytest",
           "hypothesis": "python3-hypothesis", "PIL": "python3-pil", "mcap": "python3-mcap-pip",
           "mcap_ros2": "python3-mcap-ros2-support-pip", "artlib": "python3-artlib-pip",
-          "foxglove": "python3-foxglove-sdk-pip", "websockets": "python3-websockets"}
+          "foxglove": "python3-foxglove-sdk-pip", "websockets": "python3-websockets",
+          "catkin_pkg": "python3-catkin-pkg"}
 #: built by scripts/setup.sh from msg_defs/ (not on PyPI); colcon builds it from the workspace
 BUILT_HERE = {"artplan_msgs"}
 #: the test suite's own helper modules

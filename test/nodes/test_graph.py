@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 import yaml
 
-from ros_helpers import PARAMS_FILE, REPO, SMOKE, Procs, RosClient, lease_domain, procs, ros, ros_environment  # noqa: F401
+from ros_helpers import PARAMS_FILE, REPO, SMOKE, Procs, RosClient, lease_domain, ros_environment
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

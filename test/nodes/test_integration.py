@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from map_helpers import corner_xy, walls_grid, write_nav2_map
-from ros_helpers import procs, ros, ros_environment, lease_domain  # noqa: F401
+from ros_helpers import ros_environment, lease_domain
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

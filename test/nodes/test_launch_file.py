@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from ros_helpers import PARAMS_FILE, REPO, SMOKE, procs  # noqa: F401
+from ros_helpers import PARAMS_FILE, REPO, SMOKE
 
 LAUNCH = REPO / "launch" / "artplan.launch.yaml"
 
@@ -75,7 +75,7 @@ def test_an_undeclared_launch_argument_is_refused():
         read_launch(LAUNCH, {"scenario": "x.yaml"})
 
 
-def test_bringup_refuses_a_launch_file_with_an_unsupported_key_in_one_line(procs, tmp_path):  # noqa: F811
+def test_bringup_refuses_a_launch_file_with_an_unsupported_key_in_one_line(procs, tmp_path):
     bad = tmp_path / "bad.launch.yaml"
     bad.write_text(LAUNCH.read_text().replace("    exec: world\n", "    exec: world\n    respawn: true\n"))
     b = procs.start("bringup", _bringup("--launch-file", str(bad), "--log-dir", str(tmp_path / "logs")))
@@ -87,7 +87,7 @@ def test_bringup_refuses_a_launch_file_with_an_unsupported_key_in_one_line(procs
 
 @pytest.mark.ros
 @pytest.mark.slow
-def test_bringup_from_the_launch_file_runs_the_smoke_scenarios_and_exits_0(procs, tmp_path):  # noqa: F811
+def test_bringup_from_the_launch_file_runs_the_smoke_scenarios_and_exits_0(procs, tmp_path):
     results = tmp_path / "results.jsonl"
     b = procs.start("bringup", _bringup("--launch-file", str(LAUNCH), f"scenario_file:={SMOKE}",
                                         "--log-dir", str(tmp_path / "logs"), "-p", f"results_file:={results}",

@@ -10,7 +10,7 @@ import struct
 
 import pytest
 
-from ros_helpers import procs, ros  # noqa: F401
+
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ros_helpers import PARAMS_FILE, REPO, procs, ros  # noqa: F401
+from ros_helpers import PARAMS_FILE, REPO
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ros_helpers import PARAMS_FILE, procs, ros  # noqa: F401
+from ros_helpers import PARAMS_FILE
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
