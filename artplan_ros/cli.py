@@ -1,4 +1,8 @@
-"""The `artplan` command line (also `python -m artplan_ros`).
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The `artplan` command line (also `python -m artplan_ros`).
 
     artplan run --scenarios FILE [--engine graph|inprocess] [--seed N] [--knowledge FILE]
                 [--out DIR] [--bag] [--namespace NS] [--strict] [--live [--live-port 8765]]
@@ -16,11 +20,11 @@ any other failure exits 1 with one line (set ARTPLAN_DEBUG=1 for the traceback).
 from __future__ import annotations
 
 import argparse
+from datetime import datetime
 import json
 import os
-import sys
-from datetime import datetime
 from pathlib import Path
+import sys
 
 DEFAULT_SEED = 0
 SEED_MAX = 2**31 - 1
@@ -33,23 +37,24 @@ class CliError(ValueError):
 
 def one_line(text: object) -> str:
     """Collapse a message to one line (YAML and numpy errors span several)."""
-    return " ".join(str(text).split())
+    return ' '.join(str(text).split())
 
 
 class _Parser(argparse.ArgumentParser):
     """argparse whose usage errors are one line (and exit 2, as argparse does)."""
 
     def error(self, message: str):
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {one_line(message)} (see {self.prog} --help)\n")
+        self.exit(
+            EXIT_USAGE, f'{self.prog}: error: {one_line(message)} (see {self.prog} --help)\n')
 
 
 def _seed(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"seed must be an integer, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f'seed must be an integer, got {text!r}') from None
     if not 0 <= value <= SEED_MAX:
-        raise argparse.ArgumentTypeError(f"seed must be 0..{SEED_MAX}, got {value}")
+        raise argparse.ArgumentTypeError(f'seed must be 0..{SEED_MAX}, got {value}')
     return value
 
 
@@ -60,19 +65,20 @@ MAX_RANDOM_SETS = 100
 def _seeds(text: str) -> list[int]:
     """--seeds: an inclusive range A-B or a comma list A,B,C (no repeats)."""
     text = text.strip()
-    if "-" in text and "," not in text:
-        lo, _, hi = text.partition("-")
+    if '-' in text and ',' not in text:
+        lo, _, hi = text.partition('-')
         a, b = _seed(lo.strip()), _seed(hi.strip())
         if a > b:
-            raise argparse.ArgumentTypeError(f"seed range {text!r} is empty (A-B needs A <= B)")
+            raise argparse.ArgumentTypeError(f'seed range {text!r} is empty (A-B needs A <= B)')
         if b - a + 1 > MAX_SEEDS:
-            raise argparse.ArgumentTypeError(f"at most {MAX_SEEDS} seeds, {text!r} has {b - a + 1}")
+            raise argparse.ArgumentTypeError(
+                f'at most {MAX_SEEDS} seeds, {text!r} has {b - a + 1}')
         return list(range(a, b + 1))
-    seeds = [_seed(part.strip()) for part in text.split(",")]
+    seeds = [_seed(part.strip()) for part in text.split(',')]
     if len(set(seeds)) != len(seeds):
-        raise argparse.ArgumentTypeError(f"a seed is repeated in {text!r}")
+        raise argparse.ArgumentTypeError(f'a seed is repeated in {text!r}')
     if len(seeds) > MAX_SEEDS:
-        raise argparse.ArgumentTypeError(f"at most {MAX_SEEDS} seeds, {text!r} has {len(seeds)}")
+        raise argparse.ArgumentTypeError(f'at most {MAX_SEEDS} seeds, {text!r} has {len(seeds)}')
     return seeds
 
 
@@ -80,9 +86,9 @@ def _random_sets(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f'must be an integer, got {text!r}') from None
     if not 0 <= value <= MAX_RANDOM_SETS:
-        raise argparse.ArgumentTypeError(f"must be 0..{MAX_RANDOM_SETS}, got {value}")
+        raise argparse.ArgumentTypeError(f'must be 0..{MAX_RANDOM_SETS}, got {value}')
     return value
 
 
@@ -91,7 +97,7 @@ def _unit(name: str, lo: float, hi: float, lo_open: bool = False):
         try:
             value = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f'{name} must be a number, got {text!r}') from None
         if not (value > lo if lo_open else value >= lo) or not value <= hi:
             raise argparse.ArgumentTypeError(
                 f"{name} must be in {'(' if lo_open else '['}{lo}, {hi}], got {text}")
@@ -103,9 +109,9 @@ def _positive_int(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f'must be an integer, got {text!r}') from None
     if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+        raise argparse.ArgumentTypeError(f'must be at least 1, got {value}')
     return value
 
 
@@ -113,66 +119,73 @@ def _port(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"port must be an integer, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f'port must be an integer, got {text!r}') from None
     if not 1 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"port must be 1..65535, got {value}")
+        raise argparse.ArgumentTypeError(f'port must be 1..65535, got {value}')
     return value
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="artplan", description="Robot planning by reinforcement learning and a "
+    p = _Parser(prog='artplan', description='Robot planning by reinforcement learning and a '
                 "shadowed fuzzy ART network (Jerbic, Grolinger & Vranjes): runs, the paper's "
-                "section-4 experiment, and the ART clusterer.")
-    sub = p.add_subparsers(dest="command", metavar="{run,experiment,cluster}", parser_class=_Parser)
+                'section-4 experiment, and the ART clusterer.')
+    sub = p.add_subparsers(
+        dest='command', metavar='{run,experiment,cluster}', parser_class=_Parser)
     sub.required = True
 
-    r = sub.add_parser("run", help="one robot solves a scenario file in order, learning as it goes")
-    r.add_argument("--scenarios", required=True, metavar="FILE", help="scenario YAML file")
-    r.add_argument("--engine", choices=("graph", "inprocess"), default="graph",
-                   help="graph: the ROS 2 node processes; inprocess: the core library (default graph)")
-    r.add_argument("--seed", type=_seed, default=DEFAULT_SEED, help="the planner's seed")
-    r.add_argument("--knowledge", metavar="FILE",
-                   help="knowledge file: loaded at start if it exists, saved at the end")
-    r.add_argument("--out", metavar="DIR", help="output directory (default out/run-<time>)")
-    r.add_argument("--bag", action="store_true", help="record a bag of the graph run under bags/<DIR name>/run/")
-    r.add_argument("--namespace", metavar="NS",
-                   help="namespace of the graph's nodes (default /artplan/<run id>: a run of its own)")
-    r.add_argument("--strict", action="store_true",
-                   help="a parameter name no node declares is an error, not a warning (graph)")
-    r.add_argument("--live", action="store_true",
-                   help="serve the running graph to Foxglove (ws://localhost:PORT, Foxglove WebSocket protocol)")
-    r.add_argument("--live-port", type=_port, default=None, metavar="PORT",
-                   help="port of the live view (default 8765; implies --live)")
+    r = sub.add_parser(
+        'run', help='one robot solves a scenario file in order, learning as it goes')
+    r.add_argument('--scenarios', required=True, metavar='FILE', help='scenario YAML file')
+    r.add_argument('--engine', choices=('graph', 'inprocess'), default='graph',
+                   help='graph: the ROS 2 node processes; inprocess: the core library (default '
+                        'graph)')
+    r.add_argument('--seed', type=_seed, default=DEFAULT_SEED, help="the planner's seed")
+    r.add_argument('--knowledge', metavar='FILE',
+                   help='knowledge file: loaded at start if it exists, saved at the end')
+    r.add_argument('--out', metavar='DIR', help='output directory (default out/run-<time>)')
+    r.add_argument('--bag', action='store_true',
+                   help='record a bag of the graph run under bags/<DIR name>/run/')
+    r.add_argument('--namespace', metavar='NS',
+                   help="namespace of the graph's nodes (default /artplan/<run id>: a run of its "
+                        'own)')
+    r.add_argument('--strict', action='store_true',
+                   help='a parameter name no node declares is an error, not a warning (graph)')
+    r.add_argument('--live', action='store_true',
+                   help='serve the running graph to Foxglove (ws://localhost:PORT, Foxglove '
+                        'WebSocket protocol)')
+    r.add_argument('--live-port', type=_port, default=None, metavar='PORT',
+                   help='port of the live view (default 8765; implies --live)')
     r.set_defaults(func=cmd_run)
 
-    e = sub.add_parser("experiment", help="the paper's section 4 on the embedded default sets")
-    e.add_argument("--engine", choices=("graph", "inprocess"), default="graph",
-                   help="graph (default) or inprocess")
+    e = sub.add_parser('experiment', help="the paper's section 4 on the embedded default sets")
+    e.add_argument('--engine', choices=('graph', 'inprocess'), default='graph',
+                   help='graph (default) or inprocess')
     which = e.add_mutually_exclusive_group()
-    which.add_argument("--seed", type=_seed, default=DEFAULT_SEED,
-                       help="seed of the planners and of the random training order (default 0)")
-    which.add_argument("--seeds", type=_seeds, metavar="A-B|A,B,..",
-                       help="run the protocol once per seed (inclusive range or comma list) into "
-                            "DIR/seed-<n>/; report per-seed rows and mean ± sd")
-    e.add_argument("--test", action="append", metavar="FILE",
-                   help="scenario file of the test phase instead of the default random set "
-                        "(may be repeated)")
-    e.add_argument("--random-sets", type=_random_sets, default=0, metavar="K",
-                   help="also test on K random sets generated from the generator seeds "
-                        "1000..1000+K-1 (written to DIR/scenarios/random-s<seed>.yaml)")
-    e.add_argument("--out", metavar="DIR", help="output directory (default out/experiment-<time>)")
-    e.add_argument("--strict", action="store_true",
-                   help="a parameter name no node declares is an error, not a warning (graph)")
+    which.add_argument('--seed', type=_seed, default=DEFAULT_SEED,
+                       help='seed of the planners and of the random training order (default 0)')
+    which.add_argument('--seeds', type=_seeds, metavar='A-B|A,B,..',
+                       help='run the protocol once per seed (inclusive range or comma list) into '
+                            'DIR/seed-<n>/; report per-seed rows and mean ± sd')
+    e.add_argument('--test', action='append', metavar='FILE',
+                   help='scenario file of the test phase instead of the default random set '
+                        '(may be repeated)')
+    e.add_argument('--random-sets', type=_random_sets, default=0, metavar='K',
+                   help='also test on K random sets generated from the generator seeds '
+                        '1000..1000+K-1 (written to DIR/scenarios/random-s<seed>.yaml)')
+    e.add_argument('--out', metavar='DIR', help='output directory (default out/experiment-<time>)')
+    e.add_argument('--strict', action='store_true',
+                   help='a parameter name no node declares is an error, not a warning (graph)')
     e.set_defaults(func=cmd_experiment)
 
-    c = sub.add_parser("cluster", help="cluster the array 'grids' (P x n x m, 0/1) of an .npz")
-    c.add_argument("grids", metavar="GRIDS.npz")
-    c.add_argument("--mode", required=True, choices=("shadowed", "fuzzy", "art1"))
-    c.add_argument("--rho", type=_unit("rho", 0.0, 1.0), help="vigilance / similarity coefficient")
-    c.add_argument("--beta", type=_unit("beta", 0.0, 1.0, lo_open=True), help="learning rate")
-    c.add_argument("--alpha", type=_unit("alpha", 0.0, float("inf")), help="choice parameter (fuzzy)")
-    c.add_argument("--cmax", type=_positive_int, help="maximum cluster centres (shadowed)")
-    c.add_argument("--json", action="store_true", help='print {"labels": [...], "n_classes": N}')
+    c = sub.add_parser('cluster', help="cluster the array 'grids' (P x n x m, 0/1) of an .npz")
+    c.add_argument('grids', metavar='GRIDS.npz')
+    c.add_argument('--mode', required=True, choices=('shadowed', 'fuzzy', 'art1'))
+    c.add_argument('--rho', type=_unit('rho', 0.0, 1.0), help='vigilance / similarity coefficient')
+    c.add_argument('--beta', type=_unit('beta', 0.0, 1.0, lo_open=True), help='learning rate')
+    c.add_argument('--alpha', type=_unit('alpha', 0.0, float('inf')),
+                   help='choice parameter (fuzzy)')
+    c.add_argument('--cmax', type=_positive_int, help='maximum cluster centres (shadowed)')
+    c.add_argument('--json', action='store_true', help='print {"labels": [...], "n_classes": N}')
     c.set_defaults(func=cmd_cluster)
     return p
 
@@ -186,33 +199,34 @@ def _out_dir(arg: str | None, command: str) -> Path:
     if arg:
         out = Path(arg)
     else:
-        stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-        out = Path("out") / f"{command}-{stamp}"
+        stamp = datetime.now().strftime('%Y%m%d-%H%M%S')
+        out = Path('out') / f'{command}-{stamp}'
         i = 2
         while out.exists():
-            out = Path("out") / f"{command}-{stamp}-{i}"
+            out = Path('out') / f'{command}-{stamp}-{i}'
             i += 1
     if out.exists() and not out.is_dir():
-        raise CliError(f"{out}: --out exists and is not a directory")
+        raise CliError(f'{out}: --out exists and is not a directory')
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise CliError(f"{out}: cannot create the output directory ({exc.strerror or exc})") from None
+        raise CliError(
+            f'{out}: cannot create the output directory ({exc.strerror or exc})') from None
     return out
 
 
 def _progress_factory(enabled: bool = True):
-    """A tqdm bar per phase showing the episode, the class count N and k."""
+    """Return a tqdm bar per phase showing the episode, the class count N and k."""
     def factory(phase: str, total: int):
         if not enabled:
             return None, lambda: None
         from tqdm import tqdm
-        bar = tqdm(total=total, desc=f"{phase:>15}", unit="ep", file=sys.stderr,
+        bar = tqdm(total=total, desc=f'{phase:>15}', unit='ep', file=sys.stderr,
                    dynamic_ncols=True, leave=True)
 
         def update(res) -> None:
-            bar.set_postfix_str(f"episode {res.index + 1}, N={res.n_classes}, "
-                                f"k={res.knowledge_level:.2f}", refresh=False)
+            bar.set_postfix_str(f'episode {res.index + 1}, N={res.n_classes}, '
+                                f'k={res.knowledge_level:.2f}', refresh=False)
             bar.update(1)
         return update, bar.close
     return factory
@@ -220,18 +234,18 @@ def _progress_factory(enabled: bool = True):
 
 def _engine(name: str, args=None):
     from .experiment import make_engine
-    if name != "graph" or args is None:
+    if name != 'graph' or args is None:
         return make_engine(name)
-    kw = {"strict": bool(getattr(args, "strict", False))}
-    if getattr(args, "namespace", None):
-        kw["namespace"] = args.namespace
+    kw = {'strict': bool(getattr(args, 'strict', False))}
+    if getattr(args, 'namespace', None):
+        kw['namespace'] = args.namespace
     return make_engine(name, **kw)
 
 
 def _print_paths(files: dict) -> None:
-    print("wrote:")
+    print('wrote:')
     for label, path in files.items():
-        print(f"  {label:<22} {path}")
+        print(f'  {label:<22} {path}')
 
 
 # ---------------------------------------------------------------------------
@@ -251,32 +265,36 @@ def cmd_run(args) -> int:
             load_knowledge(knowledge)                   # refuse a bad file before running
         elif not knowledge.parent.is_dir():
             raise CliError(f"{knowledge}: the knowledge file's directory does not exist")
-        check_not_locked(knowledge)                     # one writer at a time: refuse before any process
-    if args.bag and args.engine != "graph":
-        raise CliError("--bag records the graph run: it needs --engine graph")
-    if args.namespace and args.engine != "graph":
+        # one writer at a time: refuse before any process
+        check_not_locked(knowledge)
+    if args.bag and args.engine != 'graph':
+        raise CliError('--bag records the graph run: it needs --engine graph')
+    if args.namespace and args.engine != 'graph':
         raise CliError("--namespace places the graph's nodes: it needs --engine graph")
     live = args.live or args.live_port is not None
-    if live and args.engine != "graph":
-        raise CliError("--live serves the graph run: it needs --engine graph")
-    out = _out_dir(args.out, "run")
+    if live and args.engine != 'graph':
+        raise CliError('--live serves the graph run: it needs --engine graph')
+    out = _out_dir(args.out, 'run')
     engine = _engine(args.engine, args)
     if live:
-        engine.graph_kwargs["live_port"] = args.live_port or 8765
-        print(f"live view: connect Foxglove to ws://localhost:{args.live_port or 8765}", file=sys.stderr)
+        engine.graph_kwargs['live_port'] = args.live_port or 8765
+        print(
+            f'live view: connect Foxglove to ws://localhost:{args.live_port or 8765}',
+            file=sys.stderr,
+        )
     output = run_file(scenarios_file, engine, seed=args.seed, out_dir=out,
                       knowledge=knowledge, bag=args.bag, progress_factory=_progress_factory())
-    summary = summarize(output.episodes, command="run", engine=args.engine, seed=args.seed,
+    summary = summarize(output.episodes, command='run', engine=args.engine, seed=args.seed,
                         scenarios=str(scenarios_file), wall_time_s=round(output.wall_time_s, 3))
-    results = out / "results.json"
+    results = out / 'results.json'
     write_results(results, output.episodes, summary)
-    s = summary["phases"].get("run", {})
+    s = summary['phases'].get('run', {})
     print(f"run: {s.get('episodes', 0)} episodes, {s.get('reached_goal', 0)} reached the goal, "
           f"{s.get('used_plan', 0)} followed a stored plan, N={s.get('classes', 0)} classes, "
           f"k={s.get('k_final', 0.0):.3f} ({args.engine}, {output.wall_time_s:.1f} s)")
-    files = {"results": results, **output.files}
+    files = {'results': results, **output.files}
     _print_paths(files)
-    print(f"output directory: {out}")
+    print(f'output directory: {out}')
     return 0
 
 
@@ -287,49 +305,51 @@ def _write_seed_outputs(out: Path, output, engine: str, seed: int, data_dir: Pat
     from .report import write_report
     from .results import summarize, write_knowledge_csv, write_results
 
-    summary = summarize(output.episodes, command="experiment", engine=engine,
+    summary = summarize(output.episodes, command='experiment', engine=engine,
                         seed=seed, data=str(data_dir),
                         test_files={name: str(path) for name, path in tests},
                         wall_time_s=round(output.wall_time_s, 3),
                         phase_wall_time_s={k: round(v, 3) for k, v in output.phase_times.items()})
-    write_results(out / "results.json", output.episodes, summary)
-    write_knowledge_csv(out / "knowledge.csv", output.episodes)
+    write_results(out / 'results.json', output.episodes, summary)
+    write_knowledge_csv(out / 'knowledge.csv', output.episodes)
     figs = plot_experiment(output.episodes, out) if figures else []
-    write_report(out / "report.md", summary, [str(f) for f in figs])
+    write_report(out / 'report.md', summary, [str(f) for f in figs])
     return summary, figs
 
 
 def cmd_experiment(args) -> int:
     from .experiment import choose_test_sets, read_scenarios, run_experiment, scenarios_dir
-    from .report import PAPER, ROW_LABELS, measurements, spread_measurements
+    from .report import measurements, PAPER, ROW_LABELS, spread_measurements
 
     for path in args.test or ():
         read_scenarios(path)                        # fail fast, exit 2, before any output
     data_dir = scenarios_dir()
-    out = _out_dir(args.out, "experiment")
+    out = _out_dir(args.out, 'experiment')
     tests = choose_test_sets(args.test, args.random_sets, out, data_dir)
     if args.seeds is None:
         output = run_experiment(_engine(args.engine, args), seed=args.seed, out_dir=out,
                                 data_dir=data_dir, tests=tests,
                                 progress_factory=_progress_factory())
-        summary, figures = _write_seed_outputs(out, output, args.engine, args.seed, data_dir, tests)
+        summary, figures = _write_seed_outputs(
+            out, output, args.engine, args.seed, data_dir, tests)
         cells = measurements(summary)
-        print(f"experiment ({args.engine}, seed {args.seed}, {output.wall_time_s:.1f} s):")
+        print(f'experiment ({args.engine}, seed {args.seed}, {output.wall_time_s:.1f} s):')
         extra = output.files
     else:
         summary, figures, wall = _experiment_over_seeds(args, out, data_dir, tests)
         cells = spread_measurements(summary)
-        print(f"experiment ({args.engine}, seeds {', '.join(map(str, args.seeds))}, {wall:.1f} s), "
-              f"mean ± sd:")
-        extra = {f"seed-{s}": out / f"seed-{s}" for s in args.seeds}
+        print(f"experiment ({args.engine}, seeds {', '.join(map(str, args.seeds))}, {wall:.1f} "
+              f's), '
+              f'mean ± sd:')
+        extra = {f'seed-{s}': out / f'seed-{s}' for s in args.seeds}
     for key, label in ROW_LABELS.items():
-        print(f"  {label}: {cells[key]}  [paper: {PAPER[key]}]")
-    files = {"results": out / "results.json", "knowledge.csv": out / "knowledge.csv"}
+        print(f'  {label}: {cells[key]}  [paper: {PAPER[key]}]')
+    files = {'results': out / 'results.json', 'knowledge.csv': out / 'knowledge.csv'}
     files.update({f.stem: f for f in figures})
-    files["report"] = out / "report.md"
+    files['report'] = out / 'report.md'
     files.update(extra)
     _print_paths(files)
-    print(f"output directory: {out}")
+    print(f'output directory: {out}')
     return 0
 
 
@@ -348,97 +368,98 @@ def _experiment_over_seeds(args, out: Path, data_dir: Path, tests: list):
 
     runs = run_experiments(_engine(args.engine, args), args.seeds, out_dir=out, data_dir=data_dir,
                            tests=tests, progress_factory=_progress_factory(), on_seed=on_seed)
-    summary = summarize_seeds(per_seed, command="experiment", engine=args.engine,
+    summary = summarize_seeds(per_seed, command='experiment', engine=args.engine,
                               data=str(data_dir),
                               test_files={name: str(path) for name, path in tests},
                               wall_time_s=round(runs.wall_time_s, 3))
     episodes = runs.episodes
-    write_results(out / "results.json", episodes, summary)
-    write_knowledge_csv(out / "knowledge.csv", episodes)
+    write_results(out / 'results.json', episodes, summary)
+    write_knowledge_csv(out / 'knowledge.csv', episodes)
     figures = plot_experiment(episodes, out)
-    write_report(out / "report.md", summary, [str(f) for f in figures])
+    write_report(out / 'report.md', summary, [str(f) for f in figures])
     return summary, figures, runs.wall_time_s
 
 
 def load_grids(path: str | Path):
-    """The array 'grids' of an .npz as uint8 (P, n, m) of 0/1; CliError names the problem."""
+    """Return the array 'grids' of an .npz as uint8 (P, n, m) of 0/1; CliError names the problem."""
     import zipfile
 
     import numpy as np
 
     path = Path(path)
     if not path.exists():
-        raise CliError(f"{path}: no such file")
+        raise CliError(f'{path}: no such file')
     if path.is_dir():
-        raise CliError(f"{path}: is a directory, not an .npz file")
+        raise CliError(f'{path}: is a directory, not an .npz file')
     try:
         data = np.load(path, allow_pickle=False)
     except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
-        raise CliError(f"{path}: not a readable .npz file ({one_line(exc)})") from None
-    if not hasattr(data, "files"):
+        raise CliError(f'{path}: not a readable .npz file ({one_line(exc)})') from None
+    if not hasattr(data, 'files'):
         raise CliError(f"{path}: is a single .npy array, expected an .npz with an array 'grids'")
     with data:
-        if "grids" not in data.files:
-            found = ", ".join(data.files) or "none"
+        if 'grids' not in data.files:
+            found = ', '.join(data.files) or 'none'
             raise CliError(f"{path}: no array 'grids' (arrays found: {found})")
         try:
-            grids = data["grids"]
+            grids = data['grids']
         except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
             raise CliError(f"{path}: cannot read the array 'grids' ({one_line(exc)})") from None
-    if grids.dtype.kind not in "biuf":
+    if grids.dtype.kind not in 'biuf':
         raise CliError(f"{path}: 'grids' has dtype {grids.dtype}; expected bool or numbers 0/1")
     if grids.ndim != 3:
         raise CliError(f"{path}: 'grids' has shape {tuple(grids.shape)}; expected 3 dimensions "
-                       "P x n x m")
+                       'P x n x m')
     if 0 in grids.shape:
         raise CliError(f"{path}: 'grids' has shape {tuple(grids.shape)}; every dimension must be "
-                       "at least 1")
-    if grids.dtype.kind != "b":
+                       'at least 1')
+    if grids.dtype.kind != 'b':
         bad = ~((grids == 0) | (grids == 1))
         if bad.any():
             idx = tuple(int(i) for i in np.argwhere(bad)[0])
             raise CliError(f"{path}: 'grids' must hold only 0 and 1; found {grids[idx]!r} at "
-                           f"index {idx}")
+                           f'index {idx}')
     return grids.astype(np.uint8)
 
 
 def cluster_labels(grids, mode: str, rho=None, beta=None, alpha=None, cmax=None) -> list[int]:
-    """Fit the chosen core.art network on the grids in order; the labels its fit returns.
+    """
+    Fit the chosen core.art network on the grids in order; the labels its fit returns.
 
     fuzzy: the grids are complement coded first (FuzzyART.prepare_data: artlib's
     preparation with the data bounds fixed at 0 and 1), as the library expects.
     """
     from .core import art
 
-    given = {k: v for k, v in (("rho", rho), ("beta", beta), ("alpha", alpha), ("c_max", cmax))
+    given = {k: v for k, v in (('rho', rho), ('beta', beta), ('alpha', alpha), ('c_max', cmax))
              if v is not None}
-    if mode == "shadowed":
+    if mode == 'shadowed':
         return [int(v) for v in art.ShadowedART(**{**art.RECOGNIZER_DEFAULTS, **given}).fit(grids)]
-    if mode == "fuzzy":
+    if mode == 'fuzzy':
         model = art.FuzzyART(**given)
         return [int(v) for v in model.fit(art.FuzzyART.prepare_data(grids))]
-    if mode == "art1":
+    if mode == 'art1':
         return [int(v) for v in art.ART1(**given).fit(grids)]
-    raise CliError(f"unknown mode {mode!r}")
+    raise CliError(f'unknown mode {mode!r}')
 
 
-_CLUSTER_FLAGS = {"shadowed": {"rho", "beta", "cmax"}, "fuzzy": {"rho", "beta", "alpha"},
-                  "art1": {"rho"}}
+_CLUSTER_FLAGS = {'shadowed': {'rho', 'beta', 'cmax'}, 'fuzzy': {'rho', 'beta', 'alpha'},
+                  'art1': {'rho'}}
 
 
 def cmd_cluster(args) -> int:
-    given = {k for k in ("rho", "beta", "alpha", "cmax") if getattr(args, k) is not None}
+    given = {k for k in ('rho', 'beta', 'alpha', 'cmax') if getattr(args, k) is not None}
     unused = sorted(given - _CLUSTER_FLAGS[args.mode])
     if unused:
-        raise CliError(f"--mode {args.mode} does not use " + ", ".join(f"--{k}" for k in unused))
+        raise CliError(f'--mode {args.mode} does not use ' + ', '.join(f'--{k}' for k in unused))
     grids = load_grids(args.grids)
     labels = cluster_labels(grids, args.mode, args.rho, args.beta, args.alpha, args.cmax)
     n_classes = len(set(labels))
     if args.json:
-        print(json.dumps({"labels": labels, "n_classes": n_classes}))
+        print(json.dumps({'labels': labels, 'n_classes': n_classes}))
     else:
-        print(f"{args.grids}: {len(labels)} grids, {n_classes} classes ({args.mode})")
-        print("labels: " + " ".join(str(v) for v in labels))
+        print(f'{args.grids}: {len(labels)} grids, {n_classes} classes ({args.mode})')
+        print('labels: ' + ' '.join(str(v) for v in labels))
     return 0
 
 
@@ -460,21 +481,24 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except (CliError, ScenarioError, KnowledgeFileError, ExperimentError, ResultsError) as exc:
-        print(f"artplan {args.command}: error: {one_line(exc)}", file=sys.stderr)
+        print(f'artplan {args.command}: error: {one_line(exc)}', file=sys.stderr)
         return EXIT_USAGE
-    except (KnowledgeNotSaved, KnowledgeInUse) as exc:     # the run failed: nothing learned is lost silently
-        print(f"artplan {args.command}: error: {one_line(exc)}", file=sys.stderr)
+    except (
+        KnowledgeNotSaved,
+        KnowledgeInUse,
+    ) as exc:  # the run failed: nothing learned is lost silently
+        print(f'artplan {args.command}: error: {one_line(exc)}', file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print(f"artplan {args.command}: interrupted", file=sys.stderr)
+        print(f'artplan {args.command}: interrupted', file=sys.stderr)
         return 130
     except Exception as exc:  # noqa: BLE001 - one line, never a traceback (unless debugging)
-        if os.environ.get("ARTPLAN_DEBUG"):
+        if os.environ.get('ARTPLAN_DEBUG'):
             raise
         text = str(exc).strip() or type(exc).__name__    # a failed run: its detail may span lines
-        print(f"artplan {args.command}: failed: {text}", file=sys.stderr)
+        print(f'artplan {args.command}: failed: {text}', file=sys.stderr)
         return 1
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

@@ -1,4 +1,8 @@
-"""Conversions between artplan_msgs / standard ROS messages and the core's types.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Conversions between artplan_msgs / standard ROS messages and the core's types.
 
 The nodes call only these functions to cross the ROS boundary, so every
 message a node receives is validated in one place: a malformed message raises
@@ -19,22 +23,21 @@ the robot-frame cells of the ring into metres with `frame_pose`.
 
 from __future__ import annotations
 
-import math
 from array import array
+import math
 
-import numpy as np
 from artplan_msgs.msg import ActionPlan as ActionPlanMsg
 from artplan_msgs.msg import EpisodeResult as EpisodeResultMsg
 from artplan_msgs.msg import Move as MoveMsg
 from artplan_msgs.msg import MoveResult as MoveResultMsg
 from artplan_msgs.msg import Recognition as RecognitionMsg
 from artplan_msgs.msg import SensorFlags as SensorFlagsMsg
+from artplan_ros.core.types import (Direction, EpisodeResult, Move, MoveOutcome, Recognition,
+                                    SensorReading)
+from artplan_ros.errors import BadInput
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
-
-from artplan_ros.core.types import (
-    Direction, EpisodeResult, Move, MoveOutcome, Recognition, SensorReading)
-from artplan_ros.errors import BadInput
+import numpy as np
 
 #: the largest grid side accepted from a message (the scenario format's limit)
 MAX_GRID_SIDE = 1024
@@ -46,7 +49,7 @@ _FORWARD_Z, _FORWARD_W = math.sin(math.pi / 4), math.cos(math.pi / 4)
 # grids
 
 
-def grid_to_occupancy(grid: np.ndarray, *, frame_id: str = "map", resolution: float = 1.0,
+def grid_to_occupancy(grid: np.ndarray, *, frame_id: str = 'map', resolution: float = 1.0,
                       stamp=None, msg: OccupancyGrid | None = None,
                       origin: tuple[float, float] = (0.0, 0.0)) -> OccupancyGrid:
     """Binary (row, col) grid -> OccupancyGrid (0 free, 100 obstacle, goal side up)."""
@@ -63,13 +66,15 @@ def grid_to_occupancy(grid: np.ndarray, *, frame_id: str = "map", resolution: fl
     out.info.origin.orientation.w = 1.0
     out.info.origin.position.x, out.info.origin.position.y = float(origin[0]), float(origin[1])
     cells = np.where(g[::-1] != 0, 100, 0).astype(np.int8)
-    out.data = array("b", cells.tobytes())
+    out.data = array('b', cells.tobytes())
     return out
 
 
 def view_to_msg(view: np.ndarray, robot: tuple[int, int], **kwargs) -> OccupancyGrid:
-    """A structure view -> OccupancyGrid in the robot's frame: the origin puts the robot's cell
-    `robot` (row, col) at (0, 0), so a reader finds where the robot is (view_robot_cell)."""
+    """
+    Return a structure view -> OccupancyGrid in the robot's frame: the origin puts the robot's cell
+    `robot` (row, col) at (0, 0), so a reader finds where the robot is (view_robot_cell).
+    """
     msg = grid_to_occupancy(view, **kwargs)
     res = msg.info.resolution
     msg.info.origin.position.x = -float(robot[1]) * res
@@ -87,45 +92,57 @@ def view_robot_cell(msg: OccupancyGrid) -> tuple[int, int]:
 
 def occupancy_to_grid(msg: OccupancyGrid, *, max_side: int = MAX_GRID_SIDE,
                       unknown_is_obstacle: bool = False) -> np.ndarray:
-    """OccupancyGrid -> uint8 (row, col) grid (1 = obstacle; -1 too with `unknown_is_obstacle`);
-    BadInput if malformed."""
+    """
+    OccupancyGrid -> uint8 (row, col) grid (1 = obstacle; -1 too with `unknown_is_obstacle`);
+    BadInput if malformed.
+    """
     w, h = int(msg.info.width), int(msg.info.height)
     if w < 1 or h < 1:
-        raise BadInput(f"occupancy grid is empty ({w} x {h})")
+        raise BadInput(f'occupancy grid is empty ({w} x {h})')
     if w > max_side or h > max_side:
-        raise BadInput(f"occupancy grid {w} x {h} exceeds the limit of {max_side} cells a side")
+        raise BadInput(f'occupancy grid {w} x {h} exceeds the limit of {max_side} cells a side')
     res = float(msg.info.resolution)
     if not math.isfinite(res) or res <= 0.0:
-        raise BadInput(f"occupancy grid resolution must be a positive finite number, got {res}")
-    data = np.frombuffer(memoryview(msg.data).cast("B"), dtype=np.int8) if isinstance(msg.data, array) \
+        raise BadInput(f'occupancy grid resolution must be a positive finite number, got {res}')
+    data = (
+        np.frombuffer(memoryview(msg.data).cast('B'), dtype=np.int8)
+        if isinstance(msg.data, array)
         else np.asarray(msg.data, dtype=np.int16)
+    )
     if data.size != w * h:
-        raise BadInput(f"occupancy grid data has {data.size} cells, width x height is {w} x {h} = {w * h}")
+        raise BadInput(
+            f'occupancy grid data has {data.size} cells, width x height is {w} x {h} = {w * h}')
     if data.size and (int(data.min()) < -1 or int(data.max()) > 100):
-        raise BadInput(f"occupancy grid values must be -1..100, found {int(data.min())}..{int(data.max())}")
+        raise BadInput(
+            f'occupancy grid values must be -1..100, found {int(data.min())}..{int(data.max())}')
     cells = data.reshape(h, w)[::-1]
     blocked = (cells >= 50) | (cells == -1) if unknown_is_obstacle else cells >= 50
     return blocked.astype(np.uint8)
 
 
 def occupancy_frame(msg: OccupancyGrid):
-    """The map frame (core.mapframe.MapFrame, heading north) of an OccupancyGrid; BadInput for a
-    rotated origin (only maps whose axes are the frame's axes are work spaces)."""
+    """
+    Return the map frame (core.mapframe.MapFrame, heading north) of an OccupancyGrid; BadInput for a
+    rotated origin (only maps whose axes are the frame's axes are work spaces).
+    """
     from artplan_ros.core.mapframe import MapFrame
     q = msg.info.origin.orientation
     if abs(q.x) > 1e-9 or abs(q.y) > 1e-9 or abs(q.z) > 1e-9:
-        raise BadInput("occupancy grid origin is rotated; only an unrotated origin (yaw 0) is supported")
+        raise BadInput(
+            'occupancy grid origin is rotated; only an unrotated origin (yaw 0) is supported')
     o = msg.info.origin.position
     if not (math.isfinite(o.x) and math.isfinite(o.y)):
-        raise BadInput(f"occupancy grid origin must be finite, got ({o.x}, {o.y})")
+        raise BadInput(f'occupancy grid origin must be finite, got ({o.x}, {o.y})')
     return MapFrame(float(msg.info.resolution), float(o.x), float(o.y),
                     (int(msg.info.height), int(msg.info.width)))
 
 
-def frame_pose(frame, cell: tuple[int, int], *, frame_id: str = "map", stamp=None,
+def frame_pose(frame, cell: tuple[int, int], *, frame_id: str = 'map', stamp=None,
                msg: PoseStamped | None = None) -> PoseStamped:
-    """Robot-frame cell of a map-frame episode -> PoseStamped in metres, facing the heading.
-    For heading north, origin 0 this is exactly cell_to_pose."""
+    """
+    Robot-frame cell of a map-frame episode -> PoseStamped in metres, facing the heading.
+    For heading north, origin 0 this is exactly cell_to_pose.
+    """
     out = msg if msg is not None else PoseStamped()
     out.header.frame_id = frame_id
     if stamp is not None:
@@ -137,16 +154,25 @@ def frame_pose(frame, cell: tuple[int, int], *, frame_id: str = "map", stamp=Non
 
 
 def event_frame(ev):
-    """The MapFrame of an EpisodeEvent (None when the event carries no resolution)."""
+    """Return the MapFrame of an EpisodeEvent (None when the event carries no resolution)."""
     from artplan_ros.core.mapframe import MapFrame
     if not ev.resolution > 0:
         return None
     shape = (int(ev.rows), int(ev.cols)) if ev.heading % 2 == 0 else (int(ev.cols), int(ev.rows))
-    return MapFrame(float(ev.resolution), float(ev.origin_x), float(ev.origin_y), shape, int(ev.heading) % 4)
+    return MapFrame(
+        float(ev.resolution), float(ev.origin_x), float(ev.origin_y), shape, int(ev.heading) % 4
+    )
 
 
-def cell_to_pose(cell: tuple[int, int], rows: int, *, resolution: float = 1.0, frame_id: str = "map",
-                 stamp=None, msg: PoseStamped | None = None) -> PoseStamped:
+def cell_to_pose(
+    cell: tuple[int, int],
+    rows: int,
+    *,
+    resolution: float = 1.0,
+    frame_id: str = 'map',
+    stamp=None,
+    msg: PoseStamped | None = None,
+) -> PoseStamped:
     """Cell (row, col) -> PoseStamped at the cell centre, facing forward (toward the goal)."""
     out = msg if msg is not None else PoseStamped()
     out.header.frame_id = frame_id
@@ -182,9 +208,10 @@ def move_to_msg(move: Move, episode: int, step: int, msg: MoveMsg | None = None)
 def msg_to_move(msg: MoveMsg, *, max_distance: int = 65535) -> Move:
     """Move message -> core Move; BadInput for an unknown direction or a bad distance."""
     if msg.direction > 3:
-        raise BadInput(f"move direction {msg.direction} is unknown (0 forward, 1 backward, 2 left, 3 right)")
+        raise BadInput(
+            f'move direction {msg.direction} is unknown (0 forward, 1 backward, 2 left, 3 right)')
     if not 1 <= msg.distance <= max_distance:
-        raise BadInput(f"move distance {msg.distance} is out of range 1..{max_distance}")
+        raise BadInput(f'move distance {msg.distance} is out of range 1..{max_distance}')
     return Move(Direction(msg.direction), int(msg.distance))
 
 
@@ -204,31 +231,42 @@ def outcome_to_msg(outcome: MoveOutcome, episode: int, step: int,
 
 def msg_to_outcome(msg: MoveResultMsg) -> MoveOutcome:
     if msg.direction > 3 or msg.requested < 1 or msg.moved > msg.requested:
-        raise BadInput(f"move result is inconsistent: direction {msg.direction}, "
-                       f"requested {msg.requested}, moved {msg.moved}")
-    return MoveOutcome(move=Move(Direction(msg.direction), int(msg.requested)), moved=int(msg.moved),
-                       collision=bool(msg.collision), position=(int(msg.row), int(msg.col)),
-                       reached_goal=bool(msg.reached_goal))
+        raise BadInput(f'move result is inconsistent: direction {msg.direction}, '
+                       f'requested {msg.requested}, moved {msg.moved}')
+    return MoveOutcome(
+        move=Move(Direction(msg.direction), int(msg.requested)),
+        moved=int(msg.moved),
+        collision=bool(msg.collision),
+        position=(int(msg.row), int(msg.col)),
+        reached_goal=bool(msg.reached_goal),
+    )
 
 
 def flags_to_outcome(m: SensorFlagsMsg) -> MoveOutcome:
-    """The move outcome vision forwards inside SensorFlags (step >= 1); BadInput if inconsistent."""
+    """Return the move outcome vision forwards inside SensorFlags (step >= 1); BadInput if inconsistent."""
     if m.direction > 3 or m.requested < 1 or m.moved > m.requested:
-        raise BadInput(f"sensor_flags step {m.step} carries an inconsistent move outcome: direction "
-                       f"{m.direction}, requested {m.requested}, moved {m.moved}")
+        raise BadInput(f'sensor_flags step {m.step} carries an inconsistent move outcome: '
+                       f'direction '
+                       f'{m.direction}, requested {m.requested}, moved {m.moved}')
     return MoveOutcome(move=Move(Direction(m.direction), int(m.requested)), moved=int(m.moved),
                        collision=bool(m.collision), position=(int(m.row), int(m.col)),
                        reached_goal=bool(m.reached_goal))
 
 
-def reading_to_msg(r: SensorReading, episode: int, step: int,
-                   msg: SensorFlagsMsg | None = None, outcome: MoveResultMsg | None = None) -> SensorFlagsMsg:
+def reading_to_msg(
+    r: SensorReading,
+    episode: int,
+    step: int,
+    msg: SensorFlagsMsg | None = None,
+    outcome: MoveResultMsg | None = None,
+) -> SensorFlagsMsg:
     """SensorReading -> SensorFlags; `outcome`: the MoveResult this reading follows (None at step 0)."""
     out = msg if msg is not None else SensorFlagsMsg()
     out.episode = int(episode)
     out.step = int(step)
     out.row, out.col = int(r.position[0]), int(r.position[1])
-    out.front, out.left, out.right, out.back = bool(r.front), bool(r.left), bool(r.right), bool(r.back)
+    out.front, out.left, out.right, out.back = bool(
+        r.front), bool(r.left), bool(r.right), bool(r.back)
     out.far_front, out.far_left = bool(r.far_front), bool(r.far_left)
     out.far_right, out.far_back = bool(r.far_right), bool(r.far_back)
     out.free_front, out.free_left = int(r.free_front), int(r.free_left)
@@ -238,7 +276,11 @@ def reading_to_msg(r: SensorReading, episode: int, step: int,
         out.direction = out.requested = out.moved = 0
         out.collision = out.reached_goal = False
     else:       # the world's MoveResult message forwarded as is
-        out.direction, out.requested, out.moved = outcome.direction, outcome.requested, outcome.moved
+        out.direction, out.requested, out.moved = (
+            outcome.direction,
+            outcome.requested,
+            outcome.moved,
+        )
         out.collision, out.reached_goal = outcome.collision, outcome.reached_goal
     return out
 
@@ -268,12 +310,19 @@ def recognition_to_msg(r: Recognition, episode: int = 0,
 
 
 def msg_to_recognition(m: RecognitionMsg) -> Recognition:
-    return Recognition(class_id=int(m.class_id), choice=float(m.choice), new_class=bool(m.new_class),
-                       n_classes=int(m.n_classes), learned=bool(m.learned))
+    return Recognition(
+        class_id=int(m.class_id),
+        choice=float(m.choice),
+        new_class=bool(m.new_class),
+        n_classes=int(m.n_classes),
+        learned=bool(m.learned),
+    )
 
 
-def plan_to_msg(plan, class_id: int | None = None, msg: ActionPlanMsg | None = None) -> ActionPlanMsg:
-    """core ActionPlan (or None: an empty plan) -> ActionPlan message."""
+def plan_to_msg(
+    plan, class_id: int | None = None, msg: ActionPlanMsg | None = None
+) -> ActionPlanMsg:
+    """Core ActionPlan (or None: an empty plan) -> ActionPlan message."""
     out = msg if msg is not None else ActionPlanMsg()
     if plan is None:
         out.class_id = int(class_id if class_id is not None else -1)
@@ -292,14 +341,19 @@ def msg_to_plan(m: ActionPlanMsg):
     """ActionPlan message -> core ActionPlan; BadInput on a bad move or reward."""
     from artplan_ros.core.plans import ActionPlan
     if not math.isfinite(m.total_reward):
-        raise BadInput(f"action plan total reward must be finite, got {m.total_reward}")
-    return ActionPlan(moves=tuple(msg_to_move(x) for x in m.moves), total_reward=float(m.total_reward),
-                      class_id=int(m.class_id), scenario=str(m.scenario), uses=int(m.uses))
+        raise BadInput(f'action plan total reward must be finite, got {m.total_reward}')
+    return ActionPlan(
+        moves=tuple(msg_to_move(x) for x in m.moves),
+        total_reward=float(m.total_reward),
+        class_id=int(m.class_id),
+        scenario=str(m.scenario),
+        uses=int(m.uses),
+    )
 
 
-_RESULT_FIELDS = ("phase", "scenario", "paradigm", "reached_goal", "stop_reason", "path_length",
-                  "moves", "collisions", "total_reward", "class_id", "new_class", "used_plan",
-                  "searched", "knowledge_level", "n_classes", "shortest_path")
+_RESULT_FIELDS = ('phase', 'scenario', 'paradigm', 'reached_goal', 'stop_reason', 'path_length',
+                  'moves', 'collisions', 'total_reward', 'class_id', 'new_class', 'used_plan',
+                  'searched', 'knowledge_level', 'n_classes', 'shortest_path')
 
 
 def result_to_msg(r: EpisodeResult, msg: EpisodeResultMsg | None = None) -> EpisodeResultMsg:

@@ -1,4 +1,8 @@
-"""Errors that several layers raise (convert, nodes, CLI): one ROS-free module.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Errors that several layers raise (convert, nodes, CLI): one ROS-free module.
 
 `convert.py` refuses a malformed message with BadInput and the nodes log it;
 a node that cannot start raises StartupError and exits 2. Keeping them here

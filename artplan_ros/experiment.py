@@ -1,4 +1,8 @@
-"""The paper's section-4 protocol and single runs, over either engine.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The paper's section-4 protocol and single runs, over either engine.
 
 A *phase* is one robot process lifetime: a planner seeded once with the seed,
 an experience loaded from a knowledge file (or fresh), the scenarios solved in
@@ -18,22 +22,22 @@ seed in its own folder seed-<n>/.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+from pathlib import Path
 import random
 import shutil
 import time
-from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Callable, Sequence
 
-from .core.scenarios import Scenario, ScenarioError, dump_scenarios, load_scenarios
+from .core.scenarios import dump_scenarios, load_scenarios, Scenario, ScenarioError
 from .core.types import EpisodeResult
 from .share import default_params_file, share_file
 
-ENGINES = ("graph", "inprocess")
-PHASE_FILES = {"train-organized": "training.yaml", "train-random": "training.yaml",
-               "test": "random.yaml"}
+ENGINES = ('graph', 'inprocess')
+PHASE_FILES = {'train-organized': 'training.yaml', 'train-random': 'training.yaml',
+               'test': 'random.yaml'}
 #: the training run whose knowledge every test phase starts from (docs/paper-readings.md part 3)
-TEST_KNOWLEDGE = "random.json"
+TEST_KNOWLEDGE = 'random.json'
 Progress = Callable[[EpisodeResult], None]
 
 
@@ -43,10 +47,10 @@ class ExperimentError(ValueError):
 
 def scenarios_dir() -> Path:
     """config/scenarios: share/artplan_ros/config/scenarios (ament index) or the source tree's."""
-    found = share_file("config", "scenarios", "training.yaml")
+    found = share_file('config', 'scenarios', 'training.yaml')
     if found is None:
-        raise ExperimentError("config/scenarios: the embedded default scenarios (training.yaml, "
-                              "random.yaml) are missing")
+        raise ExperimentError('config/scenarios: the embedded default scenarios (training.yaml, '
+                              'random.yaml) are missing')
     return found.parent
 
 
@@ -57,11 +61,11 @@ def read_scenarios(path: str | Path) -> list[Scenario]:
     except ScenarioError:
         raise
     except (ValueError, TypeError, AttributeError) as exc:
-        raise ScenarioError(f"{path}: malformed scenario file ({exc})") from None
+        raise ScenarioError(f'{path}: malformed scenario file ({exc})') from None
 
 
 def random_order(n: int, seed: int) -> list[int]:
-    """The train-random sample order: a permutation of range(n) from random.Random(seed)."""
+    """Return the train-random sample order: a permutation of range(n) from random.Random(seed)."""
     order = list(range(n))
     random.Random(seed).shuffle(order)
     return order
@@ -72,7 +76,8 @@ def random_order(n: int, seed: int) -> list[int]:
 
 
 def core_params(params_file: str | Path | None = None) -> dict[str, dict]:
-    """The core constructor arguments the graph's parameter file gives the nodes.
+    """
+    Return the core constructor arguments the graph's parameter file gives the nodes.
 
     Reads config/artplan.yaml (the file bringup passes to every node; `/**` and
     `/**/<node>` keys) and keeps, per node, the keys that are keyword arguments
@@ -88,20 +93,20 @@ def core_params(params_file: str | Path | None = None) -> dict[str, dict]:
         return {}
     path = Path(params_file)
     try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+        doc = yaml.safe_load(path.read_text(encoding='utf-8')) or {}
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise ExperimentError(f"{path}: cannot read the parameter file ({exc})") from None
+        raise ExperimentError(f'{path}: cannot read the parameter file ({exc})') from None
     if not isinstance(doc, dict):
-        raise ExperimentError(f"{path}: expected a mapping of node keys")
+        raise ExperimentError(f'{path}: expected a mapping of node keys')
 
     def section(key: str) -> dict:
         sec = doc.get(key) or {}
-        vals = sec.get("ros__parameters", {}) if isinstance(sec, dict) else {}
+        vals = sec.get('ros__parameters', {}) if isinstance(sec, dict) else {}
         return vals if isinstance(vals, dict) else {}
 
     out: dict[str, dict] = {}
     for node, keys in _core_keys().items():
-        merged = {**section("/**"), **section(f"/**/{node}"), **section(node)}
+        merged = {**section('/**'), **section(f'/**/{node}'), **section(node)}
         vals = {k: v for k, v in merged.items() if k in keys}
         if vals:
             out[node] = vals
@@ -118,15 +123,17 @@ def _core_keys() -> dict[str, set[str]]:
 
     def kwargs_of(fn) -> set[str]:
         return {n for n, p in inspect.signature(fn).parameters.items()
-                if n != "self" and p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)}
+                if n != 'self' and p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)}
 
-    return {"planner": set(PLANNER_PARAMS), "vision": kwargs_of(VisionSensor.__init__),
-            "recognizer": kwargs_of(ShadowedART.__init__) | {"knowledge_reading"}}
+    return {'planner': set(PLANNER_PARAMS), 'vision': kwargs_of(VisionSensor.__init__),
+            'recognizer': kwargs_of(ShadowedART.__init__) | {'knowledge_reading'}}
 
 
 def with_overrides(base: dict[str, dict], overrides: dict | None) -> dict[str, dict]:
-    """core_params() updated by a graph run's parameter overrides ({'rho': 0.6} or
-    {'recognizer': {...}}, as graph.split_params reads them), core keys only."""
+    """
+    core_params() updated by a graph run's parameter overrides ({'rho': 0.6} or
+    {'recognizer': {...}}, as graph.split_params reads them), core keys only.
+    """
     from .graph import split_params
 
     common, per_node = split_params(overrides)
@@ -140,16 +147,18 @@ def with_overrides(base: dict[str, dict], overrides: dict | None) -> dict[str, d
 
 
 def initiate_knowledge(training: Sequence[Scenario], path: Path, params: dict[str, dict]) -> Path:
-    """The initiation phase (sec. 3.2.2, steps 2-7) as a knowledge file: a fresh robot's network
+    """
+    Return the initiation phase (sec. 3.2.2, steps 2-7) as a knowledge file: a fresh robot's network
     initiated with the CCS centres among all the training structures (the views the robot
     will see at each training start), with an empty plan library. Both engines' training
-    phases start from it, so they see the same network."""
+    phases start from it, so they see the same network.
+    """
     from .core.experience import Experience
     from .core.persistence import save_knowledge
     from .core.vision import VisionSensor
 
-    experience = Experience(**params.get("recognizer", {}))
-    experience.initiate(VisionSensor(**params.get("vision", {})).structure_views(training))
+    experience = Experience(**params.get('recognizer', {}))
+    experience.initiate(VisionSensor(**params.get('vision', {})).structure_views(training))
     path.parent.mkdir(parents=True, exist_ok=True)
     save_knowledge(path, experience)
     return path
@@ -158,13 +167,13 @@ def initiate_knowledge(training: Sequence[Scenario], path: Path, params: dict[st
 class InprocessEngine:
     """Runs a phase with the core library in this process (core/engine.run_scenarios)."""
 
-    name = "inprocess"
+    name = 'inprocess'
 
     def __init__(self, params: dict | None = None):
         self.params = params if params is not None else core_params()
 
     def core_params(self) -> dict[str, dict]:
-        """The core constructor arguments this engine's phases run with."""
+        """Return the core constructor arguments this engine's phases run with."""
         return self.params
 
     def run_phase(self, scenarios: Sequence[Scenario], scenarios_file: Path, *, seed: int,
@@ -174,25 +183,24 @@ class InprocessEngine:
                   run_name: str | None = None) -> list[EpisodeResult]:
         from .core.engine import run_scenarios
         from .core.experience import Experience
-        from .core.persistence import load_knowledge
+        from .core.persistence import (FALLBACK_NAME, KnowledgeLock, KnowledgeNotSaved,
+                                       load_knowledge, save_with_fallback)
         from .core.planner import Planner
         from .core.vision import VisionSensor
-
-        from .core.persistence import FALLBACK_NAME, KnowledgeLock, KnowledgeNotSaved, save_with_fallback
 
         p = self.params
         lock = KnowledgeLock(knowledge_out).acquire() if knowledge_out is not None else None
         try:
             experience = (load_knowledge(knowledge_in) if knowledge_in is not None
-                          else Experience(**p.get("recognizer", {})))
-            planner = Planner(seed=seed, **p.get("planner", {}))
-            vision = VisionSensor(**p.get("vision", {}))
+                          else Experience(**p.get('recognizer', {})))
+            planner = Planner(seed=seed, **p.get('planner', {}))
+            vision = VisionSensor(**p.get('vision', {}))
             results = run_scenarios(scenarios, planner, experience, vision, phase=phase,
                                     start_index=0, progress=progress)
             if knowledge_out is not None:
                 why = save_with_fallback(knowledge_out, experience, Path(out_dir) / FALLBACK_NAME)
                 if why is not None:
-                    raise KnowledgeNotSaved(f"knowledge not saved: {why}")
+                    raise KnowledgeNotSaved(f'knowledge not saved: {why}')
         finally:
             if lock is not None:
                 lock.release()
@@ -202,7 +210,7 @@ class InprocessEngine:
 class GraphEngine:
     """Runs a phase over the node graph (graph.run_graph: real processes over Fast DDS)."""
 
-    name = "graph"
+    name = 'graph'
 
     def __init__(self, params: dict | None = None, env: dict | None = None,
                  bag_dir: Path | None = None, **graph_kwargs):
@@ -212,7 +220,7 @@ class GraphEngine:
         self.graph_kwargs = graph_kwargs
 
     def core_params(self) -> dict[str, dict]:
-        """The core constructor arguments the nodes run with: the parameter file's, overridden."""
+        """Return the core constructor arguments the nodes run with: the parameter file's, overridden."""
         return with_overrides(core_params(), self.params)
 
     def run_phase(self, scenarios: Sequence[Scenario], scenarios_file: Path, *, seed: int,
@@ -233,15 +241,15 @@ class GraphEngine:
             knowledge = knowledge_in
         kwargs = dict(self.graph_kwargs)
         if self.env is not None:
-            kwargs["env"] = self.env
+            kwargs['env'] = self.env
         if progress is not None:
-            kwargs["progress"] = progress
+            kwargs['progress'] = progress
         run_name = run_name or phase
         results = run_graph(scenarios_file, seed=seed, out_dir=out_dir, phase=phase,
                             start_index=0, knowledge=knowledge, bag=bag, params=self.params,
                             run_name=run_name, **kwargs)
         if bag and self.bag_dir is not None:          # gather every phase's bag in one place
-            src = Path(out_dir) / "bags" / run_name
+            src = Path(out_dir) / 'bags' / run_name
             if src.is_dir() and src.resolve() != (self.bag_dir / run_name).resolve():
                 self.bag_dir.mkdir(parents=True, exist_ok=True)
                 dst = self.bag_dir / run_name
@@ -252,9 +260,9 @@ class GraphEngine:
 
 
 def make_engine(name: str, **kwargs):
-    if name == "inprocess":
-        return InprocessEngine(kwargs.get("params"))
-    if name == "graph":
+    if name == 'inprocess':
+        return InprocessEngine(kwargs.get('params'))
+    if name == 'graph':
         return GraphEngine(**kwargs)
     raise ExperimentError(f"unknown engine {name!r} (choose {', '.join(ENGINES)})")
 
@@ -275,44 +283,46 @@ class RunOutput:
 
 
 #: where graph runs record their bags: bags/<output folder name>/<phase>/ (relative to the working directory)
-BAGS_ROOT = Path("bags")
+BAGS_ROOT = Path('bags')
 
 
 def run_file(scenarios_file: str | Path, engine, *, seed: int, out_dir: Path,
              knowledge: Path | None = None, bag: bool = False,
-             progress_factory: Callable[[str, int], tuple[Progress, Callable[[], None]]] | None = None
+             progress_factory: Callable[[str, int],
+                                        tuple[Progress, Callable[[], None]]] | None = None
              ) -> RunOutput:
     """`artplan run`: one robot solves the file's scenarios in file order (phase 'run')."""
     scenarios_file = Path(scenarios_file)
     scenarios = read_scenarios(scenarios_file)
     knowledge_in = knowledge if knowledge is not None and knowledge.exists() else None
-    if bag and engine.name == "graph":
+    if bag and engine.name == 'graph':
         engine.bag_dir = BAGS_ROOT / out_dir.name
     t0 = time.monotonic()
-    progress, close = (progress_factory("run", len(scenarios)) if progress_factory
+    progress, close = (progress_factory('run', len(scenarios)) if progress_factory
                        else (None, lambda: None))
     try:
-        episodes = engine.run_phase(scenarios, scenarios_file, seed=seed, phase="run",
+        episodes = engine.run_phase(scenarios, scenarios_file, seed=seed, phase='run',
                                     out_dir=out_dir, knowledge_in=knowledge_in,
                                     knowledge_out=knowledge, bag=bag, progress=progress)
     finally:
         close()
     wall = time.monotonic() - t0
-    files = {"knowledge": knowledge} if knowledge is not None and knowledge.exists() else {}
-    if bag and engine.name == "graph":
-        files["bags"] = engine.bag_dir
-    return RunOutput(list(episodes), out_dir, files, {"run": wall}, wall)
+    files = {'knowledge': knowledge} if knowledge is not None and knowledge.exists() else {}
+    if bag and engine.name == 'graph':
+        files['bags'] = engine.bag_dir
+    return RunOutput(list(episodes), out_dir, files, {'run': wall}, wall)
 
 
 def default_test_files(data_dir: Path | None = None) -> list[tuple[str, Path]]:
-    """The test sets of a default experiment: [("random", <data>/random.yaml)]."""
+    """Return the test sets of a default experiment: [("random", <data>/random.yaml)]."""
     data_dir = Path(data_dir) if data_dir is not None else scenarios_dir()
-    return [("random", data_dir / "random.yaml")]
+    return [('random', data_dir / 'random.yaml')]
 
 
 def choose_test_sets(files: Sequence[str | Path] | None, random_sets: int, out_dir: Path,
-              data_dir: Path | None = None) -> list[tuple[str, Path]]:
-    """The (name, file) test sets of an experiment.
+                     data_dir: Path | None = None) -> list[tuple[str, Path]]:
+    """
+    Return the (name, file) test sets of an experiment.
 
     `files` (`--test FILE`, in order) replace the default random set; a set's
     name is its file's stem, made unique with -2, -3, ... `random_sets` K adds
@@ -329,32 +339,33 @@ def choose_test_sets(files: Sequence[str | Path] | None, random_sets: int, out_d
         read_scenarios(path)
         out.append((path.stem, path))
     if random_sets:
-        scen_dir = Path(out_dir) / "scenarios"
+        scen_dir = Path(out_dir) / 'scenarios'
         scen_dir.mkdir(parents=True, exist_ok=True)
         for seed in random_set_seeds(random_sets):
-            path = scen_dir / f"random-s{seed}.yaml"
-            path.write_text(random_set_text(seed), encoding="utf-8")
+            path = scen_dir / f'random-s{seed}.yaml'
+            path.write_text(random_set_text(seed), encoding='utf-8')
             out.append((path.stem, path))
     seen: dict[str, int] = {}
     unique = []
     for name, path in out:
         seen[name] = seen.get(name, 0) + 1
-        unique.append((name if seen[name] == 1 else f"{name}-{seen[name]}", path))
+        unique.append((name if seen[name] == 1 else f'{name}-{seen[name]}', path))
     return unique
 
 
 def _label(episodes: Sequence[EpisodeResult], seed: int, test_set: str | None) -> None:
     """Every episode says which seed ran it and which test set it belongs to (None: training)."""
     for ep in episodes:
-        ep.extra["seed"] = int(seed)
-        ep.extra["test_set"] = test_set
+        ep.extra['seed'] = int(seed)
+        ep.extra['test_set'] = test_set
 
 
 def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = None,
                    progress_factory=None, initiation: bool = True,
                    tests: Sequence[tuple[str, Path]] | None = None,
                    bag_dir: Path | None = None) -> RunOutput:
-    """The three phases of section 4; writes scenario orders and knowledge files under out_dir.
+    """
+    Return the three phases of section 4; writes scenario orders and knowledge files under out_dir.
 
     With `initiation` (the paper's protocol) each training run starts from a network that
     CCS initiated with the most distinctive training structures (knowledge/initiated.json);
@@ -364,38 +375,38 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
     `bag_dir`: where graph bags go (default bags/<out_dir name>).
     """
     data_dir = Path(data_dir) if data_dir is not None else scenarios_dir()
-    training_file = data_dir / "training.yaml"
+    training_file = data_dir / 'training.yaml'
     training = read_scenarios(training_file)
     tests = list(tests) if tests is not None else default_test_files(data_dir)
     test_scenarios = [(name, file, read_scenarios(file)) for name, file in tests]
     order = random_order(len(training), seed)
     shuffled = [training[i] for i in order]
-    scen_dir, kn_dir = out_dir / "scenarios", out_dir / "knowledge"
+    scen_dir, kn_dir = out_dir / 'scenarios', out_dir / 'knowledge'
     scen_dir.mkdir(parents=True, exist_ok=True)
     kn_dir.mkdir(parents=True, exist_ok=True)
-    shuffled_file = scen_dir / "train-random.yaml"
+    shuffled_file = scen_dir / 'train-random.yaml'
     shuffled_file.write_text(dump_scenarios(
-        shuffled, header=f"{training_file.name} in the random order of seed {seed} "
-                         f"(random.Random({seed}).shuffle)"), encoding="utf-8")
-    initiated = (initiate_knowledge(training, kn_dir / "initiated.json", engine.core_params())
+        shuffled, header=f'{training_file.name} in the random order of seed {seed} '
+                         f'(random.Random({seed}).shuffle)'), encoding='utf-8')
+    initiated = (initiate_knowledge(training, kn_dir / 'initiated.json', engine.core_params())
                  if initiation else None)
     # (phase, scenarios, file, knowledge in, knowledge out, test set, run name)
     plan = [
-        ("train-organized", training, training_file, initiated, kn_dir / "organized.json", None,
-         "train-organized"),
-        ("train-random", shuffled, shuffled_file, initiated, kn_dir / "random.json", None,
-         "train-random"),
+        ('train-organized', training, training_file, initiated, kn_dir / 'organized.json', None,
+         'train-organized'),
+        ('train-random', shuffled, shuffled_file, initiated, kn_dir / 'random.json', None,
+         'train-random'),
     ]
     experienced = {}
     for j, (name, file, scenarios) in enumerate(test_scenarios):
-        k_out = kn_dir / ("experienced.json" if j == 0 else f"experienced-{name}.json")
+        k_out = kn_dir / ('experienced.json' if j == 0 else f'experienced-{name}.json')
         experienced[name] = k_out
-        plan.append(("test", scenarios, file, kn_dir / TEST_KNOWLEDGE, k_out, name,
-                     "test" if j == 0 else f"test-{name}"))
+        plan.append(('test', scenarios, file, kn_dir / TEST_KNOWLEDGE, k_out, name,
+                     'test' if j == 0 else f'test-{name}'))
     episodes: list[EpisodeResult] = []
     times: dict[str, float] = {}
     t_all = time.monotonic()
-    if engine.name == "graph":
+    if engine.name == 'graph':
         engine.bag_dir = Path(bag_dir) if bag_dir is not None else BAGS_ROOT / out_dir.name
     for phase, scenarios, file, k_in, k_out, test_set, run_name in plan:
         t0 = time.monotonic()
@@ -403,24 +414,24 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
                            else (None, lambda: None))
         try:
             results = engine.run_phase(scenarios, file, seed=seed, phase=phase,
-                                       out_dir=out_dir / "graph" / run_name
-                                       if engine.name == "graph" else out_dir,
+                                       out_dir=out_dir / 'graph' / run_name
+                                       if engine.name == 'graph' else out_dir,
                                        knowledge_in=k_in, knowledge_out=k_out,
-                                       bag=engine.name == "graph", progress=progress,
+                                       bag=engine.name == 'graph', progress=progress,
                                        run_name=run_name)
         finally:
             close()
         _label(results, seed, test_set)
         episodes += results
         times[run_name] = times.get(run_name, 0.0) + time.monotonic() - t0
-    files = {"scenarios_random_order": shuffled_file,
-             "knowledge_initiated": kn_dir / "initiated.json",
-             "knowledge_organized": kn_dir / "organized.json",
-             "knowledge_random": kn_dir / "random.json"}
+    files = {'scenarios_random_order': shuffled_file,
+             'knowledge_initiated': kn_dir / 'initiated.json',
+             'knowledge_organized': kn_dir / 'organized.json',
+             'knowledge_random': kn_dir / 'random.json'}
     for j, (name, k_out) in enumerate(experienced.items()):
-        files["knowledge_experienced" if j == 0 else f"knowledge_experienced_{name}"] = k_out
-    if engine.name == "graph":
-        files["bags"] = engine.bag_dir
+        files['knowledge_experienced' if j == 0 else f'knowledge_experienced_{name}'] = k_out
+    if engine.name == 'graph':
+        files['bags'] = engine.bag_dir
     files = {k: v for k, v in files.items() if v.exists()}
     return RunOutput(episodes, out_dir, files, times, time.monotonic() - t_all)
 
@@ -443,14 +454,15 @@ def run_experiments(engine, seeds: Sequence[int], *, out_dir: Path, data_dir: Pa
                     tests: Sequence[tuple[str, Path]] | None = None,
                     progress_factory=None, on_seed: Callable[[int, RunOutput], None] | None = None,
                     initiation: bool = True) -> SeedsOutput:
-    """The protocol once per seed (run_experiment into <out_dir>/seed-<n>/), the same test sets.
+    """
+    Return the protocol once per seed (run_experiment into <out_dir>/seed-<n>/), the same test sets.
 
     Each seed seeds its planners and its random training order; graph bags go
     to bags/<out_dir name>/seed-<n>/. `on_seed(seed, output)` is called after
     each seed (the CLI writes that seed's files there).
     """
     if not seeds:
-        raise ExperimentError("--seeds: no seed given")
+        raise ExperimentError('--seeds: no seed given')
     if len(set(seeds)) != len(seeds):
         raise ExperimentError(f"--seeds: a seed is repeated ({', '.join(map(str, seeds))})")
     data_dir = Path(data_dir) if data_dir is not None else scenarios_dir()
@@ -458,11 +470,11 @@ def run_experiments(engine, seeds: Sequence[int], *, out_dir: Path, data_dir: Pa
     t0 = time.monotonic()
     runs: dict[int, RunOutput] = {}
     for seed in seeds:
-        sub = Path(out_dir) / f"seed-{seed}"
+        sub = Path(out_dir) / f'seed-{seed}'
         pf = None
         if progress_factory is not None:
             def pf(phase, total, _seed=seed):
-                return progress_factory(f"seed {_seed} {phase}", total)
+                return progress_factory(f'seed {_seed} {phase}', total)
         runs[seed] = run_experiment(engine, seed=seed, out_dir=sub, data_dir=data_dir,
                                     progress_factory=pf, tests=tests, initiation=initiation,
                                     bag_dir=BAGS_ROOT / Path(out_dir).name / sub.name)

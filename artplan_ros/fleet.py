@@ -1,4 +1,8 @@
-"""Fleet mode: K robots (/robot1../robotK) that pool what they learn in ONE experience.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Fleet mode: K robots (/robot1../robotK) that pool what they learn in ONE experience.
 
 Each robot runs its own world, vision and planner: the one launch file
 (launch/artplan.launch.yaml, read by bringup) with `--nodes world,vision,planner
@@ -43,23 +47,23 @@ the recognizer's request rate), DIR/scenarios/robotN.yaml and DIR/logs/.
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass, field
 import json
 import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
 import threading
 import time
-from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Sequence
 
-from artplan_ros.core.scenarios import Scenario, dump_scenarios, load_scenarios
+from artplan_ros.core.scenarios import dump_scenarios, load_scenarios, Scenario
 from artplan_ros.core.types import EpisodeResult
 
-FLEET_NS = "/fleet"
-SEQUENCER = "sequencer"
-SCHEDULES = ("turns", "free")
+FLEET_NS = '/fleet'
+SEQUENCER = 'sequencer'
+SCHEDULES = ('turns', 'free')
 
 
 class FleetError(RuntimeError):
@@ -68,25 +72,26 @@ class FleetError(RuntimeError):
 
 def robot_name(i: int) -> str:
     """Robot i (0-based) -> '/robot<i+1>' (its namespace, and the name it sends the recognizer)."""
-    return f"/robot{i + 1}"
+    return f'/robot{i + 1}'
 
 
 def robot_seed(seed: int, i: int) -> int:
-    """The planner seed of robot i (0-based): seed + i, so robot1's seed is the fleet's."""
+    """Return the planner seed of robot i (0-based): seed + i, so robot1's seed is the fleet's."""
     return int(seed) + i
 
 
 def deal(scenarios: Sequence[Scenario], robots: int) -> list[list[Scenario]]:
     """Round-robin shares: robot i gets scenarios i, i+K, i+2K, ..."""
     if robots < 1:
-        raise ValueError("a fleet needs at least one robot")
+        raise ValueError('a fleet needs at least one robot')
     if robots > len(scenarios):
-        raise ValueError(f"{robots} robots but only {len(scenarios)} scenarios: every robot needs one")
+        raise ValueError(
+            f'{robots} robots but only {len(scenarios)} scenarios: every robot needs one')
     return [list(scenarios[i::robots]) for i in range(robots)]
 
 
 def turn_order(counts: Sequence[int]) -> list[tuple[int, int]]:
-    """The (robot, episode) order of the `turns` schedule for robots with these episode counts."""
+    """Return the (robot, episode) order of the `turns` schedule for robots with these episode counts."""
     return [(i, j) for j in range(max(counts, default=0)) for i, n in enumerate(counts) if j < n]
 
 
@@ -99,7 +104,7 @@ class FleetEpisode:
     result: EpisodeResult
 
     def to_dict(self) -> dict:
-        return {"robot": self.robot, "order": self.order, **self.result.to_dict()}
+        return {'robot': self.robot, 'order': self.order, **self.result.to_dict()}
 
 
 def _core_objects(params: dict | None):
@@ -108,21 +113,23 @@ def _core_objects(params: dict | None):
     from artplan_ros.experiment import core_params
 
     p = core_params() if params is None else params
-    return p, Experience(**p.get("recognizer", {})), VisionSensor(**p.get("vision", {}))
+    return p, Experience(**p.get('recognizer', {})), VisionSensor(**p.get('vision', {}))
 
 
 def run_fleet_inprocess(scenarios: Sequence[Scenario], robots: int, seed: int, *,
-                        params: dict | None = None, phase: str = "run",
+                        params: dict | None = None, phase: str = 'run',
                         shared: bool = True) -> list[FleetEpisode]:
-    """The fleet without ROS: K planners, one Experience (or one each with shared=False),
-    episodes in the `turns` order. `params`: core_params()-style dict (default config/artplan.yaml)."""
+    """
+    Return the fleet without ROS: K planners, one Experience (or one each with shared=False),
+    episodes in the `turns` order. `params`: core_params()-style dict (default config/artplan.yaml).
+    """
     from artplan_ros.core.engine import run_episode
     from artplan_ros.core.planner import Planner
 
     shares = deal(scenarios, robots)
     p, experience, vision = _core_objects(params)
     experiences = [experience if shared or i == 0 else _core_objects(p)[1] for i in range(robots)]
-    planners = [Planner(robot_seed(seed, i), **p.get("planner", {})) for i in range(robots)]
+    planners = [Planner(robot_seed(seed, i), **p.get('planner', {})) for i in range(robots)]
     out = []
     for i, j in turn_order([len(s) for s in shares]):
         res = run_episode(shares[i][j], planners[i], experiences[i], vision, index=j, phase=phase)
@@ -134,14 +141,14 @@ def summarize(episodes: Sequence[FleetEpisode]) -> dict:
     """Episodes that had to search vs solved from (shared) experience, per robot and in all."""
     def counts(eps) -> dict:
         rs = [e.result for e in eps]
-        return {"episodes": len(rs),
-                "searched": sum(bool(r.searched) for r in rs),
-                "from_experience": sum(bool(r.used_plan and not r.searched) for r in rs),
-                "reached_goal": sum(bool(r.reached_goal) for r in rs),
-                "moves": sum(int(r.moves) for r in rs)}
-    robots = sorted({e.robot for e in episodes}, key=lambda n: int(n.lstrip("/robot") or 0))
+        return {'episodes': len(rs),
+                'searched': sum(bool(r.searched) for r in rs),
+                'from_experience': sum(bool(r.used_plan and not r.searched) for r in rs),
+                'reached_goal': sum(bool(r.reached_goal) for r in rs),
+                'moves': sum(int(r.moves) for r in rs)}
+    robots = sorted({e.robot for e in episodes}, key=lambda n: int(n.lstrip('/robot') or 0))
     out = counts(episodes)
-    out["per_robot"] = {r: counts([e for e in episodes if e.robot == r]) for r in robots}
+    out['per_robot'] = {r: counts([e for e in episodes if e.robot == r]) for r in robots}
     return out
 
 
@@ -150,7 +157,8 @@ def summarize(episodes: Sequence[FleetEpisode]) -> dict:
 
 
 class Sequencer:
-    """`/fleet/sequencer/{classify,commit_episode}`: forwards to `/fleet/{classify,commit_episode}`.
+    """
+    `/fleet/sequencer/{classify,commit_episode}`: forwards to `/fleet/{classify,commit_episode}`.
 
     `turns`: a classify of robot r for its episode e waits until it is r's turn and e
     is r's next episode; the commit of that episode forwards and passes the turn on
@@ -162,13 +170,13 @@ class Sequencer:
 
     def __init__(self, robots: Sequence[str], counts: Sequence[int], schedule: str,
                  domain_id: int, forward_timeout: float = 120.0, namespace: str = FLEET_NS):
-        import rclpy
         from artplan_msgs.srv import Classify, CommitEpisode
+        import rclpy
         from rclpy.callback_groups import ReentrantCallbackGroup
         from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
 
         if schedule not in SCHEDULES:
-            raise ValueError(f"schedule must be one of {SCHEDULES}, got {schedule!r}")
+            raise ValueError(f'schedule must be one of {SCHEDULES}, got {schedule!r}')
         self.order, self.counts = list(robots), dict(zip(robots, counts))
         self.schedule, self.forward_timeout = schedule, forward_timeout
         self.turn = 0
@@ -180,19 +188,21 @@ class Sequencer:
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=int(domain_id))
         self.node = rclpy.create_node(SEQUENCER, namespace=namespace, context=self.context)
-        self.client_node = rclpy.create_node(SEQUENCER + "_client", namespace=namespace,
+        self.client_node = rclpy.create_node(SEQUENCER + '_client', namespace=namespace,
                                              context=self.context)
         group = ReentrantCallbackGroup()
-        self.node.create_service(Classify, "~/classify", self._on_classify, callback_group=group)
-        self.node.create_service(CommitEpisode, "~/commit_episode", self._on_commit, callback_group=group)
-        self.classify_cli = self.client_node.create_client(Classify, "classify")
-        self.commit_cli = self.client_node.create_client(CommitEpisode, "commit_episode")
-        self.executor = MultiThreadedExecutor(num_threads=2 * len(self.order) + 4, context=self.context)
+        self.node.create_service(Classify, '~/classify', self._on_classify, callback_group=group)
+        self.node.create_service(CommitEpisode, '~/commit_episode',
+                                 self._on_commit, callback_group=group)
+        self.classify_cli = self.client_node.create_client(Classify, 'classify')
+        self.commit_cli = self.client_node.create_client(CommitEpisode, 'commit_episode')
+        self.executor = MultiThreadedExecutor(
+            num_threads=2 * len(self.order) + 4, context=self.context)
         self.executor.add_node(self.node)
         self.client_executor = SingleThreadedExecutor(context=self.context)
         self.client_executor.add_node(self.client_node)
-        self.threads = [threading.Thread(target=ex.spin, daemon=True, name=f"sequencer-{k}")
-                        for k, ex in (("serve", self.executor), ("client", self.client_executor))]
+        self.threads = [threading.Thread(target=ex.spin, daemon=True, name=f'sequencer-{k}')
+                        for k, ex in (('serve', self.executor), ('client', self.client_executor))]
         for t in self.threads:
             t.start()
 
@@ -200,21 +210,23 @@ class Sequencer:
     def _state(self, robot: str, episode: int) -> str:
         """'go', 'wait', 'done' (episode already committed) or 'unknown' (robot not in the fleet)."""
         if robot not in self.committed:
-            return "unknown"
+            return 'unknown'
         if episode < self.committed[robot]:
-            return "done"
-        if self.schedule == "free":
-            return "go"
-        return "go" if self.order[self.turn] == robot and episode == self.committed[robot] else "wait"
+            return 'done'
+        if self.schedule == 'free':
+            return 'go'
+        return (
+            'go' if self.order[self.turn] == robot and episode == self.committed[robot] else 'wait'
+        )
 
     def _wait(self, robot: str, episode: int) -> str:
         with self.cond:
             while not self.closed:
                 state = self._state(robot, episode)
-                if state != "wait":
+                if state != 'wait':
                     return state
                 self.cond.wait(0.5)
-        return "closed"
+        return 'closed'
 
     def _pass_turn(self, robot: str, episode: int) -> None:
         with self.cond:
@@ -247,37 +259,43 @@ class Sequencer:
 
     def _on_classify(self, req, resp):
         state = self._wait(req.robot, int(req.episode))
-        if state == "go":
-            out = self._forward(self.classify_cli, req, "classify")
+        if state == 'go':
+            out = self._forward(self.classify_cli, req, 'classify')
             if out is not None:
                 return out
-            state = "the recognizer did not answer"
-        resp.ok, resp.error = False, f"sequencer: {state} (robot '{req.robot}', episode {req.episode})"
+            state = 'the recognizer did not answer'
+        resp.ok, resp.error = (
+            False,
+            f"sequencer: {state} (robot '{req.robot}', episode {req.episode})",
+        )
         return resp
 
     def _on_commit(self, req, resp):
         state = self._wait(req.robot, int(req.episode))
-        if state in ("go", "done"):       # 'done': a retry; the recognizer's cache answers it
-            out = self._forward(self.commit_cli, req, "commit")
+        if state in ('go', 'done'):       # 'done': a retry; the recognizer's cache answers it
+            out = self._forward(self.commit_cli, req, 'commit')
             if out is not None:
-                if state == "go" and out.ok:
+                if state == 'go' and out.ok:
                     self._pass_turn(req.robot, int(req.episode))
                 return out
-            state = "the recognizer did not answer"
-        resp.ok, resp.error = False, f"sequencer: {state} (robot '{req.robot}', episode {req.episode})"
+            state = 'the recognizer did not answer'
+        resp.ok, resp.error = (
+            False,
+            f"sequencer: {state} (robot '{req.robot}', episode {req.episode})",
+        )
         return resp
 
     def stats(self) -> dict:
-        """Forwarded requests, their span and rate, and the recognizer's mean round trip."""
+        """Forward requests, their span and rate, and the recognizer's mean round trip."""
         with self.cond:
             log, busy = list(self.log), list(self.busy)
         if not log:
-            return {"requests": 0, "span_s": 0.0, "rate_per_s": 0.0, "mean_round_trip_ms": 0.0}
+            return {'requests': 0, 'span_s': 0.0, 'rate_per_s': 0.0, 'mean_round_trip_ms': 0.0}
         span = log[-1][0] - log[0][0]
-        return {"requests": len(log), "classify": sum(op == "classify" for _, op, _, _ in log),
-                "commit": sum(op == "commit" for _, op, _, _ in log), "span_s": span,
-                "rate_per_s": (len(log) - 1) / span if span > 0 else 0.0,
-                "mean_round_trip_ms": 1000.0 * sum(busy) / len(busy)}
+        return {'requests': len(log), 'classify': sum(op == 'classify' for _, op, _, _ in log),
+                'commit': sum(op == 'commit' for _, op, _, _ in log), 'span_s': span,
+                'rate_per_s': (len(log) - 1) / span if span > 0 else 0.0,
+                'mean_round_trip_ms': 1000.0 * sum(busy) / len(busy)}
 
     def order_log(self) -> list[tuple[str, str, int]]:
         with self.cond:
@@ -308,8 +326,12 @@ class FleetRun:
     order: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
-        return {"summary": summarize(self.episodes), "wall_s": self.wall_s, "requests": self.requests,
-                "episodes": [e.to_dict() for e in self.episodes]}
+        return {
+            'summary': summarize(self.episodes),
+            'wall_s': self.wall_s,
+            'requests': self.requests,
+            'episodes': [e.to_dict() for e in self.episodes],
+        }
 
 
 def _stop(proc: subprocess.Popen, timeout: float = 15.0) -> None:
@@ -324,100 +346,124 @@ def _stop(proc: subprocess.Popen, timeout: float = 15.0) -> None:
 
 def _tail(path: Path, lines: int = 12) -> str:
     try:
-        return "\n".join(path.read_text(encoding="utf-8", errors="replace").splitlines()[-lines:])
+        return '\n'.join(path.read_text(encoding='utf-8', errors='replace').splitlines()[-lines:])
     except OSError:
-        return ""
+        return ''
 
 
-def run_fleet(scenarios_file, robots: int, *, seed: int, out_dir, schedule: str = "turns",
+def run_fleet(scenarios_file, robots: int, *, seed: int, out_dir, schedule: str = 'turns',
               knowledge=None, params: dict | None = None, domain_id: int | None = None,
-              env: dict | None = None, timeout: float = 1800.0, phase: str = "run") -> FleetRun:
-    """Run the scenario file on a fleet of `robots` graphs sharing one recognizer.
+              env: dict | None = None, timeout: float = 1800.0, phase: str = 'run') -> FleetRun:
+    """
+    Run the scenario file on a fleet of `robots` graphs sharing one recognizer.
 
     `params`: per node extra parameters ({'planner': {...}, 'recognizer': {...}, ...}),
     on top of config/artplan.yaml. Raises FleetError naming the failing robot.
     """
     from artplan_ros.core.persistence import FALLBACK_NAME
-    from artplan_ros.graph import (
-        _check_saved, _episodes_in, new_run_id, result_from_dict, run_namespace, write_params_file)
+    from artplan_ros.graph import (_check_saved, _episodes_in, new_run_id, result_from_dict,
+                                   run_namespace, write_params_file)
 
     run_env = dict(os.environ if env is None else env)
-    run_env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    run_env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     if domain_id is None:
-        domain_id = int(run_env.get("ROS_DOMAIN_ID", "0") or 0)
-    run_env["ROS_DOMAIN_ID"] = str(int(domain_id))
+        domain_id = int(run_env.get('ROS_DOMAIN_ID', '0') or 0)
+    run_env['ROS_DOMAIN_ID'] = str(int(domain_id))
     out = Path(out_dir)
-    logs, scen_dir = out / "logs", out / "scenarios"
+    logs, scen_dir = out / 'logs', out / 'scenarios'
     for d in (logs, scen_dir):
         d.mkdir(parents=True, exist_ok=True)
     shares = deal(load_scenarios(scenarios_file), robots)
     names = [robot_name(i) for i in range(robots)]
     extra = {k: dict(v) for k, v in (params or {}).items()}
     # every robot and the recognizer: the one launch file (bringup reads it) with a namespace
-    bringup = [sys.executable, "-m", "artplan_ros.nodes.bringup"]
+    bringup = [sys.executable, '-m', 'artplan_ros.nodes.bringup']
 
     run_id = new_run_id()
     base_ns = run_namespace(run_id)
     fleet_ns = base_ns + FLEET_NS
-    rec = {**extra.get("recognizer", {}), "run_id": run_id}
+    rec = {**extra.get('recognizer', {}), 'run_id': run_id}
     knowledge_before = _episodes_in(knowledge)
     if knowledge is not None:
-        rec["knowledge_file"] = str(Path(knowledge).resolve())
-        rec["knowledge_fallback"] = str(out.resolve() / FALLBACK_NAME)
-    rec_params = write_params_file(out / "recognizer-params.yaml", {}, {"recognizer": rec})
+        rec['knowledge_file'] = str(Path(knowledge).resolve())
+        rec['knowledge_fallback'] = str(out.resolve() / FALLBACK_NAME)
+    rec_params = write_params_file(out / 'recognizer-params.yaml', {}, {'recognizer': rec})
     procs: dict[str, subprocess.Popen] = {}
     results_files = {}
 
     def start(name: str, argv: list[str]) -> None:
         (logs / name).mkdir(parents=True, exist_ok=True)
-        with open(logs / f"{name}.log", "ab") as fh:
+        with open(logs / f'{name}.log', 'ab') as fh:
             procs[name] = subprocess.Popen(argv, env=run_env, stdout=fh, stderr=subprocess.STDOUT,
                                            stdin=subprocess.DEVNULL, start_new_session=True)
 
     t0 = time.monotonic()
     seq = Sequencer(names, [len(s) for s in shares], schedule, domain_id, namespace=fleet_ns)
-    target = f"{fleet_ns}/{SEQUENCER}/"            # free: the sequencer forwards without waiting
+    target = f'{fleet_ns}/{SEQUENCER}/'            # free: the sequencer forwards without waiting
     try:
-        start("recognizer", bringup + ["--params-file", str(rec_params), "--namespace", fleet_ns,
-                                       "--nodes", "recognizer", "--log-dir", str(logs / "recognizer")])
+        start(
+            'recognizer',
+            bringup
+            + [
+                '--params-file',
+                str(rec_params),
+                '--namespace',
+                fleet_ns,
+                '--nodes',
+                'recognizer',
+                '--log-dir',
+                str(logs / 'recognizer'),
+            ],
+        )
         for i, (name, share) in enumerate(zip(names, shares)):
-            tag = name.strip("/")
-            sfile = scen_dir / f"{tag}.yaml"
-            sfile.write_text(dump_scenarios(share), encoding="utf-8")
-            results_files[name] = out / f"{tag}-results.jsonl"
+            tag = name.strip('/')
+            sfile = scen_dir / f'{tag}.yaml'
+            sfile.write_text(dump_scenarios(share), encoding='utf-8')
+            results_files[name] = out / f'{tag}-results.jsonl'
             results_files[name].unlink(missing_ok=True)
-            planner = {"service_timeout": 30.0, "max_retries": 100, **extra.get("planner", {}),
-                       "seed": robot_seed(seed, i), "phase": phase, "start_index": 0,
-                       "results_file": str(results_files[name].resolve()), "run_id": run_id, "robot": name}
-            per_node = {k: {**extra.get(k, {}), "run_id": run_id} for k in ("world", "vision")}
-            per_node["planner"] = planner
-            pfile = write_params_file(out / f"{tag}-params.yaml", {}, per_node)
-            start(tag, bringup + ["--params-file", str(pfile), "--namespace", base_ns + name,
-                                  "--nodes", "world,vision,planner", "--log-dir", str(logs / tag),
-                                  f"scenario_file:={sfile.resolve()}",      # the launch arguments
-                                  f"classify:={target}classify",
-                                  f"commit_episode:={target}commit_episode",
-                                  f"resume:={fleet_ns}/resume"])
+            planner = {
+                'service_timeout': 30.0,
+                'max_retries': 100,
+                **extra.get('planner', {}),
+                'seed': robot_seed(seed, i),
+                'phase': phase,
+                'start_index': 0,
+                'results_file': str(results_files[name].resolve()),
+                'run_id': run_id,
+                'robot': name,
+            }
+            per_node = {k: {**extra.get(k, {}), 'run_id': run_id} for k in ('world', 'vision')}
+            per_node['planner'] = planner
+            pfile = write_params_file(out / f'{tag}-params.yaml', {}, per_node)
+            start(tag, bringup + ['--params-file', str(pfile), '--namespace', base_ns + name,
+                                  '--nodes', 'world,vision,planner', '--log-dir', str(logs / tag),
+                                  f'scenario_file:={sfile.resolve()}',      # the launch arguments
+                                  f'classify:={target}classify',
+                                  f'commit_episode:={target}commit_episode',
+                                  f'resume:={fleet_ns}/resume'])
         deadline = t0 + timeout
         robots_left = set(names)
         while robots_left:
             for name in list(robots_left):
-                tag = name.strip("/")
+                tag = name.strip('/')
                 rc = procs[tag].poll()
                 if rc is None:
                     continue
                 robots_left.discard(name)
                 if rc != 0:
-                    raise FleetError(f"robot {name} failed (bringup exit code {rc}); logs in {logs / tag}\n"
+                    raise FleetError(f'robot {name} failed (bringup exit code {rc}); logs in '
+                                     f'{logs / tag}\n'
                                      f"{_tail(logs / f'{tag}.log')}\n--- planner.log ---\n"
                                      f"{_tail(logs / tag / 'planner.log')}")
-            if procs["recognizer"].poll() is not None:
-                raise FleetError(f"the recognizer stopped (exit code {procs['recognizer'].returncode}); "
+            if procs['recognizer'].poll() is not None:
+                raise FleetError(f'the recognizer stopped (exit code '
+                                 f"{procs['recognizer'].returncode}); "
                                  f"logs in {logs / 'recognizer'}\n"
                                  f"{_tail(logs / 'recognizer' / 'recognizer.log')}")
             if time.monotonic() > deadline:
-                raise FleetError(f"fleet run timed out after {timeout:.0f} s; robots still running: "
-                                 f"{sorted(robots_left)}; logs in {logs}")
+                raise FleetError(f'fleet run timed out after {timeout:.0f} s; robots still '
+                                 f'running: '
+                                 f'{sorted(robots_left)}; logs in {logs}')
             time.sleep(0.1)
         wall = time.monotonic() - t0
         requests = seq.stats()
@@ -429,48 +475,64 @@ def run_fleet(scenarios_file, robots: int, *, seed: int, out_dir, schedule: str 
 
     episodes = []
     for i, name in enumerate(names):
-        lines = results_files[name].read_text(encoding="utf-8").splitlines()
+        lines = results_files[name].read_text(encoding='utf-8').splitlines()
         for line in lines:
             if line.strip():
                 res = result_from_dict(json.loads(line))
                 episodes.append(FleetEpisode(name, res.index * robots + i, res))
     episodes.sort(key=lambda e: e.order)
     if knowledge is not None:       # every robot's episode is in the shared file, or the run fails
-        _check_saved(Path(knowledge), knowledge_before + len(episodes), out.resolve() / FALLBACK_NAME,
-                     logs / "recognizer")
+        _check_saved(
+            Path(knowledge),
+            knowledge_before + len(episodes),
+            out.resolve() / FALLBACK_NAME,
+            logs / 'recognizer',
+        )
     return FleetRun(episodes, wall, requests, order)
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m artplan_ros.fleet", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--robots", type=int, required=True, help="number of robots K (/robot1../robotK)")
-    ap.add_argument("--scenarios", required=True, help="scenario YAML file, dealt round-robin to the robots")
-    ap.add_argument("--seed", type=int, required=True, help="fleet seed; robot i's planner gets seed + i - 1")
-    ap.add_argument("--out", required=True, help="output folder (fleet-results.json, logs/, scenarios/)")
-    ap.add_argument("--schedule", choices=SCHEDULES, default="turns",
-                    help="turns: robots take turns per episode (deterministic); free: concurrent")
-    ap.add_argument("--knowledge", default=None, help="the shared recognizer's knowledge file")
-    ap.add_argument("--domain-id", type=int, default=None, help="ROS_DOMAIN_ID (default: the environment's)")
-    ap.add_argument("--timeout", type=float, default=1800.0, help="seconds for the whole run")
+    ap = argparse.ArgumentParser(prog='python -m artplan_ros.fleet',
+                                 description=__doc__.strip().split('\n\n')[0])
+    ap.add_argument('--robots', type=int, required=True,
+                    help='number of robots K (/robot1../robotK)')
+    ap.add_argument('--scenarios', required=True,
+                    help='scenario YAML file, dealt round-robin to the robots')
+    ap.add_argument('--seed', type=int, required=True,
+                    help="fleet seed; robot i's planner gets seed + i - 1")
+    ap.add_argument('--out', required=True,
+                    help='output folder (fleet-results.json, logs/, scenarios/)')
+    ap.add_argument('--schedule', choices=SCHEDULES, default='turns',
+                    help='turns: robots take turns per episode (deterministic); free: concurrent')
+    ap.add_argument('--knowledge', default=None, help="the shared recognizer's knowledge file")
+    ap.add_argument('--domain-id', type=int, default=None,
+                    help="ROS_DOMAIN_ID (default: the environment's)")
+    ap.add_argument('--timeout', type=float, default=1800.0, help='seconds for the whole run')
     args = ap.parse_args(argv)
     try:
         run = run_fleet(args.scenarios, args.robots, seed=args.seed, out_dir=args.out,
                         schedule=args.schedule, knowledge=args.knowledge, domain_id=args.domain_id,
                         timeout=args.timeout)
-    except (FleetError, ValueError, OSError, RuntimeError) as exc:   # RuntimeError: KnowledgeNotSaved
-        print(f"fleet: error: {exc}", file=sys.stderr)
+    except (
+        FleetError,
+        ValueError,
+        OSError,
+        RuntimeError,
+    ) as exc:  # RuntimeError: KnowledgeNotSaved
+        print(f'fleet: error: {exc}', file=sys.stderr)
         return 1
-    doc = {"robots": args.robots, "seed": args.seed, "schedule": args.schedule,
-           "scenarios": str(args.scenarios), **run.to_dict()}
-    out = Path(args.out) / "fleet-results.json"
-    out.write_text(json.dumps(doc, indent=1), encoding="utf-8")
-    s = doc["summary"]
+    doc = {'robots': args.robots, 'seed': args.seed, 'schedule': args.schedule,
+           'scenarios': str(args.scenarios), **run.to_dict()}
+    out = Path(args.out) / 'fleet-results.json'
+    out.write_text(json.dumps(doc, indent=1), encoding='utf-8')
+    s = doc['summary']
     print(f"{args.robots} robots, {s['episodes']} episodes: {s['searched']} searched, "
-          f"{s['from_experience']} solved from shared experience, {s['reached_goal']} reached the goal; "
+          f"{s['from_experience']} solved from shared experience, {s['reached_goal']} reached the "
+          f'goal; '
           f"wall {run.wall_s:.1f} s; recognizer {run.requests.get('requests', 0)} requests at "
           f"{run.requests.get('rate_per_s', 0.0):.1f}/s -> {out}")
     return 0
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

@@ -1,4 +1,8 @@
-"""The paper's Figures 6, 7 and 8: knowledge level k and output neurons N per sample.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The paper's Figures 6, 7 and 8: knowledge level k and output neurons N per sample.
 
 One PNG per phase, k on the left axis and N on a second y-axis on the right, the
 way the paper draws them. Over several seeds each curve is the mean across the
@@ -15,43 +19,43 @@ from typing import Sequence
 import matplotlib
 import numpy as np
 
-matplotlib.use("Agg")
+matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 FIGURES = (
-    ("fig6_organized.png", "train-organized",
-     "Figure 6: k and N, training with the organised sequence of samples"),
-    ("fig7_random.png", "train-random",
-     "Figure 7: k and N, training with the random sequence of samples"),
-    ("fig8_experienced.png", "test",
-     "Figure 8: k and N, experienced robot on the random examples"),
+    ('fig6_organized.png', 'train-organized',
+     'Figure 6: k and N, training with the organised sequence of samples'),
+    ('fig7_random.png', 'train-random',
+     'Figure 7: k and N, training with the random sequence of samples'),
+    ('fig8_experienced.png', 'test',
+     'Figure 8: k and N, experienced robot on the random examples'),
 )
 
 
 def plot_phase(episodes: Sequence[dict], path: str | Path, title: str) -> Path:
     """Draw k (line, left axis) and N (steps, right axis) against the sample number."""
     eps = [e if isinstance(e, dict) else e.to_dict() for e in episodes]
-    x = [int(e["index"]) + 1 for e in eps]
-    k = [float(e["knowledge_level"]) for e in eps]
-    n = [int(e["n_classes"]) for e in eps]
+    x = [int(e['index']) + 1 for e in eps]
+    k = [float(e['knowledge_level']) for e in eps]
+    n = [int(e['n_classes']) for e in eps]
     fig, ax_k = plt.subplots(figsize=(8, 4.5), dpi=100)
-    ax_k.plot(x, k, color="tab:blue", marker=".", markersize=4, linewidth=1.4,
-              label="knowledge level k")
-    ax_k.set_xlabel("sample")
+    ax_k.plot(x, k, color='tab:blue', marker='.', markersize=4, linewidth=1.4,
+              label='knowledge level k')
+    ax_k.set_xlabel('sample')
     ax_k.xaxis.set_major_locator(MaxNLocator(integer=True))
-    ax_k.set_ylabel("knowledge level k", color="tab:blue")
-    ax_k.tick_params(axis="y", labelcolor="tab:blue")
+    ax_k.set_ylabel('knowledge level k', color='tab:blue')
+    ax_k.tick_params(axis='y', labelcolor='tab:blue')
     ax_k.grid(True, alpha=0.3)
     ax_n = ax_k.twinx()
-    ax_n.step(x, n, where="post", color="tab:red", linewidth=1.4,
-              label="output neurons N")
-    ax_n.set_ylabel("number of output neurons N", color="tab:red")
-    ax_n.tick_params(axis="y", labelcolor="tab:red")
-    new = [(xi, ni) for xi, ni, e in zip(x, n, eps) if e["new_class"]]
+    ax_n.step(x, n, where='post', color='tab:red', linewidth=1.4,
+              label='output neurons N')
+    ax_n.set_ylabel('number of output neurons N', color='tab:red')
+    ax_n.tick_params(axis='y', labelcolor='tab:red')
+    new = [(xi, ni) for xi, ni, e in zip(x, n, eps) if e['new_class']]
     if new:
-        ax_n.plot(*zip(*new), linestyle="none", marker="^", color="tab:red", markersize=5,
-                  label="new class")
+        ax_n.plot(*zip(*new), linestyle='none', marker='^', color='tab:red', markersize=5,
+                  label='new class')
     if k:   # one scale on both axes: k ~ N when every class is solved as well as on average
         top = max(max(k), max(n), 1.0) * 1.15
         ax_k.set_ylim(0, top)
@@ -60,12 +64,12 @@ def plot_phase(episodes: Sequence[dict], path: str | Path, title: str) -> Path:
         ax_k.set_xlim(0.5, max(x) + 0.5)
     lines = ax_k.get_legend_handles_labels()
     lines2 = ax_n.get_legend_handles_labels()
-    ax_k.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc="lower right", fontsize=8)
+    ax_k.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc='lower right', fontsize=8)
     ax_k.set_title(title, fontsize=10)
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, format="png")
+    fig.savefig(path, format='png')
     plt.close(fig)
     return path
 
@@ -77,73 +81,75 @@ def _finish(fig, ax_k, ax_n, top: float, n_samples: int, title: str, path) -> Pa
         ax_k.set_xlim(0.5, n_samples + 0.5)
     lines = ax_k.get_legend_handles_labels()
     lines2 = ax_n.get_legend_handles_labels()
-    ax_k.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc="lower right", fontsize=8)
+    ax_k.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc='lower right', fontsize=8)
     ax_k.set_title(title, fontsize=10)
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, format="png")
+    fig.savefig(path, format='png')
     plt.close(fig)
     return path
 
 
 def plot_phase_spread(runs: Sequence[Sequence[dict]], path: str | Path, title: str) -> Path:
-    """k and N against the sample number over several seeds: mean line, mean +/- sd band.
+    """
+    K and N against the sample number over several seeds: mean line, mean +/- sd band.
 
     `runs`: one episode list per seed, the same phase; samples beyond the
     shortest run are left out (every seed runs the same scenarios, so none are).
     """
     n = min(len(r) for r in runs)
-    k = np.array([[float(e["knowledge_level"]) for e in r[:n]] for r in runs])
-    c = np.array([[int(e["n_classes"]) for e in r[:n]] for r in runs], dtype=float)
+    k = np.array([[float(e['knowledge_level']) for e in r[:n]] for r in runs])
+    c = np.array([[int(e['n_classes']) for e in r[:n]] for r in runs], dtype=float)
     x = np.arange(1, n + 1)
     ddof = 1 if len(runs) > 1 else 0
     fig, ax_k = plt.subplots(figsize=(8, 4.5), dpi=100)
     k_mean, k_sd = k.mean(axis=0), k.std(axis=0, ddof=ddof)
-    ax_k.fill_between(x, k_mean - k_sd, k_mean + k_sd, color="tab:blue", alpha=0.25,
-                      linewidth=0, label="k, mean ± sd")
-    ax_k.plot(x, k_mean, color="tab:blue", linewidth=1.6, label=f"k, mean of {len(runs)} seeds")
-    ax_k.set_xlabel("sample")
+    ax_k.fill_between(x, k_mean - k_sd, k_mean + k_sd, color='tab:blue', alpha=0.25,
+                      linewidth=0, label='k, mean ± sd')
+    ax_k.plot(x, k_mean, color='tab:blue', linewidth=1.6, label=f'k, mean of {len(runs)} seeds')
+    ax_k.set_xlabel('sample')
     ax_k.xaxis.set_major_locator(MaxNLocator(integer=True))
-    ax_k.set_ylabel("knowledge level k", color="tab:blue")
-    ax_k.tick_params(axis="y", labelcolor="tab:blue")
+    ax_k.set_ylabel('knowledge level k', color='tab:blue')
+    ax_k.tick_params(axis='y', labelcolor='tab:blue')
     ax_k.grid(True, alpha=0.3)
     ax_n = ax_k.twinx()
     c_mean, c_sd = c.mean(axis=0), c.std(axis=0, ddof=ddof)
-    ax_n.fill_between(x, c_mean - c_sd, c_mean + c_sd, step="post", color="tab:red", alpha=0.2,
-                      linewidth=0, label="N, mean ± sd")
-    ax_n.step(x, c_mean, where="post", color="tab:red", linewidth=1.6,
-              label="output neurons N, mean")
-    ax_n.set_ylabel("number of output neurons N", color="tab:red")
-    ax_n.tick_params(axis="y", labelcolor="tab:red")
+    ax_n.fill_between(x, c_mean - c_sd, c_mean + c_sd, step='post', color='tab:red', alpha=0.2,
+                      linewidth=0, label='N, mean ± sd')
+    ax_n.step(x, c_mean, where='post', color='tab:red', linewidth=1.6,
+              label='output neurons N, mean')
+    ax_n.set_ylabel('number of output neurons N', color='tab:red')
+    ax_n.tick_params(axis='y', labelcolor='tab:red')
     top = max(float((k_mean + k_sd).max()) if n else 0.0,
               float((c_mean + c_sd).max()) if n else 0.0, 1.0) * 1.15
     return _finish(fig, ax_k, ax_n, top, n, title, path)
 
 
 def _figure_episodes(eps: list[dict], phase: str) -> list[dict]:
-    """A figure's episodes: the phase's, for `test` only the first test set's."""
-    sel = [e for e in eps if e["phase"] == phase]
-    if phase == "test" and sel and sel[0].get("test_set") is not None:
-        sel = [e for e in sel if e.get("test_set") == sel[0]["test_set"]]
+    """Return a figure's episodes: the phase's, for `test` only the first test set's."""
+    sel = [e for e in eps if e['phase'] == phase]
+    if phase == 'test' and sel and sel[0].get('test_set') is not None:
+        sel = [e for e in sel if e.get('test_set') == sel[0]['test_set']]
     return sel
 
 
 def plot_experiment(episodes: Sequence, out_dir: str | Path) -> list[Path]:
-    """The three figures of an experiment's results (phases missing are skipped).
+    """
+    Return the three figures of an experiment's results (phases missing are skipped).
 
     Episodes of several seeds (their `seed`) give the spread figures.
     """
     eps = [e if isinstance(e, dict) else e.to_dict() for e in episodes]
-    seeds = list(dict.fromkeys(e.get("seed") for e in eps))
+    seeds = list(dict.fromkeys(e.get('seed') for e in eps))
     paths = []
     for name, phase, title in FIGURES:
         if len(seeds) > 1:
-            runs = [_figure_episodes([e for e in eps if e.get("seed") == s], phase) for s in seeds]
+            runs = [_figure_episodes([e for e in eps if e.get('seed') == s], phase) for s in seeds]
             runs = [r for r in runs if r]
             if runs:
                 paths.append(plot_phase_spread(runs, Path(out_dir) / name,
-                                               f"{title} ({len(runs)} seeds)"))
+                                               f'{title} ({len(runs)} seeds)'))
             continue
         sel = _figure_episodes(eps, phase)
         if sel:

@@ -1,4 +1,8 @@
-"""results.json and knowledge.csv: writing, reading and the `summary` object.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+results.json and knowledge.csv: writing, reading and the `summary` object.
 
 results.json holds a top-level list `episodes` (EpisodeResult.to_dict, in the
 order run) and a `summary` computed from those episodes only, so anyone can
@@ -12,15 +16,15 @@ from __future__ import annotations
 import csv
 import json
 import math
-import statistics
 from pathlib import Path
+import statistics
 from typing import Iterable, Sequence
 
-PHASES = ("train-organized", "train-random", "test", "run")
-KNOWLEDGE_COLUMNS = ("phase", "index", "sample", "scenario", "paradigm", "class_id",
-                     "new_class", "used_plan", "reached_goal", "knowledge_level", "n_classes")
+PHASES = ('train-organized', 'train-random', 'test', 'run')
+KNOWLEDGE_COLUMNS = ('phase', 'index', 'sample', 'scenario', 'paradigm', 'class_id',
+                     'new_class', 'used_plan', 'reached_goal', 'knowledge_level', 'n_classes')
 #: extra knowledge.csv columns, written when the episodes carry them (experiments)
-KNOWLEDGE_EXTRA_COLUMNS = ("seed", "test_set")
+KNOWLEDGE_EXTRA_COLUMNS = ('seed', 'test_set')
 #: the k plateau: the first sample whose k is at least this share of the phase's maximum
 PLATEAU_SHARE = 0.95
 
@@ -39,7 +43,7 @@ def _jsonable(value):
         return {str(k): _jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [_jsonable(v) for v in value]
-    if hasattr(value, "item") and not isinstance(value, (str, bytes)):
+    if hasattr(value, 'item') and not isinstance(value, (str, bytes)):
         value = value.item()
     if isinstance(value, float) and not math.isfinite(value):
         return None
@@ -48,9 +52,9 @@ def _jsonable(value):
 
 def _ratio(ep: dict) -> float | None:
     """path_length / shortest_path of a solved episode (None if undefined)."""
-    if not ep.get("reached_goal") or not ep.get("shortest_path"):
+    if not ep.get('reached_goal') or not ep.get('shortest_path'):
         return None
-    return ep["path_length"] / ep["shortest_path"]
+    return ep['path_length'] / ep['shortest_path']
 
 
 def _mean(values: Iterable[float | None]) -> float | None:
@@ -59,7 +63,8 @@ def _mean(values: Iterable[float | None]) -> float | None:
 
 
 def phase_summary(episodes: Sequence[dict]) -> dict:
-    """Numbers of one phase (one robot's run through one scenario list).
+    """
+    Numbers of one phase (one robot's run through one scenario list).
 
     new_classes counts episodes that created an output neuron; solved_from_experience
     counts episodes that followed a stored plan, never searched and reached the goal;
@@ -68,95 +73,97 @@ def phase_summary(episodes: Sequence[dict]) -> dict:
     """
     eps = list(episodes)
     if not eps:
-        return {"episodes": 0}
-    ks = [float(e["knowledge_level"]) for e in eps]
+        return {'episodes': 0}
+    ks = [float(e['knowledge_level']) for e in eps]
     k_max = max(ks)
     first_max = ks.index(k_max)
     plateau = next((i for i, k in enumerate(ks) if k >= PLATEAU_SHARE * k_max), first_max)
-    n_final = int(eps[-1]["n_classes"])
-    n_start = n_final - sum(1 for e in eps if e["new_class"])
-    first = [e for e in eps if e["new_class"]]
-    experienced = [e for e in eps if e["used_plan"]]
+    n_final = int(eps[-1]['n_classes'])
+    n_start = n_final - sum(1 for e in eps if e['new_class'])
+    first = [e for e in eps if e['new_class']]
+    experienced = [e for e in eps if e['used_plan']]
     return {
-        "episodes": len(eps),
-        "reached_goal": sum(1 for e in eps if e["reached_goal"]),
-        "classes": n_final,
-        "classes_at_start": n_start,
-        "new_classes": len(first),
-        "used_plan": len(experienced),
-        "searched": sum(1 for e in eps if e["searched"]),
-        "solved_from_experience": sum(1 for e in eps if e["used_plan"] and not e["searched"]
-                                      and e["reached_goal"]),
-        "k_final": ks[-1],
-        "k_max": k_max,
-        "k_max_sample": first_max + 1,
-        "k_plateau_sample": plateau + 1,
-        "collisions": sum(int(e["collisions"]) for e in eps),
-        "mean_path_over_shortest": _mean(_ratio(e) for e in eps),
-        "mean_path_over_shortest_first_encounter": _mean(_ratio(e) for e in first),
-        "first_encounter_solved": sum(1 for e in first if _ratio(e) is not None),
-        "mean_path_over_shortest_with_experience": _mean(_ratio(e) for e in experienced),
-        "with_experience_solved": sum(1 for e in experienced if _ratio(e) is not None),
+        'episodes': len(eps),
+        'reached_goal': sum(1 for e in eps if e['reached_goal']),
+        'classes': n_final,
+        'classes_at_start': n_start,
+        'new_classes': len(first),
+        'used_plan': len(experienced),
+        'searched': sum(1 for e in eps if e['searched']),
+        'solved_from_experience': sum(1 for e in eps if e['used_plan'] and not e['searched']
+                                      and e['reached_goal']),
+        'k_final': ks[-1],
+        'k_max': k_max,
+        'k_max_sample': first_max + 1,
+        'k_plateau_sample': plateau + 1,
+        'collisions': sum(int(e['collisions']) for e in eps),
+        'mean_path_over_shortest': _mean(_ratio(e) for e in eps),
+        'mean_path_over_shortest_first_encounter': _mean(_ratio(e) for e in first),
+        'first_encounter_solved': sum(1 for e in first if _ratio(e) is not None),
+        'mean_path_over_shortest_with_experience': _mean(_ratio(e) for e in experienced),
+        'with_experience_solved': sum(1 for e in experienced if _ratio(e) is not None),
     }
 
 
-def partition_agreement(episodes: Sequence[dict], phase_a: str = "train-organized",
-                        phase_b: str = "train-random") -> dict | None:
-    """Adjusted Rand index between the class labels two runs gave the same scenarios."""
-    a = {e["scenario"]: e["class_id"] for e in episodes if e["phase"] == phase_a}
-    b = {e["scenario"]: e["class_id"] for e in episodes if e["phase"] == phase_b}
+def partition_agreement(episodes: Sequence[dict], phase_a: str = 'train-organized',
+                        phase_b: str = 'train-random') -> dict | None:
+    """Adjust Rand index between the class labels two runs gave the same scenarios."""
+    a = {e['scenario']: e['class_id'] for e in episodes if e['phase'] == phase_a}
+    b = {e['scenario']: e['class_id'] for e in episodes if e['phase'] == phase_b}
     common = sorted(set(a) & set(b))
     if not common:
         return None
     from sklearn.metrics import adjusted_rand_score
     ari = float(adjusted_rand_score([a[s] for s in common], [b[s] for s in common]))
-    return {"phases": [phase_a, phase_b], "scenarios": len(common), "adjusted_rand_index": ari,
-            "identical": bool(ari == 1.0)}
+    return {'phases': [phase_a, phase_b], 'scenarios': len(common), 'adjusted_rand_index': ari,
+            'identical': bool(ari == 1.0)}
 
 
 def ordered_test_sets(episodes: Sequence[dict]) -> list[str]:
-    """The test sets of the `test` episodes, in the order they ran."""
-    return list(dict.fromkeys(e["test_set"] for e in episodes
-                              if e["phase"] == "test" and e.get("test_set") is not None))
+    """Return the test sets of the `test` episodes, in the order they ran."""
+    return list(dict.fromkeys(e['test_set'] for e in episodes
+                              if e['phase'] == 'test' and e.get('test_set') is not None))
 
 
 def summarize(episodes: Sequence, **meta) -> dict:
-    """The `summary` object: per-phase numbers, the partition agreement, and `meta`.
+    """
+    Return the `summary` object: per-phase numbers, the partition agreement, and `meta`.
 
     With several test sets, `phases.test` is the first one's (the default random
     set, or the first --test FILE) and `test_sets` holds every set's numbers.
     """
     eps = [_as_dict(e) for e in episodes]
-    phases = [p for p in PHASES if any(e["phase"] == p for e in eps)]
-    phases += sorted({e["phase"] for e in eps} - set(phases))
+    phases = [p for p in PHASES if any(e['phase'] == p for e in eps)]
+    phases += sorted({e['phase'] for e in eps} - set(phases))
     names = ordered_test_sets(eps)
 
     def of_phase(p: str) -> list[dict]:
-        sel = [e for e in eps if e["phase"] == p]
-        return [e for e in sel if e.get("test_set") == names[0]] if p == "test" and names else sel
+        sel = [e for e in eps if e['phase'] == p]
+        return [e for e in sel if e.get('test_set') == names[0]] if p == 'test' and names else sel
 
     out = dict(meta)
-    out["episodes"] = len(eps)
-    out["phases"] = {p: phase_summary(of_phase(p)) for p in phases}
+    out['episodes'] = len(eps)
+    out['phases'] = {p: phase_summary(of_phase(p)) for p in phases}
     if names:
-        out["test_sets"] = {n: phase_summary([e for e in eps if e["phase"] == "test"
-                                              and e.get("test_set") == n]) for n in names}
+        out['test_sets'] = {n: phase_summary([e for e in eps if e['phase'] == 'test'
+                                              and e.get('test_set') == n]) for n in names}
     agreement = partition_agreement(eps)
     if agreement is not None:
-        out["partition_agreement"] = agreement
-    first = [e for e in eps if e["new_class"]]
-    experienced = [e for e in eps if e["used_plan"]]
-    out["path_over_shortest"] = {
-        "first_encounter": _mean(_ratio(e) for e in first),
-        "first_encounter_solved": sum(1 for e in first if _ratio(e) is not None),
-        "with_experience": _mean(_ratio(e) for e in experienced),
-        "with_experience_solved": sum(1 for e in experienced if _ratio(e) is not None),
+        out['partition_agreement'] = agreement
+    first = [e for e in eps if e['new_class']]
+    experienced = [e for e in eps if e['used_plan']]
+    out['path_over_shortest'] = {
+        'first_encounter': _mean(_ratio(e) for e in first),
+        'first_encounter_solved': sum(1 for e in first if _ratio(e) is not None),
+        'with_experience': _mean(_ratio(e) for e in experienced),
+        'with_experience_solved': sum(1 for e in experienced if _ratio(e) is not None),
     }
     return _jsonable(out)
 
 
 def _across(values: list, stat):
-    """`stat` over one summary key's values across seeds (recursing into dicts).
+    """
+    `stat` over one summary key's values across seeds (recursing into dicts).
 
     Numbers (booleans as 0/1) give stat(numbers), seeds without the key or with
     null are left out; any other value is kept if every seed has the same one,
@@ -189,14 +196,14 @@ def aggregate(summaries: Sequence[dict]) -> tuple[dict, dict]:
 
 
 def summarize_seeds(per_seed: Sequence[dict], **meta) -> dict:
-    """The summary of a run over several seeds: meta, `per_seed`, `mean` and `sd`."""
+    """Return the summary of a run over several seeds: meta, `per_seed`, `mean` and `sd`."""
     mean, sd = aggregate(per_seed)
     out = dict(meta)
-    out["seeds"] = [s.get("seed") for s in per_seed]
-    out["episodes"] = sum(int(s.get("episodes", 0)) for s in per_seed)
-    out["per_seed"] = list(per_seed)
-    out["mean"] = mean
-    out["sd"] = sd
+    out['seeds'] = [s.get('seed') for s in per_seed]
+    out['episodes'] = sum(int(s.get('episodes', 0)) for s in per_seed)
+    out['per_seed'] = list(per_seed)
+    out['mean'] = mean
+    out['sd'] = sd
     return _jsonable(out)
 
 
@@ -205,15 +212,15 @@ def _atomic_write(path: Path, text: str) -> None:
     from artplan_ros.core.persistence import write_atomic
 
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(path, text.encode("utf-8"))
+    write_atomic(path, text.encode('utf-8'))
 
 
 def write_results(path: str | Path, episodes: Sequence, summary: dict | None = None,
                   **meta) -> dict:
     """Write results.json ({"episodes": [...], "summary": {...}}); returns the document."""
     eps = [_jsonable(_as_dict(e)) for e in episodes]
-    doc = {"episodes": eps, "summary": summary if summary is not None else summarize(eps, **meta)}
-    _atomic_write(Path(path), json.dumps(doc, indent=1, allow_nan=False) + "\n")
+    doc = {'episodes': eps, 'summary': summary if summary is not None else summarize(eps, **meta)}
+    _atomic_write(Path(path), json.dumps(doc, indent=1, allow_nan=False) + '\n')
     return doc
 
 
@@ -221,10 +228,10 @@ def read_results(path: str | Path) -> dict:
     """Read results.json back; ResultsError names the file and the problem."""
     path = Path(path)
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
+        doc = json.loads(path.read_text(encoding='utf-8'))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ResultsError(f"{path}: cannot read results: {exc}") from exc
-    if not isinstance(doc, dict) or not isinstance(doc.get("episodes"), list):
+        raise ResultsError(f'{path}: cannot read results: {exc}') from exc
+    if not isinstance(doc, dict) or not isinstance(doc.get('episodes'), list):
         raise ResultsError(f"{path}: expected a top-level list 'episodes'")
     return doc
 
@@ -233,32 +240,32 @@ def write_knowledge_csv(path: str | Path, episodes: Sequence) -> None:
     """knowledge.csv: k and N after every episode, one row per episode (Figures 6-8's data)."""
     import io
     buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
+    w = csv.writer(buf, lineterminator='\n')
     eps = [_as_dict(e) for e in episodes]
     columns = KNOWLEDGE_COLUMNS + tuple(c for c in KNOWLEDGE_EXTRA_COLUMNS
                                         if any(c in e for e in eps))
     w.writerow(columns)
     for e in eps:
-        row = dict(e, sample=int(e["index"]) + 1)
-        w.writerow([(repr(float(row[c])) if c == "knowledge_level" else
+        row = dict(e, sample=int(e['index']) + 1)
+        w.writerow([(repr(float(row[c])) if c == 'knowledge_level' else
                      int(row[c]) if isinstance(row[c], bool) else
-                     "" if row.get(c) is None else row[c])
+                     '' if row.get(c) is None else row[c])
                     for c in columns])
     _atomic_write(Path(path), buf.getvalue())
 
 
 def read_knowledge_csv(path: str | Path) -> list[dict]:
     """knowledge.csv rows with numbers parsed."""
-    with open(path, newline="", encoding="utf-8") as f:
+    with open(path, newline='', encoding='utf-8') as f:
         rows = list(csv.DictReader(f))
     for r in rows:
-        for c in ("index", "sample", "class_id", "n_classes"):
+        for c in ('index', 'sample', 'class_id', 'n_classes'):
             r[c] = int(r[c])
-        if "seed" in r:
-            r["seed"] = int(r["seed"])
-        if "test_set" in r:
-            r["test_set"] = r["test_set"] or None
-        for c in ("new_class", "used_plan", "reached_goal"):
+        if 'seed' in r:
+            r['seed'] = int(r['seed'])
+        if 'test_set' in r:
+            r['test_set'] = r['test_set'] or None
+        for c in ('new_class', 'used_plan', 'reached_goal'):
             r[c] = bool(int(r[c]))
-        r["knowledge_level"] = float(r["knowledge_level"])
+        r['knowledge_level'] = float(r['knowledge_level'])
     return rows

@@ -1,4 +1,8 @@
-"""ART throughput: our ShadowedART and FuzzyART vs every FuzzyART backend of artlib, one run.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+ART throughput: our ShadowedART and FuzzyART vs every FuzzyART backend of artlib, one run.
 
 Inputs (seeded): the 134 training grids of 20x20 (core.generator) and 2,000
 random 64x64 grids of rectangles; rho in {0.5, 0.7, 0.9}, beta in {1.0, 0.1}.
@@ -23,9 +27,8 @@ import random
 import time
 import warnings
 
-import numpy as np
-
 from bench.common import interleaved_best, md_table, report, verdict
+import numpy as np
 
 RHOS = (0.5, 0.7, 0.9)
 BETAS = (1.0, 0.1)
@@ -33,7 +36,7 @@ ALPHA = 1e-3
 
 
 def grids_20(seed: int | None = None) -> np.ndarray:
-    """The 134 training grids (20x20) of the default set."""
+    """Return the 134 training grids (20x20) of the default set."""
     from artplan_ros.core.generator import generate_training_set
     sets = generate_training_set() if seed is None else generate_training_set(seed)
     return np.array([s.grid for s in sets], dtype=np.uint8)
@@ -56,20 +59,20 @@ def artlib_backends() -> tuple[dict, list[str]]:
     """Every FuzzyART (clustering) backend artlib offers here: name -> factory(rho, beta)."""
     import artlib
     out, notes = {}, []
-    out["artlib python (numba)"] = lambda rho, beta: artlib.FuzzyART(rho=rho, alpha=ALPHA,
-                                                                      beta=beta)
+    out['artlib python (numba)'] = lambda rho, beta: artlib.FuzzyART(rho=rho, alpha=ALPHA,
+                                                                     beta=beta)
     try:
         from artlib.optimized.backends.cpp.FuzzyART import FuzzyART as CppFuzzyART
-        out["artlib c++"] = lambda rho, beta: CppFuzzyART(rho=rho, alpha=ALPHA, beta=beta)
+        out['artlib c++'] = lambda rho, beta: CppFuzzyART(rho=rho, alpha=ALPHA, beta=beta)
     except ImportError as exc:  # pragma: no cover - depends on the wheel
-        notes.append(f"artlib c++ backend unavailable: {exc}")
+        notes.append(f'artlib c++ backend unavailable: {exc}')
     try:
         import torch  # noqa: F401
         notes.append("torch is installed, but artlib's torch backend exists only for "
-                     "FuzzyARTMAP (supervised), not for FuzzyART clustering")
+                     'FuzzyARTMAP (supervised), not for FuzzyART clustering')
     except ImportError:
         notes.append("artlib's torch backend: PyTorch is not installed (and artlib offers it "
-                     "only for FuzzyARTMAP, supervised); not measured")
+                     'only for FuzzyARTMAP, supervised); not measured')
     return out, notes
 
 
@@ -83,8 +86,10 @@ def _artlib_fit(factory, rho, beta, Xp):
 
 
 def _per_sample(make, call, samples):
-    """A contender for one-sample calls: make() builds a fitted model (not timed), then
-    call(model, sample) once per sample; returns (seconds, labels)."""
+    """
+    Return a contender for one-sample calls: make() builds a fitted model (not timed), then
+    call(model, sample) once per sample; returns (seconds, labels).
+    """
     def run():
         model = make()
         t0 = time.perf_counter()
@@ -134,11 +139,11 @@ def _artlib_classify(m, x):
 def blas_info() -> str:
     try:
         from threadpoolctl import threadpool_info
-        return "; ".join(f"{i.get('internal_api')} {i.get('version')} "
+        return '; '.join(f"{i.get('internal_api')} {i.get('version')} "
                          f"{i.get('architecture', '')} threads={i.get('num_threads')}"
                          for i in threadpool_info())
     except Exception as exc:  # noqa: BLE001
-        return f"threadpoolctl unavailable ({exc})"
+        return f'threadpoolctl unavailable ({exc})'
 
 
 def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
@@ -146,9 +151,9 @@ def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
 
     repeats = repeats or 2
     n64 = 300 if quick else 2000
-    datasets = [("134 x 20x20", grids_20()), (f"{n64} x 64x64", grids_random(n64, 64))]
+    datasets = [('134 x 20x20', grids_20()), (f'{n64} x 64x64', grids_random(n64, 64))]
     backends, notes = artlib_backends()
-    warnings.filterwarnings("ignore")
+    warnings.filterwarnings('ignore')
     # warm up every compiled kernel on a tiny input
     tiny = datasets[0][1][:4]
     tp = FuzzyART.prepare_data(tiny.reshape(4, -1))
@@ -159,30 +164,30 @@ def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
 
     rows, target_rows, results = [], [], {}
     all_equal = True
-    ops = ("fit", "learn (one sample)", "classify (one sample)")
+    ops = ('fit', 'learn (one sample)', 'classify (one sample)')
     for dname, grids in datasets:
         P = grids.shape[0]
         Xp = FuzzyART.prepare_data(grids.reshape(P, -1))
         for rho in RHOS:
             for beta in BETAS:
-                cont = [("ours fuzzy", lambda: FuzzyART(rho=rho, beta=beta, alpha=ALPHA).fit(Xp)),
-                        ("ours shadowed", lambda: ShadowedART(rho=rho, beta=beta).fit(grids))]
+                cont = [('ours fuzzy', lambda: FuzzyART(rho=rho, beta=beta, alpha=ALPHA).fit(Xp)),
+                        ('ours shadowed', lambda: ShadowedART(rho=rho, beta=beta).fit(grids))]
                 slow = []
                 for name, f in backends.items():
-                    if "python" in name and quick and P > 200:
+                    if 'python' in name and quick and P > 200:
                         slow.append(name)          # too slow for the quick mode
                         continue
                     cont.append((name, _artlib_fit(f, rho, beta, Xp)))
                 n_rep = 4 * repeats if P <= 200 else repeats
                 fit_best = interleaved_best(cont, n_rep)
-                per_op = {"fit": fit_best}
+                per_op = {'fit': fit_best}
                 for op, ours_call, art_call in (
-                        ("learn (one sample)", lambda m, x: m.learn(x).class_id, _artlib_learn),
-                        ("classify (one sample)", lambda m, x: m.classify(x).class_id,
+                        ('learn (one sample)', lambda m, x: m.learn(x).class_id, _artlib_learn),
+                        ('classify (one sample)', lambda m, x: m.classify(x).class_id,
                          _artlib_classify)):
-                    c2 = [("ours fuzzy", _per_sample(_ours(FuzzyART, rho, beta, Xp, alpha=ALPHA),
+                    c2 = [('ours fuzzy', _per_sample(_ours(FuzzyART, rho, beta, Xp, alpha=ALPHA),
                                                      ours_call, Xp)),
-                          ("ours shadowed", _per_sample(_ours(ShadowedART, rho, beta, grids),
+                          ('ours shadowed', _per_sample(_ours(ShadowedART, rho, beta, grids),
                                                         ours_call, grids))]
                     for name, f in backends.items():
                         if name not in slow:
@@ -193,76 +198,81 @@ def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
                     best = per_op[op]
                     rate = {k: P / v[0] for k, v in best.items()}
                     lab = {k: np.asarray(v[1]) for k, v in best.items()}
-                    ours = lab["ours fuzzy"]
+                    ours = lab['ours fuzzy']
                     eq = {k: bool(np.array_equal(ours, lab[k])) for k in backends if k in lab}
-                    if op.startswith("classify"):
+                    if op.startswith('classify'):
                         # artlib's predict is the best T with no vigilance test; ours is the
                         # best T among resonating neurons (-1 if none): told apart, not judged
                         same = min(int((ours == lab[k]).sum()) for k in backends if k in lab)
                         agree = f"{same} of {P} same (artlib's predict has no vigilance test)"
                     else:
                         all_equal &= all(eq.values())
-                        agree = "yes" if all(eq.values()) else \
-                            "NO: " + ",".join(k for k, v in eq.items() if not v)
+                        agree = 'yes' if all(eq.values()) else \
+                            'NO: ' + ','.join(k for k, v in eq.items() if not v)
                     art_rates = {k: rate[k] for k in backends if k in rate}
                     fastest = max(art_rates, key=art_rates.get)
-                    r_f = rate["ours fuzzy"] / art_rates[fastest]
-                    r_s = rate["ours shadowed"] / art_rates[fastest]
-                    results[(dname, rho, beta, op)] = {"rates": rate, "equal": eq,
-                                                       "fastest": fastest, "fuzzy_ratio": r_f,
-                                                       "shadow_ratio": r_s}
+                    r_f = rate['ours fuzzy'] / art_rates[fastest]
+                    r_s = rate['ours shadowed'] / art_rates[fastest]
+                    results[(dname, rho, beta, op)] = {'rates': rate, 'equal': eq,
+                                                       'fastest': fastest, 'fuzzy_ratio': r_f,
+                                                       'shadow_ratio': r_s}
                     rows.append([dname, rho, beta, op, f"{rate['ours fuzzy']:,.0f}",
                                  f"{rate['ours shadowed']:,.0f}"]
-                                + [f"{rate[k]:,.0f}" if k in rate else "skipped (quick)"
+                                + [f'{rate[k]:,.0f}' if k in rate else 'skipped (quick)'
                                    for k in backends]
-                                + [f"{r_f:.2f}x", f"{r_s:.2f}x",
-                                   f"{int(ours.max()) + 1} / " + "/".join(
+                                + [f'{r_f:.2f}x', f'{r_s:.2f}x',
+                                   f'{int(ours.max()) + 1} / ' + '/'.join(
                                        str(int(lab[k].max()) + 1) for k in backends if k in lab),
                                    agree])
 
     def spread(key, op):
         v = [r[key] for (_, _, _, o), r in results.items() if o == op]
-        return min(v), f"min {min(v):.2f}x, median {float(np.median(v)):.2f}x, max {max(v):.2f}x"
+        return min(v), f'min {min(v):.2f}x, median {float(np.median(v)):.2f}x, max {max(v):.2f}x'
 
     target_rows = []
     for op in ops:
-        lo, text = spread("fuzzy_ratio", op)
+        lo, text = spread('fuzzy_ratio', op)
         target_rows.append([f"our FuzzyART {op} >= artlib's fastest backend (every configuration)",
                             text, verdict(lo >= 1.0)])
     for op in ops:
-        lo, text = spread("shadow_ratio", op)
+        lo, text = spread('shadow_ratio', op)
         target_rows.append([f"our ShadowedART {op} >= artlib's fastest FuzzyART (every "
-                            "configuration; shadow transform" + (" + CCS" if op == "fit" else "")
-                            + " included)", text, verdict(lo >= 1.0)])
-    target_rows.append(["our FuzzyART labels == artlib's labels (every configuration, fit and "
-                        "learn, every backend run)", "all equal" if all_equal else "differences, see table",
-                        verdict(all_equal)])
-    head = (["grids", "rho", "beta", "operation", "ours fuzzy /s", "ours shadowed /s"]
-            + [f"{k} /s" for k in backends]
-            + ["fuzzy / fastest artlib", "shadowed / fastest artlib",
-               "classes ours / artlib", "labels equal (classify: agreement)"])
-    body = "\n".join([
-        f"Samples per second of one whole fit, and of one-sample learn and classify calls "
-        f"over every sample of the set on a model fitted on it (best of {repeats} "
-        f"interleaved runs on 64x64, {4 * repeats} on 20x20); alpha = {ALPHA}. "
+                            'configuration; shadow transform' + (' + CCS' if op == 'fit' else '')
+                            + ' included)', text, verdict(lo >= 1.0)])
+    target_rows.append(
+        [
+            "our FuzzyART labels == artlib's labels (every configuration, fit and "
+            'learn, every backend run)',
+            'all equal' if all_equal else 'differences, see table',
+            verdict(all_equal),
+        ]
+    )
+    head = (['grids', 'rho', 'beta', 'operation', 'ours fuzzy /s', 'ours shadowed /s']
+            + [f'{k} /s' for k in backends]
+            + ['fuzzy / fastest artlib', 'shadowed / fastest artlib',
+               'classes ours / artlib', 'labels equal (classify: agreement)'])
+    body = '\n'.join([
+        f'Samples per second of one whole fit, and of one-sample learn and classify calls '
+        f'over every sample of the set on a model fitted on it (best of {repeats} '
+        f'interleaved runs on 64x64, {4 * repeats} on 20x20); alpha = {ALPHA}. '
         + ("Quick mode: 300 of the 2,000 64x64 grids, artlib's python backend on the 20x20 "
-           "set only. " if quick else "")
-        + "Backends: " + ", ".join(backends) + ". " + " ".join(notes)
-        + f" BLAS: {blas_info()}.", "",
-        md_table(head, rows), "", md_table(["target", "measured", "verdict"], target_rows)])
-    report("ART speed: ours vs artlib FuzzyART", body, "bench.art_speed", write)
+           'set only. ' if quick else '')
+        + 'Backends: ' + ', '.join(backends) + '. ' + ' '.join(notes)
+        + f' BLAS: {blas_info()}.', '',
+        md_table(head, rows), '', md_table(['target', 'measured', 'verdict'], target_rows)])
+    report('ART speed: ours vs artlib FuzzyART', body, 'bench.art_speed', write)
     return results
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--repeats", type=int)
-    ap.add_argument("--no-write", action="store_true")
+    ap = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    ap.add_argument('--quick', action='store_true')
+    ap.add_argument('--repeats', type=int)
+    ap.add_argument('--no-write', action='store_true')
     a = ap.parse_args(argv)
     run(a.quick, a.repeats, not a.no_write)
     return 0
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     raise SystemExit(main())

@@ -1,4 +1,8 @@
-"""Graph speed: lock-step steps/s and per-step latency through the node graph vs a bare
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Graph speed: lock-step steps/s and per-step latency through the node graph vs a bare
 three-process rclpy relay ring of the same messages (the transport ceiling), in one run.
 
 The ring is planner -> ``move`` (artplan_msgs/Move) -> world -> ``move_result``
@@ -18,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+from pathlib import Path
 import signal
 import statistics
 import subprocess
@@ -25,13 +30,13 @@ import sys
 import tempfile
 import threading
 import time
-from pathlib import Path
 
-from bench.common import REPO, md_table, report, verdict
+from bench.common import md_table, REPO, report, verdict
 
 
 class LeanLoop:
-    """The lean ring's wait loop: one rcl wait per message, straight on rclpy's private binding.
+    """
+    The lean ring's wait loop: one rcl wait per message, straight on rclpy's private binding.
 
     Measured ceiling only (what the nodes used before issue 17): it builds
     `_rclpy.WaitSet` itself and calls `take_message`, private rclpy API that
@@ -79,10 +84,10 @@ class LeanLoop:
         for e in tmrs:
             ws.add_timer(e.handle)
         ws.wait(int(timeout_sec * 1e9))
-        ready = ws.get_ready_entities("subscription")
+        ready = ws.get_ready_entities('subscription')
         handled = False
-        cold = bool(ws.get_ready_entities("service") or ws.get_ready_entities("client")
-                    or ws.get_ready_entities("timer"))
+        cold = bool(ws.get_ready_entities('service') or ws.get_ready_entities('client')
+                    or ws.get_ready_entities('timer'))
         for sub in self.hot:
             if sub.handle.pointer in ready:
                 taken = sub.handle.take_message(sub.msg_type, sub.raw)
@@ -98,70 +103,71 @@ class LeanLoop:
 
 
 def allocate_domain() -> tuple[int, object]:
-    """A ROS_DOMAIN_ID no test or benchmark holds (same flock files as the test suite)."""
+    """Return a ROS_DOMAIN_ID no test or benchmark holds (same flock files as the test suite)."""
     from artplan_ros.domains import allocate_domain_id
     return allocate_domain_id()
 
 
 # --- the bare ring -----------------------------------------------------------------------
-RING_MODES = ("executor", "events", "lean")
+RING_MODES = ('executor', 'events', 'lean')
 
 
-def ring_node(role: str, steps: int, warmup: int, mode: str = "executor") -> int:
-    """One process of the ring. role: planner (drives and times), world or vision (relay).
+def ring_node(role: str, steps: int, warmup: int, mode: str = 'executor') -> int:
+    """
+    One process of the ring. role: planner (drives and times), world or vision (relay).
 
     `mode`: executor = rclpy's SingleThreadedExecutor; events = the nodes'
     runtime (common.make_executor: rclpy.experimental.EventsExecutor, public
     API); lean = a direct rcl wait loop (LeanLoop, private rclpy API): the
     transport ceiling without executor overhead.
     """
+    from artplan_msgs.msg import Move, MoveResult, SensorFlags
+    from artplan_ros.nodes.common import make_executor, QOS_STEP
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
-    from artplan_msgs.msg import Move, MoveResult, SensorFlags
-    from artplan_ros.nodes.common import QOS_STEP, make_executor
 
     rclpy.init()
-    node = rclpy.create_node(f"ring_{role}")
-    ex = make_executor() if mode == "events" else SingleThreadedExecutor()
+    node = rclpy.create_node(f'ring_{role}')
+    ex = make_executor() if mode == 'events' else SingleThreadedExecutor()
     ex.add_node(node)
-    if role == "world":
-        pub = node.create_publisher(MoveResult, "move_result", QOS_STEP)
+    if role == 'world':
+        pub = node.create_publisher(MoveResult, 'move_result', QOS_STEP)
         out = MoveResult()
-        out.header.frame_id = "map"
+        out.header.frame_id = 'map'
 
         def on_move(m):
             out.episode, out.step, out.direction = m.episode, m.step, m.direction
             out.requested = out.moved = m.distance
             out.row, out.col = 10, 10
             pub.publish(out)
-        hot = node.create_subscription(Move, "move", on_move, QOS_STEP)
-    elif role == "vision":
-        pub = node.create_publisher(SensorFlags, "sensor_flags", QOS_STEP)
+        hot = node.create_subscription(Move, 'move', on_move, QOS_STEP)
+    elif role == 'vision':
+        pub = node.create_publisher(SensorFlags, 'sensor_flags', QOS_STEP)
         out = SensorFlags()
-        out.header.frame_id = "map"
+        out.header.frame_id = 'map'
         out.near_range, out.far_range = 1, 4
 
         def on_result(m):
             out.episode, out.step, out.row, out.col = m.episode, m.step, m.row, m.col
             out.free_front = out.free_left = out.free_right = out.free_back = 3
             pub.publish(out)
-        hot = node.create_subscription(MoveResult, "move_result", on_result, QOS_STEP)
+        hot = node.create_subscription(MoveResult, 'move_result', on_result, QOS_STEP)
     else:
-        pub = node.create_publisher(Move, "move", QOS_STEP)
-        got = {"step": -1}
-        hot = node.create_subscription(SensorFlags, "sensor_flags",
-                                       lambda m: got.__setitem__("step", m.step), QOS_STEP)
-    if mode == "lean":
+        pub = node.create_publisher(Move, 'move', QOS_STEP)
+        got = {'step': -1}
+        hot = node.create_subscription(SensorFlags, 'sensor_flags',
+                                       lambda m: got.__setitem__('step', m.step), QOS_STEP)
+    if mode == 'lean':
         loop = LeanLoop(node, ex, hot=[hot])
         spin_once = loop.wait
     else:
         def spin_once(timeout_sec):
             ex.spin_once(timeout_sec=timeout_sec)
-    if role == "vision":        # the probe (bench process) must be matched before the steps flow
+    if role == 'vision':        # the probe (bench process) must be matched before the steps flow
         deadline = time.monotonic() + 30
         while pub.get_subscription_count() < 2 and time.monotonic() < deadline:
             spin_once(0.05)
-    if role != "planner":
+    if role != 'planner':
         signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt))
         try:
             while True:
@@ -174,7 +180,7 @@ def ring_node(role: str, steps: int, warmup: int, mode: str = "executor") -> int
     while not (pub.get_subscription_count() > 0) and time.monotonic() < deadline:
         spin_once(0.05)
     msg = Move()
-    msg.header.frame_id = "map"
+    msg.header.frame_id = 'map'
     msg.distance = 1
     rtts = []
     step = 0
@@ -184,19 +190,19 @@ def ring_node(role: str, steps: int, warmup: int, mode: str = "executor") -> int
         msg.step = step
         pub.publish(msg)
         t_end = time.monotonic() + 0.5
-        while got["step"] != step and time.monotonic() < t_end:
+        while got['step'] != step and time.monotonic() < t_end:
             spin_once(0.05)
-        ok_in_row = ok_in_row + 1 if got["step"] == step else 0
+        ok_in_row = ok_in_row + 1 if got['step'] == step else 0
     msg.episode = 1
     for _ in range(steps):
         step += 1
         msg.step = step
         t0 = time.perf_counter()
         pub.publish(msg)
-        while got["step"] != step:
+        while got['step'] != step:
             spin_once(1.0)
         rtts.append(time.perf_counter() - t0)
-    print(json.dumps({"rtts": rtts}), flush=True)
+    print(json.dumps({'rtts': rtts}), flush=True)
     node.destroy_node()
     rclpy.shutdown()
     return 0
@@ -206,28 +212,30 @@ class Probe:
     """Passive sensor_flags subscriber in this process: (time, episode, step) of every message."""
 
     def __init__(self, domain: int):
+        from artplan_msgs.msg import SensorFlags
+        from artplan_ros.nodes.common import QOS_STEP
         import rclpy
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
-        from artplan_msgs.msg import SensorFlags
-        from artplan_ros.nodes.common import QOS_STEP
 
         self.ctx = Context()
         rclpy.init(context=self.ctx, domain_id=domain)
-        self.node = rclpy.create_node("bench_probe", context=self.ctx)
+        self.node = rclpy.create_node('bench_probe', context=self.ctx)
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(self.node)
         self.stamps: list[tuple[float, int, int]] = []
         self.sub = self.node.create_subscription(
-            SensorFlags, "sensor_flags",
+            SensorFlags, 'sensor_flags',
             lambda m: self.stamps.append((time.perf_counter(), m.episode, m.step)), QOS_STEP)
         self.stop = threading.Event()
         self.thread = threading.Thread(target=self._spin, daemon=True)
         self.thread.start()
 
     def _spin(self):
-        """Take each message straight from an rcl wait set (no executor), so the probe keeps up
-        with a graph faster than rclpy's executor; the same for the ring and the graph."""
+        """
+        Take each message straight from an rcl wait set (no executor), so the probe keeps up
+        with a graph faster than rclpy's executor; the same for the ring and the graph.
+        """
         from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
         ws = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, self.ctx.handle)
         sub = self.sub
@@ -235,13 +243,13 @@ class Probe:
             ws.clear_entities()
             ws.add_subscription(sub.handle)
             ws.wait(50_000_000)
-            if ws.get_ready_entities("subscription"):
+            if ws.get_ready_entities('subscription'):
                 taken = sub.handle.take_message(sub.msg_type, sub.raw)
                 if taken is not None:
                     sub.callback(taken[0])
 
     def take(self) -> list[tuple[float, int, int]]:
-        """The stamps so far, and start afresh (one probe serves every run of a benchmark)."""
+        """Return the stamps so far, and start afresh (one probe serves every run of a benchmark)."""
         out, self.stamps = self.stamps, []
         return out
 
@@ -254,33 +262,35 @@ class Probe:
 
 
 def step_intervals(stamps) -> tuple[list[float], float]:
-    """Intervals between consecutive flags of one episode (step k-1 -> k, k >= 2), and the overall span.
+    """
+    Intervals between consecutive flags of one episode (step k-1 -> k, k >= 2), and the overall span.
 
     Step 0 -> 1 is left out: in the graph it holds the episode's classify and plan
-    recall (per-episode work, counted in the 'all steps' row), not a lock-step move."""
+    recall (per-episode work, counted in the 'all steps' row), not a lock-step move.
+    """
     iv = [b[0] - a[0] for a, b in zip(stamps, stamps[1:])
           if b[1] == a[1] and b[2] == a[2] + 1 and a[2] >= 1]
-    span = stamps[-1][0] - stamps[0][0] if len(stamps) > 1 else float("nan")
+    span = stamps[-1][0] - stamps[0][0] if len(stamps) > 1 else float('nan')
     return iv, span
 
 
 def _env(domain: int) -> dict:
     env = dict(os.environ)
-    env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-               PYTHONUNBUFFERED="1")
-    env["PYTHONPATH"] = str(REPO) + os.pathsep + env.get("PYTHONPATH", "")
+    env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONUNBUFFERED='1')
+    env['PYTHONPATH'] = str(REPO) + os.pathsep + env.get('PYTHONPATH', '')
     return env
 
 
-def run_ring(steps: int, domain: int, probe: "Probe", mode: str = "executor") -> dict:
-    """The three ring processes once; returns the driver's RTTs and the probe's intervals."""
+def run_ring(steps: int, domain: int, probe: 'Probe', mode: str = 'executor') -> dict:
+    """Return the three ring processes once; returns the driver's RTTs and the probe's intervals."""
     env = _env(domain)
     probe.take()
-    cmd = [sys.executable, "-m", "bench.graph_speed", "--mode", mode, "--ring-node"]
+    cmd = [sys.executable, '-m', 'bench.graph_speed', '--mode', mode, '--ring-node']
     relays = [subprocess.Popen(cmd + [r], env=env, stdin=subprocess.DEVNULL, cwd=REPO)
-              for r in ("world", "vision")]
+              for r in ('world', 'vision')]
     try:
-        drv = subprocess.run(cmd + ["planner", "--steps", str(steps)], env=env, cwd=REPO,
+        drv = subprocess.run(cmd + ['planner', '--steps', str(steps)], env=env, cwd=REPO,
                              stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=300)
     finally:
         for p in relays:
@@ -293,15 +303,15 @@ def run_ring(steps: int, domain: int, probe: "Probe", mode: str = "executor") ->
                 p.wait()
         stamps = probe.take()
     if drv.returncode != 0:
-        raise RuntimeError(f"ring driver failed: {drv.stderr[-2000:]}")
-    line = [ln for ln in drv.stdout.splitlines() if ln.startswith("{")][-1]
-    rtts = json.loads(line)["rtts"]
+        raise RuntimeError(f'ring driver failed: {drv.stderr[-2000:]}')
+    line = [ln for ln in drv.stdout.splitlines() if ln.startswith('{')][-1]
+    rtts = json.loads(line)['rtts']
     iv, _ = step_intervals([s for s in stamps if s[1] == 1])
-    return {"rtts": rtts, "intervals": iv}
+    return {'rtts': rtts, 'intervals': iv}
 
 
-def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: "Probe") -> dict:
-    """The product's graph (run_graph) on a scenario file, with the probe on sensor_flags."""
+def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: 'Probe') -> dict:
+    """Return the product's graph (run_graph) on a scenario file, with the probe on sensor_flags."""
     from artplan_ros.graph import run_graph
 
     probe.take()
@@ -314,23 +324,23 @@ def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: "Probe") 
     wall = time.perf_counter() - t0
     iv, span = step_intervals(stamps)
     steps = sum(r.moves for r in results)
-    return {"intervals": iv, "span": span, "wall": wall, "steps": steps,
-            "episodes": len(results), "flags": len(stamps),
-            "planner_rate": planner_step_rate(out_dir / "logs" / "planner.log")}
+    return {'intervals': iv, 'span': span, 'wall': wall, 'steps': steps,
+            'episodes': len(results), 'flags': len(stamps),
+            'planner_rate': planner_step_rate(out_dir / 'logs' / 'planner.log')}
 
 
 def planner_step_rate(log: Path) -> float:
-    """The planner's own count: moves / seconds spent in steps (its 'finished ...' log line)."""
+    """Return the planner's own count: moves / seconds spent in steps (its 'finished ...' log line)."""
     import re
-    text = log.read_text(encoding="utf-8", errors="replace") if log.exists() else ""
-    m = re.findall(r"\(([0-9.]+) steps/s\)", text)
-    return float(m[-1]) if m else float("nan")
+    text = log.read_text(encoding='utf-8', errors='replace') if log.exists() else ''
+    m = re.findall(r'\(([0-9.]+) steps/s\)', text)
+    return float(m[-1]) if m else float('nan')
 
 
 def run_experiment_cli(engine: str, out_dir: Path) -> float:
     """Wall time of the default `artplan experiment --engine ENGINE` (a fresh process)."""
-    cmd = [sys.executable, "-m", "artplan_ros", "experiment", "--engine", engine,
-           "--out", str(out_dir)]
+    cmd = [sys.executable, '-m', 'artplan_ros', 'experiment', '--engine', engine,
+           '--out', str(out_dir)]
     t0 = time.perf_counter()
     p = subprocess.run(cmd, cwd=REPO, stdin=subprocess.DEVNULL, capture_output=True, text=True,
                        timeout=1200)
@@ -342,100 +352,150 @@ def run_experiment_cli(engine: str, out_dir: Path) -> float:
 
 def _pct(xs, q):
     xs = sorted(xs)
-    return xs[min(len(xs) - 1, int(q * len(xs)))] if xs else float("nan")
+    return xs[min(len(xs) - 1, int(q * len(xs)))] if xs else float('nan')
 
 
 def run(quick: bool, repeats: int | None = None, write: bool = True,
         experiment: bool = True) -> dict:
     repeats = repeats or (2 if quick else 3)
     steps = 1000 if quick else 3000
-    scen = REPO / "config" / "scenarios" / ("random.yaml" if quick else "training.yaml")
+    scen = REPO / 'config' / 'scenarios' / ('random.yaml' if quick else 'training.yaml')
     domain, lock = allocate_domain()
     runs: dict[str, list] = {m: [] for m in RING_MODES}
     graphs = []
-    tmp = Path(tempfile.mkdtemp(prefix="bench-graph-"))
+    tmp = Path(tempfile.mkdtemp(prefix='bench-graph-'))
     probe = Probe(domain)
     for r in range(repeats):
-        order = RING_MODES + ("graph",)
+        order = RING_MODES + ('graph',)
         for what in (order if r % 2 == 0 else order[::-1]):
-            if what == "graph":
-                graphs.append(run_graph_once(scen, domain, tmp / f"g{r}", probe))
+            if what == 'graph':
+                graphs.append(run_graph_once(scen, domain, tmp / f'g{r}', probe))
             else:
                 runs[what].append(run_ring(steps, domain, probe, mode=what))
     probe.close()
     exp = {}
     if experiment:
         for r in range(1 if quick else 2):
-            for eng in (("graph", "inprocess") if r % 2 == 0 else ("inprocess", "graph")):
-                w = run_experiment_cli(eng, tmp / f"exp-{eng}-{r}")
+            for eng in (('graph', 'inprocess') if r % 2 == 0 else ('inprocess', 'graph')):
+                w = run_experiment_cli(eng, tmp / f'exp-{eng}-{r}')
                 exp[eng] = min(exp.get(eng, w), w)
     lock.close()
 
     def rate(iv):
-        return 1.0 / statistics.fmean(iv) if iv else float("nan")
-    best = {m: max(v, key=lambda x: rate(x["intervals"])) for m, v in runs.items()}
-    best_graph = max(graphs, key=lambda x: rate(x["intervals"]))
-    graph_rate = rate(best_graph["intervals"])
-    overall = best_graph["steps"] / best_graph["span"]
+        return 1.0 / statistics.fmean(iv) if iv else float('nan')
+    best = {m: max(v, key=lambda x: rate(x['intervals'])) for m, v in runs.items()}
+    best_graph = max(graphs, key=lambda x: rate(x['intervals']))
+    graph_rate = rate(best_graph['intervals'])
+    overall = best_graph['steps'] / best_graph['span']
     ms = lambda v: v * 1e3  # noqa: E731
-    labels = {"executor": "bare ring, rclpy SingleThreadedExecutor (3 processes, same msgs/QoS)",
-              "events": "bare ring, rclpy.experimental.EventsExecutor (the nodes' runtime)",
-              "lean": "bare ring, lean rcl wait loop (private rclpy API: the ceiling)"}
+    labels = {'executor': 'bare ring, rclpy SingleThreadedExecutor (3 processes, same msgs/QoS)',
+              'events': "bare ring, rclpy.experimental.EventsExecutor (the nodes' runtime)",
+              'lean': 'bare ring, lean rcl wait loop (private rclpy API: the ceiling)'}
     rows = [[labels[m], f"{rate(x['intervals']):.0f}", f"{1.0 / statistics.fmean(x['rtts']):.0f}",
              f"{ms(_pct(x['intervals'], .5)):.2f}", f"{ms(_pct(x['intervals'], .99)):.2f}",
-             len(x["intervals"]), "-"] for m, x in best.items()]
+             len(x['intervals']), '-'] for m, x in best.items()]
     rows += [
-        ["our graph (EventsExecutor), steps within episodes", f"{graph_rate:.0f}", "-",
-         f"{ms(_pct(best_graph['intervals'], .5)):.2f}", f"{ms(_pct(best_graph['intervals'], .99)):.2f}",
-         len(best_graph["intervals"]), f"{best_graph['episodes']} episodes, {scen.name}"],
-        ["our graph, all steps / flags span (incl. episode start, classify, commit)",
-         f"{overall:.0f}", "-", "-", "-", best_graph["steps"],
-         f"run_graph wall {best_graph['wall']:.1f} s"],
+        [
+            'our graph (EventsExecutor), steps within episodes',
+            f'{graph_rate:.0f}',
+            '-',
+            f"{ms(_pct(best_graph['intervals'], .5)):.2f}",
+            f"{ms(_pct(best_graph['intervals'], .99)):.2f}",
+            len(best_graph['intervals']),
+            f"{best_graph['episodes']} episodes, {scen.name}",
+        ],
+        [
+            'our graph, all steps / flags span (incl. episode start, classify, commit)',
+            f'{overall:.0f}',
+            '-',
+            '-',
+            '-',
+            best_graph['steps'],
+            f"run_graph wall {best_graph['wall']:.1f} s",
+        ],
     ]
-    vs_exec = graph_rate / rate(best["executor"]["intervals"])
-    vs_lean = graph_rate / rate(best["lean"]["intervals"])
-    targets = [["graph lock-step rate >= 1.0x the executor-spun bare ring", f"{vs_exec:.2f}x",
-                verdict(vs_exec >= 1.0)],
-               ["graph lock-step rate >= 0.8x the lean rcl ring", f"{vs_lean:.2f}x",
-                verdict(vs_lean >= 0.8)],
-               ["EventsExecutor bare ring vs lean rcl ring (the runtime's own cost)",
-                f"{rate(best['events']['intervals']) / rate(best['lean']['intervals']):.2f}x", "reference"],
-               ["graph: the planner's own count (moves / seconds in steps), best run",
-                f"{max(g['planner_rate'] for g in graphs):.0f} steps/s", "reference"]]
+    vs_exec = graph_rate / rate(best['executor']['intervals'])
+    vs_lean = graph_rate / rate(best['lean']['intervals'])
+    targets = [
+        [
+            'graph lock-step rate >= 1.0x the executor-spun bare ring',
+            f'{vs_exec:.2f}x',
+            verdict(vs_exec >= 1.0),
+        ],
+        [
+            'graph lock-step rate >= 0.8x the lean rcl ring',
+            f'{vs_lean:.2f}x',
+            verdict(vs_lean >= 0.8),
+        ],
+        [
+            "EventsExecutor bare ring vs lean rcl ring (the runtime's own cost)",
+            f"{rate(best['events']['intervals']) / rate(best['lean']['intervals']):.2f}x",
+            'reference',
+        ],
+        [
+            "graph: the planner's own count (moves / seconds in steps), best run",
+            f"{max(g['planner_rate'] for g in graphs):.0f} steps/s",
+            'reference',
+        ],
+    ]
     if exp:
-        targets.append(["default `artplan experiment` over the graph < 60 s",
-                        f"{exp['graph']:.1f} s", verdict(exp["graph"] < 60)])
-        targets.append(["default `artplan experiment` in process (reference)",
+        targets.append(['default `artplan experiment` over the graph < 60 s',
+                        f"{exp['graph']:.1f} s", verdict(exp['graph'] < 60)])
+        targets.append(['default `artplan experiment` in process (reference)',
                         f"{exp['inprocess']:.1f} s (graph / inprocess = "
-                        f"{exp['graph'] / exp['inprocess']:.1f}x)", "reference"])
-    body = "\n".join([
-        f"Best of {repeats} alternating runs each; ring {steps} round trips; the probe "
-        "(a passive `sensor_flags` subscriber in the benchmark process) times both the same way. "
-        "Steps/s = 1 / mean interval between consecutive flags of one episode (step k-1 -> k, "
-        "k >= 2: step 0 -> 1 holds the episode's classify). The probe takes each message straight "
-        "from an rcl wait set, so it keeps up with both (an executor-spun probe saturated near "
-        "190 msgs/s and capped both rates).", "",
-        md_table(["contender", "steps/s (probe)", "steps/s (driver RTT)", "p50 ms", "p99 ms",
-                  "steps timed", "notes"], rows), "",
-        md_table(["target", "measured", "verdict"], targets), "",
-        "All runs (steps/s by probe): " + "; ".join(
-            f"{m} ring " + ", ".join(f"{rate(x['intervals']):.0f}" for x in v) for m, v in runs.items())
-        + "; graph " + ", ".join(f"{rate(x['intervals']):.0f}" for x in graphs)
-        + (("; experiment wall s: " + ", ".join(f"{k} {v:.1f}" for k, v in exp.items())) if exp else "")])
-    report("Graph speed: node graph vs bare rclpy ring", body, "bench.graph_speed", write)
-    return {"rings": {m: rate(x["intervals"]) for m, x in best.items()}, "graph": graph_rate,
-            "vs_executor": vs_exec, "vs_lean": vs_lean, "experiment": exp}
+                        f"{exp['graph'] / exp['inprocess']:.1f}x)", 'reference'])
+    body = '\n'.join(
+        [
+            f'Best of {repeats} alternating runs each; ring {steps} round trips; the probe '
+            '(a passive `sensor_flags` subscriber in the benchmark process) times both the same way. '
+            'Steps/s = 1 / mean interval between consecutive flags of one episode (step k-1 -> k, '
+            "k >= 2: step 0 -> 1 holds the episode's classify). The probe takes each message straight "
+            'from an rcl wait set, so it keeps up with both (an executor-spun probe saturated near '
+            '190 msgs/s and capped both rates).',
+            '',
+            md_table(
+                [
+                    'contender',
+                    'steps/s (probe)',
+                    'steps/s (driver RTT)',
+                    'p50 ms',
+                    'p99 ms',
+                    'steps timed',
+                    'notes',
+                ],
+                rows,
+            ),
+            '',
+            md_table(['target', 'measured', 'verdict'], targets),
+            '',
+            'All runs (steps/s by probe): '
+            + '; '.join(
+                f'{m} ring ' + ', '.join(f"{rate(x['intervals']):.0f}" for x in v)
+                for m, v in runs.items()
+            )
+            + '; graph '
+            + ', '.join(f"{rate(x['intervals']):.0f}" for x in graphs)
+            + (
+                ('; experiment wall s: ' + ', '.join(f'{k} {v:.1f}' for k, v in exp.items()))
+                if exp
+                else ''
+            ),
+        ]
+    )
+    report('Graph speed: node graph vs bare rclpy ring', body, 'bench.graph_speed', write)
+    return {'rings': {m: rate(x['intervals']) for m, x in best.items()}, 'graph': graph_rate,
+            'vs_executor': vs_exec, 'vs_lean': vs_lean, 'experiment': exp}
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--repeats", type=int)
-    ap.add_argument("--no-experiment", action="store_true", help="skip the experiment wall times")
-    ap.add_argument("--no-write", action="store_true")
-    ap.add_argument("--ring-node", metavar="ROLE", help=argparse.SUPPRESS)
-    ap.add_argument("--mode", choices=RING_MODES, default="executor", help=argparse.SUPPRESS)
-    ap.add_argument("--steps", type=int, default=1000, help=argparse.SUPPRESS)
+    ap = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    ap.add_argument('--quick', action='store_true')
+    ap.add_argument('--repeats', type=int)
+    ap.add_argument('--no-experiment', action='store_true', help='skip the experiment wall times')
+    ap.add_argument('--no-write', action='store_true')
+    ap.add_argument('--ring-node', metavar='ROLE', help=argparse.SUPPRESS)
+    ap.add_argument('--mode', choices=RING_MODES, default='executor', help=argparse.SUPPRESS)
+    ap.add_argument('--steps', type=int, default=1000, help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     if a.ring_node:
         return ring_node(a.ring_node, a.steps, warmup=20, mode=a.mode)
@@ -443,5 +503,5 @@ def main(argv=None) -> int:
     return 0
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     raise SystemExit(main())

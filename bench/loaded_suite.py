@@ -1,4 +1,8 @@
-"""The test suite on a busy machine: `make test` three times in a row beside two CPU-bound processes.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The test suite on a busy machine: `make test` three times in a row beside two CPU-bound processes.
 
     python -m bench.loaded_suite [--runs 3] [--burners 2] [--no-write] [-- PYTEST ARGS ...]
 
@@ -19,13 +23,13 @@ import subprocess
 import sys
 import time
 
-from bench.common import REPO, md_table, report, verdict
+from bench.common import md_table, REPO, report, verdict
 
-BURN = "while True:\n    pass\n"
+BURN = 'while True:\n    pass\n'
 
 
 def start_burners(n: int) -> list[subprocess.Popen]:
-    return [subprocess.Popen([sys.executable, "-c", BURN], stdin=subprocess.DEVNULL,
+    return [subprocess.Popen([sys.executable, '-c', BURN], stdin=subprocess.DEVNULL,
                              start_new_session=True) for _ in range(n)]
 
 
@@ -38,44 +42,51 @@ def stop_burners(procs: list[subprocess.Popen]) -> None:
 
 def summary_line(output: str) -> str:
     """pytest's last '=== N passed ... ===' line (or the last line)."""
-    lines = [ln.strip("= ").strip() for ln in output.splitlines() if ln.strip()]
-    hits = [ln for ln in lines if " passed" in ln or " failed" in ln or " error" in ln]
-    return (hits or lines or ["(no output)"])[-1]
+    lines = [ln.strip('= ').strip() for ln in output.splitlines() if ln.strip()]
+    hits = [ln for ln in lines if ' passed' in ln or ' failed' in ln or ' error' in ln]
+    return (hits or lines or ['(no output)'])[-1]
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     pytest_args: list[str] = []
-    if "--" in argv:
-        i = argv.index("--")
+    if '--' in argv:
+        i = argv.index('--')
         argv, pytest_args = argv[:i], argv[i + 1:]
-    ap = argparse.ArgumentParser(prog="bench.loaded_suite", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--runs", type=int, default=3)
-    ap.add_argument("--burners", type=int, default=2, help="CPU-bound processes beside the suite")
-    ap.add_argument("--no-write", action="store_true", help="print only, do not append to BENCHMARKS.md")
+    ap = argparse.ArgumentParser(prog='bench.loaded_suite',
+                                 description=__doc__.strip().split('\n\n')[0])
+    ap.add_argument('--runs', type=int, default=3)
+    ap.add_argument('--burners', type=int, default=2, help='CPU-bound processes beside the suite')
+    ap.add_argument('--no-write', action='store_true',
+                    help='print only, do not append to BENCHMARKS.md')
     args = ap.parse_args(argv)
-    cmd = ["make", "test"] + ([f"PYTEST_ARGS={shlex.join(pytest_args)}"] if pytest_args else [])
+    cmd = ['make', 'test'] + ([f'PYTEST_ARGS={shlex.join(pytest_args)}'] if pytest_args else [])
     rows = []
     burners = start_burners(args.burners)
     try:
         for i in range(args.runs):
             t0 = time.perf_counter()
-            p = subprocess.run(cmd, cwd=REPO, stdin=subprocess.DEVNULL, capture_output=True, text=True)
+            p = subprocess.run(cmd, cwd=REPO, stdin=subprocess.DEVNULL,
+                               capture_output=True, text=True)
             wall = time.perf_counter() - t0
-            rows.append([i + 1, p.returncode, f"{wall:.0f}", summary_line(p.stdout + p.stderr),
+            rows.append([i + 1, p.returncode, f'{wall:.0f}', summary_line(p.stdout + p.stderr),
                          verdict(p.returncode == 0)])
-            print(f"run {i + 1}/{args.runs}: exit {p.returncode} in {wall:.0f} s: {rows[-1][3]}", flush=True)
+            print(
+                f'run {i + 1}/{args.runs}: exit {p.returncode} in {wall:.0f} s: {rows[-1][3]}',
+                flush=True,
+            )
     finally:
         stop_burners(burners)
     passed = sum(r[1] == 0 for r in rows)
-    body = "\n".join([
-        f"`{shlex.join(cmd)}` {args.runs} times in a row beside {args.burners} CPU-bound processes "
-        f"(a Python busy loop each): {passed} of {len(rows)} runs passed.", "",
-        md_table(["run", "exit code", "wall s", "pytest summary", "passed"], rows)])
-    report("Test suite on a busy machine (bench/loaded_suite.py)", body, "bench.loaded_suite",
+    body = '\n'.join([
+        f'`{shlex.join(cmd)}` {args.runs} times in a row beside {args.burners} CPU-bound '
+        f'processes '
+        f'(a Python busy loop each): {passed} of {len(rows)} runs passed.', '',
+        md_table(['run', 'exit code', 'wall s', 'pytest summary', 'passed'], rows)])
+    report('Test suite on a busy machine (bench/loaded_suite.py)', body, 'bench.loaded_suite',
            write=not args.no_write)
     return 0 if passed == len(rows) else 1
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

@@ -1,4 +1,8 @@
-"""Maps: per-step cost over map size (20x20 inline scenarios, 96x96 and 384x384 nav2 map files)
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Maps: per-step cost over map size (20x20 inline scenarios, 96x96 and 384x384 nav2 map files)
 in-process and over the graph, and the live view's (Foxglove server) share of a graph run.
 
 Per-step cost: the wall time of a scenario file's episodes divided by their moves
@@ -16,51 +20,52 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+from pathlib import Path
 import re
 import socket
 import tempfile
 import threading
 import time
-from pathlib import Path
 
-from bench.common import REPO, cores, interleaved_best, md_table, report, verdict
+from bench.common import cores, interleaved_best, md_table, REPO, report, verdict
 
-SMOKE = REPO / "config" / "scenarios" / "smoke.yaml"
+SMOKE = REPO / 'config' / 'scenarios' / 'smoke.yaml'
 
 
 def map_scenarios(folder: Path, side: int, res: float = 0.05) -> Path:
-    """A scenario file of two corner-to-corner episodes on a walls_map of `side` cells."""
+    """Return a scenario file of two corner-to-corner episodes on a walls_map of `side` cells."""
     from artplan_ros.core.generator import walls_map
     from artplan_ros.core.mapfile import write_map_file
 
-    write_map_file(folder, f"map{side}", walls_map(side, seed=5), res, (0.0, 0.0))
+    write_map_file(folder, f'map{side}', walls_map(side, seed=5), res, (0.0, 0.0))
 
     def xy(row, col):
         return [(col + 0.5) * res, (side - 1 - row + 0.5) * res]
     sw, se, ne = xy(side - 2, 1), xy(side - 2, side - 2), xy(1, side - 2)
-    f = folder / f"scen{side}.yaml"
-    f.write_text("scenarios:\n"
-                 f"- name: east\n  map_file: map{side}.yaml\n  start: {sw}\n  goal: {se}\n"
-                 f"- name: south\n  map_file: map{side}.yaml\n  start: {ne}\n  goal: {sw}\n")
+    f = folder / f'scen{side}.yaml'
+    f.write_text('scenarios:\n'
+                 f'- name: east\n  map_file: map{side}.yaml\n  start: {sw}\n  goal: {se}\n'
+                 f'- name: south\n  map_file: map{side}.yaml\n  start: {ne}\n  goal: {sw}\n')
     return f
 
 
 def inprocess_cost(path: Path, seed: int = 4) -> tuple[float, float, int, int]:
-    """(seconds per move of the lock-step loop, seconds per episode outside it, moves, episodes
+    """
+    (seconds per move of the lock-step loop, seconds per episode outside it, moves, episodes
     reaching the goal): engine.run_episode's calls in its order, the step loop timed on its own
-    (outside it: recall, begin, finish, commit and the BFS yardstick over the whole map)."""
+    (outside it: recall, begin, finish, commit and the BFS yardstick over the whole map).
+    """
     from artplan_ros.core.experience import Experience
     from artplan_ros.core.planner import Planner
     from artplan_ros.core.scenarios import load_scenarios
     from artplan_ros.core.shortest import shortest_path_length
     from artplan_ros.core.vision import VisionSensor
     from artplan_ros.core.workspace import WorkSpace
-
     from artplan_ros.experiment import core_params
 
     p = core_params()                   # the nodes' declared defaults, as the graph runs
-    planner = Planner(seed, **p.get("planner", {}))
-    experience, vision = Experience(**p.get("recognizer", {})), VisionSensor(**p.get("vision", {}))
+    planner = Planner(seed, **p.get('planner', {}))
+    experience, vision = Experience(**p.get('recognizer', {})), VisionSensor(**p.get('vision', {}))
     loop = other = 0.0
     moves = reached = 0
     for sc in load_scenarios(path):
@@ -68,7 +73,8 @@ def inprocess_cost(path: Path, seed: int = 4) -> tuple[float, float, int, int]:
         world = WorkSpace(sc)
         view = vision.structure_view(sc.grid, sc.start)
         recognition, plan = experience.recall(view)
-        planner.begin_episode(sc.start, sc.goal, recognition, plan, view=view, view_robot=vision.robot_cell)
+        planner.begin_episode(sc.start, sc.goal, recognition, plan,
+                              view=view, view_robot=vision.robot_cell)
         reading = vision.sense(sc.grid, sc.start)
         t1 = time.perf_counter()
         while (move := planner.decide(reading)) is not None:
@@ -78,7 +84,8 @@ def inprocess_cost(path: Path, seed: int = 4) -> tuple[float, float, int, int]:
             moves += 1
         t2 = time.perf_counter()
         summary, new_plan = planner.finish()
-        experience.commit(recognition.class_id, new_plan, summary.path_length, summary.reached_goal)
+        experience.commit(recognition.class_id, new_plan,
+                          summary.path_length, summary.reached_goal)
         shortest_path_length(sc.grid, sc.start, sc.goal)
         reached += summary.reached_goal
         loop += t2 - t1
@@ -87,19 +94,21 @@ def inprocess_cost(path: Path, seed: int = 4) -> tuple[float, float, int, int]:
     return loop / max(moves, 1), other / n, moves, reached
 
 
-_STEPS = re.compile(r"finished \d+ episodes, (\d+) moves; .* steps ([0-9.]+) \(")
+_STEPS = re.compile(r'finished \d+ episodes, (\d+) moves; .* steps ([0-9.]+) \(')
 
 
 def graph_run(path: Path, out: Path, live_port: int | None = None, watch: bool = False):
-    """One graph run: (wall seconds, seconds per move from the planner's log, moves, frames seen
-    by the Foxglove client (watch))."""
+    """
+    One graph run: (wall seconds, seconds per move from the planner's log, moves, frames seen
+    by the Foxglove client (watch)).
+    """
     from artplan_ros.domains import allocate_domain_id
     from artplan_ros.graph import run_graph
 
     domain, handle = allocate_domain_id()
-    env = dict(__import__("os").environ, ROS_DOMAIN_ID=str(domain),
-               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    frames = {"n": 0}
+    env = dict(__import__('os').environ, ROS_DOMAIN_ID=str(domain),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    frames = {'n': 0}
     stop = threading.Event()
     watcher = None
     if live_port is not None and watch:
@@ -114,13 +123,13 @@ def graph_run(path: Path, out: Path, live_port: int | None = None, watch: bool =
         handle.close()
         if watcher is not None:
             watcher.join(5)
-    m = _STEPS.search((out / "logs" / "planner.log").read_text())
+    m = _STEPS.search((out / 'logs' / 'planner.log').read_text())
     moves, steps_s = (int(m.group(1)), float(m.group(2))) if m else (0, 0.0)
     cpu = 0.0
     if live_port is not None:
-        c = re.search(r"; CPU ([0-9.]+) s", (out / "logs" / "live.log").read_text())
-        cpu = float(c.group(1)) if c else float("nan")
-    return wall, steps_s / max(moves, 1), moves, frames["n"], cpu
+        c = re.search(r'; CPU ([0-9.]+) s', (out / 'logs' / 'live.log').read_text())
+        cpu = float(c.group(1)) if c else float('nan')
+    return wall, steps_s / max(moves, 1), moves, frames['n'], cpu
 
 
 def _watch(port: int, frames: dict, stop: threading.Event) -> None:
@@ -130,8 +139,9 @@ def _watch(port: int, frames: dict, stop: threading.Event) -> None:
     async def run():
         while not stop.is_set():
             try:
-                async with websockets.connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1"],
-                                              open_timeout=1) as ws:
+                async with websockets.connect(
+                    f'ws://127.0.0.1:{port}', subprotocols=['foxglove.sdk.v1'], open_timeout=1
+                ) as ws:
                     sid = 0
                     while not stop.is_set():
                         try:
@@ -140,34 +150,41 @@ def _watch(port: int, frames: dict, stop: threading.Event) -> None:
                             continue
                         if isinstance(frame, str):
                             msg = json.loads(frame)
-                            if msg.get("op") == "advertise":
+                            if msg.get('op') == 'advertise':
                                 subs = []
-                                for ch in msg["channels"]:
+                                for ch in msg['channels']:
                                     sid += 1
-                                    subs.append({"id": sid, "channelId": ch["id"]})
-                                await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
-                        elif frame[:1] == b"\x01":
-                            frames["n"] += 1
-            except (OSError, asyncio.TimeoutError, Exception):  # noqa: BLE001 - server not up yet / gone
+                                    subs.append({'id': sid, 'channelId': ch['id']})
+                                await ws.send(
+                                    json.dumps({'op': 'subscribe', 'subscriptions': subs})
+                                )
+                        elif frame[:1] == b'\x01':
+                            frames['n'] += 1
+            except (
+                OSError,
+                asyncio.TimeoutError,
+                Exception,
+            ):  # noqa: BLE001 - server not up yet / gone
                 await asyncio.sleep(0.1)
     asyncio.run(run())
 
 
 def _free_port() -> int:
     with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
+        s.bind(('127.0.0.1', 0))
         return s.getsockname()[1]
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="one graph run per size, 2 live pairs")
-    ap.add_argument("--no-write", action="store_true", help="print only, do not append to BENCHMARKS.md")
+    ap = argparse.ArgumentParser(description=__doc__.strip().split('\n\n')[0])
+    ap.add_argument('--quick', action='store_true', help='one graph run per size, 2 live pairs')
+    ap.add_argument('--no-write', action='store_true',
+                    help='print only, do not append to BENCHMARKS.md')
     args = ap.parse_args(argv)
-    tmp = Path(tempfile.mkdtemp(prefix="bench-maps-"))
-    files = {"20x20 (smoke.yaml, inline)": SMOKE,
-             "96x96 (map file)": map_scenarios(tmp, 96),
-             "384x384 (map file)": map_scenarios(tmp, 384)}
+    tmp = Path(tempfile.mkdtemp(prefix='bench-maps-'))
+    files = {'20x20 (smoke.yaml, inline)': SMOKE,
+             '96x96 (map file)': map_scenarios(tmp, 96),
+             '384x384 (map file)': map_scenarios(tmp, 384)}
     from artplan_ros.core.scenarios import load_scenarios
 
     rows = []
@@ -175,63 +192,98 @@ def main(argv=None) -> int:
     inprocess_cost(SMOKE)               # warm-up: imports, first ART calls
     for label, path in files.items():
         ip, ep, moves, reached = min((inprocess_cost(path) for _ in range(3)), key=lambda r: r[0])
-        _wall, gp, gmoves, _, _ = graph_run(path, tmp / f"g-{len(rows)}")
+        _wall, gp, gmoves, _, _ = graph_run(path, tmp / f'g-{len(rows)}')
         costs[label] = (ip, gp)
         n_eps = len(load_scenarios(path))
-        rows.append([label, n_eps, moves, f"{reached}/{n_eps}", f"{ip * 1e6:.0f}", f"{ep * 1e3:.1f}",
-                     f"{gp * 1e6:.0f}", gmoves])
+        rows.append(
+            [
+                label,
+                n_eps,
+                moves,
+                f'{reached}/{n_eps}',
+                f'{ip * 1e6:.0f}',
+                f'{ep * 1e3:.1f}',
+                f'{gp * 1e6:.0f}',
+                gmoves,
+            ]
+        )
     base_ip, base_gp = costs[next(iter(costs))]
     for row, (ip, gp) in zip(rows, costs.values()):
-        row += [f"{ip / base_ip:.2f}", f"{gp / base_gp:.2f}"]
-    body = md_table(["work space", "episodes", "moves", "reached", "us/move in-process (step loop)",
-                     "ms/episode outside the loop", "us/move graph (planner's step loop)", "moves (graph)",
-                     "in-process vs 20x20", "graph vs 20x20"], rows)
-    body += ("\n\nIn-process: best of 3; 'outside the loop' is recall, begin, finish, commit and the "
-             "BFS shortest-path yardstick over the whole map (the part that grows with the map). "
+        row += [f'{ip / base_ip:.2f}', f'{gp / base_gp:.2f}']
+    body = md_table(
+        [
+            'work space',
+            'episodes',
+            'moves',
+            'reached',
+            'us/move in-process (step ' 'loop)',
+            'ms/episode outside the loop',
+            "us/move graph (planner's step loop)",
+            'moves (graph)',
+            'in-process vs 20x20',
+            'graph vs 20x20',
+        ],
+        rows,
+    )
+    body += ("\n\nIn-process: best of 3; 'outside the loop' is recall, begin, finish, commit and "
+             'the '
+             'BFS shortest-path yardstick over the whole map (the part that grows with the map). '
              "Graph: one run each, the planner's own step-loop seconds over its moves (the ring's "
-             "transport dominates it). The sensor, the move and the structure view cost O(range), not "
+             'transport dominates it). The sensor, the move and the structure view cost O(range), '
+             'not '
              "O(map); what the step loop costs beyond them is the planner's decide (its row scans "
-             "toward the goal row are O(distance to the goal)).")
+             'toward the goal row are O(distance to the goal)).')
 
     repeats = 2 if args.quick else 5
-    live_file = REPO / "config" / "scenarios" / ("random.yaml" if args.quick else "training.yaml")
+    live_file = REPO / 'config' / 'scenarios' / ('random.yaml' if args.quick else 'training.yaml')
     path = live_file
     port = _free_port()
-    runs = {"plain": [], "live": []}
+    runs = {'plain': [], 'live': []}
 
     def plain():
         r = graph_run(path, tmp / f"plain-{len(runs['plain'])}")
-        runs["plain"].append(r)
+        runs['plain'].append(r)
         return r
 
     def live():
         r = graph_run(path, tmp / f"live-{len(runs['live'])}", live_port=port, watch=True)
-        runs["live"].append(r)
+        runs['live'].append(r)
         return r
-    best = interleaved_best([("plain", plain), ("live", live)], repeats)
-    wp, wl = best["plain"][0], best["live"][0]
-    frames = best["live"][1][3]
+    best = interleaved_best([('plain', plain), ('live', live)], repeats)
+    wp, wl = best['plain'][0], best['live'][0]
+    frames = best['live'][1][3]
     ratio = wl / wp
     import statistics
-    med_p = statistics.median(r[0] for r in runs["plain"])
-    med_l = statistics.median(r[0] for r in runs["live"])
-    cpu = statistics.median(r[4] for r in runs["live"])
-    body += (f"\n\nLive view overhead ({live_file.name}, {len(load_scenarios(live_file))} episodes; the "
-             "graph run's wall time including start-up, "
-             f"best of {repeats}, alternating): without `--live` {wp:.2f} s, with `--live` and a "
-             f"Foxglove-protocol client subscribed to every channel ({frames} message frames received) "
-             f"{wl:.2f} s: x{ratio:.3f} (target <= 1.10: {verdict(ratio <= 1.10)}); medians {med_p:.2f} s and "
-             f"{med_l:.2f} s: x{med_l / med_p:.3f}. Every run: plain "
-             + ", ".join(f"{r[0]:.2f}" for r in runs["plain"]) + " s; live "
-             + ", ".join(f"{r[0]:.2f}" for r in runs["live"]) + " s. The live node's own CPU time "
-             f"(median, start-up included): {cpu:.2f} s, {100 * cpu / (med_l * cores()):.1f} % of the {cores()} cores "
-             "over the live run."
-             + (" The two kinds' ranges overlap on this machine." if max(r[0] for r in runs["plain"])
-                >= min(r[0] for r in runs["live"]) else ""))
-    report("Maps: per-step cost over map size, live view overhead", body, "bench.maps",
+    med_p = statistics.median(r[0] for r in runs['plain'])
+    med_l = statistics.median(r[0] for r in runs['live'])
+    cpu = statistics.median(r[4] for r in runs['live'])
+    body += (
+        f'\n\nLive view overhead ({live_file.name}, {len(load_scenarios(live_file))} '
+        f'episodes; the '
+        "graph run's wall time including start-up, "
+        f'best of {repeats}, alternating): without `--live` {wp:.2f} s, with `--live` and a '
+        f'Foxglove-protocol client subscribed to every channel ({frames} message frames '
+        f'received) '
+        f'{wl:.2f} s: x{ratio:.3f} (target <= 1.10: {verdict(ratio <= 1.10)}); medians '
+        f'{med_p:.2f} s and '
+        f'{med_l:.2f} s: x{med_l / med_p:.3f}. Every run: plain '
+        + ', '.join(f'{r[0]:.2f}' for r in runs['plain'])
+        + ' s; live '
+        + ', '.join(f'{r[0]:.2f}' for r in runs['live'])
+        + " s. The live node's own CPU time "
+        f'(median, start-up included): {cpu:.2f} s, {100 * cpu / (med_l * cores()):.1f} % of '
+        f'the {cores()} cores '
+        'over the live run.'
+        + (
+            " The two kinds' ranges overlap on this machine."
+            if max(r[0] for r in runs['plain']) >= min(r[0] for r in runs['live'])
+            else ''
+        )
+    )
+    report('Maps: per-step cost over map size, live view overhead', body, 'bench.maps',
            write=not args.no_write)
     return 0
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     raise SystemExit(main())

@@ -1,4 +1,8 @@
-"""Path quality and cost of learning: our planner vs Bug2, LRTA* and the BFS shortest path.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Path quality and cost of learning: our planner vs Bug2, LRTA* and the BFS shortest path.
 
 Seeded worlds of 30x30 and 60x60 whose start-goal line is blocked by a main
 obstacle shape (wall, offset wall, cup, L, staggered bars) plus clutter, and
@@ -18,22 +22,21 @@ searching again. Run ``python -m bench.path_quality [--quick]``.
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 import random
 import statistics
 import time
-from dataclasses import dataclass
-
-import numpy as np
 
 from artplan_ros.core.scenarios import Scenario
 from artplan_ros.core.shortest import shortest_path_length
 from bench.baselines.bug2 import bug2, m_line
 from bench.baselines.lrta import LRTAStar, run_until_converged
 from bench.common import md_table, report, verdict
+import numpy as np
 
 SIZES = (30, 60)
-FAMILIES = ("identical", "shifted", "moved")
-SHAPES = ("wall", "offset_wall", "cup", "lshape", "staggered")
+FAMILIES = ('identical', 'shifted', 'moved')
+SHAPES = ('wall', 'offset_wall', 'cup', 'lshape', 'staggered')
 
 
 _SHORTEST: dict = {}
@@ -58,7 +61,7 @@ class Layout:
     clutter: tuple        # absolute boxes
     start: tuple
     goal: tuple
-    kind: str = ""
+    kind: str = ''
 
     def grid(self) -> np.ndarray:
         g = np.zeros((self.n, self.n), dtype=bool)
@@ -88,20 +91,20 @@ def _shape(kind: str, n: int, rng: random.Random) -> tuple:
     s = n / 30.0
     w = lambda a, b: rng.randint(max(1, round(a * s)), max(1, round(b * s)))  # noqa: E731
     side = rng.choice((-1, 1))
-    if kind == "wall":
+    if kind == 'wall':
         a, b, t = w(3, 8), w(3, 8), rng.randint(1, 2)
         return ((0, t - 1, -a, b),)
-    if kind == "offset_wall":
+    if kind == 'offset_wall':
         near, far, t = rng.randint(1, 2), w(7, 12), rng.randint(1, 2)
         return ((0, t - 1, -far, near),) if side < 0 else ((0, t - 1, -near, far),)
-    if kind == "cup":        # U open downwards, the robot starts below it
+    if kind == 'cup':        # U open downwards, the robot starts below it
         a, b, depth = w(3, 5), w(3, 5), w(3, 6)
         return ((0, 0, -a, b), (0, depth, -a, -a), (0, depth, b, b))
-    if kind == "lshape":
+    if kind == 'lshape':
         a, b, leg = w(3, 7), w(3, 7), w(3, 6)
         lc = b if side > 0 else -a
         return ((0, 0, -a, b), (0, leg, lc, lc))
-    if kind == "staggered":
+    if kind == 'staggered':
         w1, w2, gap = w(5, 9), w(5, 9), w(4, 7)
         if side > 0:
             return ((gap, gap, -w1, 1), (0, 0, 0, 2 + w2))
@@ -117,7 +120,7 @@ def _valid(lay: Layout) -> bool:
 
 
 def make_layout(n: int, rng: random.Random, kind: str | None = None) -> Layout:
-    """A seeded n x n world whose straight start-goal line is blocked; solvable."""
+    """Return a seeded n x n world whose straight start-goal line is blocked; solvable."""
     while True:
         k = kind or rng.choice(SHAPES)
         sc = rng.randint(n // 3, 2 * n // 3)
@@ -136,7 +139,7 @@ def make_layout(n: int, rng: random.Random, kind: str | None = None) -> Layout:
 
 def make_world(n: int, rng: random.Random) -> Scenario:
     """One benchmark world as a Scenario."""
-    return make_layout(n, rng).scenario(f"w{n}")
+    return make_layout(n, rng).scenario(f'w{n}')
 
 
 def shifted(lay: Layout, rng: random.Random) -> Layout:
@@ -154,7 +157,7 @@ def shifted(lay: Layout, rng: random.Random) -> Layout:
 
 
 def moved(lay: Layout, rng: random.Random) -> Layout:
-    """The main shape in a new position; start and goal move sideways with it."""
+    """Return the main shape in a new position; start and goal move sideways with it."""
     n = lay.n
     for _ in range(200):
         dr = rng.choice((-1, 1)) * rng.randint(2, max(3, n // 6))
@@ -173,12 +176,12 @@ def moved(lay: Layout, rng: random.Random) -> Layout:
 
 
 def family(lay: Layout, kind: str, encounters: int, rng: random.Random) -> list[Scenario]:
-    """The encounters of one repeat family (the first is always the base world)."""
-    out = [lay.scenario("e1")]
+    """Return the encounters of one repeat family (the first is always the base world)."""
+    out = [lay.scenario('e1')]
     for e in range(2, encounters + 1):
-        var = lay if kind == "identical" else (shifted(lay, rng) if kind == "shifted"
+        var = lay if kind == 'identical' else (shifted(lay, rng) if kind == 'shifted'
                                                else moved(lay, rng))
-        out.append(var.scenario(f"e{e}"))
+        out.append(var.scenario(f'e{e}'))
     return out
 
 
@@ -201,10 +204,14 @@ class Episode:
         return self.length / self.shortest
 
 
-def run_ours(scenarios: list[Scenario], seed: int, art_params: dict | None = None) -> list[Episode]:
-    """Our planner with one Planner + Experience across the encounters (lock-step, in process),
+def run_ours(
+    scenarios: list[Scenario], seed: int, art_params: dict | None = None
+) -> list[Episode]:
+    """
+    Our planner with one Planner + Experience across the encounters (lock-step, in process),
     with the graph's defaults (config/artplan.yaml); art_params: ShadowedART keywords that
-    replace the default recognizer (with the full 20-column view, as the presets were made)."""
+    replace the default recognizer (with the full 20-column view, as the presets were made).
+    """
     from artplan_ros.core.experience import Experience
     from artplan_ros.core.planner import Planner
     from artplan_ros.core.vision import VisionSensor
@@ -212,9 +219,10 @@ def run_ours(scenarios: list[Scenario], seed: int, art_params: dict | None = Non
     from artplan_ros.experiment import core_params
 
     p = core_params()
-    vision_kw = p.get("vision", {}) if art_params is None else {**p.get("vision", {}), "view_cols": 20}
-    planner = Planner(seed=seed, **p.get("planner", {}))
-    experience = Experience(**(p.get("recognizer", {}) if art_params is None else art_params))
+    vision_kw = p.get('vision', {}) if art_params is None else {
+        **p.get('vision', {}), 'view_cols': 20}
+    planner = Planner(seed=seed, **p.get('planner', {}))
+    experience = Experience(**(p.get('recognizer', {}) if art_params is None else art_params))
     vision = VisionSensor(**vision_kw)
     out = []
     for s in scenarios:
@@ -231,9 +239,20 @@ def run_ours(scenarios: list[Scenario], seed: int, art_params: dict | None = Non
         experience.commit(rec.class_id, new_plan, summary.path_length, summary.reached_goal,
                           summary.plan_failed_at is not None)
         key = tuple((int(m.direction), m.distance) for m in summary.trace)
-        out.append(Episode(summary.reached_goal, summary.path_length,
-                           shortest(s.grid, s.start, s.goal), summary.moves, summary.collisions,
-                           key, _runs(k[0] for k in key), plan is not None, summary.used_plan, summary.searched))
+        out.append(
+            Episode(
+                summary.reached_goal,
+                summary.path_length,
+                shortest(s.grid, s.start, s.goal),
+                summary.moves,
+                summary.collisions,
+                key,
+                _runs(k[0] for k in key),
+                plan is not None,
+                summary.used_plan,
+                summary.searched,
+            )
+        )
     return out
 
 
@@ -266,13 +285,15 @@ def run_ours_registered(scenarios: list[Scenario], seed: int) -> list[Episode]:
     return run_ours(scenarios, seed, REGISTERED_PARAMS)
 
 
-METHODS = (("ours", run_ours), ("ours registered", run_ours_registered), ("bug2", run_bug2),
-           ("lrta*", run_lrta))
+METHODS = (('ours', run_ours), ('ours registered', run_ours_registered), ('bug2', run_bug2),
+           ('lrta*', run_lrta))
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
-    """First encounter from which the plan is the same in every later encounter; None if the
-    last two still differ."""
+    """
+    First encounter from which the plan is the same in every later encounter; None if the
+    last two still differ.
+    """
     if len(keys) < 2 or keys[-1] != keys[-2]:
         return None
     e = len(keys)
@@ -283,7 +304,7 @@ def stops_changing(keys: list[tuple]) -> int | None:
 
 def _mean(xs):
     xs = [x for x in xs if x is not None]
-    return statistics.fmean(xs) if xs else float("nan")
+    return statistics.fmean(xs) if xs else float('nan')
 
 
 def summarise(runs: list[list[Episode]], family_kind: str, ours: bool) -> dict:
@@ -296,23 +317,23 @@ def summarise(runs: list[list[Episode]], family_kind: str, ours: bool) -> dict:
     conv = []
     for r in runs:
         keys = [e.plan_key for e in r]
-        if family_kind != "identical":
+        if family_kind != 'identical':
             keys = [e.pattern for e in r]
         conv.append(stops_changing(keys))
     recalled = [e for e in later if e.recalled]
     from_plan = [e for e in recalled if e.used_plan and e.reached]
     out = {
-        "success": sum(e.reached for e in eps) / len(eps),
-        "r1": ratio_at(0), "r2": ratio_at(1), "r6+": after5,
-        "moves": _mean([e.moves for e in eps]), "collisions": _mean([e.collisions for e in eps]),
-        "converged": sum(c is not None for c in conv) / len(conv),
-        "conv_median": (statistics.median([c for c in conv if c is not None])
+        'success': sum(e.reached for e in eps) / len(eps),
+        'r1': ratio_at(0), 'r2': ratio_at(1), 'r6+': after5,
+        'moves': _mean([e.moves for e in eps]), 'collisions': _mean([e.collisions for e in eps]),
+        'converged': sum(c is not None for c in conv) / len(conv),
+        'conv_median': (statistics.median([c for c in conv if c is not None])
                         if any(c is not None for c in conv) else None),
     }
     if ours:
-        out["from_plan"] = len(from_plan) / len(later) if later else float("nan")
-        out["no_search"] = (sum(not e.searched for e in from_plan) / len(from_plan)
-                            if from_plan else float("nan"))
+        out['from_plan'] = len(from_plan) / len(later) if later else float('nan')
+        out['no_search'] = (sum(not e.searched for e in from_plan) / len(from_plan)
+                            if from_plan else float('nan'))
     return out
 
 
@@ -349,94 +370,95 @@ def run(quick: bool, worlds: int | None = None, encounters: int | None = None,
                 t0 = time.perf_counter()
                 runs = [fn(f, seed + i) for i, f in enumerate(fams)]
                 secs[name] = secs.get(name, 0.0) + time.perf_counter() - t0
-                s = summarise(runs, fam, name.startswith("ours"))
+                s = summarise(runs, fam, name.startswith('ours'))
                 results[(n, fam, name)] = s
-                conv = ("-" if s["conv_median"] is None else f"{s['conv_median']:g}")
-                rows.append([f"{n}x{n}", fam, name, f"{100 * s['success']:.0f}%",
-                             s["r1"], s["r2"], s["r6+"], s["moves"], s["collisions"],
+                conv = ('-' if s['conv_median'] is None else f"{s['conv_median']:g}")
+                rows.append([f'{n}x{n}', fam, name, f"{100 * s['success']:.0f}%",
+                             s['r1'], s['r2'], s['r6+'], s['moves'], s['collisions'],
                              f"{100 * s['converged']:.0f}% / {conv}",
-                             f"{100 * s['from_plan']:.0f}%" if "from_plan" in s else "-",
-                             f"{100 * s['no_search']:.0f}%" if "no_search" in s else "-"])
+                             f"{100 * s['from_plan']:.0f}%" if 'from_plan' in s else '-',
+                             f"{100 * s['no_search']:.0f}%" if 'no_search' in s else '-'])
         # LRTA* until convergence on the identical worlds (Korf's repeated trials)
         ks, r2s = [], []
         for i, lay in enumerate(layouts):
-            sc = lay.scenario("c")
+            sc = lay.scenario('c')
             trials, k = run_until_converged(sc.grid, sc.start, sc.goal, max_trials=lrta_trials,
                                             seed=seed + i)
             ks.append(k)
             r2s.append(trials[1].path_length / shortest(sc.grid, sc.start, sc.goal)
                        if len(trials) > 1 else 1.0)
         done = [k for k in ks if k is not None]
-        results[(n, "lrta_conv")] = {"median": statistics.median(done) if done else None,
-                                     "converged": len(done) / len(ks), "r2": _mean(r2s)}
-        conv_rows.append([f"{n}x{n}", f"{len(done)}/{len(ks)}",
-                          statistics.median(done) if done else f">{lrta_trials}",
-                          max(done) if done else "-", _mean(r2s)])
+        results[(n, 'lrta_conv')] = {'median': statistics.median(done) if done else None,
+                                     'converged': len(done) / len(ks), 'r2': _mean(r2s)}
+        conv_rows.append([f'{n}x{n}', f'{len(done)}/{len(ks)}',
+                          statistics.median(done) if done else f'>{lrta_trials}',
+                          max(done) if done else '-', _mean(r2s)])
     body = _body(rows, conv_rows, results, worlds, encounters, secs)
-    report("Path quality: ours vs Bug2, LRTA*, BFS shortest", body, "bench.path_quality", write)
+    report('Path quality: ours vs Bug2, LRTA*, BFS shortest', body, 'bench.path_quality', write)
     return results
 
 
 def _targets(results: dict) -> list[list]:
     out = []
     for n, lit in ((30, 1.47), (60, 1.73)):
-        b = results[(n, "identical", "bug2")]["r1"]
-        out.append([f"Bug2 first encounter {n}x{n} (literature ~{lit}x)", f"{b:.2f}x", "reference"])
+        b = results[(n, 'identical', 'bug2')]['r1']
+        out.append(
+            [f'Bug2 first encounter {n}x{n} (literature ~{lit}x)', f'{b:.2f}x', 'reference'])
         for fam in FAMILIES:
-            o, bb = results[(n, fam, "ours")], results[(n, fam, "bug2")]
-            ok = o["r2"] < bb["r2"] and o["r6+"] < bb["r6+"]
-            out.append([f"ours beats Bug2 from 2nd encounter, {n}x{n} {fam}",
+            o, bb = results[(n, fam, 'ours')], results[(n, fam, 'bug2')]
+            ok = o['r2'] < bb['r2'] and o['r6+'] < bb['r6+']
+            out.append([f'ours beats Bug2 from 2nd encounter, {n}x{n} {fam}',
                         f"ours {o['r2']:.2f}x / {o['r6+']:.2f}x vs Bug2 {bb['r2']:.2f}x / "
                         f"{bb['r6+']:.2f}x (2nd / after 5)", verdict(ok)])
-            ok = o["r2"] <= 1.15
-            out.append([f"ours within 15% of shortest after one encounter, {n}x{n} {fam}",
+            ok = o['r2'] <= 1.15
+            out.append([f'ours within 15% of shortest after one encounter, {n}x{n} {fam}',
                         f"{o['r2']:.2f}x", verdict(ok)])
-        o = results[(n, "identical", "ours")]
-        ok = o["converged"] == 1.0 and (o["conv_median"] or 99) <= 4
-        out.append([f"ours converges within a few encounters, {n}x{n} identical",
+        o = results[(n, 'identical', 'ours')]
+        ok = o['converged'] == 1.0 and (o['conv_median'] or 99) <= 4
+        out.append([f'ours converges within a few encounters, {n}x{n} identical',
                     f"{100 * o['converged']:.0f}% converged, median encounter "
                     f"{o['conv_median']}", verdict(ok)])
-        lc = results[(n, "lrta_conv")]
-        out.append([f"LRTA* 2nd trial / trials to converge {n}x{n} (literature ~2.3x, ~40)",
+        lc = results[(n, 'lrta_conv')]
+        out.append([f'LRTA* 2nd trial / trials to converge {n}x{n} (literature ~2.3x, ~40)',
                     f"{lc['r2']:.2f}x / median {lc['median']} ({100 * lc['converged']:.0f}% "
-                    f"converged)", "reference"])
+                    f'converged)', 'reference'])
     return out
 
 
 def _body(rows, conv_rows, results, worlds, encounters, secs) -> str:
-    head = ["map", "family", "method", "success", "len/short 1st", "2nd", "after 5 (6th+)",
-            "moves/ep", "collisions/ep", "plan stops changing: worlds / median enc.",
-            "later eps solved from recalled plan", "of those, no new search"]
-    txt = [f"{worlds} seeded worlds per size, {encounters} encounters per family; ratios are "
-           "mean path length over the BFS shortest of successful episodes. Ours: a fresh "
-           "Planner + Experience per family (tabula rasa at encounter 1), in-process lock-step; "
+    head = ['map', 'family', 'method', 'success', 'len/short 1st', '2nd', 'after 5 (6th+)',
+            'moves/ep', 'collisions/ep', 'plan stops changing: worlds / median enc.',
+            'later eps solved from recalled plan', 'of those, no new search']
+    txt = [f'{worlds} seeded worlds per size, {encounters} encounters per family; ratios are '
+           'mean path length over the BFS shortest of successful episodes. Ours: a fresh '
+           'Planner + Experience per family (tabula rasa at encounter 1), in-process lock-step; '
            "'ours registered' recognises with core.art.REGISTERED_PARAMS (structures centred "
            "before shadowing, beyond the paper), 'ours' with the paper's reading. "
-           "Bug2 keeps no memory; LRTA* keeps h while the goal stays (reset in `moved`, where "
-           "the goal moves). Moves are commands (ours: fm(d) etc.; baselines: one cell each). "
+           'Bug2 keeps no memory; LRTA* keeps h while the goal stays (reset in `moved`, where '
+           'the goal moves). Moves are commands (ours: fm(d) etc.; baselines: one cell each). '
            "'Plan stops changing' compares the exact move sequence (identical family) or its "
-           "direction pattern (shifted/moved, whose worlds differ each encounter).", "",
-           md_table(head, rows), "", "LRTA* repeated trials on the identical world until a "
-           "trial raises no h value (then its path is a shortest one):", "",
-           md_table(["map", "converged", "median trials", "max trials", "2nd trial len/short"],
-                    conv_rows), "",
-           "Targets:", "", md_table(["target", "measured", "verdict"], _targets(results)), "",
-           "Time spent per method (s, all families): " + ", ".join(
-               f"{k} {v:.1f}" for k, v in secs.items())]
-    return "\n".join(txt)
+           'direction pattern (shifted/moved, whose worlds differ each encounter).', '',
+           md_table(head, rows), '', 'LRTA* repeated trials on the identical world until a '
+           'trial raises no h value (then its path is a shortest one):', '',
+           md_table(['map', 'converged', 'median trials', 'max trials', '2nd trial len/short'],
+                    conv_rows), '',
+           'Targets:', '', md_table(['target', 'measured', 'verdict'], _targets(results)), '',
+           'Time spent per method (s, all families): ' + ', '.join(
+               f'{k} {v:.1f}' for k, v in secs.items())]
+    return '\n'.join(txt)
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="3 worlds, 6 encounters")
-    ap.add_argument("--worlds", type=int)
-    ap.add_argument("--encounters", type=int)
-    ap.add_argument("--seed", type=int, default=7)
-    ap.add_argument("--no-write", action="store_true", help="do not append to BENCHMARKS.md")
+    ap = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    ap.add_argument('--quick', action='store_true', help='3 worlds, 6 encounters')
+    ap.add_argument('--worlds', type=int)
+    ap.add_argument('--encounters', type=int)
+    ap.add_argument('--seed', type=int, default=7)
+    ap.add_argument('--no-write', action='store_true', help='do not append to BENCHMARKS.md')
     a = ap.parse_args(argv)
     run(a.quick, a.worlds, a.encounters, a.seed, not a.no_write)
     return 0
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     raise SystemExit(main())

@@ -1,4 +1,8 @@
-"""Scaling: cost per sample of the shadowed ART over grid size (20x20..256x256) and class
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Scaling: cost per sample of the shadowed ART over grid size (20x20..256x256) and class
 count (10..1,000), and of one planning episode over map size (20x20..256x256).
 
 ART: a ShadowedART holding N classes (weights are shadowed random grids, loaded
@@ -20,13 +24,12 @@ import math
 import random
 import time
 
-import numpy as np
-
 from bench.common import interleaved_best, md_table, report
+import numpy as np
 
 
 def _net(N: int, n: int, seed: int = 0):
-    """A ShadowedART with N classes on n x n inputs (rho high: every sample is new)."""
+    """Return a ShadowedART with N classes on n x n inputs (rho high: every sample is new)."""
     from artplan_ros.core.art import ShadowedART
     from bench.art_speed import grids_random
 
@@ -43,11 +46,13 @@ def _net(N: int, n: int, seed: int = 0):
 
 
 def art_cost(N: int, n: int, samples: int, repeats: int) -> float:
-    """Seconds per learn() of one n x n sample on a network of N classes: the median call
-    of each repeat, best repeat (robust to load spikes from other processes)."""
+    """
+    Seconds per learn() of one n x n sample on a network of N classes: the median call
+    of each repeat, best repeat (robust to load spikes from other processes).
+    """
     from bench.art_speed import grids_random
     X = grids_random(samples, n, seed=999)
-    best = float("inf")
+    best = float('inf')
     for _ in range(repeats):
         net = _net(N, n)
         ts = []
@@ -72,12 +77,12 @@ def episode(n: int, seed: int):
     """(our seconds, Bug2 seconds, our path/shortest, moves) for one episode on an n x n world."""
     from bench.baselines.bug2 import bug2
     from bench.path_quality import make_layout, run_ours, shortest
-    s = make_layout(n, random.Random(seed)).scenario(f"s{n}")
+    s = make_layout(n, random.Random(seed)).scenario(f's{n}')
     shortest(s.grid, s.start, s.goal)                       # memoised: not in the timing
-    best = interleaved_best([("ours", lambda: run_ours([s], seed)[0]),
-                             ("bug2", lambda: bug2(s.grid, s.start, s.goal))], EPISODE_REPEATS)
-    ep = best["ours"][1]
-    return best["ours"][0], best["bug2"][0], ep.length / shortest(s.grid, s.start, s.goal), \
+    best = interleaved_best([('ours', lambda: run_ours([s], seed)[0]),
+                             ('bug2', lambda: bug2(s.grid, s.start, s.goal))], EPISODE_REPEATS)
+    ep = best['ours'][1]
+    return best['ours'][0], best['bug2'][0], ep.length / shortest(s.grid, s.start, s.goal), \
         ep.moves, ep.reached
 
 
@@ -94,8 +99,8 @@ def run(quick: bool, write: bool = True) -> dict:
             samples = 20 if n * n * N < 4e6 else (5 if n * n * N < 7e7 else 2)
             c = art_cost(N, n, samples, repeats)
             cost[(n, N)] = c
-            rows.append([f"{n}x{n}", N, f"{c * 1e3:.3f}", f"{c / (N * n * n) * 1e9:.2f}",
-                         f"{1 / c:,.0f}"])
+            rows.append([f'{n}x{n}', N, f'{c * 1e3:.3f}', f'{c / (N * n * n) * 1e9:.2f}',
+                         f'{1 / c:,.0f}'])
     cells = [n * n for n in sizes]
     s_cells = {N: slope(cells, [cost[(n, N)] for n in sizes]) for N in classes
                if all((n, N) in cost for n in sizes)}
@@ -108,41 +113,42 @@ def run(quick: bool, write: bool = True) -> dict:
     for n in sizes:
         t, tb, ratio, moves, ok = episode(n, seed=n)
         ep_t.append(t)
-        ep_rows.append([f"{n}x{n}", f"{t * 1e3:.1f}", f"{tb * 1e3:.2f}", f"{t / tb:.0f}x",
-                        moves, f"{ratio:.2f}", "yes" if ok else "no"])
+        ep_rows.append([f'{n}x{n}', f'{t * 1e3:.1f}', f'{tb * 1e3:.2f}', f'{t / tb:.0f}x',
+                        moves, f'{ratio:.2f}', 'yes' if ok else 'no'])
     s_ep = slope(cells, ep_t)
-    body = "\n".join([
-        f"ART: seconds per `learn` of one sample (median call, best of {repeats} repeats); 'ns per N*n*m' is that "
-        "cost over classes x cells. " + ("Quick mode skips N*n*m > 2e7. "
-                                         if quick else ""), "",
-        md_table(["grid", "classes N", "ms / sample", "ns per N*n*m", "samples/s"], rows), "",
-        "Fitted growth (log-log slope; O(N x n x m) means 1.0 in each):", "",
-        md_table(["over", "slope"],
-                 [[f"cells n*m at N={N}", f"{v:.2f}"] for N, v in s_cells.items()]
-                 + [[f"classes N at {n}x{n}", f"{v:.2f}"] for n, v in s_N.items()]
-                 + [["N*n*m, all points", f"{s_all:.2f}"]]), "",
-        "One planning episode (tabula rasa: an empty recogniser, fixed 20x20 structure view), "
-        f"best of {EPISODE_REPEATS}, Bug2 timed alongside on the same world:", "",
-        md_table(["map", "ours ms", "Bug2 ms", "ours / Bug2", "our moves", "len/short",
-                  "reached"], ep_rows), "",
-        f"Episode time grows as (n*m)^{s_ep:.2f} over this range. The ART part of an episode "
-        "does not grow with the map: the recogniser sees the fixed 20x20 structure view, so "
-        "its cost is O(N x 20 x 20) per episode; the map size enters through the path length "
+    body = '\n'.join([
+        f"ART: seconds per `learn` of one sample (median call, best of {repeats} repeats); 'ns "
+        f"per N*n*m' is that "
+        'cost over classes x cells. ' + ('Quick mode skips N*n*m > 2e7. '
+                                         if quick else ''), '',
+        md_table(['grid', 'classes N', 'ms / sample', 'ns per N*n*m', 'samples/s'], rows), '',
+        'Fitted growth (log-log slope; O(N x n x m) means 1.0 in each):', '',
+        md_table(['over', 'slope'],
+                 [[f'cells n*m at N={N}', f'{v:.2f}'] for N, v in s_cells.items()]
+                 + [[f'classes N at {n}x{n}', f'{v:.2f}'] for n, v in s_N.items()]
+                 + [['N*n*m, all points', f'{s_all:.2f}']]), '',
+        'One planning episode (tabula rasa: an empty recogniser, fixed 20x20 structure view), '
+        f'best of {EPISODE_REPEATS}, Bug2 timed alongside on the same world:', '',
+        md_table(['map', 'ours ms', 'Bug2 ms', 'ours / Bug2', 'our moves', 'len/short',
+                  'reached'], ep_rows), '',
+        f'Episode time grows as (n*m)^{s_ep:.2f} over this range. The ART part of an episode '
+        'does not grow with the map: the recogniser sees the fixed 20x20 structure view, so '
+        'its cost is O(N x 20 x 20) per episode; the map size enters through the path length '
         "(more sense/decide/act steps) and the planner's goal-directed replanning, an A* search "
-        "from the robot over its memory whose cost grows with the way and its detour."])
-    report("Scaling: shadowed ART and one planning episode", body, "bench.scaling", write)
-    return {"cost": cost, "slope_cells": s_cells, "slope_N": s_N, "slope_all": s_all,
-            "slope_episode": s_ep}
+        'from the robot over its memory whose cost grows with the way and its detour.'])
+    report('Scaling: shadowed ART and one planning episode', body, 'bench.scaling', write)
+    return {'cost': cost, 'slope_cells': s_cells, 'slope_N': s_N, 'slope_all': s_all,
+            'slope_episode': s_ep}
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--no-write", action="store_true")
+    ap = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    ap.add_argument('--quick', action='store_true')
+    ap.add_argument('--no-write', action='store_true')
     a = ap.parse_args(argv)
     run(a.quick, not a.no_write)
     return 0
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     raise SystemExit(main())

@@ -1,4 +1,8 @@
-"""Clean shutdown, every time: N graph runs of the smoke scenarios, M whole graph experiments, and
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Clean shutdown, every time: N graph runs of the smoke scenarios, M whole graph experiments, and
 each node's stop time after SIGINT.
 
     python -m bench.shutdown [--runs 50] [--experiments 5] [--no-write]
@@ -16,85 +20,92 @@ from __future__ import annotations
 
 import argparse
 import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
 
-from bench.common import REPO, md_table, report, verdict
+from bench.common import md_table, REPO, report, verdict
 
-SMOKE = REPO / "config" / "scenarios" / "smoke.yaml"
-PARAMS = REPO / "config" / "artplan.yaml"
-KILLED = "killing it"
+SMOKE = REPO / 'config' / 'scenarios' / 'smoke.yaml'
+PARAMS = REPO / 'config' / 'artplan.yaml'
+KILLED = 'killing it'
 
 
 def _env(domain: int) -> dict:
     env = dict(os.environ)
-    env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
+    env.update(ROS_DOMAIN_ID=str(domain),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
     return env
 
 
 def _killed(log_dir: Path) -> list[str]:
     """bringup's lines about a child it had to kill, from every bringup.log under `log_dir`."""
     out = []
-    for log in log_dir.rglob("bringup.log"):
-        out += [ln for ln in log.read_text(errors="replace").splitlines() if KILLED in ln]
+    for log in log_dir.rglob('bringup.log'):
+        out += [ln for ln in log.read_text(errors='replace').splitlines() if KILLED in ln]
     return out
 
 
 def graph_runs(n: int, domain: int, work: Path) -> list[dict]:
-    """n run_graph calls on the smoke scenarios: exit status, killed children, wall time."""
+    """N run_graph calls on the smoke scenarios: exit status, killed children, wall time."""
     from artplan_ros.graph import GraphError, run_graph
 
     out = []
     for i in range(n):
-        d = work / f"run{i}"
+        d = work / f'run{i}'
         t0 = time.perf_counter()
         try:
-            res = run_graph(SMOKE, seed=i, out_dir=d, domain_id=domain, timeout=300, env=_env(domain))
-            ok, note = len(res) == 4, f"{len(res)} episodes"
+            res = run_graph(SMOKE, seed=i, out_dir=d, domain_id=domain,
+                            timeout=300, env=_env(domain))
+            ok, note = len(res) == 4, f'{len(res)} episodes'
         except GraphError as exc:
             ok, note = False, str(exc).splitlines()[0]
-        killed = _killed(d / "logs")
-        out.append({"ok": ok and not killed, "killed": killed, "note": note,
-                    "wall": time.perf_counter() - t0})
+        killed = _killed(d / 'logs')
+        out.append({'ok': ok and not killed, 'killed': killed, 'note': note,
+                    'wall': time.perf_counter() - t0})
         print(f"graph run {i + 1}/{n}: {'clean' if out[-1]['ok'] else 'NOT CLEAN'} "
               f"({note}; {out[-1]['wall']:.1f} s){' ' + killed[0] if killed else ''}", flush=True)
     return out
 
 
 def experiments(m: int, domain: int, work: Path) -> list[dict]:
-    """m `artplan experiment --engine graph` processes: exit code, killed children, wall time."""
+    """M `artplan experiment --engine graph` processes: exit code, killed children, wall time."""
     out = []
     for i in range(m):
-        d = work / f"exp{i}"
+        d = work / f'exp{i}'
         t0 = time.perf_counter()
-        p = subprocess.run([sys.executable, "-m", "artplan_ros", "experiment", "--engine", "graph",
-                            "--out", str(d)], cwd=REPO, env=_env(domain), stdin=subprocess.DEVNULL,
+        p = subprocess.run([sys.executable, '-m', 'artplan_ros', 'experiment', '--engine', 'graph',
+                            '--out', str(d)], cwd=REPO, env=_env(domain), stdin=subprocess.DEVNULL,
                            capture_output=True, text=True, timeout=1800)
         killed = _killed(d)
-        out.append({"ok": p.returncode == 0 and not killed, "rc": p.returncode, "killed": killed,
-                    "wall": time.perf_counter() - t0, "err": p.stderr.strip().splitlines()[-1:]})
-        print(f"experiment {i + 1}/{m}: exit {p.returncode}, {len(killed)} killed, "
+        out.append({'ok': p.returncode == 0 and not killed, 'rc': p.returncode, 'killed': killed,
+                    'wall': time.perf_counter() - t0, 'err': p.stderr.strip().splitlines()[-1:]})
+        print(f'experiment {i + 1}/{m}: exit {p.returncode}, {len(killed)} killed, '
               f"{out[-1]['wall']:.1f} s", flush=True)
     return out
 
 
 def stop_times(domain: int, work: Path) -> list[list]:
     """Each node program, after a smoke run, gets SIGINT: seconds until it exited, and its exit code."""
-    results = work / "stop-results.jsonl"
-    common = ["--ros-args", "--params-file", str(PARAMS)]
-    extra = {"world": ["-p", f"scenario_file:={SMOKE}"],
-             "planner": ["-p", "exit_when_done:=false", "-p", f"results_file:={results}"],
-             "recorder": ["-p", f"bag_dir:={work / 'bags'}", "-p", "run_name:=stop"]}
+    results = work / 'stop-results.jsonl'
+    common = ['--ros-args', '--params-file', str(PARAMS)]
+    extra = {'world': ['-p', f'scenario_file:={SMOKE}'],
+             'planner': ['-p', 'exit_when_done:=false', '-p', f'results_file:={results}'],
+             'recorder': ['-p', f"bag_dir:={work / 'bags'}", '-p', 'run_name:=stop']}
     procs = {}
-    for name in ("recorder", "recognizer", "world", "vision", "planner"):
-        log = open(work / f"stop-{name}.log", "wb")
-        procs[name] = subprocess.Popen([sys.executable, "-m", f"artplan_ros.nodes.{name}", *common,
-                                        *extra.get(name, [])], env=_env(domain), stdout=log,
-                                       stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, cwd=REPO)
+    for name in ('recorder', 'recognizer', 'world', 'vision', 'planner'):
+        log = open(work / f'stop-{name}.log', 'wb')
+        procs[name] = subprocess.Popen(
+            [sys.executable, '-m', f'artplan_ros.nodes.{name}', *common, *extra.get(name, [])],
+            env=_env(domain),
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            cwd=REPO,
+        )
         log.close()
     rows = []
     try:
@@ -103,16 +114,16 @@ def stop_times(domain: int, work: Path) -> list[list]:
                 results.exists() and len(results.read_text().splitlines()) >= 4):
             time.sleep(0.1)
         done = results.exists() and len(results.read_text().splitlines()) >= 4
-        for name in ("planner", "world", "vision", "recognizer", "recorder"):
+        for name in ('planner', 'world', 'vision', 'recognizer', 'recorder'):
             p = procs[name]
             t0 = time.perf_counter()
             p.send_signal(signal.SIGINT)
             try:
                 rc = p.wait(30)
             except subprocess.TimeoutExpired:
-                rc = "still running after 30 s"
+                rc = 'still running after 30 s'
             dt = time.perf_counter() - t0
-            rows.append([name, "yes" if done else "NO (timed out)", f"{dt:.2f}", rc,
+            rows.append([name, 'yes' if done else 'NO (timed out)', f'{dt:.2f}', rc,
                          verdict(rc == 0 and dt < 1.0)])
     finally:
         for p in procs.values():
@@ -123,15 +134,18 @@ def stop_times(domain: int, work: Path) -> list[list]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="bench.shutdown", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--runs", type=int, default=50, help="graph runs of the smoke scenarios")
-    ap.add_argument("--experiments", type=int, default=5, help="whole `artplan experiment --engine graph`")
-    ap.add_argument("--no-write", action="store_true", help="print only, do not append to BENCHMARKS.md")
+    ap = argparse.ArgumentParser(
+        prog='bench.shutdown', description=__doc__.strip().split('\n\n')[0])
+    ap.add_argument('--runs', type=int, default=50, help='graph runs of the smoke scenarios')
+    ap.add_argument('--experiments', type=int, default=5,
+                    help='whole `artplan experiment --engine graph`')
+    ap.add_argument('--no-write', action='store_true',
+                    help='print only, do not append to BENCHMARKS.md')
     args = ap.parse_args(argv)
     from artplan_ros.domains import allocate_domain_id
 
     domain, lock = allocate_domain_id()
-    with tempfile.TemporaryDirectory(prefix="artplan-shutdown-") as tmp:
+    with tempfile.TemporaryDirectory(prefix='artplan-shutdown-') as tmp:
         work = Path(tmp)
         t0 = time.perf_counter()
         runs = graph_runs(args.runs, domain, work)
@@ -139,25 +153,58 @@ def main(argv: list[str] | None = None) -> int:
         stops = stop_times(domain, work)
         wall = time.perf_counter() - t0
     lock.close()
-    clean_runs, clean_exps = sum(r["ok"] for r in runs), sum(e["ok"] for e in exps)
-    worst = [r for r in runs + exps if not r["ok"]]
-    body = "\n".join([
-        f"{args.runs} graph runs of config/scenarios/smoke.yaml (graph.run_graph) and {args.experiments} "
-        f"whole `artplan experiment --engine graph` back to back, {wall:.0f} s in all. Clean = exit 0 "
-        "and no child killed by bringup's stop timeout.", "",
-        md_table(["what", "clean", "of", "mean wall s", "verdict"], [
-            ["graph runs (smoke)", clean_runs, len(runs),
-             f"{sum(r['wall'] for r in runs) / max(len(runs), 1):.1f}", verdict(clean_runs == len(runs))],
-            ["graph experiments", clean_exps, len(exps),
-             f"{sum(e['wall'] for e in exps) / max(len(exps), 1):.1f}", verdict(clean_exps == len(exps))]]),
-        "", "Stop time of each node program after SIGINT (after a smoke run, nodes started directly):", "",
-        md_table(["node", "smoke run done", "seconds to exit", "exit code", "< 1 s and exit 0"], stops),
-        *([""] + [f"- not clean: {r.get('note') or r.get('err')} {r['killed'][:1]}" for r in worst[:5]]
-          if worst else [])])
-    report("Clean shutdown: graph runs, graph experiments, stop after SIGINT (bench/shutdown.py)",
-           body, "bench.shutdown", write=not args.no_write)
-    return 0 if not worst and all(r[-1] == "met" for r in stops) else 1
+    clean_runs, clean_exps = sum(r['ok'] for r in runs), sum(e['ok'] for e in exps)
+    worst = [r for r in runs + exps if not r['ok']]
+    body = '\n'.join(
+        [
+            f'{args.runs} graph runs of config/scenarios/smoke.yaml (graph.run_graph) and '
+            f'{args.experiments} '
+            f'whole `artplan experiment --engine graph` back to back, {wall:.0f} s in all. Clean = '
+            f'exit 0 '
+            "and no child killed by bringup's stop timeout.",
+            '',
+            md_table(
+                ['what', 'clean', 'of', 'mean wall s', 'verdict'],
+                [
+                    [
+                        'graph runs (smoke)',
+                        clean_runs,
+                        len(runs),
+                        f"{sum(r['wall'] for r in runs) / max(len(runs), 1):.1f}",
+                        verdict(clean_runs == len(runs)),
+                    ],
+                    [
+                        'graph experiments',
+                        clean_exps,
+                        len(exps),
+                        f"{sum(e['wall'] for e in exps) / max(len(exps), 1):.1f}",
+                        verdict(clean_exps == len(exps)),
+                    ],
+                ],
+            ),
+            '',
+            'Stop time of each node program after SIGINT (after a smoke run, nodes started '
+            'directly):',
+            '',
+            md_table(
+                ['node', 'smoke run done', 'seconds to exit', 'exit code', '< 1 s and exit 0'],
+                stops,
+            ),
+            *(
+                ['']
+                + [
+                    f"- not clean: {r.get('note') or r.get('err')} {r['killed'][:1]}"
+                    for r in worst[:5]
+                ]
+                if worst
+                else []
+            ),
+        ]
+    )
+    report('Clean shutdown: graph runs, graph experiments, stop after SIGINT (bench/shutdown.py)',
+           body, 'bench.shutdown', write=not args.no_write)
+    return 0 if not worst and all(r[-1] == 'met' for r in stops) else 1
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

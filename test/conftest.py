@@ -1,3 +1,6 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """Shared fixtures: an isolated ROS domain per test, localhost-only discovery."""
 
 from __future__ import annotations
@@ -5,9 +8,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import pytest
-
 from artplan_ros.domains import allocate_domain_id  # noqa: F401 (used by helpers)
+import pytest
 from ros_helpers import Procs, RosClient
 
 REPO = Path(__file__).resolve().parents[1]
@@ -19,17 +21,18 @@ LINT_PATHS = ('artplan_ros', 'bench', 'scripts', 'test', 'setup.py')
 
 @pytest.fixture
 def ros_env(monkeypatch) -> dict[str, str]:
-    """Environment for ROS processes of one test: its own domain, localhost discovery.
+    """
+    Environment for ROS processes of one test: its own domain, localhost discovery.
 
     It is also applied to this process, so rclpy contexts created in the test
     join the same isolated domain.
     """
     domain, handle = allocate_domain_id()
     settings = {
-        "ROS_DOMAIN_ID": str(domain),
-        "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-        "RMW_IMPLEMENTATION": "rmw_fastrtps_cpp",
-        "PYTHONUNBUFFERED": "1",
+        'ROS_DOMAIN_ID': str(domain),
+        'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
+        'RMW_IMPLEMENTATION': 'rmw_fastrtps_cpp',
+        'PYTHONUNBUFFERED': '1',
     }
     for key, value in settings.items():
         monkeypatch.setenv(key, value)
@@ -59,6 +62,6 @@ def ros(ros_env):
 
 @pytest.fixture
 def lint_paths(monkeypatch) -> list[str]:
-    """The paths a linter checks, run from the package root as `colcon test` does."""
+    """Return the paths a linter checks, run from the package root as `colcon test` does."""
     monkeypatch.chdir(REPO)
     return list(LINT_PATHS)

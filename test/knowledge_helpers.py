@@ -1,3 +1,6 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """Real experiences for the persistence, fuzz and reliability tests (no mocks: real ART, real planner)."""
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ def _scenarios():
 
 def trained_experience(episodes: int = 6, seed: int = 1, experience: Experience | None = None,
                        offset: int = 0) -> Experience:
-    """An Experience after `episodes` in-process episodes of the training set (deterministic)."""
+    """Return an Experience after `episodes` in-process episodes of the training set (deterministic)."""
     exp = experience if experience is not None else Experience()
     scenarios = _scenarios()
     planner, vision = Planner(seed=seed), VisionSensor()

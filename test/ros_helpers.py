@@ -1,4 +1,8 @@
-"""Helpers for tests that run real rclpy nodes over Fast DDS (no mocks).
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Helpers for tests that run real rclpy nodes over Fast DDS (no mocks).
 
 - the `ros_env` fixture (test/conftest.py) gives each test its own
   ROS_DOMAIN_ID (a lock file per id, safe across pytest processes) with
@@ -13,15 +17,15 @@ The `procs` and `ros` fixtures that wrap the two live in test/conftest.py.
 from __future__ import annotations
 
 import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-SMOKE = REPO / "config" / "scenarios" / "smoke.yaml"
-PARAMS_FILE = REPO / "config" / "artplan.yaml"
+SMOKE = REPO / 'config' / 'scenarios' / 'smoke.yaml'
+PARAMS_FILE = REPO / 'config' / 'artplan.yaml'
 
 
 def lease_domain():
@@ -33,9 +37,9 @@ def lease_domain():
 def ros_environment(domain_id: int) -> dict:
     """Environment for child processes on `domain_id` with localhost-only discovery."""
     env = dict(os.environ)
-    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-               RMW_IMPLEMENTATION="rmw_fastrtps_cpp", PYTHONUNBUFFERED="1")
-    env.pop("ROS_STATIC_PEERS", None)
+    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               RMW_IMPLEMENTATION='rmw_fastrtps_cpp', PYTHONUNBUFFERED='1')
+    env.pop('ROS_STATIC_PEERS', None)
     return env
 
 
@@ -50,7 +54,7 @@ class Proc:
         return self.popen.pid
 
     def output(self) -> str:
-        return self.log.read_text(errors="replace") if self.log.exists() else ""
+        return self.log.read_text(errors='replace') if self.log.exists() else ''
 
     def wait(self, timeout: float) -> int:
         return self.popen.wait(timeout)
@@ -67,8 +71,8 @@ class Procs:
         self.log_dir, self.env, self.items = log_dir, env, []
 
     def start(self, name: str, argv: list[str], env: dict | None = None) -> Proc:
-        log = self.log_dir / f"{name}-{len(self.items)}.log"
-        with open(log, "wb") as out:
+        log = self.log_dir / f'{name}-{len(self.items)}.log'
+        with open(log, 'wb') as out:
             p = subprocess.Popen(argv, env=env or self.env, stdout=out, stderr=subprocess.STDOUT,
                                  stdin=subprocess.DEVNULL, start_new_session=True, cwd=REPO)
         proc = Proc(name, p, log)
@@ -76,10 +80,10 @@ class Procs:
         return proc
 
     def node(self, name: str, *ros_args: str, module: str | None = None, args: tuple = ()) -> Proc:
-        """python -m artplan_ros.nodes.<module or name> [args] --ros-args <ros_args>."""
-        argv = [sys.executable, "-m", f"artplan_ros.nodes.{module or name}", *args]
+        """Python -m artplan_ros.nodes.<module or name> [args] --ros-args <ros_args>."""
+        argv = [sys.executable, '-m', f'artplan_ros.nodes.{module or name}', *args]
         if ros_args:
-            argv += ["--ros-args", *ros_args]
+            argv += ['--ros-args', *ros_args]
         return self.start(name, argv)
 
     def stop_all(self, timeout: float = 10.0) -> None:
@@ -102,12 +106,12 @@ class Procs:
 class RosClient:
     """rclpy in the test process: own context on the test's domain, one node, one executor."""
 
-    def __init__(self, name: str = "artplan_test"):
+    def __init__(self, name: str = 'artplan_test'):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
 
         self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+        rclpy.init(context=self.context, domain_id=int(os.environ['ROS_DOMAIN_ID']))
         self.node = rclpy.create_node(name, context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
@@ -121,9 +125,10 @@ class RosClient:
         return bool(predicate())
 
     def call(self, client, request, timeout: float = 30.0):
-        assert client.wait_for_service(timeout_sec=timeout), f"service {client.srv_name} not available"
+        assert client.wait_for_service(
+            timeout_sec=timeout), f'service {client.srv_name} not available'
         fut = client.call_async(request)
-        assert self.spin_until(fut.done, timeout), f"no answer from {client.srv_name}"
+        assert self.spin_until(fut.done, timeout), f'no answer from {client.srv_name}'
         return fut.result()
 
     def node_names(self) -> set[str]:

@@ -1,4 +1,8 @@
-"""ART networks for the structural assignment problem (paper, sec. 3.2).
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+ART networks for the structural assignment problem (paper, sec. 3.2).
 
 - ``ShadowedART``: the paper's modified fuzzy ART with shadowed hidden layer
   (sec. 3.2.2, steps 1-16, eqs. 3-14): CCS initiation, training, working mode.
@@ -16,30 +20,30 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
+import numpy as np
 
 from .ccs import seek_cluster_centres
 from .shadow import check_shadow_params, level_table, ring_levels, shadow_transform
 from .types import Recognition
 
-STATE_FORMAT = "artplan_ros.art"
+STATE_FORMAT = 'artplan_ros.art'
 STATE_VERSION = 1
 
 _FUZZY, _ART1, _SHADOWED = 0, 1, 2
-_UPDATES = ("text", "printed")
-_POLARITIES = ("minority", "obstacle")
-_REGISTRATIONS = ("none", "centroid")
+_UPDATES = ('text', 'printed')
+_POLARITIES = ('minority', 'obstacle')
+_REGISTRATIONS = ('none', 'centroid')
 
 #: Beyond the paper: the ShadowedART keywords under which every claim of sec. 3.2 holds on
 #: the default data, translation and rotation included (docs/paper-readings.md, part 2).
 #: Same as config/recognizer-registered.yaml. The defaults stay the paper's reading.
-REGISTERED_PARAMS = {"registration": "centroid", "rho": 0.65, "beta": 0.003,
-                     "shadow_depth": 6, "shadow_decay": 0.85}
+REGISTERED_PARAMS = {'registration': 'centroid', 'rho': 0.65, 'beta': 0.003,
+                     'shadow_depth': 6, 'shadow_decay': 0.85}
 
 #: The paper's reading: ShadowedART's constructor defaults, named (config/recognizer-paper.yaml).
-PAPER_PARAMS = {"registration": "none", "rho": 0.5, "beta": 0.03, "c_max": 256,
-                "shadow_depth": 3, "shadow_decay": 0.6}
+PAPER_PARAMS = {'registration': 'none', 'rho': 0.5, 'beta': 0.03, 'c_max': 256,
+                'shadow_depth': 3, 'shadow_decay': 0.6}
 
 #: The robot's recognizer: what the nodes declare, config/artplan.yaml holds, the experiment
 #: and `artplan cluster --mode shadowed` use. Chosen for generalisation (issue 13) on the
@@ -48,18 +52,20 @@ PAPER_PARAMS = {"registration": "none", "rho": 0.5, "beta": 0.03, "c_max": 256,
 #: network with at most c_max = 33 (a quarter of the 134 training samples) centres.
 #: docs/paper-readings.md (part 2) has the reasons, BENCHMARKS.md the trade-off table.
 #: The constructor's own defaults stay the paper's reading (config/recognizer-paper.yaml).
-RECOGNIZER_DEFAULTS = {"registration": "centroid", "rho": 0.7, "beta": 0.03, "c_max": 33,
-                       "shadow_depth": 4, "shadow_decay": 0.85}
+RECOGNIZER_DEFAULTS = {'registration': 'centroid', 'rho': 0.7, 'beta': 0.03, 'c_max': 33,
+                       'shadow_depth': 4, 'shadow_decay': 0.85}
 
 
 _SAFE = 1.0 + 1e-9   # a bound is inflated by this before it may rule a neuron out (rounding)
-_MIN_BOUNDED = 4     # block bounds only from this many neurons on (below, they cost more than they save)
+# block bounds only from this many neurons on (below, they cost more than they save)
+_MIN_BOUNDED = 4
 
 
 @njit(cache=True, nogil=True)
 def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, beta, printed,
          learn, labels, choices, news):
-    """Present X[start:] one by one; returns (next sample, N). Stops early when W is full.
+    """
+    Present X[start:] one by one; returns (next sample, N). Stops early when W is full.
 
     kind 0 fuzzy ART: T = |I^w| / (alpha + |w|), match |I^w| / (d/2) >= rho,
       w <- beta (I^w) + (1 - beta) w, new w = I (fast commit).
@@ -254,10 +260,12 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     return P, N
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline='always')
 def _ruled_out(tb, mb, rho, best_t, top_t, learn):
-    """Bounds tb >= T and mb >= match show the neuron can neither resonate nor beat the best
-    resonating T so far (classify: nor raise the best T reported when nothing resonates)."""
+    """
+    Bounds tb >= T and mb >= match show the neuron can neither resonate nor beat the best
+    resonating T so far (classify: nor raise the best T reported when nothing resonates).
+    """
     if tb * _SAFE < best_t:
         return True
     if learn:
@@ -265,7 +273,7 @@ def _ruled_out(tb, mb, rho, best_t, top_t, learn):
     return mb * _SAFE < rho and tb * _SAFE < top_t
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline='always')
 def _gather_sums(x, bcell, bptr, out):
     """out[b] = sum of x over the cells bcell[bptr[b]:bptr[b + 1]] of block b."""
     for b in range(out.shape[0]):
@@ -275,7 +283,7 @@ def _gather_sums(x, bcell, bptr, out):
         out[b] = acc
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline='always')
 def _fill_sums(x, bcell, bptr, cgrp, out):
     """out[:nbf] = x's fine block sums, out[nbf:] its coarse block sums (sums of fine ones)."""
     nbf = bptr.shape[0] - 1
@@ -302,13 +310,13 @@ def _tiles(n: int, m: int, th: int, tw: int) -> np.ndarray:
 
 def _check_unit(name: str, value, low_open: bool, high_open: bool) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name} must be a number, got {value!r}")
+        raise ValueError(f'{name} must be a number, got {value!r}')
     v = float(value)
     lo_ok = v > 0.0 if low_open else v >= 0.0
     hi_ok = v < 1.0 if high_open else v <= 1.0
     if not (lo_ok and hi_ok and math.isfinite(v)):
-        lo, hi = "(" if low_open else "[", ")" if high_open else "]"
-        raise ValueError(f"{name} must be in {lo}0, 1{hi}, got {value!r}")
+        lo, hi = '(' if low_open else '[', ')' if high_open else ']'
+        raise ValueError(f'{name} must be in {lo}0, 1{hi}, got {value!r}')
     return v
 
 
@@ -364,7 +372,7 @@ class _ARTBase:
 
     @property
     def params(self) -> dict:
-        """The constructor keywords this network was made with (a copy)."""
+        """Return the constructor keywords this network was made with (a copy)."""
         return dict(self._params())
 
     # -- storage ----------------------------------------------------------------------------
@@ -375,7 +383,7 @@ class _ARTBase:
 
     @property
     def weights(self) -> np.ndarray:
-        """A copy of the (N, d) weights W_k."""
+        """Return a copy of the (N, d) weights W_k."""
         return self._W[:self._N].copy()
 
     @property
@@ -410,13 +418,13 @@ class _ARTBase:
         if self._dim is None:
             self._dim = int(d)
             self._blk = self._blocks(self._dim)
-            self._bcell = np.argsort(self._blk, kind="stable").astype(np.int64)
+            self._bcell = np.argsort(self._blk, kind='stable').astype(np.int64)
             self._bptr = np.searchsorted(self._blk[self._bcell],
                                          np.arange(int(self._blk.max()) + 2)).astype(np.int64)
             self._cgrp = self._coarse(int(self._blk.max()) + 1)
             self._alloc(self._dim, self._INITIAL_CAPACITY)
         elif d != self._dim:
-            raise ValueError(f"input has {d} values, the network was built for {self._dim}")
+            raise ValueError(f'input has {d} values, the network was built for {self._dim}')
 
     def _present(self, Xp: np.ndarray, learn: bool):
         """Run the kernel over prepared samples; grows the weight array by doubling."""
@@ -477,15 +485,15 @@ class _ARTBase:
     def to_state(self) -> dict:
         """Plain dict (versioned, no pickle): parameters, weights (N, d), counts (N,)."""
         state = {
-            "format": STATE_FORMAT,
-            "version": STATE_VERSION,
-            "network": type(self).__name__,
-            "params": self._params(),
-            "dim": -1 if self._dim is None else int(self._dim),
-            "n_classes": int(self._N),
-            "n_samples": int(self.n_samples),
-            "weights": self._W[:self._N].copy(),
-            "counts": self._counts[:self._N].copy(),
+            'format': STATE_FORMAT,
+            'version': STATE_VERSION,
+            'network': type(self).__name__,
+            'params': self._params(),
+            'dim': -1 if self._dim is None else int(self._dim),
+            'n_classes': int(self._N),
+            'n_samples': int(self.n_samples),
+            'weights': self._W[:self._N].copy(),
+            'counts': self._counts[:self._N].copy(),
         }
         state.update(self._extra_state())
         return state
@@ -497,44 +505,54 @@ class _ARTBase:
     def from_state(cls, state: dict):
         """Rebuild a network from to_state(); raises ValueError naming what is wrong."""
         if not isinstance(state, dict):
-            raise ValueError(f"state must be a dict, got {type(state).__name__}")
-        for key in ("format", "version", "network", "params", "dim", "n_classes", "weights", "counts"):
+            raise ValueError(f'state must be a dict, got {type(state).__name__}')
+        for key in (
+            'format',
+            'version',
+            'network',
+            'params',
+            'dim',
+            'n_classes',
+            'weights',
+            'counts',
+        ):
             if key not in state:
-                raise ValueError(f"state is missing key {key!r}")
-        if state["format"] != STATE_FORMAT:
+                raise ValueError(f'state is missing key {key!r}')
+        if state['format'] != STATE_FORMAT:
             raise ValueError(f"state format is {state['format']!r}, expected {STATE_FORMAT!r}")
-        if state["version"] != STATE_VERSION:
-            raise ValueError(f"state version {state['version']!r} is not supported (expected {STATE_VERSION})")
-        if state["network"] != cls.__name__:
+        if state['version'] != STATE_VERSION:
+            raise ValueError(
+                f"state version {state['version']!r} is not supported (expected {STATE_VERSION})")
+        if state['network'] != cls.__name__:
             raise ValueError(f"state holds a {state['network']!r}, not a {cls.__name__}")
-        if not isinstance(state["params"], dict):
-            raise ValueError("state params must be a dict")
+        if not isinstance(state['params'], dict):
+            raise ValueError('state params must be a dict')
         try:
-            net = cls(**{**cls._PARAMS_BEFORE_THEY_EXISTED, **state["params"]})
+            net = cls(**{**cls._PARAMS_BEFORE_THEY_EXISTED, **state['params']})
         except TypeError as exc:
-            raise ValueError(f"state params are invalid: {exc}") from None
-        n = _state_int(state, "n_classes", 0)
-        dim = _state_int(state, "dim", -1)
-        net.n_samples = _state_int(state, "n_samples", 0) if "n_samples" in state else 0
-        W = np.asarray(state["weights"])
-        counts = np.asarray(state["counts"])
-        if W.dtype.kind not in "fiu":
-            raise ValueError(f"state weights must be numeric, got dtype {W.dtype}")
-        if counts.dtype.kind not in "iu":
-            raise ValueError(f"state counts must be integers, got dtype {counts.dtype}")
+            raise ValueError(f'state params are invalid: {exc}') from None
+        n = _state_int(state, 'n_classes', 0)
+        dim = _state_int(state, 'dim', -1)
+        net.n_samples = _state_int(state, 'n_samples', 0) if 'n_samples' in state else 0
+        W = np.asarray(state['weights'])
+        counts = np.asarray(state['counts'])
+        if W.dtype.kind not in 'fiu':
+            raise ValueError(f'state weights must be numeric, got dtype {W.dtype}')
+        if counts.dtype.kind not in 'iu':
+            raise ValueError(f'state counts must be integers, got dtype {counts.dtype}')
         if n > 0 and dim < 1:
-            raise ValueError("state has classes but no input size (dim)")
+            raise ValueError('state has classes but no input size (dim)')
         if W.shape != (n, max(dim, 0)) and not (n == 0 and W.size == 0):
-            raise ValueError(f"state weights have shape {W.shape}, expected {(n, dim)}")
+            raise ValueError(f'state weights have shape {W.shape}, expected {(n, dim)}')
         if counts.shape != (n,):
-            raise ValueError(f"state counts have shape {counts.shape}, expected {(n,)}")
+            raise ValueError(f'state counts have shape {counts.shape}, expected {(n,)}')
         if n and not np.all(np.isfinite(W)):
-            raise ValueError("state weights contain NaN or infinity")
+            raise ValueError('state weights contain NaN or infinity')
         wmax = net._weight_max()
         if n and (W.min() < 0.0 or W.max() > wmax):
-            raise ValueError(f"state weights must lie in [0, {wmax}]")
+            raise ValueError(f'state weights must lie in [0, {wmax}]')
         if n and counts.min() < 1:
-            raise ValueError("state counts must be >= 1")
+            raise ValueError('state counts must be >= 1')
         net._load_extra(state)
         if dim >= 1:
             net._check_dim(dim)
@@ -556,10 +574,12 @@ def _seq_sum(w):
     return s
 
 
-@njit(cache=True, nogil=True, fastmath={"reassoc"})
+@njit(cache=True, nogil=True, fastmath={'reassoc'})
 def _check_complement_coded(X):
-    """0 if every value lies in [0, 1] and every row sums to d/2 (+-0.01); 1 if a value is
-    outside [0, 1] (or NaN); 2 if a row's sum is off."""
+    """
+    0 if every value lies in [0, 1] and every row sums to d/2 (+-0.01); 1 if a value is
+    outside [0, 1] (or NaN); 2 if a row's sum is off.
+    """
     P, d = X.shape
     bad = 0
     for i in range(P):
@@ -579,7 +599,7 @@ def _check_complement_coded(X):
 def _state_int(state: dict, key: str, minimum: int) -> int:
     v = state[key]
     if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < minimum:
-        raise ValueError(f"state {key} must be an integer >= {minimum}, got {v!r}")
+        raise ValueError(f'state {key} must be an integer >= {minimum}, got {v!r}')
     return int(v)
 
 
@@ -587,24 +607,27 @@ def _binary(X: np.ndarray, ndim: int, what: str) -> np.ndarray:
     """Validate a batch of 0/1 samples with `ndim` dims per sample; returns bool."""
     X = np.asarray(X)
     if X.ndim != ndim + 1:
-        raise ValueError(f"{what} must have {ndim} dimension(s) per sample, got shape {X.shape[1:]}")
+        raise ValueError(
+            f'{what} must have {ndim} dimension(s) per sample, got shape {X.shape[1:]}')
     if X.dtype == np.bool_:
         return X
     if X.dtype == np.uint8:                      # the usual maps: one reduction, no copy
         if X.size and X.max() > 1:
-            raise ValueError(f"{what} must hold only 0 and 1")
+            raise ValueError(f'{what} must hold only 0 and 1')
         return X.view(np.bool_)
-    if X.dtype.kind not in "fiu" or not np.all((X == 0) | (X == 1)):
-        raise ValueError(f"{what} must hold only 0 and 1")
+    if X.dtype.kind not in 'fiu' or not np.all((X == 0) | (X == 1)):
+        raise ValueError(f'{what} must hold only 0 and 1')
     return X.astype(bool)
 
 
 @njit(cache=True, nogil=True)
 def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs):
-    """ShadowedART.structure and its X* (step 4) of every (n, m) map of X in one pass:
+    """
+    ShadowedART.structure and its X* (step 4) of every (n, m) map of X in one pass:
     S[p] = the structure (minority polarity, centroid registration), Xs[p] = table[level]
     flattened. Integer arithmetic throughout, so the result is exactly that of
-    structure() + shadow_transform()."""
+    structure() + shadow_transform().
+    """
     P, n, m = X.shape
     fn, fm = S.shape[1], S.shape[2]
     level = np.empty((fn, fm), dtype=np.int64)
@@ -645,10 +668,12 @@ def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs):
 
 
 def register_centroid(S: np.ndarray) -> np.ndarray:
-    """(P, n, m) boolean -> (P, 2n-1, 2m-1): each map moved so the rounded centroid of its
+    """
+    (P, n, m) boolean -> (P, 2n-1, 2m-1): each map moved so the rounded centroid of its
     true cells lands on the frame's centre (n-1, m-1); nothing falls off. The centroid is
     rounded half up in integer arithmetic, so a map translated by (a, b) cells (and not
-    clipped) gives exactly the same output. Empty maps stay empty."""
+    clipped) gives exactly the same output. Empty maps stay empty.
+    """
     S = np.asarray(S, dtype=bool)
     P, n, m = S.shape
     out = np.zeros((P, 2 * n - 1, 2 * m - 1), dtype=bool)
@@ -666,7 +691,8 @@ def register_centroid(S: np.ndarray) -> np.ndarray:
 
 
 def complement_code(X: np.ndarray, lower=0.0, upper=1.0) -> np.ndarray:
-    """Min-max scale each column from [lower, upper] to [0, 1] and complement code: I = (a, 1 - a).
+    """
+    Min-max scale each column from [lower, upper] to [0, 1] and complement code: I = (a, 1 - a).
 
     With lower=0, upper=1 this equals artlib's prepare_data after set_data_bounds(zeros, ones).
     """
@@ -682,7 +708,8 @@ def complement_code(X: np.ndarray, lower=0.0, upper=1.0) -> np.ndarray:
 
 
 class FuzzyART(_ARTBase):
-    """Standard fuzzy ART (Carpenter, Grossberg & Rosen 1991) on complement-coded input.
+    """
+    Standard fuzzy ART (Carpenter, Grossberg & Rosen 1991) on complement-coded input.
 
     T_j = |I ^ w_j| / (alpha + |w_j|); resonance if |I ^ w_j| / |I| >= rho, tried in
     descending T (ties to the lower index); w_j <- beta (I ^ w_j) + (1 - beta) w_j;
@@ -694,15 +721,18 @@ class FuzzyART(_ARTBase):
 
     def __init__(self, rho: float = 0.75, alpha: float = 1e-3, beta: float = 1.0):
         super().__init__()
-        self.rho = _check_unit("rho", rho, False, False)
-        if isinstance(alpha, bool) or not isinstance(alpha, (int, float, np.integer, np.floating)) \
-                or not (float(alpha) >= 0.0 and math.isfinite(float(alpha))):
-            raise ValueError(f"alpha must be a number >= 0, got {alpha!r}")
+        self.rho = _check_unit('rho', rho, False, False)
+        if (
+            isinstance(alpha, bool)
+            or not isinstance(alpha, (int, float, np.integer, np.floating))
+            or not (float(alpha) >= 0.0 and math.isfinite(float(alpha)))
+        ):
+            raise ValueError(f'alpha must be a number >= 0, got {alpha!r}')
         self.alpha = float(alpha)
-        self.beta = _check_unit("beta", beta, True, False)
+        self.beta = _check_unit('beta', beta, True, False)
 
     def _params(self) -> dict:
-        return {"rho": self.rho, "alpha": self.alpha, "beta": self.beta}
+        return {'rho': self.rho, 'alpha': self.alpha, 'beta': self.beta}
 
     def _kernel_args(self):
         return self.alpha, self.rho, self.beta, False
@@ -714,21 +744,22 @@ class FuzzyART(_ARTBase):
 
     def _prepare(self, X: np.ndarray) -> np.ndarray:
         if X.ndim != 2:
-            raise ValueError(f"FuzzyART takes prepared (P, d) rows, got shape {X.shape}")
+            raise ValueError(f'FuzzyART takes prepared (P, d) rows, got shape {X.shape}')
         X = np.ascontiguousarray(X, dtype=np.float64)
         d = X.shape[1]
         if d == 0 or d % 2:
-            raise ValueError(f"complement-coded input needs an even, non-zero length, got {d}")
+            raise ValueError(f'complement-coded input needs an even, non-zero length, got {d}')
         bad = _check_complement_coded(X)
         if bad == 1:
-            raise ValueError("fuzzy ART input must lie in [0, 1] (use complement_code)")
+            raise ValueError('fuzzy ART input must lie in [0, 1] (use complement_code)')
         if bad == 2:
-            raise ValueError("fuzzy ART input is not complement coded (use complement_code)")
+            raise ValueError('fuzzy ART input is not complement coded (use complement_code)')
         return X
 
 
 class ART1(_ARTBase):
-    """ART1 with fast learning (Carpenter & Grossberg 1987) on binary vectors or grids.
+    """
+    ART1 with fast learning (Carpenter & Grossberg 1987) on binary vectors or grids.
 
     T_j = L |I ^ w_j| / (L - 1 + |w_j|); resonance if |I ^ w_j| / |I| >= rho (best T
     first, ties to the lower index); w_j <- I ^ w_j; a new category starts at w = I.
@@ -738,14 +769,14 @@ class ART1(_ARTBase):
 
     def __init__(self, rho: float = 0.7, L: float = 2.0):
         super().__init__()
-        self.rho = _check_unit("rho", rho, False, False)
+        self.rho = _check_unit('rho', rho, False, False)
         if isinstance(L, bool) or not isinstance(L, (int, float, np.integer, np.floating)) \
                 or not (float(L) > 1.0 and math.isfinite(float(L))):
-            raise ValueError(f"L must be a number > 1, got {L!r}")
+            raise ValueError(f'L must be a number > 1, got {L!r}')
         self.L = float(L)
 
     def _params(self) -> dict:
-        return {"rho": self.rho, "L": self.L}
+        return {'rho': self.rho, 'L': self.L}
 
     def _kernel_args(self):
         return self.L, self.rho, 1.0, False
@@ -753,13 +784,14 @@ class ART1(_ARTBase):
     def _prepare(self, X: np.ndarray) -> np.ndarray:
         X = np.asarray(X)
         if X.ndim < 2:
-            raise ValueError(f"ART1 takes a batch of binary samples, got shape {X.shape}")
+            raise ValueError(f'ART1 takes a batch of binary samples, got shape {X.shape}')
         flat = X.reshape(X.shape[0], -1)
-        return np.ascontiguousarray(_binary(flat, 1, "ART1 input"), dtype=np.float64)
+        return np.ascontiguousarray(_binary(flat, 1, 'ART1 input'), dtype=np.float64)
 
 
 class ShadowedART(_ARTBase):
-    """The modified fuzzy ART with shadowed hidden layer (paper, sec. 3.2.2).
+    """
+    The modified fuzzy ART with shadowed hidden layer (paper, sec. 3.2.2).
 
     Input: (n, m) binary work-space matrices X (1 = obstacle). The hidden layer
     maps X -> X* (shadow_transform, step 4); T_k = |X* ^ W_k| / |X* v W_k| (eqs.
@@ -776,64 +808,68 @@ class ShadowedART(_ARTBase):
     """
 
     _KIND = _SHADOWED
-    _PARAMS_BEFORE_THEY_EXISTED = {"registration": "none"}
+    _PARAMS_BEFORE_THEY_EXISTED = {'registration': 'none'}
 
     def __init__(self, rho: float = 0.5, beta: float = 0.03, c_max: int = 256,
-                 shadow_depth: int = 3, shadow_decay: float = 0.6, first_centre: str = "min",
-                 update: str = "text", shadow_metric: str = "chessboard",
-                 polarity: str = "minority", registration: str = "none"):
+                 shadow_depth: int = 3, shadow_decay: float = 0.6, first_centre: str = 'min',
+                 update: str = 'text', shadow_metric: str = 'chessboard',
+                 polarity: str = 'minority', registration: str = 'none'):
         super().__init__()
-        self.rho = _check_unit("rho", rho, False, False)            # similarity coefficient
-        self.beta = _check_unit("beta", beta, True, False)          # learning rate
+        self.rho = _check_unit('rho', rho, False, False)            # similarity coefficient
+        self.beta = _check_unit('beta', beta, True, False)          # learning rate
         if isinstance(c_max, bool) or not isinstance(c_max, (int, np.integer)) or c_max < 1:
-            raise ValueError(f"c_max must be an integer >= 1, got {c_max!r}")
+            raise ValueError(f'c_max must be an integer >= 1, got {c_max!r}')
         self.c_max = int(c_max)                                     # C_max, step 1
         check_shadow_params(shadow_depth, shadow_decay, shadow_metric)
         self.shadow_depth = int(shadow_depth)
         self.shadow_decay = float(shadow_decay)
         self.shadow_metric = str(shadow_metric)
         self._table = level_table(self.shadow_depth, self.shadow_decay)   # X* of each level
-        if first_centre not in ("min", "max"):
+        if first_centre not in ('min', 'max'):
             raise ValueError(f"first_centre must be 'min' or 'max', got {first_centre!r}")
         self.first_centre = first_centre
         if update not in _UPDATES:
-            raise ValueError(f"update must be one of {_UPDATES}, got {update!r}")
+            raise ValueError(f'update must be one of {_UPDATES}, got {update!r}')
         self.update = update
         if polarity not in _POLARITIES:
-            raise ValueError(f"polarity must be one of {_POLARITIES}, got {polarity!r}")
+            raise ValueError(f'polarity must be one of {_POLARITIES}, got {polarity!r}')
         self.polarity = polarity
         if registration not in _REGISTRATIONS:
-            raise ValueError(f"registration must be one of {_REGISTRATIONS}, got {registration!r}")
+            raise ValueError(f'registration must be one of {_REGISTRATIONS}, got {registration!r}')
         self.registration = registration
         self.input_shape: tuple[int, int] | None = None
         self.centres_ = np.zeros(0, dtype=np.int64)
 
     def _params(self) -> dict:
-        return {"rho": self.rho, "beta": self.beta, "c_max": self.c_max,
-                "shadow_depth": self.shadow_depth, "shadow_decay": self.shadow_decay,
-                "first_centre": self.first_centre, "update": self.update,
-                "shadow_metric": self.shadow_metric, "polarity": self.polarity,
-                "registration": self.registration}
+        return {'rho': self.rho, 'beta': self.beta, 'c_max': self.c_max,
+                'shadow_depth': self.shadow_depth, 'shadow_decay': self.shadow_decay,
+                'first_centre': self.first_centre, 'update': self.update,
+                'shadow_metric': self.shadow_metric, 'polarity': self.polarity,
+                'registration': self.registration}
 
     def _kernel_args(self):
-        return 0.0, self.rho, self.beta, self.update == "printed"
+        return 0.0, self.rho, self.beta, self.update == 'printed'
 
     def _weight_max(self) -> float:
-        return 1.0 + self.beta if self.update == "printed" else 1.0
+        return 1.0 + self.beta if self.update == 'printed' else 1.0
 
     _TILE = 4
 
     def frame_shape(self, shape: tuple[int, int] | None = None) -> tuple[int, int] | None:
-        """Shape of the hidden layer's matrices for (n, m) input: (n, m), or (2n-1, 2m-1)
-        with registration="centroid"."""
+        """
+        Shape of the hidden layer's matrices for (n, m) input: (n, m), or (2n-1, 2m-1)
+        with registration="centroid".
+        """
         shape = self.input_shape if shape is None else shape
-        if shape is None or self.registration == "none":
+        if shape is None or self.registration == 'none':
             return shape
         return (2 * shape[0] - 1, 2 * shape[1] - 1)
 
     def _blocks(self, d: int) -> np.ndarray:
-        """_TILE x _TILE tiles of the input matrix: the kernel's bounds stay tight for
-        structures that do not overlap."""
+        """
+        _TILE x _TILE tiles of the input matrix: the kernel's bounds stay tight for
+        structures that do not overlap.
+        """
         frame = self.frame_shape()
         if frame is None or frame[0] * frame[1] != d:
             return super()._blocks(d)
@@ -848,15 +884,17 @@ class ShadowedART(_ARTBase):
         return _tiles(nt[0], nt[1], 4, 4)
 
     def structure(self, X) -> np.ndarray:
-        """The cells the hidden layer shadows: the obstacles, or (polarity="minority") whichever
+        """
+        Return the cells the hidden layer shadows: the obstacles, or (polarity="minority") whichever
         of obstacle/free is in the minority of each matrix (density > 1/2 is inverted); with
-        registration="centroid", centred in the larger frame (register_centroid)."""
+        registration="centroid", centred in the larger frame (register_centroid).
+        """
         X = np.asarray(X).astype(bool)
         flat = X.reshape((-1,) + X.shape[-2:])
-        if self.polarity == "minority":
+        if self.polarity == 'minority':
             dense = flat.reshape(flat.shape[0], -1).mean(axis=1) > 0.5
             flat = flat ^ dense[:, None, None]
-        if self.registration == "centroid":
+        if self.registration == 'centroid':
             flat = register_centroid(flat)
         return flat.reshape(X.shape[:-2] + flat.shape[-2:])
 
@@ -869,9 +907,11 @@ class ShadowedART(_ARTBase):
         return shadow_transform(S, self.shadow_depth, self.shadow_decay, self.shadow_metric)
 
     def _structure_and_shadow(self, Xb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(structure(Xb), X* rows (P, d)) of validated binary maps, in one compiled pass
-        for the chessboard and taxicab metrics (same values as structure() + shadow())."""
-        if self.shadow_metric == "euclidean":
+        """
+        (structure(Xb), X* rows (P, d)) of validated binary maps, in one compiled pass
+        for the chessboard and taxicab metrics (same values as structure() + shadow()).
+        """
+        if self.shadow_metric == 'euclidean':
             S = self.structure(Xb)
             return S, np.ascontiguousarray(self._shadow_of(S).reshape(S.shape[0], -1))
         P, n, m = Xb.shape
@@ -879,25 +919,27 @@ class ShadowedART(_ARTBase):
         S = np.empty((P, fn, fm), dtype=np.bool_)
         Xs = np.empty((P, fn * fm), dtype=np.float64)
         X8 = Xb.view(np.uint8) if Xb.dtype == np.bool_ else Xb
-        _structure_and_shadow(np.ascontiguousarray(X8), self.polarity == "minority",
-                              self.registration == "centroid", self.shadow_depth,
-                              self.shadow_metric == "chessboard", self._table, S, Xs)
+        _structure_and_shadow(np.ascontiguousarray(X8), self.polarity == 'minority',
+                              self.registration == 'centroid', self.shadow_depth,
+                              self.shadow_metric == 'chessboard', self._table, S, Xs)
         return S, Xs
 
     def _binary_maps(self, X: np.ndarray) -> np.ndarray:
-        Xb = _binary(X, 2, "ShadowedART input")
+        Xb = _binary(X, 2, 'ShadowedART input')
         shape = tuple(int(s) for s in Xb.shape[1:])
         if self.input_shape is None:
             self.input_shape = shape
         elif shape != self.input_shape:
-            raise ValueError(f"input matrices are {shape}, the network was built for {self.input_shape}")
+            raise ValueError(
+                f'input matrices are {shape}, the network was built for {self.input_shape}')
         return Xb
 
     def _prepare(self, X: np.ndarray) -> np.ndarray:
         return self._structure_and_shadow(self._binary_maps(X))[1]
 
     def fit(self, X) -> np.ndarray:
-        """The initiation and training phases in batch; returns each sample's label.
+        """
+        Return the initiation and training phases in batch; returns each sample's label.
 
         Steps 2-6: CCS picks at most c_max centres (order-free); steps 7-14: the
         centres are presented first; steps 8-15: then every sample in the given
@@ -911,7 +953,8 @@ class ShadowedART(_ARTBase):
         return self.labels_
 
     def initiate(self, X) -> np.ndarray:
-        """The initiation phase alone (steps 2-7): forget everything, let CCS pick at most
+        """
+        Return the initiation phase alone (steps 2-7): forget everything, let CCS pick at most
         c_max of the samples X as centres and present them; returns the centres' indices.
 
         The training phase (step 8) then presents the samples one by one: in the robot,
@@ -922,7 +965,7 @@ class ShadowedART(_ARTBase):
         return self.centres_.copy()
 
     def _initiate(self, X) -> np.ndarray:
-        """Steps 2-7; returns every sample's X* (flattened) for step 8."""
+        """Step 2-7; returns every sample's X* (flattened) for step 8."""
         Xb = self._binary_maps(np.asarray(X))
         self.reset()
         P = Xb.shape[0]
@@ -935,20 +978,20 @@ class ShadowedART(_ARTBase):
         return Xs
 
     def _extra_state(self) -> dict:
-        return {"input_shape": [] if self.input_shape is None else list(self.input_shape)}
+        return {'input_shape': [] if self.input_shape is None else list(self.input_shape)}
 
     def _load_extra(self, state: dict) -> None:
-        shape = state.get("input_shape", [])
+        shape = state.get('input_shape', [])
         if not isinstance(shape, (list, tuple)) or len(shape) not in (0, 2) \
                 or not all(isinstance(s, (int, np.integer)) and not isinstance(s, bool) and s >= 1
                            for s in shape):
-            raise ValueError(f"state input_shape must be [] or [n, m], got {shape!r}")
-        dim = state["dim"]
+            raise ValueError(f'state input_shape must be [] or [n, m], got {shape!r}')
+        dim = state['dim']
         if shape:
             frame = self.frame_shape((int(shape[0]), int(shape[1])))
             if frame[0] * frame[1] != dim:
-                raise ValueError(f"state input_shape {list(shape)} does not match dim {dim} "
-                                 f"(registration {self.registration!r})")
+                raise ValueError(f'state input_shape {list(shape)} does not match dim {dim} '
+                                 f'(registration {self.registration!r})')
             self.input_shape = (int(shape[0]), int(shape[1]))
         elif dim != -1:
-            raise ValueError("state has an input size (dim) but no input_shape")
+            raise ValueError('state has an input size (dim) but no input_shape')

@@ -1,4 +1,8 @@
-"""Cluster-centre seeking, the initiation phase of the modified fuzzy ART (sec. 3.2.2, eqs. 3-5).
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Cluster-centre seeking, the initiation phase of the modified fuzzy ART (sec. 3.2.2, eqs. 3-5).
 
 The first centre is the matrix of minimum density (eq. 3; the text after it
 says maximum, available as ``first="max"``); each next centre is the matrix of
@@ -10,8 +14,8 @@ input, so the centres do not depend on the order of the samples.
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
+import numpy as np
 
 _TIE = 1e-12   # relative tolerance under which two S_p (or densities) count as equal
 _DENSE_BYTES = 1 << 24   # X* larger than this (16 MB): CCS scatters from X*'s non-zero cells
@@ -24,7 +28,8 @@ def density(X: np.ndarray) -> np.ndarray:
 
 
 def relative_similarity(Xs: np.ndarray, centres: np.ndarray) -> np.ndarray:
-    """S_p = sum_l sum_ij x*_p,ij y_l,ij / (C sum_ij x*_p,ij) (eq. 4) for every row of Xs.
+    """
+    S_p = sum_l sum_ij x*_p,ij y_l,ij / (C sum_ij x*_p,ij) (eq. 4) for every row of Xs.
 
     Xs: (P, ...) shadowed matrices, centres: (C, ...) centre matrices Y_l.
     A matrix with no mass (all zeros) gets S_p = +inf (it is never a most distinct sample).
@@ -34,14 +39,15 @@ def relative_similarity(Xs: np.ndarray, centres: np.ndarray) -> np.ndarray:
     ysum = np.asarray(centres).reshape(len(centres), -1).sum(axis=0)
     C = len(centres)
     mass = xs.sum(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide='ignore', invalid='ignore'):
         s = (xs @ ysum) / (C * mass)
     s[mass == 0] = np.inf
     return s
 
 
 def canonical_rank(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(rank, group): lexicographic rank of each binary matrix and an id shared by identical ones.
+    """
+    (rank, group): lexicographic rank of each binary matrix and an id shared by identical ones.
 
     Identical matrices get consecutive ranks in their input order; groups are numbered
     in lexicographic order (bytes of the row-major bit-packed matrix).
@@ -67,23 +73,23 @@ def _pick(values: np.ndarray, rank: np.ndarray, mode: str) -> int:
     if not finite.any():
         cand = np.flatnonzero(~np.isnan(values))
     else:
-        best = values[finite].min() if mode == "min" else values[finite].max()
+        best = values[finite].min() if mode == 'min' else values[finite].max()
         tol = _TIE * max(1.0, abs(best))
         close = np.abs(values - best) <= tol
         cand = np.flatnonzero(close & finite)
     return int(cand[np.argmin(rank[cand])])
 
 
-@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
+@njit(cache=True, nogil=True, fastmath={'reassoc', 'contract'})
 def _dot(a, b):
-    """a . b with the sum reassociated (SIMD); rounding differs from a sequential sum by ~1e-16."""
+    """Return a . b with the sum reassociated (SIMD); rounding differs from a sequential sum by ~1e-16."""
     s = 0.0
     for j in range(a.shape[0]):
         s += a[j] * b[j]
     return s
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline='always')
 def _refresh(i, C, xs, mass, ysum, dots, seen, s):
     """dots[i] = x*_i . sum_l y_l now; returns the exact S_i (eq. 4)."""
     acc = _dot(xs[i], ysum)
@@ -95,7 +101,8 @@ def _refresh(i, C, xs, mass, ysum, dots, seen, s):
 
 @njit(cache=True, nogil=True)
 def _seek(xs, mass, rank, group, first, n_max, tie):
-    """Steps 5-6 repeated: each next centre has the minimum S_p (eq. 4) over the samples not
+    """
+    Step 5-6 repeated: each next centre has the minimum S_p (eq. 4) over the samples not
     identical to a centre; near-ties (relative `tie`) go to the lowest rank.
 
     S_p needs x*_p . sum_l y_l. The sum of the centres Y is kept; a sample's dot product
@@ -158,9 +165,11 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
 
 @njit(cache=True, nogil=True)
 def _seek_scatter(xs, mass, rank, group, first, n_max, tie):
-    """_seek for large inputs, where streaming X* is memory bound: the dot products
+    """
+    _seek for large inputs, where streaming X* is memory bound: the dot products
     x*_p . sum_l y_l are kept for every sample and grow by x*_p . y_C for each new centre,
-    scattered from a column-wise copy of X*'s non-zero cells (O(non-zeros of y_C's columns))."""
+    scattered from a column-wise copy of X*'s non-zero cells (O(non-zeros of y_C's columns)).
+    """
     P, d = xs.shape
     colptr = np.zeros(d + 1, dtype=np.int64)     # column-wise copy of X*'s non-zero cells
     for i in range(P):
@@ -222,16 +231,17 @@ def _seek_scatter(xs, mass, rank, group, first, n_max, tie):
 
 
 def seek_cluster_centres(X: np.ndarray, Xs: np.ndarray, c_max: int,
-                         first: str = "min") -> np.ndarray:
-    """Indices of the cluster centres in the order they were found (eqs. 3-5).
+                         first: str = 'min') -> np.ndarray:
+    """
+    Indicate of the cluster centres in the order they were found (eqs. 3-5).
 
     X: (P, n, m) binary matrices, Xs: their shadowed versions X* (step 4).
     Matrices identical to a centre are excluded (X*_p != Y_l, eq. 4).
     """
-    if first not in ("min", "max"):
+    if first not in ('min', 'max'):
         raise ValueError(f"first centre must be 'min' or 'max' density, got {first!r}")
     if int(c_max) < 1:
-        raise ValueError(f"c_max must be >= 1, got {c_max!r}")
+        raise ValueError(f'c_max must be >= 1, got {c_max!r}')
     P = X.shape[0]
     if P == 0:
         return np.zeros(0, dtype=np.int64)

@@ -1,3 +1,6 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """The in-process engine: the lock-step episode of docs/architecture.md, no ROS."""
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ from .workspace import WorkSpace
 
 
 def run_episode(scenario: Scenario, planner: Planner, experience: Experience,
-                vision: VisionSensor, index: int = 0, phase: str = "run") -> EpisodeResult:
+                vision: VisionSensor, index: int = 0, phase: str = 'run') -> EpisodeResult:
     """Classify, begin, sense/decide/apply/observe until done, finish, commit."""
     grid = scenario.grid
     world = WorkSpace(scenario)
@@ -35,7 +38,7 @@ def run_episode(scenario: Scenario, planner: Planner, experience: Experience,
 
 
 def run_scenarios(scenarios: Iterable[Scenario], planner: Planner, experience: Experience,
-                  vision: VisionSensor, phase: str = "run", start_index: int = 0,
+                  vision: VisionSensor, phase: str = 'run', start_index: int = 0,
                   progress: Callable[[EpisodeResult], None] | None = None) -> list[EpisodeResult]:
     """Run the scenarios in order with one planner and one experience."""
     results = []

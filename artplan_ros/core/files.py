@@ -1,3 +1,6 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """Reading an input file with every failure as one error that names the file."""
 
 from __future__ import annotations
@@ -7,20 +10,22 @@ from pathlib import Path
 
 def read_input_file(path: str | Path, what: str, error: type[Exception],
                     limit: int | None = None) -> bytes:
-    """The bytes of `path`; a missing file, a directory, a file over `limit` bytes or any
-    other OS error raises `error("<path>: ...")`, naming `what` the file should have been."""
+    """
+    Return the bytes of `path`; a missing file, a directory, a file over `limit` bytes or any
+    other OS error raises `error("<path>: ...")`, naming `what` the file should have been.
+    """
     path = Path(path)
     try:
         if limit is not None:
             size = path.stat().st_size
             if size > limit:
-                raise error(f"{path}: file is {size} bytes, larger than the "
-                            f"{limit}-byte limit: not a {what}")
-        with open(path, "rb") as fh:
+                raise error(f'{path}: file is {size} bytes, larger than the '
+                            f'{limit}-byte limit: not a {what}')
+        with open(path, 'rb') as fh:
             return fh.read() if limit is None else fh.read(limit + 1)
     except FileNotFoundError:
-        raise error(f"{path}: no such {what}") from None
+        raise error(f'{path}: no such {what}') from None
     except IsADirectoryError:
-        raise error(f"{path}: is a directory, not a {what}") from None
+        raise error(f'{path}: is a directory, not a {what}') from None
     except OSError as exc:
-        raise error(f"{path}: cannot read ({exc.strerror or exc})") from None
+        raise error(f'{path}: cannot read ({exc.strerror or exc})') from None

@@ -1,4 +1,8 @@
-"""Seeded generator of the default scenario sets (paper, sec. 4).
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Seeded generator of the default scenario sets (paper, sec. 4).
 
 Six basic structure paradigms that differ in kind, each varied in obstacle
 position and dimension (sec. 4.1, 134 training samples, grouped by paradigm:
@@ -32,16 +36,16 @@ as the stress set (``stress.yaml``).
 from __future__ import annotations
 
 import argparse
-import random
 from pathlib import Path
+import random
 
 import numpy as np
 
-from .scenarios import Scenario, dump_scenarios
+from .scenarios import dump_scenarios, Scenario
 from .shortest import shortest_path_length
 
 ROWS = COLS = 20
-PARADIGMS = ("wall", "offset_wall", "staggered", "culdesac", "gap", "lshape")
+PARADIGMS = ('wall', 'offset_wall', 'staggered', 'culdesac', 'gap', 'lshape')
 TRAINING_COUNTS = (23, 23, 22, 22, 22, 22)  # 134 samples (sec. 4.1)
 RANDOM_COUNT = 20                             # sec. 4.2
 TRAINING_SEED = 1998
@@ -69,24 +73,26 @@ def _box(g: np.ndarray, r0: int, r1: int, c0: int, c1: int) -> None:
         g[r0:r1 + 1, c0:c1 + 1] = True
 
 
-def _paradigm(kind: str, rng: random.Random) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
+def _paradigm(
+    kind: str, rng: random.Random
+) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
     g = np.zeros((ROWS, COLS), dtype=bool)
     sc = rng.randint(8, 11)
     start = (18, sc)
     goal = (1, sc + rng.randint(-1, 1))
     side = rng.choice((-1, 1))
-    if kind == "wall":
+    if kind == 'wall':
         r = rng.randint(7, 12)
         t = rng.randint(1, 2)
         a, b = rng.randint(2, 5), rng.randint(2, 5)
         _box(g, r, r + t - 1, sc - a, sc + b)
-    elif kind == "offset_wall":
+    elif kind == 'offset_wall':
         r = rng.randint(7, 12)
         t = rng.randint(1, 2)
         near, far = rng.randint(1, 2), rng.randint(5, 8)
         lo, hi = (sc - far, sc + near) if side < 0 else (sc - near, sc + far)
         _box(g, r, r + t - 1, lo, hi)
-    elif kind == "staggered":
+    elif kind == 'staggered':
         r1 = rng.randint(11, 13)
         r2 = rng.randint(5, 7)
         w1, w2 = rng.randint(5, 7), rng.randint(5, 7)
@@ -97,7 +103,7 @@ def _paradigm(kind: str, rng: random.Random) -> tuple[np.ndarray, tuple[int, int
         else:
             _box(g, r1, r1, sc - 1, sc + w1)
             _box(g, r2, r2, sc - 2 - w2, sc)
-    elif kind == "culdesac":
+    elif kind == 'culdesac':
         top = rng.randint(8, 11)
         depth = rng.randint(4, 5)
         a, b = rng.randint(2, 3), rng.randint(2, 3)
@@ -105,7 +111,7 @@ def _paradigm(kind: str, rng: random.Random) -> tuple[np.ndarray, tuple[int, int
         _box(g, top, top + depth, sc - a, sc - a)
         _box(g, top, top + depth, sc + b, sc + b)
         start = (top + depth - 1, sc)
-    elif kind == "gap":
+    elif kind == 'gap':
         r = rng.randint(8, 12)
         t = rng.randint(1, 2)
         w = rng.randint(2, 3)
@@ -113,7 +119,7 @@ def _paradigm(kind: str, rng: random.Random) -> tuple[np.ndarray, tuple[int, int
         g0 = sc + off if side > 0 else sc + off - w + 1
         _box(g, r, r + t - 1, 0, g0 - 1)
         _box(g, r, r + t - 1, g0 + w, COLS - 1)
-    elif kind == "lshape":
+    elif kind == 'lshape':
         r = rng.randint(7, 11)
         a, b = rng.randint(3, 5), rng.randint(3, 5)
         leg = rng.randint(3, 5)
@@ -121,7 +127,7 @@ def _paradigm(kind: str, rng: random.Random) -> tuple[np.ndarray, tuple[int, int
         lc = sc + b if side > 0 else sc - a
         _box(g, r, r + leg, lc, lc)
     else:
-        raise ValueError(f"unknown paradigm {kind!r}")
+        raise ValueError(f'unknown paradigm {kind!r}')
     g[start] = False
     g[goal] = False
     return g, start, goal
@@ -147,7 +153,8 @@ def _near_start(g: np.ndarray, start) -> bool:
 
 
 def _max_boxes(g: np.ndarray, cell: tuple[int, int]) -> list[tuple[int, int, int, int]]:
-    """The allowed boxes (r0, r1, c0, c1) inside the obstacles that hold `cell`, maximal ones only.
+    """
+    Return the allowed boxes (r0, r1, c0, c1) inside the obstacles that hold `cell`, maximal ones only.
 
     A cover may always swap a box for a larger allowed box inside the
     obstacles, so searching the maximal ones is enough.
@@ -185,30 +192,33 @@ def random_rule_violations(grid: np.ndarray, start, goal) -> list[str]:
     g = np.asarray(grid, dtype=bool)
     out = []
     if g.shape != (ROWS, COLS):
-        return [f"map is {g.shape[0]}x{g.shape[1]}, not {ROWS}x{COLS}"]
+        return [f'map is {g.shape[0]}x{g.shape[1]}, not {ROWS}x{COLS}']
     if start[0] != START_ROW or not START_COLS[0] <= start[1] <= START_COLS[1]:
-        out.append(f"start {tuple(start)} not on row {START_ROW}, columns {START_COLS[0]}-{START_COLS[1]}")
+        out.append(
+            f'start {tuple(start)} not on row {START_ROW}, columns '
+            f'{START_COLS[0]}-{START_COLS[1]}')
     if goal[0] != GOAL_ROW or abs(goal[1] - start[1]) > GOAL_OFFSET:
-        out.append(f"goal {tuple(goal)} not on row {GOAL_ROW} within {GOAL_OFFSET} columns of the start")
+        out.append(
+            f'goal {tuple(goal)} not on row {GOAL_ROW} within {GOAL_OFFSET} columns of the start')
     if g[tuple(start)] or g[tuple(goal)]:
-        out.append("start or goal is an obstacle")
+        out.append('start or goal is an obstacle')
     rows = np.flatnonzero(g.any(axis=1))
     if rows.size == 0:
-        out.append("no obstacle")
+        out.append('no obstacle')
     elif rows[0] < BOX_ROWS[0] or rows[-1] > BOX_ROWS[1]:
-        out.append(f"obstacle outside rows {BOX_ROWS[0]}-{BOX_ROWS[1]}")
+        out.append(f'obstacle outside rows {BOX_ROWS[0]}-{BOX_ROWS[1]}')
     elif not _box_cover(g, frozenset(map(tuple, np.argwhere(g).tolist())), BOX_COUNT[1]):
-        out.append(f"obstacles are not {BOX_COUNT[0]}-{BOX_COUNT[1]} boxes of width "
-                   f"{BOX_WIDTH[0]}-{BOX_WIDTH[1]} and height {BOX_HEIGHT[0]}-{BOX_HEIGHT[1]}")
+        out.append(f'obstacles are not {BOX_COUNT[0]}-{BOX_COUNT[1]} boxes of width '
+                   f'{BOX_WIDTH[0]}-{BOX_WIDTH[1]} and height {BOX_HEIGHT[0]}-{BOX_HEIGHT[1]}')
     if not _near_start(g, start):
-        out.append(f"no obstacle cell within {NEAR_START} columns of the start column")
+        out.append(f'no obstacle cell within {NEAR_START} columns of the start column')
     if not out and not _solvable(g, start, goal):
-        out.append("not solvable")
+        out.append('not solvable')
     return out
 
 
 def _stress_structure(rng: random.Random) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
-    """The first random rule of this project (kept for the stress set)."""
+    """Return the first random rule of this project (kept for the stress set)."""
     g = np.zeros((ROWS, COLS), dtype=bool)
     start = (rng.randint(16, 18), rng.randint(5, 14))
     goal = (rng.randint(1, 2), rng.randint(5, 14))
@@ -226,7 +236,7 @@ def _solvable(g: np.ndarray, start, goal) -> bool:
 
 
 def generate_training_set(seed: int = TRAINING_SEED, counts=TRAINING_COUNTS) -> list[Scenario]:
-    """The training samples in organised order (grouped by paradigm); all solvable, no duplicates."""
+    """Return the training samples in organised order (grouped by paradigm); all solvable, no duplicates."""
     rng = random.Random(seed)
     out: list[Scenario] = []
     for kind, count in zip(PARADIGMS, counts):
@@ -238,7 +248,8 @@ def generate_training_set(seed: int = TRAINING_SEED, counts=TRAINING_COUNTS) -> 
                 continue
             seen.add(key)
             i = len(seen)
-            out.append(Scenario(name=f"{kind}_{i:02d}", grid=g, start=start, goal=goal, paradigm=kind))
+            out.append(Scenario(name=f'{kind}_{i:02d}', grid=g,
+                       start=start, goal=goal, paradigm=kind))
     return out
 
 
@@ -247,60 +258,63 @@ def generate_random_set(seed: int = RANDOM_SEED, count: int = RANDOM_COUNT) -> l
     rng = random.Random(seed)
     out: list[Scenario] = []
     while len(out) < count:
-        g, start, goal = _random_structure(rng)   # boxes, start and goal follow the rule by construction
+        # boxes, start and goal follow the rule by construction
+        g, start, goal = _random_structure(rng)
         if not _near_start(g, start) or not _solvable(g, start, goal):
             continue
-        out.append(Scenario(name=f"random_{len(out) + 1:02d}", grid=g, start=start, goal=goal,
-                            paradigm="random"))
+        out.append(Scenario(name=f'random_{len(out) + 1:02d}', grid=g, start=start, goal=goal,
+                            paradigm='random'))
     return out
 
 
 def generate_stress_set(seed: int = STRESS_SEED, count: int = RANDOM_COUNT) -> list[Scenario]:
-    """The stress set: the first rule's random structures (more and larger boxes, goals off-column)."""
+    """Return the stress set: the first rule's random structures (more and larger boxes, goals off-column)."""
     rng = random.Random(seed)
     out: list[Scenario] = []
     while len(out) < count:
         g, start, goal = _stress_structure(rng)
         if not _solvable(g, start, goal) or not g[goal[0]:start[0], start[1]].any():
             continue
-        out.append(Scenario(name=f"stress_{len(out) + 1:02d}", grid=g, start=start, goal=goal,
-                            paradigm="stress"))
+        out.append(Scenario(name=f'stress_{len(out) + 1:02d}', grid=g, start=start, goal=goal,
+                            paradigm='stress'))
     return out
 
 
 def random_set_seeds(k: int, base: int = RANDOM_SETS_BASE) -> list[int]:
-    """The generator seeds of `--random-sets K`: base, base + 1, ..., base + K - 1."""
+    """Return the generator seeds of `--random-sets K`: base, base + 1, ..., base + K - 1."""
     return [base + j for j in range(k)]
 
 
 def random_set_text(seed: int) -> str:
-    """A random set's scenario file text (header names the rule and the seed)."""
+    """Return a random set's scenario file text (header names the rule and the seed)."""
     return dump_scenarios(generate_random_set(seed), header=(
-        f"{RANDOM_COUNT} random structures (paper sec. 4.2), the random-set rule of "
-        f"docs/paper-readings.md.\nGenerated by `python -m artplan_ros.core.generator` "
-        f"(seed {seed}); do not edit by hand."))
+        f'{RANDOM_COUNT} random structures (paper sec. 4.2), the random-set rule of '
+        f'docs/paper-readings.md.\nGenerated by `python -m artplan_ros.core.generator` '
+        f'(seed {seed}); do not edit by hand.'))
 
 
 def generate_smoke_set() -> list[Scenario]:
     """Three small hand-sized maps (7x7 .. 9x9) for fast tests."""
     def mk(name, rows, paradigm):
         from .scenarios import scenario_from_text
-        return scenario_from_text(name, "\n".join(rows), paradigm)
+        return scenario_from_text(name, '\n'.join(rows), paradigm)
     return [
-        mk("smoke_open", [".....G.", ".......", ".......", ".......", ".......", ".......",
-                          ".....S."], "open"),
-        mk("smoke_wall", ["...G...", ".......", ".......", "..###..", ".......", ".......",
-                          "...S..."], "wall"),
-        mk("smoke_cup", ["....G....", ".........", ".........", "..#####..", "..#...#..",
-                         "..#.S.#..", ".........", ".........", "........."], "culdesac"),
-        mk("smoke_gap", [".G.....", ".......", "####.##", ".......", ".......", ".......",
-                         "..S...."], "gap"),
+        mk('smoke_open', ['.....G.', '.......', '.......', '.......', '.......', '.......',
+                          '.....S.'], 'open'),
+        mk('smoke_wall', ['...G...', '.......', '.......', '..###..', '.......', '.......',
+                          '...S...'], 'wall'),
+        mk('smoke_cup', ['....G....', '.........', '.........', '..#####..', '..#...#..',
+                         '..#.S.#..', '.........', '.........', '.........'], 'culdesac'),
+        mk('smoke_gap', ['.G.....', '.......', '####.##', '.......', '.......', '.......',
+                         '..S....'], 'gap'),
     ]
 
 
 def walls_map(side: int, seed: int = 0, walls: int | None = None) -> np.ndarray:
-    """A side x side obstacle grid (True = obstacle) with a few straight walls and free corners:
-    a map-file work space for tests and benchmarks (bench.maps)."""
+    """
+    Return a side x side obstacle grid (True = obstacle) with a few straight walls and free corners:
+    a map-file work space for tests and benchmarks (bench.maps).
+    """
     rng = np.random.default_rng(seed)
     g = np.zeros((side, side), bool)
     for _ in range(walls if walls is not None else max(2, side // 24)):
@@ -315,35 +329,36 @@ def walls_map(side: int, seed: int = 0, walls: int | None = None) -> np.ndarray:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="config/scenarios", help="output directory")
-    ap.add_argument("--training-seed", type=int, default=TRAINING_SEED)
-    ap.add_argument("--random-seed", type=int, default=RANDOM_SEED)
-    ap.add_argument("--random-sets", type=int, default=0, metavar="K",
-                    help="also write K random sets random-s<seed>.yaml from the generator seeds "
-                         f"BASE..BASE+K-1 (default BASE {RANDOM_SETS_BASE})")
-    ap.add_argument("--random-sets-base", type=int, default=RANDOM_SETS_BASE, metavar="BASE")
+    ap = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    ap.add_argument('--out', default='config/scenarios', help='output directory')
+    ap.add_argument('--training-seed', type=int, default=TRAINING_SEED)
+    ap.add_argument('--random-seed', type=int, default=RANDOM_SEED)
+    ap.add_argument('--random-sets', type=int, default=0, metavar='K',
+                    help='also write K random sets random-s<seed>.yaml from the generator seeds '
+                         f'BASE..BASE+K-1 (default BASE {RANDOM_SETS_BASE})')
+    ap.add_argument('--random-sets-base', type=int, default=RANDOM_SETS_BASE, metavar='BASE')
     args = ap.parse_args(argv)
     if args.random_sets < 0:
-        ap.error(f"--random-sets must be at least 0, got {args.random_sets}")
+        ap.error(f'--random-sets must be at least 0, got {args.random_sets}')
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    cmd = "python -m artplan_ros.core.generator"
-    (out / "training.yaml").write_text(dump_scenarios(
+    cmd = 'python -m artplan_ros.core.generator'
+    (out / 'training.yaml').write_text(dump_scenarios(
         generate_training_set(args.training_seed),
-        header=f"134 training samples, six paradigms, organised order (paper sec. 4.1).\n"
-               f"Generated by `{cmd}` (seed {args.training_seed}); do not edit by hand."))
-    (out / "random.yaml").write_text(random_set_text(args.random_seed))
-    (out / "stress.yaml").write_text(dump_scenarios(
-        generate_stress_set(), header=f"20 random structures of the first random rule (2-5 boxes, "
-                                      f"goals off the start column): a stress set.\n"
-                                      f"Generated by `{cmd}` (seed {STRESS_SEED}); do not edit by hand."))
-    (out / "smoke.yaml").write_text(dump_scenarios(
-        generate_smoke_set(), header=f"Four small maps for fast tests. Generated by `{cmd}`."))
+        header=f'134 training samples, six paradigms, organised order (paper sec. 4.1).\n'
+               f'Generated by `{cmd}` (seed {args.training_seed}); do not edit by hand.'))
+    (out / 'random.yaml').write_text(random_set_text(args.random_seed))
+    (out / 'stress.yaml').write_text(dump_scenarios(
+        generate_stress_set(), header=f'20 random structures of the first random rule (2-5 boxes, '
+                                      f'goals off the start column): a stress set.\n'
+                                      f'Generated by `{cmd}` (seed {STRESS_SEED}); do not edit by '
+                                      f'hand.'))
+    (out / 'smoke.yaml').write_text(dump_scenarios(
+        generate_smoke_set(), header=f'Four small maps for fast tests. Generated by `{cmd}`.'))
     for seed in random_set_seeds(args.random_sets, args.random_sets_base):
-        (out / f"random-s{seed}.yaml").write_text(random_set_text(seed))
+        (out / f'random-s{seed}.yaml').write_text(random_set_text(seed))
     return 0
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     raise SystemExit(main())

@@ -1,4 +1,8 @@
-"""The robot's frame on a map in metres: heading, cell <-> map-cell <-> metre conversions.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The robot's frame on a map in metres: heading, cell <-> map-cell <-> metre conversions.
 
 The paper assumes the goal lies in front of the robot (sec. 3.1: forward is
 toward the goal side). On a map from the ROS ecosystem the goal may lie in any
@@ -17,21 +21,23 @@ format and ``convert.grid_to_occupancy`` have them.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
 #: headings: quarter turns clockwise from north (+y); the value is np.rot90's k
 NORTH, EAST, SOUTH, WEST = 0, 1, 2, 3
-HEADING_NAMES = ("north", "east", "south", "west")
+HEADING_NAMES = ('north', 'east', 'south', 'west')
 #: yaw (REP 103: counter-clockwise from +x) of each heading
 _YAW = (math.pi / 2, 0.0, -math.pi / 2, math.pi)
 
 
 def heading_towards(start: tuple[int, int], goal: tuple[int, int]) -> int:
-    """The map axis closest to the bearing start -> goal (map cells); ties go to north/south,
-    and north when start == goal (the paper's "goal in front")."""
+    """
+    Return the map axis closest to the bearing start -> goal (map cells); ties go to north/south,
+    and north when start == goal (the paper's "goal in front").
+    """
     dx = goal[1] - start[1]          # east
     dy = start[0] - goal[0]          # north (row 0 is the top)
     if abs(dy) >= abs(dx):
@@ -40,7 +46,7 @@ def heading_towards(start: tuple[int, int], goal: tuple[int, int]) -> int:
 
 
 def to_robot_grid(map_grid: np.ndarray, heading: int) -> np.ndarray:
-    """The map grid turned so that `heading` points to row - 1 (a contiguous copy)."""
+    """Return the map grid turned so that `heading` points to row - 1 (a contiguous copy)."""
     return np.ascontiguousarray(np.rot90(np.asarray(map_grid), int(heading) % 4))
 
 
@@ -49,7 +55,9 @@ def to_map_grid(robot_grid: np.ndarray, heading: int) -> np.ndarray:
     return np.ascontiguousarray(np.rot90(np.asarray(robot_grid), -(int(heading) % 4)))
 
 
-def to_robot_cell(cell: tuple[int, int], map_shape: tuple[int, int], heading: int) -> tuple[int, int]:
+def to_robot_cell(
+    cell: tuple[int, int], map_shape: tuple[int, int], heading: int
+) -> tuple[int, int]:
     """Map cell (row, col) -> the same cell of to_robot_grid(map, heading)."""
     r, c = int(cell[0]), int(cell[1])
     h, w = map_shape
@@ -63,7 +71,9 @@ def to_robot_cell(cell: tuple[int, int], map_shape: tuple[int, int], heading: in
     return c, h - 1 - r
 
 
-def to_map_cell(cell: tuple[int, int], map_shape: tuple[int, int], heading: int) -> tuple[int, int]:
+def to_map_cell(
+    cell: tuple[int, int], map_shape: tuple[int, int], heading: int
+) -> tuple[int, int]:
     """Robot-frame cell -> map cell (inverse of to_robot_cell)."""
     i, j = int(cell[0]), int(cell[1])
     h, w = map_shape
@@ -79,7 +89,8 @@ def to_map_cell(cell: tuple[int, int], map_shape: tuple[int, int], heading: int)
 
 @dataclass(frozen=True)
 class MapFrame:
-    """Where a scenario's robot-frame grid sits in the map frame.
+    """
+    Where a scenario's robot-frame grid sits in the map frame.
 
     resolution: metres per cell; origin_x/origin_y: metres of the map's lower-left
     corner (nav2 `origin`, yaw 0); map_shape: (rows, cols) of the map grid;
@@ -110,7 +121,7 @@ class MapFrame:
                 self.origin_y + (rows - 1 - r + 0.5) * self.resolution)
 
     def map_cell_at(self, x: float, y: float) -> tuple[int, int]:
-        """The map cell (row, col) that contains the point (x, y) metres (may lie off the map)."""
+        """Return the map cell (row, col) that contains the point (x, y) metres (may lie off the map)."""
         col = int(math.floor((x - self.origin_x) / self.resolution))
         row = self.map_shape[0] - 1 - int(math.floor((y - self.origin_y) / self.resolution))
         return row, col
@@ -118,5 +129,7 @@ class MapFrame:
     def on_map(self, map_cell: tuple[int, int]) -> bool:
         return 0 <= map_cell[0] < self.map_shape[0] and 0 <= map_cell[1] < self.map_shape[1]
 
-    def turned(self, heading: int) -> "MapFrame":
-        return MapFrame(self.resolution, self.origin_x, self.origin_y, self.map_shape, int(heading) % 4)
+    def turned(self, heading: int) -> 'MapFrame':
+        return MapFrame(
+            self.resolution, self.origin_x, self.origin_y, self.map_shape, int(heading) % 4
+        )

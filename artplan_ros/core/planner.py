@@ -1,4 +1,8 @@
-"""One robot's lock-step decision maker (paper, sec. 3.1).
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+One robot's lock-step decision maker (paper, sec. 3.1).
 
 The planner sees only its sensor readings, its own pose (from move outcomes),
 the start and the goal: it never sees the map (tabula rasa). It remembers the
@@ -10,16 +14,17 @@ end of the episode. It owns the only random generator of the system.
 
 from __future__ import annotations
 
-import random
-import time
 from collections import deque
 from dataclasses import dataclass, field
 from heapq import heappop, heappush
 from operator import itemgetter
+import random
+import time
 
 import numpy as np
 
-from .plans import ActionPlan, better, correct_distance, plan_rewards, synthesize_plan, total_reward
+from .plans import (ActionPlan, better, correct_distance, plan_rewards, synthesize_plan,
+                    total_reward)
 from .reward import immediate_reward
 from .search import SearchStrategy, Situation
 from .types import Direction, EpisodeResult, Move, MoveOutcome, Recognition, SensorReading
@@ -28,30 +33,31 @@ F, B, L, R = Direction.FORWARD, Direction.BACKWARD, Direction.LEFT, Direction.RI
 
 # name: (default, min, max, description) -- the node declares these as parameters
 PARAMETERS = {
-    "small_step": (2, 1, 8, "cells of a small search step (step 3)"),
-    "large_step": (4, 1, 16, "cells of a larger search step and of a backward move"),
-    "move_budget": (400, 1, 100000, "moves per episode before it stops with reason 'budget'"),
-    "patience": (150, 1, 100000, "moves of the paper's search before goal-directed replanning"),
-    "loop_visits": (4, 2, 1000, "search stops at one cell that count as a loop (then replanning)"),
-    "delta": (1, 1, 8, "Delta, the length learning parameter of eq. 2 (cells)"),
-    "max_corrections": (4, 0, 64, "eq. 2 Delta steps past d + shift_tolerance before a plan "
+    'small_step': (2, 1, 8, 'cells of a small search step (step 3)'),
+    'large_step': (4, 1, 16, 'cells of a larger search step and of a backward move'),
+    'move_budget': (400, 1, 100000, "moves per episode before it stops with reason 'budget'"),
+    'patience': (150, 1, 100000, "moves of the paper's search before goal-directed replanning"),
+    'loop_visits': (4, 2, 1000, 'search stops at one cell that count as a loop (then replanning)'),
+    'delta': (1, 1, 8, 'Delta, the length learning parameter of eq. 2 (cells)'),
+    'max_corrections': (4, 0, 64, 'eq. 2 Delta steps past d + shift_tolerance before a plan '
                         "move's side counts as blocked (mirror once, then search)"),
-    "shift_tolerance": (2, 0, 16, "cells a plan's obstacle may have shifted: a forward plan move "
-                        "runs on this far past d to contact, a sideways one probes this far "
-                        "before its Delta corrections count"),
-    "redraw_each_step": (False, None, None, "literal reading: draw R every time step 3 runs"),
-    "literal_reversal": (False, None, None, "literal reading: reverse by 4 * step"),
-    "memory": (True, None, None, "B in front also when a remembered obstacle is ahead"),
-    "length_learning": (True, None, None, "eq. 2: a recalled plan's move lengths follow the "
-                        "sensor, d(t+1) = f(s(t+1)), and the corrected lengths are offered back "
-                        "to the class; off: the stored lengths are replayed as they are"),
-    "retarget": (True, None, None, "beyond the paper: the start's structure view re-targets a "
-                 "recalled plan (mirrored toward the shorter side of the obstacle ahead, side moves "
-                 "as long as the view shows, needless ones skipped)"),
-    "explore": (True, None, None, "eq. 2 tried shorter: an avoidance side move of a recalled plan "
-                "first goes d - Delta and checks the way (no cost: it goes on if still blocked)"),
-    "plan_repeats": (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
-                     "is applied again to an obstacle the plan did not expect, before the search"),
+    'shift_tolerance': (2, 0, 16, "cells a plan's obstacle may have shifted: a forward plan move "
+                        'runs on this far past d to contact, a sideways one probes this far '
+                        'before its Delta corrections count'),
+    'redraw_each_step': (False, None, None, 'literal reading: draw R every time step 3 runs'),
+    'literal_reversal': (False, None, None, 'literal reading: reverse by 4 * step'),
+    'memory': (True, None, None, 'B in front also when a remembered obstacle is ahead'),
+    'length_learning': (True, None, None, "eq. 2: a recalled plan's move lengths follow the "
+                        'sensor, d(t+1) = f(s(t+1)), and the corrected lengths are offered back '
+                        'to the class; off: the stored lengths are replayed as they are'),
+    'retarget': (True, None, None, "beyond the paper: the start's structure view re-targets a "
+                 'recalled plan (mirrored toward the shorter side of the obstacle ahead, side '
+                 'moves '
+                 'as long as the view shows, needless ones skipped)'),
+    'explore': (True, None, None, 'eq. 2 tried shorter: an avoidance side move of a recalled plan '
+                'first goes d - Delta and checks the way (no cost: it goes on if still blocked)'),
+    'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
+                     'is applied again to an obstacle the plan did not expect, before the search'),
 }
 
 
@@ -80,19 +86,38 @@ class EpisodeSummary:
                   recognition: Recognition, knowledge_level: float, n_classes: int,
                   shortest_path: int = 0) -> EpisodeResult:
         return EpisodeResult(
-            index=index, phase=phase, scenario=scenario, paradigm=paradigm,
-            class_id=recognition.class_id, new_class=recognition.new_class,
-            used_plan=self.used_plan, searched=self.searched, reached_goal=self.reached_goal,
-            stop_reason=self.stop_reason, path_length=self.path_length, moves=self.moves,
-            collisions=self.collisions, total_reward=self.total_reward,
-            knowledge_level=knowledge_level, n_classes=n_classes, shortest_path=shortest_path,
-            extra={"corrections": self.corrections, "plan_failed": self.plan_failed,
-                   "replanned": self.replanned, "reversed": self.reversed, "explored": self.explored,
-                   "plan_failed_at": self.plan_failed_at, "fallback_reason": self.fallback_reason})
+            index=index,
+            phase=phase,
+            scenario=scenario,
+            paradigm=paradigm,
+            class_id=recognition.class_id,
+            new_class=recognition.new_class,
+            used_plan=self.used_plan,
+            searched=self.searched,
+            reached_goal=self.reached_goal,
+            stop_reason=self.stop_reason,
+            path_length=self.path_length,
+            moves=self.moves,
+            collisions=self.collisions,
+            total_reward=self.total_reward,
+            knowledge_level=knowledge_level,
+            n_classes=n_classes,
+            shortest_path=shortest_path,
+            extra={
+                'corrections': self.corrections,
+                'plan_failed': self.plan_failed,
+                'replanned': self.replanned,
+                'reversed': self.reversed,
+                'explored': self.explored,
+                'plan_failed_at': self.plan_failed_at,
+                'fallback_reason': self.fallback_reason,
+            },
+        )
 
 
 class Planner:
-    """Planner(seed, **params); begin_episode / decide / observe / finish (docs/architecture.md).
+    """
+    Planner(seed, **params); begin_episode / decide / observe / finish (docs/architecture.md).
 
     Parameters (see PARAMETERS for ranges): small_step, large_step, move_budget,
     patience, delta, max_corrections, redraw_each_step, literal_reversal, memory.
@@ -101,17 +126,17 @@ class Planner:
     def __init__(self, seed: int | None = None, **params):
         unknown = set(params) - set(PARAMETERS)
         if unknown:
-            raise TypeError(f"unknown planner parameter(s): {sorted(unknown)}")
+            raise TypeError(f'unknown planner parameter(s): {sorted(unknown)}')
         p = {k: v[0] for k, v in PARAMETERS.items()}
         p.update(params)
         for k, (_, lo, hi, _) in PARAMETERS.items():
             if lo is not None and not lo <= p[k] <= hi:
-                raise ValueError(f"{k}={p[k]} outside [{lo}, {hi}]")
+                raise ValueError(f'{k}={p[k]} outside [{lo}, {hi}]')
         self.params = p
         self.seed = seed if seed is not None else time.time_ns()  # the local computer timer
         self.rng = random.Random(self.seed)                        # the only random generator
-        self.strategy = SearchStrategy(p["small_step"], max(p["small_step"], p["large_step"]),
-                                       p["redraw_each_step"], p["literal_reversal"])
+        self.strategy = SearchStrategy(p['small_step'], max(p['small_step'], p['large_step']),
+                                       p['redraw_each_step'], p['literal_reversal'])
         self._active = False
 
     # --- episode -------------------------------------------------------------
@@ -125,19 +150,20 @@ class Planner:
         self.known_free: set = {self.start}
         self.known_blocked: set = set()
         # [direction, stored length d, cells moved so far, clearance it must open (None: not decided)]
-        self.queue = deque([m.direction, m.distance, 0, None] for m in plan.moves) if plan else deque()
+        self.queue = deque([m.direction, m.distance, 0, None]
+                           for m in plan.moves) if plan else deque()
         self.segments = list(self.queue)    # the same lists, kept after they leave the queue
         self.plan_failed_at: int | None = None
         self.fallback_reason: str | None = None
         self.repeats = 0                    # times the plan's avoidance was applied again
         self.explored = False               # a side move tried d - Delta (eq. 2 exploration)
         self.retargeted = False
-        self.view = view if self.params["retarget"] else None
+        self.view = view if self.params['retarget'] else None
         self.view_robot = view_robot
         self._retarget()
         self.reversed = False
         self._field = None                  # replanning's cached way (_replan_move)
-        self.mode = "plan" if plan is not None and plan.moves else "search"
+        self.mode = 'plan' if plan is not None and plan.moves else 'search'
         self.pending: str | None = None     # what the issued move was for
         self.block_row: int | None = None   # row of the obstacle that last blocked the search
         self.trace: list[Move] = []
@@ -146,40 +172,40 @@ class Planner:
         self.distances: list[int] = []
         self.path_length = self.collisions = self.corrections = 0
         self.used_plan = self.searched = self.plan_failed = self.replanned = False
-        self.stop_reason = ""
+        self.stop_reason = ''
         self.stops: dict = {}               # search stops per cell (loop detection)
         self.strategy.reset()
         self._active = True
 
     def decide(self, reading: SensorReading) -> Move | None:
-        """The next move, or None when the goal is reached or the move budget is spent."""
+        """Return the next move, or None when the goal is reached or the move budget is spent."""
         if not self._active:
-            raise RuntimeError("decide() outside an episode")
+            raise RuntimeError('decide() outside an episode')
         self._remember(reading)
         if self.pos == self.goal:
-            self.stop_reason = "goal"
+            self.stop_reason = 'goal'
             return None
-        if len(self.trace) >= self.params["move_budget"]:
-            self.stop_reason = "budget"
+        if len(self.trace) >= self.params['move_budget']:
+            self.stop_reason = 'budget'
             return None
         move = None
-        if self.mode == "plan":
+        if self.mode == 'plan':
             move = self._plan_move(reading)
-        if move is None and self.mode == "search":
+        if move is None and self.mode == 'search':
             self.stops[self.pos] = self.stops.get(self.pos, 0) + 1
-            if (len(self.trace) >= self.params["patience"]
-                    or self.stops[self.pos] >= self.params["loop_visits"]):
-                self.mode, self.replanned = "replan", True
-        if move is None and self.mode == "search":
+            if (len(self.trace) >= self.params['patience']
+                    or self.stops[self.pos] >= self.params['loop_visits']):
+                self.mode, self.replanned = 'replan', True
+        if move is None and self.mode == 'search':
             move = self._search_move(reading)
         if move is None:                                # "replan", or the search is stuck
-            self.mode, self.replanned = "replan", True
+            self.mode, self.replanned = 'replan', True
             move = self._replan_move(reading)
         if move is None:
-            self.stop_reason = "no way to the goal is known"
+            self.stop_reason = 'no way to the goal is known'
             return None
         self.trace.append(move)
-        self.branches.append(self.pending or "")
+        self.branches.append(self.pending or '')
         return move
 
     def observe(self, outcome: MoveOutcome) -> None:
@@ -195,17 +221,17 @@ class Planner:
         self.path_length += outcome.moved
         self.rewards.append(immediate_reward(before, outcome, self.goal))        # r(s, a)
         self.distances.append(max(outcome.moved, 1))
-        if self.pending == "plan" and self.queue:
+        if self.pending == 'plan' and self.queue:
             self.queue[0][2] += outcome.moved
             self.used_plan = True
         self.strategy.observe(outcome)
         self.pending = None
 
     def finish(self) -> tuple[EpisodeSummary, ActionPlan | None]:
-        """The episode summary and the plan synthesised from it (None if the goal was not reached)."""
+        """Return the episode summary and the plan synthesised from it (None if the goal was not reached)."""
         reached = self.pos == self.goal
         if not self.stop_reason:
-            self.stop_reason = "goal" if reached else "stopped"
+            self.stop_reason = 'goal' if reached else 'stopped'
         summary = EpisodeSummary(
             reached_goal=reached, stop_reason=self.stop_reason, path_length=self.path_length,
             moves=len(self.trace), collisions=self.collisions,
@@ -227,13 +253,15 @@ class Planner:
         return summary, plan
 
     def _corrected_plan(self) -> ActionPlan | None:
-        """The recalled plan with each move's length corrected by c(d) (eq. 2) toward the
+        """
+        Return the recalled plan with each move's length corrected by c(d) (eq. 2) toward the
         length d(t+1) the sensor made the robot move, when it was followed to the goal
-        without falling back to the search: the candidate the length learning offers."""
-        if (not self.params["length_learning"] or self.plan is None or not self.used_plan
+        without falling back to the search: the candidate the length learning offers.
+        """
+        if (not self.params['length_learning'] or self.plan is None or not self.used_plan
                 or self.plan_failed_at is not None):
             return None
-        delta = self.params["delta"]
+        delta = self.params['delta']
         moves = tuple(Move(seg[0], correct_distance(seg[1], abs(seg[2]), delta)
                            if seg[2] else seg[1]) for seg in self.segments)
         # followed from the start it ends at the goal only if every move's d(t+1) was reached
@@ -247,10 +275,12 @@ class Planner:
         return ActionPlan(moves=moves, total_reward=u)
 
     def _retarget(self) -> bool:
-        """Point the plan's avoidance at the side where the obstacle ahead ends sooner, as the
+        """
+        Point the plan's avoidance at the side where the obstacle ahead ends sooner, as the
         structure view shows it from here: the plan's side moves are mirrored (L <-> R, the
         paper's 'opposite direction') when its next one goes the other way and is too short to
-        clear the obstacle on its own side (else the experience wins). True if mirrored."""
+        clear the obstacle on its own side (else the experience wins). True if mirrored.
+        """
         if self.view is None or self.view_robot is None:
             return False
         first = next((item for item in self.queue if item[0] in (L, R)), None)
@@ -260,7 +290,7 @@ class Planner:
             return False
         mine = view_clearance(self.view, here, first[0])
         if mine is not None and first[1] >= mine:
-            return False                       # the plan's own side move clears it: experience wins
+            return False  # the plan's own side move clears it: experience wins
         for item in self.queue:
             if item[0] in (L, R):
                 item[0] = item[0].opposite
@@ -268,7 +298,7 @@ class Planner:
         return True
 
     def _view_cell(self) -> tuple[int, int]:
-        """The robot's cell in the structure view taken at the start."""
+        """Return the robot's cell in the structure view taken at the start."""
         return (self.view_robot[0] + self.pos[0] - self.start[0],
                 self.view_robot[1] + self.pos[1] - self.start[1])
 
@@ -279,8 +309,10 @@ class Planner:
         return view_clearance(self.view, self._view_cell(), side)
 
     def _column_clear(self) -> bool:
-        """The structure view shows the robot's column free up to the goal row (False without a
-        view, or when the goal row lies beyond the view: what is there is not known)."""
+        """
+        Return the structure view shows the robot's column free up to the goal row (False without a
+        view, or when the goal row lies beyond the view: what is there is not known).
+        """
         if self.view is None or self.view_robot is None:
             return False
         r, c = self._view_cell()
@@ -289,10 +321,12 @@ class Planner:
         return 0 <= c < v.shape[1] and 0 <= top <= r and not np.any(v[top:min(r, v.shape[0]), c])
 
     def _reanchor(self) -> bool:
-        """An obstacle in front that the plan did not expect (the plan is done, or it goes
+        """
+        Return an obstacle in front that the plan did not expect (the plan is done, or it goes
         forward here): apply the plan's avoidance again from here, its moves from the first
-        side move on, as the paradigm it is (sec. 3.1), at most plan_repeats times."""
-        if not self.params["length_learning"] or self.repeats >= self.params["plan_repeats"]:
+        side move on, as the paradigm it is (sec. 3.1), at most plan_repeats times.
+        """
+        if not self.params['length_learning'] or self.repeats >= self.params['plan_repeats']:
             return False
         first = next((i for i, seg in enumerate(self.segments) if seg[0] in (L, R)), None)
         if first is None:
@@ -326,7 +360,7 @@ class Planner:
                 self.known_blocked.add((r + dr * (f + 1), c + dc * (f + 1)))
 
     def _known_ahead(self, col: int) -> bool:
-        """A remembered obstacle in `col` between the robot and the goal row."""
+        """Return a remembered obstacle in `col` between the robot and the goal row."""
         r, gr = self.pos[0], self.goal[0]
         return any((rr, col) in self.known_blocked for rr in range(gr, r))
 
@@ -340,7 +374,8 @@ class Planner:
 
     # --- following an experienced plan, eq. 2 driven by the sensor -----------
     def _plan_move(self, reading: SensorReading) -> Move | None:
-        """The next move of the recalled plan, used as a paradigm (docs/paper-readings.md).
+        """
+        Return the next move of the recalled plan, used as a paradigm (docs/paper-readings.md).
 
         Each plan move keeps its direction; its length d is the stored length corrected
         by the sensor, d(t+1) = f(s(t+1)) (eq. 2): a forward move runs its stored length,
@@ -351,11 +386,12 @@ class Planner:
         is clear. A side that stays blocked past d + shift_tolerance + max_corrections
         Delta steps is reversed once (the plan is mirrored, the paper's opposite
         direction); a second failure, or a blocked forward move the plan does not
-        expect, hands over to the search."""
+        expect, hands over to the search.
+        """
         p = self.params
-        if not p["length_learning"]:
+        if not p['length_learning']:
             return self._replay_move(reading)
-        tol, delta, far = p["shift_tolerance"], p["delta"], reading.far_range
+        tol, delta, far = p['shift_tolerance'], p['delta'], reading.far_range
         while self.queue:
             seg = self.queue[0]
             d, want, done = seg[0], seg[1], seg[2]
@@ -368,7 +404,7 @@ class Planner:
                 if free == 0 and nxt not in (L, R) and done < want - tol and rows_left > 0:
                     if self._reanchor():
                         continue
-                    return self._fail_plan("blocked ahead where the plan goes forward")
+                    return self._fail_plan('blocked ahead where the plan goes forward')
                 if rows_left <= 0 or free == 0:
                     if done < want:
                         self.corrections += 1          # d(t+1) < d: the obstacle is nearer
@@ -398,7 +434,7 @@ class Planner:
                     if seen is not None and seen != want:
                         self.corrections += 1      # d(t+1) = f(s(t+1)): the view shows the end
                         seg[1] = want = seen
-                    if seen is None and p["explore"] and want > delta:
+                    if seen is None and p['explore'] and want > delta:
                         self.explored = True       # d - Delta first (eq. 2), then on if blocked
                         return self._issue(Move(d, min(self._reach(want, free, far, 0),
                                                        want - delta)))
@@ -409,15 +445,15 @@ class Planner:
                         self.corrections += 1          # d(t+1) < d
                     self.queue.popleft()
                     continue
-                limit = want + tol + delta * p["max_corrections"]
+                limit = want + tol + delta * p['max_corrections']
                 if free == 0 or done >= limit:
                     if lateral and self._reverse_plan():
                         continue
                     if not lateral and free > 0:
                         self.queue.popleft()           # let the sideways move try
                         continue
-                    return self._fail_plan("the side the plan avoids on stays blocked"
-                                           if lateral else "blocked where the plan backs out")
+                    return self._fail_plan('the side the plan avoids on stays blocked'
+                                           if lateral else 'blocked where the plan backs out')
                 if done < want:
                     step = self._reach(want - done, free, far, 0)
                 else:
@@ -440,38 +476,44 @@ class Planner:
             if d == B:
                 rest = min(rest, free) if free < far else rest
             return self._issue(Move(d, self._reach(rest, free, far, 0)))
-        self.mode = "search"                       # plan done: approach the goal (P)
+        self.mode = 'search'                       # plan done: approach the goal (P)
         return None
 
     def _replay_move(self, reading: SensorReading) -> Move | None:
-        """length_learning off: the stored moves with their stored lengths d, no sensor
-        correction; a move the sensor shows blocked hands over to the search."""
+        """
+        length_learning off: the stored moves with their stored lengths d, no sensor
+        correction; a move the sensor shows blocked hands over to the search.
+        """
         while self.queue:
             d, want, done = self.queue[0][0], self.queue[0][1], self.queue[0][2]
             if done >= want:
                 self.queue.popleft()
                 continue
             if reading.free(d) == 0:
-                return self._fail_plan("a stored move is blocked (no length learning)")
+                return self._fail_plan('a stored move is blocked (no length learning)')
             return self._issue(Move(d, want - done))
-        self.mode = "search"
+        self.mode = 'search'
         return None
 
     @staticmethod
     def _reach(rest: int, free: int, far: int, tol: int) -> int:
-        """Cells to move toward a stored length `rest`: to contact when the obstacle is in
-        sight, else the stored length (less `tol`, never less than what is seen)."""
+        """
+        Cells to move toward a stored length `rest`: to contact when the obstacle is in
+        sight, else the stored length (less `tol`, never less than what is seen).
+        """
         if free < far:
             return max(1, min(rest, free))
         return max(1, min(rest, far), rest - tol)
 
     def _issue(self, move: Move) -> Move:
-        self.pending = "plan"
+        self.pending = 'plan'
         return move
 
     def _reverse_plan(self) -> bool:
-        """The side the plan chose stays blocked: try the mirrored plan once (the paper's
-        'opposite direction'): back along this move and on to the other side."""
+        """
+        Return the side the plan chose stays blocked: try the mirrored plan once (the paper's
+        'opposite direction'): back along this move and on to the other side.
+        """
         if self.reversed:
             return False
         self.reversed = True
@@ -487,7 +529,7 @@ class Planner:
     def _fail_plan(self, reason: str) -> None:
         self._fall_back(reason)
         self.plan_failed = True
-        self.mode = "search"
+        self.mode = 'search'
         self.queue.clear()
         return None
 
@@ -510,39 +552,49 @@ class Planner:
             return None, False
         vert = F if gr < r else B
         free = reading.free(vert)
-        blocked = free == 0 or (self.params["memory"] and vert == F and self._known_ahead(c))
+        blocked = free == 0 or (self.params['memory'] and vert == F and self._known_ahead(c))
         return Move(vert, max(1, min(abs(gr - r), free))), blocked
 
     def _search_move(self, reading: SensorReading) -> Move | None:
         path_move, path_blocked = self._approach(reading)
-        front = reading.front or (self.params["memory"] and self._known_ahead(self.pos[1]))
-        s = Situation(at_goal=self.pos == self.goal, path_move=path_move, path_blocked=path_blocked,
-                      front=front, left=reading.left, right=reading.right, back=reading.back,
-                      free_front=0 if front else reading.free_front, free_left=reading.free_left,
-                      free_right=reading.free_right, free_back=reading.free_back,
-                      forward_limit=max(0, self.pos[0] - self.goal[0]))
+        front = reading.front or (self.params['memory'] and self._known_ahead(self.pos[1]))
+        s = Situation(
+            at_goal=self.pos == self.goal,
+            path_move=path_move,
+            path_blocked=path_blocked,
+            front=front,
+            left=reading.left,
+            right=reading.right,
+            back=reading.back,
+            free_front=0 if front else reading.free_front,
+            free_left=reading.free_left,
+            free_right=reading.free_right,
+            free_back=reading.free_back,
+            forward_limit=max(0, self.pos[0] - self.goal[0]),
+        )
         if front and path_blocked and self.used_plan and not self.plan_failed and self._reanchor():
-            self.mode = "plan"
+            self.mode = 'plan'
             move = self._plan_move(reading)
             if move is not None:
                 return move
         decision = self.strategy.step(s, self.rng)
-        if decision.branch in ("avoid", "reverse", "larger", "backward"):
+        if decision.branch in ('avoid', 'reverse', 'larger', 'backward'):
             if self.used_plan:
                 self._fall_back("an obstacle after the plan's last move")
             elif self.fallback_reason is None and not self.segments:
-                self.fallback_reason = ("a new class: no plan yet" if self.recognition is not None
+                self.fallback_reason = ('a new class: no plan yet' if self.recognition is not None
                                         and self.recognition.new_class
-                                        else "no stored plan for the class")
+                                        else 'no stored plan for the class')
             self.searched = True
-            if decision.branch != "backward":
+            if decision.branch != 'backward':
                 self.block_row = self._obstacle_row_ahead()
         self.pending = decision.branch
         return decision.move
 
     # --- last resort: goal-directed replanning on the robot's own memory -----
     def _replan_move(self, reading: SensorReading) -> Move | None:
-        """Shortest path to the goal through cells not known blocked (unknown = free),
+        """
+        Shortest path to the goal through cells not known blocked (unknown = free),
         inside the box of the known obstacles, the goal and the robot plus a margin (the
         margin ring is free, so no path round the outside is shorter); first straight
         segment. The way comes from an A* search from the robot (Manhattan heuristic,
@@ -550,7 +602,8 @@ class Planner:
         The way is kept while the robot is on it and no newly known obstacle lies on it
         (blocked cells only get added, so it is still a shortest one). When one does, the
         part of the way past the last such obstacle is still a shortest way from each of its
-        cells, so the new search ends where it meets that part."""
+        cells, so the new search ends where it meets that part.
+        """
         blocked = self.known_blocked
         pos, goal = self.pos, self.goal
         cache = self._field
@@ -595,12 +648,13 @@ class Planner:
             if ahead is None or (ahead[0] - cur[0], ahead[1] - cur[1]) != step:
                 break
             cur, n = ahead, n + 1
-        self.pending = "replan"
+        self.pending = 'replan'
         return Move(d, max(1, n))
 
 
 def _a_star_field(pos, tail, blocked, inside, goal, old_way) -> tuple[dict, dict]:
-    """A* from `pos` on the 4-connected cells of `inside` not in `blocked`, to the first
+    """
+    Return a* from `pos` on the 4-connected cells of `inside` not in `blocked`, to the first
     cell of `tail` ({cell: its exact distance to the goal along a known free shortest way};
     at least the goal itself, 0), with h = that distance on `tail` and the Manhattan distance
     to the goal elsewhere. Only cells off `tail` are expanded, where h is consistent, and h
@@ -610,7 +664,8 @@ def _a_star_field(pos, tail, blocked, inside, goal, old_way) -> tuple[dict, dict
     ({cell: next cell toward the goal (None at the goal)}, {cell: steps to the goal}), both
     empty if the goal is unreachable. Searching from the robot keeps the search small: the
     cells it must expand (f below the way's length) lie in the robot's pocket before the
-    obstacle, not on the goal's side."""
+    obstacle, not on the goal's side.
+    """
     gr, gc = goal
     r0, r1, c0, c1 = inside.r0, inside.r1, inside.c0, inside.c1
     g_of = {pos: 0}
@@ -633,16 +688,20 @@ def _a_star_field(pos, tail, blocked, inside, goal, old_way) -> tuple[dict, dict
                 g_of[nb] = g
                 seq += 1
                 h = tail.get(nb)
-                heappush(heap, (g + (abs(nr - gr) + abs(nc - gc) if h is None else h), -g, seq, nb))
+                heappush(
+                    heap, (g + (abs(nr - gr) + abs(nc - gc) if h is None else h), -g, seq, nb)
+                )
     return {}, {}
 
 
 def _straight_way(end, pos, g_of, closed, tail, old_way) -> tuple[dict, dict]:
-    """The way from the robot to `end` (a cell of the tail) back through closed cells whose
+    """
+    Return the way from the robot to `end` (a cell of the tail) back through closed cells whose
     distance from the robot falls by one per step (a shortest way), keeping the direction of
     the last step where it can (fewest turns, so fewest moves), else the first of up, down,
     left, right; then on along the old way from `end` to the goal. Returns ({cell: next cell
-    toward the goal}, {cell: steps to the goal})."""
+    toward the goal}, {cell: steps to the goal}).
+    """
     way, rest = {}, {}
     cur = end
     while cur is not None:                       # the old way's part the search reached
@@ -671,7 +730,7 @@ def _straight_way(end, pos, g_of, closed, tail, old_way) -> tuple[dict, dict]:
 class _Box:
     """Inclusive row/column bounds; `cell in box`."""
 
-    __slots__ = ("r0", "r1", "c0", "c1")
+    __slots__ = ('r0', 'r1', 'c0', 'c1')
 
     def __init__(self, r0: int, r1: int, c0: int, c1: int):
         self.r0, self.r1, self.c0, self.c1 = r0, r1, c0, c1
@@ -685,10 +744,12 @@ _COL = itemgetter(1)
 
 
 def view_clearance(view, robot, side: Direction) -> int | None:
-    """Cells the robot at `robot` (row, col) in a structure view must move toward `side` until
+    """
+    Cells the robot at `robot` (row, col) in a structure view must move toward `side` until
     the obstacle straight ahead ends, in its row of first contact, along a row below it that
     the view shows free; None with nothing ahead, a blocked way there, or an obstacle that
-    runs out of the view."""
+    runs out of the view.
+    """
     v = np.asarray(view).astype(bool)
     r, c = int(robot[0]), int(robot[1])
     if not 0 <= c < v.shape[1]:
@@ -709,9 +770,11 @@ def view_clearance(view, robot, side: Direction) -> int | None:
 
 
 def shorter_side(view, robot) -> Direction | None:
-    """The side (L or R) on which the obstacle straight ahead of the robot in a structure view
+    """
+    Return the side (L or R) on which the obstacle straight ahead of the robot in a structure view
     ends sooner (view_clearance); a side without a clearance in the view counts as longer;
-    None when neither side has one or both are alike."""
+    None when neither side has one or both are alike.
+    """
     left, right = view_clearance(view, robot, L), view_clearance(view, robot, R)
     if left == right or (left is None and right is None):
         return None

@@ -1,10 +1,13 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """Action plans Pl(lm(d), rm(d), fm(d), bm(d)), eq. 1 (U_j), eq. 2 (c(d)) and the plan library."""
 
 from __future__ import annotations
 
-import heapq
 from collections import deque
 from dataclasses import dataclass, field, replace
+import heapq
 from typing import Iterable, Sequence
 
 from .reward import APPROACH, AVOID, manhattan
@@ -21,7 +24,7 @@ class ActionPlan:
     moves: tuple[Move, ...]
     total_reward: float
     class_id: int = -1
-    scenario: str = ""
+    scenario: str = ''
     uses: int = 0
 
     @property
@@ -29,18 +32,18 @@ class ActionPlan:
         return sum(m.distance for m in self.moves)
 
     def __str__(self) -> str:
-        return " ".join(str(m) for m in self.moves)
+        return ' '.join(str(m) for m in self.moves)
 
     def to_dict(self) -> dict:
-        return {"moves": [[int(m.direction), m.distance] for m in self.moves],
-                "total_reward": float(self.total_reward), "class_id": int(self.class_id),
-                "scenario": self.scenario, "uses": int(self.uses)}
+        return {'moves': [[int(m.direction), m.distance] for m in self.moves],
+                'total_reward': float(self.total_reward), 'class_id': int(self.class_id),
+                'scenario': self.scenario, 'uses': int(self.uses)}
 
     @classmethod
-    def from_dict(cls, d: dict) -> "ActionPlan":
-        return cls(moves=tuple(Move(Direction(int(a)), int(b)) for a, b in d["moves"]),
-                   total_reward=float(d["total_reward"]), class_id=int(d.get("class_id", -1)),
-                   scenario=str(d.get("scenario", "")), uses=int(d.get("uses", 0)))
+    def from_dict(cls, d: dict) -> 'ActionPlan':
+        return cls(moves=tuple(Move(Direction(int(a)), int(b)) for a, b in d['moves']),
+                   total_reward=float(d['total_reward']), class_id=int(d.get('class_id', -1)),
+                   scenario=str(d.get('scenario', '')), uses=int(d.get('uses', 0)))
 
 
 def correct_distance(d: int, d_next: int, delta: int = 1) -> int:
@@ -69,7 +72,9 @@ def moves_from_cells(cells: Sequence[tuple[int, int]]) -> list[Move]:
     return out
 
 
-def plan_rewards(start: tuple[int, int], goal: tuple[int, int], moves: Sequence[Move]) -> list[float]:
+def plan_rewards(
+    start: tuple[int, int], goal: tuple[int, int], moves: Sequence[Move]
+) -> list[float]:
     """r(s, a) of each plan move when followed freely: approach (+1) or avoidance detour (+0.5)."""
     pos, out = start, []
     for m in moves:
@@ -80,7 +85,9 @@ def plan_rewards(start: tuple[int, int], goal: tuple[int, int], moves: Sequence[
     return out
 
 
-def fewest_turn_path(free: set, start: tuple[int, int], goal: tuple[int, int]) -> list[tuple[int, int]] | None:
+def fewest_turn_path(
+    free: set, start: tuple[int, int], goal: tuple[int, int]
+) -> list[tuple[int, int]] | None:
     """Shortest 4-connected path over the cells in `free`; among shortest, fewest turns."""
     if start not in free or goal not in free:
         return None
@@ -114,9 +121,11 @@ def fewest_turn_path(free: set, start: tuple[int, int], goal: tuple[int, int]) -
 
 def forward_first_path(free: set, start: tuple[int, int],
                        goal: tuple[int, int]) -> list[tuple[int, int]] | None:
-    """Shortest 4-connected path over the cells in `free`; among shortest, the one that
+    """
+    Shortest 4-connected path over the cells in `free`; among shortest, the one that
     goes forward whenever it can, else keeps its direction: its turns lie where the
-    robot met an obstacle (so the sensor can time them when the plan is reused)."""
+    robot met an obstacle (so the sensor can time them when the plan is reused).
+    """
     if start not in free or goal not in free:
         return None
     dist = {goal: 0}
@@ -146,10 +155,12 @@ def forward_first_path(free: set, start: tuple[int, int],
 
 
 def synthesize_plan(known_free: set, start: tuple[int, int], goal: tuple[int, int],
-                    scenario: str = "") -> ActionPlan | None:
-    """The plan of the moves that contributed: the shortest path over the cells the robot
+                    scenario: str = '') -> ActionPlan | None:
+    """
+    Return the plan of the moves that contributed: the shortest path over the cells the robot
     itself visited or sensed free (never the hidden map), so loops and back-and-forth
-    moves drop out; run-length coded into Pl(lm(d), rm(d), fm(d), bm(d))."""
+    moves drop out; run-length coded into Pl(lm(d), rm(d), fm(d), bm(d)).
+    """
     cells = forward_first_path(known_free, start, goal)
     if cells is None:
         return None
@@ -161,8 +172,10 @@ def synthesize_plan(known_free: set, start: tuple[int, int], goal: tuple[int, in
 
 
 def better(new: ActionPlan, old: ActionPlan | None) -> bool:
-    """Keep the better plan: the one with the smaller U_j (the paper minimises total reward);
-    on a tie the one with fewer moves."""
+    """
+    Keep the better plan: the one with the smaller U_j (the paper minimises total reward);
+    on a tie the one with fewer moves.
+    """
     if old is None:
         return True
     return (new.total_reward, len(new.moves)) < (old.total_reward, len(old.moves))
@@ -179,8 +192,10 @@ class PlanLibrary:
 
     def offer(self, class_id: int, plan: ActionPlan | None, used: bool = False,
               replace_stored: bool = False) -> bool:
-        """Store `plan` for the class if it is better than the stored one (eq. 1), or whatever
-        its U when `replace_stored` (the stored plan failed: punished); True if stored."""
+        """
+        Store `plan` for the class if it is better than the stored one (eq. 1), or whatever
+        its U when `replace_stored` (the stored plan failed: punished); True if stored.
+        """
         class_id = int(class_id)
         old = self.plans.get(class_id)
         if old is not None and used:
@@ -198,5 +213,5 @@ class PlanLibrary:
         return {str(k): p.to_dict() for k, p in sorted(self.plans.items())}
 
     @classmethod
-    def from_state(cls, state: dict) -> "PlanLibrary":
+    def from_state(cls, state: dict) -> 'PlanLibrary':
         return cls({int(k): ActionPlan.from_dict(v) for k, v in state.items()})

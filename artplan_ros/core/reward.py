@@ -1,4 +1,8 @@
-"""Immediate reward r(s, a) in [-1, 1] (paper, sec. 3.1).
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Immediate reward r(s, a) in [-1, 1] (paper, sec. 3.1).
 
 Positive when the action leads to a state that avoids the obstacle and lets the
 robot approach the goal, negative when the new state limits the movement.
@@ -18,7 +22,9 @@ def manhattan(a: tuple[int, int], b: tuple[int, int]) -> int:
     return abs(a[0] - b[0]) + abs(a[1] - b[1])
 
 
-def immediate_reward(before: tuple[int, int], outcome: MoveOutcome, goal: tuple[int, int]) -> float:
+def immediate_reward(
+    before: tuple[int, int], outcome: MoveOutcome, goal: tuple[int, int]
+) -> float:
     """r(s, a) for the move that took the robot from `before` to outcome.position."""
     if outcome.collision:
         return BLOCKED if outcome.moved == 0 else LIMITED

@@ -1,4 +1,8 @@
-"""The solution searching strategy, steps 0-3 of the paper (sec. 3.1).
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The solution searching strategy, steps 0-3 of the paper (sec. 3.1).
 
 0. goal reached -> done, else 1.
 1. obstacle B not on the programmed/experienced path P -> follow_P, else 2.
@@ -16,8 +20,8 @@ The strategy draws random numbers only from the generator it is handed.
 
 from __future__ import annotations
 
-import random
 from dataclasses import dataclass
+import random
 
 from .types import Direction, Move, MoveOutcome
 
@@ -52,16 +56,18 @@ class Decision:
 
 
 class SearchStrategy:
-    """Steps 0-3. Parameters: small_step 1..8 and large_step small_step..16 cells;
+    """
+    Steps 0-3. Parameters: small_step 1..8 and large_step small_step..16 cells;
     redraw_each_step (literal reading: R is drawn every time step 3 runs, overriding
     the move flags; default False: R is drawn when an avoidance round starts);
     literal_reversal (reverse by 4 * step, default False: by the distance actually
-    travelled in the cycle, i.e. back to where the round started)."""
+    travelled in the cycle, i.e. back to where the round started).
+    """
 
     def __init__(self, small_step: int = 2, large_step: int = 4,
                  redraw_each_step: bool = False, literal_reversal: bool = False):
         if not 1 <= small_step <= large_step:
-            raise ValueError("need 1 <= small_step <= large_step")
+            raise ValueError('need 1 <= small_step <= large_step')
         self.small_step = int(small_step)
         self.large_step = int(large_step)
         self.redraw_each_step = bool(redraw_each_step)
@@ -81,14 +87,14 @@ class SearchStrategy:
     # --- steps 0-2 -------------------------------------------------------------
     def step(self, s: Situation, rng: random.Random) -> Decision:
         if s.at_goal:                                              # step 0
-            return Decision(None, "goal")
+            return Decision(None, 'goal')
         if s.path_move is not None and not s.path_blocked:         # step 1
             self.reset()
-            return Decision(s.path_move, "follow_P")
+            return Decision(s.path_move, 'follow_P')
         if not s.front and (s.left or s.right) and s.free_front > 0:  # step 2, second branch
             self.reset()
             limit = s.forward_limit if s.forward_limit > 0 else self.small_step
-            return Decision(Move(F, min(s.free_front, self.large_step, limit)), "forward")
+            return Decision(Move(F, min(s.free_front, self.large_step, limit)), 'forward')
         return self.avoid(s, rng)                                  # step 2, first branch -> 3
 
     # --- step 3 ----------------------------------------------------------------
@@ -106,7 +112,7 @@ class SearchStrategy:
                 self.travelled = {L: 0, R: 0}
             self._draw(rng)
         if _depth > 8:
-            return Decision(None, "stuck")
+            return Decision(None, 'stuck')
         if self.right_cycle < 5 or self.left_cycle < 5:
             if self.right_move:
                 return self._side(s, rng, R, _depth)
@@ -118,10 +124,10 @@ class SearchStrategy:
             self.step_size = self.large_step
             self._draw(rng)
             d = self.avoid(s, rng, _depth + 1)
-            return Decision(d.move, "larger" if d.branch == "avoid" else d.branch)
+            return Decision(d.move, 'larger' if d.branch == 'avoid' else d.branch)
         self._draw(rng)
         if s.free_back > 0:
-            return Decision(Move(B, min(self.large_step, s.free_back)), "backward")
+            return Decision(Move(B, min(self.large_step, s.free_back)), 'backward')
         return self.avoid(s, rng, _depth + 1)
 
     def _side(self, s: Situation, rng: random.Random, side: Direction, depth: int) -> Decision:
@@ -133,7 +139,7 @@ class SearchStrategy:
         free = s.free(side)
         if cycle < 4 and free > 0:
             self._bump(side)
-            return Decision(Move(side, min(self.step_size, free)), "avoid")
+            return Decision(Move(side, min(self.step_size, free)), 'avoid')
         # the 4-step reversal (also at once when this side is blocked)
         self._set_move(other)
         if side == R:
@@ -144,7 +150,7 @@ class SearchStrategy:
         self.travelled[side] = 0
         if back > 0 and s.free(other) > 0:
             self.reversing = True
-            return Decision(Move(other, back), "reverse")
+            return Decision(Move(other, back), 'reverse')
         return self.avoid(s, rng, depth + 1)
 
     def _set_move(self, d: Direction) -> None:

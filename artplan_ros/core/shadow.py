@@ -1,4 +1,8 @@
-"""The shadowed hidden layer X -> X* (paper, sec. 3.2.2, step 4 and Figure 4).
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The shadowed hidden layer X -> X* (paper, sec. 3.2.2, step 4 and Figure 4).
 
 Obstacle cells keep the value 1; a free cell whose distance to the nearest
 obstacle is d (1 <= d <= depth) gets the shadow intensity decay**d, so the
@@ -8,36 +12,38 @@ The binary input becomes an analogue matrix. See docs/paper-readings.md.
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
+import numpy as np
 from scipy import ndimage
 
-METRICS = ("chessboard", "taxicab", "euclidean")
+METRICS = ('chessboard', 'taxicab', 'euclidean')
 
 
-def check_shadow_params(depth: int, decay: float, metric: str = "chessboard") -> None:
+def check_shadow_params(depth: int, decay: float, metric: str = 'chessboard') -> None:
     """Raise ValueError unless depth >= 0 is an integer, 0 < decay < 1 and metric is known."""
     if isinstance(depth, bool) or int(depth) != depth or depth < 0:
-        raise ValueError(f"shadow_depth must be an integer >= 0, got {depth!r}")
+        raise ValueError(f'shadow_depth must be an integer >= 0, got {depth!r}')
     if not (0.0 < float(decay) < 1.0):
-        raise ValueError(f"shadow_decay must be in (0, 1), got {decay!r}")
+        raise ValueError(f'shadow_decay must be in (0, 1), got {decay!r}')
     if metric not in METRICS:
-        raise ValueError(f"shadow metric must be one of {METRICS}, got {metric!r}")
+        raise ValueError(f'shadow metric must be one of {METRICS}, got {metric!r}')
 
 
 def _distance(free: np.ndarray, metric: str) -> np.ndarray:
     """Distance of every cell of one 2-D map to the nearest obstacle (0 on obstacles)."""
-    if metric == "euclidean":
+    if metric == 'euclidean':
         return ndimage.distance_transform_edt(free)
     return ndimage.distance_transform_cdt(free, metric=metric).astype(np.float64)
 
 
 @njit(cache=True, nogil=True)
 def ring_levels(ob, depth, chess, out):
-    """out[r, c] = min(distance to the nearest obstacle of the (n, m) map `ob`, depth + 1):
+    """
+    out[r, c] = min(distance to the nearest obstacle of the (n, m) map `ob`, depth + 1):
     chessboard (8-neighbour) or taxicab (4-neighbour) distance, outside the map free. Two
     raster passes (Rosenfeld & Pfaltz 1966), exact for these two metrics; the levels are
-    small integers, so there is no rounding anywhere."""
+    small integers, so there is no rounding anywhere.
+    """
     n, m = ob.shape
     cap = depth + 1
     for r in range(n):                    # forward: neighbours above and to the left
@@ -86,8 +92,9 @@ def level_table(depth: int, decay: float) -> np.ndarray:
 
 
 def shadow_transform(x: np.ndarray, depth: int = 2, decay: float = 0.5,
-                     metric: str = "chessboard") -> np.ndarray:
-    """X -> X* for one (n, m) map or a batch (P, n, m); returns float64 in [0, 1].
+                     metric: str = 'chessboard') -> np.ndarray:
+    """
+    X -> X* for one (n, m) map or a batch (P, n, m); returns float64 in [0, 1].
 
     Intensity at distance d from the nearest obstacle is decay**d for d <= depth
     (1 on the obstacle itself). A map without obstacles maps to zeros.
@@ -100,12 +107,13 @@ def shadow_transform(x: np.ndarray, depth: int = 2, decay: float = 0.5,
     check_shadow_params(depth, decay, metric)
     x = np.asarray(x)
     if x.ndim not in (2, 3):
-        raise ValueError(f"shadow_transform needs an (n, m) or (P, n, m) array, got shape {x.shape}")
+        raise ValueError(
+            f'shadow_transform needs an (n, m) or (P, n, m) array, got shape {x.shape}')
     obstacle = x.astype(bool, copy=False)
     if depth == 0:
         return obstacle.astype(np.float64)
     maps = obstacle.reshape((-1,) + obstacle.shape[-2:])
-    if metric == "euclidean":
+    if metric == 'euclidean':
         out = np.zeros(maps.shape, dtype=np.float64)
         for p in range(maps.shape[0]):    # one distance transform per map (planes are independent)
             ob = maps[p]
@@ -116,5 +124,5 @@ def shadow_transform(x: np.ndarray, depth: int = 2, decay: float = 0.5,
             out[p][near] = np.power(decay, d[near])
         return out.reshape(x.shape)
     level = np.empty(maps.shape, dtype=np.int64)
-    _stack_levels(maps, int(depth), metric == "chessboard", level)
+    _stack_levels(maps, int(depth), metric == 'chessboard', level)
     return level_table(depth, decay)[level].reshape(x.shape)

@@ -1,3 +1,6 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """Breadth-first shortest 4-connected path: the yardstick for path quality."""
 
 from __future__ import annotations
@@ -8,7 +11,7 @@ import numpy as np
 
 
 def bfs_distances(free: np.ndarray, source: tuple[int, int]) -> np.ndarray:
-    """Steps from `source` to every cell over True cells of `free`; -1 where unreachable."""
+    """Step from `source` to every cell over True cells of `free`; -1 where unreachable."""
     n, m = free.shape
     dist = np.full((n, m), -1, dtype=np.int32)
     if not free[source]:

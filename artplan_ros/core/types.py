@@ -1,4 +1,8 @@
-"""Small value types shared by the core modules, the nodes and the CLI.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Small value types shared by the core modules, the nodes and the CLI.
 
 Coordinates are (row, col) with row 0 at the top of the map, the goal side.
 """
@@ -23,13 +27,13 @@ class Direction(IntEnum):
         return _DELTAS[self]
 
     @property
-    def opposite(self) -> "Direction":
+    def opposite(self) -> 'Direction':
         return _OPPOSITE[self]
 
     @property
     def letter(self) -> str:
         """f, b, l or r: the fm/bm/lm/rm of an action plan."""
-        return "fblr"[self]
+        return 'fblr'[self]
 
 
 _DELTAS = {
@@ -54,13 +58,13 @@ class Move:
     distance: int = 1
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "direction", Direction(self.direction))
+        object.__setattr__(self, 'direction', Direction(self.direction))
         if int(self.distance) < 1:
-            raise ValueError(f"move distance must be at least 1, got {self.distance}")
-        object.__setattr__(self, "distance", int(self.distance))
+            raise ValueError(f'move distance must be at least 1, got {self.distance}')
+        object.__setattr__(self, 'distance', int(self.distance))
 
     def __str__(self) -> str:
-        return f"{self.direction.letter}m({self.distance})"
+        return f'{self.direction.letter}m({self.distance})'
 
 
 @dataclass(frozen=True)
@@ -76,7 +80,8 @@ class MoveOutcome:
 
 @dataclass(frozen=True)
 class SensorReading:
-    """The vision sensor's report at one position (paper, section 3.1).
+    """
+    The vision sensor's report at one position (paper, section 3.1).
 
     Near-loop flags (front/left/right/back) drive the search strategy; far-loop
     flags look further ahead; free_* count free cells before the first
@@ -143,8 +148,8 @@ class EpisodeResult:
 
     def to_dict(self) -> dict:
         d = {k: getattr(self, k) for k in (
-            "index", "phase", "scenario", "paradigm", "class_id", "new_class", "used_plan",
-            "searched", "reached_goal", "stop_reason", "path_length", "moves", "collisions",
-            "total_reward", "knowledge_level", "n_classes", "shortest_path")}
+            'index', 'phase', 'scenario', 'paradigm', 'class_id', 'new_class', 'used_plan',
+            'searched', 'reached_goal', 'stop_reason', 'path_length', 'moves', 'collisions',
+            'total_reward', 'knowledge_level', 'n_classes', 'shortest_path')}
         d.update(self.extra)
         return d

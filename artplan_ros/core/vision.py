@@ -1,4 +1,8 @@
-"""The simulated vision sensor (paper, sec. 3.1) and the structure view for the recognizer.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The simulated vision sensor (paper, sec. 3.1) and the structure view for the recognizer.
 
 Two sensor loops look along the four directions from the robot cell:
 the near loop (``near_range`` cells, contact range) gives the front/left/right/back
@@ -18,19 +22,21 @@ _ORDER = (Direction.FORWARD, Direction.BACKWARD, Direction.LEFT, Direction.RIGHT
 #: The robot's structure view (what the vision node declares; the constructor keeps the
 #: full 20 x 20 window): 7 columns, the start column and 3 on each side, the corridor in
 #: which the random structures put an obstacle (docs/paper-readings.md, part 1).
-VIEW_DEFAULTS = {"view_cols": 7}
+VIEW_DEFAULTS = {'view_cols': 7}
 
 
 class VisionSensor:
-    """Parameters: near_range 1..far_range, far_range 1..64 cells; view_rows x view_cols
-    window with `rows_behind` rows behind the robot; out-of-map cells read as `outside`."""
+    """
+    Parameters: near_range 1..far_range, far_range 1..64 cells; view_rows x view_cols
+    window with `rows_behind` rows behind the robot; out-of-map cells read as `outside`.
+    """
 
     def __init__(self, near_range: int = 1, far_range: int = 4, view_rows: int = 20,
                  view_cols: int = 20, rows_behind: int = 2, outside: int = 0):
         if not 1 <= near_range <= far_range:
-            raise ValueError("need 1 <= near_range <= far_range")
+            raise ValueError('need 1 <= near_range <= far_range')
         if view_rows < 1 or view_cols < 1 or not 0 <= rows_behind < view_rows:
-            raise ValueError("bad view shape")
+            raise ValueError('bad view shape')
         self.near_range = int(near_range)
         self.far_range = int(far_range)
         self.view_rows = int(view_rows)
@@ -69,7 +75,8 @@ class VisionSensor:
         return self.view_rows - self.rows_behind - 1, self.view_cols // 2
 
     def structure_view(self, grid: np.ndarray, pos: tuple[int, int]) -> np.ndarray:
-        """Robot-relative window (uint8, 1 = obstacle) of the work space in front of the robot.
+        """
+        Robot-relative window (uint8, 1 = obstacle) of the work space in front of the robot.
 
         Rows run from view_rows - rows_behind - 1 rows ahead of the robot to
         rows_behind rows behind it; columns are centred on the robot
@@ -87,7 +94,9 @@ class VisionSensor:
         return view
 
     def structure_views(self, scenarios) -> np.ndarray:
-        """(P, view_rows, view_cols) uint8: the structure view at each scenario's start, the
-        samples the recognizer is trained and tested on."""
+        """
+        (P, view_rows, view_cols) uint8: the structure view at each scenario's start, the
+        samples the recognizer is trained and tested on.
+        """
         return np.array([self.structure_view(s.grid, s.start) for s in scenarios],
                         dtype=np.uint8).reshape(-1, self.view_rows, self.view_cols)

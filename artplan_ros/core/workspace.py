@@ -1,3 +1,6 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """The work space: the n x m binary occupancy matrix (paper, sec. 3.2) and the robot in it."""
 
 from __future__ import annotations

@@ -1,4 +1,8 @@
-"""Early SIGINT/SIGTERM capture, before the slow rclpy imports of a node program.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Early SIGINT/SIGTERM capture, before the slow rclpy imports of a node program.
 
 A node program imports rclpy and the message packages (about a second). A
 signal in that window would kill it with the default action (exit 130/143);

@@ -1,4 +1,8 @@
-"""Shared plumbing for the artplan nodes: QoS, topic table, parameters, signals, spinning.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Shared plumbing for the artplan nodes: QoS, topic table, parameters, signals, spinning.
 
 Every node program is a thin adapter around a core object. This module keeps
 what they share in one place so the nodes stay short:
@@ -17,6 +21,7 @@ what they share in one place so the nodes stay short:
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import faulthandler
 import functools
 import math
@@ -24,29 +29,19 @@ import signal
 import sys
 import threading
 import time
-from dataclasses import dataclass
 from typing import Any, Callable
 
+from artplan_ros.errors import BadInput, StartupError
+from artplan_ros.nodes import _signals
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType, SetParametersResult)
 import rclpy
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    ParameterType,
-    SetParametersResult,
-)
-from rclpy.exceptions import (
-    InvalidParameterTypeException,
-    InvalidParameterValueException,
-    ParameterException,
-)
+from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
+                              ParameterException)
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-
-from artplan_ros.errors import BadInput, StartupError
-from artplan_ros.nodes import _signals
 
 # ---------------------------------------------------------------------------
 # QoS
@@ -94,29 +89,29 @@ class Topic:
 
 #: Every topic the graph publishes (relative names; a namespace moves them all).
 TOPICS: tuple[Topic, ...] = (
-    Topic("map", "nav_msgs/msg/OccupancyGrid", QOS_LATCHED, "world",
-          "the n x m binary work space of the current scenario (sec. 3.2), 100 = obstacle"),
-    Topic("goal", "geometry_msgs/msg/PoseStamped", QOS_LATCHED, "world",
-          "the goal state g"),
-    Topic("pose", "geometry_msgs/msg/PoseStamped", QOS_STEP, "world",
-          "the robot state s(t) after each move"),
-    Topic("episode_event", "artplan_msgs/msg/EpisodeEvent", QOS_EVENTS, "world",
-          "start / end of an episode (one scenario)"),
-    Topic("move_result", "artplan_msgs/msg/MoveResult", QOS_STEP, "world",
-          "the new state s(t+1) after action a; collision = the move stopped at contact"),
-    Topic("sensor_flags", "artplan_msgs/msg/SensorFlags", QOS_STEP, "vision",
+    Topic('map', 'nav_msgs/msg/OccupancyGrid', QOS_LATCHED, 'world',
+          'the n x m binary work space of the current scenario (sec. 3.2), 100 = obstacle'),
+    Topic('goal', 'geometry_msgs/msg/PoseStamped', QOS_LATCHED, 'world',
+          'the goal state g'),
+    Topic('pose', 'geometry_msgs/msg/PoseStamped', QOS_STEP, 'world',
+          'the robot state s(t) after each move'),
+    Topic('episode_event', 'artplan_msgs/msg/EpisodeEvent', QOS_EVENTS, 'world',
+          'start / end of an episode (one scenario)'),
+    Topic('move_result', 'artplan_msgs/msg/MoveResult', QOS_STEP, 'world',
+          'the new state s(t+1) after action a; collision = the move stopped at contact'),
+    Topic('sensor_flags', 'artplan_msgs/msg/SensorFlags', QOS_STEP, 'vision',
           "the two sensor loops' obstacle flags at s(t+1)"),
-    Topic("structure_view", "nav_msgs/msg/OccupancyGrid", QOS_LATCHED, "vision",
-          "the robot-relative binary structure matrix, the ART input vector"),
-    Topic("move", "artplan_msgs/msg/Move", QOS_STEP, "planner",
-          "action a in A(s): lm(d), rm(d), fm(d) or bm(d)"),
-    Topic("action_plan", "artplan_msgs/msg/ActionPlan", QOS_LATCHED, "planner",
-          "the active action plan Pl of the recognised class (empty: no plan, search)"),
-    Topic("path", "nav_msgs/msg/Path", QOS_REPORT, "planner",
-          "the executed path of the episode"),
-    Topic("episode_result", "artplan_msgs/msg/EpisodeResult", QOS_REPORT, "planner",
+    Topic('structure_view', 'nav_msgs/msg/OccupancyGrid', QOS_LATCHED, 'vision',
+          'the robot-relative binary structure matrix, the ART input vector'),
+    Topic('move', 'artplan_msgs/msg/Move', QOS_STEP, 'planner',
+          'action a in A(s): lm(d), rm(d), fm(d) or bm(d)'),
+    Topic('action_plan', 'artplan_msgs/msg/ActionPlan', QOS_LATCHED, 'planner',
+          'the active action plan Pl of the recognised class (empty: no plan, search)'),
+    Topic('path', 'nav_msgs/msg/Path', QOS_REPORT, 'planner',
+          'the executed path of the episode'),
+    Topic('episode_result', 'artplan_msgs/msg/EpisodeResult', QOS_REPORT, 'planner',
           "one episode's outcome: path length, reward U, class, knowledge level k, N"),
-    Topic("recognition", "artplan_msgs/msg/Recognition", QOS_REPORT, "recognizer",
+    Topic('recognition', 'artplan_msgs/msg/Recognition', QOS_REPORT, 'recognizer',
           "the ART network's answer: class theta, choice T, new class, N"),
 )
 
@@ -124,13 +119,15 @@ TOPIC_BY_NAME = {t.name: t for t in TOPICS}
 
 #: Services: name -> (type, server, client, meaning).
 SERVICES = {
-    "start_episode": ("artplan_msgs/srv/StartEpisode", "world", "planner",
-                      "load scenario i and start an episode"),
-    "classify": ("artplan_msgs/srv/Classify", "recognizer", "planner",
-                 "recognise the structure view (ART, working mode keeps learning); returns the class's plan"),
-    "commit_episode": ("artplan_msgs/srv/CommitEpisode", "recognizer", "planner",
-                       "offer the episode's plan to the plan library and update k (with classify's ticket)"),
-    "resume": ("artplan_msgs/srv/Resume", "recognizer", "planner",
+    'start_episode': ('artplan_msgs/srv/StartEpisode', 'world', 'planner',
+                      'load scenario i and start an episode'),
+    'classify': ('artplan_msgs/srv/Classify', 'recognizer', 'planner',
+                 'recognise the structure view (ART, working mode keeps learning); returns the '
+                 "class's plan"),
+    'commit_episode': ('artplan_msgs/srv/CommitEpisode', 'recognizer', 'planner',
+                       "offer the episode's plan to the plan library and update k (with "
+                       "classify's ticket)"),
+    'resume': ('artplan_msgs/srv/Resume', 'recognizer', 'planner',
                "the episodes a (re)started planner's run has committed and its random state"),
 }
 
@@ -141,7 +138,8 @@ SERVICES = {
 
 @dataclass(frozen=True)
 class Param:
-    """A declared parameter: default (its type fixes the parameter type), description, range.
+    """
+    A declared parameter: default (its type fixes the parameter type), description, range.
 
     `live` parameters (timeouts, logging) may be changed at run time and apply
     at once; the others fix the node's core object and are rejected at run time
@@ -165,24 +163,28 @@ class Param:
                 d.integer_range = [IntegerRange(
                     from_value=int(self.lo if self.lo is not None else -(2 ** 62)),
                     to_value=int(self.hi if self.hi is not None else 2 ** 62), step=1)]
-            rng = f" [{self.lo}, {self.hi}]"
-            d.additional_constraints = "integer in" + rng
+            rng = f' [{self.lo}, {self.hi}]'
+            d.additional_constraints = 'integer in' + rng
         elif isinstance(self.default, float):
             d.type = ParameterType.PARAMETER_DOUBLE
             if self.lo is not None or self.hi is not None:
                 d.floating_point_range = [FloatingPointRange(
                     from_value=float(self.lo if self.lo is not None else -1e300),
                     to_value=float(self.hi if self.hi is not None else 1e300), step=0.0)]
-            d.additional_constraints = f"floating point in [{self.lo}, {self.hi}]"
+            d.additional_constraints = f'floating point in [{self.lo}, {self.hi}]'
         elif isinstance(self.default, str):
             d.type = ParameterType.PARAMETER_STRING
         else:
-            raise TypeError(f"unsupported parameter default for {self.name}: {self.default!r}")
+            raise TypeError(f'unsupported parameter default for {self.name}: {self.default!r}')
         return d
 
 
-_TYPE_WORDS = {bool: "a boolean (true/false)", int: "an integer", float: "a floating point number (write 1.0, not 1)",
-               str: "a string"}
+_TYPE_WORDS = {
+    bool: 'a boolean (true/false)',
+    int: 'an integer',
+    float: 'a floating point number (write 1.0, not 1)',
+    str: 'a string',
+}
 
 
 def declare_params(node: Node, specs: list[Param]) -> dict[str, Any]:
@@ -195,7 +197,8 @@ def declare_params(node: Node, specs: list[Param]) -> dict[str, Any]:
             raise StartupError(f"parameter '{spec.name}' rejected: {_reason(exc)}") from None
         except (InvalidParameterTypeException, ParameterException, TypeError) as exc:
             raise StartupError(
-                f"parameter '{spec.name}' must be {_TYPE_WORDS[type(spec.default)]}: {exc}") from None
+                f"parameter '{spec.name}' must be {_TYPE_WORDS[type(spec.default)]}: {exc}"
+            ) from None
         if isinstance(value, float) and not math.isfinite(value):
             raise StartupError(f"parameter '{spec.name}' must be finite, got {value}")
         values[spec.name] = value
@@ -210,9 +213,10 @@ def declare_params(node: Node, specs: list[Param]) -> dict[str, Any]:
                 return SetParametersResult(
                     successful=False,
                     reason=f"parameter '{p.name}' is fixed once the node has started; "
-                           "restart the node (or pass it in the params file) to change it")
+                           'restart the node (or pass it in the params file) to change it')
             if isinstance(p.value, float) and not math.isfinite(p.value):
-                return SetParametersResult(successful=False, reason=f"parameter '{p.name}' must be finite")
+                return SetParametersResult(successful=False, reason=f"parameter '{p.name}' must "
+                                                                    f'be finite')
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(on_set)
@@ -221,7 +225,7 @@ def declare_params(node: Node, specs: list[Param]) -> dict[str, Any]:
 
 def _reason(exc: Exception) -> str:
     text = str(exc)
-    return text.split("Reason: ", 1)[1] if "Reason: " in text else text
+    return text.split('Reason: ', 1)[1] if 'Reason: ' in text else text
 
 
 def check(cond: bool, message: str) -> None:
@@ -255,9 +259,10 @@ def guarded(what: str):
             except Stopped:
                 raise
             except BadInput as exc:
-                self.get_logger().error(f"rejected {what}: {exc}")
+                self.get_logger().error(f'rejected {what}: {exc}')
             except Exception as exc:  # noqa: BLE001 - a node must keep serving
-                self.get_logger().error(f"error while handling {what}: {type(exc).__name__}: {exc}")
+                self.get_logger().error(
+                    f'error while handling {what}: {type(exc).__name__}: {exc}')
             return None
         return wrapper
     return deco
@@ -290,7 +295,8 @@ class ArtNode(Node):
         """Hook: called once after the spin loop ended (close files, save state)."""
 
     def spin(self) -> None:
-        """Spin this node (make_executor) until stopped or done, then stop cleanly.
+        """
+        Spin this node (make_executor) until stopped or done, then stop cleanly.
 
         `run` is the node's loop; `on_shutdown` runs after it whatever happened,
         and the executor is shut down before the caller destroys the node, so
@@ -304,7 +310,7 @@ class ArtNode(Node):
         except Stopped:
             pass
         except StartupError as exc:
-            print(f"[{self.get_name()}] error: {exc}", file=sys.stderr, flush=True)
+            print(f'[{self.get_name()}] error: {exc}', file=sys.stderr, flush=True)
             self.exit_code = 2
         finally:
             try:
@@ -319,7 +325,8 @@ class ArtNode(Node):
 
     def spin_until(self, executor: SingleThreadedExecutor, predicate: Callable[[], bool],
                    timeout: float) -> bool:
-        """Spin until `predicate()` is true (True) or `timeout` seconds pass (False).
+        """
+        Spin until `predicate()` is true (True) or `timeout` seconds pass (False).
 
         Raises Stopped when a signal asked the node to stop, so no wait outlives Ctrl-C.
         Every wait uses SPIN_PERIOD (see there); the deadline is checked between waits.
@@ -343,7 +350,8 @@ def _now() -> float:
 
 
 def make_executor(context=None):
-    """The executor every node spins: rclpy.experimental.EventsExecutor (public rclpy API).
+    """
+    Return the executor every node spins: rclpy.experimental.EventsExecutor (public rclpy API).
 
     rclpy's SingleThreadedExecutor builds a new wait set from every entity of
     the node on each wake (a node has seven parameter services and two event
@@ -363,7 +371,8 @@ def make_executor(context=None):
 
 
 def stop_on_signals() -> threading.Event:
-    """SIGINT and SIGTERM set the returned event: the spin loop ends and the program exits 0.
+    """
+    SIGINT and SIGTERM set the returned event: the spin loop ends and the program exits 0.
 
     rclpy's own handlers are not installed (rclpy.init with SignalHandlerOptions.NO):
     they shut the context down at once, so the recorder could no longer drain
@@ -395,11 +404,11 @@ def init_ros(args: list[str] | None = None) -> None:
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as exc:  # noqa: BLE001 - rcl refuses bad --ros-args / params files
-        raise StartupError(f"cannot start ROS: {str(exc).splitlines()[0]}") from None
+        raise StartupError(f'cannot start ROS: {str(exc).splitlines()[0]}') from None
 
 
 def startup_failed(name: str, exc: Exception) -> int:
     """Print the one line of a start-up error, shut rclpy down, return exit code 2."""
-    print(f"[{name}] error: {exc}", file=sys.stderr, flush=True)
+    print(f'[{name}] error: {exc}', file=sys.stderr, flush=True)
     rclpy.try_shutdown()
     return 2

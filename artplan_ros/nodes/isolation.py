@@ -1,4 +1,8 @@
-"""Run isolation for the nodes: the run id every artplan_msgs message carries, and throttled logs.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Run isolation for the nodes: the run id every artplan_msgs message carries, and throttled logs.
 
 Each graph run puts its nodes under a namespace of its own (`/artplan/<run id>`,
 graph.py) and gives every node the parameter `run_id`. The nodes stamp it on
@@ -16,8 +20,9 @@ import time
 
 from artplan_ros.nodes.common import Param
 
-RUN_ID_PARAM = Param("run_id", "", "id of the graph run (graph.py sets it): artplan messages and "
-                                   "requests of another run are dropped; empty = a graph started by hand")
+RUN_ID_PARAM = Param('run_id', '', 'id of the graph run (graph.py sets it): artplan messages and '
+                                   'requests of another run are dropped; empty = a graph started '
+                                   'by hand')
 
 #: seconds between two log lines of one throttled key
 THROTTLE_PERIOD = 5.0
@@ -39,7 +44,7 @@ class ThrottledLog:
             self._held[key] = self._held.get(key, 0) + 1
             return False
         held = self._held.pop(key, 0)
-        more = f" ({held} more like it in the last {now - last:.0f} s)" if held else ""
+        more = f' ({held} more like it in the last {now - last:.0f} s)' if held else ''
         self._last[key] = now
         self.logger.warning(text + more)
         return True
@@ -61,12 +66,13 @@ class RunGuard:
         other = msg.run_id
         if other == self.run_id:
             return True
-        self.log.warning(f"run:{what}", f"dropped {what} of run {other!r}: this node belongs to run "
-                                        f"{self.run_id!r} (another graph on this domain?)")
+        self.log.warning(f'run:{what}', f'dropped {what} of run {other!r}: this node belongs to '
+                                        f'run '
+                                        f'{self.run_id!r} (another graph on this domain?)')
         return False
 
     def refusal(self, what: str, msg) -> str | None:
         """For a service request: the refusal text when it is of another run, else None (logged throttled)."""
         if self.accepts(what, msg):
             return None
-        return f"request of run {msg.run_id!r} refused: this node belongs to run {self.run_id!r}"
+        return f'request of run {msg.run_id!r} refused: this node belongs to run {self.run_id!r}'

@@ -1,4 +1,8 @@
-"""live: the running graph served to Foxglove over the Foxglove WebSocket protocol (foxglove-sdk).
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+live: the running graph served to Foxglove over the Foxglove WebSocket protocol (foxglove-sdk).
 
 It subscribes (raw CDR, no decoding) to the topics a viewer wants (map, goal,
 pose, path, structure_view, sensor_flags, action_plan, episode_event and
@@ -19,7 +23,7 @@ from __future__ import annotations
 
 from artplan_ros.nodes._signals import install_early
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
 import gc
@@ -27,34 +31,50 @@ import os
 import sys
 import time
 
+from artplan_ros.nodes.common import (ArtNode, init_ros, Param, QOS_LATCHED, startup_failed,
+                                      StartupError, stop_on_signals, TOPIC_BY_NAME)
+from artplan_ros.nodes.recorder import make_typestore, msg_class
 import foxglove
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from std_msgs.msg import Empty
 
-from artplan_ros.nodes.common import (
-    QOS_LATCHED, TOPIC_BY_NAME, ArtNode, Param, StartupError, init_ros, startup_failed, stop_on_signals)
-from artplan_ros.nodes.recorder import make_typestore, msg_class
-
 #: the topics served, in the order a viewer's panels use them
-LIVE_TOPICS = ("map", "goal", "pose", "path", "structure_view", "sensor_flags", "action_plan",
-               "episode_event", "episode_result")
+LIVE_TOPICS = ('map', 'goal', 'pose', 'path', 'structure_view', 'sensor_flags', 'action_plan',
+               'episode_event', 'episode_result')
 
 
 class LiveNode(ArtNode):
     """Forwards the graph's topics, raw CDR, to a Foxglove WebSocket server."""
 
     PARAMS = [
-        Param("live_host", "127.0.0.1", "address the Foxglove WebSocket server listens on (localhost)"),
-        Param("live_port", 8765, "port of the Foxglove WebSocket server (ws://localhost:PORT)", 1, 65535),
-        Param("live_nice", 10, "CPU niceness added to this process: a viewer yields the CPU to the "
-              "lock-step ring on a loaded machine (0 = as the other nodes)", 0, 19),
+        Param(
+            'live_host',
+            '127.0.0.1',
+            'address the Foxglove WebSocket server listens on ' '(localhost)',
+        ),
+        Param(
+            'live_port',
+            8765,
+            'port of the Foxglove WebSocket server (ws://localhost:PORT)',
+            1,
+            65535,
+        ),
+        Param(
+            'live_nice',
+            10,
+            'CPU niceness added to this process: a viewer yields the CPU to '
+            'the '
+            'lock-step ring on a loaded machine (0 = as the other nodes)',
+            0,
+            19,
+        ),
     ]
 
     def __init__(self, stop, **kw) -> None:
-        super().__init__("live", stop, **kw)
-        if self.p["live_nice"]:
-            os.nice(self.p["live_nice"])
+        super().__init__('live', stop, **kw)
+        if self.p['live_nice']:
+            os.nice(self.p['live_nice'])
         store = make_typestore()
         self.last: dict[int, bytes] = {}            # channel id -> last message of a latched topic
         self.channels = {}
@@ -62,8 +82,8 @@ class LiveNode(ArtNode):
         self._subs = []
         listener = _Listener(self)
         try:
-            self.server = foxglove.start_server(name="artplan", host=self.p["live_host"],
-                                                port=self.p["live_port"], server_listener=listener)
+            self.server = foxglove.start_server(name='artplan', host=self.p['live_host'],
+                                                port=self.p['live_port'], server_listener=listener)
         except Exception as exc:  # noqa: BLE001 - e.g. the port is taken
             raise StartupError(f"cannot start the Foxglove server on {self.p['live_host']}:"
                                f"{self.p['live_port']}: {exc}") from None
@@ -71,22 +91,33 @@ class LiveNode(ArtNode):
             topic = TOPIC_BY_NAME[name]
             full = self.resolve_topic_name(name)
             text, _ = store.generate_msgdef(topic.type, ros_version=2)
-            ch = foxglove.Channel(full, schema=foxglove.Schema(name=topic.type, encoding="ros2msg",
+            ch = foxglove.Channel(full, schema=foxglove.Schema(name=topic.type, encoding='ros2msg',
                                                                data=text.encode()),
-                                  message_encoding="cdr")
+                                  message_encoding='cdr')
             self.channels[ch.id()] = ch
             latched = topic.qos.durability == QOS_LATCHED.durability
-            self._subs.append(self.create_subscription(
-                msg_class(topic.type), name, self._forward(ch, latched, full), topic.qos, raw=True))
-        self._ready_pub = self.create_publisher(Empty, "live_ready", QOS_LATCHED)
+            self._subs.append(
+                self.create_subscription(
+                    msg_class(topic.type),
+                    name,
+                    self._forward(ch, latched, full),
+                    topic.qos,
+                    raw=True,
+                )
+            )
+        self._ready_pub = self.create_publisher(Empty, 'live_ready', QOS_LATCHED)
         self._ready_timer = self.create_timer(0.05, self._check_ready)
         self.get_logger().info(f"Foxglove WebSocket server on ws://{self.p['live_host']}:"
                                f"{self.p['live_port']} ({len(self.channels)} channels)")
 
     def _check_ready(self) -> None:
-        if all(sub.get_publisher_count() > 0 for name, sub in zip(LIVE_TOPICS, self._subs) if name != "map"):
+        if all(
+            sub.get_publisher_count() > 0
+            for name, sub in zip(LIVE_TOPICS, self._subs)
+            if name != 'map'
+        ):
             self._ready_pub.publish(Empty())
-            self.get_logger().info("every served topic has a publisher; live ready")
+            self.get_logger().info('every served topic has a publisher; live ready')
             self._ready_timer.cancel()
 
     def _forward(self, ch, latched: bool, name: str):
@@ -111,8 +142,8 @@ class LiveNode(ArtNode):
 
     def on_shutdown(self) -> None:
         self.server.stop()
-        self.get_logger().info("forwarded " + ", ".join(f"{k} {v}" for k, v in self.counts.items())
-                               + f"; CPU {time.process_time():.2f} s")
+        self.get_logger().info('forwarded ' + ', '.join(f'{k} {v}' for k, v in self.counts.items())
+                               + f'; CPU {time.process_time():.2f} s')
 
 
 class _Listener(foxglove.ServerListener):
@@ -132,7 +163,7 @@ def main(args: list[str] | None = None) -> int:
         init_ros(args)
         node = LiveNode(stop)
     except StartupError as exc:
-        return startup_failed("live", exc)
+        return startup_failed('live', exc)
     try:
         node.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -144,5 +175,5 @@ def main(args: list[str] | None = None) -> int:
     return node.exit_code
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

@@ -1,4 +1,8 @@
-"""Goals the way ROS users send them: the planner's `navigate` action and `goal_pose` topic.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Goals the way ROS users send them: the planner's `navigate` action and `goal_pose` topic.
 
 `GoalServer` is the planner node's front door in goal mode (`serve_goals`):
 an `artplan_msgs/action/Navigate` server (goal = PoseStamped, like nav2's
@@ -16,18 +20,16 @@ hand it the result, so the executor is never blocked.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 
+from artplan_msgs.action import Navigate
+from artplan_ros.nodes.common import QOS_STEP
 from geometry_msgs.msg import PoseStamped
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.task import Future
 
-from artplan_msgs.action import Navigate
-
-from artplan_ros.nodes.common import QOS_STEP
-
-PREEMPTED, CANCELED = "preempted", "canceled"
+PREEMPTED, CANCELED = 'preempted', 'canceled'
 
 
 @dataclass(eq=False)
@@ -55,33 +57,33 @@ class Goal:
 class GoalServer:
     """Queues goals from the `navigate` action and `goal_pose`; the newest one wins."""
 
-    def __init__(self, node, frame_id: str = "map") -> None:
+    def __init__(self, node, frame_id: str = 'map') -> None:
         self.node = node
         self.frame_id = frame_id
         self.pending: Goal | None = None      # the next goal to run
         self.active: Goal | None = None       # the goal whose episode is running
         self._goals: dict[bytes, Goal] = {}
         self.server = ActionServer(
-            node, Navigate, "navigate", execute_callback=self._execute,
+            node, Navigate, 'navigate', execute_callback=self._execute,
             goal_callback=self._on_goal, handle_accepted_callback=self._on_accepted,
             cancel_callback=lambda _handle: CancelResponse.ACCEPT)
-        node.create_subscription(PoseStamped, "goal_pose", self._on_goal_pose, QOS_STEP)
+        node.create_subscription(PoseStamped, 'goal_pose', self._on_goal_pose, QOS_STEP)
 
     # --- intake ------------------------------------------------------------------
     def check(self, pose: PoseStamped) -> str:
         """Why a goal pose is refused ('' if it is fine)."""
-        if pose.header.frame_id not in ("", self.frame_id):
-            return (f"goal frame {pose.header.frame_id!r} is not {self.frame_id!r} "
-                    "(no TF here: give the goal in the map frame)")
+        if pose.header.frame_id not in ('', self.frame_id):
+            return (f'goal frame {pose.header.frame_id!r} is not {self.frame_id!r} '
+                    '(no TF here: give the goal in the map frame)')
         p = pose.pose.position
         if not (math.isfinite(p.x) and math.isfinite(p.y)):
-            return f"goal position ({p.x}, {p.y}) is not finite"
-        return ""
+            return f'goal position ({p.x}, {p.y}) is not finite'
+        return ''
 
     def _on_goal(self, request) -> GoalResponse:
         reason = self.check(request.pose)
         if reason:
-            self.node.get_logger().error(f"rejected navigate goal: {reason}")
+            self.node.get_logger().error(f'rejected navigate goal: {reason}')
             return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
@@ -99,7 +101,7 @@ class GoalServer:
     def _on_goal_pose(self, msg: PoseStamped) -> None:
         reason = self.check(msg)
         if reason:
-            self.node.get_logger().error(f"rejected goal_pose: {reason}")
+            self.node.get_logger().error(f'rejected goal_pose: {reason}')
             return
         self._queue(Goal(pose=msg))
 
@@ -127,7 +129,7 @@ class GoalServer:
             return PREEMPTED
         if self.active is not None and self.active.cancel_requested:
             return CANCELED
-        return ""
+        return ''
 
 
 def result(reached: bool, path_length: int, path, reason: str) -> Navigate.Result:

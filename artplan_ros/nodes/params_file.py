@@ -1,4 +1,8 @@
-"""Write config/artplan.yaml from the parameters the nodes declare.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Write config/artplan.yaml from the parameters the nodes declare.
 
 The file lists every node's declared default, description and range under one
 `/**:` section, so it works under any namespace and a later `-p` still wins.
@@ -10,8 +14,8 @@ from __future__ import annotations
 
 import difflib
 import json
-import sys
 from pathlib import Path
+import sys
 
 HEADER = """\
 # Parameters of the whole artplan graph: `--ros-args --params-file config/artplan.yaml`.
@@ -34,7 +38,7 @@ def node_params() -> list[tuple[str, list]]:
     """(node name, its Param list) for every node that declares parameters."""
     from artplan_ros.nodes.live import LiveNode
     from artplan_ros.nodes.planner import PlannerNode
-    from artplan_ros.nodes.recognizer import RECOGNIZER_EXTRA_PARAMS, experience_params
+    from artplan_ros.nodes.recognizer import experience_params, RECOGNIZER_EXTRA_PARAMS
     from artplan_ros.nodes.recorder import RecorderNode
     from artplan_ros.nodes.vision import VisionNode
     from artplan_ros.nodes.world import WorldNode
@@ -42,72 +46,74 @@ def node_params() -> list[tuple[str, list]]:
     # The recognizer builds its list at construction (the ART signature is read
     # then); rebuild it the same way without starting a node.
     recognizer = list(experience_params()) + list(RECOGNIZER_EXTRA_PARAMS)
-    return [("world", WorldNode.PARAMS), ("vision", VisionNode.PARAMS),
-            ("planner", PlannerNode.PARAMS), ("recognizer", recognizer),
-            ("recorder", RecorderNode.PARAMS), ("live", LiveNode.PARAMS)]
+    return [('world', WorldNode.PARAMS), ('vision', VisionNode.PARAMS),
+            ('planner', PlannerNode.PARAMS), ('recognizer', recognizer),
+            ('recorder', RecorderNode.PARAMS), ('live', LiveNode.PARAMS)]
 
 
 def _value(v) -> str:
     if isinstance(v, bool):
-        return "true" if v else "false"
+        return 'true' if v else 'false'
     if isinstance(v, str):
-        return json.dumps(v) if v == "" or not v.replace("_", "").replace("-", "").isalnum() else v
+        return json.dumps(v) if v == '' or not v.replace('_', '').replace('-', '').isalnum() else v
     return repr(v)
 
 
 def render() -> str:
-    """The YAML text; raises ValueError if two nodes give one name different defaults."""
-    lines = [HEADER, "/**:", "  ros__parameters:"]
+    """Return the YAML text; raises ValueError if two nodes give one name different defaults."""
+    lines = [HEADER, '/**:', '  ros__parameters:']
     seen: dict[str, object] = {}
     for node, params in node_params():
-        lines.append(f"    # --- {node} ---")
+        lines.append(f'    # --- {node} ---')
         for p in params:
             if p.name in seen:
                 if seen[p.name] != p.default:
-                    raise ValueError(f"parameter {p.name} has defaults {seen[p.name]!r} and "
-                                     f"{p.default!r} in different nodes")
+                    raise ValueError(f'parameter {p.name} has defaults {seen[p.name]!r} and '
+                                     f'{p.default!r} in different nodes')
                 continue
             seen[p.name] = p.default
-            rng = "" if p.lo is None and p.hi is None else f" [{p.lo}, {p.hi}]"
-            lines.append(f"    # {p.description}{rng}")
-            lines.append(f"    {p.name}: {_value(p.default)}")
-    return "\n".join(lines) + "\n"
+            rng = '' if p.lo is None and p.hi is None else f' [{p.lo}, {p.hi}]'
+            lines.append(f'    # {p.description}{rng}')
+            lines.append(f'    {p.name}: {_value(p.default)}')
+    return '\n'.join(lines) + '\n'
 
 
 #: names bringup itself reads from the parameter files (not given to any node)
-BRINGUP_NAMES = ("strict_params",)
+BRINGUP_NAMES = ('strict_params',)
 
 
 def declared() -> dict[str, set[str]]:
     """{node name: the parameter names it declares} (rclpy's own use_sim_time included)."""
-    return {node: {p.name for p in params} | {"use_sim_time"} for node, params in node_params()}
+    return {node: {p.name for p in params} | {'use_sim_time'} for node, params in node_params()}
 
 
 def _closest(name: str, known) -> str:
     near = difflib.get_close_matches(name, sorted(known), n=1, cutoff=0.6)
-    return f"did you mean '{near[0]}'?" if near else "no known name is close"
+    return f"did you mean '{near[0]}'?" if near else 'no known name is close'
 
 
 def unknown_names(doc, source: str, known: dict[str, set[str]] | None = None) -> list[str]:
-    """Warnings for the names of one parameter document that no node would read.
+    """
+    Warnings for the names of one parameter document that no node would read.
 
     A name under `/**:` that no node of the graph declares, or under a node's
     own section (`/**/planner:`, `planner:`, `/robot1/planner:`) that this node
     does not declare, is named with the closest known name (difflib). Sections
-    of nodes that are not artplan's (another stack's) are not checked."""
+    of nodes that are not artplan's (another stack's) are not checked.
+    """
     known = declared() if known is None else known
     every = set().union(*known.values()) | set(BRINGUP_NAMES)
     out = []
     if not isinstance(doc, dict):
         return out
     for section, body in doc.items():
-        values = body.get("ros__parameters") if isinstance(body, dict) else None
+        values = body.get('ros__parameters') if isinstance(body, dict) else None
         if not isinstance(values, dict):
             continue
         key = str(section)
-        node = key.rstrip("/").rsplit("/", 1)[-1]
-        if node == "**":
-            names, whose = every, "no node of the graph declares it"
+        node = key.rstrip('/').rsplit('/', 1)[-1]
+        if node == '**':
+            names, whose = every, 'no node of the graph declares it'
         elif node in known:
             names, whose = known[node] | set(BRINGUP_NAMES), f"node '{node}' does not declare it"
         else:
@@ -115,16 +121,18 @@ def unknown_names(doc, source: str, known: dict[str, set[str]] | None = None) ->
         for name in values:
             if name not in names:
                 out.append(f"parameter '{name}' in {source} (section '{key}'): {whose}; "
-                           f"{_closest(name, names)}")
+                           f'{_closest(name, names)}')
     return out
 
 
 def check_files(files, overrides: dict | None = None,
                 known: dict[str, set[str]] | None = None) -> tuple[list[str], bool]:
-    """(warnings, strict) for parameter files and `-p` overrides (given to every node).
+    """
+    (warnings, strict) for parameter files and `-p` overrides (given to every node).
 
     `strict` is true when a file's `/**:` section or an override sets
-    `strict_params: true`. Identical warnings come once, with their count."""
+    `strict_params: true`. Identical warnings come once, with their count.
+    """
     import yaml
 
     known = declared() if known is None else known
@@ -132,20 +140,20 @@ def check_files(files, overrides: dict | None = None,
     strict = False
     for f in files:
         try:
-            doc = yaml.safe_load(Path(f).read_text(encoding="utf-8"))
+            doc = yaml.safe_load(Path(f).read_text(encoding='utf-8'))
         except (OSError, UnicodeDecodeError, yaml.YAMLError):
             continue                        # rcl refuses the file itself, naming it
         found += unknown_names(doc, str(f), known)
         if isinstance(doc, dict):
-            top = (doc.get("/**") or {}).get("ros__parameters") or {}
-            strict = strict or (isinstance(top, dict) and top.get("strict_params") is True)
+            top = (doc.get('/**') or {}).get('ros__parameters') or {}
+            strict = strict or (isinstance(top, dict) and top.get('strict_params') is True)
     if overrides:
-        found += unknown_names({"/**": {"ros__parameters": dict(overrides)}}, "-p", known)
-        strict = strict or overrides.get("strict_params") is True
+        found += unknown_names({'/**': {'ros__parameters': dict(overrides)}}, '-p', known)
+        strict = strict or overrides.get('strict_params') is True
     counts: dict[str, int] = {}
     for w in found:
         counts[w] = counts.get(w, 0) + 1
-    return [w + (f" ({n} times)" if n > 1 else "") for w, n in counts.items()], strict
+    return [w + (f' ({n} times)' if n > 1 else '') for w, n in counts.items()], strict
 
 
 def main() -> int:
@@ -153,5 +161,5 @@ def main() -> int:
     return 0
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     raise SystemExit(main())

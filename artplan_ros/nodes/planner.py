@@ -1,4 +1,8 @@
-"""planner: one robot's decision maker around core.Planner, driving the lock-step episode.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+planner: one robot's decision maker around core.Planner, driving the lock-step episode.
 
 For each scenario index in order it calls the world's `start_episode`, waits
 for the vision node's `structure_view` and step-0 `sensor_flags` of that
@@ -35,33 +39,36 @@ from __future__ import annotations
 
 from artplan_ros.nodes._signals import install_early
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
 import gc
 import json
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 
+from artplan_msgs.msg import ActionPlan as ActionPlanMsg
+from artplan_msgs.msg import EpisodeEvent
+from artplan_msgs.msg import EpisodeResult as EpisodeResultMsg
+from artplan_msgs.msg import Move as MoveMsg
+from artplan_msgs.msg import SensorFlags
+from artplan_msgs.srv import Classify, CommitEpisode, Resume, StartEpisode
+from artplan_ros.convert import (cell_to_pose, event_frame, flags_to_outcome, frame_pose,
+                                 move_to_msg, msg_to_plan, msg_to_reading, msg_to_recognition,
+                                 occupancy_to_grid, plan_to_msg, result_to_msg, view_robot_cell)
+from artplan_ros.core.ledger import rng_from_text, rng_to_text, STALE_TICKET
+from artplan_ros.core.planner import PARAMETERS as PLANNER_PARAMETERS
+from artplan_ros.core.planner import Planner
+from artplan_ros.nodes.common import (ArtNode, BadInput, guarded, init_ros, Param, QOS_EVENTS,
+                                      QOS_LATCHED, QOS_REPORT, QOS_STEP, startup_failed,
+                                      StartupError, stop_on_signals)
+from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
+from nav_msgs.msg import OccupancyGrid
+from nav_msgs.msg import Path as PathMsg
 import rclpy
 from rclpy.executors import ExternalShutdownException
-from artplan_msgs.msg import ActionPlan as ActionPlanMsg
-from artplan_msgs.msg import EpisodeEvent, EpisodeResult as EpisodeResultMsg
-from artplan_msgs.msg import Move as MoveMsg, SensorFlags
-from artplan_msgs.srv import Classify, CommitEpisode, Resume, StartEpisode
-from nav_msgs.msg import OccupancyGrid, Path as PathMsg
 from std_msgs.msg import Empty
-
-from artplan_ros.convert import (
-    cell_to_pose, event_frame, flags_to_outcome, frame_pose, move_to_msg, msg_to_plan, msg_to_reading,
-    msg_to_recognition, occupancy_to_grid, plan_to_msg, result_to_msg, view_robot_cell)
-from artplan_ros.core.ledger import STALE_TICKET, rng_from_text, rng_to_text
-from artplan_ros.core.planner import PARAMETERS as PLANNER_PARAMETERS, Planner
-from artplan_ros.nodes.common import (
-    QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded,
-    init_ros, startup_failed, stop_on_signals)
-from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
 
 #: core.Planner keyword arguments, declared 1:1 as parameters (same names, defaults, ranges)
 PLANNER_PARAMS = [Param(name, default, desc, lo, hi)
@@ -100,67 +107,78 @@ class PlannerNode(ArtNode):
     """Runs the scenario file through the graph, one lock-step episode at a time."""
 
     PARAMS = PLANNER_PARAMS + [
-        Param("seed", -1, "seed of the planner's random generator; -1 = the local computer timer",
+        Param('seed', -1, "seed of the planner's random generator; -1 = the local computer timer",
               -1, 2 ** 63 - 1),
-        Param("phase", "run", "phase label of the episode results (train-organized, train-random, test, run)"),
-        Param("start_index", 0, "first scenario index of the world's file", 0, 1_000_000),
-        Param("stop_index", -1, "stop before this scenario index; -1 = run to the end of the file",
+        Param('phase', 'run', 'phase label of the episode results (train-organized, train-random, '
+                              'test, run)'),
+        Param('start_index', 0, "first scenario index of the world's file", 0, 1_000_000),
+        Param('stop_index', -1, 'stop before this scenario index; -1 = run to the end of the file',
               -1, 1_000_000),
-        Param("learn", True, "working mode: the recognizer keeps learning while classifying"),
-        Param("robot", "", "robot name sent to the recognizer (fleet mode); empty = this namespace"),
-        Param("results_file", "", "append each episode's full result as a JSON line to this file"),
-        Param("exit_when_done", True, "exit (code 0) after the last scenario; false = stay up"),
-        Param("wait_for_recorder", False, "wait for the recorder's recorder_ready before the first episode"),
-        Param("wait_for_live", False, "wait for the live node's live_ready before the first episode"),
-        Param("serve_goals", False, "serve the navigate action and goal_pose instead of running the "
+        Param('learn', True, 'working mode: the recognizer keeps learning while classifying'),
+        Param('robot', '', 'robot name sent to the recognizer (fleet mode); empty = this '
+                           'namespace'),
+        Param('results_file', '', "append each episode's full result as a JSON line to this file"),
+        Param('exit_when_done', True, 'exit (code 0) after the last scenario; false = stay up'),
+        Param('wait_for_recorder', False,
+              "wait for the recorder's recorder_ready before the first episode"),
+        Param('wait_for_live', False, "wait for the live node's live_ready before the first "
+                                      'episode'),
+        Param('serve_goals', False, 'serve the navigate action and goal_pose instead of running '
+                                    'the '
               "scenario file: each goal is an episode from the robot's current pose"),
-        Param("frame_id", "map", "frame of the path and pose messages"),
-        Param("resolution", 1.0, "cell size in metres (as the world's) for the path poses of an episode "
+        Param('frame_id', 'map', 'frame of the path and pose messages'),
+        Param('resolution', 1.0, "cell size in metres (as the world's) for the path poses of an "
+                                 'episode '
               "whose event carries no resolution (the event's map frame wins)", 0.001, 1000.0),
-        Param("startup_timeout", 60.0, "seconds to wait for the world, vision, recognizer (and recorder)",
+        Param('startup_timeout', 60.0, 'seconds to wait for the world, vision, recognizer (and '
+                                       'recorder)',
               0.1, 3600.0, live=True),
-        Param("service_timeout", 5.0, "seconds to wait for one service answer before retrying",
+        Param('service_timeout', 5.0, 'seconds to wait for one service answer before retrying',
               0.01, 600.0, live=True),
-        Param("step_timeout", 2.0, "seconds to wait for a step's sensor_flags (with its move result) "
+        Param('step_timeout', 2.0, "seconds to wait for a step's sensor_flags (with its move "
+                                   'result) '
               "(or an episode's structure view) before re-sending", 0.01, 600.0, live=True),
-        Param("max_retries", 10, "retries of one wait before the planner gives up (exit code 1)",
+        Param('max_retries', 10, 'retries of one wait before the planner gives up (exit code 1)',
               0, 100000, live=True),
         RUN_ID_PARAM,
     ]
 
     def __init__(self, stop, **kw) -> None:
-        super().__init__("planner", stop, **kw)
-        seed = self.p["seed"]
+        super().__init__('planner', stop, **kw)
+        seed = self.p['seed']
         try:
             self.planner = Planner(None if seed < 0 else seed,
                                    **{p.name: self.p[p.name] for p in PLANNER_PARAMS})
         except (ValueError, TypeError) as exc:
-            raise StartupError(f"planner parameters rejected: {exc}") from None
-        self.robot = self.p["robot"] or self.get_namespace()
+            raise StartupError(f'planner parameters rejected: {exc}') from None
+        self.robot = self.p['robot'] or self.get_namespace()
         self.throttled = ThrottledLog(self.get_logger())
-        self.guard = RunGuard(self, self.p["run_id"], self.throttled)
-        self.results_path = Path(self.p["results_file"]) if self.p["results_file"] else None
+        self.guard = RunGuard(self, self.p['run_id'], self.throttled)
+        self.results_path = Path(self.p['results_file']) if self.p['results_file'] else None
         if self.results_path is not None:
             try:
                 self.results_path.parent.mkdir(parents=True, exist_ok=True)
-                self.results_path.open("a").close()
+                self.results_path.open('a').close()
             except OSError as exc:
-                raise StartupError(f"cannot write results_file {self.results_path}: {exc}") from None
+                raise StartupError(
+                    f'cannot write results_file {self.results_path}: {exc}') from None
 
-        self.move_pub = self.create_publisher(MoveMsg, "move", QOS_STEP)
-        self.plan_pub = self.create_publisher(ActionPlanMsg, "action_plan", QOS_LATCHED)
-        self.path_pub = self.create_publisher(PathMsg, "path", QOS_REPORT)
-        self.result_pub = self.create_publisher(EpisodeResultMsg, "episode_result", QOS_REPORT)
-        self.flags_sub = self.create_subscription(SensorFlags, "sensor_flags", self.on_flags, QOS_STEP)
-        self.view_sub = self.create_subscription(OccupancyGrid, "structure_view", self.on_view, QOS_LATCHED)
-        self.create_subscription(EpisodeEvent, "episode_event", self.on_event, QOS_EVENTS)
-        self.create_subscription(Empty, "recorder_ready", self.on_recorder_ready, QOS_LATCHED)
+        self.move_pub = self.create_publisher(MoveMsg, 'move', QOS_STEP)
+        self.plan_pub = self.create_publisher(ActionPlanMsg, 'action_plan', QOS_LATCHED)
+        self.path_pub = self.create_publisher(PathMsg, 'path', QOS_REPORT)
+        self.result_pub = self.create_publisher(EpisodeResultMsg, 'episode_result', QOS_REPORT)
+        self.flags_sub = self.create_subscription(
+            SensorFlags, 'sensor_flags', self.on_flags, QOS_STEP)
+        self.view_sub = self.create_subscription(
+            OccupancyGrid, 'structure_view', self.on_view, QOS_LATCHED)
+        self.create_subscription(EpisodeEvent, 'episode_event', self.on_event, QOS_EVENTS)
+        self.create_subscription(Empty, 'recorder_ready', self.on_recorder_ready, QOS_LATCHED)
         self.live_ready = False
-        self.create_subscription(Empty, "live_ready", self.on_live_ready, QOS_LATCHED)
-        self.start_cli = self.create_client(StartEpisode, "start_episode")
-        self.classify_cli = self.create_client(Classify, "classify")
-        self.commit_cli = self.create_client(CommitEpisode, "commit_episode")
-        self.resume_cli = self.create_client(Resume, "resume")
+        self.create_subscription(Empty, 'live_ready', self.on_live_ready, QOS_LATCHED)
+        self.start_cli = self.create_client(StartEpisode, 'start_episode')
+        self.classify_cli = self.create_client(Classify, 'classify')
+        self.commit_cli = self.create_client(CommitEpisode, 'commit_episode')
+        self.resume_cli = self.create_client(Resume, 'resume')
 
         # what the callbacks fill in for the driver loop
         self.episode = -1          # episode (scenario index) being run
@@ -171,32 +189,33 @@ class PlannerNode(ArtNode):
         self.recorder_ready = False
         self._move = self.guard.stamp(MoveMsg())
         self.results: list = []
-        self.timing = dict.fromkeys(("start", "classify", "steps", "moves", "commit+report"), 0.0)
+        self.timing = dict.fromkeys(('start', 'classify', 'steps', 'moves', 'commit+report'), 0.0)
         self._frame, self._rows = None, 0
         self.goals = None
-        if self.p["serve_goals"]:
+        if self.p['serve_goals']:
             from artplan_ros.nodes.navigate import GoalServer
-            self.goals = GoalServer(self, self.p["frame_id"])
+            self.goals = GoalServer(self, self.p['frame_id'])
 
     # --- callbacks: keep only the awaited step -------------------------------
     def on_flags(self, msg: SensorFlags) -> None:
-        if not self.guard.accepts("sensor_flags", msg):
+        if not self.guard.accepts('sensor_flags', msg):
             return
         if msg.episode == self.episode and msg.step == self.expect:
             self.flags = msg
         else:
-            self.throttled.warning("stray sensor_flags",
-                                   f"dropped sensor_flags (episode {msg.episode}, step {msg.step}): "
-                                   f"awaiting episode {self.episode} step {self.expect}")
+            self.throttled.warning('stray sensor_flags',
+                                   f'dropped sensor_flags (episode {msg.episode}, step '
+                                   f'{msg.step}): '
+                                   f'awaiting episode {self.episode} step {self.expect}')
 
-    @guarded("structure_view")
+    @guarded('structure_view')
     def on_view(self, msg: OccupancyGrid) -> None:
         self.views[_key(msg.info.map_load_time)] = msg
         while len(self.views) > 4:
             self.views.pop(next(iter(self.views)))
 
     def on_event(self, msg: EpisodeEvent) -> None:
-        if not self.guard.accepts("episode_event", msg):
+        if not self.guard.accepts('episode_event', msg):
             return
         if msg.event == EpisodeEvent.END:
             self.ended.add(int(msg.episode))
@@ -210,81 +229,89 @@ class PlannerNode(ArtNode):
     # --- bounded waits ---------------------------------------------------------
     def _call(self, ex, client, req, what: str):
         """Call a service, retrying on timeout; GiveUp after max_retries."""
-        for attempt in range(self.p["max_retries"] + 1):
+        for attempt in range(self.p['max_retries'] + 1):
             fut = client.call_async(req)
-            if self.spin_until(ex, fut.done, self.p["service_timeout"]):
+            if self.spin_until(ex, fut.done, self.p['service_timeout']):
                 return fut.result()
             client.remove_pending_request(fut)
-            state = "is not available" if not client.service_is_ready() else "did not answer"
+            state = 'is not available' if not client.service_is_ready() else 'did not answer'
             self.get_logger().warning(
                 f"waiting for {what}: service '{client.srv_name}' {state} after "
-                f"{self.p['service_timeout']:.2f} s (attempt {attempt + 1}/{self.p['max_retries'] + 1})")
+                f"{self.p['service_timeout']:.2f} s (attempt "
+                f"{attempt + 1}/{self.p['max_retries'] + 1})")
         raise GiveUp(f"gave up on {what}: service '{client.srv_name}' gave no answer after "
                      f"{self.p['max_retries'] + 1} attempts of {self.p['service_timeout']:.2f} s")
 
     def _wait_startup(self, ex) -> None:
         """Wait (bounded) until the world, vision and recognizer (and recorder) are matched."""
         checks = {
-            "world service start_episode": self.start_cli.service_is_ready,
-            "recognizer service classify": self.classify_cli.service_is_ready,
-            "recognizer service commit_episode": self.commit_cli.service_is_ready,
-            "recognizer service resume": self.resume_cli.service_is_ready,
-            "world subscribing to move": lambda: self.move_pub.get_subscription_count() > 0,
-            "vision subscribing to move_result": lambda: self.count_subscribers("move_result") > 0,
-            "vision publishing sensor_flags": lambda: self.flags_sub.get_publisher_count() > 0,
-            "vision publishing structure_view": lambda: self.view_sub.get_publisher_count() > 0,
+            'world service start_episode': self.start_cli.service_is_ready,
+            'recognizer service classify': self.classify_cli.service_is_ready,
+            'recognizer service commit_episode': self.commit_cli.service_is_ready,
+            'recognizer service resume': self.resume_cli.service_is_ready,
+            'world subscribing to move': lambda: self.move_pub.get_subscription_count() > 0,
+            'vision subscribing to move_result': lambda: self.count_subscribers('move_result') > 0,
+            'vision publishing sensor_flags': lambda: self.flags_sub.get_publisher_count() > 0,
+            'vision publishing structure_view': lambda: self.view_sub.get_publisher_count() > 0,
         }
-        if self.p["wait_for_recorder"]:
-            checks["recorder_ready"] = lambda: self.recorder_ready
-        if self.p["wait_for_live"]:
-            checks["live_ready"] = lambda: self.live_ready
+        if self.p['wait_for_recorder']:
+            checks['recorder_ready'] = lambda: self.recorder_ready
+        if self.p['wait_for_live']:
+            checks['live_ready'] = lambda: self.live_ready
         missing = lambda: [k for k, f in checks.items() if not f()]  # noqa: E731
         if not self.spin_until(ex, lambda: not missing(), 1.0):
             self.get_logger().info(f"waiting for: {', '.join(missing())}")
-            if not self.spin_until(ex, lambda: not missing(), self.p["startup_timeout"]):
+            if not self.spin_until(ex, lambda: not missing(), self.p['startup_timeout']):
                 raise GiveUp(f"gave up after {self.p['startup_timeout']:.1f} s waiting for: "
                              f"{', '.join(missing())}")
 
     def _start(self, ex, index: int, request: StartEpisode.Request | None = None):
         """start_episode + the episode's structure view and step-0 flags (re-started on timeout)."""
         self.episode, self.expect = index, 0
-        for attempt in range(self.p["max_retries"] + 1):
+        for attempt in range(self.p['max_retries'] + 1):
             self.flags = None
             req = request or StartEpisode.Request(index=index)
             req.run_id = self.guard.run_id
-            resp = self._call(ex, self.start_cli, req, f"the world to start episode {index}")
+            resp = self._call(ex, self.start_cli, req, f'the world to start episode {index}')
             if not resp.ok:
                 if not req.to_goal and index >= resp.count > 0:
                     raise PastEnd()
-                raise Refused(f"world refused to start episode {index}: {resp.error}")
+                raise Refused(f'world refused to start episode {index}: {resp.error}')
             ev = resp.event
             key = _key(ev.header.stamp)
             ready = lambda: (key in self.views and self.flags is not None  # noqa: E731
                              and _key(self.flags.header.stamp) == key)
-            if self.spin_until(ex, ready, self.p["step_timeout"]):
+            if self.spin_until(ex, ready, self.p['step_timeout']):
                 return resp, self.views.pop(key), self.flags
             self.get_logger().warning(
-                f"waiting for vision: no structure_view / step-0 sensor_flags for episode {index} after "
+                f'waiting for vision: no structure_view / step-0 sensor_flags for episode {index} '
+                f'after '
                 f"{self.p['step_timeout']:.2f} s; restarting the episode (attempt {attempt + 1})")
-        raise GiveUp(f"gave up on episode {index}: the vision node sent no structure view")
+        raise GiveUp(f'gave up on episode {index}: the vision node sent no structure view')
 
     def _step(self, ex, move_msg: MoveMsg) -> SensorFlags:
-        """Publish move k and wait for sensor_flags k, which carry move k's outcome (re-send on timeout).
+        """
+        Publish move k and wait for sensor_flags k, which carry move k's outcome (re-send on timeout).
 
-        One wake-up per step: vision forwards the world's move_result inside the flags."""
+        One wake-up per step: vision forwards the world's move_result inside the flags.
+        """
         self.flags = None
         got = lambda: self.flags is not None  # noqa: E731
-        for attempt in range(self.p["max_retries"] + 1):
+        for attempt in range(self.p['max_retries'] + 1):
             self.move_pub.publish(move_msg)
-            if self.spin_until(ex, got, self.p["step_timeout"]):
+            if self.spin_until(ex, got, self.p['step_timeout']):
                 return self.flags
             self.get_logger().warning(
-                f"waiting for sensor_flags from vision (episode {move_msg.episode}, step {move_msg.step}) "
-                f"after {self.p['step_timeout']:.2f} s; re-sending the move (attempt {attempt + 1})")
-            if attempt + 1 >= RESTART_AFTER and attempt < self.p["max_retries"]:
-                raise RestartEpisode(f"no answer to move {move_msg.step} of episode {move_msg.episode} "
-                                     f"after {attempt + 1} sends (was the world or vision restarted?)")
-        raise GiveUp(f"gave up on episode {move_msg.episode} step {move_msg.step}: no "
+                f'waiting for sensor_flags from vision (episode {move_msg.episode}, step '
+                f'{move_msg.step}) '
+                f"after {self.p['step_timeout']:.2f} s; re-sending the move (attempt "
+                f'{attempt + 1})')
+            if attempt + 1 >= RESTART_AFTER and attempt < self.p['max_retries']:
+                raise RestartEpisode(f'no answer to move {move_msg.step} of episode '
+                                     f'{move_msg.episode} '
+                                     f'after {attempt + 1} sends (was the world or vision '
+                                     f'restarted?)')
+        raise GiveUp(f'gave up on episode {move_msg.episode} step {move_msg.step}: no '
                      "sensor_flags from vision (with the world's move result)")
 
     # --- the episode loop ------------------------------------------------------
@@ -293,8 +320,8 @@ class PlannerNode(ArtNode):
             return self._serve_goals(ex)
         try:
             self._wait_startup(ex)
-            index = max(self.p["start_index"], self._resume(ex))
-            stop_at = self.p["stop_index"]
+            index = max(self.p['start_index'], self._resume(ex))
+            stop_at = self.p['stop_index']
             while not self.stop.is_set() and not (stop_at >= 0 and index >= stop_at):
                 count = self._run_episode_again_if_stale(ex, index)
                 if count is None:            # resumed past the end of the file
@@ -303,99 +330,114 @@ class PlannerNode(ArtNode):
                 if index >= count:
                     break
             last = index - 1
-            self.spin_until(ex, lambda: last in self.ended, min(1.0, self.p["step_timeout"]))
+            self.spin_until(ex, lambda: last in self.ended, min(1.0, self.p['step_timeout']))
             tm = self.timing
-            rate = tm["moves"] / tm["steps"] if tm["steps"] > 0 else 0.0
+            rate = tm['moves'] / tm['steps'] if tm['steps'] > 0 else 0.0
             self.get_logger().info(
-                f"finished {len(self.results)} episodes, {tm['moves']:.0f} moves; seconds in start "
+                f"finished {len(self.results)} episodes, {tm['moves']:.0f} moves; seconds in "
+                f'start '
                 f"{tm['start']:.2f}, classify {tm['classify']:.2f}, steps {tm['steps']:.2f} "
                 f"({rate:.0f} steps/s), commit+report {tm['commit+report']:.2f}")
         except GiveUp as exc:
             self.get_logger().error(str(exc))
             self.exit_code = 1
             return
-        if self.p["exit_when_done"]:
+        if self.p['exit_when_done']:
             self.done = True
         else:
             super().run(ex)
 
     def _resume(self, ex) -> int:
-        """Ask the recognizer what this run has committed; the scenario index to go on with.
+        """
+        Ask the recognizer what this run has committed; the scenario index to go on with.
 
         Restores the random generator state committed with the last episode and
-        appends the committed result rows the results file lacks."""
-        rr = self._call(ex, self.resume_cli, Resume.Request(run_id=self.guard.run_id, robot=self.robot,
-                                                            phase=self.p["phase"]),
-                        "the recognizer to say where to resume")
+        appends the committed result rows the results file lacks.
+        """
+        rr = self._call(
+            ex,
+            self.resume_cli,
+            Resume.Request(run_id=self.guard.run_id, robot=self.robot, phase=self.p['phase']),
+            'the recognizer to say where to resume',
+        )
         if not rr.ok:
-            raise GiveUp(f"recognizer refused resume: {rr.error}")
+            raise GiveUp(f'recognizer refused resume: {rr.error}')
         committed = [int(e) for e in rr.committed]
         if not committed:
             return 0
         try:
             rng_from_text(self.planner.rng, rr.rng_state)
         except ValueError as exc:
-            raise GiveUp(f"cannot resume: {exc}") from None
+            raise GiveUp(f'cannot resume: {exc}') from None
         have = set()
         if self.results_path is not None:
-            text = self.results_path.read_text(encoding="utf-8")
-            if text and not text.endswith("\n"):       # killed while writing a row: drop the torn end
-                text = text[:text.rfind("\n") + 1]
-                with self.results_path.open("r+", encoding="utf-8") as fh:
-                    fh.truncate(len(text.encode("utf-8")))
+            text = self.results_path.read_text(encoding='utf-8')
+            # killed while writing a row: drop the torn end
+            if text and not text.endswith('\n'):
+                text = text[:text.rfind('\n') + 1]
+                with self.results_path.open('r+', encoding='utf-8') as fh:
+                    fh.truncate(len(text.encode('utf-8')))
             for line in text.splitlines():
                 try:
                     row = json.loads(line)
                 except ValueError:
                     continue
-                if row.get("phase") == self.p["phase"]:
-                    have.add(row.get("index"))
+                if row.get('phase') == self.p['phase']:
+                    have.add(row.get('index'))
             missing = [row for e, row in zip(committed, rr.results) if e not in have and row]
             if missing:
-                with self.results_path.open("a", encoding="utf-8") as fh:
-                    fh.writelines(row + "\n" for row in missing)
-        self.get_logger().warning(f"resuming after episode {committed[-1]}: {len(committed)} episodes of "
-                                  f"this run were committed before (a restart); "
-                                  f"{len(committed) - len(have & set(committed))} result rows restored")
+                with self.results_path.open('a', encoding='utf-8') as fh:
+                    fh.writelines(row + '\n' for row in missing)
+        self.get_logger().warning(f'resuming after episode {committed[-1]}: {len(committed)} '
+                                  f'episodes of '
+                                  f'this run were committed before (a restart); '
+                                  f'{len(committed) - len(have & set(committed))} result rows '
+                                  f'restored')
         return committed[-1] + 1
 
     def _run_episode_again_if_stale(self, ex, index: int) -> int | None:
-        """run_episode; a commit refused for a stale ticket runs the episode again from its start state.
+        """
+        run_episode; a commit refused for a stale ticket runs the episode again from its start state.
 
-        None when `index` is past the end of the world's file (a resume after the last episode)."""
-        for attempt in range(self.p["max_retries"] + 1):
+        None when `index` is past the end of the world's file (a resume after the last episode).
+        """
+        for attempt in range(self.p['max_retries'] + 1):
             rng_before = self.planner.rng.getstate()
             try:
                 return self.run_episode(ex, index)
             except (StaleTicket, RestartEpisode) as exc:
                 self.planner.rng.setstate(rng_before)      # the episode again, as it began
-                self.get_logger().warning(f"{exc}; running episode {index} again (attempt {attempt + 1})")
+                self.get_logger().warning(
+                    f'{exc}; running episode {index} again (attempt {attempt + 1})')
             except PastEnd:
                 return None
         raise GiveUp(f"gave up on episode {index}: started {self.p['max_retries'] + 1} times "
-                     "without a commit")
+                     'without a commit')
 
     def _serve_goals(self, ex) -> None:
-        """Goal mode: one episode per goal, until stopped (the action server's requests are
-        served by the executor while the episode's waits spin)."""
+        """
+        Goal mode: one episode per goal, until stopped (the action server's requests are
+        served by the executor while the episode's waits spin).
+        """
         from artplan_ros.nodes.navigate import result
         try:
             self._wait_startup(ex)
-            self.get_logger().info("serving goals: navigate action and goal_pose")
-            index = self.p["start_index"]
+            self.get_logger().info('serving goals: navigate action and goal_pose')
+            index = self.p['start_index']
             while not self.stop.is_set():
                 if not self.spin_until(ex, lambda: self.goals.pending is not None, 1.0):
                     continue
                 goal = self.goals.take()
                 if goal.cancel_requested:
-                    goal.finish(result(False, 0, None, "canceled"))
+                    goal.finish(result(False, 0, None, 'canceled'))
                     continue
                 p = goal.pose.pose.position
-                req = StartEpisode.Request(index=index, to_goal=True, goal_x=float(p.x), goal_y=float(p.y))
+                req = StartEpisode.Request(index=index, to_goal=True,
+                                           goal_x=float(p.x), goal_y=float(p.y))
                 try:
                     res, path = self.run_episode(ex, index, request=req, target=goal)
                 except (Refused, StaleTicket, RestartEpisode) as exc:
-                    self.get_logger().error(f"goal ({p.x}, {p.y}) refused: {exc}")
+                    self.get_logger().error(f'goal ({p.x}, {p.y}) refused: {exc}')
                     goal.finish(result(False, 0, None, str(exc)))
                     continue
                 index += 1
@@ -406,7 +448,7 @@ class PlannerNode(ArtNode):
             self.exit_code = 1
             for g in (self.goals.active, self.goals.pending):     # tell the clients why
                 if g is not None:
-                    g.finish(result(False, 0, None, f"the planner stopped: {exc}"))
+                    g.finish(result(False, 0, None, f'the planner stopped: {exc}'))
             self.spin_until(ex, lambda: False, 0.5)
 
     def _feedback(self, goal, step: int, cell, class_id: int) -> None:
@@ -419,23 +461,29 @@ class PlannerNode(ArtNode):
             fb.plan_step = len(pl.plan.moves) - len(pl.queue)
         goal.feedback(fb)
 
-    def run_episode(self, ex, index: int, request: StartEpisode.Request | None = None, target=None):
-        """One episode in the order of engine.run_episode; returns the file's scenario count
-        (a goal episode: its result and executed path, ended early when the goal is interrupted)."""
+    def run_episode(
+        self, ex, index: int, request: StartEpisode.Request | None = None, target=None
+    ):
+        """
+        One episode in the order of engine.run_episode; returns the file's scenario count
+        (a goal episode: its result and executed path, ended early when the goal is interrupted).
+        """
         tm = self.timing
         t0 = time.perf_counter()
         resp, view, flags0 = self._start(ex, index, request)
         ev = resp.event
-        self._frame, self._rows = event_frame(ev), int(ev.rows)   # the world's map frame of this episode
+        self._frame, self._rows = event_frame(ev), int(
+            ev.rows)   # the world's map frame of this episode
         t1 = time.perf_counter()
-        tm["start"] += t1 - t0
-        creq = Classify.Request(episode=index, robot=self.robot, view=view, learn=self.p["learn"],
-                                run_id=self.guard.run_id, phase=self.p["phase"],
+        tm['start'] += t1 - t0
+        creq = Classify.Request(episode=index, robot=self.robot, view=view, learn=self.p['learn'],
+                                run_id=self.guard.run_id, phase=self.p['phase'],
                                 start_row=ev.start_row, start_col=ev.start_col,
                                 goal_row=ev.goal_row, goal_col=ev.goal_col)
-        cres = self._call(ex, self.classify_cli, creq, f"the recognizer to classify episode {index}")
+        cres = self._call(ex, self.classify_cli, creq,
+                          f'the recognizer to classify episode {index}')
         if not cres.ok:
-            raise Refused(f"recognizer refused episode {index}: {cres.error}")
+            raise Refused(f'recognizer refused episode {index}: {cres.error}')
         recognition = msg_to_recognition(cres.recognition)
         plan = msg_to_plan(cres.plan) if cres.has_plan else None
         start, goal = (ev.start_row, ev.start_col), (ev.goal_row, ev.goal_col)
@@ -444,12 +492,12 @@ class PlannerNode(ArtNode):
                               view_robot=view_robot_cell(view))
         plan_msg = self.guard.stamp(plan_to_msg(plan, recognition.class_id))
         plan_msg.header.stamp = self.get_clock().now().to_msg()
-        plan_msg.header.frame_id = self.p["frame_id"]
+        plan_msg.header.frame_id = self.p['frame_id']
         self.plan_pub.publish(plan_msg)
 
         reading = msg_to_reading(flags0)
         t2 = time.perf_counter()
-        tm["classify"] += t2 - t1
+        tm['classify'] += t2 - t1
         cells = [start]
         step = 0
         mmsg = self._move
@@ -470,55 +518,80 @@ class PlannerNode(ArtNode):
                     break
         self.expect = -1
         t3 = time.perf_counter()
-        tm["steps"] += t3 - t2
-        tm["moves"] += step
+        tm['steps'] += t3 - t2
+        tm['moves'] += step
         summary, new_plan = planner.finish()
 
-        row = summary.to_result(index, self.p["phase"], ev.scenario, ev.paradigm, recognition,
-                                0.0, 0, int(ev.shortest_path)).to_dict()   # k and N: the recognizer's
-        creq = CommitEpisode.Request(episode=index, robot=self.robot, class_id=recognition.class_id,
-                                     has_plan=new_plan is not None, path_length=summary.path_length,
-                                     reached_goal=summary.reached_goal,
-                                     plan_failed=summary.plan_failed_at is not None, run_id=self.guard.run_id,
-                                     phase=self.p["phase"], ticket=cres.ticket,
-                                     rng_state=rng_to_text(planner.rng), result_json=json.dumps(row))
+        row = summary.to_result(
+            index,
+            self.p['phase'],
+            ev.scenario,
+            ev.paradigm,
+            recognition,
+            0.0,
+            0,
+            int(ev.shortest_path),
+        ).to_dict()  # k and N: the recognizer's
+        creq = CommitEpisode.Request(
+            episode=index,
+            robot=self.robot,
+            class_id=recognition.class_id,
+            has_plan=new_plan is not None,
+            path_length=summary.path_length,
+            reached_goal=summary.reached_goal,
+            plan_failed=summary.plan_failed_at is not None,
+            run_id=self.guard.run_id,
+            phase=self.p['phase'],
+            ticket=cres.ticket,
+            rng_state=rng_to_text(planner.rng),
+            result_json=json.dumps(row),
+        )
         if new_plan is not None:
             creq.plan = self.guard.stamp(plan_to_msg(new_plan))
-        cm = self._call(ex, self.commit_cli, creq, f"the recognizer to commit episode {index}")
+        cm = self._call(ex, self.commit_cli, creq, f'the recognizer to commit episode {index}')
         if not cm.ok:
             if cm.error.startswith(STALE_TICKET):
-                raise StaleTicket(f"recognizer refused to commit episode {index}: {cm.error}")
-            raise Refused(f"recognizer refused to commit episode {index}: {cm.error}")
-        result = summary.to_result(index, self.p["phase"], ev.scenario, ev.paradigm, recognition,
+                raise StaleTicket(f'recognizer refused to commit episode {index}: {cm.error}')
+            raise Refused(f'recognizer refused to commit episode {index}: {cm.error}')
+        result = summary.to_result(index, self.p['phase'], ev.scenario, ev.paradigm, recognition,
                                    cm.knowledge_level, cm.n_classes, int(ev.shortest_path))
         path = self._report(result, cells, ev.rows)
-        tm["commit+report"] += time.perf_counter() - t3
+        tm['commit+report'] += time.perf_counter() - t3
         if target is not None:
             return result, path
         return int(resp.count)
 
     def _cell_pose(self, cell, stamp):
-        """A ring cell as a PoseStamped: in metres on the event's map frame (as the world's pose)."""
+        """Return a ring cell as a PoseStamped: in metres on the event's map frame (as the world's pose)."""
         if self._frame is None:
-            return cell_to_pose(cell, self._rows, resolution=self.p["resolution"],
-                                frame_id=self.p["frame_id"], stamp=stamp)
-        return frame_pose(self._frame, cell, frame_id=self.p["frame_id"], stamp=stamp)
+            return cell_to_pose(cell, self._rows, resolution=self.p['resolution'],
+                                frame_id=self.p['frame_id'], stamp=stamp)
+        return frame_pose(self._frame, cell, frame_id=self.p['frame_id'], stamp=stamp)
 
     def _report(self, result, cells, rows: int):
         """Results file line, episode_result and the executed path (returned)."""
         self.results.append(result)
         if self.results_path is not None:
-            with self.results_path.open("a", encoding="utf-8") as fh:
-                fh.write(json.dumps(result.to_dict()) + "\n")
+            with self.results_path.open('a', encoding='utf-8') as fh:
+                fh.write(json.dumps(result.to_dict()) + '\n')
         now = self.get_clock().now().to_msg()
         path = PathMsg()
         path.header.stamp = now
-        path.header.frame_id = self.p["frame_id"]
+        path.header.frame_id = self.p['frame_id']
         if self._frame is None:
-            path.poses = [cell_to_pose(c, rows, resolution=self.p["resolution"], frame_id=self.p["frame_id"],
-                                       stamp=now) for c in cells]
+            path.poses = [
+                cell_to_pose(
+                    c,
+                    rows,
+                    resolution=self.p['resolution'],
+                    frame_id=self.p['frame_id'],
+                    stamp=now,
+                )
+                for c in cells
+            ]
         else:
-            path.poses = [frame_pose(self._frame, c, frame_id=self.p["frame_id"], stamp=now) for c in cells]
+            path.poses = [frame_pose(
+                self._frame, c, frame_id=self.p['frame_id'], stamp=now) for c in cells]
         self.path_pub.publish(path)
         msg = self.guard.stamp(result_to_msg(result))
         msg.header.stamp = now
@@ -533,7 +606,7 @@ def main(args: list[str] | None = None) -> int:
         init_ros(args)
         node = PlannerNode(stop)
     except StartupError as exc:
-        return startup_failed("planner", exc)
+        return startup_failed('planner', exc)
     try:
         node.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -545,5 +618,5 @@ def main(args: list[str] | None = None) -> int:
     return node.exit_code
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

@@ -1,4 +1,8 @@
-"""recognizer: the robot's experience (core.Experience: shadowed fuzzy ART + plan library + k).
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+recognizer: the robot's experience (core.Experience: shadowed fuzzy ART + plan library + k).
 
 Serves `classify` (recall: the ART network classifies the structure view and,
 in working mode, keeps learning; the class's stored plan comes back) and
@@ -28,55 +32,58 @@ from __future__ import annotations
 
 from artplan_ros.nodes._signals import install_early
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
 import gc
 import inspect
-import sys
 from pathlib import Path
+import sys
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from artplan_msgs.msg import Recognition as RecognitionMsg
 from artplan_msgs.srv import Classify, CommitEpisode, Resume
-
-from artplan_ros.convert import MAX_GRID_SIDE, msg_to_plan, occupancy_to_grid, plan_to_msg, recognition_to_msg
-from artplan_ros.nodes.common import (
-    QOS_REPORT, ArtNode, BadInput, Param, StartupError, init_ros, startup_failed, stop_on_signals)
+from artplan_ros.convert import (MAX_GRID_SIDE, msg_to_plan, occupancy_to_grid, plan_to_msg,
+                                 recognition_to_msg)
+from artplan_ros.nodes.common import (ArtNode, BadInput, init_ros, Param, QOS_REPORT,
+                                      startup_failed, StartupError, stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
+import rclpy
+from rclpy.executors import ExternalShutdownException
 
 #: ShadowedART keyword arguments: description and range (the constructor checks the rest,
 #: e.g. the open interval of shadow_decay, and a refusal stops the node with exit code 2)
 ART_RANGES = {
-    "rho": (0.0, 1.0, "similarity coefficient (vigilance) rho: T >= rho triggers a neuron (step 11)"),
-    "beta": (0.0, 1.0, "learning rate beta of the triggered neuron (eqs. 11-14), in (0, 1]"),
-    "c_max": (1, 100000, "C_max: most cluster centres the initiation (CCS, eqs. 3-5) seeks"),
-    "shadow_depth": (0, 64, "depth in cells of the shadowed hidden layer X -> X*"),
-    "shadow_decay": (0.0, 1.0, "decay of the shadow per cell, in (0, 1)"),
-    "first_centre": (None, None, "first CCS centre: 'min' or 'max' density"),
-    "update": (None, None, "weight update: 'text' (toward X* at rate beta) or 'printed' (eqs. 11-13)"),
-    "shadow_metric": (None, None, "distance of the shadow: chessboard, taxicab or euclidean"),
-    "polarity": (None, None, "cells the shadow falls around: 'minority' (obstacle or free, whichever "
+    'rho': (0.0, 1.0, 'similarity coefficient (vigilance) rho: T >= rho triggers a neuron (step '
+                      '11)'),
+    'beta': (0.0, 1.0, 'learning rate beta of the triggered neuron (eqs. 11-14), in (0, 1]'),
+    'c_max': (1, 100000, 'C_max: most cluster centres the initiation (CCS, eqs. 3-5) seeks'),
+    'shadow_depth': (0, 64, 'depth in cells of the shadowed hidden layer X -> X*'),
+    'shadow_decay': (0.0, 1.0, 'decay of the shadow per cell, in (0, 1)'),
+    'first_centre': (None, None, "first CCS centre: 'min' or 'max' density"),
+    'update': (None, None, "weight update: 'text' (toward X* at rate beta) or 'printed' (eqs. "
+                           '11-13)'),
+    'shadow_metric': (None, None, 'distance of the shadow: chessboard, taxicab or euclidean'),
+    'polarity': (None, None, "cells the shadow falls around: 'minority' (obstacle or free, "
+                             'whichever '
                              "is rarer) or 'obstacle'"),
-    "registration": (None, None, "'none' (the paper) or 'centroid': centre each structure before "
-                                 "shadowing, so translated structures match (beyond the paper)"),
+    'registration': (None, None, "'none' (the paper) or 'centroid': centre each structure before "
+                                 'shadowing, so translated structures match (beyond the paper)'),
 }
 
 
 def experience_params() -> list[Param]:
-    """The Experience keyword arguments as parameters: knowledge_reading + the ShadowedART ones."""
+    """Return the Experience keyword arguments as parameters: knowledge_reading + the ShadowedART ones."""
     from artplan_ros.core import art
 
-    specs = [Param("knowledge_reading", "careful",
+    specs = [Param('knowledge_reading', 'careful',
                    "reading of eqs. 15-16 for k: 'careful' or 'printed' (see core/knowledge.py)")]
     sig = inspect.signature(art.ShadowedART.__init__)
     for name, prm in sig.parameters.items():
-        if name == "self" or prm.kind in (prm.VAR_KEYWORD, prm.VAR_POSITIONAL):
+        if name == 'self' or prm.kind in (prm.VAR_KEYWORD, prm.VAR_POSITIONAL):
             continue
         if not isinstance(prm.default, (bool, int, float, str)):
             continue
-        lo, hi, desc = ART_RANGES.get(name, (None, None, f"ShadowedART {name}"))
+        lo, hi, desc = ART_RANGES.get(name, (None, None, f'ShadowedART {name}'))
         if isinstance(prm.default, float) and lo is None:
             lo, hi = -1e9, 1e9
         specs.append(Param(name, art.RECOGNIZER_DEFAULTS.get(name, prm.default), desc, lo, hi))
@@ -91,11 +98,11 @@ def load_knowledge_file(path: str, factory):
 
 #: the recognizer's own parameters, besides the Experience/ShadowedART ones
 RECOGNIZER_EXTRA_PARAMS = [
-    Param("knowledge_file", "", "knowledge file: loaded at start if it exists, saved after "
-          "each commit; empty = keep the experience in memory only"),
-    Param("max_view_side", MAX_GRID_SIDE, "largest structure-view side accepted", 1, 4096),
-    Param("knowledge_fallback", "", "where the experience is saved when knowledge_file cannot be "
-          "written (disk full, read-only); empty = nowhere"),
+    Param('knowledge_file', '', 'knowledge file: loaded at start if it exists, saved after '
+          'each commit; empty = keep the experience in memory only'),
+    Param('max_view_side', MAX_GRID_SIDE, 'largest structure-view side accepted', 1, 4096),
+    Param('knowledge_fallback', '', 'where the experience is saved when knowledge_file cannot be '
+          'written (disk full, read-only); empty = nowhere'),
     RUN_ID_PARAM,
 ]
 
@@ -107,17 +114,18 @@ class RecognizerNode(ArtNode):
         try:
             self.EXP_PARAMS = experience_params()
         except Exception as exc:  # noqa: BLE001 - the core must be importable to start
-            raise StartupError(f"cannot import the ART network (core/art.py): {exc}") from None
+            raise StartupError(f'cannot import the ART network (core/art.py): {exc}') from None
         self.PARAMS = self.EXP_PARAMS + RECOGNIZER_EXTRA_PARAMS
-        super().__init__("recognizer", stop, **kw)
+        super().__init__('recognizer', stop, **kw)
         from artplan_ros.core.experience import Experience
 
         kwargs = {p.name: self.p[p.name] for p in self.EXP_PARAMS}
-        self.knowledge_path = self.p["knowledge_file"]
-        self.fallback = self.p["knowledge_fallback"]
+        self.knowledge_path = self.p['knowledge_file']
+        self.fallback = self.p['knowledge_fallback']
         self.throttled = ThrottledLog(self.get_logger())
-        self.guard = RunGuard(self, self.p["run_id"], self.throttled)
-        self.unsaved: str | None = None       # why the last save failed (None: the file is current)
+        self.guard = RunGuard(self, self.p['run_id'], self.throttled)
+        # why the last save failed (None: the file is current)
+        self.unsaved: str | None = None
         self.lock = None
         if self.knowledge_path:
             from artplan_ros.core.persistence import KnowledgeInUse, KnowledgeLock
@@ -134,33 +142,37 @@ class RecognizerNode(ArtNode):
             else:
                 self.experience, loaded = factory(), False
         except (ValueError, TypeError) as exc:   # KnowledgeFileError is a ValueError
-            raise StartupError(f"cannot start the recognizer: {exc}") from None
+            raise StartupError(f'cannot start the recognizer: {exc}') from None
         if loaded:
-            self.get_logger().info(f"loaded knowledge from {self.knowledge_path}: "
-                                   f"{self.experience.n_classes} classes, {len(self.experience.library)} plans")
+            self.get_logger().info(f'loaded knowledge from {self.knowledge_path}: '
+                                   f'{self.experience.n_classes} classes, '
+                                   f'{len(self.experience.library)} plans')
             self._warn_if_network_differs(kwargs)
         self._classify_cache: dict[tuple, tuple] = {}
-        self.rec_pub = self.create_publisher(RecognitionMsg, "recognition", QOS_REPORT)
-        self.create_service(Classify, "classify", self.on_classify)
-        self.create_service(CommitEpisode, "commit_episode", self.on_commit)
-        self.create_service(Resume, "resume", self.on_resume)
+        self.rec_pub = self.create_publisher(RecognitionMsg, 'recognition', QOS_REPORT)
+        self.create_service(Classify, 'classify', self.on_classify)
+        self.create_service(CommitEpisode, 'commit_episode', self.on_commit)
+        self.create_service(Resume, 'resume', self.on_resume)
         # after the services exist: DDS discovery (its own threads) and the other
         # nodes' start-up overlap the compile; a request waits in DDS until we spin
         self._warm_up(factory)
 
     def _warn_if_network_differs(self, given: dict) -> None:
         """A loaded network keeps the parameters it learned with; say so where the node's differ."""
-        saved = getattr(self.experience.art, "params", {})
-        diff = [f"{k} {saved[k]!r} (parameter: {v!r})" for k, v in given.items()
+        saved = getattr(self.experience.art, 'params', {})
+        diff = [f'{k} {saved[k]!r} (parameter: {v!r})' for k, v in given.items()
                 if k in saved and saved[k] != v]
         if diff:
             self.get_logger().warning(
-                f"the network in {self.knowledge_path} keeps the values it learned with: "
-                + ", ".join(diff) + "; start without the file (or with another one) to use the parameters")
+                f'the network in {self.knowledge_path} keeps the values it learned with: '
+                + ', '.join(diff) + '; start without the file (or with another one) to use the '
+                                    'parameters')
 
     def _warm_up(self, factory) -> None:
-        """Compile the ART kernels (numba) on a throw-away experience before serving,
-        so the first classify answers in milliseconds, not seconds."""
+        """
+        Compile the ART kernels (numba) on a throw-away experience before serving,
+        so the first classify answers in milliseconds, not seconds.
+        """
         import numpy as np
         tmp = factory()
         a = np.zeros((8, 8), dtype=np.uint8)
@@ -172,26 +184,27 @@ class RecognizerNode(ArtNode):
         tmp.recall(b, learn=False)
 
     def on_classify(self, req: Classify.Request, resp: Classify.Response):
-        refused = self.guard.refusal("classify", req)
+        refused = self.guard.refusal('classify', req)
         if refused:
             resp.ok, resp.error = False, refused
             return resp
         start, goal = (req.start_row, req.start_col), (req.goal_row, req.goal_col)
-        key = (req.episode, bytes(memoryview(req.view.data).cast("B")) if req.view.data else b"",
+        key = (req.episode, bytes(memoryview(req.view.data).cast('B')) if req.view.data else b'',
                req.view.info.width, req.view.info.height, req.learn, req.phase, start, goal)
         ledger = self.experience.ledger
         if ledger.is_committed(req.run_id, req.robot, req.phase, req.episode):
-            self._refuse("classify", req, resp, BadInput(
-                f"episode {req.episode} of this run and phase is already committed "
-                "(a restarted planner resumes after it: call resume)"))
+            self._refuse('classify', req, resp, BadInput(
+                f'episode {req.episode} of this run and phase is already committed '
+                '(a restarted planner resumes after it: call resume)'))
             return resp
-        cached = self._repeated(self._classify_cache, "classify", req, key)
+        cached = self._repeated(self._classify_cache, 'classify', req, key)
         if cached is not None:
             return cached
         try:
-            view = occupancy_to_grid(req.view, max_side=self.p["max_view_side"])
+            view = occupancy_to_grid(req.view, max_side=self.p['max_view_side'])
             rec, plan = self.experience.recall(view, learn=bool(req.learn))
-            ticket = ledger.issue(req.run_id, req.robot, req.phase, req.episode, rec.class_id, start, goal)
+            ticket = ledger.issue(req.run_id, req.robot, req.phase,
+                                  req.episode, rec.class_id, start, goal)
             resp.ok = True
             resp.ticket = ticket.number
             resp.recognition = self.guard.stamp(recognition_to_msg(rec, req.episode))
@@ -202,53 +215,72 @@ class RecognizerNode(ArtNode):
             self.rec_pub.publish(resp.recognition)
             self._classify_cache[(req.run_id, req.robot)] = (key, resp)
         except Exception as exc:  # noqa: BLE001 - the service must answer
-            self._refuse("classify", req, resp, exc)
+            self._refuse('classify', req, resp, exc)
         return resp
 
     def on_commit(self, req: CommitEpisode.Request, resp: CommitEpisode.Response):
         from artplan_ros.core.ledger import CommitRefused
-        refused = self.guard.refusal("commit_episode", req)
+        refused = self.guard.refusal('commit_episode', req)
         if refused:
             resp.ok, resp.error = False, refused
             return resp
         try:
             if req.class_id >= max(self.experience.n_classes, 0) or req.class_id < -1:
-                raise BadInput(f"class id {req.class_id} is unknown (the network has "
-                               f"{self.experience.n_classes} classes)")
+                raise BadInput(f'class id {req.class_id} is unknown (the network has '
+                               f'{self.experience.n_classes} classes)')
             ledger = self.experience.ledger
             ids = (req.run_id, req.robot, req.phase, int(req.episode))
             try:
-                status = ledger.check_commit(*ids, int(req.ticket), int(req.class_id), int(req.path_length),
-                                             bool(req.reached_goal), req.rng_state, req.result_json)
+                status = ledger.check_commit(
+                    *ids,
+                    int(req.ticket),
+                    int(req.class_id),
+                    int(req.path_length),
+                    bool(req.reached_goal),
+                    req.rng_state,
+                    req.result_json,
+                )
             except CommitRefused as exc:
                 raise BadInput(str(exc)) from None
-            if status == "duplicate":
+            if status == 'duplicate':
                 stored, k, n = ledger.answer(*ids)
-                resp.ok, resp.duplicate, resp.stored, resp.knowledge_level, resp.n_classes = True, True, stored, k, n
-                self.get_logger().info(f"duplicate commit of robot '{req.robot}' episode {req.episode} "
-                                       "(already committed): sent the first answer, nothing counted again")
+                resp.ok, resp.duplicate, resp.stored, resp.knowledge_level, resp.n_classes = (
+                    True,
+                    True,
+                    stored,
+                    k,
+                    n,
+                )
+                self.get_logger().info(f"duplicate commit of robot '{req.robot}' episode "
+                                       f'{req.episode} '
+                                       '(already committed): sent the first answer, nothing '
+                                       'counted again')
                 return resp
             plan = msg_to_plan(req.plan) if req.has_plan else None
             stored, k, n = self.experience.commit(int(req.class_id), plan, int(req.path_length),
                                                   bool(req.reached_goal), bool(req.plan_failed))
-            ledger.record(*ids, int(req.ticket), req.rng_state, req.result_json, bool(stored), float(k), int(n))
-            resp.ok, resp.stored, resp.knowledge_level, resp.n_classes = True, bool(stored), float(k), int(n)
+            ledger.record(*ids, int(req.ticket), req.rng_state,
+                          req.result_json, bool(stored), float(k), int(n))
+            resp.ok, resp.stored, resp.knowledge_level, resp.n_classes = True, bool(
+                stored), float(k), int(n)
             if self.knowledge_path and not self._save():
-                resp.error = f"knowledge not saved: {self.unsaved}"
+                resp.error = f'knowledge not saved: {self.unsaved}'
         except Exception as exc:  # noqa: BLE001 - the service must answer
-            self._refuse("commit_episode", req, resp, exc)
+            self._refuse('commit_episode', req, resp, exc)
         return resp
 
     def on_resume(self, req: Resume.Request, resp: Resume.Response):
-        refused = self.guard.refusal("resume", req)
+        refused = self.guard.refusal('resume', req)
         if refused:
             resp.ok, resp.error = False, refused
             return resp
-        committed, rng_state, results = self.experience.ledger.resume(req.run_id, req.robot, req.phase)
+        committed, rng_state, results = self.experience.ledger.resume(
+            req.run_id, req.robot, req.phase)
         resp.ok, resp.committed, resp.rng_state, resp.results = True, committed, rng_state, results
         if committed:
-            self.get_logger().info(f"resume of robot '{req.robot}' phase '{req.phase}': {len(committed)} "
-                                   f"episodes committed, the last {committed[-1]}")
+            self.get_logger().info(f"resume of robot '{req.robot}' phase '{req.phase}': "
+                                   f'{len(committed)} '
+                                   f'episodes committed, the last {committed[-1]}')
         return resp
 
     def _save(self) -> bool:
@@ -257,39 +289,40 @@ class RecognizerNode(ArtNode):
         why = save_with_fallback(self.knowledge_path, self.experience, self.fallback)
         if why is None:
             if self.unsaved is not None:
-                self.get_logger().info(f"knowledge saved to {self.knowledge_path} again")
+                self.get_logger().info(f'knowledge saved to {self.knowledge_path} again')
                 if self.fallback:
                     Path(self.fallback).unlink(missing_ok=True)
             self.unsaved = None
             return True
         self.unsaved = why
-        self.throttled.warning(f"save:{why}", f"knowledge not saved: {why}")
+        self.throttled.warning(f'save:{why}', f'knowledge not saved: {why}')
         return False
 
     def on_shutdown(self) -> None:
         """A last try of a save that failed (the disk may have room again); then drop the lock."""
         if self.knowledge_path and self.unsaved is not None and not self._save():
-            self.get_logger().error(f"knowledge not saved: {self.unsaved}")
+            self.get_logger().error(f'knowledge not saved: {self.unsaved}')
         if self.lock is not None:
             self.lock.release()
 
     def _repeated(self, cache: dict, what: str, req, key: tuple):
-        """The answer already sent to this robot for the same request (a retry), else None."""
+        """Return the answer already sent to this robot for the same request (a retry), else None."""
         cached = cache.get((req.run_id, req.robot))
         if cached is None or cached[0] != key:
             return None
         self.get_logger().info(f"repeated {what} of robot '{req.robot}' episode {req.episode}: "
-                               "sent the cached answer")
+                               'sent the cached answer')
         return cached[1]
 
     def _refuse(self, service: str, req, resp, exc: Exception) -> None:
         """Answer ok=False with the reason: bad input named as such, anything else by its type."""
         if isinstance(exc, BadInput):
-            self.get_logger().error(f"rejected {service} (robot '{req.robot}', episode {req.episode}): {exc}")
+            self.get_logger().error(
+                f"rejected {service} (robot '{req.robot}', episode {req.episode}): {exc}")
             resp.ok, resp.error = False, str(exc)
         else:
-            self.get_logger().error(f"{service} failed: {type(exc).__name__}: {exc}")
-            resp.ok, resp.error = False, f"{type(exc).__name__}: {exc}"
+            self.get_logger().error(f'{service} failed: {type(exc).__name__}: {exc}')
+            resp.ok, resp.error = False, f'{type(exc).__name__}: {exc}'
 
 
 def main(args: list[str] | None = None) -> int:
@@ -299,7 +332,7 @@ def main(args: list[str] | None = None) -> int:
         init_ros(args)
         node = RecognizerNode(stop)
     except StartupError as exc:
-        return startup_failed("recognizer", exc)
+        return startup_failed('recognizer', exc)
     try:
         node.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -311,5 +344,5 @@ def main(args: list[str] | None = None) -> int:
     return node.exit_code
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

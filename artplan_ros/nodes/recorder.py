@@ -1,4 +1,8 @@
-"""recorder: record every artplan topic into bags/<run-name>/ as a rosbag2 bag in MCAP storage.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+recorder: record every artplan topic into bags/<run-name>/ as a rosbag2 bag in MCAP storage.
 
 ros2bag is not installable here, so the bag is written with the pure-Python
 `rosbags` Writer (rosbag2 format version 9, storage 'mcap'). Messages are taken
@@ -17,113 +21,133 @@ from __future__ import annotations
 
 from artplan_ros.nodes._signals import install_early
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
 import gc
 import importlib
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 
+from artplan_ros.nodes.common import (ArtNode, init_ros, Param, QOS_LATCHED, SPIN_PERIOD,
+                                      startup_failed, StartupError, stop_on_signals, TOPICS)
+from artplan_ros.share import msg_share_dir
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Empty
 
-from artplan_ros.nodes.common import (
-    QOS_LATCHED, SPIN_PERIOD, TOPICS, ArtNode, Param, StartupError, init_ros,
-    startup_failed, stop_on_signals)
-from artplan_ros.share import msg_share_dir
-
 BAG_VERSION = 9          # the rosbag2 metadata version ROS 2 Jazzy writes
-STORAGE = "mcap"
+STORAGE = 'mcap'
 #: rosbag2 writes an infinite duration this way (RMW_DURATION_INFINITE)
 _INFINITE = (9223372036, 854775807)
 
 
 def msg_dir() -> Path:
-    """The artplan_msgs .msg folder: share/artplan_msgs/msg (ament index) or the repo's msg_defs/."""
+    """Return the artplan_msgs .msg folder: share/artplan_msgs/msg (ament index) or the repo's msg_defs/."""
     found = msg_share_dir()
     if found is not None:
         return found
-    raise FileNotFoundError("artplan_msgs .msg files not found (neither share/artplan_msgs/msg "
-                            "in the ament index nor msg_defs/msg in the source tree)")
+    raise FileNotFoundError('artplan_msgs .msg files not found (neither share/artplan_msgs/msg '
+                            'in the ament index nor msg_defs/msg in the source tree)')
 
 
 def make_typestore():
-    """A rosbags typestore: ROS 2 Jazzy's standard types plus artplan_msgs from their .msg text."""
-    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+    """Return a rosbags typestore: ROS 2 Jazzy's standard types plus artplan_msgs from their .msg text."""
+    from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
     store = get_typestore(Stores.ROS2_JAZZY)
     types = {}
-    for f in sorted(msg_dir().glob("*.msg")):
-        types.update(get_types_from_msg(f.read_text(), f"artplan_msgs/msg/{f.stem}"))
+    for f in sorted(msg_dir().glob('*.msg')):
+        types.update(get_types_from_msg(f.read_text(), f'artplan_msgs/msg/{f.stem}'))
     store.register(types)
     return store
 
 
 def qos_to_rosbags(qos: QoSProfile):
-    """rclpy QoSProfile -> rosbags Qos (what the metadata's offered_qos_profiles holds)."""
-    from rosbags.interfaces import (
-        Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime)
+    """Rclpy QoSProfile -> rosbags Qos (what the metadata's offered_qos_profiles holds)."""
+    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
+                                    QosTime)
 
     inf = QosTime(*_INFINITE)
     return Qos(
-        history=QosHistory.KEEP_LAST if qos.history == HistoryPolicy.KEEP_LAST else QosHistory.KEEP_ALL,
+        history=(
+            QosHistory.KEEP_LAST if qos.history == HistoryPolicy.KEEP_LAST else QosHistory.KEEP_ALL
+        ),
         depth=int(qos.depth),
-        reliability=(QosReliability.RELIABLE if qos.reliability == ReliabilityPolicy.RELIABLE
-                     else QosReliability.BEST_EFFORT),
-        durability=(QosDurability.TRANSIENT_LOCAL if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
-                    else QosDurability.VOLATILE),
-        deadline=inf, lifespan=inf, liveliness=QosLiveliness.AUTOMATIC,
-        liveliness_lease_duration=inf, avoid_ros_namespace_conventions=False)
+        reliability=(
+            QosReliability.RELIABLE
+            if qos.reliability == ReliabilityPolicy.RELIABLE
+            else QosReliability.BEST_EFFORT
+        ),
+        durability=(
+            QosDurability.TRANSIENT_LOCAL
+            if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+            else QosDurability.VOLATILE
+        ),
+        deadline=inf,
+        lifespan=inf,
+        liveliness=QosLiveliness.AUTOMATIC,
+        liveliness_lease_duration=inf,
+        avoid_ros_namespace_conventions=False,
+    )
 
 
 def qos_from_rosbags(q) -> QoSProfile:
-    """rosbags Qos (from a bag's metadata) -> rclpy QoSProfile for replay."""
+    """Rosbags Qos (from a bag's metadata) -> rclpy QoSProfile for replay."""
     from rosbags.interfaces import QosDurability, QosHistory, QosReliability
 
     return QoSProfile(
-        history=HistoryPolicy.KEEP_ALL if q.history == QosHistory.KEEP_ALL else HistoryPolicy.KEEP_LAST,
+        history=(
+            HistoryPolicy.KEEP_ALL if q.history == QosHistory.KEEP_ALL else HistoryPolicy.KEEP_LAST
+        ),
         depth=max(1, int(q.depth or 1)),
-        reliability=(ReliabilityPolicy.BEST_EFFORT if q.reliability == QosReliability.BEST_EFFORT
-                     else ReliabilityPolicy.RELIABLE),
-        durability=(DurabilityPolicy.TRANSIENT_LOCAL if q.durability == QosDurability.TRANSIENT_LOCAL
-                    else DurabilityPolicy.VOLATILE))
+        reliability=(
+            ReliabilityPolicy.BEST_EFFORT
+            if q.reliability == QosReliability.BEST_EFFORT
+            else ReliabilityPolicy.RELIABLE
+        ),
+        durability=(
+            DurabilityPolicy.TRANSIENT_LOCAL
+            if q.durability == QosDurability.TRANSIENT_LOCAL
+            else DurabilityPolicy.VOLATILE
+        ),
+    )
 
 
 def msg_class(type_name: str):
     """'nav_msgs/msg/OccupancyGrid' -> the generated Python class."""
-    pkg, kind, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
+    pkg, kind, name = type_name.split('/')
+    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
 
 
 class RecorderNode(ArtNode):
     """Subscribes (raw) to every artplan topic and writes the CDR bytes to an MCAP bag."""
 
     PARAMS = [
-        Param("bag_dir", "bags", "folder the bags are written under (bags/<run-name>/)"),
-        Param("run_name", "", "bag folder name; empty = run-YYYYmmdd-HHMMSS"),
-        Param("ready_grace", 0.3, "seconds to wait after all topics matched before announcing ready "
+        Param('bag_dir', 'bags', 'folder the bags are written under (bags/<run-name>/)'),
+        Param('run_name', '', 'bag folder name; empty = run-YYYYmmdd-HHMMSS'),
+        Param('ready_grace', 0.3, 'seconds to wait after all topics matched before announcing '
+                                  'ready '
               "(lets the publishers' side of the match settle)", 0.0, 10.0),
     ]
 
     def __init__(self, stop, **kw) -> None:
-        super().__init__("recorder", stop, **kw)
+        super().__init__('recorder', stop, **kw)
         from rosbags.rosbag2 import StoragePlugin, Writer
 
-        name = self.p["run_name"] or time.strftime("run-%Y%m%d-%H%M%S")
-        if "/" in name or name in (".", ".."):
+        name = self.p['run_name'] or time.strftime('run-%Y%m%d-%H%M%S')
+        if '/' in name or name in ('.', '..'):
             raise StartupError(f"run_name '{name}' must be a plain folder name")
-        self.path = Path(self.p["bag_dir"]) / name
+        self.path = Path(self.p['bag_dir']) / name
         if self.path.exists():
-            raise StartupError(f"bag folder {self.path} exists already; choose another run_name")
+            raise StartupError(f'bag folder {self.path} exists already; choose another run_name')
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             store = make_typestore()
         except (OSError, FileNotFoundError) as exc:
-            raise StartupError(f"cannot prepare the bag: {exc}") from None
+            raise StartupError(f'cannot prepare the bag: {exc}') from None
         self.writer = Writer(self.path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
         self.counts: dict[str, int] = {}
@@ -132,15 +156,15 @@ class RecorderNode(ArtNode):
             sub = self.create_subscription(
                 msg_class(t.type), t.name, self._writer_for(t, store), t.qos, raw=True)
             self._subs.append(sub)
-        self._ready_pub = self.create_publisher(Empty, "recorder_ready", QOS_LATCHED)
+        self._ready_pub = self.create_publisher(Empty, 'recorder_ready', QOS_LATCHED)
         self._matched_at = None
         self._ready_timer = self.create_timer(0.1, self._check_ready)
-        self.get_logger().info(f"recording {len(TOPICS)} topics into {self.path}")
+        self.get_logger().info(f'recording {len(TOPICS)} topics into {self.path}')
 
     def _writer_for(self, topic, store):
         sub_name = self.resolve_topic_name(topic.name)
         conn = self.writer.add_connection(
-            sub_name, topic.type, typestore=store, serialization_format="cdr",
+            sub_name, topic.type, typestore=store, serialization_format='cdr',
             offered_qos_profiles=[qos_to_rosbags(topic.qos)])
         write = self.writer.write
         clock = time.time_ns
@@ -156,15 +180,17 @@ class RecorderNode(ArtNode):
         if all(s.get_publisher_count() > 0 for s in self._subs):
             if self._matched_at is None:
                 self._matched_at = time.monotonic()
-            elif time.monotonic() - self._matched_at >= self.p["ready_grace"]:
+            elif time.monotonic() - self._matched_at >= self.p['ready_grace']:
                 self._ready_pub.publish(Empty())
-                self.get_logger().info("all topics matched; recorder ready")
+                self.get_logger().info('all topics matched; recorder ready')
                 self._ready_timer.cancel()
 
     def run(self, executor) -> None:
-        """Spin until stopped, then drain what DDS still holds (bounded) before closing.
+        """
+        Spin until stopped, then drain what DDS still holds (bounded) before closing.
 
-        Every subscription is raw, so the CDR bytes go straight to the writer."""
+        Every subscription is raw, so the CDR bytes go straight to the writer.
+        """
         super().run(executor)
         quiet_since, last = time.monotonic(), -1
         end = time.monotonic() + 2.0
@@ -180,7 +206,7 @@ class RecorderNode(ArtNode):
             self.writer.close()
             self.writer = None
             total = sum(self.counts.values())
-            self.get_logger().info(f"bag closed: {self.path} ({total} messages)")
+            self.get_logger().info(f'bag closed: {self.path} ({total} messages)')
 
 
 def main(args: list[str] | None = None) -> int:
@@ -190,7 +216,7 @@ def main(args: list[str] | None = None) -> int:
         init_ros(args)
         node = RecorderNode(stop)
     except StartupError as exc:
-        return startup_failed("recorder", exc)
+        return startup_failed('recorder', exc)
     try:
         node.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -202,5 +228,5 @@ def main(args: list[str] | None = None) -> int:
     return node.exit_code
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

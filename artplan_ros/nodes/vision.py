@@ -1,4 +1,8 @@
-"""vision: the simulated vision sensor around core.VisionSensor.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+vision: the simulated vision sensor around core.VisionSensor.
 
 At each episode start (a START EpisodeEvent paired with the map of the same
 episode stamp, `info.map_load_time`) it publishes the robot-relative
@@ -19,34 +23,36 @@ from __future__ import annotations
 
 from artplan_ros.nodes._signals import install_early
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
 import gc
 import inspect
 import sys
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from artplan_msgs.msg import EpisodeEvent, MoveResult, SensorFlags
-from nav_msgs.msg import OccupancyGrid
-
-from artplan_ros.convert import (MAX_GRID_SIDE, occupancy_to_grid, reading_to_msg,
-                                 view_to_msg)
+from artplan_ros.convert import MAX_GRID_SIDE, occupancy_to_grid, reading_to_msg, view_to_msg
 from artplan_ros.core.mapframe import to_robot_grid
 from artplan_ros.core.vision import VIEW_DEFAULTS, VisionSensor
-from artplan_ros.nodes.common import (
-    QOS_EVENTS, QOS_LATCHED, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded, init_ros,
-    startup_failed, stop_on_signals)
+from artplan_ros.nodes.common import (ArtNode, BadInput, guarded, init_ros, Param, QOS_EVENTS,
+                                      QOS_LATCHED, QOS_STEP, startup_failed, StartupError,
+                                      stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
+from nav_msgs.msg import OccupancyGrid
+import rclpy
+from rclpy.executors import ExternalShutdownException
 
 _SENSOR_DOC = {
-    "near_range": ("near sensor loop: obstacle flag when an obstacle is within this many cells", 1, 64),
-    "far_range": ("far sensor loop: look-ahead in cells; free_* counts are capped at it", 1, 64),
-    "view_rows": ("rows of the robot-relative structure view (the ART input matrix n)", 1, 256),
-    "view_cols": ("columns of the structure view (m)", 1, 256),
-    "rows_behind": ("rows of the structure view behind the robot", 0, 255),
-    "outside": ("value of structure-view cells outside the map (0 free, 1 obstacle)", 0, 1),
+    'near_range': (
+        'near sensor loop: obstacle flag when an obstacle is within this many cells',
+        1,
+        64,
+    ),
+    'far_range': ('far sensor loop: look-ahead in cells; free_* counts are capped at it', 1, 64),
+    'view_rows': ('rows of the robot-relative structure view (the ART input matrix n)', 1, 256),
+    'view_cols': ('columns of the structure view (m)', 1, 256),
+    'rows_behind': ('rows of the structure view behind the robot', 0, 255),
+    'outside': ('value of structure-view cells outside the map (0 free, 1 obstacle)', 0, 1),
 }
 
 
@@ -55,9 +61,9 @@ def _sensor_params() -> list[Param]:
     sig = inspect.signature(VisionSensor.__init__)
     out = []
     for name, prm in sig.parameters.items():
-        if name == "self":
+        if name == 'self':
             continue
-        desc, lo, hi = _SENSOR_DOC.get(name, (f"VisionSensor {name}", None, None))
+        desc, lo, hi = _SENSOR_DOC.get(name, (f'VisionSensor {name}', None, None))
         out.append(Param(name, VIEW_DEFAULTS.get(name, prm.default), desc, lo, hi))
     return out
 
@@ -74,45 +80,50 @@ class VisionNode(ArtNode):
     """Keeps the current episode's grid and answers each move result with sensor flags."""
 
     PARAMS = SENSOR_PARAMS + [
-        Param("view_frame_id", "base_link", "frame of the structure view (robot-relative)"),
-        Param("max_grid_side", MAX_GRID_SIDE, "largest map side accepted from the map topic", 1, 4096),
+        Param('view_frame_id', 'base_link', 'frame of the structure view (robot-relative)'),
+        Param(
+            'max_grid_side', MAX_GRID_SIDE, 'largest map side accepted from the map topic', 1, 4096
+        ),
         RUN_ID_PARAM,
     ]
 
     def __init__(self, stop, **kw) -> None:
-        super().__init__("vision", stop, **kw)
+        super().__init__('vision', stop, **kw)
         try:
             self.sensor = VisionSensor(**{p.name: self.p[p.name] for p in SENSOR_PARAMS})
         except ValueError as exc:
-            raise StartupError(f"vision sensor parameters rejected: {exc} "
-                               f"(near_range={self.p['near_range']}, far_range={self.p['far_range']}, "
-                               f"view_rows={self.p['view_rows']}, rows_behind={self.p['rows_behind']})") from None
+            raise StartupError(f'vision sensor parameters rejected: {exc} '
+                               f"(near_range={self.p['near_range']}, "
+                               f"far_range={self.p['far_range']}, "
+                               f"view_rows={self.p['view_rows']}, "
+                               f"rows_behind={self.p['rows_behind']})") from None
         self.throttled = ThrottledLog(self.get_logger())
-        self.guard = RunGuard(self, self.p["run_id"], self.throttled)
+        self.guard = RunGuard(self, self.p['run_id'], self.throttled)
         self.maps: dict[tuple[int, int], object] = {}   # episode stamp -> grid (a few latest)
         self.pending: EpisodeEvent | None = None
         self.grid = None
         self.episode: int | None = None
         self.last_step = -1
         self.last_flags: SensorFlags | None = None
-        self.flags_pub = self.create_publisher(SensorFlags, "sensor_flags", QOS_STEP)
-        self.view_pub = self.create_publisher(OccupancyGrid, "structure_view", QOS_LATCHED)
-        self.create_subscription(OccupancyGrid, "map", self.on_map, QOS_LATCHED)
-        self.create_subscription(EpisodeEvent, "episode_event", self.on_event, QOS_EVENTS)
-        self.result_sub = self.create_subscription(MoveResult, "move_result", self.on_move_result, QOS_STEP)
+        self.flags_pub = self.create_publisher(SensorFlags, 'sensor_flags', QOS_STEP)
+        self.view_pub = self.create_publisher(OccupancyGrid, 'structure_view', QOS_LATCHED)
+        self.create_subscription(OccupancyGrid, 'map', self.on_map, QOS_LATCHED)
+        self.create_subscription(EpisodeEvent, 'episode_event', self.on_event, QOS_EVENTS)
+        self.result_sub = self.create_subscription(
+            MoveResult, 'move_result', self.on_move_result, QOS_STEP)
         self._flags = self.guard.stamp(SensorFlags())
 
-    @guarded("map")
+    @guarded('map')
     def on_map(self, msg: OccupancyGrid) -> None:
-        grid = occupancy_to_grid(msg, max_side=self.p["max_grid_side"], unknown_is_obstacle=True)
+        grid = occupancy_to_grid(msg, max_side=self.p['max_grid_side'], unknown_is_obstacle=True)
         self.maps[_stamp_key(msg.info.map_load_time)] = grid
         while len(self.maps) > 4:
             self.maps.pop(next(iter(self.maps)))
         self._try_activate()
 
-    @guarded("episode_event")
+    @guarded('episode_event')
     def on_event(self, msg: EpisodeEvent) -> None:
-        if not self.guard.accepts("episode_event", msg):
+        if not self.guard.accepts('episode_event', msg):
             return
         if msg.event == EpisodeEvent.START:
             self.pending = msg
@@ -122,7 +133,7 @@ class VisionNode(ArtNode):
                 self.episode = None
                 self.grid = None
         else:
-            raise BadInput(f"unknown episode event kind {msg.event} (0 start, 1 end)")
+            raise BadInput(f'unknown episode event kind {msg.event} (0 start, 1 end)')
 
     def _try_activate(self) -> None:
         ev = self.pending
@@ -135,49 +146,71 @@ class VisionNode(ArtNode):
         if ev.heading % 4:
             grid = to_robot_grid(grid, ev.heading)
         rows, cols = grid.shape
-        if (ev.rows, ev.cols) != (rows, cols) or not (0 <= ev.start_row < rows and 0 <= ev.start_col < cols):
-            raise BadInput(f"episode {ev.episode}: start ({ev.start_row}, {ev.start_col}) or size "
-                           f"{ev.rows} x {ev.cols} does not fit the {rows} x {cols} map")
+        if (ev.rows, ev.cols) != (rows, cols) or not (
+            0 <= ev.start_row < rows and 0 <= ev.start_col < cols
+        ):
+            raise BadInput(f'episode {ev.episode}: start ({ev.start_row}, {ev.start_col}) or size '
+                           f'{ev.rows} x {ev.cols} does not fit the {rows} x {cols} map')
         self.grid = grid
         self.episode = int(ev.episode)
         start = (int(ev.start_row), int(ev.start_col))
         view = self.sensor.structure_view(grid, start)
-        self.view_pub.publish(view_to_msg(view, self.sensor.robot_cell, frame_id=self.p["view_frame_id"],
-                                          stamp=ev.header.stamp))
+        self.view_pub.publish(
+            view_to_msg(
+                view,
+                self.sensor.robot_cell,
+                frame_id=self.p['view_frame_id'],
+                stamp=ev.header.stamp,
+            )
+        )
         self.last_step = -1
         self._publish_flags(0, start, ev.header.stamp)
 
-    def _publish_flags(self, step: int, cell: tuple[int, int], stamp, outcome: MoveResult | None = None) -> None:
-        msg = reading_to_msg(self.sensor.sense(self.grid, cell), self.episode, step, msg=self._flags,
-                             outcome=outcome)
+    def _publish_flags(
+        self, step: int, cell: tuple[int, int], stamp, outcome: MoveResult | None = None
+    ) -> None:
+        msg = reading_to_msg(
+            self.sensor.sense(self.grid, cell),
+            self.episode,
+            step,
+            msg=self._flags,
+            outcome=outcome,
+        )
         msg.header.stamp = stamp
         self.last_step = step
         self.last_flags = msg
         self.flags_pub.publish(msg)
 
-    @guarded("move_result")
+    @guarded('move_result')
     def on_move_result(self, msg: MoveResult) -> None:
-        if not self.guard.accepts("move_result", msg):
+        if not self.guard.accepts('move_result', msg):
             return
         if self.grid is None or msg.episode != self.episode:
-            self.throttled.warning("stray move_result", f"dropped move_result (episode {msg.episode}, step {msg.step}): "
-                                      f"current episode is {self.episode}")
+            self.throttled.warning('stray move_result', f'dropped move_result (episode '
+                                                        f'{msg.episode}, step {msg.step}): '
+                                   f'current episode is {self.episode}')
             return
         if msg.step == self.last_step and self.last_flags is not None:
-            self.get_logger().info(f"re-sent sensor_flags for episode {msg.episode} step {msg.step} (retry)")
+            self.get_logger().info(
+                f're-sent sensor_flags for episode {msg.episode} step {msg.step} (retry)')
             self.flags_pub.publish(self.last_flags)
             return
         if msg.step < self.last_step:
-            self.throttled.warning("stale move_result", f"dropped stale move_result (episode {msg.episode}, step {msg.step}): "
-                                      f"already at step {self.last_step}")
+            self.throttled.warning('stale move_result', f'dropped stale move_result (episode '
+                                                        f'{msg.episode}, step {msg.step}): '
+                                   f'already at step {self.last_step}')
             return
         if msg.step > self.last_step + 1:
-            self.get_logger().warning(f"move_result jumped from step {self.last_step} to {msg.step} "
-                                      "(missed messages or a restart); sensing at the reported cell")
+            self.get_logger().warning(f'move_result jumped from step {self.last_step} to '
+                                      f'{msg.step} '
+                                      '(missed messages or a restart); sensing at the reported '
+                                      'cell')
         rows, cols = self.grid.shape
         if not (0 <= msg.row < rows and 0 <= msg.col < cols):
-            raise BadInput(f"move_result cell ({msg.row}, {msg.col}) is outside the {rows} x {cols} map")
-        self._publish_flags(int(msg.step), (int(msg.row), int(msg.col)), msg.header.stamp, outcome=msg)
+            raise BadInput(
+                f'move_result cell ({msg.row}, {msg.col}) is outside the {rows} x {cols} map')
+        self._publish_flags(int(msg.step), (int(msg.row), int(msg.col)),
+                            msg.header.stamp, outcome=msg)
 
 
 def main(args: list[str] | None = None) -> int:
@@ -187,7 +220,7 @@ def main(args: list[str] | None = None) -> int:
         init_ros(args)
         node = VisionNode(stop)
     except StartupError as exc:
-        return startup_failed("vision", exc)
+        return startup_failed('vision', exc)
     try:
         node.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -199,5 +232,5 @@ def main(args: list[str] | None = None) -> int:
     return node.exit_code
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

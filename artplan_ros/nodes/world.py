@@ -1,4 +1,8 @@
-"""world: the work-space simulator around core.WorkSpace.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+world: the work-space simulator around core.WorkSpace.
 
 Loads the scenario file, starts an episode per `start_episode` request
 (publishing the latched map and goal, the start pose and an EpisodeEvent),
@@ -25,73 +29,109 @@ from __future__ import annotations
 
 from artplan_ros.nodes._signals import install_early
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
 import gc
 import sys
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
-from artplan_msgs.msg import EpisodeEvent, EpisodeResult, Move as MoveMsg, MoveResult
+from artplan_msgs.msg import EpisodeEvent, EpisodeResult
+from artplan_msgs.msg import Move as MoveMsg
+from artplan_msgs.msg import MoveResult
 from artplan_msgs.srv import StartEpisode
-from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import OccupancyGrid
-from rclpy.time import Time
-
-from artplan_ros.convert import (
-    MAX_GRID_SIDE, cell_to_pose, frame_pose, grid_to_occupancy, msg_to_move, occupancy_frame, occupancy_to_grid, outcome_to_msg)
+from artplan_ros.convert import (cell_to_pose, frame_pose, grid_to_occupancy, MAX_GRID_SIDE,
+                                 msg_to_move, occupancy_frame, occupancy_to_grid, outcome_to_msg)
 from artplan_ros.core.mapfile import MapData
 from artplan_ros.core.mapframe import MapFrame, to_map_grid
-from artplan_ros.core.scenarios import ScenarioError, load_scenarios, scenario_on_map
+from artplan_ros.core.scenarios import load_scenarios, scenario_on_map, ScenarioError
 from artplan_ros.core.shortest import shortest_path_length
 from artplan_ros.core.workspace import WorkSpace
-from artplan_ros.nodes.common import (
-    QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, ArtNode, BadInput, Param, StartupError, guarded,
-    init_ros, startup_failed, stop_on_signals)
+from artplan_ros.nodes.common import (ArtNode, BadInput, guarded, init_ros, Param, QOS_EVENTS,
+                                      QOS_LATCHED, QOS_REPORT, QOS_STEP, startup_failed,
+                                      StartupError, stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import OccupancyGrid
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.time import Time
 
 
 class WorldNode(ArtNode):
     """Holds the scenarios and the current WorkSpace; serves start_episode, applies moves."""
 
     PARAMS = [
-        Param("scenario_file", "", "scenario YAML file (the planning core's format); required unless "
-              "map_source is topic"),
-        Param("map_source", "file", "file: the scenario file's maps, published on map; topic: the "
-              "OccupancyGrid another node publishes on map (unknown -1 = obstacle), goal episodes only"),
-        Param("start_x", 0.0, "map_source topic: the robot's first position x (metres, frame map)",
-              -1e6, 1e6),
-        Param("start_y", 0.0, "map_source topic: the robot's first position y (metres, frame map)",
-              -1e6, 1e6),
-        Param("frame_id", "map", "frame of the map, pose and goal messages"),
-        Param("resolution", 1.0, "cell size in metres in the published map and poses", 0.001, 1000.0),
-        Param("max_move_distance", 256, "largest move distance (cells) accepted from a Move", 1, 65535),
-        Param("max_map_side", MAX_GRID_SIDE, "map_source topic: largest map side accepted from the map topic", 1, 4096),
+        Param(
+            'scenario_file',
+            '',
+            "scenario YAML file (the planning core's format); required "
+            'unless '
+            'map_source is topic',
+        ),
+        Param(
+            'map_source',
+            'file',
+            "file: the scenario file's maps, published on map; topic: the "
+            'OccupancyGrid another node publishes on map (unknown -1 = obstacle), goal episodes '
+            'only',
+        ),
+        Param(
+            'start_x',
+            0.0,
+            "map_source topic: the robot's first position x (metres, frame map)",
+            -1e6,
+            1e6,
+        ),
+        Param(
+            'start_y',
+            0.0,
+            "map_source topic: the robot's first position y (metres, frame map)",
+            -1e6,
+            1e6,
+        ),
+        Param('frame_id', 'map', 'frame of the map, pose and goal messages'),
+        Param(
+            'resolution', 1.0, 'cell size in metres in the published map and poses', 0.001, 1000.0
+        ),
+        Param(
+            'max_move_distance',
+            256,
+            'largest move distance (cells) accepted from a Move',
+            1,
+            65535,
+        ),
+        Param(
+            'max_map_side',
+            MAX_GRID_SIDE,
+            'map_source topic: largest map side accepted from the map topic',
+            1,
+            4096,
+        ),
         RUN_ID_PARAM,
     ]
 
     def __init__(self, stop, **kw) -> None:
-        super().__init__("world", stop, **kw)
-        path = self.p["scenario_file"]
-        self.source = self.p["map_source"]
-        if self.source not in ("file", "topic"):
-            raise StartupError(f"parameter 'map_source' must be file or topic, got {self.source!r}")
+        super().__init__('world', stop, **kw)
+        path = self.p['scenario_file']
+        self.source = self.p['map_source']
+        if self.source not in ('file', 'topic'):
+            raise StartupError(
+                f"parameter 'map_source' must be file or topic, got {self.source!r}")
         self.scenarios = []
-        if self.source == "file" and not path:
+        if self.source == 'file' and not path:
             raise StartupError("parameter 'scenario_file' is empty: give the scenario YAML file")
         try:
             if path:
                 self.scenarios = load_scenarios(path)
         except ScenarioError as exc:
-            raise StartupError(f"cannot load scenario file: {exc}") from None
+            raise StartupError(f'cannot load scenario file: {exc}') from None
         self.sc = None                 # the running (or last) episode's Scenario
         self.ext_map = None            # map_source topic: (MapData, map_load_time) of the last map
         self.robot_map_cell = None     # the robot's map cell after the last episode
-        self.frame = self.p["frame_id"]
-        self.res = self.p["resolution"]
+        self.frame = self.p['frame_id']
+        self.res = self.p['resolution']
         self.throttled = ThrottledLog(self.get_logger())
-        self.guard = RunGuard(self, self.p["run_id"], self.throttled)
+        self.guard = RunGuard(self, self.p['run_id'], self.throttled)
         self.ws: WorkSpace | None = None
         self.shortest = 0
         self.episode: int | None = None
@@ -99,27 +139,28 @@ class WorldNode(ArtNode):
         self.last_result: MoveResult | None = None
         self._last_stamp_ns = 0
 
-        if self.source == "topic":
-            self.create_subscription(OccupancyGrid, "map", self.on_external_map, QOS_LATCHED)
+        if self.source == 'topic':
+            self.create_subscription(OccupancyGrid, 'map', self.on_external_map, QOS_LATCHED)
             self.map_pub = None
         else:
-            self.map_pub = self.create_publisher(OccupancyGrid, "map", QOS_LATCHED)
-        self.goal_pub = self.create_publisher(PoseStamped, "goal", QOS_LATCHED)
-        self.event_pub = self.create_publisher(EpisodeEvent, "episode_event", QOS_EVENTS)
-        self.pose_pub = self.create_publisher(PoseStamped, "pose", QOS_STEP)
-        self.result_pub = self.create_publisher(MoveResult, "move_result", QOS_STEP)
-        self.move_sub = self.create_subscription(MoveMsg, "move", self.on_move, QOS_STEP)
-        self.create_subscription(EpisodeResult, "episode_result", self.on_episode_result, QOS_REPORT)
-        self.create_service(StartEpisode, "start_episode", self.on_start_episode)
+            self.map_pub = self.create_publisher(OccupancyGrid, 'map', QOS_LATCHED)
+        self.goal_pub = self.create_publisher(PoseStamped, 'goal', QOS_LATCHED)
+        self.event_pub = self.create_publisher(EpisodeEvent, 'episode_event', QOS_EVENTS)
+        self.pose_pub = self.create_publisher(PoseStamped, 'pose', QOS_STEP)
+        self.result_pub = self.create_publisher(MoveResult, 'move_result', QOS_STEP)
+        self.move_sub = self.create_subscription(MoveMsg, 'move', self.on_move, QOS_STEP)
+        self.create_subscription(EpisodeResult, 'episode_result',
+                                 self.on_episode_result, QOS_REPORT)
+        self.create_service(StartEpisode, 'start_episode', self.on_start_episode)
         self._pose = PoseStamped()
         self._result = self.guard.stamp(MoveResult())
-        if self.source == "topic":
-            self.get_logger().info("map_source topic: waiting for an OccupancyGrid on map")
+        if self.source == 'topic':
+            self.get_logger().info('map_source topic: waiting for an OccupancyGrid on map')
         else:
-            self.get_logger().info(f"loaded {len(self.scenarios)} scenarios from {path}")
+            self.get_logger().info(f'loaded {len(self.scenarios)} scenarios from {path}')
 
     def _episode_stamp(self):
-        """A strictly increasing stamp that names one episode start (map_load_time)."""
+        """Return a strictly increasing stamp that names one episode start (map_load_time)."""
         ns = self.get_clock().now().nanoseconds
         ns = max(ns, self._last_stamp_ns + 1)
         self._last_stamp_ns = ns
@@ -127,7 +168,7 @@ class WorldNode(ArtNode):
 
     def on_start_episode(self, req: StartEpisode.Request, resp: StartEpisode.Response):
         resp.count = len(self.scenarios)
-        refused = self.guard.refusal("start_episode", req)
+        refused = self.guard.refusal('start_episode', req)
         if refused:
             resp.ok, resp.error = False, refused
             return resp
@@ -135,8 +176,8 @@ class WorldNode(ArtNode):
             if req.to_goal:
                 sc, map_stamp = self._goal_scenario(req)
             elif req.index >= len(self.scenarios):
-                raise BadInput(f"scenario index {req.index} is out of range: the file has "
-                               f"{len(self.scenarios)} scenarios (0..{len(self.scenarios) - 1})")
+                raise BadInput(f'scenario index {req.index} is out of range: the file has '
+                               f'{len(self.scenarios)} scenarios (0..{len(self.scenarios) - 1})')
             else:
                 sc, map_stamp = self.scenarios[req.index], None
             if self.episode is not None:      # a new start ends the running episode
@@ -157,34 +198,36 @@ class WorldNode(ArtNode):
             resp.ok = True
             resp.event = ev
         except (BadInput, ScenarioError) as exc:
-            self.get_logger().error(f"rejected start_episode: {exc}")
+            self.get_logger().error(f'rejected start_episode: {exc}')
             resp.ok = False
             resp.error = str(exc)
         except Exception as exc:  # noqa: BLE001 - the service must answer
-            self.get_logger().error(f"start_episode failed: {type(exc).__name__}: {exc}")
+            self.get_logger().error(f'start_episode failed: {type(exc).__name__}: {exc}')
             resp.ok = False
-            resp.error = f"{type(exc).__name__}: {exc}"
+            resp.error = f'{type(exc).__name__}: {exc}'
         return resp
 
-    @guarded("move")
+    @guarded('move')
     def on_move(self, msg: MoveMsg) -> None:
-        if not self.guard.accepts("move", msg):
+        if not self.guard.accepts('move', msg):
             return
         if self.ws is None or msg.episode != self.episode:
             self.throttled.warning(
-                "stray move", f"dropped move (episode {msg.episode}, step {msg.step}): "
-                f"current episode is {self.episode}")
+                'stray move', f'dropped move (episode {msg.episode}, step {msg.step}): '
+                f'current episode is {self.episode}')
             return
         if msg.step == self.last_step and self.last_result is not None:
-            self.get_logger().info(f"re-sent move_result for episode {msg.episode} step {msg.step} (retry)")
+            self.get_logger().info(
+                f're-sent move_result for episode {msg.episode} step {msg.step} (retry)')
             self.result_pub.publish(self.last_result)
             return
         if msg.step != self.last_step + 1:
             self.throttled.warning(
-                "out-of-order move", f"dropped out-of-order move (episode {msg.episode}, step {msg.step}): "
-                f"expected step {self.last_step + 1}")
+                'out-of-order move', f'dropped out-of-order move (episode {msg.episode}, step '
+                                     f'{msg.step}): '
+                f'expected step {self.last_step + 1}')
             return
-        move = msg_to_move(msg, max_distance=self.p["max_move_distance"])
+        move = msg_to_move(msg, max_distance=self.p['max_move_distance'])
         outcome = self.ws.apply(move)
         self.last_step = msg.step
         stamp = self.get_clock().now().to_msg()
@@ -197,7 +240,11 @@ class WorldNode(ArtNode):
     # --- map frames and goal episodes ----------------------------------------
     def _frame(self, sc) -> MapFrame:
         """sc's map frame; an inline scenario: the map itself at the `resolution` parameter."""
-        return sc.frame if sc.frame is not None else MapFrame(self.res, 0.0, 0.0, tuple(sc.grid.shape))
+        return (
+            sc.frame
+            if sc.frame is not None
+            else MapFrame(self.res, 0.0, 0.0, tuple(sc.grid.shape))
+        )
 
     def _pose_msg(self, cell, stamp, msg: PoseStamped) -> PoseStamped:
         if self.sc.frame is None:          # inline scenario: exactly as before map files
@@ -207,55 +254,85 @@ class WorldNode(ArtNode):
 
     def _map_msg(self, sc, stamp) -> OccupancyGrid:
         if sc.frame is None:
-            return grid_to_occupancy(sc.grid, frame_id=self.frame, resolution=self.res, stamp=stamp)
+            return grid_to_occupancy(
+                sc.grid, frame_id=self.frame, resolution=self.res, stamp=stamp
+            )
         f = sc.frame
-        return grid_to_occupancy(to_map_grid(sc.grid, f.heading), frame_id=self.frame,
-                                 resolution=f.resolution, stamp=stamp, origin=(f.origin_x, f.origin_y))
+        return grid_to_occupancy(
+            to_map_grid(sc.grid, f.heading),
+            frame_id=self.frame,
+            resolution=f.resolution,
+            stamp=stamp,
+            origin=(f.origin_x, f.origin_y),
+        )
 
-    @guarded("map")
+    @guarded('map')
     def on_external_map(self, msg: OccupancyGrid) -> None:
         """map_source topic: keep the latest map (used from the next episode on)."""
         frame = occupancy_frame(msg)
-        grid = occupancy_to_grid(msg, max_side=self.p["max_map_side"], unknown_is_obstacle=True)
+        grid = occupancy_to_grid(msg, max_side=self.p['max_map_side'], unknown_is_obstacle=True)
         if self.ext_map is not None and self.ext_map[0].grid.shape != grid.shape:
             self.robot_map_cell = None          # another map: start again from start_x, start_y
-        self.ext_map = (MapData("the map topic", grid.astype(bool), frame.resolution, frame.origin_x,
-                                frame.origin_y), msg.info.map_load_time)
-        self.get_logger().info(f"map from topic: {grid.shape[1]} x {grid.shape[0]} cells at "
-                               f"{frame.resolution} m, origin ({frame.origin_x}, {frame.origin_y})")
+        self.ext_map = (
+            MapData(
+                'the map topic',
+                grid.astype(bool),
+                frame.resolution,
+                frame.origin_x,
+                frame.origin_y,
+            ),
+            msg.info.map_load_time,
+        )
+        self.get_logger().info(f'map from topic: {grid.shape[1]} x {grid.shape[0]} cells at '
+                               f'{frame.resolution} m, origin ({frame.origin_x}, '
+                               f'{frame.origin_y})')
 
     def _goal_scenario(self, req):
-        """The goal episode's Scenario: the current map, the robot's current cell, the goal in metres."""
-        if self.source == "topic":
+        """Return the goal episode's Scenario: the current map, the robot's current cell, the goal in metres."""
+        if self.source == 'topic':
             if self.ext_map is None:
-                raise BadInput("no map received on the map topic yet (map_source topic)")
-            mp, stamp = self.ext_map      # its map_load_time pairs map and event in the vision node
+                raise BadInput('no map received on the map topic yet (map_source topic)')
+            mp, stamp = self.ext_map  # its map_load_time pairs map and event in the vision node
         else:
             if not self.scenarios:
-                raise BadInput("the scenario file has no scenarios")
+                raise BadInput('the scenario file has no scenarios')
             sc = self.sc if self.sc is not None else self.scenarios[0]
             f = self._frame(sc)
-            mp = MapData(sc.name, to_map_grid(sc.grid, f.heading), f.resolution, f.origin_x, f.origin_y)
+            mp = MapData(sc.name, to_map_grid(sc.grid, f.heading),
+                         f.resolution, f.origin_x, f.origin_y)
             if self.ws is None:
                 self.robot_map_cell = f.map_cell(sc.start)
             stamp = None
         base = MapFrame(mp.resolution, mp.origin_x, mp.origin_y, tuple(mp.grid.shape))
-        if self.ws is not None and self.sc is not None and self._frame(self.sc).map_shape == base.map_shape:
-            self.robot_map_cell = self._frame(self.sc).map_cell(self.ws.position)   # where it is now
+        if (
+            self.ws is not None
+            and self.sc is not None
+            and self._frame(self.sc).map_shape == base.map_shape
+        ):
+            self.robot_map_cell = self._frame(self.sc).map_cell(
+                self.ws.position)   # where it is now
         if self.robot_map_cell is None:
-            self.robot_map_cell = base.map_cell_at(self.p["start_x"], self.p["start_y"])
+            self.robot_map_cell = base.map_cell_at(self.p['start_x'], self.p['start_y'])
         start_xy = base.metres(self.robot_map_cell)
-        sc = scenario_on_map(f"goal-{req.index}", mp, list(start_xy), [req.goal_x, req.goal_y],
-                             paradigm="goal", where="start_episode")
+        sc = scenario_on_map(f'goal-{req.index}', mp, list(start_xy), [req.goal_x, req.goal_y],
+                             paradigm='goal', where='start_episode')
         return sc, stamp
 
     def _event(self, kind: int, stamp) -> EpisodeEvent:
         sc = self.sc
-        ev = EpisodeEvent(event=kind, episode=self.episode, scenario=sc.name,
-                          paradigm=sc.paradigm, start_row=int(sc.start[0]), start_col=int(sc.start[1]),
-                          goal_row=int(sc.goal[0]), goal_col=int(sc.goal[1]),
-                          rows=int(self.ws.rows), cols=int(self.ws.cols),
-                          shortest_path=int(self.shortest))
+        ev = EpisodeEvent(
+            event=kind,
+            episode=self.episode,
+            scenario=sc.name,
+            paradigm=sc.paradigm,
+            start_row=int(sc.start[0]),
+            start_col=int(sc.start[1]),
+            goal_row=int(sc.goal[0]),
+            goal_col=int(sc.goal[1]),
+            rows=int(self.ws.rows),
+            cols=int(self.ws.cols),
+            shortest_path=int(self.shortest),
+        )
         f = self._frame(sc)
         ev.heading, ev.resolution = int(f.heading), float(f.resolution)
         ev.origin_x, ev.origin_y = float(f.origin_x), float(f.origin_y)
@@ -268,10 +345,10 @@ class WorldNode(ArtNode):
         if kind == EpisodeEvent.END:
             self.episode = None
 
-    @guarded("episode_result")
+    @guarded('episode_result')
     def on_episode_result(self, msg: EpisodeResult) -> None:
         """The planner finished the episode: publish the END event (latched: no episode running)."""
-        if not self.guard.accepts("episode_result", msg):
+        if not self.guard.accepts('episode_result', msg):
             return
         if self.ws is not None and msg.index == self.episode:
             self._publish_event(EpisodeEvent.END)
@@ -284,7 +361,7 @@ def main(args: list[str] | None = None) -> int:
         init_ros(args)
         node = WorldNode(stop)
     except StartupError as exc:
-        return startup_failed("world", exc)
+        return startup_failed('world', exc)
     try:
         node.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -296,5 +373,5 @@ def main(args: list[str] | None = None) -> int:
     return node.exit_code
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

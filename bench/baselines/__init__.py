@@ -1,3 +1,6 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """Baseline planners implemented from their published descriptions (not from the product)."""
 
 from dataclasses import dataclass, field
@@ -18,4 +21,3 @@ class PathRun:
     def moves(self) -> int:
         """Baselines move one cell per command."""
         return self.path_length
-

@@ -1,4 +1,8 @@
-"""Bug2 (Lumelsky & Stepanov, 1987) on a 4-connected grid with a front/left/right contact sensor.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Bug2 (Lumelsky & Stepanov, 1987) on a 4-connected grid with a front/left/right contact sensor.
 
 From the published description: the M-line joins start and goal. The robot
 moves along the M-line towards the goal until its sensor reports an obstacle
@@ -18,9 +22,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from bench.baselines import PathRun
+import numpy as np
 
 # headings: 0 north (row - 1), 1 east, 2 south, 3 west
 _DELTA = ((-1, 0), (0, 1), (1, 0), (0, -1))
@@ -38,8 +41,8 @@ def m_line(start: tuple[int, int], goal: tuple[int, int]) -> list[tuple[int, int
     ir = ic = 0
     for _ in range(n):
         # parameter t at which the line crosses the next row / column boundary
-        tr = (ir + 0.5) / abs(dr) if dr else float("inf")
-        tc = (ic + 0.5) / abs(dc) if dc else float("inf")
+        tr = (ir + 0.5) / abs(dr) if dr else float('inf')
+        tc = (ic + 0.5) / abs(dc) if dc else float('inf')
         if tr <= tc:
             r += sr
             ir += 1
@@ -54,7 +57,7 @@ def m_line(start: tuple[int, int], goal: tuple[int, int]) -> list[tuple[int, int
 class Bug2Result(PathRun):
     """One run: success, path in cells (including the start), why it stopped, collisions."""
 
-    stop_reason: str = ""
+    stop_reason: str = ''
     collisions: int = 0
 
 
@@ -98,7 +101,7 @@ def bug2(grid: np.ndarray, start: tuple[int, int], goal: tuple[int, int],
     hit_state = None
     while len(path) - 1 < max_steps:
         if pos == tuple(goal):
-            return Bug2Result(True, path, "goal")
+            return Bug2Result(True, path, 'goal')
         if not following:
             heading = _heading_to(pos, line[i + 1])
             front, _, _ = sensor.read(pos, heading)
@@ -119,12 +122,12 @@ def bug2(grid: np.ndarray, start: tuple[int, int], goal: tuple[int, int],
                 heading = h
                 break
         else:
-            return Bug2Result(False, path, "enclosed")
+            return Bug2Result(False, path, 'enclosed')
         state = (pos, heading)
         if hit_state is None:
             hit_state = state
         elif state == hit_state:
-            return Bug2Result(False, path, "returned to hit point")
+            return Bug2Result(False, path, 'returned to hit point')
         dr, dc = _DELTA[heading]
         pos = (pos[0] + dr, pos[1] + dc)
         path.append(pos)
@@ -132,8 +135,8 @@ def bug2(grid: np.ndarray, start: tuple[int, int], goal: tuple[int, int],
         j = index.get(pos)
         if j is not None and j > hit_i:
             if pos == tuple(goal):
-                return Bug2Result(True, path, "goal")
+                return Bug2Result(True, path, 'goal')
             if not sensor.blocked(pos, _heading_to(pos, line[j + 1])):
                 following = False
                 i = j
-    return Bug2Result(False, path, "step budget")
+    return Bug2Result(False, path, 'step budget')

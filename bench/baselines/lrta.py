@@ -1,4 +1,8 @@
-"""LRTA* (Korf, 1990) with lookahead one on a 4-connected grid, Manhattan heuristic.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+LRTA* (Korf, 1990) with lookahead one on a 4-connected grid, Manhattan heuristic.
 
 From the published description: in state s the agent looks at every
 neighbour s' it can move to, f(s') = c(s, s') + h(s') with unit costs;
@@ -14,12 +18,11 @@ blocked): the same contact information Bug2 and our planner get.
 
 from __future__ import annotations
 
-import random
 from dataclasses import dataclass
-
-import numpy as np
+import random
 
 from bench.baselines import PathRun
+import numpy as np
 
 _DELTA = ((-1, 0), (1, 0), (0, -1), (0, 1))
 
@@ -80,7 +83,8 @@ class LRTAStar:
 
 def run_until_converged(grid: np.ndarray, start, goal, max_trials: int = 200, seed: int = 0
                         ) -> tuple[list[TrialResult], int | None]:
-    """Repeat trials on one world until a trial changes no h value (converged).
+    """
+    Repeat trials on one world until a trial changes no h value (converged).
 
     Returns the trials and the number of the first trial that changed nothing
     (its path is then a shortest one), or None if max_trials ran out.

@@ -1,20 +1,22 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """The benchmark baselines are correct (no timing here): Bug2 and LRTA*."""
 
 from __future__ import annotations
 
 import random
 
+from artplan_ros.core.scenarios import scenario_from_text
+from bench.baselines.bug2 import bug2, ContactSensor, m_line
+from bench.baselines.lrta import LRTAStar, run_until_converged
+from bench.path_quality import make_world, shortest
 import numpy as np
 import pytest
 
-from bench.baselines.bug2 import ContactSensor, bug2, m_line
-from bench.baselines.lrta import LRTAStar, run_until_converged
-from bench.path_quality import make_world, shortest
-from artplan_ros.core.scenarios import scenario_from_text
-
 
 def world(rows):
-    s = scenario_from_text("t", "\n".join(rows))
+    s = scenario_from_text('t', '\n'.join(rows))
     return s.grid, s.start, s.goal
 
 
@@ -34,7 +36,7 @@ def test_m_line_is_4_connected_and_ends_at_goal():
 
 
 def test_contact_sensor_is_relative_to_heading():
-    g, _, _ = world(["..G..", ".....", ".#...", ".S...", "....."])
+    g, _, _ = world(['..G..', '.....', '.#...', '.S...', '.....'])
     s = ContactSensor(g)
     assert s.read((3, 1), 0) == (True, False, False)      # heading north: wall in front
     assert s.read((3, 1), 1) == (False, True, False)      # heading east: wall on the left
@@ -42,13 +44,13 @@ def test_contact_sensor_is_relative_to_heading():
     assert s.blocked((0, 0), 0) and s.blocked((0, 0), 3)  # map edge counts as obstacle
 
 
-@pytest.mark.parametrize("rows", [
-    ["...G...", ".......", "..###..", ".......", "...S..."],                       # wall
-    ["....G....", ".........", "..#####..", "..#...#..", "..#.S.#..", "........."],  # cup
-    [".G.....", ".......", "####.##", ".......", "..S...."],                       # gap
-    ["...G....", "........", "...####.", "........", "#####...", "........",
-     "...S...."],                                                                  # staggered
-    ["G......", ".......", ".######", ".......", "######.", ".......", "S......"],  # zigzag
+@pytest.mark.parametrize('rows', [
+    ['...G...', '.......', '..###..', '.......', '...S...'],                       # wall
+    ['....G....', '.........', '..#####..', '..#...#..', '..#.S.#..', '.........'],  # cup
+    ['.G.....', '.......', '####.##', '.......', '..S....'],                       # gap
+    ['...G....', '........', '...####.', '........', '#####...', '........',
+     '...S....'],                                                                  # staggered
+    ['G......', '.......', '.######', '.......', '######.', '.......', 'S......'],  # zigzag
 ])
 def test_bug2_reaches_the_goal_on_solvable_worlds(rows):
     g, start, goal = world(rows)
@@ -60,16 +62,16 @@ def test_bug2_reaches_the_goal_on_solvable_worlds(rows):
 
 
 def test_bug2_goes_straight_when_nothing_blocks():
-    g, start, goal = world(["..G..", ".....", ".....", ".....", "..S.."])
+    g, start, goal = world(['..G..', '.....', '.....', '.....', '..S..'])
     res = bug2(g, start, goal)
     assert res.reached_goal and res.path_length == 4
 
 
 def test_bug2_reports_an_unreachable_goal():
-    g, start, goal = world([".......", "..###..", "..#G#..", "..###..", ".......", "...S..."])
+    g, start, goal = world(['.......', '..###..', '..#G#..', '..###..', '.......', '...S...'])
     res = bug2(g, start, goal)
     assert not res.reached_goal
-    assert res.stop_reason == "returned to hit point"
+    assert res.stop_reason == 'returned to hit point'
 
 
 def test_bug2_solves_the_benchmark_worlds():
@@ -82,8 +84,8 @@ def test_bug2_solves_the_benchmark_worlds():
 
 
 def test_lrta_single_trial_reaches_goal_and_learns():
-    g, start, goal = world(["....G....", ".........", "..#####..", "..#...#..", "..#.S.#..",
-                            "........."])
+    g, start, goal = world(['....G....', '.........', '..#####..', '..#...#..', '..#.S.#..',
+                            '.........'])
     agent = LRTAStar(goal, seed=1)
     t = agent.trial(g, start)
     assert t.reached_goal
@@ -91,10 +93,10 @@ def test_lrta_single_trial_reaches_goal_and_learns():
     assert t.updates > 0                    # the cup raises h inside it
 
 
-@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize('seed', range(4))
 def test_lrta_converges_to_the_shortest_path(seed):
-    g, start, goal = world(["....G....", ".........", "..#####..", "..#...#..", "..#.S.#..",
-                            ".........", "........."])
+    g, start, goal = world(['....G....', '.........', '..#####..', '..#...#..', '..#.S.#..',
+                            '.........', '.........'])
     trials, k = run_until_converged(g, start, goal, max_trials=300, seed=seed)
     assert k is not None
     assert trials[-1].path_length == shortest(g, start, goal)
@@ -110,8 +112,8 @@ def test_lrta_converges_on_a_small_benchmark_world():
 
 
 def test_lrta_h_stays_admissible():
-    g, start, goal = world(["G......", ".......", ".######", ".......", "######.", ".......",
-                            "S......"])
+    g, start, goal = world(['G......', '.......', '.######', '.......', '######.', '.......',
+                            'S......'])
     from artplan_ros.core.shortest import bfs_distances
     dist = bfs_distances(~np.asarray(g, dtype=bool), goal)
     agent = LRTAStar(goal, seed=0)

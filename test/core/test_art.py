@@ -1,12 +1,14 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """ShadowedART, FuzzyART, ART1: choice, vigilance, learning rules, working mode, save/load."""
 
 import json
 
+from artplan_ros.core.art import ART1, complement_code, FuzzyART, register_centroid, ShadowedART
+from artplan_ros.core.types import Recognition
 import numpy as np
 import pytest
-
-from artplan_ros.core.art import ART1, FuzzyART, ShadowedART, complement_code, register_centroid
-from artplan_ros.core.types import Recognition
 
 
 def bar(r, c0, c1, n=12):
@@ -39,7 +41,7 @@ def test_vigilance_new_neuron_and_classify_does_not_learn():
     far = bar(10, 6, 11)
     c = net.classify(far)
     assert c.class_id == -1 and not c.learned and not c.new_class and net.n_classes == 1
-    np.testing.assert_array_equal(net.to_state()["weights"], before["weights"])
+    np.testing.assert_array_equal(net.to_state()['weights'], before['weights'])
     r1 = net.learn(far)                                           # working mode creates a class
     assert r1.new_class and r1.class_id == 1 and r1.n_classes == 2
     r2 = net.learn(bar(2, 1, 6))
@@ -47,12 +49,14 @@ def test_vigilance_new_neuron_and_classify_does_not_learn():
 
 
 def _one_class_net(update, w_value, beta=0.1):
-    """A 1-class network whose weight is w_value everywhere (rho 0: always resonates;
-    shadow decay 0.5, so a cell next to an obstacle has x* = 0.5)."""
+    """
+    Return a 1-class network whose weight is w_value everywhere (rho 0: always resonates;
+    shadow decay 0.5, so a cell next to an obstacle has x* = 0.5).
+    """
     net = ShadowedART(rho=0.0, beta=beta, update=update, shadow_decay=0.5)   # level 1 = 0.5
     net.learn(bar(5, 4, 8, n=9))
     st = net.to_state()
-    st["weights"] = np.full_like(st["weights"], w_value)
+    st['weights'] = np.full_like(st['weights'], w_value)
     return ShadowedART.from_state(st)
 
 
@@ -61,19 +65,19 @@ def test_printed_eqs_11_13_move_away_where_the_text_reading_moves_toward():
     x = np.zeros((9, 9), dtype=np.uint8)
     x[4, 4] = 1
     cell = (4, 5)                                                  # shadow level 1: x* = 0.5
-    printed = _one_class_net("printed", 0.6)
-    text = _one_class_net("text", 0.6)
+    printed = _one_class_net('printed', 0.6)
+    text = _one_class_net('text', 0.6)
     assert printed.shadow(x)[cell] == 0.5
     printed.learn(x)
     text.learn(x)
     wp = printed.weights.reshape(9, 9)[cell]
     wt = text.weights.reshape(9, 9)[cell]
-    print(f"x*=0.5 w=0.6 beta=0.1: printed eq.11 -> {wp:.4f}, text -> {wt:.4f}")
+    print(f'x*=0.5 w=0.6 beta=0.1: printed eq.11 -> {wp:.4f}, text -> {wt:.4f}')
     assert wp == pytest.approx((1 - 0.1) * (0.6 - 0.5))           # eq. 11 literally
     assert wt == pytest.approx(0.6 + 0.1 * (0.5 - 0.6))
     assert abs(wt - 0.5) < abs(0.6 - 0.5) < abs(wp - 0.5)          # text toward, printed away
     # eq. 12 overshoots above 1 too: x* = 1, w = 0.05 -> 1.1 * 0.95
-    p2 = _one_class_net("printed", 0.05)
+    p2 = _one_class_net('printed', 0.05)
     p2.learn(x)
     assert p2.weights.reshape(9, 9)[4, 4] == pytest.approx(1.1 * 0.95)
 
@@ -82,7 +86,7 @@ def test_text_update_always_moves_toward_the_input():
     rng = np.random.default_rng(1)
     for _ in range(20):
         w0 = rng.random()
-        net = _one_class_net("text", w0, beta=float(rng.uniform(0.05, 0.9)))
+        net = _one_class_net('text', w0, beta=float(rng.uniform(0.05, 0.9)))
         x = (rng.random((9, 9)) < 0.1).astype(np.uint8)
         xs = net.shadow(x).ravel()
         net.learn(x)
@@ -93,7 +97,7 @@ def test_text_update_always_moves_toward_the_input():
 def test_eq13_and_eq14_printed():
     x = np.zeros((9, 9), dtype=np.uint8)
     x[4, 4] = 1
-    net = _one_class_net("printed", 0.0)
+    net = _one_class_net('printed', 0.0)
     net.learn(x)
     w = net.weights.reshape(9, 9)
     assert w[4, 4] == pytest.approx(0.1) and w[4, 5] == pytest.approx(0.05) and w[0, 0] == 0.0
@@ -112,7 +116,7 @@ def test_fit_presents_centres_first_and_returns_final_pass_labels():
     net = ShadowedART(rho=0.3, c_max=3)
     labels = net.fit(X)
     assert len(net.centres_) == 3 and labels.shape == (len(X),)
-    assert net.counts.sum() == len(X) + 3                          # centres learned, then all samples
+    assert net.counts.sum() == len(X) + 3  # centres learned, then all samples
     with pytest.raises(ValueError):
         net.learn(np.zeros((5, 5)))                               # wrong shape
     with pytest.raises(ValueError):
@@ -124,11 +128,11 @@ def test_density_polarity_option():
     inv = 1 - x
     net = ShadowedART()
     np.testing.assert_array_equal(net.shadow(x), net.shadow(inv))
-    lit = ShadowedART(polarity="obstacle")
+    lit = ShadowedART(polarity='obstacle')
     assert lit.shadow(inv).mean() > 0.8
 
 
-@pytest.mark.parametrize("cls,make", [
+@pytest.mark.parametrize('cls,make', [
     (ShadowedART, lambda: np.array([bar(r, 1, 7) for r in range(0, 12, 3)])),
     (FuzzyART, lambda: complement_code(np.array([bar(r, 1, 7) for r in range(0, 12, 3)]))),
     (ART1, lambda: np.array([bar(r, 1, 7) for r in range(0, 12, 3)])),
@@ -140,7 +144,7 @@ def test_state_round_trip(cls, make):
     st = net.to_state()
     plain = {k: v for k, v in st.items() if not isinstance(v, np.ndarray)}
     json.dumps(plain)
-    assert st["version"] == 1 and st["network"] == cls.__name__
+    assert st['version'] == 1 and st['network'] == cls.__name__
     back = cls.from_state(st)
     assert back.n_classes == net.n_classes
     np.testing.assert_array_equal(back.classify_many(X), net.classify_many(X))
@@ -148,24 +152,24 @@ def test_state_round_trip(cls, make):
     np.testing.assert_array_equal(back.weights, net.weights)
 
 
-@pytest.mark.parametrize("change,word", [
-    (lambda s: s.update(version=99), "version"),
-    (lambda s: s.pop("weights"), "weights"),
-    (lambda s: s.update(network="FuzzyART"), "FuzzyART"),
-    (lambda s: s.update(weights=s["weights"][:, :5]), "shape"),
-    (lambda s: s.update(weights=s["weights"] + 5), "[0, 1"),
-    (lambda s: s.update(weights=s["weights"].astype(str)), "numeric"),
-    (lambda s: s.update(counts=s["counts"].astype(float)), "integers"),
-    (lambda s: s.update(counts=s["counts"][:1]), "counts"),
-    (lambda s: s["params"].update(rho=3.0), "rho"),
-    (lambda s: s.update(input_shape=[3, 3]), "input_shape"),
-    (lambda s: s.update(n_classes=-1), "n_classes"),
+@pytest.mark.parametrize('change,word', [
+    (lambda s: s.update(version=99), 'version'),
+    (lambda s: s.pop('weights'), 'weights'),
+    (lambda s: s.update(network='FuzzyART'), 'FuzzyART'),
+    (lambda s: s.update(weights=s['weights'][:, :5]), 'shape'),
+    (lambda s: s.update(weights=s['weights'] + 5), '[0, 1'),
+    (lambda s: s.update(weights=s['weights'].astype(str)), 'numeric'),
+    (lambda s: s.update(counts=s['counts'].astype(float)), 'integers'),
+    (lambda s: s.update(counts=s['counts'][:1]), 'counts'),
+    (lambda s: s['params'].update(rho=3.0), 'rho'),
+    (lambda s: s.update(input_shape=[3, 3]), 'input_shape'),
+    (lambda s: s.update(n_classes=-1), 'n_classes'),
 ])
 def test_from_state_rejects_bad_states(change, word):
     net = ShadowedART(rho=0.9)
     net.learn_many(np.array([bar(1, 1, 5), bar(8, 4, 11)]))
     st = net.to_state()
-    st["params"] = dict(st["params"])
+    st['params'] = dict(st['params'])
     change(st)
     with pytest.raises(ValueError, match=None) as err:
         ShadowedART.from_state(st)
@@ -193,7 +197,7 @@ def test_fuzzy_art_rejects_unprepared_input():
 
 
 def _reference_shadowed(net, X, learn=True):
-    """Steps 9-13 in plain numpy, scoring every neuron (no pruning): labels, weights."""
+    """Step 9-13 in plain numpy, scoring every neuron (no pruning): labels, weights."""
     Xs = net.shadow(X).reshape(len(X), -1)
     W = []
     labels = []
@@ -213,15 +217,18 @@ def _reference_shadowed(net, X, learn=True):
     return np.asarray(labels), np.asarray(W)
 
 
-@pytest.mark.parametrize("registration", ["none", "centroid"])
-@pytest.mark.parametrize("rho", [0.3, 0.5, 0.8])
+@pytest.mark.parametrize('registration', ['none', 'centroid'])
+@pytest.mark.parametrize('rho', [0.3, 0.5, 0.8])
 def test_pruned_kernel_equals_scoring_every_neuron(rho, registration):
-    """The kernel's bounds skip neurons; its labels and weights are those of the full scan,
-    on sparse maps where most neurons are skipped and on dense ones where few are."""
+    """
+    The kernel's bounds skip neurons; its labels and weights are those of the full scan,
+    on sparse maps where most neurons are skipped and on dense ones where few are.
+    """
     rng = np.random.default_rng(int(rho * 10))
     for density in (0.03, 0.3):
         X = (rng.random((150, 16, 16)) < density).astype(np.uint8)
-        make = lambda: ShadowedART(rho=rho, beta=0.2, polarity="obstacle", registration=registration)
+        make = lambda: ShadowedART(rho=rho, beta=0.2, polarity='obstacle',
+                                   registration=registration)
         net = make()
         got = net.learn_many(X)
         ref, W = _reference_shadowed(make(), X)
@@ -244,8 +251,10 @@ def _blob(rng, n=12, m=14):
 
 
 def test_centroid_registration_makes_a_translated_structure_identical():
-    """Unclipped translations by up to 3 cells give bit-identical registered maps; nothing is
-    lost, and the rounded centroid lands on the frame's centre."""
+    """
+    Unclipped translations by up to 3 cells give bit-identical registered maps; nothing is
+    lost, and the rounded centroid lands on the frame's centre.
+    """
     rng = np.random.default_rng(3)
     for _ in range(20):
         x = _blob(rng)
@@ -271,7 +280,7 @@ def test_centroid_rounds_half_up_and_empty_maps_stay_empty():
 def test_registered_network_recognises_a_shifted_structure_exactly():
     rng = np.random.default_rng(5)
     x = _blob(rng)
-    plain, reg = ShadowedART(rho=0.9), ShadowedART(rho=0.9, registration="centroid")
+    plain, reg = ShadowedART(rho=0.9), ShadowedART(rho=0.9, registration='centroid')
     plain.learn(x)
     reg.learn(x)
     moved = np.roll(x, (2, -2), axis=(0, 1))
@@ -284,22 +293,22 @@ def test_registered_network_recognises_a_shifted_structure_exactly():
 def test_registered_state_round_trip_and_older_states():
     rng = np.random.default_rng(6)
     X = np.array([_blob(rng) for _ in range(8)])
-    net = ShadowedART(rho=0.6, registration="centroid")
+    net = ShadowedART(rho=0.6, registration='centroid')
     net.learn_many(X)
     st = net.to_state()
-    assert st["params"]["registration"] == "centroid" and st["dim"] == 23 * 27
+    assert st['params']['registration'] == 'centroid' and st['dim'] == 23 * 27
     back = ShadowedART.from_state(st)
-    assert back.registration == "centroid"
+    assert back.registration == 'centroid'
     np.testing.assert_array_equal(back.classify_many(X), net.classify_many(X))
     # a state saved before the parameter existed was made without registration
     old = ShadowedART(rho=0.6)
     old.learn_many(X)
     ost = old.to_state()
-    ost["params"] = {k: v for k, v in ost["params"].items() if k != "registration"}
-    assert ShadowedART.from_state(ost).registration == "none"
+    ost['params'] = {k: v for k, v in ost['params'].items() if k != 'registration'}
+    assert ShadowedART.from_state(ost).registration == 'none'
     # a registered state whose frame does not fit its input shape is refused, naming it
-    st["params"] = dict(st["params"], registration="none")
-    with pytest.raises(ValueError, match="registration"):
+    st['params'] = dict(st['params'], registration='none')
+    with pytest.raises(ValueError, match='registration'):
         ShadowedART.from_state(st)
-    with pytest.raises(ValueError, match="registration"):
-        ShadowedART(registration="pca")
+    with pytest.raises(ValueError, match='registration'):
+        ShadowedART(registration='pca')

@@ -1,4 +1,8 @@
-"""The compiled ShadowedART against a straightforward reference of the same equations.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The compiled ShadowedART against a straightforward reference of the same equations.
 
 The reference below is written from the paper's steps as the code reads them
 (docs/paper-readings.md), in plain numpy loops and without any of the
@@ -15,12 +19,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from artplan_ros.core.art import RECOGNIZER_DEFAULTS, REGISTERED_PARAMS, ShadowedART
 import numpy as np
 import pytest
 
-from artplan_ros.core.art import RECOGNIZER_DEFAULTS, REGISTERED_PARAMS, ShadowedART
-
-TRAINING = Path(__file__).resolve().parents[2] / "config" / "scenarios" / "training.yaml"
+TRAINING = Path(__file__).resolve().parents[2] / 'config' / 'scenarios' / 'training.yaml'
 TIE = 1e-12
 
 
@@ -28,8 +31,8 @@ class Reference:
     """The same equations, one sample and one neuron at a time."""
 
     def __init__(self, rho=0.5, beta=0.03, c_max=256, shadow_depth=3, shadow_decay=0.6,
-                 first_centre="min", update="text", shadow_metric="chessboard",
-                 polarity="minority", registration="none"):
+                 first_centre='min', update='text', shadow_metric='chessboard',
+                 polarity='minority', registration='none'):
         self.rho, self.beta, self.c_max = rho, beta, c_max
         self.depth, self.decay, self.first = shadow_depth, shadow_decay, first_centre
         self.update, self.metric = update, shadow_metric
@@ -40,9 +43,9 @@ class Reference:
     def structure(self, x):
         x = np.asarray(x).astype(bool)
         n, m = x.shape
-        if self.polarity == "minority" and x.sum() * 2 > n * m:
+        if self.polarity == 'minority' and x.sum() * 2 > n * m:
             x = ~x
-        if self.registration == "none":
+        if self.registration == 'none':
             return x
         out = np.zeros((2 * n - 1, 2 * m - 1), dtype=bool)
         cells = [(r, c) for r in range(n) for c in range(m) if x[r, c]]
@@ -62,7 +65,7 @@ class Reference:
             for c in range(m):
                 if not obstacles:
                     continue
-                if self.metric == "chessboard":
+                if self.metric == 'chessboard':
                     d = min(max(abs(r - a), abs(c - b)) for a, b in obstacles)
                 else:
                     d = min(abs(r - a) + abs(c - b) for a, b in obstacles)
@@ -76,11 +79,11 @@ class Reference:
         keys = [tuple(int(v) for v in s.ravel()) for s in S]     # lexicographic order
         dens = [float(s.sum()) for s in S]                        # eq. 3
 
-        def pick(values, cand, mode="min"):
+        def pick(values, cand, mode='min'):
             finite = [i for i in cand if np.isfinite(values[i])]
             if not finite:
                 return min(cand, key=lambda i: (keys[i], i))
-            best = (min if mode == "min" else max)(values[i] for i in finite)
+            best = (min if mode == 'min' else max)(values[i] for i in finite)
             close = [i for i in finite if abs(values[i] - best) <= TIE * max(1.0, abs(best))]
             return min(close, key=lambda i: (keys[i], i))           # ties: lexicographic first
 
@@ -113,7 +116,7 @@ class Reference:
             k = int(np.argmax(T))                                 # eq. 9, ties to the lower k
             if learn:
                 w = self.W[k]
-                if self.update == "text":
+                if self.update == 'text':
                     self.W[k] = w + self.beta * (x - w)
                 else:
                     new = w.copy()
@@ -148,8 +151,10 @@ class Reference:
 
 
 def random_structures(seed, P=40, n=10):
-    """Rectangles on n x n maps; a few dense maps (minority polarity inverts them), one
-    empty map and one duplicate (CCS excludes matrices identical to a centre)."""
+    """
+    Rectangles on n x n maps; a few dense maps (minority polarity inverts them), one
+    empty map and one duplicate (CCS excludes matrices identical to a centre).
+    """
     rng = np.random.default_rng(seed)
     X = np.zeros((P, n, n), dtype=np.uint8)
     for x in X[1:]:
@@ -168,18 +173,18 @@ def training_views():
 
 
 CONFIGS = {
-    "paper": {},
-    "printed": {"update": "printed", "rho": 0.6, "beta": 0.2},
-    "registered": dict(REGISTERED_PARAMS),
-    "recognizer defaults": dict(RECOGNIZER_DEFAULTS),
-    "taxicab, obstacle polarity, max first, c_max 5": {
-        "shadow_metric": "taxicab", "polarity": "obstacle", "first_centre": "max", "c_max": 5,
-        "rho": 0.4, "beta": 0.5},
+    'paper': {},
+    'printed': {'update': 'printed', 'rho': 0.6, 'beta': 0.2},
+    'registered': dict(REGISTERED_PARAMS),
+    'recognizer defaults': dict(RECOGNIZER_DEFAULTS),
+    'taxicab, obstacle polarity, max first, c_max 5': {
+        'shadow_metric': 'taxicab', 'polarity': 'obstacle', 'first_centre': 'max', 'c_max': 5,
+        'rho': 0.4, 'beta': 0.5},
 }
 
 
 def compare(kw, X, probe):
-    """fit on X, then learn and classify every probe sample: labels equal, weights 1e-12."""
+    """Fit on X, then learn and classify every probe sample: labels equal, weights 1e-12."""
     fast, ref = ShadowedART(**kw), Reference(**kw)
     fit_fast, fit_ref = fast.fit(X), ref.fit(X)
     assert list(fit_fast) == fit_ref
@@ -191,8 +196,8 @@ def compare(kw, X, probe):
     return fast, ref
 
 
-@pytest.mark.parametrize("name", list(CONFIGS))
-@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize('name', list(CONFIGS))
+@pytest.mark.parametrize('seed', [0, 1])
 def test_random_structures_match_the_reference(name, seed):
     X = random_structures(seed)
     probe = random_structures(seed + 100, P=12)
@@ -200,20 +205,22 @@ def test_random_structures_match_the_reference(name, seed):
     assert 1 < fast.n_classes < len(X) + len(probe)   # neither one class nor all new
 
 
-@pytest.mark.skipif(not TRAINING.exists(), reason="config/scenarios/training.yaml not generated")
-@pytest.mark.parametrize("name", ["paper", "registered", "recognizer defaults"])
+@pytest.mark.skipif(not TRAINING.exists(), reason='config/scenarios/training.yaml not generated')
+@pytest.mark.parametrize('name', ['paper', 'registered', 'recognizer defaults'])
 def test_generated_structures_match_the_reference(name):
     X = training_views()
     compare(CONFIGS[name], X[:30], X[30:])
 
 
 def test_the_comparison_notices_a_changed_equation():
-    """Sanity: the same comparison fails when the reference's vigilance or learning rate is
-    perturbed, so agreement above is not vacuous."""
+    """
+    Sanity: the same comparison fails when the reference's vigilance or learning rate is
+    perturbed, so agreement above is not vacuous.
+    """
     X = random_structures(3)
     fast = ShadowedART(rho=0.5, beta=0.3)
     labels = list(fast.fit(X))
-    for changed in ({"rho": 0.6, "beta": 0.3}, {"rho": 0.5, "beta": 0.31}):
+    for changed in ({'rho': 0.6, 'beta': 0.3}, {'rho': 0.5, 'beta': 0.31}):
         ref = Reference(**changed)
         other = ref.fit(X)
         assert other != labels or not np.allclose(
@@ -222,10 +229,12 @@ def test_the_comparison_notices_a_changed_equation():
     assert ref.fit(X) == labels                      # and unperturbed it agrees
 
 
-@pytest.mark.parametrize("name", list(CONFIGS))
+@pytest.mark.parametrize('name', list(CONFIGS))
 def test_compiled_structure_and_shadow_equal_the_public_ones_and_the_reference(name):
-    """The one-pass compiled X* (what fit, learn and classify use) is bit-identical to
-    structure() + shadow() and to the reference's brute-force distances."""
+    """
+    The one-pass compiled X* (what fit, learn and classify use) is bit-identical to
+    structure() + shadow() and to the reference's brute-force distances.
+    """
     X = random_structures(5, P=25, n=9)
     net, ref = ShadowedART(**CONFIGS[name]), Reference(**CONFIGS[name])
     S, Xs = net._structure_and_shadow(X.astype(bool))

@@ -1,4 +1,8 @@
-"""Our FuzzyART gives exactly artlib's FuzzyART labels (python and C++ backends), issue 4 point 4.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Our FuzzyART gives exactly artlib's FuzzyART labels (python and C++ backends), issue 4 point 4.
 
 Both get the same prepared data: artlib's prepare_data after set_data_bounds(0, 1)
 (so a cell occupied in every grid is not scaled to 0), which equals our complement_code.
@@ -8,12 +12,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from artplan_ros.core.art import complement_code, FuzzyART
 import numpy as np
 import pytest
 
-from artplan_ros.core.art import FuzzyART, complement_code
-
-artlib = pytest.importorskip("artlib")
+artlib = pytest.importorskip('artlib')
 from artlib import FuzzyART as ArtlibFuzzyART  # noqa: E402
 
 try:
@@ -22,7 +25,7 @@ except ImportError:  # pragma: no cover - the C++ backend is part of the artlib 
     ArtlibCppFuzzyART = None
 
 REPO = Path(__file__).resolve().parents[2]
-TRAINING = REPO / "config" / "scenarios" / "training.yaml"
+TRAINING = REPO / 'config' / 'scenarios' / 'training.yaml'
 CONFIGS = [(rho, beta) for rho in (0.5, 0.7, 0.9) for beta in (1.0, 0.1)]
 
 
@@ -46,9 +49,9 @@ def training_views() -> np.ndarray:
 
 
 def _datasets():
-    sets = [("generated", generated_grids())]
+    sets = [('generated', generated_grids())]
     if TRAINING.exists():
-        sets.append(("training", training_views()))
+        sets.append(('training', training_views()))
     return sets
 
 
@@ -59,33 +62,37 @@ def artlib_prepared(cls, grids: np.ndarray, rho: float, alpha: float, beta: floa
     return net, net.prepare_data(flat)
 
 
-@pytest.mark.parametrize("name,grids", _datasets(), ids=lambda v: v if isinstance(v, str) else "")
+@pytest.mark.parametrize('name,grids', _datasets(), ids=lambda v: v if isinstance(v, str) else '')
 def test_prepared_data_is_the_same(name, grids):
     _, theirs = artlib_prepared(ArtlibFuzzyART, grids, 0.5, 1e-3, 1.0)
     np.testing.assert_array_equal(complement_code(grids), theirs)
     # the trap: artlib's own bounds would zero a cell occupied in every grid
-    naive = ArtlibFuzzyART(0.5, 1e-3, 1.0).prepare_data(grids.reshape(len(grids), -1).astype(float))
-    assert name != "generated" or not np.array_equal(naive, theirs)
+    naive = ArtlibFuzzyART(
+        0.5, 1e-3, 1.0).prepare_data(grids.reshape(len(grids), -1).astype(float))
+    assert name != 'generated' or not np.array_equal(naive, theirs)
 
 
-@pytest.mark.parametrize("alpha", [1e-3, 1e-10])
-@pytest.mark.parametrize("rho,beta", CONFIGS)
-@pytest.mark.parametrize("name,grids", _datasets(), ids=lambda v: v if isinstance(v, str) else "")
+@pytest.mark.parametrize('alpha', [1e-3, 1e-10])
+@pytest.mark.parametrize('rho,beta', CONFIGS)
+@pytest.mark.parametrize('name,grids', _datasets(), ids=lambda v: v if isinstance(v, str) else '')
 def test_labels_equal_artlib(name, grids, rho, beta, alpha):
-    backends = [("python", ArtlibFuzzyART)]
+    backends = [('python', ArtlibFuzzyART)]
     if ArtlibCppFuzzyART is not None:
-        backends.append(("c++", ArtlibCppFuzzyART))
+        backends.append(('c++', ArtlibCppFuzzyART))
     ours = FuzzyART(rho=rho, alpha=alpha, beta=beta)
     for order_seed in (None, 1):
-        X = grids if order_seed is None else grids[np.random.default_rng(order_seed).permutation(len(grids))]
+        X = grids if order_seed is None else grids[np.random.default_rng(
+            order_seed).permutation(len(grids))]
         labels = ours.fit(complement_code(X))
         for backend, cls in backends:
             net, I = artlib_prepared(cls, X, rho, alpha, beta)
             net.fit(I)
             ref = np.asarray(net.labels_)
-            print(f"parity {name} rho={rho} beta={beta} alpha={alpha} order={order_seed} {backend}: "
-                  f"{ours.n_classes} vs {len(net.W)} classes, labels equal={np.array_equal(labels, ref)}")
-            np.testing.assert_array_equal(labels, ref, err_msg=f"{backend} labels differ")
+            print(f'parity {name} rho={rho} beta={beta} alpha={alpha} order={order_seed} '
+                  f'{backend}: '
+                  f'{ours.n_classes} vs {len(net.W)} classes, labels '
+                  f'equal={np.array_equal(labels, ref)}')
+            np.testing.assert_array_equal(labels, ref, err_msg=f'{backend} labels differ')
             assert ours.n_classes == len(net.W)
             np.testing.assert_allclose(ours.weights, np.asarray(net.W), rtol=0, atol=1e-12)
 
@@ -100,9 +107,9 @@ def test_parity_would_catch_a_wrong_tie_break():
     ours.fit(I)
     # classify each sample against a copy whose neurons are reversed: ties now go the other way
     W = ours.weights
-    rev = FuzzyART.from_state({**ours.to_state(), "weights": W[::-1].copy(),
-                               "counts": ours.counts[::-1].copy()})
+    rev = FuzzyART.from_state({**ours.to_state(), 'weights': W[::-1].copy(),
+                               'counts': ours.counts[::-1].copy()})
     a = ours.classify_many(I)
     b = rev.classify_many(I)
     b = np.where(b >= 0, ours.n_classes - 1 - b, b)
-    assert not np.array_equal(a, b), "no T ties in this data: the tie-break is untested"
+    assert not np.array_equal(a, b), 'no T ties in this data: the tie-break is untested'

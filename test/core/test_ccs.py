@@ -1,10 +1,12 @@
-"""Cluster-centre seeking, eqs. 3-5."""
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
 
-import numpy as np
-import pytest
+"""Cluster-centre seeking, eqs. 3-5."""
 
 from artplan_ros.core.ccs import density, relative_similarity, seek_cluster_centres
 from artplan_ros.core.shadow import shadow_transform
+import numpy as np
+import pytest
 
 
 def sample_set(seed=0, P=30, n=10):
@@ -36,7 +38,7 @@ def test_first_centre_min_or_max_density_then_min_similarity():
     Xs = shadow_transform(X)
     c = seek_cluster_centres(X, Xs, 5)
     assert density(X)[c[0]] == density(X).min()
-    cm = seek_cluster_centres(X, Xs, 5, first="max")
+    cm = seek_cluster_centres(X, Xs, 5, first='max')
     assert density(X)[cm[0]] == density(X).max()
     # eq. 5: the second centre has the minimum S_p against the first
     s = relative_similarity(Xs, Xs[c[:1]])
@@ -65,10 +67,10 @@ def test_stops_at_cmax_or_when_no_sample_remains_and_skips_duplicates():
     with pytest.raises(ValueError):
         seek_cluster_centres(X, Xs, 0)
     with pytest.raises(ValueError):
-        seek_cluster_centres(X, Xs, 3, first="median")
+        seek_cluster_centres(X, Xs, 3, first='median')
 
 
-def _brute_centres(X, Xs, c_max, first="min"):
+def _brute_centres(X, Xs, c_max, first='min'):
     """Eqs. 3-5 from scratch at every step: S_p against all centres, then the pick."""
     from artplan_ros.core.ccs import _pick, canonical_rank
     rank, group = canonical_rank(X)
@@ -79,18 +81,18 @@ def _brute_centres(X, Xs, c_max, first="min"):
         if not free.any():
             break
         s[~free] = np.nan
-        centres.append(_pick(s, rank, "min"))
+        centres.append(_pick(s, rank, 'min'))
     return np.asarray(centres)
 
 
-@pytest.mark.parametrize("sparse", [False, True])
+@pytest.mark.parametrize('sparse', [False, True])
 def test_incremental_centres_equal_the_brute_force_both_paths(sparse, monkeypatch):
     """The incremental dot products (dense or sparse path) pick the brute-force centres."""
     import artplan_ros.core.ccs as ccs
-    monkeypatch.setattr(ccs, "_DENSE_BYTES", -1 if sparse else 1 << 40)
+    monkeypatch.setattr(ccs, '_DENSE_BYTES', -1 if sparse else 1 << 40)
     for seed in range(3):
         X = sample_set(seed=seed, P=60, n=12)
         Xs = shadow_transform(X, 3, 0.6)
-        for first in ("min", "max"):
+        for first in ('min', 'max'):
             np.testing.assert_array_equal(seek_cluster_centres(X, Xs, 40, first),
                                           _brute_centres(X, Xs, 40, first))

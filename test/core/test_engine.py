@@ -1,9 +1,9 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """The in-process engine with the real ShadowedART: default sets, one-iteration learning."""
 
 from pathlib import Path
-
-import numpy as np
-import pytest
 
 from artplan_ros.core.art import ShadowedART
 from artplan_ros.core.engine import run_episode, run_scenarios
@@ -12,28 +12,30 @@ from artplan_ros.core.generator import PARADIGMS
 from artplan_ros.core.planner import Planner
 from artplan_ros.core.scenarios import load_scenarios
 from artplan_ros.core.vision import VisionSensor
+import numpy as np
+import pytest
 
-CONFIG = Path(__file__).resolve().parents[2] / "config" / "scenarios"
+CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'scenarios'
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope='module')
 def training():
-    return load_scenarios(CONFIG / "training.yaml")
+    return load_scenarios(CONFIG / 'training.yaml')
 
 
 def test_smoke_set_runs_and_fills_results():
-    scen = load_scenarios(CONFIG / "smoke.yaml")
+    scen = load_scenarios(CONFIG / 'smoke.yaml')
     seen = []
     res = run_scenarios(scen, Planner(seed=1), Experience(), VisionSensor(),
-                        phase="smoke", start_index=10, progress=seen.append)
+                        phase='smoke', start_index=10, progress=seen.append)
     assert [r.index for r in res] == list(range(10, 10 + len(scen))) and seen == res
     for r, s in zip(res, scen):
-        assert r.reached_goal and r.stop_reason == "goal" and r.phase == "smoke"
+        assert r.reached_goal and r.stop_reason == 'goal' and r.phase == 'smoke'
         assert r.scenario == s.name and r.shortest_path > 0 and r.path_length >= r.shortest_path
         assert r.n_classes >= 1 and r.class_id >= 0
 
 
-@pytest.mark.parametrize("paradigm", PARADIGMS)
+@pytest.mark.parametrize('paradigm', PARADIGMS)
 def test_learning_in_one_iteration_on_every_paradigm(training, paradigm):
     samples = [s for s in training if s.paradigm == paradigm][:3]
     for seed, scen in enumerate(samples):
@@ -49,10 +51,10 @@ def test_learning_in_one_iteration_on_every_paradigm(training, paradigm):
 
 
 def test_default_sets_every_episode_reaches_goal(training):
-    rnd = load_scenarios(CONFIG / "random.yaml")
+    rnd = load_scenarios(CONFIG / 'random.yaml')
     exp, planner, vision = Experience(), Planner(seed=11), VisionSensor()
-    tr = run_scenarios(training, planner, exp, vision, phase="train")
-    ts = run_scenarios(rnd, planner, exp, vision, phase="test", start_index=len(tr))
+    tr = run_scenarios(training, planner, exp, vision, phase='train')
+    ts = run_scenarios(rnd, planner, exp, vision, phase='test', start_index=len(tr))
     assert all(r.reached_goal for r in tr + ts)
     assert sum(r.used_plan for r in tr) > len(tr) // 2        # experience is used
     n = [r.n_classes for r in tr + ts]

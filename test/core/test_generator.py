@@ -1,4 +1,8 @@
-"""The default data: six paradigms, 134 + 20 maps, seeded, solvable, as committed.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The default data: six paradigms, 134 + 20 maps, seeded, solvable, as committed.
 
 The random sets follow the fixed random-set rule (docs/paper-readings.md),
 checked map by map by `random_rule_violations`, which must also catch maps
@@ -8,16 +12,15 @@ that break it.
 from collections import Counter
 from pathlib import Path
 
+from artplan_ros.core.generator import (generate_random_set, generate_stress_set,
+                                        generate_training_set, main, PARADIGMS,
+                                        random_rule_violations, random_set_seeds)
+from artplan_ros.core.scenarios import load_scenarios
+from artplan_ros.core.shortest import shortest_path_length
 import numpy as np
 import pytest
 
-from artplan_ros.core.generator import (PARADIGMS, generate_random_set, generate_stress_set,
-                                        generate_training_set, main, random_rule_violations,
-                                        random_set_seeds)
-from artplan_ros.core.scenarios import load_scenarios
-from artplan_ros.core.shortest import shortest_path_length
-
-CONFIG = Path(__file__).resolve().parents[2] / "config" / "scenarios"
+CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'scenarios'
 
 
 def test_training_set_shape_and_order():
@@ -38,7 +41,8 @@ def test_every_default_map_solvable_and_blocking():
         manhattan = abs(s.start[0] - s.goal[0]) + abs(s.start[1] - s.goal[1])
         assert d >= manhattan > 0, s.name
         assert not s.grid[s.start] and not s.grid[s.goal]
-        assert s.grid[s.goal[0]:s.start[0] + 1, s.start[1]].any() or s.paradigm == "culdesac", s.name
+        assert s.grid[s.goal[0]:s.start[0] + 1, s.start[1]
+                      ].any() or s.paradigm == 'culdesac', s.name
 
 
 def test_seeded_and_varied():
@@ -53,10 +57,10 @@ def test_seeded_and_varied():
 
 
 def test_committed_files_are_the_generator_output():
-    assert load_scenarios(CONFIG / "training.yaml") == generate_training_set()
-    assert load_scenarios(CONFIG / "random.yaml") == generate_random_set()
-    assert load_scenarios(CONFIG / "stress.yaml") == generate_stress_set()
-    assert len(load_scenarios(CONFIG / "smoke.yaml")) >= 3
+    assert load_scenarios(CONFIG / 'training.yaml') == generate_training_set()
+    assert load_scenarios(CONFIG / 'random.yaml') == generate_random_set()
+    assert load_scenarios(CONFIG / 'stress.yaml') == generate_stress_set()
+    assert len(load_scenarios(CONFIG / 'smoke.yaml')) >= 3
 
 
 # ---------------------------------------------------------------------------
@@ -64,12 +68,12 @@ def test_committed_files_are_the_generator_output():
 
 
 def _boxes_of_the_draw(grid: np.ndarray) -> int:
-    """Connected obstacle components (4-neighbour): a lower bound on the boxes behind a map."""
+    """Connect obstacle components (4-neighbour): a lower bound on the boxes behind a map."""
     from scipy.ndimage import label
     return int(label(grid)[1])
 
 
-@pytest.mark.parametrize("seed", [2024, *range(40)])
+@pytest.mark.parametrize('seed', [2024, *range(40)])
 def test_every_generated_map_follows_the_rule(seed):
     maps = generate_random_set(seed)
     assert len(maps) == 20
@@ -129,23 +133,23 @@ def _wide(g, s, t):
 
 def _tall(g, s, t):
     g[3:8, 15] = True                                  # 5 high next to ...
-    g[3:8, 17] = True                                  # ... another 5 high: 4+ boxes of height <= 3
+    g[3:8, 17] = True  # ... another 5 high: 4+ boxes of height <= 3
     return g, s, t
 
 
-@pytest.mark.parametrize("edit, words", [
-    (lambda g, s, t: (g, s, (1, 13)), "goal"),                       # 3 columns off
-    (lambda g, s, t: (g, s, (2, 10)), "goal"),                       # row 2
-    (lambda g, s, t: (g, (17, 10), t), "start"),                     # row 17
-    (lambda g, s, t: (g, (18, 3), (1, 3)), "start"),                 # column outside 5-14
-    (lambda g, s, t: (np.pad(g, ((0, 1), (0, 0))), s, t), "map is"),
-    (lambda g, s, t: (g | _cell(g.shape, 16, 10), s, t), "outside rows"),
-    (lambda g, s, t: (g | _cell(g.shape, 2, 3), s, t), "outside rows"),
-    (lambda g, s, t: (g | _cells(g.shape, [(4, 0), (4, 19), (14, 0)]), s, t), "boxes"),
-    (_tall, "boxes"),
-    (lambda g, s, t: (_shift(g, 8), s, t), "within 3 columns"),      # box moved to columns 14-19
-    (lambda g, s, t: (np.zeros_like(g), s, t), "no obstacle"),
-    (_wide, "not solvable"),
+@pytest.mark.parametrize('edit, words', [
+    (lambda g, s, t: (g, s, (1, 13)), 'goal'),                       # 3 columns off
+    (lambda g, s, t: (g, s, (2, 10)), 'goal'),                       # row 2
+    (lambda g, s, t: (g, (17, 10), t), 'start'),                     # row 17
+    (lambda g, s, t: (g, (18, 3), (1, 3)), 'start'),                 # column outside 5-14
+    (lambda g, s, t: (np.pad(g, ((0, 1), (0, 0))), s, t), 'map is'),
+    (lambda g, s, t: (g | _cell(g.shape, 16, 10), s, t), 'outside rows'),
+    (lambda g, s, t: (g | _cell(g.shape, 2, 3), s, t), 'outside rows'),
+    (lambda g, s, t: (g | _cells(g.shape, [(4, 0), (4, 19), (14, 0)]), s, t), 'boxes'),
+    (_tall, 'boxes'),
+    (lambda g, s, t: (_shift(g, 8), s, t), 'within 3 columns'),      # box moved to columns 14-19
+    (lambda g, s, t: (np.zeros_like(g), s, t), 'no obstacle'),
+    (_wide, 'not solvable'),
 ])
 def test_checker_catches_a_broken_map(edit, words):
     v = _violations(edit)
@@ -180,13 +184,13 @@ def test_the_stress_set_breaks_the_rule():
 
 def test_random_sets_option_writes_k_files_by_the_seed_rule(tmp_path):
     assert random_set_seeds(3) == [1000, 1001, 1002]
-    assert main(["--out", str(tmp_path), "--random-sets", "2"]) == 0
-    names = sorted(p.name for p in tmp_path.glob("*.yaml"))
-    assert names == ["random-s1000.yaml", "random-s1001.yaml", "random.yaml", "smoke.yaml",
-                     "stress.yaml", "training.yaml"]
-    a, b = (load_scenarios(tmp_path / f"random-s{s}.yaml") for s in (1000, 1001))
+    assert main(['--out', str(tmp_path), '--random-sets', '2']) == 0
+    names = sorted(p.name for p in tmp_path.glob('*.yaml'))
+    assert names == ['random-s1000.yaml', 'random-s1001.yaml', 'random.yaml', 'smoke.yaml',
+                     'stress.yaml', 'training.yaml']
+    a, b = (load_scenarios(tmp_path / f'random-s{s}.yaml') for s in (1000, 1001))
     assert a == generate_random_set(1000) and b == generate_random_set(1001) and a != b
-    assert a != load_scenarios(tmp_path / "random.yaml")
+    assert a != load_scenarios(tmp_path / 'random.yaml')
     # the default files are the committed ones, byte for byte
-    for name in ("training.yaml", "random.yaml", "stress.yaml", "smoke.yaml"):
+    for name in ('training.yaml', 'random.yaml', 'stress.yaml', 'smoke.yaml'):
         assert (tmp_path / name).read_bytes() == (CONFIG / name).read_bytes(), name

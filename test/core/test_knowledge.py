@@ -1,8 +1,10 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """Knowledge level k (eqs. 15-16), both readings."""
 
-import pytest
-
 from artplan_ros.core.knowledge import KnowledgeLevel
+import pytest
 
 
 def test_careful_reading_k_near_n_when_stable_and_jumps_with_new_class():
@@ -17,7 +19,7 @@ def test_careful_reading_k_near_n_when_stable_and_jumps_with_new_class():
 
 
 def test_printed_reading_is_the_inverse():
-    a, b = KnowledgeLevel(), KnowledgeLevel(reading="printed")
+    a, b = KnowledgeLevel(), KnowledgeLevel(reading='printed')
     for kl in (a, b):
         kl.record(0, 20)
         kl.record(0, 10)
@@ -32,4 +34,4 @@ def test_unsolved_and_unknown_classes_do_not_count_and_state_round_trips():
     k.record(2, 12)
     assert KnowledgeLevel.from_state(k.to_state()).value() == k.value()
     with pytest.raises(ValueError):
-        KnowledgeLevel(reading="other")
+        KnowledgeLevel(reading='other')

@@ -1,8 +1,7 @@
-"""The planner: tabula rasa episodes on random solvable maps, seeds, plans and eq. 2."""
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
 
-import numpy as np
-import pytest
-from hypothesis import HealthCheck, assume, given, settings, strategies as st
+"""The planner: tabula rasa episodes on random solvable maps, seeds, plans and eq. 2."""
 
 from artplan_ros.core.planner import PARAMETERS, Planner
 from artplan_ros.core.scenarios import Scenario, scenario_from_text
@@ -10,6 +9,10 @@ from artplan_ros.core.shortest import shortest_path_length
 from artplan_ros.core.types import Direction, Recognition
 from artplan_ros.core.vision import VisionSensor
 from artplan_ros.core.workspace import WorkSpace
+from hypothesis import assume, given, HealthCheck, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
 
 REC = Recognition(class_id=0, choice=1.0, new_class=True, n_classes=1)
 F, B, L, R = Direction.FORWARD, Direction.BACKWARD, Direction.LEFT, Direction.RIGHT
@@ -38,15 +41,16 @@ WALL = """\
 
 
 def episode(scen: Scenario, planner: Planner, plan=None, vision=None, with_view=False):
-    """The lock-step loop, checking every outcome against the map."""
+    """Return the lock-step loop, checking every outcome against the map."""
     vision = vision or VisionSensor()
     world = WorkSpace(scen)
     view = vision.structure_view(scen.grid, scen.start) if with_view else None
-    planner.begin_episode(scen.start, scen.goal, REC, plan, view=view, view_robot=vision.robot_cell)
+    planner.begin_episode(scen.start, scen.goal, REC, plan,
+                          view=view, view_robot=vision.robot_cell)
     reading = vision.sense(scen.grid, scen.start)
     while (move := planner.decide(reading)) is not None:
         out = world.apply(move)
-        assert not scen.grid[out.position], "entered an obstacle"
+        assert not scen.grid[out.position], 'entered an obstacle'
         planner.observe(out)
         reading = vision.sense(scen.grid, out.position)
     summary, new_plan = planner.finish()
@@ -66,19 +70,23 @@ def solvable_maps(draw):
     goal = (draw(st.integers(0, n // 2 - 1)), draw(st.integers(0, m - 1)))
     grid[start] = grid[goal] = False
     assume(shortest_path_length(grid, start, goal) > 0)
-    return Scenario("h", grid, start, goal)
+    return Scenario('h', grid, start, goal)
 
 
-SETTINGS = dict(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow,
-                                                                        HealthCheck.filter_too_much])
+SETTINGS = {
+    'max_examples': 60,
+    'deadline': None,
+    'suppress_health_check': [HealthCheck.too_slow, HealthCheck.filter_too_much],
+}
 
 
 @given(solvable_maps(), st.integers(0, 2**31))
 @settings(**SETTINGS)
 def test_random_maps_never_enter_obstacles_and_reach_goal(scen, seed):
     summary, plan = episode(scen, Planner(seed=seed))
-    assert summary.reached_goal and summary.stop_reason == "goal"
-    assert plan is not None and plan.path_length >= shortest_path_length(scen.grid, scen.start, scen.goal)
+    assert summary.reached_goal and summary.stop_reason == 'goal'
+    assert plan is not None and plan.path_length >= shortest_path_length(
+        scen.grid, scen.start, scen.goal)
 
 
 @given(solvable_maps(), st.integers(0, 2**31), st.integers(1, 12))
@@ -87,9 +95,9 @@ def test_every_episode_ends_within_the_budget_with_a_reason(scen, seed, budget):
     summary, plan = episode(scen, Planner(seed=seed, move_budget=budget))
     assert summary.moves <= budget
     if summary.reached_goal:
-        assert summary.stop_reason == "goal"
+        assert summary.stop_reason == 'goal'
     else:
-        assert summary.stop_reason == "budget" and summary.moves == budget and plan is None
+        assert summary.stop_reason == 'budget' and summary.moves == budget and plan is None
 
 
 @given(solvable_maps(), st.integers(0, 2**31))
@@ -101,28 +109,28 @@ def test_seed_reproduces_the_run_move_for_move(scen, seed):
 
 
 def test_seed_matters_and_clock_seed_by_default():
-    scen = scenario_from_text("wall", WALL)
+    scen = scenario_from_text('wall', WALL)
     traces = {tuple(episode(scen, Planner(seed=s))[0].trace) for s in range(12)}
     assert len(traces) > 1                      # the random initial direction
     assert Planner().seed != Planner().seed     # seeded from the clock
 
 
 def test_generator_is_per_planner_not_per_episode():
-    scen = scenario_from_text("wall", WALL)
+    scen = scenario_from_text('wall', WALL)
     p = Planner(seed=5)
     runs = [tuple(episode(scen, p)[0].trace) for _ in range(8)]
     assert len(set(runs)) > 1                   # the draws continue across episodes
 
 
 def test_returns_to_programmed_path_only_when_obstacle_is_behind():
-    scen = scenario_from_text("wall", WALL)    # wall in row 10
+    scen = scenario_from_text('wall', WALL)    # wall in row 10
     for seed in range(10):
         p = Planner(seed=seed)
         s, _ = episode(scen, p)
         assert s.reached_goal and s.searched
         pos = scen.start
         for move, why in zip(s.trace, p.branches):
-            if why == "follow_P" and move.direction in (L, R) and pos != scen.start:
+            if why == 'follow_P' and move.direction in (L, R) and pos != scen.start:
                 assert pos[0] < 10, (seed, pos, move)
             dr, dc = move.direction.delta
             w = WorkSpace(scen)
@@ -131,7 +139,7 @@ def test_returns_to_programmed_path_only_when_obstacle_is_behind():
 
 
 def test_stored_plan_on_same_structure_fewer_moves_no_collisions():
-    scen = scenario_from_text("wall", WALL)
+    scen = scenario_from_text('wall', WALL)
     p = Planner(seed=3)
     first, plan = episode(scen, p)
     second, plan2 = episode(scen, p, plan=plan)
@@ -143,15 +151,15 @@ def test_stored_plan_on_same_structure_fewer_moves_no_collisions():
 
 
 def _shift(text, dr, dc):
-    s = scenario_from_text("x", text)
+    s = scenario_from_text('x', text)
     g = np.roll(s.grid, (dr, dc), axis=(0, 1))
     g[s.start] = g[s.goal] = False
-    return Scenario("shifted", g, s.start, s.goal)
+    return Scenario('shifted', g, s.start, s.goal)
 
 
-@pytest.mark.parametrize("shift", [(0, 1), (0, -1), (1, 0), (-1, 0), (0, 2), (0, -2)])
+@pytest.mark.parametrize('shift', [(0, 1), (0, -1), (1, 0), (-1, 0), (0, 2), (0, -2)])
 def test_plan_on_shifted_structure_is_corrected_by_eq2(shift):
-    base = scenario_from_text("wall", WALL)
+    base = scenario_from_text('wall', WALL)
     moved = _shift(WALL, *shift)
     bfs = shortest_path_length(moved.grid, moved.start, moved.goal)
     for seed in range(6):
@@ -164,11 +172,11 @@ def test_plan_on_shifted_structure_is_corrected_by_eq2(shift):
 
 def test_eq2_lengthens_a_lateral_move_that_is_too_short():
     # plan: right 2, up, left 2 -- but the wall is one cell wider on the right
-    wider = "..G....\n.......\n.####..\n.......\n..S...."
+    wider = '..G....\n.......\n.####..\n.......\n..S....'
     from artplan_ros.core.plans import ActionPlan
     from artplan_ros.core.types import Move
     plan = ActionPlan((Move(R, 2), Move(F, 4), Move(L, 2)), 8.0)
-    s, new = episode(scenario_from_text("w", wider), Planner(seed=1), plan=plan)
+    s, new = episode(scenario_from_text('w', wider), Planner(seed=1), plan=plan)
     assert s.reached_goal and s.corrections >= 1 and not s.plan_failed and not s.searched
     assert s.path_length == 3 + 4 + 3          # round the right end, one cell further out
 
@@ -176,7 +184,7 @@ def test_eq2_lengthens_a_lateral_move_that_is_too_short():
 def test_blocked_plan_falls_back_to_search():
     from artplan_ros.core.plans import ActionPlan
     from artplan_ros.core.types import Move
-    scen = scenario_from_text("wall", WALL)
+    scen = scenario_from_text('wall', WALL)
     plan = ActionPlan((Move(F, 17),), 17.0)      # straight through the wall
     s, new = episode(scen, Planner(seed=2, max_corrections=0), plan=plan)
     assert s.plan_failed and s.searched and s.reached_goal and new is not None
@@ -195,13 +203,13 @@ def test_mirrored_structure_reverses_the_plan_once_instead_of_searching():
     # learned round the right end; the mirror image has its gap on the left
     from artplan_ros.core.plans import ActionPlan
     from artplan_ros.core.types import Move
-    right_gap = "...G...\n.......\n#####..\n.......\n...S..."
-    left_gap = "...G...\n.......\n..#####\n.......\n...S..."
+    right_gap = '...G...\n.......\n#####..\n.......\n...S...'
+    left_gap = '...G...\n.......\n..#####\n.......\n...S...'
     p = Planner(seed=4)
-    s0, plan = episode(scenario_from_text("r", right_gap), p,
+    s0, plan = episode(scenario_from_text('r', right_gap), p,
                        plan=ActionPlan((Move(F, 1), Move(R, 2), Move(F, 3), Move(L, 2)), 8.0))
     assert s0.reached_goal and not s0.reversed and s0.path_length == 8
-    s, _ = episode(scenario_from_text("l", left_gap), p, plan=plan)
+    s, _ = episode(scenario_from_text('l', left_gap), p, plan=plan)
     assert s.reached_goal and s.used_plan and s.reversed
     assert not s.searched and not s.plan_failed
     sides = [m.direction for m in s.trace if m.direction in (L, R)]
@@ -212,16 +220,16 @@ def test_forward_plan_move_runs_on_to_contact_before_its_turn():
     # the plan met the wall after 1 cell; here it is 2 cells away: fm runs on, no search
     from artplan_ros.core.plans import ActionPlan
     from artplan_ros.core.types import Move
-    lower = "...G...\n.......\n#####..\n.......\n.......\n...S..."
+    lower = '...G...\n.......\n#####..\n.......\n.......\n...S...'
     plan = ActionPlan((Move(F, 1), Move(R, 2), Move(F, 3), Move(L, 2)), 8.0)
-    s, _ = episode(scenario_from_text("low", lower), Planner(seed=1), plan=plan)
+    s, _ = episode(scenario_from_text('low', lower), Planner(seed=1), plan=plan)
     assert s.reached_goal and not s.searched and s.corrections >= 1
-    assert s.path_length == shortest_path_length(scenario_from_text("low", lower).grid,
+    assert s.path_length == shortest_path_length(scenario_from_text('low', lower).grid,
                                                  (5, 3), (0, 3))
 
 
 def test_replanning_field_is_reused_until_a_new_obstacle_is_known():
-    scen = scenario_from_text("wall", WALL)
+    scen = scenario_from_text('wall', WALL)
     p = Planner(seed=1)
     p.begin_episode(scen.start, scen.goal, REC)
     reading = VisionSensor().sense(scen.grid, scen.start)
@@ -237,12 +245,12 @@ def test_replanning_field_is_reused_until_a_new_obstacle_is_known():
 # --- re-targeting a recalled plan by the structure view (beyond the paper) ------------------
 
 def _view_of(text: str):
-    scen = scenario_from_text("v", text)
+    scen = scenario_from_text('v', text)
     vision = VisionSensor()
     return scen, vision.structure_view(scen.grid, scen.start), vision.robot_cell
 
 
-OFFSET = WALL.replace(".....#########......", "...........#######..")   # columns 11-17
+OFFSET = WALL.replace('.....#########......', '...........#######..')   # columns 11-17
 
 
 def test_shorter_side_and_clearance_read_the_view():
@@ -252,13 +260,13 @@ def test_shorter_side_and_clearance_read_the_view():
     _, view, robot = _view_of(WALL)            # columns 5-13 from column 9: 5 left, 5 right
     assert view_clearance(view, robot, L) == 5 and view_clearance(view, robot, R) == 5
     assert shorter_side(view, robot) is None
-    lopsided = WALL.replace(".....#########......", "...#########........")  # columns 3-11
+    lopsided = WALL.replace('.....#########......', '...#########........')  # columns 3-11
     _, view, robot = _view_of(lopsided)
     assert view_clearance(view, robot, R) == 3 and view_clearance(view, robot, L) == 7
     assert shorter_side(view, robot) == R
     pocket = lopsided.splitlines()
-    pocket[11] = "...........#........"                 # a leg below the bar's right end
-    _, view, robot = _view_of("\n".join(pocket))
+    pocket[11] = '...........#........'                 # a leg below the bar's right end
+    _, view, robot = _view_of('\n'.join(pocket))
     assert view_clearance(view, robot, R) is None and shorter_side(view, robot) == L
 
 
@@ -268,12 +276,15 @@ def _plan_left(n: int):
     return ActionPlan((Move(F, 7), Move(L, n), Move(F, 10), Move(R, n)), 0.0, 0)
 
 
-@pytest.mark.parametrize("retarget", [True, False])
+@pytest.mark.parametrize('retarget', [True, False])
 def test_a_plan_going_the_long_way_round_is_mirrored_only_with_the_view(retarget):
-    """Bar 3-11, robot in 9: the plan learned 'left 4' elsewhere, too short to clear this bar on
+    """
+    Bar 3-11, robot in 9: the plan learned 'left 4' elsewhere, too short to clear this bar on
     the left (7); with the view it goes right (3 cells, the view's clearance), without the view
-    it keeps left and sidesteps on until the way is clear."""
-    scen = scenario_from_text("lopsided", WALL.replace(".....#########......", "...#########........"))
+    it keeps left and sidesteps on until the way is clear.
+    """
+    scen = scenario_from_text('lopsided', WALL.replace(
+        '.....#########......', '...#########........'))
     p = Planner(seed=0, retarget=retarget)
     summary, _ = episode(scen, p, _plan_left(4), with_view=True)
     sides = [m.direction for m in summary.trace if m.direction in (L, R)]
@@ -288,9 +299,9 @@ def test_a_plan_going_the_long_way_round_is_mirrored_only_with_the_view(retarget
 
 
 def _encounters(text: str, plan, n: int, **params):
-    """n encounters of one world, each following the better of the stored and the new plan."""
+    """N encounters of one world, each following the better of the stored and the new plan."""
     from artplan_ros.core.plans import better
-    scen = scenario_from_text("w", text)
+    scen = scenario_from_text('w', text)
     p, lengths = Planner(seed=3, **params), []
     for _ in range(n):
         s, new = episode(scen, p, plan=plan)
@@ -302,12 +313,14 @@ def _encounters(text: str, plan, n: int, **params):
 
 
 def test_exploration_shortens_an_overshooting_plan_over_encounters():
-    """The stored plan sidesteps 8 where 5 clears the bar: each encounter tries d - Delta first
-    (eq. 2), so the path shrinks toward the shortest; without exploration it stays."""
+    """
+    The stored plan sidesteps 8 where 5 clears the bar: each encounter tries d - Delta first
+    (eq. 2), so the path shrinks toward the shortest; without exploration it stays.
+    """
     from artplan_ros.core.plans import ActionPlan
     from artplan_ros.core.types import Move
     plan = ActionPlan((Move(F, 7), Move(L, 8), Move(F, 10), Move(R, 8)), 33.0)
-    scen = scenario_from_text("w", WALL)
+    scen = scenario_from_text('w', WALL)
     shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
     explored, last = _encounters(WALL, plan, 5)
     fixed, _ = _encounters(WALL, plan, 5, explore=False)
@@ -318,8 +331,10 @@ def test_exploration_shortens_an_overshooting_plan_over_encounters():
 
 
 def test_exploration_that_fails_costs_nothing():
-    """Where the stored side move is just long enough, trying d - Delta first and going on
-    gives the stored plan's path exactly."""
+    """
+    Where the stored side move is just long enough, trying d - Delta first and going on
+    gives the stored plan's path exactly.
+    """
     from artplan_ros.core.plans import ActionPlan
     from artplan_ros.core.types import Move
     plan = ActionPlan((Move(F, 7), Move(L, 5), Move(F, 10), Move(R, 5)), 27.0)
@@ -329,9 +344,12 @@ def test_exploration_that_fails_costs_nothing():
 
 
 def test_a_plan_whose_side_move_clears_the_obstacle_is_not_mirrored():
-    """The same bar with a plan that goes 'left 7': it clears the bar on its own side, so the
-    experience wins over the view's shorter side."""
-    scen = scenario_from_text("lopsided", WALL.replace(".....#########......", "...#########........"))
+    """
+    The same bar with a plan that goes 'left 7': it clears the bar on its own side, so the
+    experience wins over the view's shorter side.
+    """
+    scen = scenario_from_text('lopsided', WALL.replace(
+        '.....#########......', '...#########........'))
     p = Planner(seed=0)
     summary, _ = episode(scen, p, _plan_left(7), with_view=True)
     assert summary.reached_goal and not p.retargeted

@@ -1,6 +1,9 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """Action plans: synthesis drops what did not contribute, eq. 1, eq. 2, the library."""
 
-from artplan_ros.core.plans import (ActionPlan, PlanLibrary, correct_distance, moves_from_cells,
+from artplan_ros.core.plans import (ActionPlan, correct_distance, moves_from_cells, PlanLibrary,
                                     synthesize_plan, total_reward)
 from artplan_ros.core.reward import immediate_reward
 from artplan_ros.core.types import Direction, Move, MoveOutcome
@@ -41,7 +44,7 @@ def test_synthesis_uses_only_known_free_cells():
     # the only known way round: right 2, up 3, left 2
     free = {(3, 0), (3, 1), (3, 2), (2, 2), (1, 2), (0, 2), (0, 1), (0, 0)}
     plan = synthesize_plan(free, (3, 0), (0, 0))
-    assert [str(m) for m in plan.moves] == ["rm(2)", "fm(3)", "lm(2)"]
+    assert [str(m) for m in plan.moves] == ['rm(2)', 'fm(3)', 'lm(2)']
     assert synthesize_plan(free - {(1, 2)}, (3, 0), (0, 0)) is None
 
 
@@ -73,8 +76,10 @@ def test_library_keeps_the_better_plan_and_round_trips():
 
 
 def test_a_failed_plan_is_replaced_whatever_the_new_plans_u():
-    """Keep-if-better by U (eq. 1), except after the stored plan failed on an episode of its
-    class: then the plan that did reach the goal takes its place (the failure's punishment)."""
+    """
+    Keep-if-better by U (eq. 1), except after the stored plan failed on an episode of its
+    class: then the plan that did reach the goal takes its place (the failure's punishment).
+    """
     from artplan_ros.core.plans import ActionPlan, PlanLibrary
     from artplan_ros.core.types import Direction, Move
 

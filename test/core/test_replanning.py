@@ -1,4 +1,8 @@
-"""Goal-directed replanning (Planner._replan_move): every way it follows is a shortest one.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Goal-directed replanning (Planner._replan_move): every way it follows is a shortest one.
 
 Each replanning step of whole episodes is checked against a plain breadth-first search
 on the robot's memory at that moment (unknown cells free, known blocked cells avoided,
@@ -9,16 +13,15 @@ follows its first straight segment.
 
 from __future__ import annotations
 
-import random
 from collections import deque
-
-import pytest
+import random
 
 from artplan_ros.core import planner as planner_mod
 from artplan_ros.core.planner import Planner
 from artplan_ros.core.vision import VisionSensor
 from artplan_ros.core.workspace import WorkSpace
 from bench.path_quality import make_layout
+import pytest
 
 
 def bfs_distance(start, goal, blocked, margin=40):
@@ -66,7 +69,7 @@ def run_checked(scenario, seed, monkeypatch):
         checked.append(want)
         return move
 
-    monkeypatch.setattr(Planner, "_replan_move", checking)
+    monkeypatch.setattr(Planner, '_replan_move', checking)
     planner, vision, world = Planner(seed=seed), VisionSensor(), WorkSpace(scenario)
     planner.begin_episode(scenario.start, scenario.goal)
     reading = vision.sense(scenario.grid, scenario.start)
@@ -78,11 +81,11 @@ def run_checked(scenario, seed, monkeypatch):
     return summary, checked
 
 
-@pytest.mark.parametrize("n", [60, 128])
+@pytest.mark.parametrize('n', [60, 128])
 def test_every_replanned_way_is_a_shortest_one(n, monkeypatch):
     steps = 0
     for seed in range(4):
-        scenario = make_layout(n, random.Random(seed * 7 + n)).scenario("w")
+        scenario = make_layout(n, random.Random(seed * 7 + n)).scenario('w')
         summary, checked = run_checked(scenario, seed, monkeypatch)
         assert summary.reached_goal
         steps += len(checked)
@@ -90,18 +93,20 @@ def test_every_replanned_way_is_a_shortest_one(n, monkeypatch):
 
 
 def test_a_wrong_tail_distance_is_caught(monkeypatch):
-    """Sanity: a search that trusts a too-long distance on the reused part of the old way
-    (stored steps + 2) gives ways longer than the shortest, and the check above fails."""
+    """
+    Sanity: a search that trusts a too-long distance on the reused part of the old way
+    (stored steps + 2) gives ways longer than the shortest, and the check above fails.
+    """
     real = planner_mod._a_star_field
 
     def skewed(pos, tail, blocked, inside, goal, old_way):
         return real(pos, {c: d + 2 if c != goal else d for c, d in tail.items()},
                     blocked, inside, goal, old_way)
 
-    monkeypatch.setattr(planner_mod, "_a_star_field", skewed)
+    monkeypatch.setattr(planner_mod, '_a_star_field', skewed)
     failed = False
     for seed in range(4):
-        scenario = make_layout(128, random.Random(seed * 7 + 128)).scenario("w")
+        scenario = make_layout(128, random.Random(seed * 7 + 128)).scenario('w')
         try:
             run_checked(scenario, seed, monkeypatch)
         except AssertionError:

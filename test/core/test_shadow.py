@@ -1,9 +1,11 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """The shadowed hidden layer X -> X* (sec. 3.2.2, step 4)."""
 
+from artplan_ros.core.shadow import shadow_transform
 import numpy as np
 import pytest
-
-from artplan_ros.core.shadow import shadow_transform
 
 
 def one_cell(n=9):
@@ -22,7 +24,7 @@ def test_levels_fall_with_distance():
     assert xs.dtype == np.float64 and xs.min() >= 0 and xs.max() <= 1
 
 
-@pytest.mark.parametrize("depth,decay", [(2, 0.5), (3, 0.7), (4, 0.6)])
+@pytest.mark.parametrize('depth,decay', [(2, 0.5), (3, 0.7), (4, 0.6)])
 def test_depth_and_decay_parameters(depth, decay):
     xs = shadow_transform(one_cell(11), depth=depth, decay=decay)
     row = xs[5, 5:]
@@ -44,14 +46,14 @@ def test_batch_equals_each_map_and_metrics():
     batch = shadow_transform(X, 3, 0.6)
     for x, xs in zip(X, batch):
         np.testing.assert_array_equal(shadow_transform(x, 3, 0.6), xs)
-    tx = shadow_transform(one_cell(), 2, 0.5, metric="taxicab")
+    tx = shadow_transform(one_cell(), 2, 0.5, metric='taxicab')
     assert tx[5, 5] == 0.25 and tx[4, 5] == 0.5 and tx[6, 6] == 0.0
-    eu = shadow_transform(one_cell(), 2, 0.5, metric="euclidean")
+    eu = shadow_transform(one_cell(), 2, 0.5, metric='euclidean')
     assert eu[4, 5] == 0.5 and 0.25 < eu[5, 5] < 0.5
 
 
-@pytest.mark.parametrize("kw", [dict(depth=-1), dict(depth=1.5), dict(decay=0.0), dict(decay=1.0),
-                                dict(metric="cosine")])
+@pytest.mark.parametrize('kw', [{'depth': -1}, {'depth': 1.5}, {'decay': 0.0}, {'decay': 1.0},
+                                {'metric': 'cosine'}])
 def test_bad_parameters(kw):
     with pytest.raises(ValueError):
         shadow_transform(one_cell(), **kw)
@@ -75,11 +77,13 @@ def _reference(x, depth, decay, metric):
     return out
 
 
-@pytest.mark.parametrize("metric", ["chessboard", "taxicab"])
-@pytest.mark.parametrize("depth", [1, 3, 6])
+@pytest.mark.parametrize('metric', ['chessboard', 'taxicab'])
+@pytest.mark.parametrize('depth', [1, 3, 6])
 def test_stack_transform_equals_per_map_distance_transform(metric, depth):
-    """The whole-stack dilation gives bit for bit scipy's per-map distance transform,
-    with obstacles on the border, empty and full maps, and planes that never mix."""
+    """
+    The whole-stack dilation gives bit for bit scipy's per-map distance transform,
+    with obstacles on the border, empty and full maps, and planes that never mix.
+    """
     rng = np.random.default_rng(depth)
     X = (rng.random((40, 13, 9)) < 0.04).astype(np.uint8)
     X[0] = 0

@@ -1,10 +1,12 @@
-"""The two sensor loops and the robot-relative structure view."""
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
 
-import numpy as np
+"""The two sensor loops and the robot-relative structure view."""
 
 from artplan_ros.core.scenarios import parse_scenarios
 from artplan_ros.core.types import Direction
 from artplan_ros.core.vision import VisionSensor
+import numpy as np
 
 MAP = """
 scenarios:

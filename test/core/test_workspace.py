@@ -1,10 +1,13 @@
-"""Moves of distance d stop at contact; the robot never enters an obstacle."""
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
 
-from hypothesis import given, settings, strategies as st
+"""Moves of distance d stop at contact; the robot never enters an obstacle."""
 
 from artplan_ros.core.scenarios import parse_scenarios
 from artplan_ros.core.types import Direction, Move
 from artplan_ros.core.workspace import WorkSpace
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 MAP = """
 scenarios:

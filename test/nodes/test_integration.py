@@ -1,4 +1,8 @@
-"""Issue 15 over the real graph: nav2 map files, map_source:=topic, the navigate action, goal_pose.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Issue 15 over the real graph: nav2 map files, map_source:=topic, the navigate action, goal_pose.
 
 Real rclpy nodes over Fast DDS on the test's own ROS_DOMAIN_ID; the map files are
 written by the tests; every process is stopped in teardown.
@@ -6,22 +10,21 @@ written by the tests; every process is stopped in teardown.
 
 from __future__ import annotations
 
+from map_helpers import corner_xy, walls_grid, write_nav2_map
 import numpy as np
 import pytest
-
-from map_helpers import corner_xy, walls_grid, write_nav2_map
-from ros_helpers import ros_environment, lease_domain
+from ros_helpers import lease_domain, ros_environment
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 
 def _map_scenarios(tmp_path, side=384, res=0.05, origin=(-3.0, 4.0)):
-    write_nav2_map(tmp_path / "maps", walls_grid(side, seed=5), "big", res, origin)
-    sw, se, ne = (corner_xy(side, res, origin, c) for c in ("sw", "se", "ne"))
-    f = tmp_path / "big.yaml"
-    f.write_text("scenarios:\n"
-                 f"- name: east\n  map_file: maps/big.yaml\n  start: {sw}\n  goal: {se}\n"
-                 f"- name: south\n  map_file: maps/big.yaml\n  start: {ne}\n  goal: {sw}\n")
+    write_nav2_map(tmp_path / 'maps', walls_grid(side, seed=5), 'big', res, origin)
+    sw, se, ne = (corner_xy(side, res, origin, c) for c in ('sw', 'se', 'ne'))
+    f = tmp_path / 'big.yaml'
+    f.write_text('scenarios:\n'
+                 f'- name: east\n  map_file: maps/big.yaml\n  start: {sw}\n  goal: {se}\n'
+                 f'- name: south\n  map_file: maps/big.yaml\n  start: {ne}\n  goal: {sw}\n')
     return f
 
 
@@ -40,42 +43,52 @@ def test_384_map_file_graph_equals_inprocess(tmp_path):
     from artplan_ros.experiment import core_params
 
     p = core_params()                   # the nodes' declared defaults (config/artplan.yaml)
-    ref = run_scenarios(scen, Planner(4, **p.get("planner", {})), Experience(**p.get("recognizer", {})),
-                        VisionSensor(**p.get("vision", {})))
+    ref = run_scenarios(
+        scen,
+        Planner(4, **p.get('planner', {})),
+        Experience(**p.get('recognizer', {})),
+        VisionSensor(**p.get('vision', {})),
+    )
     domain, handle = lease_domain()
     try:
-        got = run_graph(f, seed=4, out_dir=tmp_path / "out", env=ros_environment(domain), timeout=300,
-                        bag=True, run_name="maps")
+        got = run_graph(
+            f,
+            seed=4,
+            out_dir=tmp_path / 'out',
+            env=ros_environment(domain),
+            timeout=300,
+            bag=True,
+            run_name='maps',
+        )
     finally:
         handle.close()
     assert [r.to_dict() for r in got] == [r.to_dict() for r in ref]
     assert any(r.reached_goal for r in ref)
 
     # the published map keeps the file's resolution and origin; poses are metres in frame map
-    from rosbags.rosbag2 import Reader
-
     from artplan_ros.nodes.recorder import make_typestore
+    from rosbags.rosbag2 import Reader
     store, decoded = make_typestore(), {}
-    with Reader(tmp_path / "out" / "bags" / "maps") as reader:
+    with Reader(tmp_path / 'out' / 'bags' / 'maps') as reader:
         for conn, _t, raw in reader.messages():
-            name = "/" + conn.topic.rsplit("/", 1)[-1]       # the run's namespace left off
+            name = '/' + conn.topic.rsplit('/', 1)[-1]       # the run's namespace left off
             decoded.setdefault(name, []).append(store.deserialize_cdr(raw, conn.msgtype))
-    m = decoded["/map"][0]
+    m = decoded['/map'][0]
     assert (m.info.width, m.info.height) == (384, 384)
     assert m.info.resolution == pytest.approx(0.05)          # float32 in MapMetaData
     assert (m.info.origin.position.x, m.info.origin.position.y) == (-3.0, 4.0)
     want = scen[0]
     from artplan_ros.core.mapfile import load_map_file
     cells = np.asarray(m.data, dtype=np.int16).reshape(384, 384)[::-1] == 100
-    assert np.array_equal(cells, load_map_file(tmp_path / "maps" / "big.yaml").grid)
-    sw, se = (corner_xy(384, 0.05, (-3.0, 4.0), c) for c in ("sw", "se"))
-    for topic, xy in (("/goal", se), ("/pose", sw)):
+    assert np.array_equal(cells, load_map_file(tmp_path / 'maps' / 'big.yaml').grid)
+    sw, se = (corner_xy(384, 0.05, (-3.0, 4.0), c) for c in ('sw', 'se'))
+    for topic, xy in (('/goal', se), ('/pose', sw)):
         p = decoded[topic][0]
-        assert p.header.frame_id == "map"
+        assert p.header.frame_id == 'map'
         assert (p.pose.position.x, p.pose.position.y) == pytest.approx(tuple(xy))
-    q = decoded["/pose"][0].pose.orientation          # facing east (yaw 0) on the first episode
+    q = decoded['/pose'][0].pose.orientation          # facing east (yaw 0) on the first episode
     assert (q.z, q.w) == pytest.approx((0.0, 1.0)) and want.frame.heading == 1
-    ev = decoded["/episode_event"][0]
+    ev = decoded['/episode_event'][0]
     assert (ev.heading, ev.resolution, ev.origin_x, ev.origin_y) == (1, 0.05, -3.0, 4.0)
 
 
@@ -92,7 +105,7 @@ def _external_map():
     g[60, 10:100] = 100
     g[20:30, 80:90] = -1
     msg = OccupancyGrid()
-    msg.header.frame_id = "map"
+    msg.header.frame_id = 'map'
     msg.info.resolution = RES
     msg.info.width = msg.info.height = SIDE
     msg.info.origin.position.x, msg.info.origin.position.y = ORIGIN
@@ -106,7 +119,7 @@ def _xy(row, col):
     return ORIGIN[0] + (col + 0.5) * RES, ORIGIN[1] + (SIDE - 1 - row + 0.5) * RES
 
 
-def _pose(x, y, frame="map"):
+def _pose(x, y, frame='map'):
     from geometry_msgs.msg import PoseStamped
     p = PoseStamped()
     p.header.frame_id = frame
@@ -117,25 +130,25 @@ def _pose(x, y, frame="map"):
 
 @pytest.fixture
 def goal_graph(procs, ros, tmp_path):
-    """world (map_source topic) + vision + recognizer + planner (serve_goals) and the map publisher."""
+    """World (map_source topic) + vision + recognizer + planner (serve_goals) and the map publisher."""
+    from artplan_ros.nodes.common import QOS_LATCHED
     from nav_msgs.msg import OccupancyGrid
 
-    from artplan_ros.nodes.common import QOS_LATCHED
-
-    pub = ros.node.create_publisher(OccupancyGrid, "map", QOS_LATCHED)
+    pub = ros.node.create_publisher(OccupancyGrid, 'map', QOS_LATCHED)
     pub.publish(_external_map())
     sx, sy = _xy(SIDE - 2, 1)
-    procs.node("world", "-p", "map_source:=topic", "-p", f"start_x:={sx}", "-p", f"start_y:={sy}")
-    procs.node("vision")
-    procs.node("recognizer")
-    results = tmp_path / "results.jsonl"
-    procs.node("planner", "-p", "serve_goals:=true", "-p", "seed:=3", "-p", f"results_file:={results}")
+    procs.node('world', '-p', 'map_source:=topic', '-p', f'start_x:={sx}', '-p', f'start_y:={sy}')
+    procs.node('vision')
+    procs.node('recognizer')
+    results = tmp_path / 'results.jsonl'
+    procs.node('planner', '-p', 'serve_goals:=true', '-p',
+               'seed:=3', '-p', f'results_file:={results}')
     return ros, pub, results
 
 
 def _send(ros, client, pose, feedback):
     fut = client.send_goal_async(_goal(pose), feedback_callback=feedback)
-    assert ros.spin_until(fut.done, 60), "no answer to the goal request"
+    assert ros.spin_until(fut.done, 60), 'no answer to the goal request'
     return fut.result()
 
 
@@ -146,7 +159,7 @@ def _goal(pose):
 
 def _result(ros, handle, timeout=120):
     fut = handle.get_result_async()
-    assert ros.spin_until(fut.done, timeout), "no result"
+    assert ros.spin_until(fut.done, timeout), 'no result'
     return fut.result()
 
 
@@ -158,12 +171,12 @@ def test_topic_map_action_preempt_cancel_goal_pose(goal_graph):
     from rclpy.action import ActionClient
 
     ros, _pub, results = goal_graph
-    client = ActionClient(ros.node, Navigate, "navigate")
-    assert client.wait_for_server(timeout_sec=60), "no navigate action server"
+    client = ActionClient(ros.node, Navigate, 'navigate')
+    assert client.wait_for_server(timeout_sec=60), 'no navigate action server'
     done = []
-    ros.node.create_subscription(EpisodeResult, "episode_result", done.append, 100)
+    ros.node.create_subscription(EpisodeResult, 'episode_result', done.append, 100)
     poses = []
-    ros.node.create_subscription(PoseStamped, "pose", poses.append, 100)
+    ros.node.create_subscription(PoseStamped, 'pose', poses.append, 100)
 
     # 1. a goal across the wall, on the external map: feedback, then the result
     fb = []
@@ -173,21 +186,21 @@ def test_topic_map_action_preempt_cancel_goal_pose(goal_graph):
     res = _result(ros, h)
     assert res.status == GoalStatus.STATUS_SUCCEEDED, res.result.reason
     r = res.result
-    assert r.reached and r.reason == "goal" and r.path_length > 0
+    assert r.reached and r.reason == 'goal' and r.path_length > 0
     last = r.path.poses[-1].pose.position
     assert (last.x, last.y) == pytest.approx((gx, gy))
-    assert r.path.header.frame_id == "map" and fb
+    assert r.path.header.frame_id == 'map' and fb
     steps = [f.step for f in fb]
     assert steps == sorted(set(steps)) and steps[-1] <= len(r.path.poses) - 1
     for f in fb:                      # each feedback pose is a pose of the executed path
         p = f.current_pose.pose.position
         q = r.path.poses[f.step].pose.position
-        assert f.current_pose.header.frame_id == "map" and (p.x, p.y) == pytest.approx((q.x, q.y))
+        assert f.current_pose.header.frame_id == 'map' and (p.x, p.y) == pytest.approx((q.x, q.y))
 
     # 2. a goal in the unknown block (-1 = obstacle) is refused with the reason
     h = _send(ros, client, _pose(*_xy(25, 85)), None)
     res = _result(ros, h)
-    assert res.status == GoalStatus.STATUS_ABORTED and "lies in an obstacle" in res.result.reason
+    assert res.status == GoalStatus.STATUS_ABORTED and 'lies in an obstacle' in res.result.reason
 
     # 3. a second goal preempts the first: the first ends aborted with reason 'preempted'
     far = _pose(*_xy(SIDE - 2, 2))
@@ -198,7 +211,7 @@ def test_topic_map_action_preempt_cancel_goal_pose(goal_graph):
             second.append(client.send_goal_async(_goal(_pose(*_xy(70, 60)))))
     h1 = _send(ros, client, far, on_fb)
     r1 = _result(ros, h1)
-    assert r1.status == GoalStatus.STATUS_ABORTED and r1.result.reason == "preempted"
+    assert r1.status == GoalStatus.STATUS_ABORTED and r1.result.reason == 'preempted'
     assert ros.spin_until(second[0].done, 30)
     r2 = _result(ros, second[0].result())
     assert r2.status == GoalStatus.STATUS_SUCCEEDED and r2.result.reached
@@ -206,24 +219,24 @@ def test_topic_map_action_preempt_cancel_goal_pose(goal_graph):
     # 4. cancel stops the robot
     fb = []
     h = _send(ros, client, _pose(*_xy(2, 2)), fb.append)
-    assert ros.spin_until(lambda: fb, 30), "no feedback"
+    assert ros.spin_until(lambda: fb, 30), 'no feedback'
     cancel = h.cancel_goal_async()
     assert ros.spin_until(cancel.done, 30)
     rc = _result(ros, h)
-    assert rc.status == GoalStatus.STATUS_CANCELED and rc.result.reason == "canceled"
+    assert rc.status == GoalStatus.STATUS_CANCELED and rc.result.reason == 'canceled'
     assert not rc.result.reached
     t_end = ros.node.get_clock().now().nanoseconds
     ros.spin_until(lambda: False, 1.0)
     late = [p for p in poses if p.header.stamp.sec * 10**9 + p.header.stamp.nanosec > t_end]
-    assert not late, "the robot moved after the cancel"
+    assert not late, 'the robot moved after the cancel'
 
     # 5. a PoseStamped on goal_pose (RViz 2D Goal Pose) starts an episode
     before = len(done)
-    gp = ros.node.create_publisher(PoseStamped, "goal_pose", 10)
+    gp = ros.node.create_publisher(PoseStamped, 'goal_pose', 10)
     assert ros.spin_until(lambda: gp.get_subscription_count() > 0, 30)
     gp.publish(_pose(*_xy(100, 100)))
-    assert ros.spin_until(lambda: len(done) > before, 120), "goal_pose started no episode"
-    assert done[-1].reached_goal and done[-1].paradigm == "goal"
+    assert ros.spin_until(lambda: len(done) > before, 120), 'goal_pose started no episode'
+    assert done[-1].reached_goal and done[-1].paradigm == 'goal'
     # experience is updated as in scenario runs: k and N of every episode in the results file
     lines = results.read_text().splitlines()
     assert len(lines) == len(done)
@@ -234,30 +247,31 @@ def test_goal_in_another_frame_is_rejected(goal_graph):
     from rclpy.action import ActionClient
 
     ros, _pub, _results = goal_graph
-    client = ActionClient(ros.node, Navigate, "navigate")
+    client = ActionClient(ros.node, Navigate, 'navigate')
     assert client.wait_for_server(timeout_sec=60)
-    h = _send(ros, client, _pose(0.0, 0.0, frame="odom"), None)
+    h = _send(ros, client, _pose(0.0, 0.0, frame='odom'), None)
     assert not h.accepted
 
 
 def test_goal_on_a_scenario_files_map_from_the_robots_pose(procs, ros, tmp_path):
-    """serve_goals with a scenario file: the goal episode runs on scenario 0's map from its start
-    (inline map, resolution 1 m), and the next goal starts where the robot stopped."""
+    """
+    serve_goals with a scenario file: the goal episode runs on scenario 0's map from its start
+    (inline map, resolution 1 m), and the next goal starts where the robot stopped.
+    """
     from artplan_msgs.action import Navigate
     from rclpy.action import ActionClient
-
     from ros_helpers import SMOKE
 
-    procs.node("world", "-p", f"scenario_file:={SMOKE}")
-    procs.node("vision")
-    procs.node("recognizer")
-    procs.node("planner", "-p", "serve_goals:=true", "-p", "seed:=1")
-    client = ActionClient(ros.node, Navigate, "navigate")
+    procs.node('world', '-p', f'scenario_file:={SMOKE}')
+    procs.node('vision')
+    procs.node('recognizer')
+    procs.node('planner', '-p', 'serve_goals:=true', '-p', 'seed:=1')
+    client = ActionClient(ros.node, Navigate, 'navigate')
     assert client.wait_for_server(timeout_sec=60)
     # smoke_open: 7 x 7, start (6, 5); the cell (1, 1) has its centre at (1.5, 5.5) m
     h = _send(ros, client, _pose(1.5, 5.5), None)
     r = _result(ros, h).result
-    assert r.reached and r.reason == "goal"
+    assert r.reached and r.reason == 'goal'
     first = r.path.poses[0].pose.position
     assert (first.x, first.y) == pytest.approx((5.5, 0.5))       # scenario 0's start cell
     h = _send(ros, client, _pose(6.5, 6.5), None)

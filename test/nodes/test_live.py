@@ -1,5 +1,10 @@
-"""The live node over a real socket: a Foxglove-protocol WebSocket client (the `websockets`
-package) connects, subscribes to map and pose, and decodes the CDR payloads with rclpy."""
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The live node over a real socket: a Foxglove-protocol WebSocket client (the `websockets`
+package) connects, subscribes to map and pose, and decodes the CDR payloads with rclpy.
+"""
 
 from __future__ import annotations
 
@@ -10,21 +15,19 @@ import struct
 
 import pytest
 
-
-
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 
 def _free_port() -> int:
     with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
+        s.bind(('127.0.0.1', 0))
         return s.getsockname()[1]
 
 
 def _map():
     from nav_msgs.msg import OccupancyGrid
     m = OccupancyGrid()
-    m.header.frame_id = "map"
+    m.header.frame_id = 'map'
     m.info.resolution = 0.25
     m.info.width, m.info.height = 6, 5
     m.info.origin.position.x, m.info.origin.position.y = -1.0, 2.0
@@ -36,7 +39,7 @@ def _map():
 def _pose(x):
     from geometry_msgs.msg import PoseStamped
     p = PoseStamped()
-    p.header.frame_id = "map"
+    p.header.frame_id = 'map'
     p.pose.position.x, p.pose.position.y = x, 1.5
     p.pose.orientation.w = 1.0
     return p
@@ -48,29 +51,30 @@ async def _client(port: int, want: dict[str, int], timeout: float):
 
     topics = set(want)
     got: dict[str, list[bytes]] = {t: [] for t in topics}
-    async with websockets.connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1"],
+    async with websockets.connect(f'ws://127.0.0.1:{port}', subprotocols=['foxglove.sdk.v1'],
                                   open_timeout=timeout) as ws:
         channels, subs, next_id = {}, {}, 1
+
         async def loop():
             nonlocal next_id
             async for frame in ws:
                 if isinstance(frame, str):
                     msg = json.loads(frame)
-                    if msg.get("op") == "advertise":
+                    if msg.get('op') == 'advertise':
                         new = []
-                        for ch in msg["channels"]:
-                            channels[ch["id"]] = ch
-                            if ch["topic"].lstrip("/") in topics:
+                        for ch in msg['channels']:
+                            channels[ch['id']] = ch
+                            if ch['topic'].lstrip('/') in topics:
                                 subs[next_id] = ch
-                                new.append({"id": next_id, "channelId": ch["id"]})
+                                new.append({'id': next_id, 'channelId': ch['id']})
                                 next_id += 1
                         if new:
-                            await ws.send(json.dumps({"op": "subscribe", "subscriptions": new}))
+                            await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': new}))
                     continue
                 if frame[0] != 0x01:                       # MessageData
                     continue
-                sub_id, _log_time = struct.unpack_from("<IQ", frame, 1)
-                got[subs[sub_id]["topic"].lstrip("/")].append(bytes(frame[13:]))
+                sub_id, _log_time = struct.unpack_from('<IQ', frame, 1)
+                got[subs[sub_id]['topic'].lstrip('/')].append(bytes(frame[13:]))
                 if all(len(got[t]) >= n for t, n in want.items()):
                     return
         await asyncio.wait_for(loop(), timeout)
@@ -78,16 +82,15 @@ async def _client(port: int, want: dict[str, int], timeout: float):
 
 
 def test_foxglove_client_receives_map_and_pose_as_cdr(procs, ros):
+    from artplan_ros.nodes.common import QOS_LATCHED, QOS_STEP
     from geometry_msgs.msg import PoseStamped
     from nav_msgs.msg import OccupancyGrid
     from rclpy.serialization import deserialize_message
 
-    from artplan_ros.nodes.common import QOS_LATCHED, QOS_STEP
-
     port = _free_port()
-    live = procs.node("live", "-p", f"live_port:={port}")
-    map_pub = ros.node.create_publisher(OccupancyGrid, "map", QOS_LATCHED)
-    pose_pub = ros.node.create_publisher(PoseStamped, "pose", QOS_STEP)
+    live = procs.node('live', '-p', f'live_port:={port}')
+    map_pub = ros.node.create_publisher(OccupancyGrid, 'map', QOS_LATCHED)
+    pose_pub = ros.node.create_publisher(PoseStamped, 'pose', QOS_STEP)
     map_pub.publish(_map())                      # before any client: latched, re-sent on subscribe
     assert ros.spin_until(lambda: pose_pub.get_subscription_count() > 0, 60), live.output()
     xs = iter(range(1000))
@@ -95,33 +98,36 @@ def test_foxglove_client_receives_map_and_pose_as_cdr(procs, ros):
 
     import threading
     out = {}
-    t = threading.Thread(target=lambda: out.update(r=asyncio.run(_client(port, {"map": 1, "pose": 3}, 60))))
+    t = threading.Thread(target=lambda: out.update(
+        r=asyncio.run(_client(port, {'map': 1, 'pose': 3}, 60))))
     t.start()
     while t.is_alive():
         ros.executor.spin_once(timeout_sec=0.05)
-    got, subs = out["r"]
-    by_topic = {ch["topic"].lstrip("/"): ch for ch in subs.values()}
-    assert by_topic["map"]["schemaName"] == "nav_msgs/msg/OccupancyGrid"
-    assert by_topic["map"]["encoding"] == "cdr" and by_topic["map"]["schemaEncoding"] == "ros2msg"
-    assert "MSG: geometry_msgs/Pose" in by_topic["map"]["schema"]
-    m = deserialize_message(got["map"][0], OccupancyGrid)
+    got, subs = out['r']
+    by_topic = {ch['topic'].lstrip('/'): ch for ch in subs.values()}
+    assert by_topic['map']['schemaName'] == 'nav_msgs/msg/OccupancyGrid'
+    assert by_topic['map']['encoding'] == 'cdr' and by_topic['map']['schemaEncoding'] == 'ros2msg'
+    assert 'MSG: geometry_msgs/Pose' in by_topic['map']['schema']
+    m = deserialize_message(got['map'][0], OccupancyGrid)
     want = _map()
     assert (m.info.width, m.info.height, m.info.resolution) == (6, 5, 0.25)
     assert (m.info.origin.position.x, m.info.origin.position.y) == (-1.0, 2.0)
-    assert list(m.data) == list(want.data) and m.header.frame_id == "map"
-    poses = [deserialize_message(b, PoseStamped) for b in got["pose"]]
+    assert list(m.data) == list(want.data) and m.header.frame_id == 'map'
+    poses = [deserialize_message(b, PoseStamped) for b in got['pose']]
     xs_seen = [p.pose.position.x for p in poses]
     assert xs_seen == sorted(xs_seen) and all(p.pose.position.y == 1.5 for p in poses)
-    assert all(p.header.frame_id == "map" for p in poses)
+    assert all(p.header.frame_id == 'map' for p in poses)
 
 
 def test_a_graph_run_with_live_is_forwarded_whole(tmp_path):
-    """run_graph(live_port=...) (artplan run --live): the planner waits for live_ready, so the
-    live node forwards every step of even a short run."""
+    """
+    run_graph(live_port=...) (artplan run --live): the planner waits for live_ready, so the
+    live node forwards every step of even a short run.
+    """
     import re
 
     from artplan_ros.graph import run_graph
-    from ros_helpers import SMOKE, lease_domain, ros_environment
+    from ros_helpers import lease_domain, ros_environment, SMOKE
 
     domain, handle = lease_domain()
     try:
@@ -129,8 +135,9 @@ def test_a_graph_run_with_live_is_forwarded_whole(tmp_path):
                         live_port=_free_port())
     finally:
         handle.close()
-    log = (tmp_path / "logs" / "live.log").read_text()
-    counts = {k: int(v) for k, v in re.findall(r"/(\w+) (\d+)", log.split("forwarded", 1)[1])}
-    steps = sum(r.moves for r in res) + len(res)           # step-0 flags and start pose per episode
-    assert counts["sensor_flags"] == counts["pose"] == steps, log
-    assert counts["episode_result"] == counts["path"] == counts["map"] == len(res) == 4
+    log = (tmp_path / 'logs' / 'live.log').read_text()
+    counts = {k: int(v) for k, v in re.findall(r'/(\w+) (\d+)', log.split('forwarded', 1)[1])}
+    # step-0 flags and start pose per episode
+    steps = sum(r.moves for r in res) + len(res)
+    assert counts['sensor_flags'] == counts['pose'] == steps, log
+    assert counts['episode_result'] == counts['path'] == counts['map'] == len(res) == 4

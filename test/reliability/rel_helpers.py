@@ -1,13 +1,16 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
 """Node processes and an in-test rclpy probe for the reliability tests (real rclpy, real Fast DDS)."""
 
 from __future__ import annotations
 
 import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 from typing import Callable
 
 REPO = Path(__file__).resolve().parents[2]
@@ -16,20 +19,35 @@ REPO = Path(__file__).resolve().parents[2]
 class NodeProc:
     """One artplan node program as a separate process; its output goes to a log file."""
 
-    def __init__(self, name: str, log_dir: Path, params: dict | None = None, env: dict | None = None,
-                 args: list[str] | None = None, ros_args: list[str] | None = None, tag: str = ""):
+    def __init__(
+        self,
+        name: str,
+        log_dir: Path,
+        params: dict | None = None,
+        env: dict | None = None,
+        args: list[str] | None = None,
+        ros_args: list[str] | None = None,
+        tag: str = '',
+    ):
         self.name = name
-        self.log = Path(log_dir) / f"{name}{tag}.log"
-        argv = [sys.executable, "-m", f"artplan_ros.nodes.{name}", *(args or []), "--ros-args"]
+        self.log = Path(log_dir) / f'{name}{tag}.log'
+        argv = [sys.executable, '-m', f'artplan_ros.nodes.{name}', *(args or []), '--ros-args']
         for k, v in (params or {}).items():
-            argv += ["-p", f"{k}:={_ros_value(v)}"]
+            argv += ['-p', f'{k}:={_ros_value(v)}']
         argv += list(ros_args or [])
         run_env = dict(os.environ if env is None else env)
-        run_env.update(PYTHONUNBUFFERED="1", RCUTILS_LOGGING_BUFFERED_STREAM="0",
-                       RCUTILS_COLORIZED_OUTPUT="0")
-        with open(self.log, "ab") as out:
-            self.proc = subprocess.Popen(argv, env=run_env, stdout=out, stderr=subprocess.STDOUT,
-                                         stdin=subprocess.DEVNULL, cwd=REPO, start_new_session=True)
+        run_env.update(PYTHONUNBUFFERED='1', RCUTILS_LOGGING_BUFFERED_STREAM='0',
+                       RCUTILS_COLORIZED_OUTPUT='0')
+        with open(self.log, 'ab') as out:
+            self.proc = subprocess.Popen(
+                argv,
+                env=run_env,
+                stdout=out,
+                stderr=subprocess.STDOUT,
+                stdin=subprocess.DEVNULL,
+                cwd=REPO,
+                start_new_session=True,
+            )
 
     @property
     def pid(self) -> int:
@@ -37,9 +55,9 @@ class NodeProc:
 
     def text(self) -> str:
         try:
-            return self.log.read_text(encoding="utf-8", errors="replace")
+            return self.log.read_text(encoding='utf-8', errors='replace')
         except OSError:
-            return ""
+            return ''
 
     def wait_log(self, needle: str, timeout: float = 60.0, after: int = 0) -> str:
         """Wait until `needle` appears in the log (past offset `after`); the matching line."""
@@ -54,8 +72,8 @@ class NodeProc:
                     return next(line for line in text.splitlines() if needle in line)
                 break
             time.sleep(0.1)
-        raise AssertionError(f"{self.name}: {needle!r} not logged (exit code {self.proc.poll()}); "
-                             f"log:\n{self.text()[-3000:]}")
+        raise AssertionError(f'{self.name}: {needle!r} not logged (exit code {self.proc.poll()}); '
+                             f'log:\n{self.text()[-3000:]}')
 
     def wait_exit(self, timeout: float = 60.0) -> int:
         return self.proc.wait(timeout)
@@ -77,30 +95,30 @@ class NodeProc:
 
 
 def node_pid(module: str, marker: str) -> int | None:
-    """The pid of the process running `-m artplan_ros.nodes.<module>` whose command line has `marker`."""
-    for entry in os.listdir("/proc"):
+    """Return the pid of the process running `-m artplan_ros.nodes.<module>` whose command line has `marker`."""
+    for entry in os.listdir('/proc'):
         if not entry.isdigit():
             continue
         try:
-            with open(f"/proc/{entry}/cmdline", "rb") as fh:
-                argv = fh.read().decode(errors="replace").split("\0")
+            with open(f'/proc/{entry}/cmdline', 'rb') as fh:
+                argv = fh.read().decode(errors='replace').split('\0')
         except OSError:
             continue
-        if f"artplan_ros.nodes.{module}" in argv and any(marker in a for a in argv):
+        if f'artplan_ros.nodes.{module}' in argv and any(marker in a for a in argv):
             return int(entry)
     return None
 
 
 def _ros_value(v) -> str:
     if isinstance(v, bool):
-        return "true" if v else "false"
+        return 'true' if v else 'false'
     return str(v)
 
 
 class Probe:
     """An rclpy node inside the test process: publishes, subscribes, calls services."""
 
-    def __init__(self, name: str = "probe"):
+    def __init__(self, name: str = 'probe'):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         self.rclpy = rclpy
@@ -126,15 +144,16 @@ class Probe:
 
     def wait_matched(self, pub, timeout: float = 30.0) -> None:
         assert self.spin_until(lambda: pub.get_subscription_count() > 0, timeout), \
-            f"nobody subscribes to {pub.topic_name}"
+            f'nobody subscribes to {pub.topic_name}'
 
     def call(self, srv_type, name: str, request, timeout: float = 30.0):
         """Call a service (waiting for it); the response (AssertionError if none)."""
         client = self.node.create_client(srv_type, name)
         try:
-            assert self.spin_until(client.service_is_ready, timeout), f"service {name} not available"
+            assert self.spin_until(client.service_is_ready,
+                                   timeout), f'service {name} not available'
             fut = client.call_async(request)
-            assert self.spin_until(fut.done, timeout), f"service {name} did not answer"
+            assert self.spin_until(fut.done, timeout), f'service {name} did not answer'
             return fut.result()
         finally:
             self.node.destroy_client(client)

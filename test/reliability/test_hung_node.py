@@ -1,4 +1,8 @@
-"""A complete run survives a node that hangs at the stop: results.json, exit 0, a warning naming the node.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+A complete run survives a node that hangs at the stop: results.json, exit 0, a warning naming the node.
 
 Real `artplan run` (graph engine, real processes over Fast DDS); the vision
 process is frozen with SIGSTOP once the last episode's result is written, so
@@ -15,27 +19,43 @@ import sys
 import time
 
 import pytest
-
-from rel_helpers import REPO, node_pid
+from rel_helpers import node_pid, REPO
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-SMOKE = REPO / "config" / "scenarios" / "smoke.yaml"
+SMOKE = REPO / 'config' / 'scenarios' / 'smoke.yaml'
 EPISODES = 4
 
 
 def _run_and_freeze_vision(out, env):
     """(exit code, stderr, frozen?) of one run whose vision is stopped after the last result."""
-    proc = subprocess.Popen([sys.executable, "-m", "artplan_ros", "run", "--scenarios", str(SMOKE),
-                             "--engine", "graph", "--out", str(out)], env=env, cwd=REPO, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL)
-    results = out / "graph-results.jsonl"
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            '-m',
+            'artplan_ros',
+            'run',
+            '--scenarios',
+            str(SMOKE),
+            '--engine',
+            'graph',
+            '--out',
+            str(out),
+        ],
+        env=env,
+        cwd=REPO,
+        text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        stdin=subprocess.DEVNULL,
+    )
+    results = out / 'graph-results.jsonl'
     frozen = None
     deadline = time.monotonic() + 240
     try:
         while proc.poll() is None and time.monotonic() < deadline:
-            if results.exists() and results.read_text().count("\n") >= EPISODES:
-                frozen = node_pid("vision", str(out.resolve()))
+            if results.exists() and results.read_text().count('\n') >= EPISODES:
+                frozen = node_pid('vision', str(out.resolve()))
                 if frozen is not None:
                     os.kill(frozen, signal.SIGSTOP)
                 break
@@ -54,14 +74,14 @@ def _run_and_freeze_vision(out, env):
 
 def test_a_vision_node_stopped_after_the_last_episode_leaves_results_and_exit_0(tmp_path, ros_env):
     for attempt in range(3):      # the freeze must land before vision has stopped by itself
-        out = tmp_path / f"run{attempt}"
+        out = tmp_path / f'run{attempt}'
         code, err, frozen = _run_and_freeze_vision(out, ros_env)
-        if frozen and "did not stop" in (out / "logs" / "bringup.log").read_text():
+        if frozen and 'did not stop' in (out / 'logs' / 'bringup.log').read_text():
             break
     else:
-        pytest.fail("vision always stopped before it could be frozen")
+        pytest.fail('vision always stopped before it could be frozen')
     assert code == 0, err[-3000:]
-    doc = json.loads((out / "results.json").read_text())
-    assert [e["index"] for e in doc["episodes"]] == list(range(EPISODES))
+    doc = json.loads((out / 'results.json').read_text())
+    assert [e['index'] for e in doc['episodes']] == list(range(EPISODES))
     assert "artplan: warning: node 'vision' did not stop after the last episode and was killed; " \
            "the run's data are complete" in err, err[-3000:]

@@ -1,4 +1,8 @@
-"""A test node forging commit_episode requests gets every one refused, with the reason, logged once.
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+A test node forging commit_episode requests gets every one refused, with the reason, logged once.
 
 Real recognizer process, real Fast DDS, a real knowledge file: only an honest
 commit (the ticket of this run, phase and episode, the ticket's class, a path no
@@ -8,15 +12,14 @@ answer and is not counted again; a request of another run is refused.
 
 from __future__ import annotations
 
-import pytest
-
 from artplan_ros.core.generator import generate_smoke_set
 from artplan_ros.core.persistence import load_state
+import pytest
 from rel_helpers import NodeProc, Probe
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-RUN = "run_test_tickets"
+RUN = 'run_test_tickets'
 
 
 def _view():
@@ -29,58 +32,86 @@ def _view():
 def test_forged_commits_are_refused_and_an_honest_one_counts_once(ros_env, tmp_path):
     from artplan_msgs.srv import Classify, CommitEpisode
 
-    know = tmp_path / "robot.knowledge.json"
-    node = NodeProc("recognizer", tmp_path, {"knowledge_file": str(know), "run_id": RUN}, env=ros_env)
+    know = tmp_path / 'robot.knowledge.json'
+    node = NodeProc('recognizer', tmp_path, {
+                    'knowledge_file': str(know), 'run_id': RUN}, env=ros_env)
     probe = Probe()
     try:
         sc, view = _view()
         (r0, c0), (r1, c1) = sc.start, sc.goal
         manhattan = abs(r0 - r1) + abs(c0 - c1)
         assert manhattan > 2
-        req = Classify.Request(episode=0, robot="honest", view=view, learn=True, run_id=RUN, phase="run",
-                               start_row=r0, start_col=c0, goal_row=r1, goal_col=c1)
-        cls = probe.call(Classify, "classify", req, timeout=120)
+        req = Classify.Request(
+            episode=0,
+            robot='honest',
+            view=view,
+            learn=True,
+            run_id=RUN,
+            phase='run',
+            start_row=r0,
+            start_col=c0,
+            goal_row=r1,
+            goal_col=c1,
+        )
+        cls = probe.call(Classify, 'classify', req, timeout=120)
         assert cls.ok and cls.ticket != 0, cls.error
         klass = cls.recognition.class_id
         assert klass == 0
 
         def commit(**kw):
-            base = dict(episode=0, robot="honest", class_id=klass, has_plan=False, path_length=manhattan,
-                        reached_goal=True, run_id=RUN, phase="run", ticket=cls.ticket)
-            return probe.call(CommitEpisode, "commit_episode", CommitEpisode.Request(**{**base, **kw}))
+            base = {
+                'episode': 0,
+                'robot': 'honest',
+                'class_id': klass,
+                'has_plan': False,
+                'path_length': manhattan,
+                'reached_goal': True,
+                'run_id': RUN,
+                'phase': 'run',
+                'ticket': cls.ticket,
+            }
+            return probe.call(
+                CommitEpisode, 'commit_episode', CommitEpisode.Request(**{**base, **kw})
+            )
 
         forgeries = {    # what the probe sends -> words of the refusal
-            "class -1, no ticket": (dict(class_id=-1, ticket=0), "stale ticket: ticket 0 is not open"),
-            "invented ticket": (dict(ticket=cls.ticket ^ 0x5A5A), "is not open"),
-            "path_length 1": (dict(path_length=1), f"shorter than the Manhattan distance {manhattan}"),
-            "another class": (dict(class_id=-1), f"class -1 is not the class {klass} the ticket recognised"),
-            "another episode": (dict(episode=5), "was given to episode 0, not 5"),
-            "another phase": (dict(phase="test"), "was given to phase 'run', not 'test'"),
-            "another robot": (dict(robot="thief"), "was given to robot 'honest', not 'thief'"),
-            "another run": (dict(run_id="run_other"), "request of run 'run_other' refused"),
+            'class -1, no ticket': ({'class_id': -1, 'ticket': 0}, 'stale ticket: ticket 0 is not '
+                                                                   'open'),
+            'invented ticket': ({'ticket': cls.ticket ^ 0x5A5A}, 'is not open'),
+            'path_length 1': ({'path_length': 1}, f'shorter than the Manhattan distance '
+                                                  f'{manhattan}'),
+            'another class': ({'class_id': -1}, f'class -1 is not the class {klass} the ticket '
+                                                f'recognised'),
+            'another episode': ({'episode': 5}, 'was given to episode 0, not 5'),
+            'another phase': ({'phase': 'test'}, "was given to phase 'run', not 'test'"),
+            'another robot': ({'robot': 'thief'}, "was given to robot 'honest', not 'thief'"),
+            'another run': ({'run_id': 'run_other'}, "request of run 'run_other' refused"),
         }
         for what, (kw, words) in forgeries.items():
             mark = len(node.text())
             resp = commit(**kw)
-            assert not resp.ok, f"{what}: accepted"
+            assert not resp.ok, f'{what}: accepted'
             assert words in resp.error, (what, resp.error)
-            logged = "dropped commit_episode of run 'run_other'" if what == "another run" else words
+            logged = (
+                "dropped commit_episode of run 'run_other'" if what == 'another run' else words
+            )
             node.wait_log(logged, after=mark, timeout=10)
         text = node.text()
         # each forgery logged exactly once (the other-run one as a dropped request)
-        assert text.count("rejected commit_episode") == len(forgeries) - 1, text[-3000:]
+        assert text.count('rejected commit_episode') == len(forgeries) - 1, text[-3000:]
         assert text.count("dropped commit_episode of run 'run_other'") == 1, text[-3000:]
-        assert not know.exists(), "a forged commit was saved"
+        assert not know.exists(), 'a forged commit was saved'
 
         honest = commit()
         assert honest.ok and not honest.duplicate, honest.error
         again = commit()                          # a respawned planner's repeat: the first answer
         assert again.ok and again.duplicate
-        assert (again.knowledge_level, again.n_classes) == (honest.knowledge_level, honest.n_classes)
-        assert load_state(know)["episodes"] == 1  # counted once
+        assert (again.knowledge_level, again.n_classes) == (
+            honest.knowledge_level, honest.n_classes)
+        assert load_state(know)['episodes'] == 1  # counted once
         # the episode is closed: classifying it again (learning it twice) is refused
-        late = probe.call(Classify, "classify", req)
-        assert not late.ok and "episode 0 of this run and phase is already committed" in late.error
+        late = probe.call(Classify, 'classify', req)
+        assert not late.ok and 'episode 0 of this run and phase is already committed' in late.error
     finally:
         probe.close()
         node.stop()
