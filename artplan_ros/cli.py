@@ -381,7 +381,7 @@ def _experiment_over_seeds(args, out: Path, data_dir: Path, tests: list):
 
 
 def load_grids(path: str | Path):
-    """Return the array 'grids' of an .npz as uint8 (P, n, m) of 0/1; CliError names the problem."""
+    """Return the array 'grids' of an .npz as uint8 (P, n, m) of 0/1; CliError if it is bad."""
     import zipfile
 
     import numpy as np

@@ -72,7 +72,9 @@ def grid_to_occupancy(grid: np.ndarray, *, frame_id: str = 'map', resolution: fl
 
 def view_to_msg(view: np.ndarray, robot: tuple[int, int], **kwargs) -> OccupancyGrid:
     """
-    Return a structure view -> OccupancyGrid in the robot's frame: the origin puts the robot's cell
+    Convert a structure view to an OccupancyGrid in the robot's frame.
+
+    A structure view -> OccupancyGrid in the robot's frame: the origin puts the robot's cell
     `robot` (row, col) at (0, 0), so a reader finds where the robot is (view_robot_cell).
     """
     msg = grid_to_occupancy(view, **kwargs)
@@ -93,6 +95,8 @@ def view_robot_cell(msg: OccupancyGrid) -> tuple[int, int]:
 def occupancy_to_grid(msg: OccupancyGrid, *, max_side: int = MAX_GRID_SIDE,
                       unknown_is_obstacle: bool = False) -> np.ndarray:
     """
+    Convert an OccupancyGrid to a uint8 (row, col) grid; BadInput if malformed.
+
     OccupancyGrid -> uint8 (row, col) grid (1 = obstacle; -1 too with `unknown_is_obstacle`);
     BadInput if malformed.
     """
@@ -122,7 +126,9 @@ def occupancy_to_grid(msg: OccupancyGrid, *, max_side: int = MAX_GRID_SIDE,
 
 def occupancy_frame(msg: OccupancyGrid):
     """
-    Return the map frame (core.mapframe.MapFrame, heading north) of an OccupancyGrid; BadInput for a
+    Return an OccupancyGrid's map frame (core.mapframe.MapFrame, heading north).
+
+    The map frame (core.mapframe.MapFrame, heading north) of an OccupancyGrid; BadInput for a
     rotated origin (only maps whose axes are the frame's axes are work spaces).
     """
     from artplan_ros.core.mapframe import MapFrame
@@ -140,6 +146,8 @@ def occupancy_frame(msg: OccupancyGrid):
 def frame_pose(frame, cell: tuple[int, int], *, frame_id: str = 'map', stamp=None,
                msg: PoseStamped | None = None) -> PoseStamped:
     """
+    Convert a robot-frame cell of a map-frame episode to a PoseStamped in metres.
+
     Robot-frame cell of a map-frame episode -> PoseStamped in metres, facing the heading.
     For heading north, origin 0 this is exactly cell_to_pose.
     """
@@ -186,7 +194,7 @@ def cell_to_pose(
 
 
 def pose_to_cell(msg: PoseStamped, rows: int, *, resolution: float = 1.0) -> tuple[int, int]:
-    """PoseStamped -> the cell (row, col) it lies in."""
+    """Return the cell (row, col) a PoseStamped lies in."""
     col = int(math.floor(msg.pose.position.x / resolution))
     row = rows - 1 - int(math.floor(msg.pose.position.y / resolution))
     return row, col
@@ -243,7 +251,7 @@ def msg_to_outcome(msg: MoveResultMsg) -> MoveOutcome:
 
 
 def flags_to_outcome(m: SensorFlagsMsg) -> MoveOutcome:
-    """Return the move outcome vision forwards inside SensorFlags (step >= 1); BadInput if inconsistent."""
+    """Return the move outcome vision forwards in SensorFlags (step >= 1); BadInput if bad."""
     if m.direction > 3 or m.requested < 1 or m.moved > m.requested:
         raise BadInput(f'sensor_flags step {m.step} carries an inconsistent move outcome: '
                        f'direction '
@@ -260,7 +268,7 @@ def reading_to_msg(
     msg: SensorFlagsMsg | None = None,
     outcome: MoveResultMsg | None = None,
 ) -> SensorFlagsMsg:
-    """SensorReading -> SensorFlags; `outcome`: the MoveResult this reading follows (None at step 0)."""
+    """Convert a SensorReading to SensorFlags; `outcome`: the MoveResult it follows (or None)."""
     out = msg if msg is not None else SensorFlagsMsg()
     out.episode = int(episode)
     out.step = int(step)
@@ -338,7 +346,7 @@ def plan_to_msg(
 
 
 def msg_to_plan(m: ActionPlanMsg):
-    """ActionPlan message -> core ActionPlan; BadInput on a bad move or reward."""
+    """Convert an ActionPlan message to a core ActionPlan; BadInput on a bad move or reward."""
     from artplan_ros.core.plans import ActionPlan
     if not math.isfinite(m.total_reward):
         raise BadInput(f'action plan total reward must be finite, got {m.total_reward}')
@@ -366,6 +374,6 @@ def result_to_msg(r: EpisodeResult, msg: EpisodeResultMsg | None = None) -> Epis
 
 
 def msg_to_result(m: EpisodeResultMsg) -> EpisodeResult:
-    """EpisodeResult message -> core EpisodeResult (`extra` is not carried; see results_file)."""
+    """Convert an EpisodeResult message to the core one (without `extra`; see results_file)."""
     kw = {f: getattr(m, f) for f in _RESULT_FIELDS}
     return EpisodeResult(index=int(m.index), **kw)

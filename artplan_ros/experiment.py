@@ -55,7 +55,7 @@ def scenarios_dir() -> Path:
 
 
 def read_scenarios(path: str | Path) -> list[Scenario]:
-    """load_scenarios, with an error the parser did not name still a ScenarioError (never a traceback)."""
+    """Load scenarios; an error the parser did not name is still a ScenarioError (no traceback)."""
     try:
         return load_scenarios(path)
     except ScenarioError:
@@ -131,6 +131,8 @@ def _core_keys() -> dict[str, set[str]]:
 
 def with_overrides(base: dict[str, dict], overrides: dict | None) -> dict[str, dict]:
     """
+    Return core_params() with a graph run's overrides applied.
+
     core_params() updated by a graph run's parameter overrides ({'rho': 0.6} or
     {'recognizer': {...}}, as graph.split_params reads them), core keys only.
     """
@@ -148,7 +150,9 @@ def with_overrides(base: dict[str, dict], overrides: dict | None) -> dict[str, d
 
 def initiate_knowledge(training: Sequence[Scenario], path: Path, params: dict[str, dict]) -> Path:
     """
-    Return the initiation phase (sec. 3.2.2, steps 2-7) as a knowledge file: a fresh robot's network
+    Write the initiation phase (sec. 3.2.2, steps 2-7) as a knowledge file.
+
+    The initiation phase (sec. 3.2.2, steps 2-7) as a knowledge file: a fresh robot's network
     initiated with the CCS centres among all the training structures (the views the robot
     will see at each training start), with an empty plan library. Both engines' training
     phases start from it, so they see the same network.
@@ -220,7 +224,7 @@ class GraphEngine:
         self.graph_kwargs = graph_kwargs
 
     def core_params(self) -> dict[str, dict]:
-        """Return the core constructor arguments the nodes run with: the parameter file's, overridden."""
+        """Return the core constructor arguments the nodes run with (the file's, overridden)."""
         return with_overrides(core_params(), self.params)
 
     def run_phase(self, scenarios: Sequence[Scenario], scenarios_file: Path, *, seed: int,
@@ -282,7 +286,8 @@ class RunOutput:
     wall_time_s: float = 0.0
 
 
-#: where graph runs record their bags: bags/<output folder name>/<phase>/ (relative to the working directory)
+#: where graph runs record their bags: bags/<output folder name>/<phase>/ (relative to the
+#: working directory)
 BAGS_ROOT = Path('bags')
 
 
@@ -365,7 +370,7 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
                    tests: Sequence[tuple[str, Path]] | None = None,
                    bag_dir: Path | None = None) -> RunOutput:
     """
-    Return the three phases of section 4; writes scenario orders and knowledge files under out_dir.
+    Run the three phases of section 4; writes scenario orders and knowledge files under out_dir.
 
     With `initiation` (the paper's protocol) each training run starts from a network that
     CCS initiated with the most distinctive training structures (knowledge/initiated.json);
@@ -455,7 +460,7 @@ def run_experiments(engine, seeds: Sequence[int], *, out_dir: Path, data_dir: Pa
                     progress_factory=None, on_seed: Callable[[int, RunOutput], None] | None = None,
                     initiation: bool = True) -> SeedsOutput:
     """
-    Return the protocol once per seed (run_experiment into <out_dir>/seed-<n>/), the same test sets.
+    Run the protocol once per seed (run_experiment into <out_dir>/seed-<n>/), the same test sets.
 
     Each seed seeds its planners and its random training order; graph bags go
     to bags/<out_dir name>/seed-<n>/. `on_seed(seed, output)` is called after
@@ -473,8 +478,9 @@ def run_experiments(engine, seeds: Sequence[int], *, out_dir: Path, data_dir: Pa
         sub = Path(out_dir) / f'seed-{seed}'
         pf = None
         if progress_factory is not None:
-            def pf(phase, total, _seed=seed):
+            def seed_progress(phase, total, _seed=seed):
                 return progress_factory(f'seed {_seed} {phase}', total)
+            pf = seed_progress
         runs[seed] = run_experiment(engine, seed=seed, out_dir=sub, data_dir=data_dir,
                                     progress_factory=pf, tests=tests, initiation=initiation,
                                     bag_dir=BAGS_ROOT / Path(out_dir).name / sub.name)

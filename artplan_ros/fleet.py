@@ -91,7 +91,7 @@ def deal(scenarios: Sequence[Scenario], robots: int) -> list[list[Scenario]]:
 
 
 def turn_order(counts: Sequence[int]) -> list[tuple[int, int]]:
-    """Return the (robot, episode) order of the `turns` schedule for robots with these episode counts."""
+    """Return the (robot, episode) order of the `turns` schedule for these episode counts."""
     return [(i, j) for j in range(max(counts, default=0)) for i, n in enumerate(counts) if j < n]
 
 
@@ -120,8 +120,10 @@ def run_fleet_inprocess(scenarios: Sequence[Scenario], robots: int, seed: int, *
                         params: dict | None = None, phase: str = 'run',
                         shared: bool = True) -> list[FleetEpisode]:
     """
-    Return the fleet without ROS: K planners, one Experience (or one each with shared=False),
-    episodes in the `turns` order. `params`: core_params()-style dict (default config/artplan.yaml).
+    Run the fleet without ROS.
+
+    K planners, one Experience (or one each with shared=False), episodes in the `turns`
+    order. `params`: core_params()-style dict (default config/artplan.yaml).
     """
     from artplan_ros.core.engine import run_episode
     from artplan_ros.core.planner import Planner
@@ -208,7 +210,7 @@ class Sequencer:
 
     # --- turns ---------------------------------------------------------------
     def _state(self, robot: str, episode: int) -> str:
-        """'go', 'wait', 'done' (episode already committed) or 'unknown' (robot not in the fleet)."""
+        """Return 'go', 'wait', 'done' (episode committed) or 'unknown' (not in the fleet)."""
         if robot not in self.committed:
             return 'unknown'
         if episode < self.committed[robot]:

@@ -63,14 +63,14 @@ def run_namespace(run_id: str) -> str:
 
 
 def result_from_dict(d: dict) -> EpisodeResult:
-    """Return a results-file line -> EpisodeResult (unknown keys go to `extra`, as to_dict flattened them)."""
+    """Convert a results-file line to an EpisodeResult (unknown keys go to `extra`)."""
     kw = {k: v for k, v in d.items() if k in _RESULT_FIELDS}
     extra = {k: v for k, v in d.items() if k not in _RESULT_FIELDS}
     return EpisodeResult(**kw, extra=extra)
 
 
 def write_params_file(path: Path, common: dict, per_node: dict[str, dict]) -> Path:
-    """Return a ROS parameter YAML that works under any namespace (`/**:` and `/**/<node>:` keys)."""
+    """Return a ROS parameter YAML for any namespace (`/**:` and `/**/<node>:` keys)."""
     doc = {}
     if common:
         doc['/**'] = {'ros__parameters': dict(common)}
@@ -275,7 +275,7 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = 'run', start_i
 
 
 def _episodes_in(knowledge) -> int:
-    """Episodes counted in the knowledge file (0 if absent or unreadable: the recognizer refuses it)."""
+    """Return the episodes counted in the knowledge file (0 if absent or unreadable)."""
     from artplan_ros.core.persistence import KnowledgeFileError, load_state
 
     if knowledge is None or not Path(knowledge).exists():
@@ -290,7 +290,7 @@ _THROTTLE_TAIL = re.compile(r' \(\d+ more like it in the last \d+ s\)$')
 
 
 def _check_saved(knowledge: Path, expected: int, fallback: Path, logs: Path) -> None:
-    """KnowledgeNotSaved unless the knowledge file counts `expected` episodes."""
+    """Raise KnowledgeNotSaved unless the knowledge file counts `expected` episodes."""
     from artplan_ros.core.persistence import KnowledgeNotSaved
 
     got = _episodes_in(knowledge)

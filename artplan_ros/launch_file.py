@@ -50,7 +50,7 @@ class NodeSpec:
     """One `node` entry with every substitution resolved."""
 
     pkg: str
-    exec: str
+    exec: str  # noqa: A003 (the launch format's key)
     name: str
     namespace: str = ''
     #: in file order: a Path (`from:`) or a (name, value) pair
@@ -210,7 +210,7 @@ def _node(body: Any, args: dict[str, str], path: Path, where: str) -> NodeSpec:
 
 def write_values_file(spec: NodeSpec, path: Path) -> Path | None:
     """
-    Return the node's name/value parameters as a params file (`/**/<name>:` key), or None if it has none.
+    Return the node's name/value parameters as a params file (`/**/<name>:` key), or None.
 
     A `/**/<node>` section, as bringup's -p overrides, so a later params file
     for the same node can still override it and it works under any namespace.

@@ -20,7 +20,7 @@ import matplotlib
 import numpy as np
 
 matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402, I100
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 FIGURES = (

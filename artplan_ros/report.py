@@ -23,7 +23,7 @@ PAPER = {
     'new_classes_test': '3',
     'solved_from_experience_test': '17 of 20 (all but the 3 new classes)',
     'path_first': 'not reported',
-    'path_experience': "not reported (\"a minimum number of faults\")",
+    'path_experience': 'not reported ("a minimum number of faults")',
 }
 
 ROW_LABELS = {
@@ -151,7 +151,7 @@ def render_report(summary: dict, figures: list[str] | None = None) -> str:
             f"| {fmt(s['k_max'])} ({s['k_max_sample']}) | {s['collisions']} "
             f"| {s['k_plateau_sample']} |")
     lines += ['', 'Definitions: a sample number is the 1-based position in its phase; '
-              "\"solved from experience\" = followed a stored plan, never searched, reached the "
+              '"solved from experience" = followed a stored plan, never searched, reached the '
               "goal; the k plateau is the first sample with k >= 95 % of the phase's maximum; "
               'path ratios are over episodes that reached the goal, using the breadth-first '
               'shortest path; k is eqs. 15-16 as read in docs/paper-readings.md. The paper '
@@ -292,7 +292,9 @@ def replace_readme_block(readme: str, block: str) -> str:
 
 def readme_results_block(summary: dict) -> str:
     """
-    Return the README's results block for a multi-seed summary: the command, the claims as
+    Return the README's results block for a multi-seed summary.
+
+    The command, the claims as
     mean +/- sd, and each test set's new classes and solved-from-experience counts.
     """
     per = summary.get('per_seed', [])

@@ -208,7 +208,7 @@ def summarize_seeds(per_seed: Sequence[dict], **meta) -> dict:
 
 
 def _atomic_write(path: Path, text: str) -> None:
-    """Write via a temporary file and rename (core.persistence), so a crash never leaves half a file."""
+    """Write via a temporary file and rename (core.persistence): no half file after a crash."""
     from artplan_ros.core.persistence import write_atomic
 
     path.parent.mkdir(parents=True, exist_ok=True)

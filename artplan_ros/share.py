@@ -37,7 +37,7 @@ def share_file(*parts: str) -> Path | None:
 
 
 def msg_share_dir() -> Path | None:
-    """Return the artplan_msgs .msg folder: share/artplan_msgs/msg, else the source tree's msg_defs/msg."""
+    """Return the artplan_msgs .msg folder: share/artplan_msgs/msg, else the source tree's."""
     root = package_share('artplan_msgs')
     for cand in ((root / 'msg') if root is not None else None, _SOURCE_TREE / 'msg_defs' / 'msg'):
         if cand is not None and cand.is_dir():
@@ -46,5 +46,5 @@ def msg_share_dir() -> Path | None:
 
 
 def default_params_file() -> Path | None:
-    """config/artplan.yaml: the parameters every node gets (installed share/ or the source tree)."""
+    """Return config/artplan.yaml, the parameters every node gets (share/ or the source tree)."""
     return share_file('config', 'artplan.yaml')

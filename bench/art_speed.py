@@ -87,7 +87,9 @@ def _artlib_fit(factory, rho, beta, Xp):
 
 def _per_sample(make, call, samples):
     """
-    Return a contender for one-sample calls: make() builds a fitted model (not timed), then
+    Return a contender for one-sample calls.
+
+    make() builds a fitted model (not timed), then
     call(model, sample) once per sample; returns (seconds, labels).
     """
     def run():

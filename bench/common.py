@@ -70,6 +70,8 @@ def timed(fn: Callable[[], object]) -> tuple[float, object]:
 def interleaved_best(contenders: Sequence[tuple[str, Callable[[], object]]], repeats: int
                      ) -> dict[str, tuple[float, object]]:
     """
+    Return the best-of-`repeats` wall time per contender, interleaved.
+
     Best-of-`repeats` wall time per contender; contenders alternate (order rotates each
     round) so load from other processes hits all of them alike.
     """

@@ -11,7 +11,8 @@ over the node graph (turns: deterministic, checked equal to the in-process fleet
 Beside it the same K robots each with its own experience (in-process), i.e. what
 sharing saved; with --free also the concurrent schedule (not reproducible).
 
-    python -m bench.fleet [--robots 1,2,4] [--every 6] [--limit 24] [--seed 7] [--free] [--no-write]
+    python -m bench.fleet [--robots 1,2,4] [--every 6] [--limit 24] [--seed 7] [--free]
+                          [--no-write]
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ def run(robots: list[int], every: int, limit: int, seed: int, free: bool, write:
 
     domain, lock = allocate_domain()
     os.environ.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    rows, free_rows, notes = [], [], []
+    rows, free_rows = [], []
     with tempfile.TemporaryDirectory(prefix='bench-fleet-') as tmp:
         sfile, n = scenario_set(every, limit, Path(tmp) / 'set.yaml')
         scen = load_scenarios(sfile)

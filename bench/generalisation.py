@@ -113,7 +113,7 @@ def run(quick: bool = False, write: bool = True) -> str:
     held_out = [generate_random_set(seed=s) for s in held_seeds]
     seeds = (0, 1) if quick else (0, 1, 2, 3, 4)
     base = core_params()
-    base_art = {k: v for k, v in base.get('recognizer', {}).items()}
+    base_art = dict(base.get('recognizer', {}))
     rows = []
     t0 = time.perf_counter()
     for name, (vision_kw, art_kw) in SETTINGS.items():

@@ -2,6 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
+Graph speed: the node graph against a bare rclpy relay ring.
+
 Graph speed: lock-step steps/s and per-step latency through the node graph vs a bare
 three-process rclpy relay ring of the same messages (the transport ceiling), in one run.
 
@@ -13,8 +15,9 @@ the nodes use, and a lean rcl wait loop on rclpy's private binding (the
 ceiling; only this benchmark keeps it). The same passive probe (a subscriber
 in this process) timestamps every ``sensor_flags`` message in all, so all are
 measured the same way: a step is the interval between consecutive flags of
-one episode. Rings and graph runs alternate; the best run of each counts. Also the wall time of the default
-``artplan experiment`` with each engine. Run ``python -m bench.graph_speed [--quick]``.
+one episode. Rings and graph runs alternate; the best run of each counts. Also
+the wall time of the default ``artplan experiment`` with each engine. Run
+``python -m bench.graph_speed [--quick]``.
 """
 
 from __future__ import annotations
@@ -233,7 +236,9 @@ class Probe:
 
     def _spin(self):
         """
-        Take each message straight from an rcl wait set (no executor), so the probe keeps up
+        Take each message straight from an rcl wait set.
+
+        Each message is taken straight from an rcl wait set (no executor), so the probe keeps up
         with a graph faster than rclpy's executor; the same for the ring and the graph.
         """
         from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
@@ -249,7 +254,7 @@ class Probe:
                     sub.callback(taken[0])
 
     def take(self) -> list[tuple[float, int, int]]:
-        """Return the stamps so far, and start afresh (one probe serves every run of a benchmark)."""
+        """Return the stamps so far and start afresh (one probe serves every run of a bench)."""
         out, self.stamps = self.stamps, []
         return out
 
@@ -263,7 +268,7 @@ class Probe:
 
 def step_intervals(stamps) -> tuple[list[float], float]:
     """
-    Intervals between consecutive flags of one episode (step k-1 -> k, k >= 2), and the overall span.
+    Return the intervals between flags of one episode (step k-1 -> k, k >= 2) and the span.
 
     Step 0 -> 1 is left out: in the graph it holds the episode's classify and plan
     recall (per-episode work, counted in the 'all steps' row), not a lock-step move.
@@ -283,7 +288,7 @@ def _env(domain: int) -> dict:
 
 
 def run_ring(steps: int, domain: int, probe: 'Probe', mode: str = 'executor') -> dict:
-    """Return the three ring processes once; returns the driver's RTTs and the probe's intervals."""
+    """Run the three ring processes once; returns the driver's RTTs and the probe's intervals."""
     env = _env(domain)
     probe.take()
     cmd = [sys.executable, '-m', 'bench.graph_speed', '--mode', mode, '--ring-node']
@@ -311,7 +316,7 @@ def run_ring(steps: int, domain: int, probe: 'Probe', mode: str = 'executor') ->
 
 
 def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: 'Probe') -> dict:
-    """Return the product's graph (run_graph) on a scenario file, with the probe on sensor_flags."""
+    """Run the product's graph (run_graph) on a scenario file, with the probe on sensor_flags."""
     from artplan_ros.graph import run_graph
 
     probe.take()
@@ -330,7 +335,7 @@ def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: 'Probe') 
 
 
 def planner_step_rate(log: Path) -> float:
-    """Return the planner's own count: moves / seconds spent in steps (its 'finished ...' log line)."""
+    """Return the planner's own count: moves / seconds in steps (its 'finished ...' log line)."""
     import re
     text = log.read_text(encoding='utf-8', errors='replace') if log.exists() else ''
     m = re.findall(r'\(([0-9.]+) steps/s\)', text)
@@ -447,10 +452,13 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
     body = '\n'.join(
         [
             f'Best of {repeats} alternating runs each; ring {steps} round trips; the probe '
-            '(a passive `sensor_flags` subscriber in the benchmark process) times both the same way. '
+            '(a passive `sensor_flags` subscriber in the benchmark process) times both the same '
+            'way. '
             'Steps/s = 1 / mean interval between consecutive flags of one episode (step k-1 -> k, '
-            "k >= 2: step 0 -> 1 holds the episode's classify). The probe takes each message straight "
-            'from an rcl wait set, so it keeps up with both (an executor-spun probe saturated near '
+            "k >= 2: step 0 -> 1 holds the episode's classify). The probe takes each message "
+            'straight '
+            'from an rcl wait set, so it keeps up with both (an executor-spun probe saturated '
+            'near '
             '190 msgs/s and capped both rates).',
             '',
             md_table(

@@ -41,7 +41,7 @@ def stop_burners(procs: list[subprocess.Popen]) -> None:
 
 
 def summary_line(output: str) -> str:
-    """pytest's last '=== N passed ... ===' line (or the last line)."""
+    """Return pytest's last '=== N passed ... ===' line (or the last line)."""
     lines = [ln.strip('= ').strip() for ln in output.splitlines() if ln.strip()]
     hits = [ln for ln in lines if ' passed' in ln or ' failed' in ln or ' error' in ln]
     return (hits or lines or ['(no output)'])[-1]

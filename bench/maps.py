@@ -2,6 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
+Maps: per-step cost over map size, in process and over the graph, and the live view's share.
+
 Maps: per-step cost over map size (20x20 inline scenarios, 96x96 and 384x384 nav2 map files)
 in-process and over the graph, and the live view's (Foxglove server) share of a graph run.
 
@@ -12,7 +14,8 @@ core.generator.walls_map worlds written with core.mapfile.write_map_file; each
 has two scenarios (corner to corner, headings east and south). Live overhead:
 the same graph run with and without `--live` (the live node with a connected
 Foxglove-protocol client subscribed to every channel), alternating, best of
-`repeats`, on the random set (quick, 20 episodes) or the training set (134 episodes). Run ``python -m bench.maps [--quick]``.
+`repeats`, on the random set (quick, 20 episodes) or the training set (134
+episodes). Run ``python -m bench.maps [--quick]``.
 """
 
 from __future__ import annotations
@@ -51,6 +54,8 @@ def map_scenarios(folder: Path, side: int, res: float = 0.05) -> Path:
 
 def inprocess_cost(path: Path, seed: int = 4) -> tuple[float, float, int, int]:
     """
+    Return the in-process cost per move and per episode on a map file.
+
     (seconds per move of the lock-step loop, seconds per episode outside it, moves, episodes
     reaching the goal): engine.run_episode's calls in its order, the step loop timed on its own
     (outside it: recall, begin, finish, commit and the BFS yardstick over the whole map).
@@ -99,6 +104,8 @@ _STEPS = re.compile(r'finished \d+ episodes, (\d+) moves; .* steps ([0-9.]+) \('
 
 def graph_run(path: Path, out: Path, live_port: int | None = None, watch: bool = False):
     """
+    Run the graph once on a map file, optionally with the live view watched.
+
     One graph run: (wall seconds, seconds per move from the planner's log, moves, frames seen
     by the Foxglove client (watch)).
     """
@@ -133,7 +140,7 @@ def graph_run(path: Path, out: Path, live_port: int | None = None, watch: bool =
 
 
 def _watch(port: int, frames: dict, stop: threading.Event) -> None:
-    """A Foxglove-protocol client that subscribes to every channel and counts message frames."""
+    """Watch as a Foxglove-protocol client: subscribe to every channel, count message frames."""
     import websockets
 
     async def run():

@@ -176,7 +176,7 @@ def moved(lay: Layout, rng: random.Random) -> Layout:
 
 
 def family(lay: Layout, kind: str, encounters: int, rng: random.Random) -> list[Scenario]:
-    """Return the encounters of one repeat family (the first is always the base world)."""
+    """Return the encounters of one repeat family; the first is always the base world."""
     out = [lay.scenario('e1')]
     for e in range(2, encounters + 1):
         var = lay if kind == 'identical' else (shifted(lay, rng) if kind == 'shifted'
@@ -208,6 +208,8 @@ def run_ours(
     scenarios: list[Scenario], seed: int, art_params: dict | None = None
 ) -> list[Episode]:
     """
+    Run our planner across the encounters.
+
     Our planner with one Planner + Experience across the encounters (lock-step, in process),
     with the graph's defaults (config/artplan.yaml); art_params: ShadowedART keywords that
     replace the default recognizer (with the full 20-column view, as the presets were made).
@@ -291,6 +293,8 @@ METHODS = (('ours', run_ours), ('ours registered', run_ours_registered), ('bug2'
 
 def stops_changing(keys: list[tuple]) -> int | None:
     """
+    Return the encounter from which the plan stops changing.
+
     First encounter from which the plan is the same in every later encounter; None if the
     last two still differ.
     """

@@ -38,7 +38,7 @@ def training_views(view: dict) -> np.ndarray:
 
 
 def experiment_summary(engine_name: str, art_params: dict, view: dict, out_dir: Path) -> dict:
-    """results.json's summary of the default experiment with these ShadowedART and view keywords."""
+    """Return results.json's summary of the default experiment with these keywords."""
     from artplan_ros.experiment import (BAGS_ROOT, core_params, GraphEngine, InprocessEngine,
                                         run_experiment)
     from artplan_ros.results import summarize

@@ -223,7 +223,9 @@ def pairs(n: int, domain: int, work: Path) -> tuple[int, int, float]:
 
 def forgeries(repeats: int, domain: int, work: Path) -> dict:
     """
-    Count: forged commits of this run (each must be refused and logged once), of another run
+    Count forged and duplicate commits.
+
+    Forged commits of this run (each must be refused and logged once), of another run
     (refused, one throttled line), duplicates of an honest commit (first answer, not counted).
     """
     from artplan_msgs.srv import Classify, CommitEpisode

@@ -2,6 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
+Scaling: cost of the shadowed ART and of planning over grid size.
+
 Scaling: cost per sample of the shadowed ART over grid size (20x20..256x256) and class
 count (10..1,000), and of one planning episode over map size (20x20..256x256).
 
@@ -20,7 +22,6 @@ Run ``python -m bench.scaling [--quick]``.
 from __future__ import annotations
 
 import argparse
-import math
 import random
 import time
 
@@ -47,6 +48,8 @@ def _net(N: int, n: int, seed: int = 0):
 
 def art_cost(N: int, n: int, samples: int, repeats: int) -> float:
     """
+    Return the seconds per learn() on a network of N classes.
+
     Seconds per learn() of one n x n sample on a network of N classes: the median call
     of each repeat, best repeat (robust to load spikes from other processes).
     """

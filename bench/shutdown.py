@@ -2,8 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
-Clean shutdown, every time: N graph runs of the smoke scenarios, M whole graph experiments, and
-each node's stop time after SIGINT.
+Clean shutdown, every time.
+
+N graph runs of the smoke scenarios, M whole graph experiments, and each node's stop time
+after SIGINT.
 
     python -m bench.shutdown [--runs 50] [--experiments 5] [--no-write]
 
@@ -42,7 +44,7 @@ def _env(domain: int) -> dict:
 
 
 def _killed(log_dir: Path) -> list[str]:
-    """bringup's lines about a child it had to kill, from every bringup.log under `log_dir`."""
+    """Return bringup's lines about a child it had to kill, from every bringup.log in `log_dir`."""
     out = []
     for log in log_dir.rglob('bringup.log'):
         out += [ln for ln in log.read_text(errors='replace').splitlines() if KILLED in ln]
@@ -89,7 +91,7 @@ def experiments(m: int, domain: int, work: Path) -> list[dict]:
 
 
 def stop_times(domain: int, work: Path) -> list[list]:
-    """Each node program, after a smoke run, gets SIGINT: seconds until it exited, and its exit code."""
+    """Send each node program SIGINT after a smoke run: seconds until it exited, its exit code."""
     results = work / 'stop-results.jsonl'
     common = ['--ros-args', '--params-file', str(PARAMS)]
     extra = {'world': ['-p', f'scenario_file:={SMOKE}'],
@@ -159,7 +161,8 @@ def main(argv: list[str] | None = None) -> int:
         [
             f'{args.runs} graph runs of config/scenarios/smoke.yaml (graph.run_graph) and '
             f'{args.experiments} '
-            f'whole `artplan experiment --engine graph` back to back, {wall:.0f} s in all. Clean = '
+            f'whole `artplan experiment --engine graph` back to back, {wall:.0f} s in all. Clean '
+            f'= '
             f'exit 0 '
             "and no child killed by bringup's stop timeout.",
             '',

@@ -29,7 +29,7 @@ NODES = ('world', 'vision', 'planner', 'recognizer')
 
 
 def rss_kib(pid: int | str = 'self') -> int:
-    """VmRSS of a process in KiB (0 if it is gone)."""
+    """Return the VmRSS of a process in KiB (0 if it is gone)."""
     try:
         for line in Path(f'/proc/{pid}/status').read_text().splitlines():
             if line.startswith('VmRSS:'):
@@ -44,7 +44,7 @@ def _mib(kib: int) -> float:
 
 
 def scenario_cycle(n: int):
-    """N scenarios: the training set then the random set, repeated, renamed so names stay unique."""
+    """Return N scenarios: the training then the random set, repeated, renamed to stay unique."""
     from dataclasses import replace
 
     from artplan_ros.core.generator import generate_random_set, generate_training_set

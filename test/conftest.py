@@ -1,7 +1,7 @@
 # Copyright 2026 artplan_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 
-"""Shared fixtures: an isolated ROS domain per test, localhost-only discovery."""
+"""Shared fixtures: an isolated ROS domain per test, node processes, rclpy client, lint paths."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 # Copyright 2026 artplan_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 
-"""Real experiences for the persistence, fuzz and reliability tests (no mocks: real ART, real planner)."""
+"""Real experiences for the persistence, fuzz and reliability tests (real ART and planner)."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ def _scenarios():
 
 def trained_experience(episodes: int = 6, seed: int = 1, experience: Experience | None = None,
                        offset: int = 0) -> Experience:
-    """Return an Experience after `episodes` in-process episodes of the training set (deterministic)."""
+    """Return an Experience after `episodes` in-process episodes of the training set."""
     exp = experience if experience is not None else Experience()
     scenarios = _scenarios()
     planner, vision = Planner(seed=seed), VisionSensor()

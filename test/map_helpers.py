@@ -1,7 +1,7 @@
 # Copyright 2026 artplan_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 
-"""Maps for the graph tests: nav2 map files (core.mapfile.write_map_file) of core.generator's walls."""
+"""Maps for the graph tests: nav2 map files (core.mapfile) of core.generator's walls."""
 
 from __future__ import annotations
 

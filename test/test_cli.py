@@ -1,7 +1,7 @@
 # Copyright 2026 artplan_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 
-"""The artplan CLI: both engines agree on `run`, `cluster` is stable, bad input exits 2 in one line."""
+"""The artplan CLI: engines agree on `run`, `cluster` is stable, bad input exits 2 in one line."""
 
 from __future__ import annotations
 

@@ -88,7 +88,7 @@ def test_phases_follow_the_protocol(experiment):
 
 
 def test_test_phase_starts_from_the_random_order_knowledge(experiment, tmp_path):
-    """Replaying the test phase from knowledge/random.json gives its episodes; from organized.json not."""
+    """Check replaying the test phase from knowledge/random.json gives its episodes."""
     from artplan_ros.experiment import InprocessEngine, read_scenarios
     out, doc = experiment
     test = [e for e in doc['episodes'] if e['phase'] == 'test']
@@ -188,7 +188,7 @@ def test_figures_are_real_pngs(experiment, name):
     colours = {tuple(c) for c in px.reshape(-1, 3)[::7].astype(int)}
     assert len(colours) > 20                                # axes, text, two curves
     # both curves are drawn: clearly blue-ish (k) and red-ish (N) pixels exist
-    r, g, b = px[..., 0], px[..., 1], px[..., 2]
+    r, b = px[..., 0], px[..., 2]
     assert ((b > r + 60) & (b > 120)).sum() > 200
     assert ((r > b + 60) & (r > 120)).sum() > 200
 
@@ -351,7 +351,7 @@ def test_seeds_figures_draw_the_spread(seeds_run, name, tmp_path):
     out, doc = seeds_run
     with Image.open(out / name) as im:
         px = np.asarray(im.convert('RGB'), dtype=float)
-    r, g, b = px[..., 0], px[..., 1], px[..., 2]
+    r, b = px[..., 0], px[..., 2]
     assert ((b > r + 60) & (b > 120)).sum() > 200          # mean k line
     assert ((r > b + 60) & (r > 120)).sum() > 200          # mean N line
     if name != 'fig7_random.png':

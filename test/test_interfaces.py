@@ -5,7 +5,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 import subprocess
 import sys
 import textwrap
@@ -122,6 +121,8 @@ def test_cdr_bytes_match_rosbags_typestore():
 )
 def test_structure_view_message_says_where_the_robot_is(shape, robot):
     """
+    Check that the structure view message says where the robot is.
+
     The vision node's view is in the robot's frame (origin puts the robot at 0, 0), so the
     planner reads the robot's cell back from the message alone.
     """

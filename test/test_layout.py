@@ -38,6 +38,8 @@ def test_ros2_run_finds_every_executable(name):
 @pytest.mark.parametrize('name', EXECUTABLES + ['artplan'])
 def test_venv_has_every_console_script(name):
     """
+    Check that the venv has every console script.
+
     The README's `.venv/bin/<name>`: pip's editable install puts each entry point there,
     run by the venv's Python.
     """
@@ -67,7 +69,7 @@ def test_interface_package_is_indexed():
 # ---------------------------------------------------------------------------
 # Layering: nothing imports upward (issue 17)
 
-import ast  # noqa: E402
+import ast  # noqa: E402, I100
 import sys  # noqa: E402
 import xml.etree.ElementTree as ET  # noqa: E402
 
@@ -96,7 +98,7 @@ ROS_WHEEL = {'action_msgs': 'ros-action-msgs'}
 
 
 def imported_modules(path: Path, root: Path = REPO) -> list[tuple[int, str]]:
-    """(line, absolute module name) of every import in `path` (under `root`), function-level ones included."""
+    """Return (line, absolute module name) of every import in `path` (under `root`), nested too."""
     tree = ast.parse(path.read_text(encoding='utf-8'), filename=str(path))
     package = '.'.join(path.relative_to(root).with_suffix('').parts[:-1])
     out = []
@@ -143,7 +145,7 @@ def test_the_upward_import_check_catches_one(tmp_path):
 
 
 def test_share_folders_come_from_the_ament_index():
-    """No hand-written AMENT_PREFIX_PATH loop is left in the package (ament_index_python does it)."""
+    """Check no hand-written AMENT_PREFIX_PATH loop is left (ament_index_python does it)."""
     hits = [str(p.relative_to(REPO)) for p in PACKAGE_DIR.rglob('*.py')
             if 'AMENT_PREFIX_PATH' in p.read_text(encoding='utf-8')]
     assert not hits, hits
@@ -180,7 +182,7 @@ TEST_HELPERS = {'conftest', 'ros_helpers', 'rel_helpers',
 
 
 def third_party_imports(files) -> dict[str, str]:
-    """Top-level module -> first file:line importing it, for modules outside the stdlib and the package."""
+    """Map each top-level module outside the stdlib and the package to its first importer."""
     out: dict[str, str] = {}
     for f in files:
         for line, mod in imported_modules(f):
@@ -243,7 +245,7 @@ def undeclared(imports: dict[str, str], xml_keys: set[str], reqs: set[str]) -> l
 
 
 def test_every_run_time_import_is_declared():
-    """artplan_ros/ imports -> requirements.in (directly) and package.xml <exec_depend> with its rosdep key."""
+    """Check artplan_ros/ imports are in requirements.in and package.xml (its rosdep key)."""
     imports = third_party_imports(PACKAGE_DIR.rglob('*.py'))
     assert {'rclpy', 'numpy', 'numba', 'yaml'} <= set(
         imports), imports     # the walk saw the package
@@ -252,7 +254,7 @@ def test_every_run_time_import_is_declared():
 
 
 def test_every_test_import_is_declared():
-    """test/ imports that the package itself does not need -> package.xml <test_depend> and requirements.in."""
+    """Check test-only imports are in package.xml <test_depend> and requirements.in."""
     keys = package_xml_keys()
     imports = third_party_imports(REPO.joinpath('test').rglob('*.py'))
     assert {'pytest', 'hypothesis', 'artlib'} <= set(imports), imports

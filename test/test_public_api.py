@@ -101,7 +101,7 @@ def test_the_package_uses_no_private_api_of_other_libraries():
     assert not bad, 'private API of another library:\n' + '\n'.join(bad)
 
 
-PLANTED = '''
+PLANTED = """
 import atexit
 import rclpy
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
@@ -115,7 +115,7 @@ def spin(node, sub):
     rclpy._private = 1
     atexit._run_exitfuncs()
     self._own_helper()
-'''
+"""
 
 
 def test_the_check_catches_a_planted_example():

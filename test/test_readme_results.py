@@ -2,8 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
-The README's results table is what scripts/readme_results.py makes from a real run's
-summary (docs/results/summary.json), and it names the command of that run.
+The README's results table is made from a real run and names its command.
+
+It is what scripts/readme_results.py makes from that run's summary
+(docs/results/summary.json).
 """
 
 from __future__ import annotations

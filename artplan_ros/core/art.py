@@ -76,8 +76,8 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     Sums run sequentially over the cells, as artlib's numba kernels do.
 
     Exact pruning (the labels, choices and weights are those of scoring every neuron):
-    block b holds the cells bcell[bptr[b]:bptr[b + 1]] and WB[k] holds neuron k's block sums. Per block,
-    sum min(x, w) <= min(sum x, sum w) and sum max(x, w) >= max(sum x, sum w), so the
+    block b holds the cells bcell[bptr[b]:bptr[b + 1]] and WB[k] holds neuron k's block sums.
+    Per block, sum min(x, w) <= min(sum x, sum w) and sum max(x, w) >= max(sum x, sum w), so the
     block sums bound |x^w| (fuzzy ART) and the Jaccard T (shadowed ART; first by the
     masses alone) from above. A neuron is skipped only when its bound, inflated by
     _SAFE, shows it can neither resonate nor beat the best resonating neuron so far
@@ -263,6 +263,8 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
 @njit(cache=True, nogil=True, inline='always')
 def _ruled_out(tb, mb, rho, best_t, top_t, learn):
     """
+    Tell whether the block bounds rule the neuron out.
+
     Bounds tb >= T and mb >= match show the neuron can neither resonate nor beat the best
     resonating T so far (classify: nor raise the best T reported when nothing resonates).
     """
@@ -350,7 +352,7 @@ class _ARTBase:
         raise NotImplementedError
 
     def _prepare(self, X: np.ndarray) -> np.ndarray:
-        """A batch of raw samples -> (P, d) float64 C-contiguous kernel input."""
+        """Turn a batch of raw samples into (P, d) float64 C-contiguous kernel input."""
         raise NotImplementedError
 
     def _weight_max(self) -> float:
@@ -577,6 +579,8 @@ def _seq_sum(w):
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
 def _check_complement_coded(X):
     """
+    Check that samples are complement coded; return an error code.
+
     0 if every value lies in [0, 1] and every row sums to d/2 (+-0.01); 1 if a value is
     outside [0, 1] (or NaN); 2 if a row's sum is off.
     """
@@ -623,6 +627,8 @@ def _binary(X: np.ndarray, ndim: int, what: str) -> np.ndarray:
 @njit(cache=True, nogil=True)
 def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs):
     """
+    Compute every map's structure and its X* (step 4) in one pass.
+
     ShadowedART.structure and its X* (step 4) of every (n, m) map of X in one pass:
     S[p] = the structure (minority polarity, centroid registration), Xs[p] = table[level]
     flattened. Integer arithmetic throughout, so the result is exactly that of
@@ -669,6 +675,8 @@ def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs):
 
 def register_centroid(S: np.ndarray) -> np.ndarray:
     """
+    Move each map so its centroid lands on the centre of a larger frame.
+
     (P, n, m) boolean -> (P, 2n-1, 2m-1): each map moved so the rounded centroid of its
     true cells lands on the frame's centre (n-1, m-1); nothing falls off. The centroid is
     rounded half up in integer arithmetic, so a map translated by (a, b) cells (and not
@@ -857,6 +865,8 @@ class ShadowedART(_ARTBase):
 
     def frame_shape(self, shape: tuple[int, int] | None = None) -> tuple[int, int] | None:
         """
+        Return the shape of the hidden layer's matrices.
+
         Shape of the hidden layer's matrices for (n, m) input: (n, m), or (2n-1, 2m-1)
         with registration="centroid".
         """
@@ -867,6 +877,8 @@ class ShadowedART(_ARTBase):
 
     def _blocks(self, d: int) -> np.ndarray:
         """
+        Return the tiles of the input matrix that the kernel bounds.
+
         _TILE x _TILE tiles of the input matrix: the kernel's bounds stay tight for
         structures that do not overlap.
         """
@@ -885,7 +897,9 @@ class ShadowedART(_ARTBase):
 
     def structure(self, X) -> np.ndarray:
         """
-        Return the cells the hidden layer shadows: the obstacles, or (polarity="minority") whichever
+        Return the cells the hidden layer shadows.
+
+        The cells the hidden layer shadows: the obstacles, or (polarity="minority") whichever
         of obstacle/free is in the minority of each matrix (density > 1/2 is inverted); with
         registration="centroid", centred in the larger frame (register_centroid).
         """
@@ -908,6 +922,8 @@ class ShadowedART(_ARTBase):
 
     def _structure_and_shadow(self, Xb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """
+        Return the structures and X* rows of validated binary maps in one pass.
+
         (structure(Xb), X* rows (P, d)) of validated binary maps, in one compiled pass
         for the chessboard and taxicab metrics (same values as structure() + shadow()).
         """
@@ -939,7 +955,9 @@ class ShadowedART(_ARTBase):
 
     def fit(self, X) -> np.ndarray:
         """
-        Return the initiation and training phases in batch; returns each sample's label.
+        Run the initiation and training phases in batch.
+
+        The initiation and training phases in batch; returns each sample's label.
 
         Steps 2-6: CCS picks at most c_max centres (order-free); steps 7-14: the
         centres are presented first; steps 8-15: then every sample in the given
@@ -954,7 +972,9 @@ class ShadowedART(_ARTBase):
 
     def initiate(self, X) -> np.ndarray:
         """
-        Return the initiation phase alone (steps 2-7): forget everything, let CCS pick at most
+        Run the initiation phase alone (steps 2-7).
+
+        The initiation phase alone (steps 2-7): forget everything, let CCS pick at most
         c_max of the samples X as centres and present them; returns the centres' indices.
 
         The training phase (step 8) then presents the samples one by one: in the robot,

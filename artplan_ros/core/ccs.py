@@ -82,7 +82,7 @@ def _pick(values: np.ndarray, rank: np.ndarray, mode: str) -> int:
 
 @njit(cache=True, nogil=True, fastmath={'reassoc', 'contract'})
 def _dot(a, b):
-    """Return a . b with the sum reassociated (SIMD); rounding differs from a sequential sum by ~1e-16."""
+    """Return a . b, the sum reassociated (SIMD); rounding differs from a plain sum by ~1e-16."""
     s = 0.0
     for j in range(a.shape[0]):
         s += a[j] * b[j]
@@ -102,6 +102,8 @@ def _refresh(i, C, xs, mass, ysum, dots, seen, s):
 @njit(cache=True, nogil=True)
 def _seek(xs, mass, rank, group, first, n_max, tie):
     """
+    Pick the next centres (steps 5-6 repeated).
+
     Step 5-6 repeated: each next centre has the minimum S_p (eq. 4) over the samples not
     identical to a centre; near-ties (relative `tie`) go to the lowest rank.
 
@@ -166,6 +168,8 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
 @njit(cache=True, nogil=True)
 def _seek_scatter(xs, mass, rank, group, first, n_max, tie):
     """
+    Seek centres like _seek, for large inputs (scattered dot products).
+
     _seek for large inputs, where streaming X* is memory bound: the dot products
     x*_p . sum_l y_l are kept for every sample and grow by x*_p . y_C for each new centre,
     scattered from a column-wise copy of X*'s non-zero cells (O(non-zeros of y_C's columns)).

@@ -41,7 +41,9 @@ class Experience:
 
     def initiate(self, views) -> np.ndarray:
         """
-        Return the initiation phase (sec. 3.2.2, steps 2-7): the network, emptied, is initiated
+        Run the initiation phase (sec. 3.2.2, steps 2-7).
+
+        The initiation phase (sec. 3.2.2, steps 2-7): the network, emptied, is initiated
         with the cluster centres CCS finds among the training structure views; returns
         their indices. The plan library and k are kept (they hold no classes yet).
         """
@@ -59,6 +61,8 @@ class Experience:
     def commit(self, class_id: int, plan: ActionPlan | None, path_length: int,
                reached_goal: bool, plan_failed: bool = False) -> tuple[bool, float, int]:
         """
+        Keep `plan` for the class if it is better or the stored plan failed.
+
         Keep `plan` if better than the stored one, or in its place when the stored plan
         failed on this episode (its negative reward); record the path for k (eqs. 15-16).
         """

@@ -11,7 +11,9 @@ from pathlib import Path
 def read_input_file(path: str | Path, what: str, error: type[Exception],
                     limit: int | None = None) -> bytes:
     """
-    Return the bytes of `path`; a missing file, a directory, a file over `limit` bytes or any
+    Read an input file whole; every failure is one error naming the file.
+
+    The bytes of `path`; a missing file, a directory, a file over `limit` bytes or any
     other OS error raises `error("<path>: ...")`, naming `what` the file should have been.
     """
     path = Path(path)

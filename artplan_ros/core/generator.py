@@ -28,9 +28,9 @@ The paradigms (see docs/paper-readings.md):
 The random set follows one fixed rule (the constants START_ROW .. NEAR_START,
 our reading of sec. 3.1 and 4.2: "randomly generated, varying obstacle
 dimensions and positions without any scheme", the goal in front of the
-robot); ``random_rule_violations`` checks a map against it. The random set made by the first rule of this project
-(2-5 rectangles, start and goal anywhere near the bottom and the top) is kept
-as the stress set (``stress.yaml``).
+robot); ``random_rule_violations`` checks a map against it. The random set
+made by the first rule of this project (2-5 rectangles, start and goal anywhere
+near the bottom and the top) is kept as the stress set (``stress.yaml``).
 """
 
 from __future__ import annotations
@@ -51,7 +51,8 @@ RANDOM_COUNT = 20                             # sec. 4.2
 TRAINING_SEED = 1998
 RANDOM_SEED = 2024
 STRESS_SEED = 2024
-#: --random-sets K: the generator seeds RANDOM_SETS_BASE + j, j = 0..K-1 (files random-s<seed>.yaml)
+#: --random-sets K: the generator seeds RANDOM_SETS_BASE + j, j = 0..K-1
+#: (files random-s<seed>.yaml)
 RANDOM_SETS_BASE = 1000
 
 #: The random-set rule (docs/paper-readings.md, "The default data"); fixed, not tuned.
@@ -154,7 +155,7 @@ def _near_start(g: np.ndarray, start) -> bool:
 
 def _max_boxes(g: np.ndarray, cell: tuple[int, int]) -> list[tuple[int, int, int, int]]:
     """
-    Return the allowed boxes (r0, r1, c0, c1) inside the obstacles that hold `cell`, maximal ones only.
+    Return the allowed boxes (r0, r1, c0, c1) in the obstacles that hold `cell`, maximal ones only.
 
     A cover may always swap a box for a larger allowed box inside the
     obstacles, so searching the maximal ones is enough.
@@ -188,7 +189,7 @@ def _box_cover(g: np.ndarray, remaining: frozenset, boxes_left: int) -> bool:
 
 
 def random_rule_violations(grid: np.ndarray, start, goal) -> list[str]:
-    """What in this map breaks the random-set rule (empty list: it follows the rule)."""
+    """List what in this map breaks the random-set rule (empty: it follows the rule)."""
     g = np.asarray(grid, dtype=bool)
     out = []
     if g.shape != (ROWS, COLS):
@@ -236,7 +237,7 @@ def _solvable(g: np.ndarray, start, goal) -> bool:
 
 
 def generate_training_set(seed: int = TRAINING_SEED, counts=TRAINING_COUNTS) -> list[Scenario]:
-    """Return the training samples in organised order (grouped by paradigm); all solvable, no duplicates."""
+    """Return the training samples in organised order (by paradigm); solvable, no duplicates."""
     rng = random.Random(seed)
     out: list[Scenario] = []
     for kind, count in zip(PARADIGMS, counts):
@@ -268,7 +269,7 @@ def generate_random_set(seed: int = RANDOM_SEED, count: int = RANDOM_COUNT) -> l
 
 
 def generate_stress_set(seed: int = STRESS_SEED, count: int = RANDOM_COUNT) -> list[Scenario]:
-    """Return the stress set: the first rule's random structures (more and larger boxes, goals off-column)."""
+    """Return the stress set: the first rule's random structures (more and larger boxes)."""
     rng = random.Random(seed)
     out: list[Scenario] = []
     while len(out) < count:
@@ -312,7 +313,9 @@ def generate_smoke_set() -> list[Scenario]:
 
 def walls_map(side: int, seed: int = 0, walls: int | None = None) -> np.ndarray:
     """
-    Return a side x side obstacle grid (True = obstacle) with a few straight walls and free corners:
+    Return a side x side obstacle grid with a few straight walls and free corners.
+
+    A side x side obstacle grid (True = obstacle) with a few straight walls and free corners:
     a map-file work space for tests and benchmarks (bench.maps).
     """
     rng = np.random.default_rng(seed)

@@ -18,9 +18,10 @@ served over a network (docs/architecture.md, "The ticket protocol" and "Resume")
   committed episodes, their answers and result rows, and the planner's random
   generator state after the last one: `resume` hands them back to a restarted
   planner (the rows of the newest KEEP_RESULTS episodes only: a planner killed
-  between a commit and its row lacks at most the last one). The committed part (not the tickets) is saved in the knowledge file
-  with the experience, in the same atomic write, so a restarted recognizer
-  knows it too; the `MAX_RUNS` most recent runs are kept.
+  between a commit and its row lacks at most the last one). The committed part
+  (not the tickets) is saved in the knowledge file with the experience, in the
+  same atomic write, so a restarted recognizer knows it too; the `MAX_RUNS`
+  most recent runs are kept.
 """
 
 from __future__ import annotations
@@ -85,7 +86,7 @@ def _stream(robot: str, phase: str) -> str:
 
 
 class RunLedger:
-    """Open tickets (memory only) and the committed episodes of each run (saved with the experience)."""
+    """Open tickets (memory only) and each run's committed episodes (saved with the experience)."""
 
     def __init__(self) -> None:
         self.tickets: dict[int, Ticket] = {}
@@ -104,7 +105,7 @@ class RunLedger:
 
     def issue(self, run_id: str, robot: str, phase: str, episode: int, class_id: int,
               start: tuple[int, int], goal: tuple[int, int]) -> Ticket:
-        """Return a new ticket; it replaces the stream's open one (a planner runs one episode at a time)."""
+        """Return a new ticket; it replaces the stream's open one (a planner runs one episode)."""
         number = secrets.randbits(63) or 1
         ticket = Ticket(number, run_id, robot, phase, int(episode), int(class_id),
                         (int(start[0]), int(start[1])), (int(goal[0]), int(goal[1])))
@@ -118,7 +119,7 @@ class RunLedger:
     def check_commit(self, run_id: str, robot: str, phase: str, episode: int, ticket: int,
                      class_id: int, path_length: int, reached_goal: bool, rng_state: str = '',
                      result_json: str = '') -> str:
-        """'new' or 'duplicate'; CommitRefused with the reason otherwise (checked before any learning)."""
+        """Return 'new' or 'duplicate', else raise CommitRefused (checked before any learning)."""
         if self.is_committed(run_id, robot, phase, episode):
             return 'duplicate'
         t = self.tickets.get(int(ticket))
@@ -164,7 +165,7 @@ class RunLedger:
         k: float,
         n: int,
     ) -> None:
-        """Close the ticket; keep the episode, its answer, its result row (with k, N) and the rng state."""
+        """Close the ticket; keep the episode, its answer, result row (k, N) and the rng state."""
         self.tickets.pop(int(ticket), None)
         self.open_by_stream.pop((run_id, _stream(robot, phase)), None)
         row = parse_result(result_json)
@@ -187,7 +188,7 @@ class RunLedger:
             self.runs.pop(next(iter(self.runs)))
 
     def resume(self, run_id: str, robot: str, phase: str) -> tuple[list[int], str, list[str]]:
-        """(committed episodes ascending, rng state after the last, their result rows)."""
+        """Return (committed episodes ascending, rng state after the last, their result rows)."""
         s = self.committed(run_id, robot, phase)
         if s is None:
             return [], '', []
@@ -236,7 +237,7 @@ class RunLedger:
 
 
 def parse_result(text: str) -> dict | None:
-    """Return a commit's result row: None when empty; CommitRefused when not a small JSON object."""
+    """Return a commit's result row: None when empty; CommitRefused unless a small JSON object."""
     if not text:
         return None
     if len(text) > MAX_RESULT_BYTES:

@@ -61,7 +61,7 @@ def _number(doc: dict, key: str, where: str, default=None) -> float:
 
 
 def occupancy_probability(image, negate: bool) -> tuple[np.ndarray, np.ndarray | None]:
-    """(probability per pixel in [0, 1], alpha in [0, 1] or None) of a Pillow image, as map_server."""
+    """Return (probability per pixel, alpha or None), both in [0, 1], of an image as map_server."""
     mode = image.mode
     alpha = None
     if mode in ('LA', 'RGBA', 'PA'):
@@ -164,8 +164,10 @@ def load_map_file(path: str | Path) -> MapData:
 def write_map_file(folder: str | Path, name: str, grid: np.ndarray, resolution: float = 0.05,
                    origin: tuple[float, float] = (0.0, 0.0)) -> Path:
     """
+    Write a grid as a map_server map file (<name>.pgm + <name>.yaml); return the YAML.
+
     Write a grid (True = obstacle, row 0 at the top) as <name>.pgm + <name>.yaml in the
-    map_server format (occupied 0, free 254, trinary); load_map_file reads it back. Returns the YAML.
+    map_server format (occupied 0, free 254, trinary); load_map_file reads it back.
     """
     from PIL import Image
 

@@ -35,7 +35,9 @@ _YAW = (math.pi / 2, 0.0, -math.pi / 2, math.pi)
 
 def heading_towards(start: tuple[int, int], goal: tuple[int, int]) -> int:
     """
-    Return the map axis closest to the bearing start -> goal (map cells); ties go to north/south,
+    Return the map axis closest to the bearing from start to goal.
+
+    The map axis closest to the bearing start -> goal (map cells); ties go to north/south,
     and north when start == goal (the paper's "goal in front").
     """
     dx = goal[1] - start[1]          # east
@@ -121,7 +123,7 @@ class MapFrame:
                 self.origin_y + (rows - 1 - r + 0.5) * self.resolution)
 
     def map_cell_at(self, x: float, y: float) -> tuple[int, int]:
-        """Return the map cell (row, col) that contains the point (x, y) metres (may lie off the map)."""
+        """Return the map cell (row, col) of the point (x, y) in metres (maybe off the map)."""
         col = int(math.floor((x - self.origin_x) / self.resolution))
         row = self.map_shape[0] - 1 - int(math.floor((y - self.origin_y) / self.resolution))
         return row, col

@@ -51,7 +51,7 @@ _INT_KEY = re.compile(r'^(0|[1-9][0-9]{0,8})$')
 
 
 class KnowledgeFileError(ValueError):
-    """A knowledge file that cannot be loaded or saved; the message names the file and the problem."""
+    """A knowledge file that cannot be loaded or saved; the message names the file and problem."""
 
 
 class KnowledgeInUse(RuntimeError):
@@ -59,7 +59,7 @@ class KnowledgeInUse(RuntimeError):
 
 
 class KnowledgeNotSaved(RuntimeError):
-    """A run's knowledge could not be saved: `FILE: OS ERROR; kept in FALLBACK` (the run fails, exit 1)."""
+    """A run's knowledge could not be saved: `FILE: OS ERROR; kept in FALLBACK` (run fails)."""
 
 
 #: where a run keeps its experience when the knowledge file cannot be written
@@ -292,7 +292,7 @@ def _arrays(tree: Any, where: str):
 
 
 def check_state(state: Any) -> None:
-    """Validate an experience state dict (decoded arrays); raise KnowledgeFileError naming the problem."""
+    """Validate an experience state dict (decoded arrays); KnowledgeFileError names the problem."""
     _keys(state, _EXPERIENCE_KEYS, 'experience', optional={'runs'})
     _int(state['format'], 'experience.format', 1, 1)
     if 'runs' in state:             # the recognizer's committed runs (core/ledger.py)
@@ -349,7 +349,7 @@ def _decode_state(data: bytes) -> dict:
         raise KnowledgeFileError(f'not valid JSON (truncated or altered?): {exc.msg} at line '
                                  f'{exc.lineno} column {exc.colno}') from None
     if not isinstance(doc, dict) or doc.get('format') != FORMAT_NAME:
-        raise KnowledgeFileError(f"not a knowledge file (expected \"format\": \"{FORMAT_NAME}\")")
+        raise KnowledgeFileError(f'not a knowledge file (expected "format": "{FORMAT_NAME}")')
     version = doc.get('version')
     if type(version) is not int:
         raise KnowledgeFileError(f'format version must be an integer, got {version!r}'[:300])
@@ -391,7 +391,7 @@ def _temp_name(path: Path) -> Path:
 
 def _remove_stale_temps(path: Path) -> None:
     """Delete temp files of earlier saves whose process is gone (a crash mid-save leaves one)."""
-    pattern = re.compile(rf"^\.{re.escape(path.name)}\.(\d+)\.tmp$")
+    pattern = re.compile(rf'^\.{re.escape(path.name)}\.(\d+)\.tmp$')
     try:
         names = os.listdir(path.parent)
     except OSError:
@@ -495,7 +495,7 @@ def lock_path(path: str | Path) -> Path:
 
 
 def _me() -> str:
-    """`process PID on HOST (what)`: what = the program (`-m` module and its sub-command) and its namespace."""
+    """Return `process PID on HOST (what)`: the program (`-m` module, sub-command), namespace."""
     try:
         with open('/proc/self/cmdline', 'rb') as fh:
             argv = [a.decode(errors='replace') for a in fh.read().split(b'\0') if a]
@@ -571,13 +571,15 @@ class KnowledgeLock:
 
 
 def check_not_locked(path: str | Path) -> None:
-    """KnowledgeInUse if another process holds the file's lock (a probe: takes and drops it)."""
+    """Raise KnowledgeInUse if another process holds the file's lock (takes and drops it)."""
     KnowledgeLock(path).acquire().release()
 
 
 def save_with_fallback(path: str | Path, experience, fallback: str | Path | None) -> str | None:
     """
-    Save to `path`; None when saved. Else save to `fallback` and return the one-line reason:
+    Save to `path`, or to `fallback` with the reason returned.
+
+    None when saved. Else save to `fallback` and return the one-line reason:
     `FILE: OS ERROR; kept in FALLBACK` (or that the fallback could not be written either).
     """
     try:
@@ -604,7 +606,7 @@ def save_with_fallback(path: str | Path, experience, fallback: str | Path | None
 
 def first_difference(a: Any, b: Any, where: str = 'state', extra_ok: bool = False) -> str | None:
     """
-    None if two states are exactly equal (arrays: same dtype, shape, bytes), else where they differ.
+    Return where two states differ, None if they are equal (arrays: same dtype, shape, bytes).
 
     extra_ok: mappings of `b` may have keys `a` lacks (a newer writer's defaults).
     """
@@ -618,7 +620,8 @@ def first_difference(a: Any, b: Any, where: str = 'state', extra_ok: bool = Fals
         return None
     if isinstance(a, dict) and isinstance(b, dict):
         if (not set(a) <= set(b)) if extra_ok else set(a) != set(b):
-            return f'{where}: keys {sorted((set(a) - set(b)) if extra_ok else set(a) ^ set(b))} differ'
+            keys = (set(a) - set(b)) if extra_ok else set(a) ^ set(b)
+            return f'{where}: keys {sorted(keys)} differ'
         for k in a:
             d = first_difference(a[k], b[k], f'{where}.{k}', extra_ok)
             if d:

@@ -76,7 +76,7 @@ class EpisodeSummary:
     corrections: int = 0
     plan_failed: bool = False
     replanned: bool = False
-    reversed: bool = False
+    reversed: bool = False  # noqa: A003 (a results.json key)
     explored: bool = False                      # a plan move tried shorter (eq. 2, `explore`)
     plan_failed_at: int | None = None           # index of the plan move where the plan was left
     fallback_reason: str | None = None          # why the robot fell back to the search
@@ -149,7 +149,8 @@ class Planner:
         self.pos = self.start
         self.known_free: set = {self.start}
         self.known_blocked: set = set()
-        # [direction, stored length d, cells moved so far, clearance it must open (None: not decided)]
+        # [direction, stored length d, cells moved so far, clearance it must open (None: not
+        # decided)]
         self.queue = deque([m.direction, m.distance, 0, None]
                            for m in plan.moves) if plan else deque()
         self.segments = list(self.queue)    # the same lists, kept after they leave the queue
@@ -228,7 +229,7 @@ class Planner:
         self.pending = None
 
     def finish(self) -> tuple[EpisodeSummary, ActionPlan | None]:
-        """Return the episode summary and the plan synthesised from it (None if the goal was not reached)."""
+        """Return the episode summary and the plan synthesised from it (None: goal not reached)."""
         reached = self.pos == self.goal
         if not self.stop_reason:
             self.stop_reason = 'goal' if reached else 'stopped'
@@ -254,7 +255,9 @@ class Planner:
 
     def _corrected_plan(self) -> ActionPlan | None:
         """
-        Return the recalled plan with each move's length corrected by c(d) (eq. 2) toward the
+        Return the recalled plan with the lengths the sensor corrected (eq. 2).
+
+        The recalled plan with each move's length corrected by c(d) (eq. 2) toward the
         length d(t+1) the sensor made the robot move, when it was followed to the goal
         without falling back to the search: the candidate the length learning offers.
         """
@@ -276,6 +279,8 @@ class Planner:
 
     def _retarget(self) -> bool:
         """
+        Point the plan's avoidance at the side where the obstacle ends sooner.
+
         Point the plan's avoidance at the side where the obstacle ahead ends sooner, as the
         structure view shows it from here: the plan's side moves are mirrored (L <-> R, the
         paper's 'opposite direction') when its next one goes the other way and is too short to
@@ -310,7 +315,9 @@ class Planner:
 
     def _column_clear(self) -> bool:
         """
-        Return the structure view shows the robot's column free up to the goal row (False without a
+        Tell whether the structure view shows the way to the goal row free.
+
+        The structure view shows the robot's column free up to the goal row (False without a
         view, or when the goal row lies beyond the view: what is there is not known).
         """
         if self.view is None or self.view_robot is None:
@@ -322,7 +329,9 @@ class Planner:
 
     def _reanchor(self) -> bool:
         """
-        Return an obstacle in front that the plan did not expect (the plan is done, or it goes
+        Apply the plan's avoidance again to an obstacle it did not expect.
+
+        An obstacle in front that the plan did not expect (the plan is done, or it goes
         forward here): apply the plan's avoidance again from here, its moves from the first
         side move on, as the paradigm it is (sec. 3.1), at most plan_repeats times.
         """
@@ -481,6 +490,8 @@ class Planner:
 
     def _replay_move(self, reading: SensorReading) -> Move | None:
         """
+        Replay the stored moves with their stored lengths (length_learning off).
+
         length_learning off: the stored moves with their stored lengths d, no sensor
         correction; a move the sensor shows blocked hands over to the search.
         """
@@ -498,6 +509,8 @@ class Planner:
     @staticmethod
     def _reach(rest: int, free: int, far: int, tol: int) -> int:
         """
+        Return the cells to move toward a stored length.
+
         Cells to move toward a stored length `rest`: to contact when the obstacle is in
         sight, else the stored length (less `tol`, never less than what is seen).
         """
@@ -511,7 +524,9 @@ class Planner:
 
     def _reverse_plan(self) -> bool:
         """
-        Return the side the plan chose stays blocked: try the mirrored plan once (the paper's
+        Try the mirrored plan once when the chosen side stays blocked.
+
+        The side the plan chose stays blocked: try the mirrored plan once (the paper's
         'opposite direction'): back along this move and on to the other side.
         """
         if self.reversed:
@@ -594,6 +609,8 @@ class Planner:
     # --- last resort: goal-directed replanning on the robot's own memory -----
     def _replan_move(self, reading: SensorReading) -> Move | None:
         """
+        Return the first move of a shortest path to the goal (replanning).
+
         Shortest path to the goal through cells not known blocked (unknown = free),
         inside the box of the known obstacles, the goal and the robot plus a margin (the
         margin ring is free, so no path round the outside is shorter); first straight
@@ -654,7 +671,9 @@ class Planner:
 
 def _a_star_field(pos, tail, blocked, inside, goal, old_way) -> tuple[dict, dict]:
     """
-    Return a* from `pos` on the 4-connected cells of `inside` not in `blocked`, to the first
+    Run A* from `pos` to the tail of a known shortest way.
+
+    A* from `pos` on the 4-connected cells of `inside` not in `blocked`, to the first
     cell of `tail` ({cell: its exact distance to the goal along a known free shortest way};
     at least the goal itself, 0), with h = that distance on `tail` and the Manhattan distance
     to the goal elsewhere. Only cells off `tail` are expanded, where h is consistent, and h
@@ -696,7 +715,9 @@ def _a_star_field(pos, tail, blocked, inside, goal, old_way) -> tuple[dict, dict
 
 def _straight_way(end, pos, g_of, closed, tail, old_way) -> tuple[dict, dict]:
     """
-    Return the way from the robot to `end` (a cell of the tail) back through closed cells whose
+    Return the shortest way from the robot to `end` with the fewest turns.
+
+    The way from the robot to `end` (a cell of the tail) back through closed cells whose
     distance from the robot falls by one per step (a shortest way), keeping the direction of
     the last step where it can (fewest turns, so fewest moves), else the first of up, down,
     left, right; then on along the old way from `end` to the goal. Returns ({cell: next cell
@@ -745,6 +766,8 @@ _COL = itemgetter(1)
 
 def view_clearance(view, robot, side: Direction) -> int | None:
     """
+    Return the cells to move sideways until the obstacle ahead ends.
+
     Cells the robot at `robot` (row, col) in a structure view must move toward `side` until
     the obstacle straight ahead ends, in its row of first contact, along a row below it that
     the view shows free; None with nothing ahead, a blocked way there, or an obstacle that
@@ -771,7 +794,9 @@ def view_clearance(view, robot, side: Direction) -> int | None:
 
 def shorter_side(view, robot) -> Direction | None:
     """
-    Return the side (L or R) on which the obstacle straight ahead of the robot in a structure view
+    Return the side on which the obstacle ahead ends sooner.
+
+    The side (L or R) on which the obstacle straight ahead of the robot in a structure view
     ends sooner (view_clearance); a side without a clearance in the view counts as longer;
     None when neither side has one or both are alike.
     """

@@ -122,6 +122,8 @@ def fewest_turn_path(
 def forward_first_path(free: set, start: tuple[int, int],
                        goal: tuple[int, int]) -> list[tuple[int, int]] | None:
     """
+    Return a shortest 4-connected path that goes forward first.
+
     Shortest 4-connected path over the cells in `free`; among shortest, the one that
     goes forward whenever it can, else keeps its direction: its turns lie where the
     robot met an obstacle (so the sensor can time them when the plan is reused).
@@ -157,7 +159,9 @@ def forward_first_path(free: set, start: tuple[int, int],
 def synthesize_plan(known_free: set, start: tuple[int, int], goal: tuple[int, int],
                     scenario: str = '') -> ActionPlan | None:
     """
-    Return the plan of the moves that contributed: the shortest path over the cells the robot
+    Synthesise the action plan of an episode from its moves.
+
+    The plan of the moves that contributed: the shortest path over the cells the robot
     itself visited or sensed free (never the hidden map), so loops and back-and-forth
     moves drop out; run-length coded into Pl(lm(d), rm(d), fm(d), bm(d)).
     """
@@ -173,7 +177,9 @@ def synthesize_plan(known_free: set, start: tuple[int, int], goal: tuple[int, in
 
 def better(new: ActionPlan, old: ActionPlan | None) -> bool:
     """
-    Keep the better plan: the one with the smaller U_j (the paper minimises total reward);
+    Return the better of two plans.
+
+    The better plan: the one with the smaller U_j (the paper minimises total reward);
     on a tie the one with fewer moves.
     """
     if old is None:
@@ -193,6 +199,8 @@ class PlanLibrary:
     def offer(self, class_id: int, plan: ActionPlan | None, used: bool = False,
               replace_stored: bool = False) -> bool:
         """
+        Store `plan` for the class if it is better (eq. 1) or replaces a failure.
+
         Store `plan` for the class if it is better than the stored one (eq. 1), or whatever
         its U when `replace_stored` (the stored plan failed: punished); True if stored.
         """

@@ -101,7 +101,9 @@ def scenario_from_text(
 def scenario_on_map(name: str, mp: MapData, start_xy, goal_xy, paradigm: str = '',
                     where: str = '<text>', map_file: str = '') -> Scenario:
     """
-    Return a work space on a loaded map: start and goal (x, y) in metres in the map frame; the
+    Return a work space on a loaded map.
+
+    A work space on a loaded map: start and goal (x, y) in metres in the map frame; the
     robot faces the map axis closest to the goal bearing (core.mapframe).
     """
     def fail(problem: str) -> ScenarioError:
@@ -167,6 +169,7 @@ def parse_scenarios(
 ) -> list[Scenario]:
     """
     Parse a scenario file's text; errors name `source`, the scenario and the problem.
+
     `map_file` paths are relative to `base_dir` (the scenario file's folder).
     """
     if not isinstance(text, str):
@@ -241,6 +244,7 @@ _Dumper.add_representer(_Block, _block_representer)
 def dump_scenarios(scenarios: list[Scenario], header: str = '') -> str:
     """
     YAML text in the scenario format (maps as block strings); parse_scenarios inverts it.
+
     A map_file scenario is written as its robot-frame grid (its map frame is not kept).
     """
     items = []

@@ -57,7 +57,9 @@ class Decision:
 
 class SearchStrategy:
     """
-    Steps 0-3. Parameters: small_step 1..8 and large_step small_step..16 cells;
+    The paper's search, steps 0-3.
+
+    Parameters: small_step 1..8 and large_step small_step..16 cells;
     redraw_each_step (literal reading: R is drawn every time step 3 runs, overriding
     the move flags; default False: R is drawn when an avoidance round starts);
     literal_reversal (reverse by 4 * step, default False: by the distance actually

@@ -39,6 +39,8 @@ def _distance(free: np.ndarray, metric: str) -> np.ndarray:
 @njit(cache=True, nogil=True)
 def ring_levels(ob, depth, chess, out):
     """
+    Write the capped distance of every cell to the nearest obstacle.
+
     out[r, c] = min(distance to the nearest obstacle of the (n, m) map `ob`, depth + 1):
     chessboard (8-neighbour) or taxicab (4-neighbour) distance, outside the map free. Two
     raster passes (Rosenfeld & Pfaltz 1966), exact for these two metrics; the levels are

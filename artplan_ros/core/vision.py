@@ -27,6 +27,8 @@ VIEW_DEFAULTS = {'view_cols': 7}
 
 class VisionSensor:
     """
+    The robot's sensor: near and far flags, free cells and the structure view.
+
     Parameters: near_range 1..far_range, far_range 1..64 cells; view_rows x view_cols
     window with `rows_behind` rows behind the robot; out-of-map cells read as `outside`.
     """
@@ -45,7 +47,7 @@ class VisionSensor:
         self.outside = int(outside)
 
     def free_count(self, grid: np.ndarray, pos: tuple[int, int], direction: Direction) -> int:
-        """Free cells from pos along direction before an obstacle or the edge, capped at far_range."""
+        """Count free cells from pos along direction to an obstacle or the edge (<= far_range)."""
         n, m = grid.shape
         dr, dc = direction.delta
         r, c = pos
@@ -58,7 +60,7 @@ class VisionSensor:
         return count
 
     def sense(self, grid: np.ndarray, pos: tuple[int, int]) -> SensorReading:
-        """Both loops at `pos`: near flag = obstacle within near_range, far flag within far_range."""
+        """Sense with both loops at `pos`: near flags within near_range, far within far_range."""
         pos = (int(pos[0]), int(pos[1]))
         f, b, l, r = (self.free_count(grid, pos, d) for d in _ORDER)
         near, far = self.near_range, self.far_range
@@ -95,6 +97,8 @@ class VisionSensor:
 
     def structure_views(self, scenarios) -> np.ndarray:
         """
+        Return the structure view at each scenario's start.
+
         (P, view_rows, view_cols) uint8: the structure view at each scenario's start, the
         samples the recognizer is trained and tested on.
         """

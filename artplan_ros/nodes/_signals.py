@@ -7,7 +7,8 @@ Early SIGINT/SIGTERM capture, before the slow rclpy imports of a node program.
 A node program imports rclpy and the message packages (about a second). A
 signal in that window would kill it with the default action (exit 130/143);
 installing these handlers first records the signal instead, and
-`common.stop_on_signals` then sets the stop flag at once (the node exits 0). Only tiny standard-library imports here.
+`common.stop_on_signals` then sets the stop flag at once (the node exits 0). Only
+tiny standard-library imports here.
 """
 
 from __future__ import annotations

@@ -349,7 +349,9 @@ def supervise(children: list[Child], args) -> int:
 
 def stop_all(children: list[Child], timeout: float, sig: int) -> str:
     """
-    Stop the nodes (the recorder last): 'ok' if every child exited 0 (or had already),
+    Stop the nodes, the recorder last.
+
+    Return 'ok' if every child exited 0 (or had already),
     'failed' if one exited with an error, else 'killed' if one had to be killed.
     """
     ok = True

@@ -13,9 +13,10 @@ what they share in one place so the nodes stay short:
   description and a range; an out-of-range value at start-up becomes a
   `StartupError` (exit code 2), at run time a rejected SetParameters result;
 - `make_executor` / `ArtNode.spin`: rclpy's EventsExecutor (public API), the
-  lock-step ring's speed without a wait-set rebuild per message; `stop_on_signals` / `init_ros` / `startup_failed`:
-  the pieces of every node's main() (SIGINT and SIGTERM end the spin loop and
-  the process exits 0; a start-up error is one line and exit code 2);
+  lock-step ring's speed without a wait-set rebuild per message;
+  `stop_on_signals` / `init_ros` / `startup_failed`: the pieces of every node's
+  main() (SIGINT and SIGTERM end the spin loop and the process exits 0; a
+  start-up error is one line and exit code 2);
 - `guarded`: callbacks never crash a node on bad input; they log what was wrong.
 """
 
@@ -81,7 +82,7 @@ class Topic:
     """One topic of the graph: relative name, ROS type name, offered QoS, who publishes it."""
 
     name: str
-    type: str          # e.g. "nav_msgs/msg/OccupancyGrid"
+    type: str  # noqa: A003 (a ROS type name, e.g. "nav_msgs/msg/OccupancyGrid")
     qos: QoSProfile
     publisher: str
     meaning: str
@@ -289,10 +290,10 @@ class ArtNode(Node):
                 self.on_live_param(prm.name, prm.value)
 
     def on_live_param(self, name: str, value: Any) -> None:
-        """Hook: a live parameter changed at run time."""
+        """Take a live parameter that changed at run time (a hook for subclasses)."""
 
     def on_shutdown(self) -> None:
-        """Hook: called once after the spin loop ended (close files, save state)."""
+        """Close files and save state once the spin loop ended (a hook for subclasses)."""
 
     def spin(self) -> None:
         """

@@ -29,7 +29,7 @@ THROTTLE_PERIOD = 5.0
 
 
 class ThrottledLog:
-    """warning(key, text): the first of a key at once, then at most one line per `period` seconds."""
+    """warning(key, text): a key's first line at once, then at most one per `period` seconds."""
 
     def __init__(self, logger, period: float = THROTTLE_PERIOD) -> None:
         self.logger, self.period = logger, period
@@ -37,7 +37,7 @@ class ThrottledLog:
         self._held: dict[str, int] = {}
 
     def warning(self, key: str, text: str) -> bool:
-        """Log `text` unless `key` was logged less than `period` ago; True when a line was written."""
+        """Log `text` unless `key` was logged less than `period` ago; True if a line is written."""
         now = time.monotonic()
         last = self._last.get(key)
         if last is not None and now - last < self.period:
@@ -62,7 +62,7 @@ class RunGuard:
         return msg
 
     def accepts(self, what: str, msg) -> bool:
-        """True for a message or request of this run; else one throttled line and False."""
+        """Tell whether a message or request is of this run; else log one throttled line."""
         other = msg.run_id
         if other == self.run_id:
             return True
@@ -72,7 +72,7 @@ class RunGuard:
         return False
 
     def refusal(self, what: str, msg) -> str | None:
-        """For a service request: the refusal text when it is of another run, else None (logged throttled)."""
+        """Return the refusal text for a request of another run, else None (logged throttled)."""
         if self.accepts(what, msg):
             return None
         return f'request of run {msg.run_id!r} refused: this node belongs to run {self.run_id!r}'

@@ -15,8 +15,9 @@ each latched topic (map, goal, structure view, plan, event) at once, as a late
 ROS subscriber would. Once every served topic but `map` (which may come from
 another stack) has a publisher, it publishes the latched `live_ready`
 (std_msgs/Empty); bringup --live makes the planner wait for it
-(`wait_for_live`), so a short run is not over before the view has seen it. No TF is published (there is no tf2_msgs wheel): poses
-are PoseStamped in frame `map`, which Foxglove's 3D panel shows in that frame.
+(`wait_for_live`), so a short run is not over before the view has seen it. No TF
+is published (there is no tf2_msgs wheel): poses are PoseStamped in frame `map`,
+which Foxglove's 3D panel shows in that frame.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from artplan_ros.nodes._signals import install_early
 if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
-import gc
+import gc  # noqa: I100 (after install_early on purpose)
 import os
 import sys
 import time
@@ -134,7 +135,7 @@ class LiveNode(ArtNode):
         return on_msg
 
     def resend_latched(self, channel_id: int) -> None:
-        """A client subscribed: give it the current value of a latched topic."""
+        """Give a client that subscribed the current value of a latched topic."""
         data = self.last.get(channel_id)
         ch = self.channels.get(channel_id)
         if data is not None and ch is not None:
@@ -157,7 +158,7 @@ class _Listener(foxglove.ServerListener):
 
 
 def main(args: list[str] | None = None) -> int:
-    """`ros2 run artplan_ros live`: exit 0 after Ctrl-C/SIGTERM, 2 with one line if it cannot start."""
+    """`ros2 run artplan_ros live`: exit 0 on Ctrl-C/SIGTERM, 2 (one line) on a bad start."""
     stop = stop_on_signals()
     try:
         init_ros(args)

@@ -42,7 +42,7 @@ from artplan_ros.nodes._signals import install_early
 if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
-import gc
+import gc  # noqa: I100 (after install_early on purpose)
 import json
 from pathlib import Path
 import sys
@@ -60,9 +60,9 @@ from artplan_ros.convert import (cell_to_pose, event_frame, flags_to_outcome, fr
 from artplan_ros.core.ledger import rng_from_text, rng_to_text, STALE_TICKET
 from artplan_ros.core.planner import PARAMETERS as PLANNER_PARAMETERS
 from artplan_ros.core.planner import Planner
-from artplan_ros.nodes.common import (ArtNode, BadInput, guarded, init_ros, Param, QOS_EVENTS,
-                                      QOS_LATCHED, QOS_REPORT, QOS_STEP, startup_failed,
-                                      StartupError, stop_on_signals)
+from artplan_ros.nodes.common import (ArtNode, guarded, init_ros, Param, QOS_EVENTS, QOS_LATCHED,
+                                      QOS_REPORT, QOS_STEP, startup_failed, StartupError,
+                                      stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.msg import Path as PathMsg
@@ -88,7 +88,7 @@ class PastEnd(Exception):
 
 
 class RestartEpisode(Exception):
-    """A step got no answer after RESTART_AFTER sends (a restarted world or vision): run the episode again."""
+    """A step got no answer after RESTART_AFTER sends (world or vision restarted): run it again."""
 
 
 #: sends of one move before the episode is started again from its random state
@@ -96,7 +96,7 @@ RESTART_AFTER = 3
 
 
 class Refused(GiveUp):
-    """The world or the recognizer refused a request (fatal for a scenario file, not for a goal)."""
+    """The world or the recognizer refused a request (fatal for a scenario file, not a goal)."""
 
 
 def _key(stamp) -> tuple[int, int]:
@@ -266,7 +266,7 @@ class PlannerNode(ArtNode):
                              f"{', '.join(missing())}")
 
     def _start(self, ex, index: int, request: StartEpisode.Request | None = None):
-        """start_episode + the episode's structure view and step-0 flags (re-started on timeout)."""
+        """Call start_episode, then take the structure view and step-0 flags (again on timeout)."""
         self.episode, self.expect = index, 0
         for attempt in range(self.p['max_retries'] + 1):
             self.flags = None
@@ -291,7 +291,7 @@ class PlannerNode(ArtNode):
 
     def _step(self, ex, move_msg: MoveMsg) -> SensorFlags:
         """
-        Publish move k and wait for sensor_flags k, which carry move k's outcome (re-send on timeout).
+        Publish move k and wait for sensor_flags k, with move k's outcome (re-send on timeout).
 
         One wake-up per step: vision forwards the world's move_result inside the flags.
         """
@@ -397,7 +397,7 @@ class PlannerNode(ArtNode):
 
     def _run_episode_again_if_stale(self, ex, index: int) -> int | None:
         """
-        run_episode; a commit refused for a stale ticket runs the episode again from its start state.
+        Run the episode; one whose commit is refused (stale ticket) again from its start state.
 
         None when `index` is past the end of the world's file (a resume after the last episode).
         """
@@ -416,6 +416,8 @@ class PlannerNode(ArtNode):
 
     def _serve_goals(self, ex) -> None:
         """
+        Serve goals: one episode per goal, until stopped.
+
         Goal mode: one episode per goal, until stopped (the action server's requests are
         served by the executor while the episode's waits spin).
         """
@@ -465,6 +467,8 @@ class PlannerNode(ArtNode):
         self, ex, index: int, request: StartEpisode.Request | None = None, target=None
     ):
         """
+        Run one episode in the order of engine.run_episode.
+
         One episode in the order of engine.run_episode; returns the file's scenario count
         (a goal episode: its result and executed path, ended early when the goal is interrupted).
         """
@@ -562,7 +566,7 @@ class PlannerNode(ArtNode):
         return int(resp.count)
 
     def _cell_pose(self, cell, stamp):
-        """Return a ring cell as a PoseStamped: in metres on the event's map frame (as the world's pose)."""
+        """Return a ring cell as a PoseStamped in metres on the event's map frame (as world)."""
         if self._frame is None:
             return cell_to_pose(cell, self._rows, resolution=self.p['resolution'],
                                 frame_id=self.p['frame_id'], stamp=stamp)
@@ -600,7 +604,7 @@ class PlannerNode(ArtNode):
 
 
 def main(args: list[str] | None = None) -> int:
-    """`ros2 run artplan_ros planner`: exit 0 after Ctrl-C/SIGTERM, 2 with one line if it cannot start."""
+    """`ros2 run artplan_ros planner`: exit 0 after Ctrl-C/SIGTERM, 2 (one line) on a bad start."""
     stop = stop_on_signals()
     try:
         init_ros(args)

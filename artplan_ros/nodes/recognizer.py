@@ -35,7 +35,7 @@ from artplan_ros.nodes._signals import install_early
 if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
-import gc
+import gc  # noqa: I100 (after install_early on purpose)
 import inspect
 from pathlib import Path
 import sys
@@ -72,7 +72,7 @@ ART_RANGES = {
 
 
 def experience_params() -> list[Param]:
-    """Return the Experience keyword arguments as parameters: knowledge_reading + the ShadowedART ones."""
+    """Return the Experience keywords as parameters: knowledge_reading + the ShadowedART ones."""
     from artplan_ros.core import art
 
     specs = [Param('knowledge_reading', 'careful',
@@ -91,7 +91,7 @@ def experience_params() -> list[Param]:
 
 
 def load_knowledge_file(path: str, factory):
-    """(experience, loaded): the saved experience, or factory() when the file does not exist yet."""
+    """Return (experience, loaded): the saved one, or factory() when there is no file yet."""
     from artplan_ros.core.persistence import load_knowledge_or_new
     return load_knowledge_or_new(path, factory)
 
@@ -158,7 +158,7 @@ class RecognizerNode(ArtNode):
         self._warm_up(factory)
 
     def _warn_if_network_differs(self, given: dict) -> None:
-        """A loaded network keeps the parameters it learned with; say so where the node's differ."""
+        """Log where a loaded network's parameters (which it keeps) differ from the node's."""
         saved = getattr(self.experience.art, 'params', {})
         diff = [f'{k} {saved[k]!r} (parameter: {v!r})' for k, v in given.items()
                 if k in saved and saved[k] != v]
@@ -170,6 +170,8 @@ class RecognizerNode(ArtNode):
 
     def _warm_up(self, factory) -> None:
         """
+        Compile the ART kernels before serving.
+
         Compile the ART kernels (numba) on a throw-away experience before serving,
         so the first classify answers in milliseconds, not seconds.
         """
@@ -284,7 +286,7 @@ class RecognizerNode(ArtNode):
         return resp
 
     def _save(self) -> bool:
-        """Save the experience; on failure keep it in the fallback and log why (throttled). True if saved."""
+        """Save the experience, else keep it in the fallback and log why; True if saved."""
         from artplan_ros.core.persistence import save_with_fallback
         why = save_with_fallback(self.knowledge_path, self.experience, self.fallback)
         if why is None:
@@ -299,14 +301,14 @@ class RecognizerNode(ArtNode):
         return False
 
     def on_shutdown(self) -> None:
-        """A last try of a save that failed (the disk may have room again); then drop the lock."""
+        """Try a failed save once more (the disk may have room again); then drop the lock."""
         if self.knowledge_path and self.unsaved is not None and not self._save():
             self.get_logger().error(f'knowledge not saved: {self.unsaved}')
         if self.lock is not None:
             self.lock.release()
 
     def _repeated(self, cache: dict, what: str, req, key: tuple):
-        """Return the answer already sent to this robot for the same request (a retry), else None."""
+        """Return the answer already sent to this robot for the same request (a retry), or None."""
         cached = cache.get((req.run_id, req.robot))
         if cached is None or cached[0] != key:
             return None
@@ -326,7 +328,7 @@ class RecognizerNode(ArtNode):
 
 
 def main(args: list[str] | None = None) -> int:
-    """`ros2 run artplan_ros recognizer`: exit 0 after Ctrl-C/SIGTERM, 2 with one line if it cannot start."""
+    """`ros2 run artplan_ros recognizer`: exit 0 on Ctrl-C/SIGTERM, 2 (one line) on a bad start."""
     stop = stop_on_signals()
     try:
         init_ros(args)

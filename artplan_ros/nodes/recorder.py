@@ -24,7 +24,7 @@ from artplan_ros.nodes._signals import install_early
 if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
-import gc
+import gc  # noqa: I100 (after install_early on purpose)
 import importlib
 from pathlib import Path
 import sys
@@ -45,7 +45,7 @@ _INFINITE = (9223372036, 854775807)
 
 
 def msg_dir() -> Path:
-    """Return the artplan_msgs .msg folder: share/artplan_msgs/msg (ament index) or the repo's msg_defs/."""
+    """Return the artplan_msgs .msg folder: share/artplan_msgs/msg or the repo's msg_defs/."""
     found = msg_share_dir()
     if found is not None:
         return found
@@ -54,7 +54,7 @@ def msg_dir() -> Path:
 
 
 def make_typestore():
-    """Return a rosbags typestore: ROS 2 Jazzy's standard types plus artplan_msgs from their .msg text."""
+    """Return a rosbags typestore: Jazzy's standard types and artplan_msgs from their .msg."""
     from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
     store = get_typestore(Stores.ROS2_JAZZY)
@@ -210,7 +210,7 @@ class RecorderNode(ArtNode):
 
 
 def main(args: list[str] | None = None) -> int:
-    """`ros2 run artplan_ros recorder`: exit 0 after Ctrl-C/SIGTERM, 2 with one line if it cannot start."""
+    """`ros2 run artplan_ros recorder`: exit 0 on Ctrl-C/SIGTERM, 2 (one line) on a bad start."""
     stop = stop_on_signals()
     try:
         init_ros(args)

@@ -24,7 +24,7 @@ from artplan_ros.nodes._signals import install_early
 if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
-import argparse
+import argparse  # noqa: I100 (after install_early on purpose)
 import gc
 from pathlib import Path
 import sys
@@ -51,7 +51,7 @@ class BagError(Exception):
 
 
 def read_bag(path: str | Path, topics: list[str] | None = None):
-    """[(topic, type, qos, [(t_ns, bytes), ...])], every message read up front; BagError if unreadable."""
+    """Read every message up front: [(topic, type, qos, [(t_ns, bytes), ...])]; BagError if bad."""
     from rosbags.rosbag2 import Reader
     from rosbags.rosbag2.errors import ReaderError
 
@@ -176,7 +176,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
 
 
 def main(args: list[str] | None = None) -> int:
-    """`ros2 run artplan_ros replay BAG`: exit 0 after the bag or Ctrl-C/SIGTERM, 2 if it cannot start."""
+    """`ros2 run artplan_ros replay BAG`: exit 0 after the bag or Ctrl-C, 2 on a bad start."""
     argv = list(sys.argv if args is None else args)
     options = parse_args(remove_ros_args(argv)[1:])
     stop = stop_on_signals()

@@ -9,8 +9,8 @@ episode stamp, `info.map_load_time`) it publishes the robot-relative
 `structure_view` (the ART input) and the step-0 `sensor_flags`; after each
 `move_result` (episode e, step k) it publishes `sensor_flags` (e, k) sensed at
 the robot's new cell, with the move's outcome copied in (so the planner needs
-only `sensor_flags`: one wake-up per step). A repeated step re-sends the cached flags (the planner's
-retry), older steps and other episodes are dropped with a log line. Sensing is
+only `sensor_flags`: one wake-up per step). A repeated step re-sends the cached
+flags (the planner's retry), older steps and other episodes are dropped with a log line. Sensing is
 a pure function of the map and the cell, so a restarted vision node resumes
 from the latched map and event.
 
@@ -26,7 +26,7 @@ from artplan_ros.nodes._signals import install_early
 if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
-import gc
+import gc  # noqa: I100 (after install_early on purpose)
 import inspect
 import sys
 
@@ -57,7 +57,7 @@ _SENSOR_DOC = {
 
 
 def _sensor_params() -> list[Param]:
-    """VisionSensor's keyword arguments 1:1 as parameters (defaults read from its signature)."""
+    """Return the keywords of VisionSensor 1:1 as parameters (defaults from its signature)."""
     sig = inspect.signature(VisionSensor.__init__)
     out = []
     for name, prm in sig.parameters.items():
@@ -214,7 +214,7 @@ class VisionNode(ArtNode):
 
 
 def main(args: list[str] | None = None) -> int:
-    """`ros2 run artplan_ros vision`: exit 0 after Ctrl-C/SIGTERM, 2 with one line if it cannot start."""
+    """`ros2 run artplan_ros vision`: exit 0 on Ctrl-C/SIGTERM, 2 (one line) on a bad start."""
     stop = stop_on_signals()
     try:
         init_ros(args)

@@ -32,7 +32,7 @@ from artplan_ros.nodes._signals import install_early
 if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
-import gc
+import gc  # noqa: I100 (after install_early on purpose)
 import sys
 
 from artplan_msgs.msg import EpisodeEvent, EpisodeResult
@@ -239,7 +239,7 @@ class WorldNode(ArtNode):
 
     # --- map frames and goal episodes ----------------------------------------
     def _frame(self, sc) -> MapFrame:
-        """sc's map frame; an inline scenario: the map itself at the `resolution` parameter."""
+        """Return the map frame of `sc` (an inline one: the map at the `resolution` parameter)."""
         return (
             sc.frame
             if sc.frame is not None
@@ -288,7 +288,7 @@ class WorldNode(ArtNode):
                                f'{frame.origin_y})')
 
     def _goal_scenario(self, req):
-        """Return the goal episode's Scenario: the current map, the robot's current cell, the goal in metres."""
+        """Return the goal episode's Scenario: the current map and cell, the goal in metres."""
         if self.source == 'topic':
             if self.ext_map is None:
                 raise BadInput('no map received on the map topic yet (map_source topic)')
@@ -347,7 +347,7 @@ class WorldNode(ArtNode):
 
     @guarded('episode_result')
     def on_episode_result(self, msg: EpisodeResult) -> None:
-        """The planner finished the episode: publish the END event (latched: no episode running)."""
+        """Publish the END event when the planner finished the episode (latched: none running)."""
         if not self.guard.accepts('episode_result', msg):
             return
         if self.ws is not None and msg.index == self.episode:
@@ -355,7 +355,7 @@ class WorldNode(ArtNode):
 
 
 def main(args: list[str] | None = None) -> int:
-    """`ros2 run artplan_ros world`: exit 0 after Ctrl-C/SIGTERM, 2 with one line if it cannot start."""
+    """`ros2 run artplan_ros world`: exit 0 on Ctrl-C/SIGTERM, 2 (one line) on a bad start."""
     stop = stop_on_signals()
     try:
         init_ros(args)

@@ -50,7 +50,9 @@ def test_vigilance_new_neuron_and_classify_does_not_learn():
 
 def _one_class_net(update, w_value, beta=0.1):
     """
-    Return a 1-class network whose weight is w_value everywhere (rho 0: always resonates;
+    Return a 1-class network whose weight is w_value everywhere.
+
+    A 1-class network whose weight is w_value everywhere (rho 0: always resonates;
     shadow decay 0.5, so a cell next to an obstacle has x* = 0.5).
     """
     net = ShadowedART(rho=0.0, beta=beta, update=update, shadow_decay=0.5)   # level 1 = 0.5
@@ -221,14 +223,17 @@ def _reference_shadowed(net, X, learn=True):
 @pytest.mark.parametrize('rho', [0.3, 0.5, 0.8])
 def test_pruned_kernel_equals_scoring_every_neuron(rho, registration):
     """
+    Check the pruned kernel against scoring every neuron.
+
     The kernel's bounds skip neurons; its labels and weights are those of the full scan,
     on sparse maps where most neurons are skipped and on dense ones where few are.
     """
     rng = np.random.default_rng(int(rho * 10))
     for density in (0.03, 0.3):
         X = (rng.random((150, 16, 16)) < density).astype(np.uint8)
-        make = lambda: ShadowedART(rho=rho, beta=0.2, polarity='obstacle',
-                                   registration=registration)
+
+        def make():
+            return ShadowedART(rho=rho, beta=0.2, polarity='obstacle', registration=registration)
         net = make()
         got = net.learn_many(X)
         ref, W = _reference_shadowed(make(), X)
@@ -252,6 +257,8 @@ def _blob(rng, n=12, m=14):
 
 def test_centroid_registration_makes_a_translated_structure_identical():
     """
+    Check that registration makes a translated structure identical.
+
     Unclipped translations by up to 3 cells give bit-identical registered maps; nothing is
     lost, and the rounded centroid lands on the frame's centre.
     """

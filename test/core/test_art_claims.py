@@ -33,12 +33,12 @@ ANGLES = (-15, -10, -5, 5, 10, 15)
 
 
 def fuzzy_baseline() -> FuzzyART:
-    """Standard fuzzy ART with a class count of the same order (19 on the training views)."""
+    """Return standard fuzzy ART with a class count of the same order (19 on training views)."""
     return FuzzyART(rho=0.9, alpha=1e-3, beta=1.0)
 
 
 def generated_set(seed: int = 7, per: int = 20, n: int = 20):
-    """Six paradigms of our own (bar, cup, gate, ell, two pillars, steps), varied in place and size."""
+    """Return six paradigms of our own (bar, cup, gate, ell, pillars, steps), varied in place."""
     rng = np.random.default_rng(seed)
     maps, kinds = [], []
     for kind in ('bar', 'cup', 'gate', 'ell', 'pillars', 'steps'):
@@ -212,6 +212,8 @@ def test_translation_and_rotation_beat_fuzzy_art(data, preset):
 
 def failure_causes(net, X, moved):
     """
+    Count why moved samples miss their original's class.
+
     Where a moved sample misses its original's class: no class resonates (vigilance),
     another class wins while the original's T is below rho, or another class beats a
     still resonating original.
@@ -271,7 +273,7 @@ def test_forgetting_check_can_fail():
 
 
 def test_density(data, preset):
-    """Inverting obstacle and free cells in a sparse set: ARI of classes vs paradigms is unchanged."""
+    """Check that inverting obstacle and free cells leaves the ARI of a sparse set unchanged."""
     name, X, y = data
     assert X.mean() < 0.2
     scores = {}

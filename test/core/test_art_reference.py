@@ -152,6 +152,8 @@ class Reference:
 
 def random_structures(seed, P=40, n=10):
     """
+    Return random rectangle structures with dense, empty and duplicate maps.
+
     Rectangles on n x n maps; a few dense maps (minority polarity inverts them), one
     empty map and one duplicate (CCS excludes matrices identical to a centre).
     """
@@ -214,6 +216,8 @@ def test_generated_structures_match_the_reference(name):
 
 def test_the_comparison_notices_a_changed_equation():
     """
+    Check that the comparison notices a changed equation.
+
     Sanity: the same comparison fails when the reference's vigilance or learning rate is
     perturbed, so agreement above is not vacuous.
     """
@@ -232,6 +236,8 @@ def test_the_comparison_notices_a_changed_equation():
 @pytest.mark.parametrize('name', list(CONFIGS))
 def test_compiled_structure_and_shadow_equal_the_public_ones_and_the_reference(name):
     """
+    Check the compiled structure and shadow against the public ones.
+
     The one-pass compiled X* (what fit, learn and classify use) is bit-identical to
     structure() + shadow() and to the reference's brute-force distances.
     """

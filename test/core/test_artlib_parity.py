@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 artlib = pytest.importorskip('artlib')
-from artlib import FuzzyART as ArtlibFuzzyART  # noqa: E402
+from artlib import FuzzyART as ArtlibFuzzyART  # noqa: E402, I100
 
 try:
     from artlib.optimized.backends.cpp.FuzzyART import FuzzyART as ArtlibCppFuzzyART
@@ -85,8 +85,8 @@ def test_labels_equal_artlib(name, grids, rho, beta, alpha):
             order_seed).permutation(len(grids))]
         labels = ours.fit(complement_code(X))
         for backend, cls in backends:
-            net, I = artlib_prepared(cls, X, rho, alpha, beta)
-            net.fit(I)
+            net, coded = artlib_prepared(cls, X, rho, alpha, beta)
+            net.fit(coded)
             ref = np.asarray(net.labels_)
             print(f'parity {name} rho={rho} beta={beta} alpha={alpha} order={order_seed} '
                   f'{backend}: '
@@ -100,16 +100,16 @@ def test_labels_equal_artlib(name, grids, rho, beta, alpha):
 def test_parity_would_catch_a_wrong_tie_break():
     """The comparison can fail: breaking T ties to the higher index changes the labels."""
     grids = generated_grids(60)
-    I = complement_code(grids)
+    coded = complement_code(grids)
     net, theirs = artlib_prepared(ArtlibFuzzyART, grids, 0.5, 1e-10, 1.0)
     net.fit(theirs)
     ours = FuzzyART(rho=0.5, alpha=1e-10, beta=1.0)
-    ours.fit(I)
+    ours.fit(coded)
     # classify each sample against a copy whose neurons are reversed: ties now go the other way
     W = ours.weights
     rev = FuzzyART.from_state({**ours.to_state(), 'weights': W[::-1].copy(),
                                'counts': ours.counts[::-1].copy()})
-    a = ours.classify_many(I)
-    b = rev.classify_many(I)
+    a = ours.classify_many(coded)
+    b = rev.classify_many(coded)
     b = np.where(b >= 0, ours.n_classes - 1 - b, b)
     assert not np.array_equal(a, b), 'no T ties in this data: the tie-break is untested'

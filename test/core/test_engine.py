@@ -12,7 +12,6 @@ from artplan_ros.core.generator import PARADIGMS
 from artplan_ros.core.planner import Planner
 from artplan_ros.core.scenarios import load_scenarios
 from artplan_ros.core.vision import VisionSensor
-import numpy as np
 import pytest
 
 CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'scenarios'

@@ -188,7 +188,7 @@ _JSON_VALUES = st.recursive(
 @FUZZ
 @given(st.data())
 def test_knowledge_loader_structural_mutation_with_fixed_checksum(data):
-    """Replace/delete one JSON node and recompute the checksum, so the deep checks must catch it."""
+    """Replace/delete one JSON node and recompute the checksum: the deep checks must catch it."""
     import hashlib
 
     from artplan_ros.core.persistence import _canonical

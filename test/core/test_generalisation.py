@@ -56,6 +56,8 @@ def _ari(a: dict, b: dict) -> float:
 
 def test_order_invariance_needs_the_initiation_phase():
     """
+    Check that order invariance needs the initiation phase.
+
     The organised and random-order partitions agree (ARI >= 0.9) with CCS initiation,
     and do not without it (seeds 0, 2, 4 of the random order).
     """
@@ -114,6 +116,8 @@ def _shift(views: np.ndarray, dr: int, dc: int) -> np.ndarray:
 @pytest.mark.parametrize('recognizer', ['default', 'paper'])
 def test_one_cell_shifts_keep_their_class(recognizer):
     """
+    Check that one-cell shifts keep their class.
+
     Training structures moved one cell in each of the 8 directions trigger their own class
     in >= 90 % of cases with the robot's recognizer; the paper's reading is the control.
     """

@@ -176,7 +176,7 @@ def _shift(g, dc):
 
 
 def test_the_stress_set_breaks_the_rule():
-    """The first rule's maps (kept as stress.yaml) are caught: the checker is not a rubber stamp."""
+    """Check that the first rule's maps (stress.yaml) are caught: no rubber stamp."""
     bad = [s.name for s in generate_stress_set()
            if random_rule_violations(s.grid, s.start, s.goal)]
     assert len(bad) >= 15

@@ -1,7 +1,7 @@
 # Copyright 2026 artplan_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 
-"""core/ledger.py: the ticket checks, duplicates, resume, and the ledger saved in the knowledge file."""
+"""core/ledger.py: the ticket checks, duplicates, resume, the ledger in the knowledge file."""
 
 from __future__ import annotations
 

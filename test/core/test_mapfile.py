@@ -20,6 +20,8 @@ import pytest
 def write_map(folder, grid, *, name='m', resolution=0.05, origin=(-1.5, 2.0, 0.0), fmt='PGM',
               extra: str = '', image_name=None, unknown=None):
     """
+    Write a grid as a nav2 map.
+
     Write grid (True = obstacle, row 0 top) as a nav2 map: black 0 occupied, white 254 free,
     205 unknown where `unknown` is True.
     """
@@ -68,7 +70,8 @@ def test_negate_and_scale(tmp_path):
     assert np.array_equal(load_map_file(tmp_path / 'n.yaml').grid, g)
 
 
-_GOOD = 'image: m.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.2\n'
+_GOOD = ('image: m.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\n'
+         'free_thresh: 0.2\n')
 
 
 @pytest.mark.parametrize('yaml_text, image, words', [
@@ -190,6 +193,8 @@ def test_write_map_file_round_trip(tmp_path):
 
 def test_plan_learned_facing_north_is_reused_facing_east(tmp_path):
     """
+    Check that a plan learned facing north is reused facing east.
+
     The same structure on two maps, the second turned a quarter clockwise: the robot faces
     north on the first and east on the second, sees the same structure view and follows the plan.
     """

@@ -277,7 +277,7 @@ def test_stale_temp_of_a_dead_process_is_removed_but_a_live_ones_kept(tmp_path):
 
 
 def test_file_without_a_newer_art_parameter_loads_with_its_default():
-    """An older file lacking a parameter the network gained since still loads (same ART state version)."""
+    """Check that a file lacking a parameter added since still loads (same ART state version)."""
     doc = _doc()
     params = doc['experience']['art']['params']
     name = sorted(params)[-1]
@@ -291,6 +291,8 @@ def test_file_without_a_newer_art_parameter_loads_with_its_default():
 
 def test_file_from_before_registration_loads_with_the_papers_reading(tmp_path):
     """
+    Check that an old file loads with the paper's reading.
+
     Files written before `registration` existed hold networks of the paper's reading: they
     load as registration 'none' and recall exactly as before.
     """

@@ -41,7 +41,7 @@ WALL = """\
 
 
 def episode(scen: Scenario, planner: Planner, plan=None, vision=None, with_view=False):
-    """Return the lock-step loop, checking every outcome against the map."""
+    """Run the lock-step loop, checking every outcome against the map."""
     vision = vision or VisionSensor()
     world = WorkSpace(scen)
     view = vision.structure_view(scen.grid, scen.start) if with_view else None
@@ -279,6 +279,8 @@ def _plan_left(n: int):
 @pytest.mark.parametrize('retarget', [True, False])
 def test_a_plan_going_the_long_way_round_is_mirrored_only_with_the_view(retarget):
     """
+    Check that a long-way-round plan is mirrored only with the view.
+
     Bar 3-11, robot in 9: the plan learned 'left 4' elsewhere, too short to clear this bar on
     the left (7); with the view it goes right (3 cells, the view's clearance), without the view
     it keeps left and sidesteps on until the way is clear.
@@ -314,6 +316,8 @@ def _encounters(text: str, plan, n: int, **params):
 
 def test_exploration_shortens_an_overshooting_plan_over_encounters():
     """
+    Check that exploration shortens an overshooting plan.
+
     The stored plan sidesteps 8 where 5 clears the bar: each encounter tries d - Delta first
     (eq. 2), so the path shrinks toward the shortest; without exploration it stays.
     """
@@ -332,6 +336,8 @@ def test_exploration_shortens_an_overshooting_plan_over_encounters():
 
 def test_exploration_that_fails_costs_nothing():
     """
+    Check that failed exploration costs nothing.
+
     Where the stored side move is just long enough, trying d - Delta first and going on
     gives the stored plan's path exactly.
     """
@@ -345,6 +351,8 @@ def test_exploration_that_fails_costs_nothing():
 
 def test_a_plan_whose_side_move_clears_the_obstacle_is_not_mirrored():
     """
+    Check that a plan whose side move clears the obstacle is kept.
+
     The same bar with a plan that goes 'left 7': it clears the bar on its own side, so the
     experience wins over the view's shorter side.
     """

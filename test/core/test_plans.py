@@ -77,6 +77,8 @@ def test_library_keeps_the_better_plan_and_round_trips():
 
 def test_a_failed_plan_is_replaced_whatever_the_new_plans_u():
     """
+    Check that a failed plan is replaced whatever the new U.
+
     Keep-if-better by U (eq. 1), except after the stored plan failed on an episode of its
     class: then the plan that did reach the goal takes its place (the failure's punishment).
     """

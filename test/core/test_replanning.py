@@ -94,6 +94,8 @@ def test_every_replanned_way_is_a_shortest_one(n, monkeypatch):
 
 def test_a_wrong_tail_distance_is_caught(monkeypatch):
     """
+    Check that a wrong tail distance is caught.
+
     Sanity: a search that trusts a too-long distance on the reused part of the old way
     (stored steps + 2) gives ways longer than the shortest, and the check above fails.
     """

@@ -81,6 +81,8 @@ def _reference(x, depth, decay, metric):
 @pytest.mark.parametrize('depth', [1, 3, 6])
 def test_stack_transform_equals_per_map_distance_transform(metric, depth):
     """
+    Check the stack dilation against scipy's distance transform.
+
     The whole-stack dilation gives bit for bit scipy's per-map distance transform,
     with obstacles on the border, empty and full maps, and planes that never mix.
     """

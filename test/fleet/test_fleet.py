@@ -28,7 +28,7 @@ def _pairs_file(path: Path) -> Path:
 def test_deal_and_turn_order():
     from artplan_ros.fleet import deal, turn_order
 
-    assert [[s for s in share] for share in deal(list('abcde'), 2)] == [list('ace'), list('bd')]
+    assert [list(share) for share in deal(list('abcde'), 2)] == [list('ace'), list('bd')]
     assert turn_order([3, 2]) == [(0, 0), (1, 0), (0, 1), (1, 1), (0, 2)]
     with pytest.raises(ValueError):
         deal(list('ab'), 3)

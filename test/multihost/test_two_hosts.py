@@ -182,7 +182,7 @@ def _params(path: Path, results: Path, planner_extra: dict | None = None) -> Pat
 
 
 def _inprocess(scenarios_file: Path, seed: int):
-    """Return the reference: the in-process engine with config/artplan.yaml's values (as bringup's)."""
+    """Return the reference: the in-process engine with config/artplan.yaml's values."""
     from artplan_ros.core.engine import run_scenarios
     from artplan_ros.core.experience import Experience
     from artplan_ros.core.planner import Planner

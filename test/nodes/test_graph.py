@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 import pytest
-from ros_helpers import lease_domain, PARAMS_FILE, Procs, REPO, ros_environment, RosClient, SMOKE
+from ros_helpers import lease_domain, PARAMS_FILE, ros_environment, RosClient, SMOKE
 import yaml
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -33,7 +33,9 @@ TOPICS = ['map', 'goal', 'pose', 'episode_event', 'move_result', 'sensor_flags',
 
 def inprocess(scenarios_file: Path, seed: int):
     """
-    Return the reference: the same core objects, in-process, with the nodes' declared defaults
+    Return the in-process reference with the nodes' declared defaults.
+
+    The reference: the same core objects, in-process, with the nodes' declared defaults
     (config/artplan.yaml, as experiment.core_params reads it).
     """
     from artplan_ros.core.engine import run_scenarios
@@ -60,7 +62,8 @@ def recorded(tmp_path_factory):
     domain, handle = lease_domain()
     out = tmp_path_factory.mktemp('graph')
     try:
-        # the root namespace (not the run's own /artplan/<run id>), so the bag's topics are /map, ...
+        # the root namespace (not the run's own /artplan/<run id>), so the bag's topics are
+        # /map, ...
         results = run_graph(
             SMOKE,
             seed=SEED,

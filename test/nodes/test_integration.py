@@ -98,7 +98,7 @@ SIDE, RES, ORIGIN = 120, 0.1, (-2.0, -3.0)
 
 
 def _external_map():
-    """OccupancyGrid (as map_server publishes it): a wall, and an unknown (-1) block."""
+    """Return an OccupancyGrid as map_server publishes it: a wall and an unknown (-1) block."""
     from nav_msgs.msg import OccupancyGrid
 
     g = np.zeros((SIDE, SIDE), np.int8)          # row 0 = top (largest y)
@@ -130,7 +130,7 @@ def _pose(x, y, frame='map'):
 
 @pytest.fixture
 def goal_graph(procs, ros, tmp_path):
-    """World (map_source topic) + vision + recognizer + planner (serve_goals) and the map publisher."""
+    """Start world (map_source topic), vision, recognizer, planner (serve_goals), map publisher."""
     from artplan_ros.nodes.common import QOS_LATCHED
     from nav_msgs.msg import OccupancyGrid
 
@@ -255,6 +255,8 @@ def test_goal_in_another_frame_is_rejected(goal_graph):
 
 def test_goal_on_a_scenario_files_map_from_the_robots_pose(procs, ros, tmp_path):
     """
+    Check a goal on a scenario file's map starts from the robot's pose.
+
     serve_goals with a scenario file: the goal episode runs on scenario 0's map from its start
     (inline map, resolution 1 m), and the next goal starts where the robot stopped.
     """

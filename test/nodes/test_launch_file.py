@@ -1,7 +1,7 @@
 # Copyright 2026 artplan_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 
-"""launch/artplan.launch.yaml: one launch file for ros2 launch, bringup, run_graph and the fleet (issue 17)."""
+"""launch/artplan.launch.yaml: one launch file for ros2 launch, bringup, run_graph and fleet."""
 
 from __future__ import annotations
 
@@ -100,8 +100,8 @@ def test_bringup_refuses_a_launch_file_with_an_unsupported_key_in_one_line(procs
 def test_bringup_from_the_launch_file_runs_the_smoke_scenarios_and_exits_0(procs, tmp_path):
     results = tmp_path / 'results.jsonl'
     b = procs.start('bringup', _bringup('--launch-file', str(LAUNCH), f'scenario_file:={SMOKE}',
-                                        '--log-dir', str(tmp_path / \
-                                                         'logs'), '-p', f'results_file:={results}',
+                                        '--log-dir', str(tmp_path / 'logs'),
+                                        '-p', f'results_file:={results}',
                                         '-p', 'seed:=5'))
     assert b.wait(240) == 0, b.output()
     lines = results.read_text().splitlines()

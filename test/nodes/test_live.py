@@ -2,6 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
+The live node over a real socket, with a Foxglove-protocol client.
+
 The live node over a real socket: a Foxglove-protocol WebSocket client (the `websockets`
 package) connects, subscribes to map and pose, and decodes the CDR payloads with rclpy.
 """
@@ -121,6 +123,8 @@ def test_foxglove_client_receives_map_and_pose_as_cdr(procs, ros):
 
 def test_a_graph_run_with_live_is_forwarded_whole(tmp_path):
     """
+    Check that a graph run with live is forwarded whole.
+
     run_graph(live_port=...) (artplan run --live): the planner waits for live_ready, so the
     live node forwards every step of even a short run.
     """

@@ -41,6 +41,8 @@ def test_a_changed_default_changes_the_file(monkeypatch):
 
 def test_paper_recognizer_file_is_the_constructor_defaults():
     """
+    Check that the paper's recognizer file holds the constructor defaults.
+
     config/recognizer-paper.yaml = core.art.PAPER_PARAMS (ShadowedART's own defaults) + the
     full view; the graph's defaults are RECOGNIZER_DEFAULTS and VIEW_DEFAULTS.
     """
@@ -61,7 +63,7 @@ def test_paper_recognizer_file_is_the_constructor_defaults():
 
 
 def test_registered_recognizer_file_is_the_preset_and_only_declared_names():
-    """config/recognizer-registered.yaml = core.art.REGISTERED_PARAMS, with declared names and types."""
+    """Check config/recognizer-registered.yaml against core.art.REGISTERED_PARAMS."""
     from artplan_ros.core.art import REGISTERED_PARAMS
     from artplan_ros.nodes.recognizer import experience_params
 

@@ -79,6 +79,8 @@ def _wait_output(proc, needle: str, timeout: float) -> bool:
 
 def test_a_loaded_network_keeps_its_values_and_the_node_says_so(procs, tmp_path):
     """
+    Check that a loaded network keeps its values and the node says so.
+
     The preset given with a knowledge file made by the paper's reading: the file's network
     is used (nothing learned is reinterpreted) and the log names every value that differs.
     """
@@ -98,7 +100,7 @@ def test_a_loaded_network_keeps_its_values_and_the_node_says_so(procs, tmp_path)
         f'knowledge_file:={know}',
     )
     assert _wait_output(node, 'keeps the values it learned with', 120), node.output()[-2000:]
-    line = next(l for l in node.output().splitlines() if 'keeps the values' in l)
+    line = next(t for t in node.output().splitlines() if 'keeps the values' in t)
     assert (
         "registration 'none' (parameter: 'centroid')" in line
         and 'rho 0.5 (parameter: 0.65)' in line

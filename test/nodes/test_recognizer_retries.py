@@ -2,6 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
+A retried request gets the answer already sent.
+
 A retried request (same robot, same episode, same content) gets the answer already sent,
 so a lost reply never makes the recognizer learn or commit twice (a repeated commit is a
 duplicate of a committed episode: the first answer). Real node, real Fast DDS.

@@ -1,7 +1,7 @@
 # Copyright 2026 artplan_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 
-"""Node processes and an in-test rclpy probe for the reliability tests (real rclpy, real Fast DDS)."""
+"""Node processes and an in-test rclpy probe for the reliability tests (real Fast DDS)."""
 
 from __future__ import annotations
 
@@ -95,7 +95,7 @@ class NodeProc:
 
 
 def node_pid(module: str, marker: str) -> int | None:
-    """Return the pid of the process running `-m artplan_ros.nodes.<module>` whose command line has `marker`."""
+    """Return the pid running `-m artplan_ros.nodes.<module>` whose command line has `marker`."""
     for entry in os.listdir('/proc'):
         if not entry.isdigit():
             continue

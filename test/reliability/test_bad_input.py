@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
-Every bad input of issue 8 point 2: a clear error naming it, the node keeps serving, knowledge intact.
+Every bad input of issue 8 point 2: one clear error, the node serves on, knowledge intact.
 
 One isolated ROS domain for the module; a recognizer with a knowledge file runs
 throughout, and every test ends by checking that it still answers and that its
@@ -14,12 +14,10 @@ from __future__ import annotations
 import itertools
 import math
 import shutil
-import sys
 
 from artplan_ros.core.generator import generate_smoke_set
 from artplan_ros.core.persistence import save_knowledge
 from artplan_ros.core.scenarios import dump_scenarios
-import numpy as np
 import pytest
 from rel_helpers import NodeProc, Probe
 
@@ -29,7 +27,7 @@ _EPISODES = itertools.count(1000)
 
 @pytest.fixture(scope='module')
 def domain(tmp_path_factory):
-    """An own ROS_DOMAIN_ID for the module, localhost discovery, applied to this process too."""
+    """Take an own ROS_DOMAIN_ID for the module, localhost discovery, in this process too."""
     from conftest import allocate_domain_id
     dom, handle = allocate_domain_id()
     mp = pytest.MonkeyPatch()
@@ -70,7 +68,7 @@ def recognizer(domain, world_files):
 
 @pytest.fixture
 def intact(recognizer, world_files, probe):
-    """Yield; afterwards the recognizer answers a valid classify and the knowledge file is unchanged."""
+    """Yield; then check the recognizer answers a valid classify and its file is unchanged."""
     _, know = world_files
     before = know.read_bytes()
     yield
@@ -115,8 +113,8 @@ BAD_GRIDS = [
     ('zero-size', lambda: _grid_msg(0, 0, []), 'occupancy grid is empty (0 x 0)'),
     ('huge', lambda: _grid_msg(1100, 30), 'occupancy grid 1100 x 30 exceeds the limit of 1024 '
                                           'cells a side'),
-    ('values', lambda: _grid_msg(10, 10, [0] * 50 + [120] + \
-     [-7] + [0] * 48), 'values must be -1..100, found -7..120'),
+    ('values', lambda: _grid_msg(10, 10, [0] * 50 + [120] + [-7] + [0] * 48),
+     'values must be -1..100, found -7..120'),
     ('nan-resolution', lambda: _grid_msg(10, 10, resolution=math.nan),
      'resolution must be a positive finite number'),
 ]
@@ -205,7 +203,7 @@ class _Logged:
 
 @pytest.fixture
 def world(world_node, probe):
-    """The running world with episode 0 (re)started; yields (node log, move publisher, results list)."""
+    """Yield the running world with episode 0 (re)started: (log, move publisher, results)."""
     from artplan_msgs.msg import Move, MoveResult
     from artplan_msgs.srv import StartEpisode
     from artplan_ros.nodes.common import QOS_STEP
@@ -230,7 +228,7 @@ def _move(episode, step, direction, distance):
 
 
 def _valid_move_answered(probe, world):
-    """A valid step-1 move gets its move_result: the world still serves."""
+    """Tell whether a valid step-1 move gets its move_result: the world still serves."""
     node, pub, results = world
     pub.publish(_move(0, 1, 0, 1))
     assert probe.spin_until(lambda: any(r.step == 1 and r.episode == 0 for r in results), 30), \
@@ -281,7 +279,7 @@ def test_commit_before_classify_is_refused(probe, recognizer, intact):
 
 
 def test_out_of_range_parameter_at_run_time(probe, world, recognizer, intact):
-    """SetParameters outside the declared range is refused with a reason; the node keeps serving."""
+    """Check SetParameters out of the declared range is refused with a reason; node serves on."""
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
     req = SetParameters.Request(
@@ -348,7 +346,7 @@ def test_malformed_scenario_file(domain, world_files, probe, intact):
 
 @pytest.mark.parametrize('damage', ['truncated', 'altered'])
 def test_damaged_knowledge_file(damage, domain, world_files, probe, intact):
-    """A recognizer refuses a truncated / altered knowledge file, naming it, and never rewrites it."""
+    """Check a recognizer refuses a truncated / altered knowledge file, naming it, unchanged."""
     _, know = world_files
     copy = domain / f'{damage}.knowledge.json'
     data = know.read_bytes()
@@ -386,7 +384,7 @@ def test_damaged_knowledge_file(damage, domain, world_files, probe, intact):
 
 
 def _write_bag(path, count=20):
-    """A real rosbag2 (MCAP) bag of `count` Recognition messages, written as the recorder does."""
+    """Write a real rosbag2 (MCAP) bag of `count` Recognition messages as the recorder does."""
     from artplan_msgs.msg import Recognition
     from artplan_ros.nodes.common import QOS_REPORT
     from artplan_ros.nodes.recorder import BAG_VERSION, make_typestore, qos_to_rosbags
@@ -407,7 +405,7 @@ def _write_bag(path, count=20):
 
 
 def test_truncated_bag_for_replay(domain, probe, intact):
-    """Replay refuses a truncated bag with one line and exit 2; the intact bag then replays in full."""
+    """Check replay refuses a truncated bag (one line, exit 2); the intact bag replays in full."""
     from artplan_msgs.msg import Recognition
     from artplan_ros.nodes.common import QOS_REPORT
     bag = domain / 'bag-good'

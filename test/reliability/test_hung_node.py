@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
-A complete run survives a node that hangs at the stop: results.json, exit 0, a warning naming the node.
+A complete run survives a node that hangs at the stop: results.json, exit 0, a warning.
 
 Real `artplan run` (graph engine, real processes over Fast DDS); the vision
 process is frozen with SIGSTOP once the last episode's result is written, so

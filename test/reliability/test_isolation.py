@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
-Runs are isolated by default: two `artplan run`s on one machine and one domain cannot hear each other.
+Runs are isolated by default: two `artplan run`s on one machine and domain cannot hear each other.
 
 Real CLI processes (graph engine: real nodes over Fast DDS). Each run lives under
 /artplan/<run id>; a message of another run that reaches a node anyway (a flood on
@@ -88,7 +88,7 @@ def test_two_runs_started_at_once_both_match_the_inprocess_episodes(tmp_path, ro
 
 
 def test_a_flood_of_stray_sensor_flags_is_dropped_with_throttled_lines(tmp_path, ros_env):
-    """10,000 sensor_flags, half of another run, half of an episode nobody awaits: a few lines, not thousands."""
+    """10,000 sensor_flags of another run or an unawaited episode: a few lines, not thousands."""
     from artplan_msgs.msg import SensorFlags
     from artplan_ros.nodes.common import QOS_STEP
 

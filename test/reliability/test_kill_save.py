@@ -1,7 +1,7 @@
 # Copyright 2026 artplan_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 
-"""kill -9 at random instants during knowledge saves: the file is always the old or the new state, whole."""
+"""kill -9 at random instants during knowledge saves: the file is the old or the new state."""
 
 from __future__ import annotations
 

@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
-Knowledge is never lost silently: a failed save fails the run, the fallback keeps it; one writer at a time.
+Knowledge is never lost silently: a failed save fails the run, the fallback keeps it; one writer.
 
 Real `artplan run` processes (the graph engine: real nodes over Fast DDS), a real
 full tmpfs and a real read-only bind mount (CI runs as root, so file modes alone
@@ -193,7 +193,8 @@ def test_a_knowledge_file_in_use_is_refused_naming_the_other_process(tmp_path, r
             in res.stderr
         ), res.stderr
         assert not (tmp_path / 'out' / 'logs').exists()        # refused before any node started
-        # a recognizer started on its own (a race past the CLI's check) refuses too, naming the holder
+        # a recognizer started on its own (a race past the CLI's check) refuses too, naming the
+        # holder
         node = NodeProc('recognizer', tmp_path, {'knowledge_file': str(know)}, env=ros_env)
         assert node.wait_exit(120) == 2, node.text()[-2000:]
         assert f'is in use by process {os.getpid()}' in node.text(), node.text()[-2000:]
@@ -203,7 +204,7 @@ def test_a_knowledge_file_in_use_is_refused_naming_the_other_process(tmp_path, r
 @pytest.mark.ros
 @pytest.mark.slow
 def test_two_runs_started_at_once_on_one_knowledge_file_never_lose_episodes(tmp_path, ros_env):
-    """One run gets the file, the other is refused naming it (or, had the first ended, goes on from it)."""
+    """Check one run gets the file, the other is refused naming it (or resumes a finished one)."""
     know = tmp_path / 'shared.knowledge.json'
     procs = [
         subprocess.Popen(
@@ -245,7 +246,7 @@ def test_two_runs_started_at_once_on_one_knowledge_file_never_lose_episodes(tmp_
 
 
 def test_a_fallback_that_cannot_be_written_either_is_said_so(tmp_path):
-    """Both the knowledge file and the fallback on a read-only mount: the reason names both errors."""
+    """Check that with the file and the fallback on a read-only mount the reason names both."""
     from artplan_ros.core.persistence import save_with_fallback
     from knowledge_helpers import trained_experience
 

@@ -41,7 +41,7 @@ def _wait(pred, timeout, what, logs):
     ('vision', 'waiting for'),
 ])
 def test_node_killed_and_restarted_mid_run(victim, waiting_for, ros_env, tmp_path):
-    """SIGKILL `victim` after a few episodes, restart it; the planner waits (bounded, logged) and finishes."""
+    """SIGKILL `victim` after a few episodes, restart it; the planner waits (bounded) and ends."""
     scen = tmp_path / 'train.yaml'
     scen.write_text(dump_scenarios(generate_training_set()[:EPISODES]), encoding='utf-8')
     know = tmp_path / 'robot.knowledge.json'
@@ -77,7 +77,8 @@ def test_node_killed_and_restarted_mid_run(victim, waiting_for, ros_env, tmp_pat
     assert [r['index'] for r in done] == list(range(EPISODES)), [r['index'] for r in done]
     final = load_knowledge(know)
     # every episode was committed exactly once: a commit repeated after the recognizer died is a
-    # duplicate (the ledger in the knowledge file knows it), an episode whose ticket died is run again
+    # duplicate (the ledger in the knowledge file knows it), an episode whose ticket died is run
+    # again
     assert final.episodes == EPISODES, final.episodes
     assert final.n_classes >= saved.n_classes and len(final.library) >= len(saved.library)
     assert done[-1]['n_classes'] == final.n_classes
