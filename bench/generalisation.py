@@ -27,7 +27,7 @@ from artplan_ros.core.engine import run_scenarios
 from artplan_ros.core.experience import Experience
 from artplan_ros.core.generator import generate_random_set
 from artplan_ros.core.planner import Planner
-from artplan_ros.core.vision import VisionSensor
+from artplan_ros.core.vision import shift_views, VisionSensor
 from artplan_ros.experiment import core_params, read_scenarios, scenarios_dir
 from bench.common import md_table, report
 import numpy as np
@@ -49,19 +49,11 @@ SETTINGS = {
 }
 
 
-def _shift(views: np.ndarray, dr: int, dc: int) -> np.ndarray:
-    out = np.zeros_like(views)
-    n, m = views.shape[1:]
-    out[:, max(dr, 0):n + min(dr, 0), max(dc, 0):m + min(dc, 0)] = \
-        views[:, max(-dr, 0):n + min(-dr, 0), max(-dc, 0):m + min(-dc, 0)]
-    return out
-
-
 def shift_rate(views: np.ndarray, art_params: dict) -> float:
     """Share of the 8 one-cell shifts of each training view that trigger the view's class."""
     net = ShadowedART(**art_params)
     labels = net.fit(views)
-    return float(np.mean([np.mean(net.classify_many(_shift(views, dr, dc)) == labels)
+    return float(np.mean([np.mean(net.classify_many(shift_views(views, dr, dc)) == labels)
                           for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]))
 
 

@@ -104,3 +104,17 @@ class VisionSensor:
         """
         return np.array([self.structure_view(s.grid, s.start) for s in scenarios],
                         dtype=np.uint8).reshape(-1, self.view_rows, self.view_cols)
+
+
+def shift_views(views: np.ndarray, dr: int, dc: int) -> np.ndarray:
+    """
+    Move every structure of a (P, n, m) view stack by (dr, dc) cells.
+
+    Cells moved in are free and none wrap round: the translated structures the
+    recognizer's invariance claims are measured on (tests and bench.generalisation).
+    """
+    out = np.zeros_like(views)
+    n, m = views.shape[1:]
+    out[:, max(dr, 0):n + min(dr, 0), max(dc, 0):m + min(dc, 0)] = \
+        views[:, max(-dr, 0):n + min(-dr, 0), max(-dc, 0):m + min(-dc, 0)]
+    return out

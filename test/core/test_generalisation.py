@@ -18,7 +18,7 @@ from artplan_ros.core.experience import Experience
 from artplan_ros.core.generator import generate_random_set
 from artplan_ros.core.planner import Planner
 from artplan_ros.core.scenarios import load_scenarios
-from artplan_ros.core.vision import VisionSensor
+from artplan_ros.core.vision import shift_views, VisionSensor
 from artplan_ros.experiment import core_params
 from conftest import REPO
 import numpy as np
@@ -104,15 +104,6 @@ def test_length_learning_solves_more_from_experience():
     assert on > off
 
 
-def _shift(views: np.ndarray, dr: int, dc: int) -> np.ndarray:
-    """Move every structure by (dr, dc) cells; cells moved in are free, none wrap round."""
-    out = np.zeros_like(views)
-    n, m = views.shape[1:]
-    out[:, max(dr, 0):n + min(dr, 0), max(dc, 0):m + min(dc, 0)] = \
-        views[:, max(-dr, 0):n + min(-dr, 0), max(-dc, 0):m + min(-dc, 0)]
-    return out
-
-
 @pytest.mark.parametrize('recognizer', ['default', 'paper'])
 def test_one_cell_shifts_keep_their_class(recognizer):
     """
@@ -129,7 +120,7 @@ def test_one_cell_shifts_keep_their_class(recognizer):
     views = vision.structure_views(TRAINING)
     net = ShadowedART(**art_params)
     labels = net.fit(views)
-    hits = [np.mean(net.classify_many(_shift(views, dr, dc)) == labels)
+    hits = [np.mean(net.classify_many(shift_views(views, dr, dc)) == labels)
             for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
     rate = float(np.mean(hits))
     print(f'{recognizer}: 1-cell shifts keep their class in {rate:.3f}')
