@@ -47,6 +47,12 @@ def summary_line(output: str) -> str:
     return (hits or lines or ['(no output)'])[-1]
 
 
+def failed_tests(output: str) -> list[str]:
+    """Return the node ids of pytest's 'FAILED ...' / 'ERROR ...' summary lines."""
+    return [ln.split()[1] for ln in output.splitlines()
+            if ln.startswith(('FAILED ', 'ERROR ')) and len(ln.split()) > 1]
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     pytest_args: list[str] = []
@@ -69,7 +75,9 @@ def main(argv: list[str] | None = None) -> int:
             p = subprocess.run(cmd, cwd=REPO, stdin=subprocess.DEVNULL,
                                capture_output=True, text=True)
             wall = time.perf_counter() - t0
-            rows.append([i + 1, p.returncode, f'{wall:.0f}', summary_line(p.stdout + p.stderr),
+            out = p.stdout + p.stderr
+            failed = ', '.join(failed_tests(out)) or '-'
+            rows.append([i + 1, p.returncode, f'{wall:.0f}', summary_line(out), failed,
                          verdict(p.returncode == 0)])
             print(
                 f'run {i + 1}/{args.runs}: exit {p.returncode} in {wall:.0f} s: {rows[-1][3]}',
@@ -82,7 +90,8 @@ def main(argv: list[str] | None = None) -> int:
         f'`{shlex.join(cmd)}` {args.runs} times in a row beside {args.burners} CPU-bound '
         f'processes '
         f'(a Python busy loop each): {passed} of {len(rows)} runs passed.', '',
-        md_table(['run', 'exit code', 'wall s', 'pytest summary', 'passed'], rows)])
+        md_table(['run', 'exit code', 'wall s', 'pytest summary', 'failed tests', 'passed'],
+                 rows)])
     report('Test suite on a busy machine (bench/loaded_suite.py)', body, 'bench.loaded_suite',
            write=not args.no_write)
     return 0 if passed == len(rows) else 1
