@@ -317,6 +317,9 @@ class ArtNode(Node):
             try:
                 self.on_shutdown()
             finally:
+                # the executor lets go of the node's entities before destroy_node, which
+                # otherwise can wait for them (destroy_when_not_in_use)
+                executor.remove_node(self)
                 executor.shutdown(timeout_sec=1.0)
 
     def run(self, executor: SingleThreadedExecutor) -> None:

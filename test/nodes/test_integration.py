@@ -137,12 +137,16 @@ def goal_graph(procs, ros, tmp_path):
     pub = ros.node.create_publisher(OccupancyGrid, 'map', QOS_LATCHED)
     pub.publish(_external_map())
     sx, sy = _xy(SIDE - 2, 1)
-    procs.node('world', '-p', 'map_source:=topic', '-p', f'start_x:={sx}', '-p', f'start_y:={sy}')
+    world = procs.node('world', '-p', 'map_source:=topic', '-p', f'start_x:={sx}',
+                       '-p', f'start_y:={sy}')
     procs.node('vision')
     procs.node('recognizer')
     results = tmp_path / 'results.jsonl'
     procs.node('planner', '-p', 'serve_goals:=true', '-p',
                'seed:=3', '-p', f'results_file:={results}')
+    # a goal before the world has the map is aborted with that reason (a test of its own
+    # would need one); here the goals wait until the world logs the map it took
+    assert ros.spin_until(lambda: 'map from topic:' in world.output(), 90), world.output()
     return ros, pub, results
 
 
