@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass
+import functools
 import random
 import statistics
 import time
@@ -204,6 +205,18 @@ class Episode:
         return self.length / self.shortest
 
 
+@functools.lru_cache(maxsize=1)
+def graph_params() -> dict:
+    """
+    Return config/artplan.yaml's core arguments, read once per process.
+
+    Parsing the YAML costs about 5 ms, more than a whole episode on a 256x256 map:
+    bench.scaling times one run_ours call per episode, so the file is read once.
+    """
+    from artplan_ros.experiment import core_params
+    return core_params()
+
+
 def run_ours(
     scenarios: list[Scenario], seed: int, art_params: dict | None = None
 ) -> list[Episode]:
@@ -218,9 +231,7 @@ def run_ours(
     from artplan_ros.core.planner import Planner
     from artplan_ros.core.vision import VisionSensor
     from artplan_ros.core.workspace import WorkSpace
-    from artplan_ros.experiment import core_params
-
-    p = core_params()
+    p = graph_params()
     vision_kw = p.get('vision', {}) if art_params is None else {
         **p.get('vision', {}), 'view_cols': 20}
     planner = Planner(seed=seed, **p.get('planner', {}))

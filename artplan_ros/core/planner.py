@@ -14,6 +14,7 @@ end of the episode. It owns the only random generator of the system.
 
 from __future__ import annotations
 
+from bisect import bisect_left, insort
 from collections import deque
 from dataclasses import dataclass, field
 from heapq import heappop, heappush
@@ -148,7 +149,7 @@ class Planner:
         self.plan = plan
         self.pos = self.start
         self.known_free: set = {self.start}
-        self.known_blocked: set = set()
+        self.known_blocked = BlockedCells()
         # [direction, stored length d, cells moved so far, clearance it must open (None: not
         # decided)]
         self.queue = deque([m.direction, m.distance, 0, None]
@@ -359,26 +360,30 @@ class Planner:
     def _remember(self, reading: SensorReading) -> None:
         """Cells seen free by the far loop, and the first blocked cell when one is in range."""
         r, c = self.pos
-        self.known_free.add(self.pos)
-        for d in Direction:
-            dr, dc = d.delta
-            f = reading.free(d)
+        free, blocked, far = self.known_free, self.known_blocked, reading.far_range
+        free.add(self.pos)
+        for (dr, dc), f in (((-1, 0), reading.free_front), ((1, 0), reading.free_back),
+                            ((0, -1), reading.free_left), ((0, 1), reading.free_right)):
             for k in range(1, f + 1):
-                self.known_free.add((r + dr * k, c + dc * k))
-            if f < reading.far_range:
-                self.known_blocked.add((r + dr * (f + 1), c + dc * (f + 1)))
+                free.add((r + dr * k, c + dc * k))
+            if f < far:
+                blocked.add((r + dr * (f + 1), c + dc * (f + 1)))
 
     def _known_ahead(self, col: int) -> bool:
         """Return a remembered obstacle in `col` between the robot and the goal row."""
-        r, gr = self.pos[0], self.goal[0]
-        return any((rr, col) in self.known_blocked for rr in range(gr, r))
+        rows = self.known_blocked.rows_of.get(col)
+        if not rows:
+            return False
+        i = bisect_left(rows, self.goal[0])             # the first blocked row >= the goal row
+        return i < len(rows) and rows[i] < self.pos[0]
 
     def _obstacle_row_ahead(self) -> int:
         """Row of the obstacle in front: the nearest remembered blocked cell ahead."""
         r, c = self.pos
-        for rr in range(r - 1, self.goal[0] - 1, -1):
-            if (rr, c) in self.known_blocked:
-                return rr
+        rows = self.known_blocked.rows_of.get(c, ())
+        i = bisect_left(rows, r) - 1                    # the last blocked row < r
+        if i >= 0 and rows[i] >= self.goal[0]:
+            return rows[i]
         return r - 1
 
     # --- following an experienced plan, eq. 2 driven by the sensor -----------
@@ -746,6 +751,44 @@ def _straight_way(end, pos, g_of, closed, tail, old_way) -> tuple[dict, dict]:
         rest[nb] = rest[cur] + 1
         cur = nb
     return way, rest
+
+
+class BlockedCells(set):
+    """
+    The cells the planner knows blocked: a set that also keeps each column's rows sorted.
+
+    Blocked cells are only ever learnt, never forgotten, so `add` keeps the per-column
+    sorted rows (`rows_of`) in step: "is a remembered obstacle in this column between the
+    robot and the goal row" is a bisection, not a scan of every row in between.
+    """
+
+    __slots__ = ('rows_of',)
+
+    def __init__(self, cells=()):
+        super().__init__()
+        self.rows_of: dict[int, list[int]] = {}
+        for cell in cells:
+            self.add(cell)
+
+    def add(self, cell) -> None:
+        if cell not in self:
+            set.add(self, cell)
+            insort(self.rows_of.setdefault(cell[1], []), cell[0])
+
+    def update(self, *others) -> None:
+        for cells in others:
+            for cell in cells:
+                self.add(cell)
+
+    def __ior__(self, other):
+        self.update(other)
+        return self
+
+    def _forget(self, *_):
+        raise TypeError('known blocked cells are never forgotten')
+
+    discard = remove = pop = clear = __isub__ = __iand__ = __ixor__ = _forget
+    difference_update = intersection_update = symmetric_difference_update = _forget
 
 
 class _Box:

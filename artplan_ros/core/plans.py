@@ -15,6 +15,8 @@ from .types import Direction, Move
 
 _STEP = {Direction.FORWARD: (-1, 0), Direction.BACKWARD: (1, 0),
          Direction.LEFT: (0, -1), Direction.RIGHT: (0, 1)}
+_BY_STEP = {v: k for k, v in _STEP.items()}
+_STEPS = tuple(_STEP.values())
 
 
 @dataclass(frozen=True)
@@ -63,12 +65,19 @@ def total_reward(distances: Iterable[float], rewards: Iterable[float]) -> float:
 def moves_from_cells(cells: Sequence[tuple[int, int]]) -> list[Move]:
     """Run-length code a 4-connected cell path into moves."""
     out: list[Move] = []
+    last, run = None, 0
     for (r0, c0), (r1, c1) in zip(cells, cells[1:]):
-        d = next(k for k, v in _STEP.items() if v == (r1 - r0, c1 - c0))
-        if out and out[-1].direction == d:
-            out[-1] = Move(d, out[-1].distance + 1)
-        else:
-            out.append(Move(d, 1))
+        d = _BY_STEP.get((r1 - r0, c1 - c0))
+        if d is None:
+            raise ValueError(f'cells {(r0, c0)} and {(r1, c1)} are not 4-neighbours')
+        if d is last:
+            run += 1
+            continue
+        if last is not None:
+            out.append(Move(last, run))
+        last, run = d, 1
+    if last is not None:
+        out.append(Move(last, run))
     return out
 
 
@@ -132,28 +141,33 @@ def forward_first_path(free: set, start: tuple[int, int],
         return None
     dist = {goal: 0}
     q = deque([goal])
-    while q and start not in dist:
-        cur = q.popleft()
+    pop, push = q.popleft, q.append
+    while q:
+        cur = pop()
         k = dist[cur] + 1
-        for dr, dc in _STEP.values():
-            nb = (cur[0] + dr, cur[1] + dc)
+        r, c = cur
+        for nb in ((r - 1, c), (r + 1, c), (r, c - 1), (r, c + 1)):
             if nb in free and nb not in dist:
                 dist[nb] = k
-                q.append(nb)
+                push(nb)
+        if start in dist:
+            break
     if start not in dist:
         return None
     path, cur, last = [start], start, None
-    order = list(_STEP.values())
-    while cur != goal:
-        want = dist[cur] - 1
-        prefs = [_STEP[Direction.FORWARD]] + ([last] if last else []) + order
-        for step in prefs:
+    for want in range(dist[start] - 1, -1, -1):
+        for step in _PREFS[last]:
             nb = (cur[0] + step[0], cur[1] + step[1])
             if dist.get(nb) == want:
                 cur, last = nb, step
                 break
         path.append(cur)
     return path
+
+
+# the order forward_first_path tries the steps in: forward, the last step, then F, B, L, R
+_PREFS = {last: (_STEP[Direction.FORWARD],) + ((last,) if last else ()) + _STEPS
+          for last in (None,) + _STEPS}
 
 
 def synthesize_plan(known_free: set, start: tuple[int, int], goal: tuple[int, int],

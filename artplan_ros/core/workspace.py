@@ -16,8 +16,8 @@ class WorkSpace:
 
     def __init__(self, scenario: Scenario):
         self.grid = np.asarray(scenario.grid, dtype=bool)
-        self._cells = self.grid.tolist()
         self.rows, self.cols = self.grid.shape
+        self._cells: list = [None] * self.rows  # rows as Python lists, made when first touched
         self.start = tuple(scenario.start)
         self.goal = tuple(scenario.goal)
         self.position = self.start
@@ -26,7 +26,12 @@ class WorkSpace:
 
     def is_free(self, cell: tuple[int, int]) -> bool:
         r, c = cell
-        return 0 <= r < self.rows and 0 <= c < self.cols and not self._cells[r][c]
+        if not (0 <= r < self.rows and 0 <= c < self.cols):
+            return False
+        row = self._cells[r]
+        if row is None:                         # a row per touch, not the map per episode
+            row = self._cells[r] = self.grid[r].tolist()
+        return not row[c]
 
     def apply(self, move: Move) -> MoveOutcome:
         """Move cell by cell; stop before an obstacle or the edge (collision=True)."""
