@@ -620,32 +620,39 @@ class Planner:
         inside the box of the known obstacles, the goal and the robot plus a margin (the
         margin ring is free, so no path round the outside is shorter); first straight
         segment. The way comes from an A* search from the robot (Manhattan heuristic,
-        _a_star_field), so its cost grows with the way and its detour, not with the box.
+        _a_star), so its cost grows with the way and its detour, not with the box.
         The way is kept while the robot is on it and no newly known obstacle lies on it
         (blocked cells only get added, so it is still a shortest one). When one does, the
         part of the way past the last such obstacle is still a shortest way from each of its
-        cells, so the new search ends where it meets that part.
+        cells, so the new search ends where it meets that part. The way ({cell: next cell},
+        {cell: steps to the goal}, from the cell its search began at) is kept in place: a
+        rebuild drops the cells up to the last new obstacle and links the new part in front
+        of the rest, so its bookkeeping is the cells that change, not the whole way.
         """
         blocked = self.known_blocked
         pos, goal = self.pos, self.goal
-        cache = self._field
-        tail, old_way = {goal: 0}, None
+        cache = self._field             # (blocked cells checked, way, rest, the way's first cell)
+        tail = old_way = head = None
         if cache is not None and cache[0] != len(blocked) and pos in cache[1]:
-            # the way's cells behind the robot were walked (free), so any known obstacle
-            # on the way lies ahead of it
-            if cache[1].keys().isdisjoint(blocked):
-                cache = self._field = (len(blocked), cache[1], cache[2])
+            way, rest = cache[1], cache[2]
+            # only cells learnt blocked since the last check can lie on the way, and the
+            # way's cells behind the robot were walked (free), so any of them lies ahead
+            hits = [rest[cell] for cell in blocked.order[cache[0]:] if cell in way]
+            if not hits:
+                cache = self._field = (len(blocked), way, rest, cache[3])
             else:
-                old_way, rest, cur = cache[1], cache[2], pos
-                while cur is not None:
-                    if cur in blocked:
-                        tail = {}
-                    else:
-                        tail[cur] = rest[cur]
-                    cur = old_way[cur]
-                tail.pop(pos, None)
+                here = rest[pos]
+                cut = min([d for d in hits if d <= here], default=here)
+                cur = cache[3]
+                while cur is not None and rest[cur] >= cut:    # up to the last obstacle
+                    nxt = way.pop(cur)
+                    del rest[cur]
+                    cur = nxt
+                tail, old_way, head = rest, way, cur
                 cache = self._field = None
         if cache is None or cache[0] != len(blocked) or pos not in cache[1]:
+            if tail is None:
+                tail, old_way, head = {goal: 0}, {goal: None}, goal
             ends = (goal, pos, self.start)
             rows = [x[0] for x in ends]
             cols = [x[1] for x in ends]
@@ -653,8 +660,9 @@ class Planner:
                 rows += [min(blocked)[0], max(blocked)[0]]
                 cols += [min(blocked, key=_COL)[1], max(blocked, key=_COL)[1]]
             inside = _Box(min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1)
-            way, rest = _a_star_field(pos, tail, blocked, inside, goal, old_way)
-            cache = self._field = (len(blocked), way, rest)
+            found = _a_star(pos, tail, blocked, inside, goal)
+            way, rest = ({}, {}) if found is None else _link_way(pos, *found, head, old_way, tail)
+            cache = self._field = (len(blocked), way, rest, pos)
         nxt_of = cache[1]
         if pos not in nxt_of:
             return None
@@ -674,7 +682,7 @@ class Planner:
         return Move(d, max(1, n))
 
 
-def _a_star_field(pos, tail, blocked, inside, goal, old_way) -> tuple[dict, dict]:
+def _a_star(pos, tail, blocked, inside, goal) -> tuple | None:
     """
     Run A* from `pos` to the tail of a known shortest way.
 
@@ -684,58 +692,64 @@ def _a_star_field(pos, tail, blocked, inside, goal, old_way) -> tuple[dict, dict
     to the goal elsewhere. Only cells off `tail` are expanded, where h is consistent, and h
     is exact on `tail`, so the way found is a shortest one. Ties of f go to the larger g,
     then to the first pushed, sideways before up and down (the way leaves the robot sideways
-    first, as the breadth-first field from the goal that this replaces did). Returns
-    ({cell: next cell toward the goal (None at the goal)}, {cell: steps to the goal}), both
-    empty if the goal is unreachable. Searching from the robot keeps the search small: the
-    cells it must expand (f below the way's length) lie in the robot's pocket before the
-    obstacle, not on the goal's side.
+    first, as the breadth-first field from the goal that this replaces did). Returns (the
+    tail cell reached, {cell: steps from the robot}, the closed cells), None if the goal is
+    unreachable. Searching from the robot keeps the search small: the cells it must expand
+    (f below the way's length) lie in the robot's pocket before the obstacle, not on the
+    goal's side. The heap holds one int per entry, f, then the max g less g, then the push
+    count, in bit fields (the order of the (f, -g, push count) tuples, compared faster).
     """
     gr, gc = goal
     r0, r1, c0, c1 = inside.r0, inside.r1, inside.c0, inside.c1
     g_of = {pos: 0}
     closed = set()
-    heap = [(tail.get(pos, abs(pos[0] - gr) + abs(pos[1] - gc)), 0, 0, pos)]
-    seq = 0
+    pushed = [pos]                          # pushed[k]: the cell of the k-th push
+    h0 = tail.get(pos, abs(pos[0] - gr) + abs(pos[1] - gc))
+    heap = [(h0 << _F_SHIFT) | (_G_MAX << _SEQ_BITS)]
+    pop, push, add = heappop, heappush, closed.add
     while heap:
-        _, neg_g, _, cur = heappop(heap)
+        key = pop(heap)
+        cur = pushed[key & _SEQ_MASK]
         if cur in closed:
             continue
-        closed.add(cur)
+        add(cur)
         if cur in tail:
-            return _straight_way(cur, pos, g_of, closed, tail, old_way)
-        g = 1 - neg_g
+            return cur, g_of, closed
+        g = _G_MAX + 1 - ((key >> _SEQ_BITS) & _G_MASK)
         cr, cc = cur
         for nb in ((cr, cc - 1), (cr, cc + 1), (cr - 1, cc), (cr + 1, cc)):
             nr, nc = nb
             if (r0 <= nr <= r1 and c0 <= nc <= c1 and nb not in closed and nb not in blocked
                     and g < g_of.get(nb, g + 1)):
                 g_of[nb] = g
-                seq += 1
                 h = tail.get(nb)
-                heappush(
-                    heap, (g + (abs(nr - gr) + abs(nc - gc) if h is None else h), -g, seq, nb)
-                )
-    return {}, {}
+                f = g + (abs(nr - gr) + abs(nc - gc) if h is None else h)
+                push(heap, (f << _F_SHIFT) | ((_G_MAX - g) << _SEQ_BITS) | len(pushed))
+                pushed.append(nb)
+    return None
 
 
-def _straight_way(end, pos, g_of, closed, tail, old_way) -> tuple[dict, dict]:
+_SEQ_BITS = 40                              # push counts and g below 2**40
+_SEQ_MASK = _G_MASK = _G_MAX = (1 << _SEQ_BITS) - 1
+_F_SHIFT = 2 * _SEQ_BITS
+
+
+def _link_way(pos, end, g_of, closed, head, way, rest) -> tuple[dict, dict]:
     """
-    Return the shortest way from the robot to `end` with the fewest turns.
+    Link the shortest way from the robot to `end` with the fewest turns in front of the rest.
 
-    The way from the robot to `end` (a cell of the tail) back through closed cells whose
-    distance from the robot falls by one per step (a shortest way), keeping the direction of
-    the last step where it can (fewest turns, so fewest moves), else the first of up, down,
-    left, right; then on along the old way from `end` to the goal. Returns ({cell: next cell
-    toward the goal}, {cell: steps to the goal}).
+    The way from the robot to `end` (a cell of the kept way: `way`, {cell: next cell},
+    and `rest`, {cell: steps to the goal}, from `head` to the goal) back through closed
+    cells whose distance from the robot falls by one per step (a shortest way), keeping
+    the direction of the last step where it can (fewest turns, so fewest moves), else the
+    first of up, down, left, right; then on along the kept way from `end` to the goal, whose
+    cells before `end` are dropped. Returns the updated (way, rest).
     """
-    way, rest = {}, {}
-    cur = end
-    while cur is not None:                       # the old way's part the search reached
-        way[cur] = old_way[cur] if old_way is not None and cur in old_way else None
-        rest[cur] = tail[cur]
-        if way[cur] is None:
-            break
-        cur = way[cur]
+    cur = head
+    while cur != end:
+        nxt = way.pop(cur)
+        del rest[cur]
+        cur = nxt
     cur, step = end, None
     while cur != pos:
         want = g_of[cur] - 1
@@ -759,20 +773,23 @@ class BlockedCells(set):
 
     Blocked cells are only ever learnt, never forgotten, so `add` keeps the per-column
     sorted rows (`rows_of`) in step: "is a remembered obstacle in this column between the
-    robot and the goal row" is a bisection, not a scan of every row in between.
+    robot and the goal row" is a bisection, not a scan of every row in between; and the
+    learning order (`order`): replanning checks only the cells learnt since its last look.
     """
 
-    __slots__ = ('rows_of',)
+    __slots__ = ('rows_of', 'order')
 
     def __init__(self, cells=()):
         super().__init__()
         self.rows_of: dict[int, list[int]] = {}
+        self.order: list = []                   # the cells in the order they were learnt
         for cell in cells:
             self.add(cell)
 
     def add(self, cell) -> None:
         if cell not in self:
             set.add(self, cell)
+            self.order.append(cell)
             insort(self.rows_of.setdefault(cell[1], []), cell[0])
 
     def update(self, *others) -> None:

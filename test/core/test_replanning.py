@@ -97,15 +97,19 @@ def test_a_wrong_tail_distance_is_caught(monkeypatch):
     Check that a wrong tail distance is caught.
 
     Sanity: a search that trusts a too-long distance on the reused part of the old way
-    (stored steps + 2) gives ways longer than the shortest, and the check above fails.
+    (its stored steps + 2 at each rebuild) gives ways longer than the shortest, and the
+    check above fails.
     """
-    real = planner_mod._a_star_field
+    real = planner_mod._link_way
 
-    def skewed(pos, tail, blocked, inside, goal, old_way):
-        return real(pos, {c: d + 2 if c != goal else d for c, d in tail.items()},
-                    blocked, inside, goal, old_way)
+    def skewed(pos, end, g_of, closed, head, way, rest):
+        cur = end
+        while way.get(cur) is not None:          # the kept part, the goal itself excepted
+            rest[cur] += 2
+            cur = way[cur]
+        return real(pos, end, g_of, closed, head, way, rest)
 
-    monkeypatch.setattr(planner_mod, '_a_star_field', skewed)
+    monkeypatch.setattr(planner_mod, '_link_way', skewed)
     failed = False
     for seed in range(4):
         scenario = make_layout(128, random.Random(seed * 7 + 128)).scenario('w')

@@ -1,0 +1,294 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The planner's fast bookkeeping gives exactly the episodes of the straightforward code.
+
+The planner's speed functions (issue 16, big maps) are checked against the plain
+versions they replaced, kept here as the reference: `_known_ahead` and
+`_obstacle_row_ahead` scanning every row to the goal row, `forward_first_path` and
+`moves_from_cells` as first written, replanning with its way rebuilt and copied whole
+(`_replan_move`, `_a_star_field`, `_straight_way` of main at 6f5a437), and a work space
+that turns the whole map into lists up front. The same episodes (tabula rasa worlds of
+20x20 to 256x256, and families of five encounters that recall, correct and replay plans)
+run once with the package's code and once with the references swapped in: every
+episode's moves, summary and stored plan must be the same. A deliberately wrong fast
+function is caught.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from heapq import heappop, heappush
+import random
+
+from artplan_ros.core import plans as plans_mod
+from artplan_ros.core.engine import run_episode
+from artplan_ros.core.experience import Experience
+from artplan_ros.core.planner import Planner
+from artplan_ros.core.types import Direction, Move
+from artplan_ros.core.vision import VisionSensor
+from artplan_ros.core.workspace import WorkSpace
+from bench.path_quality import family, graph_params, make_layout
+import pytest
+
+_STEP = {Direction.FORWARD: (-1, 0), Direction.BACKWARD: (1, 0),
+         Direction.LEFT: (0, -1), Direction.RIGHT: (0, 1)}
+
+
+# --- the references: the straightforward code the fast versions replaced -------------------
+def ref_known_ahead(self, col):
+    r, gr = self.pos[0], self.goal[0]
+    return any((rr, col) in self.known_blocked for rr in range(gr, r))
+
+
+def ref_obstacle_row_ahead(self):
+    r, c = self.pos
+    for rr in range(r - 1, self.goal[0] - 1, -1):
+        if (rr, c) in self.known_blocked:
+            return rr
+    return r - 1
+
+
+def ref_moves_from_cells(cells):
+    out = []
+    for (r0, c0), (r1, c1) in zip(cells, cells[1:]):
+        d = next(k for k, v in _STEP.items() if v == (r1 - r0, c1 - c0))
+        if out and out[-1].direction == d:
+            out[-1] = Move(d, out[-1].distance + 1)
+        else:
+            out.append(Move(d, 1))
+    return out
+
+
+def ref_forward_first_path(free, start, goal):
+    if start not in free or goal not in free:
+        return None
+    dist = {goal: 0}
+    q = deque([goal])
+    while q and start not in dist:
+        cur = q.popleft()
+        k = dist[cur] + 1
+        for dr, dc in _STEP.values():
+            nb = (cur[0] + dr, cur[1] + dc)
+            if nb in free and nb not in dist:
+                dist[nb] = k
+                q.append(nb)
+    if start not in dist:
+        return None
+    path, cur, last = [start], start, None
+    order = list(_STEP.values())
+    while cur != goal:
+        want = dist[cur] - 1
+        prefs = [_STEP[Direction.FORWARD]] + ([last] if last else []) + order
+        for step in prefs:
+            nb = (cur[0] + step[0], cur[1] + step[1])
+            if dist.get(nb) == want:
+                cur, last = nb, step
+                break
+        path.append(cur)
+    return path
+
+
+def ref_replan_move(self, reading):
+    blocked = self.known_blocked
+    pos, goal = self.pos, self.goal
+    cache = self._field
+    tail, old_way = {goal: 0}, None
+    if cache is not None and cache[0] != len(blocked) and pos in cache[1]:
+        if cache[1].keys().isdisjoint(blocked):
+            cache = self._field = (len(blocked), cache[1], cache[2])
+        else:
+            old_way, rest, cur = cache[1], cache[2], pos
+            while cur is not None:
+                if cur in blocked:
+                    tail = {}
+                else:
+                    tail[cur] = rest[cur]
+                cur = old_way[cur]
+            tail.pop(pos, None)
+            cache = self._field = None
+    if cache is None or cache[0] != len(blocked) or pos not in cache[1]:
+        ends = (goal, pos, self.start)
+        rows = [x[0] for x in ends]
+        cols = [x[1] for x in ends]
+        if blocked:
+            rows += [min(blocked)[0], max(blocked)[0]]
+            cols += [min(c[1] for c in blocked), max(c[1] for c in blocked)]
+        box = (min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1)
+        way, rest = ref_a_star_field(pos, tail, blocked, box, goal, old_way)
+        cache = self._field = (len(blocked), way, rest)
+    nxt_of = cache[1]
+    if pos not in nxt_of or nxt_of[pos] is None:
+        return None
+    nxt = nxt_of[pos]
+    step = (nxt[0] - pos[0], nxt[1] - pos[1])
+    d = next(k for k, v in _STEP.items() if v == step)
+    limit = reading.free(d)
+    n, cur = 0, pos
+    while n < limit:
+        ahead = nxt_of.get(cur)
+        if ahead is None or (ahead[0] - cur[0], ahead[1] - cur[1]) != step:
+            break
+        cur, n = ahead, n + 1
+    self.pending = 'replan'
+    return Move(d, max(1, n))
+
+
+def ref_a_star_field(pos, tail, blocked, box, goal, old_way):
+    gr, gc = goal
+    r0, r1, c0, c1 = box
+    g_of = {pos: 0}
+    closed = set()
+    heap = [(tail.get(pos, abs(pos[0] - gr) + abs(pos[1] - gc)), 0, 0, pos)]
+    seq = 0
+    while heap:
+        _, neg_g, _, cur = heappop(heap)
+        if cur in closed:
+            continue
+        closed.add(cur)
+        if cur in tail:
+            return ref_straight_way(cur, pos, g_of, closed, tail, old_way)
+        g = 1 - neg_g
+        cr, cc = cur
+        for nb in ((cr, cc - 1), (cr, cc + 1), (cr - 1, cc), (cr + 1, cc)):
+            nr, nc = nb
+            if (r0 <= nr <= r1 and c0 <= nc <= c1 and nb not in closed and nb not in blocked
+                    and g < g_of.get(nb, g + 1)):
+                g_of[nb] = g
+                seq += 1
+                h = tail.get(nb)
+                heappush(heap, (g + (abs(nr - gr) + abs(nc - gc) if h is None else h),
+                                -g, seq, nb))
+    return {}, {}
+
+
+def ref_straight_way(end, pos, g_of, closed, tail, old_way):
+    way, rest = {}, {}
+    cur = end
+    while cur is not None:
+        way[cur] = old_way[cur] if old_way is not None and cur in old_way else None
+        rest[cur] = tail[cur]
+        if way[cur] is None:
+            break
+        cur = way[cur]
+    cur, step = end, None
+    while cur != pos:
+        want = g_of[cur] - 1
+        cr, cc = cur
+        options = ((cr - 1, cc), (cr + 1, cc), (cr, cc - 1), (cr, cc + 1))
+        if step is not None:
+            options = ((cr + step[0], cc + step[1]),) + options
+        for nb in options:
+            if nb in closed and g_of[nb] == want:
+                break
+        step = (nb[0] - cr, nb[1] - cc)
+        way[nb] = cur
+        rest[nb] = rest[cur] + 1
+        cur = nb
+    return way, rest
+
+
+def ref_is_free(self, cell):
+    if not hasattr(self, 'ref_cells'):
+        self.ref_cells = self.grid.tolist()              # the whole map, up front
+    r, c = cell
+    return 0 <= r < self.rows and 0 <= c < self.cols and not self.ref_cells[r][c]
+
+
+REFERENCES = [(Planner, '_known_ahead', ref_known_ahead),
+              (Planner, '_obstacle_row_ahead', ref_obstacle_row_ahead),
+              (Planner, '_replan_move', ref_replan_move),
+              (plans_mod, 'forward_first_path', ref_forward_first_path),
+              (plans_mod, 'moves_from_cells', ref_moves_from_cells),
+              (WorkSpace, 'is_free', ref_is_free)]
+
+
+# --- the episodes ----------------------------------------------------------------------------
+def worlds():
+    """(name, encounters, planner overrides): tabula rasa worlds and five-encounter families."""
+    out = [(f'scaling {n}', [make_layout(n, random.Random(n)).scenario(f's{n}')], {})
+           for n in (20, 64, 128, 256)]                 # bench.scaling's worlds
+    for n in (30, 60, 128):
+        for seed in range(3):
+            lay = make_layout(n, random.Random(1000 * n + seed))
+            for kind in ('identical', 'shifted', 'moved'):
+                out.append((f'{n} {seed} {kind}', family(lay, kind, 5, random.Random(seed)), {}))
+    lay = make_layout(60, random.Random(7))
+    out.append(('60 replay', family(lay, 'shifted', 4, random.Random(7)),
+                {'length_learning': False, 'memory': False}))
+    return out
+
+
+def run_all():
+    """Every world's episodes: (moves, summary fields, stored plans) per encounter."""
+    p = graph_params()
+    out = {}
+    for name, scenarios, overrides in worlds():
+        planner = Planner(seed=len(name), **{**p.get('planner', {}), **overrides})
+        experience = Experience(**p.get('recognizer', {}))
+        vision = VisionSensor(**p.get('vision', {}))
+        episodes = []
+        for i, s in enumerate(scenarios):
+            r = run_episode(s, planner, experience, vision, index=i)
+            episodes.append((tuple(planner.trace), r.path_length, r.reached_goal,
+                             r.stop_reason, r.used_plan, r.searched, r.total_reward,
+                             repr(r.extra), experience.library.to_state()))
+        out[name] = episodes
+    return out
+
+
+@pytest.fixture(scope='module')
+def fast_episodes():
+    return run_all()
+
+
+def with_references(monkeypatch, calls=None):
+    for owner, name, ref in REFERENCES:
+        if calls is not None:
+            def counted(*a, _ref=ref, _name=name):
+                calls[_name] = calls.get(_name, 0) + 1
+                return _ref(*a)
+            monkeypatch.setattr(owner, name, counted)
+        else:
+            monkeypatch.setattr(owner, name, ref)
+
+
+def test_fast_code_gives_the_reference_episodes(fast_episodes, monkeypatch):
+    calls = {}
+    with monkeypatch.context() as m:
+        with_references(m, calls)
+        reference = run_all()
+    for _, name, _ in REFERENCES:           # every reference ran, so every fast one was compared
+        assert calls.get(name, 0) > 0, name
+    assert calls['_replan_move'] >= 100 and calls['forward_first_path'] >= 50
+    assert reference.keys() == fast_episodes.keys()
+    for name in reference:
+        assert fast_episodes[name] == reference[name], name
+    moves = sum(len(e[0]) for eps in reference.values() for e in eps)
+    assert moves > 3000
+
+
+@pytest.mark.parametrize('owner, name, wrong', [
+    # off by one: an obstacle in the row just ahead of the robot does not count
+    (Planner, '_known_ahead',
+     lambda self, col: any((rr, col) in self.known_blocked
+                           for rr in range(self.goal[0], self.pos[0] - 1))),
+    # the last step first instead of forward first
+    (plans_mod, '_PREFS', {k: v[1:] + v[:1] if k else v for k, v in plans_mod._PREFS.items()}),
+    # a replanning way kept although a new obstacle lies on it
+    (Planner, '_replan_move', lambda self, reading: _stale_replan(self, reading)),
+])
+def test_a_wrong_fast_function_is_caught(fast_episodes, monkeypatch, owner, name, wrong):
+    monkeypatch.setattr(owner, name, wrong)
+    assert run_all() != fast_episodes
+
+
+_REAL_REPLAN = Planner._replan_move
+
+
+def _stale_replan(self, reading):
+    """Replanning that never looks at obstacles learnt while it follows its way."""
+    if self._field is not None and self.pos in self._field[1]:
+        self._field = (len(self.known_blocked),) + self._field[1:]
+    return _REAL_REPLAN(self, reading)
