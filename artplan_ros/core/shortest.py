@@ -5,32 +5,61 @@
 
 from __future__ import annotations
 
-from collections import deque
-
 import numpy as np
+from scipy.sparse import csr_array
+from scipy.sparse.csgraph import breadth_first_order, dijkstra
+
+
+def _grid_graph(free: np.ndarray) -> tuple[csr_array, np.ndarray]:
+    """Return the 4-connected graph of the free cells (one edge per pair) and the cell numbers."""
+    n, m = free.shape
+    cell = np.arange(n * m).reshape(n, m)
+    across = free[:, :-1] & free[:, 1:]            # free cell next to a free cell on its right
+    down = free[:-1, :] & free[1:, :]              # free cell above a free cell
+    tails = np.concatenate([cell[:, :-1][across], cell[:-1, :][down]])
+    heads = np.concatenate([cell[:, 1:][across], cell[1:, :][down]])
+    graph = csr_array((np.ones(tails.size, dtype=np.int8), (tails, heads)), shape=(n * m,) * 2)
+    return graph, cell
 
 
 def bfs_distances(free: np.ndarray, source: tuple[int, int]) -> np.ndarray:
-    """Step from `source` to every cell over True cells of `free`; -1 where unreachable."""
-    n, m = free.shape
-    dist = np.full((n, m), -1, dtype=np.int32)
+    """
+    Return the steps from `source` to every cell over True cells of `free`; -1 where unreachable.
+
+    scipy's compiled unweighted shortest path on the grid graph of the free cells: the
+    breadth-first distances without a Python step per cell.
+    """
+    free = np.asarray(free, dtype=bool)
+    dist = np.full(free.shape, -1, dtype=np.int32)
     if not free[source]:
         return dist
-    fl = free.tolist()
-    dl = dist.tolist()
-    dl[source[0]][source[1]] = 0
-    q = deque([source])
-    while q:
-        r, c = q.popleft()
-        d = dl[r][c] + 1
-        for rr, cc in ((r - 1, c), (r + 1, c), (r, c - 1), (r, c + 1)):
-            if 0 <= rr < n and 0 <= cc < m and fl[rr][cc] and dl[rr][cc] < 0:
-                dl[rr][cc] = d
-                q.append((rr, cc))
-    return np.array(dl, dtype=np.int32)
+    graph, cell = _grid_graph(free)
+    steps = dijkstra(graph, directed=False, indices=int(cell[source]), unweighted=True)
+    reached = np.isfinite(steps)
+    dist.reshape(-1)[reached] = steps[reached]
+    return dist
 
 
 def shortest_path_length(grid: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> int:
-    """Length in cells of the shortest 4-connected path avoiding obstacles; -1 if none."""
+    """
+    Return the length in cells of the shortest 4-connected path avoiding obstacles; -1 if none.
+
+    A breadth-first search from the start in scipy (compiled, over the map's grid graph),
+    then the goal's predecessors counted back to the start: a breadth-first tree's depth
+    is the breadth-first distance (a 384x384 map in milliseconds instead of a Python step
+    per cell, tenths of a second).
+    """
     free = ~np.asarray(grid, dtype=bool)
-    return int(bfs_distances(free, tuple(start))[tuple(goal)])
+    start, goal = tuple(start), tuple(goal)
+    if not (free[start] and free[goal]):
+        return -1
+    graph, cell = _grid_graph(free)
+    s, g = int(cell[start]), int(cell[goal])
+    _, pred = breadth_first_order(graph, s, directed=False, return_predecessors=True)
+    steps = 0
+    while g != s:
+        g = int(pred[g])
+        if g < 0:                                  # not reached from the start
+            return -1
+        steps += 1
+    return steps
