@@ -11,14 +11,24 @@ from scipy.sparse.csgraph import breadth_first_order, dijkstra
 
 
 def _grid_graph(free: np.ndarray) -> tuple[csr_array, np.ndarray]:
-    """Return the 4-connected graph of the free cells (one edge per pair) and the cell numbers."""
+    """
+    Return the 4-connected graph of the free cells, both ways, and the cell numbers.
+
+    Built straight in CSR form (row-major cells, up to four neighbours each: up, left,
+    right, down), so no sort of an edge list is needed.
+    """
     n, m = free.shape
-    cell = np.arange(n * m).reshape(n, m)
-    across = free[:, :-1] & free[:, 1:]            # free cell next to a free cell on its right
-    down = free[:-1, :] & free[1:, :]              # free cell above a free cell
-    tails = np.concatenate([cell[:, :-1][across], cell[:-1, :][down]])
-    heads = np.concatenate([cell[:, 1:][across], cell[1:, :][down]])
-    graph = csr_array((np.ones(tails.size, dtype=np.int8), (tails, heads)), shape=(n * m,) * 2)
+    ok = np.zeros((n, m, 4), dtype=bool)
+    ok[1:, :, 0] = free[1:] & free[:-1]            # the cell above is free too
+    ok[:, 1:, 1] = free[:, 1:] & free[:, :-1]      # the cell on the left
+    ok[:, :-1, 2] = ok[:, 1:, 1]                   # the cell on the right
+    ok[:-1, :, 3] = ok[1:, :, 0]                   # the cell below
+    cell = np.arange(n * m, dtype=np.int32).reshape(n, m)
+    indices = (cell[:, :, None] + np.array([-m, -1, 1, m], dtype=np.int32))[ok]
+    indptr = np.zeros(n * m + 1, dtype=np.int32)
+    np.cumsum(ok.sum(axis=2, dtype=np.int32).reshape(-1), out=indptr[1:])
+    graph = csr_array((np.ones(indices.size, dtype=np.int8), indices, indptr),
+                      shape=(n * m, n * m))
     return graph, cell
 
 
@@ -34,7 +44,7 @@ def bfs_distances(free: np.ndarray, source: tuple[int, int]) -> np.ndarray:
     if not free[source]:
         return dist
     graph, cell = _grid_graph(free)
-    steps = dijkstra(graph, directed=False, indices=int(cell[source]), unweighted=True)
+    steps = dijkstra(graph, directed=True, indices=int(cell[source]), unweighted=True)
     reached = np.isfinite(steps)
     dist.reshape(-1)[reached] = steps[reached]
     return dist
@@ -55,7 +65,7 @@ def shortest_path_length(grid: np.ndarray, start: tuple[int, int], goal: tuple[i
         return -1
     graph, cell = _grid_graph(free)
     s, g = int(cell[start]), int(cell[goal])
-    _, pred = breadth_first_order(graph, s, directed=False, return_predecessors=True)
+    _, pred = breadth_first_order(graph, s, directed=True, return_predecessors=True)
     steps = 0
     while g != s:
         g = int(pred[g])
