@@ -18,7 +18,6 @@ from bisect import bisect_left, insort
 from collections import deque
 from dataclasses import dataclass, field
 from heapq import heappop, heappush
-from operator import itemgetter
 import random
 import time
 
@@ -657,8 +656,8 @@ class Planner:
             rows = [x[0] for x in ends]
             cols = [x[1] for x in ends]
             if blocked:
-                rows += [min(blocked)[0], max(blocked)[0]]
-                cols += [min(blocked, key=_COL)[1], max(blocked, key=_COL)[1]]
+                rows += blocked.rows_range()
+                cols += (min(blocked.rows_of), max(blocked.rows_of))
             inside = _Box(min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1)
             found = _a_star(pos, tail, blocked, inside, goal)
             way, rest = ({}, {}) if found is None else _link_way(pos, *found, head, old_way, tail)
@@ -706,7 +705,8 @@ def _a_star(pos, tail, blocked, inside, goal) -> tuple | None:
     pushed = [pos]                          # pushed[k]: the cell of the k-th push
     h0 = tail.get(pos, abs(pos[0] - gr) + abs(pos[1] - gc))
     heap = [(h0 << _F_SHIFT) | (_G_MAX << _SEQ_BITS)]
-    pop, push, add = heappop, heappush, closed.add
+    pop, push, add, seen, known = heappop, heappush, closed.add, g_of.get, tail.get
+    # (no `nb in closed` test: h is consistent, so a closed cell's g is already the least)
     while heap:
         key = pop(heap)
         cur = pushed[key & _SEQ_MASK]
@@ -716,16 +716,17 @@ def _a_star(pos, tail, blocked, inside, goal) -> tuple | None:
         if cur in tail:
             return cur, g_of, closed
         g = _G_MAX + 1 - ((key >> _SEQ_BITS) & _G_MASK)
+        g_key = (_G_MAX - g) << _SEQ_BITS
         cr, cc = cur
         for nb in ((cr, cc - 1), (cr, cc + 1), (cr - 1, cc), (cr + 1, cc)):
-            nr, nc = nb
-            if (r0 <= nr <= r1 and c0 <= nc <= c1 and nb not in closed and nb not in blocked
-                    and g < g_of.get(nb, g + 1)):
-                g_of[nb] = g
-                h = tail.get(nb)
-                f = g + (abs(nr - gr) + abs(nc - gc) if h is None else h)
-                push(heap, (f << _F_SHIFT) | ((_G_MAX - g) << _SEQ_BITS) | len(pushed))
-                pushed.append(nb)
+            if g < seen(nb, g + 1) and nb not in blocked:
+                nr, nc = nb
+                if r0 <= nr <= r1 and c0 <= nc <= c1:
+                    g_of[nb] = g
+                    h = known(nb)
+                    f = g + (abs(nr - gr) + abs(nc - gc) if h is None else h)
+                    push(heap, (f << _F_SHIFT) | g_key | len(pushed))
+                    pushed.append(nb)
     return None
 
 
@@ -792,6 +793,11 @@ class BlockedCells(set):
             self.order.append(cell)
             insort(self.rows_of.setdefault(cell[1], []), cell[0])
 
+    def rows_range(self) -> tuple[int, int]:
+        """Return the least and the greatest row of a known blocked cell (some must be known)."""
+        return (min(rows[0] for rows in self.rows_of.values()),
+                max(rows[-1] for rows in self.rows_of.values()))
+
     def update(self, *others) -> None:
         for cells in others:
             for cell in cells:
@@ -821,7 +827,6 @@ class _Box:
 
 
 _BY_DELTA = {d.delta: d for d in Direction}
-_COL = itemgetter(1)
 
 
 def view_clearance(view, robot, side: Direction) -> int | None:
