@@ -25,7 +25,7 @@ import argparse
 import random
 import time
 
-from bench.common import interleaved_best, md_table, report
+from bench.common import interleaved_best, md_table, report, verdict
 import numpy as np
 
 
@@ -73,7 +73,7 @@ def slope(xs, ys) -> float:
     return float(np.polyfit(lx, ly, 1)[0])
 
 
-EPISODE_REPEATS = 10   # episodes take milliseconds: best of 10 rides out load spikes
+EPISODE_REPEATS = 20   # episodes take milliseconds: best of 20 rides out load spikes
 
 
 def episode(n: int, seed: int):
@@ -87,6 +87,13 @@ def episode(n: int, seed: int):
     ep = best['ours'][1]
     return best['ours'][0], best['bug2'][0], ep.length / shortest(s.grid, s.start, s.goal), \
         ep.moves, ep.reached
+
+
+def _shortest(n: int, seed: int) -> int:
+    """Return the shortest path length on episode(n, seed)'s world (memoised)."""
+    from bench.path_quality import make_layout, shortest
+    s = make_layout(n, random.Random(seed)).scenario(f's{n}')
+    return shortest(s.grid, s.start, s.goal)
 
 
 def run(quick: bool, write: bool = True) -> dict:
@@ -112,13 +119,22 @@ def run(quick: bool, write: bool = True) -> dict:
     keys = list(cost)
     s_all = slope([N * n * n for n, N in keys], [cost[k] for k in keys])
 
-    ep_rows, ep_t = [], []
+    ep_rows, ep_t, ep = [], [], {}
     for n in sizes:
         t, tb, ratio, moves, ok = episode(n, seed=n)
         ep_t.append(t)
-        ep_rows.append([f'{n}x{n}', f'{t * 1e3:.1f}', f'{tb * 1e3:.2f}', f'{t / tb:.0f}x',
+        ep[n] = (t, tb, ratio * _shortest(n, seed=n))
+        ep_rows.append([f'{n}x{n}', f'{t * 1e3:.2f}', f'{tb * 1e3:.3f}', f'{t / tb:.1f}x',
                         moves, f'{ratio:.2f}', 'yes' if ok else 'no'])
     s_ep = slope(cells, ep_t)
+    grow_t, grow_path = ep[256][0] / ep[128][0], ep[256][2] / ep[128][2]
+    path_like = abs(np.log(grow_t / grow_path)) < abs(np.log(grow_t / 4.0))
+    targets = md_table(['target (issue 16)', 'measured', 'verdict'], [
+        [f'one planning episode on {n}x{n} <= 10x Bug2', f'{ep[n][0] / ep[n][1]:.1f}x',
+         verdict(ep[n][0] <= 10 * ep[n][1])] for n in (128, 256)] + [
+        ['episode cost grows with the path, not the area (128 -> 256: area x4)',
+         f'time x{grow_t:.2f}, path x{grow_path:.2f} ({ep[128][2]:.0f} -> {ep[256][2]:.0f} '
+         'cells)', verdict(path_like)]])
     body = '\n'.join([
         f"ART: seconds per `learn` of one sample (median call, best of {repeats} repeats); 'ns "
         f"per N*n*m' is that "
@@ -134,6 +150,9 @@ def run(quick: bool, write: bool = True) -> dict:
         f'best of {EPISODE_REPEATS}, Bug2 timed alongside on the same world:', '',
         md_table(['map', 'ours ms', 'Bug2 ms', 'ours / Bug2', 'our moves', 'len/short',
                   'reached'], ep_rows), '',
+        "Targets ('grows with the path' is met when the time's growth from 128x128 to "
+        "256x256 is nearer, in ratio, to the path's than to the area's x4):", '',
+        targets, '',
         f'Episode time grows as (n*m)^{s_ep:.2f} over this range. The ART part of an episode '
         'does not grow with the map: the recogniser sees the fixed 20x20 structure view, so '
         'its cost is O(N x 20 x 20) per episode; the map size enters through the path length '
