@@ -234,12 +234,13 @@ def main(argv=None) -> int:
     )
     body += ("\n\nIn-process: best of 3; 'outside the loop' is recall, begin, finish, commit and "
              'the '
-             'BFS shortest-path yardstick over the whole map (the part that grows with the map). '
+             'BFS shortest-path yardstick over the whole map (the part that grows with the map; '
+             'compiled, in scipy). '
              "Graph: one run each, the planner's own step-loop seconds over its moves (the ring's "
              'transport dominates it). The sensor, the move and the structure view cost O(range), '
              'not '
-             "O(map); what the step loop costs beyond them is the planner's decide (its row scans "
-             'toward the goal row are O(distance to the goal)).')
+             "O(map); what the step loop costs beyond them is the planner's decide (its look-ups "
+             'of remembered obstacles toward the goal row bisect per-column sorted rows).')
 
     repeats = 2 if args.quick else 5
     live_file = REPO / 'config' / 'scenarios' / ('random.yaml' if args.quick else 'training.yaml')
