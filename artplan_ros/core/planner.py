@@ -56,6 +56,10 @@ PARAMETERS = {
                  'as long as the view shows, needless ones skipped)'),
     'explore': (True, None, None, 'eq. 2 tried shorter: an avoidance side move of a recalled plan '
                 'first goes d - Delta and checks the way (no cost: it goes on if still blocked)'),
+    'explore_budget': (0.25, 0.0, 4.0, "eq. 1 tried shorter: on a structure this robot has "
+                       'solved before (same class, view and goal offset), cells beyond the '
+                       "stored plan's length, as a share of it, that a try for a shorter way "
+                       'may cost before it returns to the stored plan (0: no such try)'),
     'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      'is applied again to an obstacle the plan did not expect, before the search'),
 }
@@ -138,6 +142,8 @@ class Planner:
         self.strategy = SearchStrategy(p['small_step'], max(p['small_step'], p['large_step']),
                                        p['redraw_each_step'], p['literal_reversal'])
         self._active = False
+        # the robot's own experience of structures it solved: key -> cells sensed (_Memory)
+        self.memory: dict = {}
 
     # --- episode -------------------------------------------------------------
     def begin_episode(self, start, goal, recognition: Recognition | None = None,
@@ -148,6 +154,7 @@ class Planner:
         self.plan = plan
         self.pos = self.start
         self.known_free: set = {self.start}
+        self.walked: set = {self.start}     # cells moved over (the memory's walk)
         self.known_blocked = BlockedCells()
         # [direction, stored length d, cells moved so far, clearance it must open (None: not
         # decided)]
@@ -165,6 +172,8 @@ class Planner:
         self.reversed = False
         self._field = None                  # replanning's cached way (_replan_move)
         self.mode = 'plan' if plan is not None and plan.moves else 'search'
+        self._memory_key = _memory_key(recognition, view, self.start, self.goal)
+        self._try_shorter(plan)
         self.pending: str | None = None     # what the issued move was for
         self.block_row: int | None = None   # row of the obstacle that last blocked the search
         self.trace: list[Move] = []
@@ -190,6 +199,8 @@ class Planner:
             self.stop_reason = 'budget'
             return None
         move = None
+        if self.mode in ('explore', 'return'):
+            move = self._explore_move(reading)
         if self.mode == 'plan':
             move = self._plan_move(reading)
         if move is None and self.mode == 'search':
@@ -216,6 +227,7 @@ class Planner:
         dr, dc = d.delta
         for k in range(1, outcome.moved + 1):
             self.known_free.add((before[0] + dr * k, before[1] + dc * k))
+            self.walked.add((before[0] + dr * k, before[1] + dc * k))
         if outcome.collision:
             self.collisions += 1
             self.known_blocked.add((self.pos[0] + dr, self.pos[1] + dc))
@@ -225,6 +237,8 @@ class Planner:
         if self.pending == 'plan' and self.queue:
             self.queue[0][2] += outcome.moved
             self.used_plan = True
+        if self.pending in ('explore', 'return'):
+            self.used_plan = True               # the stored plan bounds and backs the try
         self.strategy.observe(outcome)
         self.pending = None
 
@@ -250,6 +264,7 @@ class Planner:
                 plan = corrected
             if plan is not None and self.recognition is not None:
                 plan = ActionPlan(plan.moves, plan.total_reward, self.recognition.class_id)
+            self._remember_structure(plan)
         self._active = False
         return summary, plan
 
@@ -301,6 +316,152 @@ class Planner:
                 item[0] = item[0].opposite
         self.retargeted = True
         return True
+
+    # --- reinforcement that keeps improving a plan (eq. 1, issue 16) ----------
+    def _try_shorter(self, plan: ActionPlan | None) -> None:
+        """
+        Start a try for a shorter way than the last one, when experience allows it.
+
+        Only on a structure this robot has already solved by following a stored plan (same
+        class, structure view and goal offset: its memory of it, _remember_structure), and
+        only when the way through the cells not known blocked (what it sensed blocked
+        there, unknown cells taken as free) is shorter than its best walk there. The try
+        may cost at most explore_budget x that walk's length beyond it (_explore_move);
+        the walk stays the fallback (a failed try returns to it), and eq. 1 decides at
+        commit whether the plan changes.
+        """
+        self.budget = 0
+        self.plan_cells: set = set()
+        self.prior_blocked: set = set()
+        if plan is None or self.params['explore_budget'] <= 0 or self._memory_key is None:
+            return
+        seen = self.memory.get(self._memory_key)
+        if seen is None or not seen.walk:
+            return
+        r, c = self.start
+        self.prior_blocked = {(r + dr, c + dc) for dr, dc in seen.blocked}
+        self.plan_cells = {(r + dr, c + dc) for dr, dc in seen.walk | seen.free}
+        self.budget = seen.length + int(self.params['explore_budget'] * seen.length)
+        if plan.path_length < seen.length:
+            return                              # a shorter plan not followed yet: follow it
+        way = self._optimistic_rest(self.start)
+        if way is None or way >= seen.length:
+            return
+        if seen.failed >= _TRIES or seen.unstable:
+            return                              # tries here keep failing, or not one world
+        self.mode = 'explore'
+        self.explored = True
+
+    def _optimistic_rest(self, pos) -> int | None:
+        """
+        Return the length of the shortest way to the goal through cells not known blocked.
+
+        Cells known blocked: sensed blocked in this episode or, unless sensed free since, in
+        the earlier episodes on this structure; every other cell counts as free (A*).
+        """
+        blocked = (self.prior_blocked - self.known_free) | self.known_blocked
+        ends = (self.goal, pos, self.start)
+        rows = [x[0] for x in ends] + [x[0] for x in blocked]
+        cols = [x[1] for x in ends] + [x[1] for x in blocked]
+        inside = _Box(min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1)
+        found = _a_star(pos, {self.goal: 0}, blocked, inside, self.goal)
+        if found is None:
+            self._optimistic_way = {}
+            return None
+        way, rest = _link_way(pos, *found, self.goal, {self.goal: None}, {self.goal: 0})
+        self._optimistic_way = way
+        return rest.get(pos)
+
+    def _explore_move(self, reading: SensorReading) -> Move | None:
+        """
+        Return the next move of the try for a shorter way, or of the way back to the plan.
+
+        'explore': along the optimistic way (_optimistic_rest), only over cells the sensor
+        shows free, and only as far as the known way to the goal from where the move ends
+        (over the cells this episode knows free and the stored plan's, which this robot
+        followed to the goal here) keeps the episode within the budget; when no such move
+        is left, or the optimistic way is no shorter than the known one, 'return': the known
+        way, which ends on the stored plan. No known way (the structure is not the one
+        remembered): the plan has failed, the search takes over.
+        """
+        known = (self.known_free | self.plan_cells) - self.known_blocked
+        dist = _distances_to(self.goal, known)
+        here = dist.get(self.pos)
+        if here is None:
+            return self._fail_plan('the remembered structure is not the one met')
+        if self.mode == 'explore':
+            opt = self._optimistic_rest(self.pos)
+            move = None
+            if opt is not None and opt < here:
+                move = self._explore_step(reading, dist)
+            if move is not None:
+                self.pending = 'explore'
+                return move
+            self.mode = 'return'
+        (r, c), best = self.pos, None
+        for d in Direction:
+            dr, dc = d.delta
+            n = 0
+            while (dist.get((r + dr * (n + 1), c + dc * (n + 1)), -1) == here - n - 1
+                   and n < max(reading.free(d), 0) + (reading.far_range if
+                                                      reading.free(d) >= reading.far_range
+                                                      else 0) and here - n > 0):
+                n += 1
+            if n and (best is None or n > best[1]):
+                best = (d, n)
+        if best is None:
+            return self._fail_plan('the remembered way back to the plan is blocked')
+        self.pending = 'return'
+        return Move(*best)
+
+    def _explore_step(self, reading: SensorReading, dist: dict) -> Move | None:
+        """One straight move along the optimistic way that keeps the episode within budget."""
+        way = self._optimistic_way
+        nxt = way.get(self.pos)
+        if nxt is None:
+            return None
+        d = _BY_DELTA[(nxt[0] - self.pos[0], nxt[1] - self.pos[1])]
+        dr, dc = d.delta
+        n, cur = 0, self.pos
+        while n < reading.free(d) and way.get(cur) == (cur[0] + dr, cur[1] + dc):
+            cur, n = way[cur], n + 1
+        for k in range(n, 0, -1):
+            end = (self.pos[0] + dr * k, self.pos[1] + dc * k)
+            back = dist.get(end)
+            if back is not None and self.path_length + k + back <= self.budget:
+                return Move(d, k)
+        return None
+
+    def _remember_structure(self, plan: ActionPlan | None) -> None:
+        """
+        Keep what this episode sensed on its structure (the robot's own experience).
+
+        Under the key of class, structure view and goal offset: the cells sensed blocked and
+        those sensed free (relative to the start, added to what earlier episodes sensed
+        there, less what this one sensed otherwise) and, when a stored plan was followed (or tried shorter) to the goal
+        without the search, the cells walked if the walk is the shortest there so far.
+        """
+        key = self._memory_key
+        if key is None or plan is None:
+            return
+        r, c = self.start
+        seen = self.memory.pop(key, None) or _Memory(set(), set(), 0, set())
+        free = {(x - r, y - c) for x, y in self.known_free}
+        blocked = {(x - r, y - c) for x, y in self.known_blocked}
+        if seen.blocked & free or seen.free & blocked:
+            seen.unstable = True                # sensed otherwise than before: not one world
+        seen.blocked = (seen.blocked - free) | blocked
+        seen.free = (seen.free - blocked) | free
+        if self.used_plan and not self.searched and self.plan_failed_at is None:
+            shorter = not seen.walk or self.path_length < seen.length
+            if self.mode in ('explore', 'return'):
+                seen.failed = 0 if shorter else seen.failed + 1
+            if shorter:
+                seen.walk = {(x - r, y - c) for x, y in self.walked}
+                seen.length = self.path_length
+        self.memory[key] = seen                 # the most recent last
+        while len(self.memory) > _MEMORY_SIZE:
+            self.memory.pop(next(iter(self.memory)))
 
     def _view_cell(self) -> tuple[int, int]:
         """Return the robot's cell in the structure view taken at the start."""
@@ -827,6 +988,47 @@ class _Box:
 
 
 _BY_DELTA = {d.delta: d for d in Direction}
+
+
+_MEMORY_SIZE = 256   # structures a planner remembers (the oldest is dropped)
+_TRIES = 2           # failed tries in a row on one structure before the robot stops trying
+
+
+@dataclass
+class _Memory:
+    """What one robot sensed on one structure: blocked cells, its best walk (relative)."""
+
+    blocked: set
+    walk: set
+    length: int
+    free: set                                 # cells sensed free there
+    failed: int = 0                           # tries in a row that found no shorter way
+    unstable: bool = False                    # an episode sensed a cell otherwise than before
+
+
+def _memory_key(recognition, view, start, goal):
+    """Class, structure view and goal offset: one structure as the robot meets it (or None)."""
+    if recognition is None or view is None or recognition.class_id < 0:
+        return None
+    v = np.ascontiguousarray(np.asarray(view, dtype=np.uint8))
+    return (int(recognition.class_id), v.shape, v.tobytes(),
+            int(goal[0]) - int(start[0]), int(goal[1]) - int(start[1]))
+
+
+def _distances_to(goal, cells: set) -> dict:
+    """Steps from each cell of `cells` to the goal over `cells` (4-connected, breadth first)."""
+    if goal not in cells:
+        return {}
+    dist, q = {goal: 0}, deque([goal])
+    while q:
+        cur = q.popleft()
+        k = dist[cur] + 1
+        for dr, dc in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+            nb = (cur[0] + dr, cur[1] + dc)
+            if nb in cells and nb not in dist:
+                dist[nb] = k
+                q.append(nb)
+    return dist
 
 
 def view_clearance(view, robot, side: Direction) -> int | None:
