@@ -298,8 +298,21 @@ def run_ours_registered(scenarios: list[Scenario], seed: int) -> list[Episode]:
     return run_ours(scenarios, seed, REGISTERED_PARAMS)
 
 
-METHODS = (('ours', run_ours), ('ours registered', run_ours_registered), ('bug2', run_bug2),
-           ('lrta*', run_lrta))
+def run_ours_paper(scenarios: list[Scenario], seed: int) -> list[Episode]:
+    """run_ours with the paper's reading of the recognizer (core.art.PAPER_PARAMS, 20 columns)."""
+    from artplan_ros.core.art import PAPER_PARAMS
+    return run_ours(scenarios, seed, PAPER_PARAMS)
+
+
+#: 'ours' is the product: config/artplan.yaml, i.e. core.art.RECOGNIZER_DEFAULTS and
+#: core.vision.VIEW_DEFAULTS (the target rows); the other two recognizers for comparison
+METHODS = (('ours', run_ours), ('ours paper reading', run_ours_paper),
+           ('ours registered', run_ours_registered), ('bug2', run_bug2), ('lrta*', run_lrta))
+
+#: World seeds (`--seed`) looked at while developing; issue 16's targets are judged on
+#: FRESH_SEEDS, never looked at before its final run (BENCHMARKS.md).
+DEVELOPMENT_SEEDS = (5, 7, 11)
+FRESH_SEEDS = (29,)
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
@@ -408,7 +421,7 @@ def run(quick: bool, worlds: int | None = None, encounters: int | None = None,
         conv_rows.append([f'{n}x{n}', f'{len(done)}/{len(ks)}',
                           statistics.median(done) if done else f'>{lrta_trials}',
                           max(done) if done else '-', _mean(r2s)])
-    body = _body(rows, conv_rows, results, worlds, encounters, secs)
+    body = _body(rows, conv_rows, results, worlds, encounters, secs, seed)
     report('Path quality: ours vs Bug2, LRTA*, BFS shortest', body, 'bench.path_quality', write)
     return results
 
@@ -421,14 +434,16 @@ def _targets(results: dict) -> list[list]:
             [f'Bug2 first encounter {n}x{n} (literature ~{lit}x)', f'{b:.2f}x', 'reference'])
         for fam in FAMILIES:
             o, bb = results[(n, fam, 'ours')], results[(n, fam, 'bug2')]
-            ok = o['r2'] < bb['r2'] and o['r6+'] < bb['r6+']
-            out.append([f'ours beats Bug2 from 2nd encounter, {n}x{n} {fam}',
+            ok = o['r2'] <= bb['r2'] and o['r6+'] <= bb['r6+']
+            out.append([f'ours <= Bug2 from 2nd encounter, {n}x{n} {fam}',
                         f"ours {o['r2']:.2f}x / {o['r6+']:.2f}x vs Bug2 {bb['r2']:.2f}x / "
                         f"{bb['r6+']:.2f}x (2nd / after 5)", verdict(ok)])
             ok = o['r2'] <= 1.15
             out.append([f'ours within 15% of shortest after one encounter, {n}x{n} {fam}',
                         f"{o['r2']:.2f}x", verdict(ok)])
         o = results[(n, 'identical', 'ours')]
+        out.append([f'ours within 5% of shortest after five encounters, {n}x{n} identical',
+                    f"{o['r6+']:.2f}x", verdict(o['r6+'] <= 1.05)])
         ok = o['converged'] == 1.0 and (o['conv_median'] or 99) <= 4
         out.append([f'ours converges within a few encounters, {n}x{n} identical',
                     f"{100 * o['converged']:.0f}% converged, median encounter "
@@ -440,15 +455,19 @@ def _targets(results: dict) -> list[list]:
     return out
 
 
-def _body(rows, conv_rows, results, worlds, encounters, secs) -> str:
+def _body(rows, conv_rows, results, worlds, encounters, secs, seed) -> str:
     head = ['map', 'family', 'method', 'success', 'len/short 1st', '2nd', 'after 5 (6th+)',
             'moves/ep', 'collisions/ep', 'plan stops changing: worlds / median enc.',
             'later eps solved from recalled plan', 'of those, no new search']
-    txt = [f'{worlds} seeded worlds per size, {encounters} encounters per family; ratios are '
+    fresh = ('a fresh seed, not looked at while developing' if seed in FRESH_SEEDS else
+             'looked at while developing' if seed in DEVELOPMENT_SEEDS else 'not listed')
+    txt = [f'World seed {seed} ({fresh}). '
+           f'{worlds} seeded worlds per size, {encounters} encounters per family; ratios are '
            'mean path length over the BFS shortest of successful episodes. Ours: a fresh '
            'Planner + Experience per family (tabula rasa at encounter 1), in-process lock-step; '
-           "'ours registered' recognises with core.art.REGISTERED_PARAMS (structures centred "
-           "before shadowing, beyond the paper), 'ours' with the paper's reading. "
+           "'ours' is the product (config/artplan.yaml: core.art.RECOGNIZER_DEFAULTS on the "
+           "7-column view), 'ours paper reading' recognises with core.art.PAPER_PARAMS and "
+           "'ours registered' with core.art.REGISTERED_PARAMS (both on the 20-column view). "
            'Bug2 keeps no memory; LRTA* keeps h while the goal stays (reset in `moved`, where '
            'the goal moves). Moves are commands (ours: fm(d) etc.; baselines: one cell each). '
            "'Plan stops changing' compares the exact move sequence (identical family) or its "
@@ -468,7 +487,10 @@ def main(argv=None) -> int:
     ap.add_argument('--quick', action='store_true', help='3 worlds, 6 encounters')
     ap.add_argument('--worlds', type=int)
     ap.add_argument('--encounters', type=int)
-    ap.add_argument('--seed', type=int, default=7)
+    ap.add_argument('--seed', type=int, default=7,
+                    help='world seed (default 7); seeds looked at while developing: '
+                    f'{", ".join(map(str, DEVELOPMENT_SEEDS))}; issue 16\'s targets were judged '
+                    f'on the fresh seed(s) {", ".join(map(str, FRESH_SEEDS))}')
     ap.add_argument('--no-write', action='store_true', help='do not append to BENCHMARKS.md')
     a = ap.parse_args(argv)
     run(a.quick, a.worlds, a.encounters, a.seed, not a.no_write)

@@ -56,10 +56,10 @@ PARAMETERS = {
                  'as long as the view shows, needless ones skipped)'),
     'explore': (True, None, None, 'eq. 2 tried shorter: an avoidance side move of a recalled plan '
                 'first goes d - Delta and checks the way (no cost: it goes on if still blocked)'),
-    'explore_budget': (0.25, 0.0, 4.0, "eq. 1 tried shorter: on a structure this robot has "
-                       'solved before (same class, view and goal offset), cells beyond the '
-                       "stored plan's length, as a share of it, that a try for a shorter way "
-                       'may cost before it returns to the stored plan (0: no such try)'),
+    'explore_budget': (0.25, 0.0, 4.0, 'eq. 1 tried shorter: on a structure this robot has '
+                       'solved from a stored plan before (same class, view and goal offset), '
+                       'cells beyond its best walk there, as a share of it, that a try for a '
+                       'shorter way may cost before it returns to that walk (0: no tries)'),
     'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      'is applied again to an obstacle the plan did not expect, before the search'),
 }
