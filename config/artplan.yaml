@@ -80,7 +80,7 @@
     # eq. 2 tried shorter: an avoidance side move of a recalled plan first goes d - Delta and checks the way (no cost: it goes on if still blocked)
     explore: true
     # eq. 1 tried shorter: on a structure this robot has solved from a stored plan before (same class, view and goal offset), cells beyond its best walk there, as a share of it, that a try for a shorter way may cost before it returns to that walk (0: no tries) [0.0, 4.0]
-    explore_budget: 0.25
+    explore_budget: 0.4
     # times a recalled plan's avoidance (from its first side move on) is applied again to an obstacle the plan did not expect, before the search [0, 16]
     plan_repeats: 8
     # seed of the planner's random generator; -1 = the local computer timer [-1, 9223372036854775807]

@@ -56,7 +56,7 @@ PARAMETERS = {
                  'as long as the view shows, needless ones skipped)'),
     'explore': (True, None, None, 'eq. 2 tried shorter: an avoidance side move of a recalled plan '
                 'first goes d - Delta and checks the way (no cost: it goes on if still blocked)'),
-    'explore_budget': (0.25, 0.0, 4.0, 'eq. 1 tried shorter: on a structure this robot has '
+    'explore_budget': (0.4, 0.0, 4.0, 'eq. 1 tried shorter: on a structure this robot has '
                        'solved from a stored plan before (same class, view and goal offset), '
                        'cells beyond its best walk there, as a share of it, that a try for a '
                        'shorter way may cost before it returns to that walk (0: no tries)'),
@@ -320,37 +320,45 @@ class Planner:
     # --- reinforcement that keeps improving a plan (eq. 1, issue 16) ----------
     def _try_shorter(self, plan: ActionPlan | None) -> None:
         """
-        Start a try for a shorter way than the last one, when experience allows it.
+        Start a try for a shorter way, or follow the known one, when experience allows it.
 
-        Only on a structure this robot has already solved by following a stored plan (same
-        class, structure view and goal offset: its memory of it, _remember_structure), and
-        only when the way through the cells not known blocked (what it sensed blocked
-        there, unknown cells taken as free) is shorter than its best walk there. The try
-        may cost at most explore_budget x that walk's length beyond it (_explore_move);
-        the walk stays the fallback (a failed try returns to it), and eq. 1 decides at
-        commit whether the plan changes.
+        On a structure this robot met before (same class, structure view and goal offset:
+        its memory of it, _remember_structure), once an episode there sensed the obstacles
+        it remembered (one world, not look-alikes) and none sensed a cell otherwise: the
+        known way is the shortest over the cells it sensed free there. If it has walked
+        there from a stored plan (its best walk) and the way through the cells not known
+        blocked (unknown cells taken as free) is shorter than both, and fewer than _TRIES
+        tries there failed, it tries that way: a try may cost at most explore_budget x the
+        shorter of them beyond it (_explore_move), and goes on along the known way when it
+        finds nothing shorter. Else it follows the known way, never longer than its best
+        walk. Eq. 1 decides at commit whether the class's plan changes.
         """
         self.budget = 0
-        self.plan_cells: set = set()
-        self.prior_blocked: set = set()
+        self.explored_way = False           # this episode tried a way or took the known one
+        self.plan_cells: set = set()        # cells remembered free there (the best walk's too)
+        self.prior_blocked: set = set()     # cells remembered blocked there
         if plan is None or self.params['explore_budget'] <= 0 or self._memory_key is None:
             return
         seen = self.memory.get(self._memory_key)
-        if seen is None or not seen.walk:
+        if seen is None or seen.unstable or not seen.confirmed:
             return
         r, c = self.start
         self.prior_blocked = {(r + dr, c + dc) for dr, dc in seen.blocked}
         self.plan_cells = {(r + dr, c + dc) for dr, dc in seen.walk | seen.free}
-        self.budget = seen.length + int(self.params['explore_budget'] * seen.length)
-        if plan.path_length < seen.length:
-            return                              # a shorter plan not followed yet: follow it
-        way = self._optimistic_rest(self.start)
-        if way is None or way >= seen.length:
+        known = _distances_to(self.goal, self.plan_cells).get(self.start)
+        walk = seen.length if seen.walk else None
+        base = min(x for x in (known, walk, 1 << 30) if x is not None)
+        if base >= 1 << 30:
             return
-        if seen.failed >= _TRIES or seen.unstable:
-            return                              # tries here keep failing, or not one world
-        self.mode = 'explore'
-        self.explored = True
+        self.budget = base + int(self.params['explore_budget'] * base)
+        way = self._optimistic_rest(self.start)
+        if walk is not None and way is not None and way < base and seen.failed < _TRIES:
+            self.mode = 'explore'
+        elif known is not None:
+            self.mode = 'return'                # the known way, never longer than the walk
+        else:
+            return
+        self.explored = self.explored_way = True
 
     def _optimistic_rest(self, pos) -> int | None:
         """
@@ -374,26 +382,28 @@ class Planner:
 
     def _explore_move(self, reading: SensorReading) -> Move | None:
         """
-        Return the next move of the try for a shorter way, or of the way back to the plan.
+        Return the next move of the try for a shorter way, or of the known way.
 
         'explore': along the optimistic way (_optimistic_rest), only over cells the sensor
         shows free, and only as far as the known way to the goal from where the move ends
-        (over the cells this episode knows free and the stored plan's, which this robot
-        followed to the goal here) keeps the episode within the budget; when no such move
-        is left, or the optimistic way is no shorter than the known one, 'return': the known
-        way, which ends on the stored plan. No known way (the structure is not the one
-        remembered): the plan has failed, the search takes over.
+        (over the cells known free: this episode's and those remembered there, its best
+        walk among them) keeps the episode within the budget; when no such move is left, or
+        the optimistic way is no shorter than the known one, 'return': along the known
+        way. A cell sensed otherwise than remembered means another world that looks alike:
+        the structure is marked so and the recalled plan leads on (eq. 2, _plan_move).
         """
+        if self.known_blocked & self.plan_cells or self.known_free & self.prior_blocked:
+            self.memory[self._memory_key].unstable = True
+            self.mode = 'plan'
+            return None
         known = (self.known_free | self.plan_cells) - self.known_blocked
         dist = _distances_to(self.goal, known)
         here = dist.get(self.pos)
         if here is None:
-            return self._fail_plan('the remembered structure is not the one met')
+            return self._fail_plan('the remembered way to the goal is not known from here')
         if self.mode == 'explore':
             opt = self._optimistic_rest(self.pos)
-            move = None
-            if opt is not None and opt < here:
-                move = self._explore_step(reading, dist)
+            move = self._explore_step(reading, dist) if opt is not None and opt < here else None
             if move is not None:
                 self.pending = 'explore'
                 return move
@@ -401,18 +411,17 @@ class Planner:
         (r, c), best = self.pos, None
         for d in Direction:
             dr, dc = d.delta
+            free = reading.free(d)
+            limit = free if free < reading.far_range else here   # stop at an obstacle in sight
             n = 0
-            while (dist.get((r + dr * (n + 1), c + dc * (n + 1)), -1) == here - n - 1
-                   and n < max(reading.free(d), 0) + (reading.far_range if
-                                                      reading.free(d) >= reading.far_range
-                                                      else 0) and here - n > 0):
+            while n < limit and dist.get((r + dr * (n + 1), c + dc * (n + 1))) == here - n - 1:
                 n += 1
-            if n and (best is None or n > best[1]):
-                best = (d, n)
+            if n and (best is None or n > best.distance):
+                best = Move(d, n)
         if best is None:
-            return self._fail_plan('the remembered way back to the plan is blocked')
+            return self._fail_plan('the remembered way to the goal is blocked')
         self.pending = 'return'
-        return Move(*best)
+        return best
 
     def _explore_step(self, reading: SensorReading, dist: dict) -> Move | None:
         """One straight move along the optimistic way that keeps the episode within budget."""
@@ -438,8 +447,9 @@ class Planner:
 
         Under the key of class, structure view and goal offset: the cells sensed blocked and
         those sensed free (relative to the start, added to what earlier episodes sensed
-        there, less what this one sensed otherwise) and, when a stored plan was followed (or tried shorter) to the goal
-        without the search, the cells walked if the walk is the shortest there so far.
+        there, less what this one sensed otherwise), whether it is one world (_SAME_WORLD)
+        and, when a stored plan was followed (or a way tried) to the goal without the
+        search, the cells walked if the walk is the shortest there so far.
         """
         key = self._memory_key
         if key is None or plan is None:
@@ -448,6 +458,10 @@ class Planner:
         seen = self.memory.pop(key, None) or _Memory(set(), set(), 0, set())
         free = {(x - r, y - c) for x, y in self.known_free}
         blocked = {(x - r, y - c) for x, y in self.known_blocked}
+        if not self.explored_way and seen.blocked and blocked:
+            # the obstacles this episode sensed were (almost all) sensed there before:
+            # one world, not look-alikes (a shifted obstacle is sensed in other cells)
+            seen.confirmed |= len(blocked & seen.blocked) >= _SAME_WORLD * len(blocked)
         if seen.blocked & free or seen.free & blocked:
             seen.unstable = True                # sensed otherwise than before: not one world
         seen.blocked = (seen.blocked - free) | blocked
@@ -455,7 +469,7 @@ class Planner:
         if self.used_plan and not self.searched and self.plan_failed_at is None:
             shorter = not seen.walk or self.path_length < seen.length
             if self.mode in ('explore', 'return'):
-                seen.failed = 0 if shorter else seen.failed + 1
+                seen.failed += 0 if shorter else 1
             if shorter:
                 seen.walk = {(x - r, y - c) for x, y in self.walked}
                 seen.length = self.path_length
@@ -991,7 +1005,8 @@ _BY_DELTA = {d.delta: d for d in Direction}
 
 
 _MEMORY_SIZE = 256   # structures a planner remembers (the oldest is dropped)
-_TRIES = 2           # failed tries in a row on one structure before the robot stops trying
+_SAME_WORLD = 0.8    # share of a followed plan's sensed obstacles known there: one world
+_TRIES = 2           # failed tries on one structure after which the robot stops trying
 
 
 @dataclass
@@ -1002,8 +1017,9 @@ class _Memory:
     walk: set
     length: int
     free: set                                 # cells sensed free there
-    failed: int = 0                           # tries in a row that found no shorter way
+    failed: int = 0                           # tries that found no shorter way
     unstable: bool = False                    # an episode sensed a cell otherwise than before
+    confirmed: bool = False                   # a followed plan sensed the same obstacles
 
 
 def _memory_key(recognition, view, start, goal):
@@ -1016,7 +1032,7 @@ def _memory_key(recognition, view, start, goal):
 
 
 def _distances_to(goal, cells: set) -> dict:
-    """Steps from each cell of `cells` to the goal over `cells` (4-connected, breadth first)."""
+    """Step from each cell of `cells` to the goal over `cells` (4-connected, breadth first)."""
     if goal not in cells:
         return {}
     dist, q = {goal: 0}, deque([goal])

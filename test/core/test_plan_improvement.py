@@ -16,7 +16,7 @@ import pytest
 
 
 def _world():
-    """A fixed 30x30 bench world (staggered bars) whose first plans go the long way round."""
+    """Return a fixed 30x30 bench world (staggered bars) whose first plans go the long way."""
     rng = random.Random(7 * 1000 + 30)
     layouts = [make_layout(30, rng) for _ in range(3)]
     return layouts[2].scenario('fixed')
