@@ -311,8 +311,8 @@ METHODS = (('ours', run_ours), ('ours paper reading', run_ours_paper),
 
 #: World seeds (`--seed`) looked at while developing; issue 16's targets are judged on
 #: FRESH_SEEDS, never looked at before its final run (BENCHMARKS.md).
-DEVELOPMENT_SEEDS = (5, 7, 11)
-FRESH_SEEDS = (29,)
+DEVELOPMENT_SEEDS = (3, 5, 7, 11, 13, 17)
+FRESH_SEEDS = (29, 31)
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
