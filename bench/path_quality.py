@@ -218,14 +218,16 @@ def graph_params() -> dict:
 
 
 def run_ours(
-    scenarios: list[Scenario], seed: int, art_params: dict | None = None
+    scenarios: list[Scenario], seed: int, art_params: dict | None = None,
+    planner_params: dict | None = None
 ) -> list[Episode]:
     """
     Run our planner across the encounters.
 
     Our planner with one Planner + Experience across the encounters (lock-step, in process),
     with the graph's defaults (config/artplan.yaml); art_params: ShadowedART keywords that
-    replace the default recognizer (with the full 20-column view, as the presets were made).
+    replace the default recognizer (with the full 20-column view, as the presets were made);
+    planner_params: Planner keywords over the file's.
     """
     from artplan_ros.core.experience import Experience
     from artplan_ros.core.planner import Planner
@@ -234,7 +236,7 @@ def run_ours(
     p = graph_params()
     vision_kw = p.get('vision', {}) if art_params is None else {
         **p.get('vision', {}), 'view_cols': 20}
-    planner = Planner(seed=seed, **p.get('planner', {}))
+    planner = Planner(seed=seed, **{**p.get('planner', {}), **(planner_params or {})})
     experience = Experience(**(p.get('recognizer', {}) if art_params is None else art_params))
     vision = VisionSensor(**vision_kw)
     out = []
@@ -304,10 +306,16 @@ def run_ours_paper(scenarios: list[Scenario], seed: int) -> list[Episode]:
     return run_ours(scenarios, seed, PAPER_PARAMS)
 
 
+def run_ours_no_tries(scenarios: list[Scenario], seed: int) -> list[Episode]:
+    """run_ours without the tries for a shorter way (explore_budget 0: as before issue 16)."""
+    return run_ours(scenarios, seed, planner_params={'explore_budget': 0.0})
+
+
 #: 'ours' is the product: config/artplan.yaml, i.e. core.art.RECOGNIZER_DEFAULTS and
-#: core.vision.VIEW_DEFAULTS (the target rows); the other two recognizers for comparison
-METHODS = (('ours', run_ours), ('ours paper reading', run_ours_paper),
-           ('ours registered', run_ours_registered), ('bug2', run_bug2), ('lrta*', run_lrta))
+#: core.vision.VIEW_DEFAULTS (the target rows); the rest for comparison
+METHODS = (('ours', run_ours), ('ours, no tries', run_ours_no_tries),
+           ('ours paper reading', run_ours_paper), ('ours registered', run_ours_registered),
+           ('bug2', run_bug2), ('lrta*', run_lrta))
 
 #: World seeds (`--seed`) looked at while developing; issue 16's targets are judged on
 #: FRESH_SEEDS, never looked at before its final run (BENCHMARKS.md).
@@ -467,7 +475,9 @@ def _body(rows, conv_rows, results, worlds, encounters, secs, seed) -> str:
            'Planner + Experience per family (tabula rasa at encounter 1), in-process lock-step; '
            "'ours' is the product (config/artplan.yaml: core.art.RECOGNIZER_DEFAULTS on the "
            "7-column view), 'ours paper reading' recognises with core.art.PAPER_PARAMS and "
-           "'ours registered' with core.art.REGISTERED_PARAMS (both on the 20-column view). "
+           "'ours registered' with core.art.REGISTERED_PARAMS (both on the 20-column view); "
+           "'ours, no tries' is the product with explore_budget 0 (no tries for a shorter "
+           'way, issue 16). '
            'Bug2 keeps no memory; LRTA* keeps h while the goal stays (reset in `moved`, where '
            'the goal moves). Moves are commands (ours: fm(d) etc.; baselines: one cell each). '
            "'Plan stops changing' compares the exact move sequence (identical family) or its "
