@@ -320,7 +320,7 @@ METHODS = (('ours', run_ours), ('ours, no tries', run_ours_no_tries),
 #: World seeds (`--seed`) looked at while developing; issue 16's targets are judged on
 #: FRESH_SEEDS, never looked at before its final run (BENCHMARKS.md).
 DEVELOPMENT_SEEDS = (3, 5, 7, 11, 13, 17)
-FRESH_SEEDS = (29, 31)
+FRESH_SEEDS = (29, 31, 37)
 
 
 def stops_changing(keys: list[tuple]) -> int | None:

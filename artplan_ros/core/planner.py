@@ -334,6 +334,7 @@ class Planner:
         walk. Eq. 1 decides at commit whether the class's plan changes.
         """
         self.budget = 0
+        self.tried = False                  # this episode tried a shorter way
         self.explored_way = False           # this episode tried a way or took the known one
         self.plan_cells: set = set()        # cells remembered free there (the best walk's too)
         self.prior_blocked: set = set()     # cells remembered blocked there
@@ -354,6 +355,7 @@ class Planner:
         way = self._optimistic_rest(self.start)
         if walk is not None and way is not None and way < base and seen.failed < _TRIES:
             self.mode = 'explore'
+            self.tried = True
         elif known is not None:
             self.mode = 'return'                # the known way, never longer than the walk
         else:
@@ -468,7 +470,7 @@ class Planner:
         seen.free = (seen.free - blocked) | free
         if self.used_plan and not self.searched and self.plan_failed_at is None:
             shorter = not seen.walk or self.path_length < seen.length
-            if self.mode in ('explore', 'return'):
+            if self.tried:
                 seen.failed += 0 if shorter else 1
             if shorter:
                 seen.walk = {(x - r, y - c) for x, y in self.walked}
@@ -1005,7 +1007,7 @@ _BY_DELTA = {d.delta: d for d in Direction}
 
 
 _MEMORY_SIZE = 256   # structures a planner remembers (the oldest is dropped)
-_SAME_WORLD = 0.8    # share of a followed plan's sensed obstacles known there: one world
+_SAME_WORLD = 0.8    # share of an episode's sensed obstacles known there before: one world
 _TRIES = 2           # failed tries on one structure after which the robot stops trying
 
 
@@ -1019,7 +1021,7 @@ class _Memory:
     free: set                                 # cells sensed free there
     failed: int = 0                           # tries that found no shorter way
     unstable: bool = False                    # an episode sensed a cell otherwise than before
-    confirmed: bool = False                   # a followed plan sensed the same obstacles
+    confirmed: bool = False                   # an episode sensed the obstacles remembered
 
 
 def _memory_key(recognition, view, start, goal):
@@ -1032,7 +1034,7 @@ def _memory_key(recognition, view, start, goal):
 
 
 def _distances_to(goal, cells: set) -> dict:
-    """Step from each cell of `cells` to the goal over `cells` (4-connected, breadth first)."""
+    """Return the steps from each cell of `cells` to the goal over `cells` (breadth first)."""
     if goal not in cells:
         return {}
     dist, q = {goal: 0}, deque([goal])
