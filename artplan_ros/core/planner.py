@@ -343,9 +343,9 @@ class Planner:
         seen = self.memory.get(self._memory_key)
         if seen is None or seen.unstable or not seen.confirmed:
             return
-        r, c = self.start
-        self.prior_blocked = {(r + dr, c + dc) for dr, dc in seen.blocked}
-        self.plan_cells = {(r + dr, c + dc) for dr, dc in seen.walk | seen.free}
+        dr, dc = self.start[0] - seen.origin[0], self.start[1] - seen.origin[1]
+        self.prior_blocked = _shift(seen.blocked, dr, dc)
+        self.plan_cells = _shift(seen.walk | seen.free, dr, dc)
         known = _distances_to(self.goal, self.plan_cells).get(self.start)
         walk = seen.length if seen.walk else None
         base = min(x for x in (known, walk, 1 << 30) if x is not None)
@@ -448,33 +448,38 @@ class Planner:
         Keep what this episode sensed on its structure (the robot's own experience).
 
         Under the key of class, structure view and goal offset: the cells sensed blocked and
-        those sensed free (relative to the start, added to what earlier episodes sensed
-        there, less what this one sensed otherwise), whether it is one world (_SAME_WORLD)
-        and, when a stored plan was followed (or a way tried) to the goal without the
-        search, the cells walked if the walk is the shortest there so far.
+        those sensed free (added to what earlier episodes sensed there, less what this one
+        sensed otherwise; in the frame of the latest start), whether it is one world
+        (_SAME_WORLD) and, when a stored plan was followed (or a way tried) to the goal
+        without the search, the cells walked if the walk is the shortest there so far. A
+        structure met once costs no copy: its cells are this episode's own sets.
         """
         key = self._memory_key
         if key is None or plan is None:
             return
-        r, c = self.start
-        seen = self.memory.pop(key, None) or _Memory(set(), set(), 0, set())
-        free = {(x - r, y - c) for x, y in self.known_free}
-        blocked = {(x - r, y - c) for x, y in self.known_blocked}
-        if not self.explored_way and seen.blocked and blocked:
-            # the obstacles this episode sensed were (almost all) sensed there before:
-            # one world, not look-alikes (a shifted obstacle is sensed in other cells)
-            seen.confirmed |= len(blocked & seen.blocked) >= _SAME_WORLD * len(blocked)
-        if seen.blocked & free or seen.free & blocked:
-            seen.unstable = True                # sensed otherwise than before: not one world
-        seen.blocked = (seen.blocked - free) | blocked
-        seen.free = (seen.free - blocked) | free
+        free, blocked = self.known_free, self.known_blocked
+        seen = self.memory.pop(key, None)
+        if seen is None:
+            seen = _Memory(self.start, blocked, free)
+        else:
+            dr, dc = self.start[0] - seen.origin[0], self.start[1] - seen.origin[1]
+            seen.origin = self.start
+            seen.blocked, seen.free = _shift(seen.blocked, dr, dc), _shift(seen.free, dr, dc)
+            seen.walk = _shift(seen.walk, dr, dc)
+            if not self.explored_way and seen.blocked and blocked:
+                # the obstacles this episode sensed were (almost all) sensed there before:
+                # one world, not look-alikes (a shifted obstacle is sensed in other cells)
+                seen.confirmed |= len(blocked & seen.blocked) >= _SAME_WORLD * len(blocked)
+            if seen.blocked & free or seen.free & blocked:
+                seen.unstable = True            # sensed otherwise than before: not one world
+            seen.blocked = (seen.blocked - free) | blocked
+            seen.free = (seen.free - blocked) | free
         if self.used_plan and not self.searched and self.plan_failed_at is None:
             shorter = not seen.walk or self.path_length < seen.length
             if self.tried:
                 seen.failed += 0 if shorter else 1
             if shorter:
-                seen.walk = {(x - r, y - c) for x, y in self.walked}
-                seen.length = self.path_length
+                seen.walk, seen.length = self.walked, self.path_length
         self.memory[key] = seen                 # the most recent last
         while len(self.memory) > _MEMORY_SIZE:
             self.memory.pop(next(iter(self.memory)))
@@ -1013,15 +1018,21 @@ _TRIES = 2           # failed tries on one structure after which the robot stops
 
 @dataclass
 class _Memory:
-    """What one robot sensed on one structure: blocked cells, its best walk (relative)."""
+    """What one robot sensed on one structure, in the frame of `origin` (a start)."""
 
-    blocked: set
-    walk: set
-    length: int
+    origin: tuple
+    blocked: set                              # cells sensed blocked there
     free: set                                 # cells sensed free there
+    walk: set = field(default_factory=set)    # the cells of its best walk there
+    length: int = 0                           # that walk's length
     failed: int = 0                           # tries that found no shorter way
     unstable: bool = False                    # an episode sensed a cell otherwise than before
     confirmed: bool = False                   # an episode sensed the obstacles remembered
+
+
+def _shift(cells: set, dr: int, dc: int) -> set:
+    """Return `cells` moved by (dr, dc): the same set when that is no move."""
+    return cells if not (dr or dc) else {(r + dr, c + dc) for r, c in cells}
 
 
 def _memory_key(recognition, view, start, goal):
