@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from numba import njit
 import numpy as np
-from scipy import ndimage
 
 METRICS = ('chessboard', 'taxicab', 'euclidean')
 
@@ -31,6 +30,8 @@ def check_shadow_params(depth: int, decay: float, metric: str = 'chessboard') ->
 
 def _distance(free: np.ndarray, metric: str) -> np.ndarray:
     """Distance of every cell of one 2-D map to the nearest obstacle (0 on obstacles)."""
+    from scipy import ndimage           # here: its import costs every node start 0.2 s
+
     if metric == 'euclidean':
         return ndimage.distance_transform_edt(free)
     return ndimage.distance_transform_cdt(free, metric=metric).astype(np.float64)

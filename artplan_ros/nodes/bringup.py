@@ -43,6 +43,7 @@ import time
 
 from artplan_ros.launch_file import (default_launch_file, LaunchFileError, NodeSpec, read_launch,
                                      write_values_file)
+from artplan_ros.nodes.startup_trace import mark
 
 #: the nodes bringup starts unless --nodes says otherwise (the recorder: with --record)
 GRAPH = ('recognizer', 'world', 'vision', 'planner')
@@ -304,6 +305,7 @@ def supervise(children: list[Child], args) -> int:
           file=sys.stderr, flush=True)
     for c in children:
         c.start()
+    mark('children-started')
     code = 0
     reason = ''
     while not stop_sig:
@@ -387,9 +389,11 @@ def stop_all(children: list[Child], timeout: float, sig: int) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    mark('imported')
     argv = list(sys.argv[1:] if argv is None else argv)
     args, ros_args = parse_args(argv)
     children = build_children(args, ros_args)
+    mark('children-built')
     try:
         return supervise(children, args)
     finally:

@@ -34,6 +34,7 @@ from typing import Any, Callable
 
 from artplan_ros.errors import BadInput, StartupError
 from artplan_ros.nodes import _signals
+from artplan_ros.nodes.startup_trace import mark
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
 import rclpy
@@ -306,6 +307,7 @@ class ArtNode(Node):
         """
         executor = make_executor(self.context)
         executor.add_node(self)
+        mark('spinning')
         try:
             self.run(executor)
         except Stopped:
@@ -405,10 +407,12 @@ def stop_on_signals() -> threading.Event:
 
 def init_ros(args: list[str] | None = None) -> None:
     """rclpy.init without rclpy's signal handlers; bad --ros-args become a StartupError."""
+    mark('imported')
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as exc:  # noqa: BLE001 - rcl refuses bad --ros-args / params files
         raise StartupError(f'cannot start ROS: {str(exc).splitlines()[0]}') from None
+    mark('rclpy-init')
 
 
 def startup_failed(name: str, exc: Exception) -> int:

@@ -64,6 +64,7 @@ from artplan_ros.nodes.common import (ArtNode, guarded, init_ros, Param, QOS_EVE
                                       QOS_REPORT, QOS_STEP, startup_failed, StartupError,
                                       stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
+from artplan_ros.nodes.startup_trace import mark
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.msg import Path as PathMsg
 import rclpy
@@ -264,6 +265,7 @@ class PlannerNode(ArtNode):
             if not self.spin_until(ex, lambda: not missing(), self.p['startup_timeout']):
                 raise GiveUp(f"gave up after {self.p['startup_timeout']:.1f} s waiting for: "
                              f"{', '.join(missing())}")
+        mark('peers-matched')
 
     def _start(self, ex, index: int, request: StartEpisode.Request | None = None):
         """Call start_episode, then take the structure view and step-0 flags (again on timeout)."""
@@ -578,6 +580,8 @@ class PlannerNode(ArtNode):
         if self.results_path is not None:
             with self.results_path.open('a', encoding='utf-8') as fh:
                 fh.write(json.dumps(result.to_dict()) + '\n')
+        if len(self.results) == 1:
+            mark('first-episode')
         now = self.get_clock().now().to_msg()
         path = PathMsg()
         path.header.stamp = now

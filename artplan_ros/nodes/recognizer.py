@@ -47,6 +47,7 @@ from artplan_ros.convert import (MAX_GRID_SIDE, msg_to_plan, occupancy_to_grid, 
 from artplan_ros.nodes.common import (ArtNode, BadInput, init_ros, Param, QOS_REPORT,
                                       startup_failed, StartupError, stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
+from artplan_ros.nodes.startup_trace import mark
 import rclpy
 from rclpy.executors import ExternalShutdownException
 
@@ -176,6 +177,7 @@ class RecognizerNode(ArtNode):
         so the first classify answers in milliseconds, not seconds.
         """
         import numpy as np
+        mark('warm-up-start')
         tmp = factory()
         a = np.zeros((8, 8), dtype=np.uint8)
         a[2:4, 2:6] = 1
@@ -184,6 +186,7 @@ class RecognizerNode(ArtNode):
             rec, _ = tmp.recall(x, learn=True)
             tmp.commit(rec.class_id, None, 1, True)
         tmp.recall(b, learn=False)
+        mark('warm-up-done')
 
     def on_classify(self, req: Classify.Request, resp: Classify.Response):
         refused = self.guard.refusal('classify', req)

@@ -32,6 +32,7 @@ import time
 
 from artplan_ros.nodes.common import (ArtNode, init_ros, Param, QOS_LATCHED, SPIN_PERIOD,
                                       startup_failed, StartupError, stop_on_signals, TOPICS)
+from artplan_ros.nodes.startup_trace import mark
 from artplan_ros.share import msg_share_dir
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -182,6 +183,7 @@ class RecorderNode(ArtNode):
                 self._matched_at = time.monotonic()
             elif time.monotonic() - self._matched_at >= self.p['ready_grace']:
                 self._ready_pub.publish(Empty())
+                mark('ready')
                 self.get_logger().info('all topics matched; recorder ready')
                 self._ready_timer.cancel()
 
