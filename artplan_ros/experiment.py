@@ -212,15 +212,24 @@ class InprocessEngine:
 
 
 class GraphEngine:
-    """Runs a phase over the node graph (graph.run_graph: real processes over Fast DDS)."""
+    """
+    Runs phases over the node graph (graph.py: real processes over Fast DDS).
+
+    `run_phase` starts the graph for one phase (graph.run_graph); `run_phases` starts it
+    once for all the phases of an experiment (graph.run_graph_phases), which
+    run_experiment uses unless `one_graph` is False (then one start per phase, as before).
+    """
 
     name = 'graph'
+    #: the keyword arguments of run_graph that run_graph_phases takes too
+    _PHASES_KWARGS = ('namespace', 'domain_id', 'timeout', 'params_file', 'run_id', 'strict')
 
     def __init__(self, params: dict | None = None, env: dict | None = None,
-                 bag_dir: Path | None = None, **graph_kwargs):
+                 bag_dir: Path | None = None, one_graph: bool = True, **graph_kwargs):
         self.params = params or {}
         self.env = env
         self.bag_dir = Path(bag_dir) if bag_dir is not None else None
+        self.one_graph = one_graph
         self.graph_kwargs = graph_kwargs
 
     def core_params(self) -> dict[str, dict]:
@@ -252,15 +261,79 @@ class GraphEngine:
         results = run_graph(scenarios_file, seed=seed, out_dir=out_dir, phase=phase,
                             start_index=0, knowledge=knowledge, bag=bag, params=self.params,
                             run_name=run_name, **kwargs)
-        if bag and self.bag_dir is not None:          # gather every phase's bag in one place
-            src = Path(out_dir) / 'bags' / run_name
-            if src.is_dir() and src.resolve() != (self.bag_dir / run_name).resolve():
-                self.bag_dir.mkdir(parents=True, exist_ok=True)
-                dst = self.bag_dir / run_name
-                if dst.exists():
-                    shutil.rmtree(dst)
-                shutil.move(str(src), str(dst))
+        if bag:
+            self._gather_bag(Path(out_dir), run_name)
         return results
+
+    def _gather_bag(self, out_dir: Path, run_name: str) -> None:
+        """Move the run's bag to bag_dir/<run_name> (every phase's bag in one place)."""
+        if self.bag_dir is None:
+            return
+        src = out_dir / 'bags' / run_name
+        if src.is_dir() and src.resolve() != (self.bag_dir / run_name).resolve():
+            self.bag_dir.mkdir(parents=True, exist_ok=True)
+            dst = self.bag_dir / run_name
+            if dst.exists():
+                shutil.rmtree(dst)
+            shutil.move(str(src), str(dst))
+
+    def run_phases(self, plan: Sequence[PlannedPhase], *, seed: int, out_dir: Path,
+                   progress_factory=None) -> tuple[dict[str, list[EpisodeResult]],
+                                                   dict[str, float]]:
+        """
+        Run every phase of `plan` on one graph start, recorded as one bag `experiment`.
+
+        Returns ({run name: episodes}, {run name: seconds}): a phase's seconds run from
+        the previous phase's last episode (the first: from the start, start-up included)
+        to its own last episode. A phase's progress bar opens at its first episode.
+        """
+        from .graph import GraphPhase, run_graph_phases
+
+        phases = [GraphPhase(p.run_name, p.phase, Path(p.file), seed, p.knowledge_out,
+                             p.knowledge_in) for p in plan]
+        totals = {p.run_name: len(p.scenarios) for p in plan}
+        t0 = time.monotonic()
+        marks = {'last': t0}
+        times: dict[str, float] = {}
+        bar: dict = {}
+
+        def progress(name: str, res: EpisodeResult) -> None:
+            if progress_factory is not None and bar.get('name') != name:
+                bar.get('close', lambda: None)()
+                bar['update'], bar['close'] = progress_factory(name, totals[name])
+                bar['name'] = name
+            if name not in times:
+                marks[name] = marks['last']
+            now = time.monotonic()
+            times[name] = now - marks[name]
+            marks['last'] = now
+            if bar.get('update') is not None:
+                bar['update'](res)
+
+        kwargs = {k: v for k, v in self.graph_kwargs.items() if k in self._PHASES_KWARGS}
+        if self.env is not None:
+            kwargs['env'] = self.env
+        run_dir = Path(out_dir) / 'graph' / 'experiment'
+        try:
+            got = run_graph_phases(phases, out_dir=run_dir, bag=True, params=self.params,
+                                   run_name='experiment', progress=progress, **kwargs)
+        finally:
+            bar.get('close', lambda: None)()
+        self._gather_bag(run_dir, 'experiment')
+        return got, times
+
+
+@dataclass(frozen=True)
+class PlannedPhase:
+    """One phase of run_experiment's plan: what it solves, from which knowledge, into which."""
+
+    phase: str
+    scenarios: Sequence[Scenario]
+    file: Path
+    knowledge_in: Path | None
+    knowledge_out: Path
+    test_set: str | None
+    run_name: str
 
 
 def make_engine(name: str, **kwargs):
@@ -395,40 +468,48 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
                          f'(random.Random({seed}).shuffle)'), encoding='utf-8')
     initiated = (initiate_knowledge(training, kn_dir / 'initiated.json', engine.core_params())
                  if initiation else None)
-    # (phase, scenarios, file, knowledge in, knowledge out, test set, run name)
     plan = [
-        ('train-organized', training, training_file, initiated, kn_dir / 'organized.json', None,
-         'train-organized'),
-        ('train-random', shuffled, shuffled_file, initiated, kn_dir / 'random.json', None,
-         'train-random'),
+        PlannedPhase('train-organized', training, training_file, initiated,
+                     kn_dir / 'organized.json', None, 'train-organized'),
+        PlannedPhase('train-random', shuffled, shuffled_file, initiated, kn_dir / 'random.json',
+                     None, 'train-random'),
     ]
     experienced = {}
     for j, (name, file, scenarios) in enumerate(test_scenarios):
         k_out = kn_dir / ('experienced.json' if j == 0 else f'experienced-{name}.json')
         experienced[name] = k_out
-        plan.append(('test', scenarios, file, kn_dir / TEST_KNOWLEDGE, k_out, name,
-                     'test' if j == 0 else f'test-{name}'))
+        plan.append(PlannedPhase('test', scenarios, file, kn_dir / TEST_KNOWLEDGE, k_out, name,
+                                 'test' if j == 0 else f'test-{name}'))
     episodes: list[EpisodeResult] = []
     times: dict[str, float] = {}
     t_all = time.monotonic()
     if engine.name == 'graph':
         engine.bag_dir = Path(bag_dir) if bag_dir is not None else BAGS_ROOT / out_dir.name
-    for phase, scenarios, file, k_in, k_out, test_set, run_name in plan:
+    if getattr(engine, 'one_graph', False):          # every phase on one graph start
+        by_name, times = engine.run_phases(plan, seed=seed, out_dir=out_dir,
+                                           progress_factory=progress_factory)
+        for p in plan:
+            _label(by_name[p.run_name], seed, p.test_set)
+            episodes += by_name[p.run_name]
+        plan_left: list[PlannedPhase] = []
+    else:
+        plan_left = plan
+    for p in plan_left:
         t0 = time.monotonic()
-        progress, close = (progress_factory(run_name, len(scenarios)) if progress_factory
+        progress, close = (progress_factory(p.run_name, len(p.scenarios)) if progress_factory
                            else (None, lambda: None))
         try:
-            results = engine.run_phase(scenarios, file, seed=seed, phase=phase,
-                                       out_dir=out_dir / 'graph' / run_name
+            results = engine.run_phase(p.scenarios, p.file, seed=seed, phase=p.phase,
+                                       out_dir=out_dir / 'graph' / p.run_name
                                        if engine.name == 'graph' else out_dir,
-                                       knowledge_in=k_in, knowledge_out=k_out,
+                                       knowledge_in=p.knowledge_in, knowledge_out=p.knowledge_out,
                                        bag=engine.name == 'graph', progress=progress,
-                                       run_name=run_name)
+                                       run_name=p.run_name)
         finally:
             close()
-        _label(results, seed, test_set)
+        _label(results, seed, p.test_set)
         episodes += results
-        times[run_name] = times.get(run_name, 0.0) + time.monotonic() - t0
+        times[p.run_name] = times.get(p.run_name, 0.0) + time.monotonic() - t0
     files = {'scenarios_random_order': shuffled_file,
              'knowledge_initiated': kn_dir / 'initiated.json',
              'knowledge_organized': kn_dir / 'organized.json',

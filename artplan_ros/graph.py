@@ -23,7 +23,7 @@ fallback `<out>/knowledge.unsaved.json`.
 
 from __future__ import annotations
 
-from dataclasses import fields
+from dataclasses import dataclass, fields
 import json
 import os
 from pathlib import Path
@@ -33,7 +33,7 @@ import signal
 import subprocess
 import sys
 import time
-from typing import Callable
+from typing import Callable, Sequence
 
 from artplan_ros.core.types import EpisodeResult
 from artplan_ros.launch_file import default_launch_file, read_launch
@@ -135,29 +135,14 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = 'run', start_i
     """
     from artplan_ros.core.persistence import FALLBACK_NAME
     from artplan_ros.core.scenarios import load_scenarios
-    from artplan_ros.nodes.bringup import EXIT_KILLED_AT_STOP
-    from artplan_ros.nodes.params_file import declared
 
     run_id = run_id or new_run_id()
-    if not namespace:
-        namespace = run_namespace(run_id)
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    logs = out / 'logs'
     results_file = out / 'graph-results.jsonl'
-    if results_file.exists():
-        results_file.unlink()
-    common, per_node = split_params(params)
-    known = declared()
-    for node in NODE_SECTIONS:         # node-specific keys: they win over the base file's
-        mine = {k: v for k, v in common.items() if k in known.get(node, ())}
-        per_node[node] = {**mine, **per_node.get(node, {})}
-    # a flat key no node declares stays under /** (bringup warns about it, naming the closest name)
-    common = {k: v for k, v in common.items() if not any(k in names for names in known.values())}
-    for node in RUN_NODES:
-        per_node[node]['run_id'] = run_id
-    planner = per_node.setdefault('planner', {})
+    results_file.unlink(missing_ok=True)
+    common, per_node = _node_params(params, run_id)
+    planner = per_node['planner']
     planner.update(
         seed=int(seed if seed is not None else -1),
         phase=phase,
@@ -173,11 +158,146 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = 'run', start_i
     stop_at = int(per_node['planner'].get('stop_index', -1))
     n_scen = len(load_scenarios(scenarios_file))
     expected = (min(stop_at, n_scen) if stop_at >= 0 else n_scen) - int(start_index)
-    run_params = write_params_file(out / 'graph-params.yaml', common, per_node)
+    got = _run_bringup(
+        str(Path(scenarios_file).resolve()), out, common, per_node, [(phase, results_file)],
+        expected={phase: expected}, bag=bag,
+        run_name=run_name or f"{phase}-{time.strftime('%Y%m%d-%H%M%S')}",
+        namespace=namespace or run_namespace(run_id), run_id=run_id, domain_id=domain_id,
+        timeout=timeout, env=env, params_file=params_file, strict=strict, respawn=respawn,
+        live_port=live_port,
+        progress=None if progress is None else (lambda _name, res: progress(res)))
+    if knowledge is not None:
+        _check_saved(Path(knowledge), knowledge_before + len(got[phase]), fallback, out / 'logs')
+    return got[phase]
 
+
+@dataclass(frozen=True)
+class GraphPhase:
+    """
+    One phase of run_graph_phases: a scenario file solved by a fresh robot from a knowledge.
+
+    `knowledge`: the phase's knowledge file (saved after each commit; an old file of that
+    name is replaced, as a phase run of its own replaces it); `knowledge_from`: the
+    experience it starts from (None: a fresh one from the parameters).
+    """
+
+    name: str
+    phase: str
+    scenarios_file: Path
+    seed: int
+    knowledge: Path | None = None
+    knowledge_from: Path | None = None
+
+
+def run_graph_phases(phases: Sequence[GraphPhase], *, out_dir, bag: bool = False,
+                     params: dict | None = None, namespace: str | None = None,
+                     domain_id: int | None = None, timeout: float = 900.0,
+                     run_name: str = 'experiment', env: dict | None = None,
+                     progress: Callable[[str, EpisodeResult], None] | None = None,
+                     params_file=None, run_id: str | None = None,
+                     strict: bool = False) -> dict[str, list[EpisodeResult]]:
+    """
+    Run several phases on one graph start; {phase name: its episodes in order}.
+
+    The graph starts once: the world gets every phase's scenario file (their indices
+    follow one another), the planner the schedule (nodes/schedule.py), and between
+    phases the recognizer is switched to the phase's knowledge by its
+    `switch_knowledge` service. Each phase's episodes are those of run_graph on its
+    file with its seed and knowledge (indices within the phase). `progress(name,
+    result)` is called per episode. Errors as run_graph's.
+    """
+    from artplan_ros.core.persistence import FALLBACK_NAME
+    from artplan_ros.core.scenarios import load_scenarios
+    from artplan_ros.nodes.schedule import PhaseSpec, write_schedule
+
+    if not phases:
+        raise GraphError('run_graph_phases: no phase given')
+    if len({p.name for p in phases}) != len(phases):
+        raise GraphError('run_graph_phases: phase names must be unique')
+    run_id = run_id or new_run_id()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    common, per_node = _node_params(params, run_id)
+    files, specs, follow, expected = [], [], [], {}
+    start = 0
+    for ph in phases:
+        path = Path(ph.scenarios_file).resolve()
+        if os.pathsep in str(path):
+            raise GraphError(f'{path}: a scenario file path with {os.pathsep!r} cannot be '
+                             'given to the world with others')
+        n = len(load_scenarios(path))
+        results_file = out / f'graph-results-{ph.name}.jsonl'
+        results_file.unlink(missing_ok=True)
+        kn = Path(ph.knowledge).resolve() if ph.knowledge is not None else None
+        src = Path(ph.knowledge_from).resolve() if ph.knowledge_from is not None else None
+        if kn is not None and kn != src:
+            kn.parent.mkdir(parents=True, exist_ok=True)
+            kn.unlink(missing_ok=True)      # the phase starts from knowledge_from, as alone
+        specs.append(PhaseSpec(ph.name, ph.phase, start, start + n, int(ph.seed),
+                               str(kn or ''), str(src or ''), str(results_file.resolve())))
+        files.append(str(path))
+        follow.append((ph.name, results_file))
+        expected[ph.name] = n
+        start += n
+    schedule = write_schedule(out / 'graph-schedule.json', specs)
+    fallback = out.resolve() / FALLBACK_NAME
+    fallback.unlink(missing_ok=True)
+    per_node['planner'].update(schedule_file=str(schedule.resolve()), phase=phases[0].phase,
+                               seed=int(phases[0].seed))
+    per_node['recognizer'].update(knowledge_fallback=str(fallback))
+    got = _run_bringup(
+        os.pathsep.join(files), out, common, per_node, follow, expected=expected, bag=bag,
+        run_name=run_name, namespace=namespace or run_namespace(run_id), run_id=run_id,
+        domain_id=domain_id, timeout=timeout, env=env, params_file=params_file,
+        strict=strict, respawn='', live_port=None, progress=progress)
+    # every phase's file holds its start's episodes and its own (the start: its
+    # knowledge_from as it ended, since in a schedule it is done before the phase begins)
+    for ph, spec in zip(phases, specs):
+        if spec.knowledge_file:
+            before = (_episodes_in(spec.knowledge_from) if spec.knowledge_from
+                      and spec.knowledge_from != spec.knowledge_file else 0)
+            _check_saved(Path(spec.knowledge_file), before + len(got[ph.name]), fallback,
+                         out / 'logs')
+    return got
+
+
+def _node_params(params: dict | None, run_id: str) -> tuple[dict, dict[str, dict]]:
+    """Return (common, per node) parameters of a run: the caller's, node keys to their nodes."""
+    from artplan_ros.nodes.params_file import declared
+
+    common, per_node = split_params(params)
+    known = declared()
+    for node in NODE_SECTIONS:         # node-specific keys: they win over the base file's
+        mine = {k: v for k, v in common.items() if k in known.get(node, ())}
+        per_node[node] = {**mine, **per_node.get(node, {})}
+    # a flat key no node declares stays under /** (bringup warns about it, naming the closest name)
+    common = {k: v for k, v in common.items() if not any(k in names for names in known.values())}
+    for node in RUN_NODES:
+        per_node[node]['run_id'] = run_id
+    return common, per_node
+
+
+def _run_bringup(scenario_file: str, out: Path, common: dict, per_node: dict[str, dict],
+                 follow: list[tuple[str, Path]], *, expected: dict[str, int], bag: bool,
+                 run_name: str, namespace: str, run_id: str, domain_id: int | None,
+                 timeout: float, env: dict | None, params_file, strict: bool, respawn: str,
+                 live_port: int | None,
+                 progress: Callable[[str, EpisodeResult], None] | None
+                 ) -> dict[str, list[EpisodeResult]]:
+    """
+    Start bringup with the run's parameters and follow the planner's results files.
+
+    `follow`: (name, results file) in the order the planner writes them; returns
+    {name: episodes}. Raises GraphError (or KnowledgeInUse) when bringup failed or an
+    episode is missing.
+    """
+    from artplan_ros.nodes.bringup import EXIT_KILLED_AT_STOP
+
+    logs = out / 'logs'
+    run_params = write_params_file(out / 'graph-params.yaml', common, per_node)
     # the graph's shape is the launch file's (bringup reads it); the run adds its parameters
     cmd = [sys.executable, '-m', 'artplan_ros.nodes.bringup', '--log-dir', str(logs),
-           f'scenario_file:={Path(scenarios_file).resolve()}']
+           f'scenario_file:={scenario_file}']
     if params_file:
         cmd += ['--params-file', str(params_file)]
     cmd += ['--params-file', str(run_params)]
@@ -191,8 +311,7 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = 'run', start_i
     if live_port is not None:
         cmd += ['--live', '--live-port', str(int(live_port))]
     if bag:
-        cmd += ['--record', '--bag-dir', str((out / 'bags').resolve()),
-                '--run-name', run_name or f"{phase}-{time.strftime('%Y%m%d-%H%M%S')}"]
+        cmd += ['--record', '--bag-dir', str((out / 'bags').resolve()), '--run-name', run_name]
     run_env = dict(os.environ if env is None else env)
     run_env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     logs.mkdir(parents=True, exist_ok=True)
@@ -201,35 +320,36 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = 'run', start_i
     with open(logs / 'bringup.log', 'ab') as blog:
         proc = subprocess.Popen(cmd, env=run_env, stdout=blog, stderr=subprocess.STDOUT,
                                 stdin=subprocess.DEVNULL, start_new_session=True)
-    results: list[EpisodeResult] = []
-    seen: set[int] = set()
-    offset = 0
+    results: dict[str, list[EpisodeResult]] = {name: [] for name, _ in follow}
+    seen: dict[str, set[int]] = {name: set() for name, _ in follow}
+    offsets = {name: 0 for name, _ in follow}
     deadline = time.monotonic() + timeout
 
     def drain() -> None:
-        nonlocal offset
-        if not results_file.exists():
-            return
-        with results_file.open('rb') as fh:
-            fh.seek(offset)
-            chunk = fh.read()
-        end = chunk.rfind(b'\n') + 1
-        for line in chunk[:end].splitlines():
-            if line.strip():
-                res = result_from_dict(json.loads(line))
-                if res.index in seen:      # a restarted planner's restored row: one per scenario
-                    continue
-                seen.add(res.index)
-                results.append(res)
-                if progress is not None:
-                    progress(res)
-        offset += end
+        for name, path in follow:
+            if not path.exists():
+                return                 # the planner writes the files in order
+            with path.open('rb') as fh:
+                fh.seek(offsets[name])
+                chunk = fh.read()
+            end = chunk.rfind(b'\n') + 1
+            for line in chunk[:end].splitlines():
+                if line.strip():
+                    res = result_from_dict(json.loads(line))
+                    if res.index in seen[name]:  # a restarted planner's restored row
+                        continue
+                    seen[name].add(res.index)
+                    results[name].append(res)
+                    if progress is not None:
+                        progress(name, res)
+            offsets[name] += end
 
     try:
         while proc.poll() is None:
             if time.monotonic() > deadline:
+                done = sum(map(len, results.values()))
                 raise GraphError(f'graph run timed out after {timeout:.0f} s '
-                                 f'({len(results)} episodes done); logs in {logs}')
+                                 f'({done} episodes done); logs in {logs}')
             time.sleep(0.05)
             drain()
         drain()
@@ -243,29 +363,36 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = 'run', start_i
                 proc.wait()
     hung = list(dict.fromkeys(re.findall(
         r"node '(\w+)' did not stop", _tail(logs / 'bringup.log', 40))))
+    short = [(name, len(results[name]), n) for name, n in expected.items()
+             if len(results[name]) < n]
     if (
         proc.returncode not in (0, EXIT_KILLED_AT_STOP)
-        or len(results) < expected
+        or short
         or (bag and 'recorder' in hung)
     ):
         in_use = [line for line in _tail(logs / 'recognizer.log', 20).splitlines()
                   if 'the knowledge file is in use by' in line]
         if in_use:          # another run started on the file at the same instant: its lock won
             from artplan_ros.core.persistence import KnowledgeInUse
-            raise KnowledgeInUse(in_use[-1].split('error: ', 1)[-1].strip())
+            raise KnowledgeInUse(re.split(r'error: |switch_knowledge: ', in_use[-1], maxsplit=1)[-1]
+                                 .strip())
         detail = _tail(logs / 'bringup.log')
         for name in NODE_SECTIONS:
             t = _tail(logs / f'{name}.log', 8)
             if t and ('error' in t.lower() or 'traceback' in t.lower()):
                 detail += f'\n--- {name}.log ---\n{t}'
-        missing = f', {len(results)} of {expected} episodes' if len(results) < expected else ''
+        missing = ''
+        if short:
+            got = sum(n for _, n, _ in short)
+            want = sum(n for _, _, n in short)
+            missing = f', {got} of {want} episodes'
+            if len(expected) > 1:
+                missing += ' (' + ', '.join(f'{name} {g} of {n}' for name, g, n in short) + ')'
         if bag and 'recorder' in hung:
             missing += ', the recorder was killed at the stop: the bag may be incomplete'
         raise GraphError(
             f'graph run failed (bringup exit code {proc.returncode}{missing}); logs in '
             f'{logs}\n{detail}')
-    if knowledge is not None:
-        _check_saved(Path(knowledge), knowledge_before + len(results), fallback, logs)
     if proc.returncode == EXIT_KILLED_AT_STOP:
         names = ', '.join(f"'{n}'" for n in hung) or 'a node'
         print(f'artplan: warning: node {names} did not stop after the last episode and was '

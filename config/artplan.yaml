@@ -15,7 +15,7 @@
 /**:
   ros__parameters:
     # --- world ---
-    # scenario YAML file (the planning core's format); required unless map_source is topic
+    # scenario YAML file (the planning core's format); required unless map_source is topic; several files separated by : follow one another
     scenario_file: ""
     # file: the scenario file's maps, published on map; topic: the OccupancyGrid another node publishes on map (unknown -1 = obstacle), goal episodes only
     map_source: file
@@ -97,6 +97,8 @@
     robot: ""
     # append each episode's full result as a JSON line to this file
     results_file: ""
+    # run the phases of this schedule (nodes/schedule.py: index ranges, seeds, knowledge files) instead of one phase; empty = one phase from start_index
+    schedule_file: ""
     # exit (code 0) after the last scenario; false = stay up
     exit_when_done: true
     # wait for the recorder's recorder_ready before the first episode

@@ -20,6 +20,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/CommitEpisode.srv"
   "srv/StartEpisode.srv"
   "srv/Resume.srv"
+  "srv/SwitchKnowledge.srv"
   "action/Navigate.action"
   DEPENDENCIES std_msgs nav_msgs geometry_msgs action_msgs
 )

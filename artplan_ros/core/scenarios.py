@@ -226,6 +226,22 @@ def load_scenarios(path: str | Path) -> list[Scenario]:
     return scenarios
 
 
+def load_scenario_files(paths: str) -> list[Scenario]:
+    """
+    Read several scenario files given as one string separated by os.pathsep (a:b:c), in order.
+
+    The world's `scenario_file` may name several files: a graph run of several phases
+    (artplan experiment) gives it every phase's file, and the phases' scenario indices
+    follow one another. Names need to be unique within a file only.
+    """
+    import os
+
+    parts = [p for p in str(paths).split(os.pathsep) if p]
+    if not parts:
+        raise ScenarioError(f'{paths!r}: no scenario file given')
+    return [s for part in parts for s in load_scenarios(part)]
+
+
 class _Block(str):
     pass
 

@@ -131,6 +131,9 @@ SERVICES = {
                        "classify's ticket)"),
     'resume': ('artplan_msgs/srv/Resume', 'recognizer', 'planner',
                "the episodes a (re)started planner's run has committed and its random state"),
+    'switch_knowledge': ('artplan_msgs/srv/SwitchKnowledge', 'recognizer', 'planner',
+                         'between the phases of one graph run: save the experience, then work '
+                         'on another knowledge file'),
 }
 
 

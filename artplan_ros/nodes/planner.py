@@ -119,6 +119,9 @@ class PlannerNode(ArtNode):
         Param('robot', '', 'robot name sent to the recognizer (fleet mode); empty = this '
                            'namespace'),
         Param('results_file', '', "append each episode's full result as a JSON line to this file"),
+        Param('schedule_file', '', 'run the phases of this schedule (nodes/schedule.py: index '
+                                   'ranges, seeds, knowledge files) instead of one phase; empty '
+                                   '= one phase from start_index'),
         Param('exit_when_done', True, 'exit (code 0) after the last scenario; false = stay up'),
         Param('wait_for_recorder', False,
               "wait for the recorder's recorder_ready before the first episode"),
@@ -146,12 +149,9 @@ class PlannerNode(ArtNode):
 
     def __init__(self, stop, **kw) -> None:
         super().__init__('planner', stop, **kw)
-        seed = self.p['seed']
-        try:
-            self.planner = Planner(None if seed < 0 else seed,
-                                   **{p.name: self.p[p.name] for p in PLANNER_PARAMS})
-        except (ValueError, TypeError) as exc:
-            raise StartupError(f'planner parameters rejected: {exc}') from None
+        self.planner = self._new_planner(self.p['seed'])
+        self.phase = self.p['phase']       # the results' phase label (a schedule sets it per phase)
+        self.index_offset = 0              # the world's index of the phase's first scenario
         self.robot = self.p['robot'] or self.get_namespace()
         self.throttled = ThrottledLog(self.get_logger())
         self.guard = RunGuard(self, self.p['run_id'], self.throttled)
@@ -193,9 +193,33 @@ class PlannerNode(ArtNode):
         self.timing = dict.fromkeys(('start', 'classify', 'steps', 'moves', 'commit+report'), 0.0)
         self._frame, self._rows = None, 0
         self.goals = None
+        self.schedule = None
+        if self.p['schedule_file']:
+            from artplan_ros.nodes.schedule import Schedule
+            self.schedule = Schedule(self, self.p['schedule_file'])
         if self.p['serve_goals']:
             from artplan_ros.nodes.navigate import GoalServer
             self.goals = GoalServer(self, self.p['frame_id'])
+
+    def _new_planner(self, seed: int) -> Planner:
+        """Return a fresh core.Planner with the node's parameters (seed -1: the timer)."""
+        try:
+            return Planner(None if seed < 0 else seed,
+                           **{p.name: self.p[p.name] for p in PLANNER_PARAMS})
+        except (ValueError, TypeError) as exc:
+            raise StartupError(f'planner parameters rejected: {exc}') from None
+
+    def begin_phase(self, phase: str, seed: int, offset: int, results_file: str) -> None:
+        """Start a schedule's phase: a fresh core planner, its label, index offset, results."""
+        self.planner = self._new_planner(seed)
+        self.phase, self.index_offset = phase, int(offset)
+        self.results_path = Path(results_file) if results_file else None
+        if self.results_path is not None:
+            try:
+                self.results_path.parent.mkdir(parents=True, exist_ok=True)
+                self.results_path.open('a').close()
+            except OSError as exc:
+                raise GiveUp(f'cannot write results_file {self.results_path}: {exc}') from None
 
     # --- callbacks: keep only the awaited step -------------------------------
     def on_flags(self, msg: SensorFlags) -> None:
@@ -259,6 +283,8 @@ class PlannerNode(ArtNode):
             checks['recorder_ready'] = lambda: self.recorder_ready
         if self.p['wait_for_live']:
             checks['live_ready'] = lambda: self.live_ready
+        if self.schedule is not None:
+            checks['recognizer service switch_knowledge'] = self.schedule.client.service_is_ready
         missing = lambda: [k for k, f in checks.items() if not f()]  # noqa: E731
         if not self.spin_until(ex, lambda: not missing(), 1.0):
             self.get_logger().info(f"waiting for: {', '.join(missing())}")
@@ -322,24 +348,10 @@ class PlannerNode(ArtNode):
             return self._serve_goals(ex)
         try:
             self._wait_startup(ex)
-            index = max(self.p['start_index'], self._resume(ex))
-            stop_at = self.p['stop_index']
-            while not self.stop.is_set() and not (stop_at >= 0 and index >= stop_at):
-                count = self._run_episode_again_if_stale(ex, index)
-                if count is None:            # resumed past the end of the file
-                    break
-                index += 1
-                if index >= count:
-                    break
-            last = index - 1
-            self.spin_until(ex, lambda: last in self.ended, min(1.0, self.p['step_timeout']))
-            tm = self.timing
-            rate = tm['moves'] / tm['steps'] if tm['steps'] > 0 else 0.0
-            self.get_logger().info(
-                f"finished {len(self.results)} episodes, {tm['moves']:.0f} moves; seconds in "
-                f'start '
-                f"{tm['start']:.2f}, classify {tm['classify']:.2f}, steps {tm['steps']:.2f} "
-                f"({rate:.0f} steps/s), commit+report {tm['commit+report']:.2f}")
+            if self.schedule is not None:
+                self.schedule.run(ex)
+            else:
+                self.run_phase(ex, self.p['start_index'], self.p['stop_index'])
         except GiveUp as exc:
             self.get_logger().error(str(exc))
             self.exit_code = 1
@@ -348,6 +360,26 @@ class PlannerNode(ArtNode):
             self.done = True
         else:
             super().run(ex)
+
+    def run_phase(self, ex, start: int, stop_at: int) -> None:
+        """Run the world's scenarios start..stop_at-1 (-1: to the end), after a resume."""
+        index = max(start, self._resume(ex))
+        while not self.stop.is_set() and not (stop_at >= 0 and index >= stop_at):
+            count = self._run_episode_again_if_stale(ex, index)
+            if count is None:            # resumed past the end of the file
+                break
+            index += 1
+            if index >= count:
+                break
+        last = index - 1
+        self.spin_until(ex, lambda: last in self.ended, min(1.0, self.p['step_timeout']))
+        tm = self.timing
+        rate = tm['moves'] / tm['steps'] if tm['steps'] > 0 else 0.0
+        self.get_logger().info(
+            f"finished {len(self.results)} episodes, {tm['moves']:.0f} moves; seconds in "
+            f'start '
+            f"{tm['start']:.2f}, classify {tm['classify']:.2f}, steps {tm['steps']:.2f} "
+            f"({rate:.0f} steps/s), commit+report {tm['commit+report']:.2f}")
 
     def _resume(self, ex) -> int:
         """
@@ -359,7 +391,7 @@ class PlannerNode(ArtNode):
         rr = self._call(
             ex,
             self.resume_cli,
-            Resume.Request(run_id=self.guard.run_id, robot=self.robot, phase=self.p['phase']),
+            Resume.Request(run_id=self.guard.run_id, robot=self.robot, phase=self.phase),
             'the recognizer to say where to resume',
         )
         if not rr.ok:
@@ -384,8 +416,8 @@ class PlannerNode(ArtNode):
                     row = json.loads(line)
                 except ValueError:
                     continue
-                if row.get('phase') == self.p['phase']:
-                    have.add(row.get('index'))
+                if row.get('phase') == self.phase and isinstance(row.get('index'), int):
+                    have.add(row['index'] + self.index_offset)     # the world's index
             missing = [row for e, row in zip(committed, rr.results) if e not in have and row]
             if missing:
                 with self.results_path.open('a', encoding='utf-8') as fh:
@@ -483,7 +515,7 @@ class PlannerNode(ArtNode):
         t1 = time.perf_counter()
         tm['start'] += t1 - t0
         creq = Classify.Request(episode=index, robot=self.robot, view=view, learn=self.p['learn'],
-                                run_id=self.guard.run_id, phase=self.p['phase'],
+                                run_id=self.guard.run_id, phase=self.phase,
                                 start_row=ev.start_row, start_col=ev.start_col,
                                 goal_row=ev.goal_row, goal_col=ev.goal_col)
         cres = self._call(ex, self.classify_cli, creq,
@@ -529,8 +561,8 @@ class PlannerNode(ArtNode):
         summary, new_plan = planner.finish()
 
         row = summary.to_result(
-            index,
-            self.p['phase'],
+            index - self.index_offset,
+            self.phase,
             ev.scenario,
             ev.paradigm,
             recognition,
@@ -547,7 +579,7 @@ class PlannerNode(ArtNode):
             reached_goal=summary.reached_goal,
             plan_failed=summary.plan_failed_at is not None,
             run_id=self.guard.run_id,
-            phase=self.p['phase'],
+            phase=self.phase,
             ticket=cres.ticket,
             rng_state=rng_to_text(planner.rng),
             result_json=json.dumps(row),
@@ -559,7 +591,8 @@ class PlannerNode(ArtNode):
             if cm.error.startswith(STALE_TICKET):
                 raise StaleTicket(f'recognizer refused to commit episode {index}: {cm.error}')
             raise Refused(f'recognizer refused to commit episode {index}: {cm.error}')
-        result = summary.to_result(index, self.p['phase'], ev.scenario, ev.paradigm, recognition,
+        result = summary.to_result(index - self.index_offset, self.phase, ev.scenario,
+                                   ev.paradigm, recognition,
                                    cm.knowledge_level, cm.n_classes, int(ev.shortest_path))
         path = self._report(result, cells, ev.rows)
         tm['commit+report'] += time.perf_counter() - t3

@@ -41,7 +41,7 @@ from pathlib import Path
 import sys
 
 from artplan_msgs.msg import Recognition as RecognitionMsg
-from artplan_msgs.srv import Classify, CommitEpisode, Resume
+from artplan_msgs.srv import Classify, CommitEpisode, Resume, SwitchKnowledge
 from artplan_ros.convert import (MAX_GRID_SIDE, msg_to_plan, occupancy_to_grid, plan_to_msg,
                                  recognition_to_msg)
 from artplan_ros.nodes.common import (ArtNode, BadInput, init_ros, Param, QOS_REPORT,
@@ -154,6 +154,8 @@ class RecognizerNode(ArtNode):
         self.create_service(Classify, 'classify', self.on_classify)
         self.create_service(CommitEpisode, 'commit_episode', self.on_commit)
         self.create_service(Resume, 'resume', self.on_resume)
+        self.create_service(SwitchKnowledge, 'switch_knowledge', self.on_switch)
+        self._factory = factory
         # after the services exist: DDS discovery (its own threads) and the other
         # nodes' start-up overlap the compile; a request waits in DDS until we spin
         self._warm_up(factory)
@@ -287,6 +289,94 @@ class RecognizerNode(ArtNode):
                                    f'{len(committed)} '
                                    f'episodes committed, the last {committed[-1]}')
         return resp
+
+    def on_switch(self, req: SwitchKnowledge.Request, resp: SwitchKnowledge.Response):
+        """
+        Work on another knowledge file from now on (the next phase of a graph run).
+
+        The experience held now is saved first (its file is current after every
+        commit; a failed save is tried again, and while it fails the switch is
+        refused). The new file is locked, then loaded as it is when it exists,
+        else started from `knowledge_from` (or fresh) and written at once. Any
+        refusal names the file and the problem and leaves everything as it was.
+        """
+        refused = self.guard.refusal('switch_knowledge', req)
+        if refused:
+            resp.ok, resp.error = False, refused
+            return resp
+        try:
+            loaded = self._switch(str(req.knowledge_file), str(req.knowledge_from))
+        except BadInput as exc:
+            self.get_logger().error(f'rejected switch_knowledge: {exc}')
+            resp.ok, resp.error = False, str(exc)
+            return resp
+        except Exception as exc:  # noqa: BLE001 - the service must answer
+            self.get_logger().error(f'switch_knowledge failed: {type(exc).__name__}: {exc}')
+            resp.ok, resp.error = False, f'{type(exc).__name__}: {exc}'
+            return resp
+        exp = self.experience
+        resp.ok, resp.loaded = True, loaded
+        resp.n_classes, resp.n_plans, resp.episodes = (
+            int(exp.n_classes), len(exp.library), int(exp.episodes))
+        return resp
+
+    def _switch(self, path: str, source: str) -> bool:
+        """Switch to `path` (see on_switch); True if it existed and was loaded. BadInput: refused."""
+        from artplan_ros.core.persistence import (KnowledgeFileError, KnowledgeInUse,
+                                                  KnowledgeLock, load_knowledge, save_knowledge)
+
+        if (path and not Path(path).is_absolute()) or (source and not Path(source).is_absolute()):
+            raise BadInput('knowledge_file and knowledge_from must be absolute paths '
+                           f'(got {path!r}, {source!r})')
+        if path and self.knowledge_path and Path(path) == Path(self.knowledge_path):
+            return True                     # already on it (a repeated request): nothing to do
+        if not self.knowledge_path and self.experience.episodes > 0:
+            raise BadInput(f'the experience held now ({self.experience.episodes} episodes) is '
+                           'in memory only and would be lost; the switch is refused')
+        if self.knowledge_path and self.unsaved is not None and not self._save():
+            raise BadInput(f'the experience held now is not saved ({self.unsaved}); it stays '
+                           'loaded and the switch is refused')
+        if path and not Path(path).parent.is_dir():
+            raise BadInput(f"{path}: the knowledge file's directory does not exist")
+        if source and not path:
+            raise BadInput('knowledge_from needs a knowledge_file to write the copy to')
+        lock = None
+        try:
+            if path:
+                try:
+                    lock = KnowledgeLock(path).acquire()
+                except KnowledgeInUse as exc:
+                    raise BadInput(str(exc)) from None
+            loaded = bool(path) and Path(path).exists()
+            try:
+                if loaded:
+                    new = load_knowledge(path)
+                elif source:
+                    if not Path(source).is_file():
+                        raise BadInput(f'knowledge_from {source}: no such file')
+                    new = load_knowledge(source)
+                else:
+                    new = self._factory()
+                if path and not loaded:
+                    save_knowledge(path, new)     # the phase's file exists from its start on
+            except KnowledgeFileError as exc:
+                raise BadInput(str(exc)) from None
+        except BaseException:
+            if lock is not None:
+                lock.release()
+            raise
+        if self.lock is not None:
+            self.lock.release()
+        self.lock, self.knowledge_path, self.experience = lock, path, new
+        self.unsaved = None
+        self._classify_cache.clear()
+        what = (f'loaded {path}' if loaded else
+                f"started {path or 'an in-memory experience'} from {source or 'nothing (fresh)'}")
+        self.get_logger().info(f'switched knowledge: {what}: {new.n_classes} classes, '
+                               f'{len(new.library)} plans, {new.episodes} episodes')
+        if loaded or source:
+            self._warn_if_network_differs({p.name: self.p[p.name] for p in self.EXP_PARAMS})
+        return loaded
 
     def _save(self) -> bool:
         """Save the experience, else keep it in the fallback and log why; True if saved."""

@@ -43,7 +43,7 @@ from artplan_ros.convert import (cell_to_pose, frame_pose, grid_to_occupancy, MA
                                  msg_to_move, occupancy_frame, occupancy_to_grid, outcome_to_msg)
 from artplan_ros.core.mapfile import MapData
 from artplan_ros.core.mapframe import MapFrame, to_map_grid
-from artplan_ros.core.scenarios import load_scenarios, scenario_on_map, ScenarioError
+from artplan_ros.core.scenarios import load_scenario_files, scenario_on_map, ScenarioError
 from artplan_ros.core.shortest import shortest_path_length
 from artplan_ros.core.workspace import WorkSpace
 from artplan_ros.nodes.common import (ArtNode, BadInput, guarded, init_ros, Param, QOS_EVENTS,
@@ -66,7 +66,7 @@ class WorldNode(ArtNode):
             '',
             "scenario YAML file (the planning core's format); required "
             'unless '
-            'map_source is topic',
+            'map_source is topic; several files separated by : follow one another',
         ),
         Param(
             'map_source',
@@ -122,7 +122,7 @@ class WorldNode(ArtNode):
             raise StartupError("parameter 'scenario_file' is empty: give the scenario YAML file")
         try:
             if path:
-                self.scenarios = load_scenarios(path)
+                self.scenarios = load_scenario_files(path)
         except ScenarioError as exc:
             raise StartupError(f'cannot load scenario file: {exc}') from None
         self.sc = None                 # the running (or last) episode's Scenario
