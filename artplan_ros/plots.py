@@ -6,8 +6,8 @@ The paper's Figures 6, 7 and 8: knowledge level k and output neurons N per sampl
 
 One PNG per phase, k on the left axis and N on a second y-axis on the right, the
 way the paper draws them. Over several seeds each curve is the mean across the
-seeds with a band of mean +/- sd (plot_phase_spread). Uses the Agg backend (no
-display needed). Figure 8 is the first test set's (the default random set, or
+seeds with a band of mean +/- sd (plot_phase_spread). Figures are drawn without
+pyplot (Agg, no display needed). Figure 8 is the first test set's (the default random set, or
 the first --test FILE).
 """
 
@@ -16,12 +16,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
-import matplotlib
+from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 import numpy as np
-
-matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402, I100
-from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 FIGURES = (
     ('fig6_organized.png', 'train-organized',
@@ -33,13 +30,24 @@ FIGURES = (
 )
 
 
+def _figure():
+    """
+    Return a figure and its axes, without pyplot.
+
+    A bare Figure saves PNGs through Agg and needs no display; pyplot's import (backends,
+    state) cost every experiment 0.4 s.
+    """
+    fig = Figure(figsize=(8, 4.5), dpi=100)
+    return fig, fig.subplots()
+
+
 def plot_phase(episodes: Sequence[dict], path: str | Path, title: str) -> Path:
     """Draw k (line, left axis) and N (steps, right axis) against the sample number."""
     eps = [e if isinstance(e, dict) else e.to_dict() for e in episodes]
     x = [int(e['index']) + 1 for e in eps]
     k = [float(e['knowledge_level']) for e in eps]
     n = [int(e['n_classes']) for e in eps]
-    fig, ax_k = plt.subplots(figsize=(8, 4.5), dpi=100)
+    fig, ax_k = _figure()
     ax_k.plot(x, k, color='tab:blue', marker='.', markersize=4, linewidth=1.4,
               label='knowledge level k')
     ax_k.set_xlabel('sample')
@@ -70,7 +78,6 @@ def plot_phase(episodes: Sequence[dict], path: str | Path, title: str) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, format='png')
-    plt.close(fig)
     return path
 
 
@@ -87,7 +94,6 @@ def _finish(fig, ax_k, ax_n, top: float, n_samples: int, title: str, path) -> Pa
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, format='png')
-    plt.close(fig)
     return path
 
 
@@ -103,7 +109,7 @@ def plot_phase_spread(runs: Sequence[Sequence[dict]], path: str | Path, title: s
     c = np.array([[int(e['n_classes']) for e in r[:n]] for r in runs], dtype=float)
     x = np.arange(1, n + 1)
     ddof = 1 if len(runs) > 1 else 0
-    fig, ax_k = plt.subplots(figsize=(8, 4.5), dpi=100)
+    fig, ax_k = _figure()
     k_mean, k_sd = k.mean(axis=0), k.std(axis=0, ddof=ddof)
     ax_k.fill_between(x, k_mean - k_sd, k_mean + k_sd, color='tab:blue', alpha=0.25,
                       linewidth=0, label='k, mean ± sd')

@@ -105,6 +105,31 @@ def phase_summary(episodes: Sequence[dict]) -> dict:
     }
 
 
+def adjusted_rand_index(labels_a: Sequence, labels_b: Sequence) -> float:
+    """
+    Return the adjusted Rand index (Hubert & Arabie 1985) of two labelings of the same items.
+
+    The pair-counting form sklearn.metrics.adjusted_rand_score uses (test/test_experiment.py
+    checks the two equal); written here because importing scikit-learn cost every
+    experiment about a second for these few lines.
+    """
+    import numpy as np
+
+    _, ia = np.unique(np.asarray(labels_a), return_inverse=True)
+    _, ib = np.unique(np.asarray(labels_b), return_inverse=True)
+    n = int(len(ia))
+    table = np.zeros((int(ia.max(initial=-1)) + 1, int(ib.max(initial=-1)) + 1), dtype=np.int64)
+    np.add.at(table, (ia, ib), 1)
+    squares = int((table ** 2).sum())
+    fp = int(table.dot(table.sum(axis=0)).sum()) - squares     # pairs together in b only
+    fn = int(table.T.dot(table.sum(axis=1)).sum()) - squares   # pairs together in a only
+    tp = squares - n
+    tn = n * n - fp - fn - squares
+    if fn == 0 and fp == 0:
+        return 1.0
+    return 2.0 * (tp * tn - fn * fp) / ((tp + fn) * (fn + tn) + (tp + fp) * (fp + tn))
+
+
 def partition_agreement(episodes: Sequence[dict], phase_a: str = 'train-organized',
                         phase_b: str = 'train-random') -> dict | None:
     """Adjust Rand index between the class labels two runs gave the same scenarios."""
@@ -113,8 +138,7 @@ def partition_agreement(episodes: Sequence[dict], phase_a: str = 'train-organize
     common = sorted(set(a) & set(b))
     if not common:
         return None
-    from sklearn.metrics import adjusted_rand_score
-    ari = float(adjusted_rand_score([a[s] for s in common], [b[s] for s in common]))
+    ari = adjusted_rand_index([a[s] for s in common], [b[s] for s in common])
     return {'phases': [phase_a, phase_b], 'scenarios': len(common), 'adjusted_rand_index': ari,
             'identical': bool(ari == 1.0)}
 

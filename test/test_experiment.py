@@ -361,3 +361,16 @@ def test_seeds_figures_draw_the_spread(seeds_run, name, tmp_path):
     one = plot_experiment([e for e in doc['episodes'] if e['seed'] == 0], tmp_path)
     assert [p.name for p in one] == [f for f, _, _ in FIGURES]
     assert _band_pixels(out / name) > 20 * max(_band_pixels(tmp_path / name), 50)
+
+
+def test_adjusted_rand_index_equals_sklearns_on_random_labelings():
+    """results.adjusted_rand_index (own code, no sklearn import) against the library itself."""
+    from artplan_ros.results import adjusted_rand_index
+
+    rng = np.random.default_rng(16)
+    for trial in range(500):
+        n = int(rng.integers(1, 60))
+        a = rng.integers(0, int(rng.integers(1, 9)), n)
+        b = (a * 5 + 1) % 7 if trial % 4 == 0 else rng.integers(0, int(rng.integers(1, 9)), n)
+        assert adjusted_rand_index(list(a), list(b)) == pytest.approx(
+            adjusted_rand_score(a, b), abs=1e-12), (a, b)
