@@ -150,7 +150,7 @@
     # bag folder name; empty = run-YYYYmmdd-HHMMSS
     run_name: ""
     # seconds to wait after all topics matched before announcing ready (lets the publishers' side of the match settle) [0.0, 10.0]
-    ready_grace: 0.3
+    ready_grace: 0.1
     # --- live ---
     # address the Foxglove WebSocket server listens on (localhost)
     live_host: "127.0.0.1"

@@ -129,7 +129,7 @@ class RecorderNode(ArtNode):
     PARAMS = [
         Param('bag_dir', 'bags', 'folder the bags are written under (bags/<run-name>/)'),
         Param('run_name', '', 'bag folder name; empty = run-YYYYmmdd-HHMMSS'),
-        Param('ready_grace', 0.3, 'seconds to wait after all topics matched before announcing '
+        Param('ready_grace', 0.1, 'seconds to wait after all topics matched before announcing '
                                   'ready '
               "(lets the publishers' side of the match settle)", 0.0, 10.0),
     ]
@@ -159,7 +159,8 @@ class RecorderNode(ArtNode):
             self._subs.append(sub)
         self._ready_pub = self.create_publisher(Empty, 'recorder_ready', QOS_LATCHED)
         self._matched_at = None
-        self._ready_timer = self.create_timer(0.1, self._check_ready)
+        # every 20 ms: the planner waits for recorder_ready, so the check is on its start path
+        self._ready_timer = self.create_timer(0.02, self._check_ready)
         self.get_logger().info(f'recording {len(TOPICS)} topics into {self.path}')
 
     def _writer_for(self, topic, store):

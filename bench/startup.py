@@ -1,0 +1,219 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+A graph that starts fast: where the first second of a graph run goes, before and after.
+
+    python -m bench.startup [--runs 3] [--baseline REF] [--no-experiment] [--no-write]
+
+1. Breakdown (this tree): bringup on the smoke scenarios, recording (as every
+   experiment does), with ARTPLAN_STARTUP_TRACE set, so bringup and every node
+   write their start-up milestones (nodes/startup_trace.py); the median over the
+   runs of each milestone, in seconds from the moment the kernel created bringup.
+2. First episode (this tree and the baseline, side by side, interleaved): seconds
+   from starting bringup to the planner's first result row, measured from outside
+   (the same for code that has no trace), target < 1.5 s.
+3. The default `artplan experiment` with each engine, as a user runs it (the wall of
+   the command) and the experiment's own time (results.json `wall_time_s`: the
+   phases, without start-up imports, initiation and output files), both trees.
+
+The baseline is `git archive REF` (default: the merge base with main) in a
+temporary folder, run with this venv. Appends a section to BENCHMARKS.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+from bench.common import md_table, REPO, report, verdict
+
+SMOKE = REPO / 'config' / 'scenarios' / 'smoke.yaml'
+#: the milestones of the breakdown, in the order they happen: (program, event, meaning)
+MILESTONES = (
+    ('bringup', 'imported', 'bringup: Python started, bringup imported'),
+    ('bringup', 'children-started', 'bringup: launch file read, parameters checked, '
+                                    'nodes started'),
+    ('*', 'process-start', 'the last node process created'),
+    ('*', 'imported', 'the last node imported (rclpy, messages, core)'),
+    ('*', 'spinning', 'world, vision and planner constructed and spinning (the last)'),
+    ('recognizer', 'warm-up-start', 'recognizer: network and knowledge ready, kernels loading'),
+    ('recognizer', 'warm-up-done', 'recognizer: ART kernels loaded (numba cache)'),
+    ('recorder', 'ready', 'recorder: every topic matched, recorder_ready sent'),
+    ('planner', 'peers-matched', 'planner: world, vision, recognizer (and recorder) matched'),
+    ('planner', 'first-episode', 'planner: first episode done (its result row written)'),
+)
+NODES = ('recorder', 'recognizer', 'world', 'vision', 'planner')
+
+
+def _env(domain: int, trace: Path | None = None, tree: Path | None = None) -> dict:
+    env = dict(os.environ)
+    env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONUNBUFFERED='1')
+    env.pop('ARTPLAN_STARTUP_TRACE', None)
+    if trace is not None:
+        env['ARTPLAN_STARTUP_TRACE'] = str(trace)
+    if tree is not None and tree != REPO:
+        env['PYTHONPATH'] = os.pathsep.join([str(tree), env.get('PYTHONPATH', '')]).rstrip(
+            os.pathsep)
+    return env
+
+
+def bringup_once(tree: Path, domain: int, work: Path, trace: Path | None = None) -> float:
+    """Start bringup (smoke scenarios, recording) in `tree`; seconds until the first result row."""
+    results = work / f'results-{time.monotonic_ns()}.jsonl'
+    cmd = [sys.executable, '-m', 'artplan_ros.nodes.bringup', '--log-dir', str(work / 'logs'),
+           f'scenario_file:={SMOKE}', '-p', f'results_file:={results}', '--record',
+           '--bag-dir', str(work / 'bags'), '--run-name', f'r{time.monotonic_ns()}']
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, cwd=tree, env=_env(domain, trace, tree),
+                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    first = None
+    try:
+        while proc.poll() is None and time.perf_counter() - t0 < 120:
+            if first is None and results.exists() and results.stat().st_size > 0:
+                first = time.perf_counter() - t0
+            time.sleep(0.005)
+        proc.wait(60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    if first is None and results.exists() and results.stat().st_size > 0:
+        first = time.perf_counter() - t0          # written in the last poll interval
+    if proc.returncode != 0 or first is None:
+        raise RuntimeError(f'bringup in {tree} failed (exit {proc.returncode}); logs in '
+                           f"{work / 'logs'}")
+    return first
+
+
+def breakdown(trace: Path) -> dict[tuple[str, str], float]:
+    """Return {(program or '*', event): seconds after bringup's process start} of one trace."""
+    rows = [line.split() for line in trace.read_text().splitlines() if line.strip()]
+    base = min(float(r[0]) for r in rows if r[2] == 'bringup' and r[3] == 'process-start')
+    out: dict[tuple[str, str], float] = {}
+    for t, _pid, who, event in rows:
+        key = (who, event)
+        out[key] = min(out.get(key, float('inf')), float(t) - base)
+    for event in ('process-start', 'imported'):
+        out[('*', event)] = max(out[(n, event)] for n in NODES if (n, event) in out)
+    out[('*', 'spinning')] = max(out[(n, 'spinning')] for n in ('world', 'vision', 'planner'))
+    return out
+
+
+def experiment_times(tree: Path, engine: str, domain: int, work: Path) -> tuple[float, float]:
+    """`artplan experiment --engine ENGINE` in `tree`: (wall of the command, its wall_time_s)."""
+    out = work / f'exp-{engine}-{time.monotonic_ns()}'
+    t0 = time.perf_counter()
+    p = subprocess.run([sys.executable, '-m', 'artplan_ros', 'experiment', '--engine', engine,
+                        '--out', str(out)], cwd=tree, env=_env(domain, None, tree),
+                       stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=1800)
+    wall = time.perf_counter() - t0
+    if p.returncode != 0:
+        raise RuntimeError(f'experiment ({engine}) in {tree} failed: {p.stderr[-2000:]}')
+    own = json.loads((out / 'results.json').read_text())['summary']['wall_time_s']
+    return wall, float(own)
+
+
+def baseline_tree(ref: str, into: Path) -> Path:
+    """Extract `git archive REF` into `into` (no worktree, nothing in .git changes)."""
+    into.mkdir(parents=True, exist_ok=True)
+    archive = subprocess.run(['git', 'archive', ref], cwd=REPO, capture_output=True, check=True)
+    subprocess.run(['tar', '-x', '-C', str(into)], input=archive.stdout, check=True)
+    return into
+
+
+def _median(values) -> float:
+    return statistics.median(values) if values else float('nan')
+
+
+def run(runs: int, baseline: str | None, experiment: bool, write: bool) -> dict:
+    from artplan_ros.domains import allocate_domain_id
+
+    domain, handle = allocate_domain_id()
+    try:
+        with tempfile.TemporaryDirectory(prefix='bench-startup-') as tmp:
+            work = Path(tmp)
+            trees = {'this tree': REPO}
+            if baseline:
+                trees[f'baseline {baseline[:12]}'] = baseline_tree(baseline, work / 'baseline')
+            for tree in trees.values():                # warm: bytecode, numba and other caches
+                bringup_once(tree, domain, work)
+            traces, firsts = [], {name: [] for name in trees}
+            for i in range(runs):                      # interleaved: the same load for both
+                trace = work / f'trace-{i}.txt'
+                firsts['this tree'].append(bringup_once(REPO, domain, work, trace))
+                traces.append(breakdown(trace))
+                for name, tree in trees.items():
+                    if tree != REPO:
+                        firsts[name].append(bringup_once(tree, domain, work))
+            exp = {}
+            if experiment:
+                for name, tree in trees.items():
+                    for engine in ('graph', 'inprocess'):
+                        exp[(name, engine)] = experiment_times(tree, engine, domain, work)
+    finally:
+        handle.close()
+    rows = []
+    for who, event, meaning in MILESTONES:
+        vals = [t[(who, event)] for t in traces if (who, event) in t]
+        rows.append([meaning, f'{_median(vals):.3f}' if vals else '-'])
+    body = ['Start-up of bringup on the smoke scenarios, recording, this tree: milestones '
+            f'(ARTPLAN_STARTUP_TRACE), median of {runs} runs, seconds after the kernel '
+            'created the bringup process.', '', md_table(['milestone', 's'], rows), '']
+    frows = [[name, f'{_median(v):.2f}', ', '.join(f'{x:.2f}' for x in v)]
+             for name, v in firsts.items()]
+    body += ['First episode: seconds from starting bringup to the first result row (from '
+             'outside, interleaved runs):', '',
+             md_table(['code', 'median s', 'runs'], frows), '']
+    mine = _median(firsts['this tree'])
+    targets = [['first episode < 1.5 s after bringup starts (this tree)', f'{mine:.2f} s',
+                verdict(mine < 1.5)]]
+    if exp:
+        erows = [[name, engine, f'{wall:.1f}', f'{own:.1f}']
+                 for (name, engine), (wall, own) in exp.items()]
+        body += ['The default `artplan experiment` (seed 0), one run each: the wall of the '
+                 'command as a user runs it, and the experiment\'s own time (results.json '
+                 '`wall_time_s`, the three phases; not the imports, the initiation and the '
+                 'output files):', '',
+                 md_table(['code', 'engine', 'command wall s', 'experiment s'], erows), '']
+        g, i = exp[('this tree', 'graph')], exp[('this tree', 'inprocess')]
+        targets += [['`artplan experiment --engine graph` <= 10 s (command wall; experiment)',
+                     f'{g[0]:.1f} s; {g[1]:.1f} s', verdict(g[0] <= 10)],
+                    ['`artplan experiment --engine inprocess` <= 1 s (command wall; experiment)',
+                     f'{i[0]:.1f} s; {i[1]:.1f} s', verdict(i[0] <= 1)]]
+    body += [md_table(['target', 'measured', 'verdict'], targets), '',
+             'Machine: a shared 2-core VM, loaded by other work while this ran; the '
+             'numbers move with that load.']
+    report('Graph start-up (issue 16, point 3)', '\n'.join(body), 'bench.startup', write)
+    return {'firsts': firsts, 'breakdown': rows, 'experiment': exp}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog='bench.startup', description=__doc__.strip().split('\n')[0])
+    ap.add_argument('--runs', type=int, default=3, help='bringup runs per tree (default 3)')
+    ap.add_argument('--baseline', default='', help='git ref to compare with (default: the '
+                    'merge base with main; "none" for this tree only)')
+    ap.add_argument('--no-experiment', action='store_true',
+                    help='skip the four `artplan experiment` runs')
+    ap.add_argument('--no-write', action='store_true', help='do not append to BENCHMARKS.md')
+    a = ap.parse_args(argv)
+    ref = a.baseline
+    if not ref:
+        ref = subprocess.run(['git', 'merge-base', 'HEAD', 'main'], cwd=REPO,
+                             capture_output=True, text=True).stdout.strip()
+    run(max(1, a.runs), None if ref in ('', 'none') else ref, not a.no_experiment,
+        not a.no_write)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
