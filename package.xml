@@ -22,7 +22,6 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
-  <exec_depend>python3-sklearn</exec_depend>
   <!-- rosbags (bag writing and reading) is on PyPI only: the key follows rosdep's
        "-pip" convention; where a rosdistro lacks it, `pip install rosbags` (README). -->
   <exec_depend>python3-rosbags-pip</exec_depend>
@@ -31,6 +30,7 @@
   <exec_depend>python3-foxglove-sdk-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-sklearn</test_depend>
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-catkin-pkg</test_depend>

@@ -374,8 +374,8 @@ def _run_bringup(scenario_file: str, out: Path, common: dict, per_node: dict[str
                   if 'the knowledge file is in use by' in line]
         if in_use:          # another run started on the file at the same instant: its lock won
             from artplan_ros.core.persistence import KnowledgeInUse
-            raise KnowledgeInUse(re.split(r'error: |switch_knowledge: ', in_use[-1], maxsplit=1)[-1]
-                                 .strip())
+            why = re.split(r'error: |switch_knowledge: ', in_use[-1], maxsplit=1)[-1]
+            raise KnowledgeInUse(why.strip())
         detail = _tail(logs / 'bringup.log')
         for name in NODE_SECTIONS:
             t = _tail(logs / f'{name}.log', 8)

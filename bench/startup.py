@@ -181,7 +181,7 @@ def run(runs: int, baseline: str | None, experiment: bool, write: bool) -> dict:
         erows = [[name, engine, f'{wall:.1f}', f'{own:.1f}']
                  for (name, engine), (wall, own) in exp.items()]
         body += ['The default `artplan experiment` (seed 0), one run each: the wall of the '
-                 'command as a user runs it, and the experiment\'s own time (results.json '
+                 "command as a user runs it, and the experiment's own time (results.json "
                  '`wall_time_s`, the three phases; not the imports, the initiation and the '
                  'output files):', '',
                  md_table(['code', 'engine', 'command wall s', 'experiment s'], erows), '']

@@ -150,7 +150,7 @@ class PlannerNode(ArtNode):
     def __init__(self, stop, **kw) -> None:
         super().__init__('planner', stop, **kw)
         self.planner = self._new_planner(self.p['seed'])
-        self.phase = self.p['phase']       # the results' phase label (a schedule sets it per phase)
+        self.phase = self.p['phase']       # the results' phase label (a schedule: per phase)
         self.index_offset = 0              # the world's index of the phase's first scenario
         self.robot = self.p['robot'] or self.get_namespace()
         self.throttled = ThrottledLog(self.get_logger())

@@ -321,7 +321,7 @@ class RecognizerNode(ArtNode):
         return resp
 
     def _switch(self, path: str, source: str) -> bool:
-        """Switch to `path` (see on_switch); True if it existed and was loaded. BadInput: refused."""
+        """Switch to `path` (see on_switch); True if it existed and was loaded; BadInput: no."""
         from artplan_ros.core.persistence import (KnowledgeFileError, KnowledgeInUse,
                                                   KnowledgeLock, load_knowledge, save_knowledge)
 
