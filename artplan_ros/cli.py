@@ -317,6 +317,32 @@ def _write_seed_outputs(out: Path, output, engine: str, seed: int, data_dir: Pat
     return summary, figs
 
 
+def _import_plots_meanwhile(factory):
+    """
+    Return `factory` that also imports the plotting module in a thread at its first call.
+
+    Over the graph the first progress bar opens at the first episode; from then on this
+    process only waits for result rows, so importing matplotlib (about a second) then
+    costs the command's wall nothing. The figures are drawn after the run.
+    """
+    import threading
+
+    started = []
+
+    def load() -> None:
+        try:
+            from . import plots  # noqa: F401
+        except Exception:  # noqa: BLE001 - the main thread's import reports it
+            pass
+
+    def wrapped(phase: str, total: int):
+        if not started:
+            started.append(threading.Thread(target=load, name='import-plots', daemon=True))
+            started[0].start()
+        return factory(phase, total)
+    return wrapped
+
+
 def cmd_experiment(args) -> int:
     from .experiment import choose_test_sets, read_scenarios, run_experiment, scenarios_dir
     from .report import measurements, PAPER, ROW_LABELS, spread_measurements
@@ -327,9 +353,11 @@ def cmd_experiment(args) -> int:
     out = _out_dir(args.out, 'experiment')
     tests = choose_test_sets(args.test, args.random_sets, out, data_dir)
     if args.seeds is None:
+        progress = _progress_factory()
+        if args.engine == 'graph':
+            progress = _import_plots_meanwhile(progress)
         output = run_experiment(_engine(args.engine, args), seed=args.seed, out_dir=out,
-                                data_dir=data_dir, tests=tests,
-                                progress_factory=_progress_factory())
+                                data_dir=data_dir, tests=tests, progress_factory=progress)
         summary, figures = _write_seed_outputs(
             out, output, args.engine, args.seed, data_dir, tests)
         cells = measurements(summary)
