@@ -39,6 +39,7 @@ import gc  # noqa: I100 (after install_early on purpose)
 import inspect
 from pathlib import Path
 import sys
+import threading
 
 from artplan_msgs.msg import Recognition as RecognitionMsg
 from artplan_msgs.srv import Classify, CommitEpisode, Resume, SwitchKnowledge
@@ -156,9 +157,12 @@ class RecognizerNode(ArtNode):
         self.create_service(Resume, 'resume', self.on_resume)
         self.create_service(SwitchKnowledge, 'switch_knowledge', self.on_switch)
         self._factory = factory
-        # after the services exist: DDS discovery (its own threads) and the other
-        # nodes' start-up overlap the compile; a request waits in DDS until we spin
-        self._warm_up(factory)
+        # after the services exist, in a thread: the node spins (answers resume and
+        # switch_knowledge) while the kernels load; a classify that comes first waits
+        # for them in numba's compiler lock
+        self._warming = threading.Thread(target=self._warm_up, args=(factory,),
+                                         name='warm-up')
+        self._warming.start()
 
     def _warn_if_network_differs(self, given: dict) -> None:
         """Log where a loaded network's parameters (which it keeps) differ from the node's."""
@@ -180,14 +184,17 @@ class RecognizerNode(ArtNode):
         """
         import numpy as np
         mark('warm-up-start')
-        tmp = factory()
-        a = np.zeros((8, 8), dtype=np.uint8)
-        a[2:4, 2:6] = 1
-        b = np.eye(8, dtype=np.uint8)
-        for x in (a, a, b, a):
-            rec, _ = tmp.recall(x, learn=True)
-            tmp.commit(rec.class_id, None, 1, True)
-        tmp.recall(b, learn=False)
+        try:
+            tmp = factory()
+            a = np.zeros((8, 8), dtype=np.uint8)
+            a[2:4, 2:6] = 1
+            b = np.eye(8, dtype=np.uint8)
+            for x in (a, a, b, a):
+                rec, _ = tmp.recall(x, learn=True)
+                tmp.commit(rec.class_id, None, 1, True)
+            tmp.recall(b, learn=False)
+        except Exception as exc:  # noqa: BLE001 - the first classify compiles then
+            self.get_logger().warning(f'warming up the ART kernels failed: {exc}')
         mark('warm-up-done')
 
     def on_classify(self, req: Classify.Request, resp: Classify.Response):
@@ -395,6 +402,7 @@ class RecognizerNode(ArtNode):
 
     def on_shutdown(self) -> None:
         """Try a failed save once more (the disk may have room again); then drop the lock."""
+        self._warming.join(10.0)
         if self.knowledge_path and self.unsaved is not None and not self._save():
             self.get_logger().error(f'knowledge not saved: {self.unsaved}')
         if self.lock is not None:
