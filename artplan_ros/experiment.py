@@ -4,10 +4,12 @@
 """
 The paper's section-4 protocol and single runs, over either engine.
 
-A *phase* is one robot process lifetime: a planner seeded once with the seed,
-an experience loaded from a knowledge file (or fresh), the scenarios solved in
-the given order, the experience saved to a knowledge file. Both engines run a
-phase the same way (docs/architecture.md), so a seed gives the same episodes.
+A *phase* is one robot lifetime: a planner seeded once with the seed, an
+experience loaded from a knowledge file (or fresh), the scenarios solved in the
+given order, the experience saved to a knowledge file. Both engines run a phase
+the same way (docs/architecture.md), so a seed gives the same episodes; over the
+graph an experiment's phases share one graph start (GraphEngine.run_phases: a new
+core planner and the phase's knowledge per phase).
 
 The experiment (docs/paper-readings.md):
   train-organized  a robot with no experience, config/scenarios/training.yaml in file order;

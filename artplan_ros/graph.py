@@ -11,6 +11,9 @@ file (one JSON line per episode, the full EpisodeResult including `extra`),
 and returns the episodes once the planner has finished the file and bringup has
 stopped every node. Nothing here runs an algorithm: the nodes call the core in
 the order of engine.run_episode, so a seed gives the in-process engine's episodes.
+run_graph_phases runs several phases (the experiment's) on one graph start: the
+world gets every phase's file, the planner a schedule, and the recognizer's
+knowledge is switched between phases (nodes/schedule.py).
 
 Each run is isolated (docs/architecture.md, "Runs"): it gets a run id, its nodes
 live under `/artplan/<run id>` (unless a namespace is given) and every node gets
