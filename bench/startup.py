@@ -109,18 +109,34 @@ def breakdown(trace: Path) -> dict[tuple[str, str], float]:
     return out
 
 
-def experiment_times(tree: Path, engine: str, domain: int, work: Path) -> tuple[float, float]:
-    """`artplan experiment --engine ENGINE` in `tree`: (wall of the command, its wall_time_s)."""
+def _children_cpu() -> float:
+    """Return the CPU seconds (user + system) of every finished descendant of this process."""
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def experiment_times(tree: Path, engine: str, domain: int,
+                     work: Path) -> tuple[float, float, float]:
+    """
+    Time `artplan experiment --engine ENGINE` in `tree`.
+
+    Returns (wall of the command, its results.json wall_time_s, CPU seconds of the command
+    and every process it started).
+    """
     out = work / f'exp-{engine}-{time.monotonic_ns()}'
+    cpu0 = _children_cpu()
     t0 = time.perf_counter()
     p = subprocess.run([sys.executable, '-m', 'artplan_ros', 'experiment', '--engine', engine,
                         '--out', str(out)], cwd=tree, env=_env(domain, None, tree),
                        stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=1800)
     wall = time.perf_counter() - t0
+    cpu = _children_cpu() - cpu0
     if p.returncode != 0:
         raise RuntimeError(f'experiment ({engine}) in {tree} failed: {p.stderr[-2000:]}')
     own = json.loads((out / 'results.json').read_text())['summary']['wall_time_s']
-    return wall, float(own)
+    return wall, float(own), cpu
 
 
 def baseline_tree(ref: str, into: Path) -> Path:
@@ -136,6 +152,7 @@ def _median(values) -> float:
 
 
 def run(runs: int, baseline: str | None, experiment: bool, write: bool) -> dict:
+    """Measure (see the module docstring), print and append the section; the numbers."""
     from artplan_ros.domains import allocate_domain_id
 
     domain, handle = allocate_domain_id()
@@ -178,13 +195,15 @@ def run(runs: int, baseline: str | None, experiment: bool, write: bool) -> dict:
     targets = [['first episode < 1.5 s after bringup starts (this tree)', f'{mine:.2f} s',
                 verdict(mine < 1.5)]]
     if exp:
-        erows = [[name, engine, f'{wall:.1f}', f'{own:.1f}']
-                 for (name, engine), (wall, own) in exp.items()]
+        erows = [[name, engine, f'{wall:.1f}', f'{own:.1f}', f'{cpu:.1f}']
+                 for (name, engine), (wall, own, cpu) in exp.items()]
         body += ['The default `artplan experiment` (seed 0), one run each: the wall of the '
                  "command as a user runs it, and the experiment's own time (results.json "
                  '`wall_time_s`, the three phases; not the imports, the initiation and the '
-                 'output files):', '',
-                 md_table(['code', 'engine', 'command wall s', 'experiment s'], erows), '']
+                 'output files), and the CPU seconds of the command and every process it '
+                 'started (less moved by the load than the walls):', '',
+                 md_table(['code', 'engine', 'command wall s', 'experiment s', 'CPU s'],
+                          erows), '']
         g, i = exp[('this tree', 'graph')], exp[('this tree', 'inprocess')]
         targets += [['`artplan experiment --engine graph` <= 10 s (command wall; experiment)',
                      f'{g[0]:.1f} s; {g[1]:.1f} s', verdict(g[0] <= 10)],

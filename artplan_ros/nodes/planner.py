@@ -285,7 +285,14 @@ class PlannerNode(ArtNode):
             checks['live_ready'] = lambda: self.live_ready
         if self.schedule is not None:
             checks['recognizer service switch_knowledge'] = self.schedule.client.service_is_ready
-        missing = lambda: [k for k, f in checks.items() if not f()]  # noqa: E731
+        seen: set[str] = set()
+
+        def missing() -> list[str]:
+            out = [k for k, f in checks.items() if not f()]
+            for k in checks.keys() - set(out) - seen:      # the start-up trace: when each came
+                seen.add(k)
+                mark(f"matched:{k.replace(' ', '_')}")
+            return out
         if not self.spin_until(ex, lambda: not missing(), 1.0):
             self.get_logger().info(f"waiting for: {', '.join(missing())}")
             if not self.spin_until(ex, lambda: not missing(), self.p['startup_timeout']):
