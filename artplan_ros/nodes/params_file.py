@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import difflib
 import json
-import os
 from pathlib import Path
 import sys
 
@@ -88,44 +87,15 @@ def declared() -> dict[str, set[str]]:
     {node name: the parameter names it declares} (rclpy's own use_sim_time included).
 
     Reading the declarations imports every node module (rclpy, the messages, numba:
-    about 0.7 s), which bringup and graph.run_graph paid before any node started. The
-    answer is kept like bytecode, in __pycache__/declared-<key>.json next to this
-    file, keyed by the size and modification time of every module of the package and
-    the Python version; any change to the code makes a new key (and a new answer).
+    about 0.7 s), which bringup and graph.run_graph paid before any node started; the
+    answer is kept per version of the code (nodes/code_cache.py).
     """
-    cache = _declared_cache_file()
-    if cache is not None:
-        try:
-            return {k: set(v) for k, v in json.loads(cache.read_text(encoding='utf-8')).items()}
-        except (OSError, ValueError, AttributeError, TypeError):
-            pass
-    out = {node: {p.name for p in params} | {'use_sim_time'} for node, params in node_params()}
-    if cache is not None:
-        try:
-            cache.parent.mkdir(exist_ok=True)
-            for old in cache.parent.glob('declared-*.json'):      # answers for older code
-                old.unlink(missing_ok=True)
-            tmp = cache.with_suffix(f'.{os.getpid()}.tmp')
-            tmp.write_text(json.dumps({k: sorted(v) for k, v in out.items()}), encoding='utf-8')
-            os.replace(tmp, cache)
-        except OSError:
-            pass                        # a read-only install: no cache, the same answer
-    return out
+    from artplan_ros.nodes.code_cache import cached
 
-
-def _declared_cache_file() -> Path | None:
-    """Return the cache file of declared() for the package's code as it is now (None: unknown)."""
-    import hashlib
-
-    package = Path(__file__).resolve().parents[1]
-    h = hashlib.sha256(sys.version.encode())
-    try:
-        for f in sorted(package.rglob('*.py')):
-            st = f.stat()
-            h.update(f'{f.relative_to(package)} {st.st_size} {st.st_mtime_ns}\n'.encode())
-    except OSError:
-        return None
-    return Path(__file__).resolve().parent / '__pycache__' / f'declared-{h.hexdigest()[:20]}.json'
+    def compute() -> dict[str, list[str]]:
+        return {node: sorted({p.name for p in params} | {'use_sim_time'})
+                for node, params in node_params()}
+    return {k: set(v) for k, v in cached('declared', compute).items()}
 
 
 def _closest(name: str, known) -> str:

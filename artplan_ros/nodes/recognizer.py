@@ -74,7 +74,22 @@ ART_RANGES = {
 
 
 def experience_params() -> list[Param]:
-    """Return the Experience keywords as parameters: knowledge_reading + the ShadowedART ones."""
+    """
+    Return the Experience keywords as parameters: knowledge_reading + the ShadowedART ones.
+
+    Read from core/art.py's signature once per version of the code (nodes/code_cache.py):
+    importing it (numba) took the recognizer half a second before it could declare its
+    parameters and create its services, so their discovery began that much later.
+    """
+    from artplan_ros.nodes.code_cache import cached
+
+    def compute() -> list[list]:
+        return [[p.name, p.default, p.description, p.lo, p.hi] for p in _experience_params()]
+    return [Param(*spec) for spec in cached('recognizer-params', compute)]
+
+
+def _experience_params() -> list[Param]:
+    """experience_params() from the ART constructor's signature (imports core/art.py)."""
     from artplan_ros.core import art
 
     specs = [Param('knowledge_reading', 'careful',
@@ -119,7 +134,18 @@ class RecognizerNode(ArtNode):
             raise StartupError(f'cannot import the ART network (core/art.py): {exc}') from None
         self.PARAMS = self.EXP_PARAMS + RECOGNIZER_EXTRA_PARAMS
         super().__init__('recognizer', stop, **kw)
-        from artplan_ros.core.experience import Experience
+        # the entities first, so their discovery overlaps the network's import and loading;
+        # requests wait in DDS until the node spins, when the experience is there
+        self._classify_cache: dict[tuple, tuple] = {}
+        self.rec_pub = self.create_publisher(RecognitionMsg, 'recognition', QOS_REPORT)
+        self.create_service(Classify, 'classify', self.on_classify)
+        self.create_service(CommitEpisode, 'commit_episode', self.on_commit)
+        self.create_service(Resume, 'resume', self.on_resume)
+        self.create_service(SwitchKnowledge, 'switch_knowledge', self.on_switch)
+        try:
+            from artplan_ros.core.experience import Experience
+        except Exception as exc:  # noqa: BLE001 - the core must be importable to start
+            raise StartupError(f'cannot import the ART network (core/art.py): {exc}') from None
 
         kwargs = {p.name: self.p[p.name] for p in self.EXP_PARAMS}
         self.knowledge_path = self.p['knowledge_file']
@@ -150,16 +176,9 @@ class RecognizerNode(ArtNode):
                                    f'{self.experience.n_classes} classes, '
                                    f'{len(self.experience.library)} plans')
             self._warn_if_network_differs(kwargs)
-        self._classify_cache: dict[tuple, tuple] = {}
-        self.rec_pub = self.create_publisher(RecognitionMsg, 'recognition', QOS_REPORT)
-        self.create_service(Classify, 'classify', self.on_classify)
-        self.create_service(CommitEpisode, 'commit_episode', self.on_commit)
-        self.create_service(Resume, 'resume', self.on_resume)
-        self.create_service(SwitchKnowledge, 'switch_knowledge', self.on_switch)
         self._factory = factory
-        # after the services exist, in a thread: the node spins (answers resume and
-        # switch_knowledge) while the kernels load; a classify that comes first waits
-        # for them in numba's compiler lock
+        # in a thread: the node spins (answers resume and switch_knowledge) while the
+        # kernels load; a classify that comes first waits for them in numba's compiler lock
         self._warming = threading.Thread(target=self._warm_up, args=(factory,),
                                          name='warm-up')
         self._warming.start()

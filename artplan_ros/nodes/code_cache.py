@@ -1,0 +1,65 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+Answers computed from the package's code, kept like bytecode: one JSON file per question.
+
+Some start-up answers need heavy imports only to read declarations: which
+parameters each node declares (bringup, graph.run_graph: every node module,
+about 0.7 s) or the recognizer's ART keywords (numba, before the node could
+create its services). `cached(name, compute)` keeps compute()'s JSON answer in
+`nodes/__pycache__/<name>-<key>.json`, the key made of the size and modification
+time of every module of the package and the Python version, so any change to the
+code gives a new key and a new answer. A read-only install has no cache and the
+same answers. Only the standard library here.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+import sys
+from typing import Any, Callable
+
+_KEY: list[str] = []
+
+
+def code_key() -> str | None:
+    """Return the key of the package's code as it is now (None when it cannot be read)."""
+    if _KEY:
+        return _KEY[0]
+    package = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256(sys.version.encode())
+    try:
+        for f in sorted(package.rglob('*.py')):
+            st = f.stat()
+            h.update(f'{f.relative_to(package)} {st.st_size} {st.st_mtime_ns}\n'.encode())
+    except OSError:
+        return None
+    _KEY.append(h.hexdigest()[:20])
+    return _KEY[0]
+
+
+def cached(name: str, compute: Callable[[], Any]) -> Any:
+    """Return compute()'s answer (JSON data) for the code as it is, from the cache if there."""
+    key = code_key()
+    path = Path(__file__).resolve().parent / '__pycache__' / f'{name}-{key}.json'
+    if key is not None:
+        try:
+            return json.loads(path.read_text(encoding='utf-8'))
+        except (OSError, ValueError):
+            pass
+    value = compute()
+    if key is not None:
+        try:
+            path.parent.mkdir(exist_ok=True)
+            for old in path.parent.glob(f'{name}-*.json'):      # answers for older code
+                old.unlink(missing_ok=True)
+            tmp = path.with_suffix(f'.{os.getpid()}.tmp')
+            tmp.write_text(json.dumps(value), encoding='utf-8')
+            os.replace(tmp, path)
+        except OSError:
+            pass                        # a read-only install: no cache, the same answer
+    return value
