@@ -15,7 +15,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from bench import art_speed, graph_speed, maps, path_quality, recognizer_presets, scaling
+from bench import (art_speed, graph_speed, maps, path_quality, recognizer_presets, scaling,
+                   startup)
 
 
 def main(argv=None) -> int:
@@ -35,6 +36,11 @@ def main(argv=None) -> int:
         (
             'graph_speed',
             lambda: graph_speed.run(quick, write=write, experiment=a.full or a.with_experiment),
+        ),
+        (
+            'startup',        # quick: this tree only; --full: beside the merge base with main
+            lambda: startup.run(1 if quick else 3, None if quick else startup.merge_base(),
+                                a.full or a.with_experiment, write),
         ),
         (
             'maps',

@@ -216,6 +216,12 @@ def run(runs: int, baseline: str | None, experiment: bool, write: bool) -> dict:
     return {'firsts': firsts, 'breakdown': rows, 'experiment': exp}
 
 
+def merge_base() -> str:
+    """Return the commit where this branch left main ('' when there is none)."""
+    return subprocess.run(['git', 'merge-base', 'HEAD', 'main'], cwd=REPO,
+                          capture_output=True, text=True).stdout.strip()
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='bench.startup', description=__doc__.strip().split('\n')[0])
     ap.add_argument('--runs', type=int, default=3, help='bringup runs per tree (default 3)')
@@ -225,10 +231,7 @@ def main(argv: list[str] | None = None) -> int:
                     help='skip the four `artplan experiment` runs')
     ap.add_argument('--no-write', action='store_true', help='do not append to BENCHMARKS.md')
     a = ap.parse_args(argv)
-    ref = a.baseline
-    if not ref:
-        ref = subprocess.run(['git', 'merge-base', 'HEAD', 'main'], cwd=REPO,
-                             capture_output=True, text=True).stdout.strip()
+    ref = a.baseline or merge_base()
     run(max(1, a.runs), None if ref in ('', 'none') else ref, not a.no_experiment,
         not a.no_write)
     return 0

@@ -26,11 +26,8 @@ from typing import Any, Callable
 _KEY: list[str] = []
 
 
-def code_key() -> str | None:
-    """Return the key of the package's code as it is now (None when it cannot be read)."""
-    if _KEY:
-        return _KEY[0]
-    package = Path(__file__).resolve().parents[1]
+def key_of(package: Path) -> str | None:
+    """Return the key of the .py files under `package` as they are now (None: unreadable)."""
     h = hashlib.sha256(sys.version.encode())
     try:
         for f in sorted(package.rglob('*.py')):
@@ -38,7 +35,16 @@ def code_key() -> str | None:
             h.update(f'{f.relative_to(package)} {st.st_size} {st.st_mtime_ns}\n'.encode())
     except OSError:
         return None
-    _KEY.append(h.hexdigest()[:20])
+    return h.hexdigest()[:20]
+
+
+def code_key() -> str | None:
+    """Return the key of this package's code (computed once per process)."""
+    if not _KEY:
+        key = key_of(Path(__file__).resolve().parents[1])
+        if key is None:
+            return None
+        _KEY.append(key)
     return _KEY[0]
 
 
