@@ -27,6 +27,7 @@ import argparse
 import json
 import os
 from pathlib import Path
+import shutil
 import statistics
 import subprocess
 import sys
@@ -133,6 +134,7 @@ def experiment_times(tree: Path, engine: str, domain: int,
                        stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=1800)
     wall = time.perf_counter() - t0
     cpu = _children_cpu() - cpu0
+    shutil.rmtree(tree / 'bags' / out.name, ignore_errors=True)      # the run's bag
     if p.returncode != 0:
         raise RuntimeError(f'experiment ({engine}) in {tree} failed: {p.stderr[-2000:]}')
     own = json.loads((out / 'results.json').read_text())['summary']['wall_time_s']
