@@ -153,7 +153,8 @@ def _median(values) -> float:
     return statistics.median(values) if values else float('nan')
 
 
-def run(runs: int, baseline: str | None, experiment: bool, write: bool) -> dict:
+def run(runs: int, baseline: str | None, experiment: bool, write: bool,
+        experiment_runs: int = 1) -> dict:
     """Measure (see the module docstring), print and append the section; the numbers."""
     from artplan_ros.domains import allocate_domain_id
 
@@ -174,11 +175,14 @@ def run(runs: int, baseline: str | None, experiment: bool, write: bool) -> dict:
                 for name, tree in trees.items():
                     if tree != REPO:
                         firsts[name].append(bringup_once(tree, domain, work))
-            exp = {}
-            if experiment:
+            exp, tries = {}, {}
+            for _ in range(experiment_runs if experiment else 0):     # interleaved too
                 for name, tree in trees.items():
                     for engine in ('graph', 'inprocess'):
-                        exp[(name, engine)] = experiment_times(tree, engine, domain, work)
+                        tries.setdefault((name, engine), []).append(
+                            experiment_times(tree, engine, domain, work))
+            for key, got in tries.items():       # the run of median command wall
+                exp[key] = sorted(got)[(len(got) - 1) // 2]
     finally:
         handle.close()
     rows = []
@@ -199,7 +203,8 @@ def run(runs: int, baseline: str | None, experiment: bool, write: bool) -> dict:
     if exp:
         erows = [[name, engine, f'{wall:.1f}', f'{own:.1f}', f'{cpu:.1f}']
                  for (name, engine), (wall, own, cpu) in exp.items()]
-        body += ['The default `artplan experiment` (seed 0), one run each: the wall of the '
+        body += [f'The default `artplan experiment` (seed 0), {experiment_runs} run(s) each '
+                 '(the one of median wall shown): the wall of the '
                  "command as a user runs it, and the experiment's own time (results.json "
                  '`wall_time_s`, the three phases; not the imports, the initiation and the '
                  'output files), and the CPU seconds of the command and every process it '
@@ -230,12 +235,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--baseline', default='', help='git ref to compare with (default: the '
                     'merge base with main; "none" for this tree only)')
     ap.add_argument('--no-experiment', action='store_true',
-                    help='skip the four `artplan experiment` runs')
+                    help='skip the `artplan experiment` runs')
+    ap.add_argument('--experiment-runs', type=int, default=1,
+                    help='runs of each experiment command (default 1; the median is shown)')
     ap.add_argument('--no-write', action='store_true', help='do not append to BENCHMARKS.md')
     a = ap.parse_args(argv)
     ref = a.baseline or merge_base()
     run(max(1, a.runs), None if ref in ('', 'none') else ref, not a.no_experiment,
-        not a.no_write)
+        not a.no_write, max(1, a.experiment_runs))
     return 0
 
 
