@@ -209,7 +209,7 @@ def run_graph_phases(phases: Sequence[GraphPhase], *, out_dir, bag: bool = False
     file with its seed and knowledge (indices within the phase). `progress(name,
     result)` is called per episode. Errors as run_graph's.
     """
-    from artplan_ros.core.persistence import FALLBACK_NAME
+    from artplan_ros.core.persistence import check_not_locked, FALLBACK_NAME
     from artplan_ros.core.scenarios import load_scenarios
     from artplan_ros.nodes.schedule import PhaseSpec, write_schedule
 
@@ -235,6 +235,7 @@ def run_graph_phases(phases: Sequence[GraphPhase], *, out_dir, bag: bool = False
         src = Path(ph.knowledge_from).resolve() if ph.knowledge_from is not None else None
         if kn is not None and kn != src:
             kn.parent.mkdir(parents=True, exist_ok=True)
+            check_not_locked(kn)            # KnowledgeInUse: another run works on it
             kn.unlink(missing_ok=True)      # the phase starts from knowledge_from, as alone
         specs.append(PhaseSpec(ph.name, ph.phase, start, start + n, int(ph.seed),
                                str(kn or ''), str(src or ''), str(results_file.resolve())))

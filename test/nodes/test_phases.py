@@ -187,3 +187,20 @@ def test_one_graph_runs_every_phase_like_the_inprocess_engine(ros_env, tmp_path)
         i = load_state(tmp_path / 'i' / 'knowledge' / f'{name}.json')
         g.pop('runs', None)                  # the graph's ledger of committed episodes
         assert first_difference(i, g) is None, name
+
+
+def test_a_phase_file_another_run_holds_is_refused_before_anything_starts(tmp_path, ros_env):
+    from artplan_ros.core.persistence import KnowledgeInUse, KnowledgeLock
+    from artplan_ros.graph import GraphPhase, run_graph_phases
+
+    held = tmp_path / 'held.json'
+    held.write_text('the other run keeps this')
+    holder = KnowledgeLock(held).acquire()
+    try:
+        with pytest.raises(KnowledgeInUse, match='in use by'):
+            run_graph_phases([GraphPhase('one', 'run', SMOKE, 1, knowledge=held)],
+                             out_dir=tmp_path / 'out', env=ros_env, timeout=60)
+    finally:
+        holder.release()
+    assert held.read_text() == 'the other run keeps this'
+    assert not (tmp_path / 'out' / 'logs').exists()          # no graph was started
