@@ -159,6 +159,7 @@ class RecorderNode(ArtNode):
             self._subs.append(sub)
         self._ready_pub = self.create_publisher(Empty, 'recorder_ready', QOS_LATCHED)
         self._matched_at = None
+        self._seen: set[str] = set()
         # every 20 ms: the planner waits for recorder_ready, so the check is on its start path
         self._ready_timer = self.create_timer(0.02, self._check_ready)
         self.get_logger().info(f'recording {len(TOPICS)} topics into {self.path}')
@@ -179,7 +180,12 @@ class RecorderNode(ArtNode):
         return on_msg
 
     def _check_ready(self) -> None:
-        if all(s.get_publisher_count() > 0 for s in self._subs):
+        matched = [s.get_publisher_count() > 0 for s in self._subs]
+        for t, ok in zip(TOPICS, matched):          # the start-up trace: when each came
+            if ok and t.name not in self._seen:
+                self._seen.add(t.name)
+                mark(f'matched:{t.name}')
+        if all(matched):
             if self._matched_at is None:
                 self._matched_at = time.monotonic()
             elif time.monotonic() - self._matched_at >= self.p['ready_grace']:
