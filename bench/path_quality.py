@@ -200,6 +200,13 @@ class Episode:
     used_plan: bool = False
     searched: bool = True
 
+    def __post_init__(self):
+        # the yardstick: no path to the goal is shorter than the BFS shortest one, so a
+        # ratio below 1 is a bug of the method or of the world, never a result
+        if self.reached and self.length < self.shortest:
+            raise ValueError(f'a path of {self.length} cells reached the goal, shorter than '
+                             f'the shortest path ({self.shortest}): a bug, not a result')
+
     @property
     def ratio(self) -> float:
         return self.length / self.shortest

@@ -8,8 +8,8 @@ From the published description: the M-line joins start and goal. The robot
 moves along the M-line towards the goal until its sensor reports an obstacle
 ahead (a hit point H). It then follows the obstacle boundary (here: keeping it
 on the right hand) until it meets the M-line again at a point closer to the
-goal than H from which it can move towards the goal; there it leaves the
-boundary and resumes the M-line. If it comes back to H (same cell, same
+goal than H (a leave point); there it leaves the boundary and resumes the
+M-line, where an obstacle straight ahead is a new hit point. If it comes back to H (same cell, same
 heading) without leaving, the goal is unreachable.
 
 The robot knows only its pose, the goal and, at each cell, the three flags of
@@ -131,12 +131,15 @@ def bug2(grid: np.ndarray, start: tuple[int, int], goal: tuple[int, int],
         dr, dc = _DELTA[heading]
         pos = (pos[0] + dr, pos[1] + dc)
         path.append(pos)
-        # leave condition: on the M-line, closer to the goal than H, and free towards the goal
+        # leave point: on the M-line, closer to the goal than H. The robot leaves there
+        # whatever lies ahead; an obstacle right there is a new hit point, nearer the goal
+        # (step 1 of the published algorithm). Leaving only where the way ahead was free
+        # followed the old obstacle on and came back to H between two obstacles one cell
+        # apart: a false 'unreachable' on a solvable world.
         j = index.get(pos)
         if j is not None and j > hit_i:
             if pos == tuple(goal):
                 return Bug2Result(True, path, 'goal')
-            if not sensor.blocked(pos, _heading_to(pos, line[j + 1])):
-                following = False
-                i = j
+            following = False
+            i = j
     return Bug2Result(False, path, 'step budget')

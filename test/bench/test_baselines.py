@@ -51,6 +51,10 @@ def test_contact_sensor_is_relative_to_heading():
     ['...G....', '........', '...####.', '........', '#####...', '........',
      '...S....'],                                                                  # staggered
     ['G......', '.......', '.######', '.......', '######.', '.......', 'S......'],  # zigzag
+    # a bar inside a cup, one cell below its bottom: the leave point on the M-line between
+    # them is blocked ahead (a new hit point there, not a way back to the first one)
+    ['.....G.....', '...........', '..#######..', '..#.....#..', '..#.###.#..',
+     '..#.....#..', '...........', '.....S.....'],
 ])
 def test_bug2_reaches_the_goal_on_solvable_worlds(rows):
     g, start, goal = world(rows)
@@ -81,6 +85,19 @@ def test_bug2_solves_the_benchmark_worlds():
             res = bug2(s.grid, s.start, s.goal)
             assert res.reached_goal, (size, seed, res.stop_reason)
             valid_path(s.grid, res.path, s.start, s.goal)
+
+
+def test_every_method_is_at_least_as_long_as_the_shortest_path():
+    """No path that reached the goal is shorter than the BFS yardstick (nor does Bug2 fail)."""
+    from bench.path_quality import family, make_layout, run_bug2, run_lrta
+    for size in (30, 60):
+        rng = random.Random(5 * 1000 + size)          # bench.path_quality --seed 5's worlds
+        for i in range(3):
+            scenarios = family(make_layout(size, rng), 'moved', 3, random.Random(i))
+            for fn in (run_bug2, run_lrta):
+                for ep in fn(scenarios, i):
+                    assert ep.length >= ep.shortest > 0, (fn.__name__, size, i)
+            assert all(ep.reached for ep in run_bug2(scenarios, i)), (size, i)
 
 
 def test_lrta_single_trial_reaches_goal_and_learns():
@@ -120,3 +137,11 @@ def test_lrta_h_stays_admissible():
     for _ in range(5):
         agent.trial(g, start)
     assert all(v <= dist[c] for c, v in agent.h.items())
+
+
+def test_a_path_shorter_than_the_shortest_is_refused():
+    from bench.path_quality import Episode
+    Episode(True, 6, 6, 6, 0, (), ())                  # as long as the shortest: fine
+    Episode(False, 3, 6, 3, 0, (), ())                 # not reached: no ratio, no check
+    with pytest.raises(ValueError, match='shorter than the shortest'):
+        Episode(True, 5, 6, 5, 0, (), ())
