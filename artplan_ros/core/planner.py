@@ -60,6 +60,10 @@ PARAMETERS = {
                        'solved from a stored plan before (same class, view and goal offset), '
                        'cells beyond its best walk there, as a share of it, that a try for a '
                        'shorter way may cost before it returns to that walk (0: no tries)'),
+    'shortcut_reach': (32, 0, 256, 'issue 16: while following a recalled plan, a way over cells '
+                       'sensed free in this episode to a later point of the plan (or the goal) '
+                       'shorter than the plan to it is taken, when that point lies at most '
+                       'this many plan cells ahead (0: the plan as stored)'),
     'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      'is applied again to an obstacle the plan did not expect, before the search'),
 }
@@ -170,6 +174,9 @@ class Planner:
         self.view_robot = view_robot
         self._retarget()
         self.reversed = False
+        self._short = None                  # the shortcut being followed (_shortcut_move)
+        self.shortcuts = 0                  # shortcuts taken in this episode
+        self._shortcut_blocked = False      # one was blocked: the plan as it is from then on
         self._field = None                  # replanning's cached way (_replan_move)
         self.mode = 'plan' if plan is not None and plan.moves else 'search'
         self._memory_key = _memory_key(recognition, view, self.start, self.goal)
@@ -237,7 +244,7 @@ class Planner:
         if self.pending == 'plan' and self.queue:
             self.queue[0][2] += outcome.moved
             self.used_plan = True
-        if self.pending in ('explore', 'return'):
+        if self.pending in ('explore', 'return', 'shortcut'):
             self.used_plan = True               # the stored plan bounds and backs the try
         self.strategy.observe(outcome)
         self.pending = None
@@ -277,7 +284,7 @@ class Planner:
         without falling back to the search: the candidate the length learning offers.
         """
         if (not self.params['length_learning'] or self.plan is None or not self.used_plan
-                or self.plan_failed_at is not None):
+                or self.plan_failed_at is not None or self.shortcuts):
             return None
         delta = self.params['delta']
         moves = tuple(Move(seg[0], correct_distance(seg[1], abs(seg[2]), delta)
@@ -586,6 +593,11 @@ class Planner:
         p = self.params
         if not p['length_learning']:
             return self._replay_move(reading)
+        if p['shortcut_reach'] and self.queue:
+            move = self._shortcut_move(reading)
+            if move is not None:
+                self.pending = 'shortcut'
+                return move
         tol, delta, far = p['shift_tolerance'], p['delta'], reading.far_range
         while self.queue:
             seg = self.queue[0]
@@ -673,6 +685,135 @@ class Planner:
             return self._issue(Move(d, self._reach(rest, free, far, 0)))
         self.mode = 'search'                       # plan done: approach the goal (P)
         return None
+
+    # --- shortcuts the sensor shows while a plan is followed (issue 16) ------
+    def _plan_ahead(self) -> dict:
+        """
+        Return the cells the rest of the plan passes as its stored lengths lay them out.
+
+        {cell: (plan cells from here to it, index in the queue of the move that reaches it,
+        cells of that move left after it)}, up to shortcut_reach cells ahead; the goal too
+        (after the plan's end, the rest of the way to it counted as Manhattan steps).
+        """
+        reach = self.params['shortcut_reach']
+        cells, (r, c), k = {}, self.pos, 0
+        for i, seg in enumerate(self.queue):
+            n = max(0, seg[1] - seg[2]) if i == 0 else seg[1]
+            dr, dc = seg[0].delta
+            for j in range(1, n + 1):
+                k, r, c = k + 1, r + dr, c + dc
+                if k > reach:
+                    return cells
+                cells.setdefault((r, c), (k, i, n - j))
+        k += abs(self.goal[0] - r) + abs(self.goal[1] - c)
+        if k <= reach:
+            cells.setdefault(self.goal, (k, len(self.queue), 0))
+        return cells
+
+    def _shortcut_move(self, reading: SensorReading) -> Move | None:
+        """
+        Return a move of a shortcut to a later point of the recalled plan, or None.
+
+        The rest of the plan laid out by its stored lengths (_plan_ahead); a later point of
+        it that this episode sensed free and that a way over cells sensed free in this
+        episode (the far sensor loop's, never an unsensed one) reaches in at least two cells
+        fewer than the plan is taken ('an earlier turn where the far sensor loop shows free
+        space', a side move the sensing shows needless); the plan goes on from that point.
+        A shortcut the sensor shows blocked (another world) goes back to where it began and
+        the plan goes on from there as it was; no more shortcuts in that episode.
+        """
+        if self._short is not None:
+            way, target, backup = self._short
+            if self.pos == target:
+                self._short = None
+                if backup is None:
+                    return None                     # back where the shortcut began
+            else:
+                move = self._way_step(way, reading) if self.pos in way else None
+                if move is not None:
+                    return move
+                self._shortcut_blocked = True       # blocked: back to the plan
+                self._short = None
+                if backup is None:
+                    return None
+                self.queue = backup
+                back = self._way_back(way)
+                if back is None:
+                    return None
+                self._short = (back[0], back[1], None)
+                return self._way_step(back[0], reading)
+        if self._shortcut_blocked:
+            return None
+        ahead = self._plan_ahead()
+        free = self.known_free
+        blocked = self.known_blocked
+        ahead = {cell: v for cell, v in ahead.items() if cell in free and cell not in blocked}
+        if not ahead:
+            return None
+        depth = max(k for k, _, _ in ahead.values()) - 2
+        dist, q = {self.pos: 0}, deque([self.pos])
+        while q:
+            cur = q.popleft()
+            k = dist[cur] + 1
+            if k > depth:
+                break
+            for dr, dc in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+                nb = (cur[0] + dr, cur[1] + dc)
+                if nb in free and nb not in dist and nb not in blocked:
+                    dist[nb] = k
+                    q.append(nb)
+        gains = [(k - dist[cell], k, cell) for cell, (k, _, _) in ahead.items() if cell in dist]
+        gain, _, best = max(gains, default=(0, 0, None))
+        if gain < 2:                                # a way no shorter than the plan
+            return None
+        _, i, left = ahead[best]
+        way = self._way_to(best, dist)
+        backup = deque(list(seg) for seg in self.queue)
+        rest = [seg for seg in list(self.queue)[i + 1:]]
+        if i < len(self.queue) and left:
+            rest.insert(0, [self.queue[i][0], left, 0, None])
+        self.queue = deque(rest)
+        self._short = (way, best, backup)
+        self.shortcuts += 1
+        self.corrections += 1                      # d(t+1) = f(s(t+1)): the sensor's way
+        self.explored = True
+        return self._way_step(way, reading)
+
+    def _way_to(self, target, dist: dict) -> dict:
+        """Return {cell: next cell} of a shortest way from here to target over `dist`'s cells."""
+        back, cur, step = {}, target, None
+        while cur != self.pos:                      # from the target back, fewest turns
+            want = dist[cur] - 1
+            options = [(cur[0] + a, cur[1] + b) for a, b in ((-1, 0), (1, 0), (0, -1), (0, 1))]
+            if step is not None:
+                options.insert(0, (cur[0] + step[0], cur[1] + step[1]))
+            nb = next(o for o in options if dist.get(o) == want)
+            step = (nb[0] - cur[0], nb[1] - cur[1])
+            back[nb] = cur
+            cur = nb
+        return back
+
+    def _way_back(self, way: dict) -> tuple | None:
+        """Return ({cell: next cell} from here back to where `way` began, that cell), or None."""
+        prev = {nxt: cur for cur, nxt in way.items()}
+        if self.pos not in prev:
+            return None
+        back, cur = {}, self.pos
+        while cur in prev:
+            back[cur] = prev[cur]
+            cur = prev[cur]
+        return back, cur
+
+    def _way_step(self, way: dict, reading: SensorReading) -> Move | None:
+        """One straight move along `way` over as many cells as it goes straight and is free."""
+        nxt = way.get(self.pos)
+        if nxt is None:
+            return None
+        d = _BY_DELTA[(nxt[0] - self.pos[0], nxt[1] - self.pos[1])]
+        n, cur = 0, self.pos
+        while n < reading.free(d) and way.get(cur) == (cur[0] + d.delta[0], cur[1] + d.delta[1]):
+            cur, n = way[cur], n + 1
+        return Move(d, n) if n else None
 
     def _replay_move(self, reading: SensorReading) -> Move | None:
         """

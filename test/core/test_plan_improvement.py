@@ -81,3 +81,67 @@ def test_a_failed_try_costs_at_most_its_budget_and_keeps_the_stored_plan(budget)
         best = summary.path_length if best is None else min(best, summary.path_length)
     lengths = [stored.path_length for _, _, stored in eps]
     assert all(b <= a for a, b in zip(lengths, lengths[1:]))
+
+
+_DETOUR_WORLD = '\n'.join([
+    '......G......',
+    '.............',
+    '.............',
+    '....#####....',
+    '.............',
+    '.............',
+    '.............',
+    '.............',
+    '......S......',
+])
+
+
+def _follow(plan, **planner):
+    """Follow a stored plan on the detour world once; (summary, cells walked, all sensed)."""
+    from artplan_ros.core.scenarios import scenario_from_text
+    from artplan_ros.core.types import Recognition
+    p = core_params()
+    scen = scenario_from_text('detour', _DETOUR_WORLD)
+    robot = Planner(seed=1, **{**p.get('planner', {}), **planner})
+    vision = VisionSensor(**p.get('vision', {}))
+    world = WorkSpace(scen)
+    robot.begin_episode(scen.start, scen.goal, Recognition(0, 1.0, False, 1), plan)
+    reading = vision.sense(scen.grid, scen.start)
+    unsensed = []                       # cells a shortcut moved over before they were sensed
+    while (move := robot.decide(reading)) is not None:
+        before, sensed = robot.pos, set(robot.known_free)
+        outcome = world.apply(move)
+        dr, dc = move.direction.delta
+        if robot.branches[-1] == 'shortcut':
+            unsensed += [(before[0] + dr * k, before[1] + dc * k)
+                         for k in range(1, outcome.moved + 1)
+                         if (before[0] + dr * k, before[1] + dc * k) not in sensed]
+        robot.observe(outcome)
+        reading = vision.sense(scen.grid, outcome.position)
+    summary, _ = robot.finish()
+    return scen, summary, unsensed
+
+
+def test_a_needless_detour_the_sensor_shows_is_cut_short():
+    """
+    Check that the 2nd encounter takes the way its sensing shows instead of the stored detour.
+
+    The stored plan (as a first, searching encounter may leave it) steps three cells left
+    and back before the wall although the far sensor loop shows the way ahead free; the
+    wall itself still needs its avoidance. With shortcut_reach 0 the plan is followed as
+    stored (20 cells); with the shortcut the path is shorter, only over cells sensed free
+    before the move, and it is still solved from the plan without a search.
+    """
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Direction, Move
+    F, L, R = Direction.FORWARD, Direction.LEFT, Direction.RIGHT
+    moves = (Move(L, 3), Move(F, 2), Move(R, 3), Move(F, 1), Move(L, 3), Move(F, 3),
+             Move(R, 3), Move(F, 2))
+    plan = ActionPlan(moves, 0.0, 0)
+    scen, stored, _ = _follow(plan, shortcut_reach=0)
+    assert stored.reached_goal and stored.path_length == plan.path_length == 20
+    scen, cut, unsensed = _follow(plan)
+    assert cut.reached_goal and cut.used_plan and not cut.searched
+    assert cut.path_length < plan.path_length
+    assert cut.path_length == shortest_path_length(scen.grid, scen.start, scen.goal)
+    assert unsensed == []
