@@ -318,9 +318,15 @@ def run_ours_no_tries(scenarios: list[Scenario], seed: int) -> list[Episode]:
     return run_ours(scenarios, seed, planner_params={'explore_budget': 0.0})
 
 
+def run_ours_no_shortcuts(scenarios: list[Scenario], seed: int) -> list[Episode]:
+    """run_ours with a recalled plan followed as stored (shortcut_reach 0: no sensed shortcuts)."""
+    return run_ours(scenarios, seed, planner_params={'shortcut_reach': 0})
+
+
 #: 'ours' is the product: config/artplan.yaml, i.e. core.art.RECOGNIZER_DEFAULTS and
 #: core.vision.VIEW_DEFAULTS (the target rows); the rest for comparison
-METHODS = (('ours', run_ours), ('ours, no tries', run_ours_no_tries),
+METHODS = (('ours', run_ours), ('ours, no shortcuts', run_ours_no_shortcuts),
+           ('ours, no tries', run_ours_no_tries),
            ('ours paper reading', run_ours_paper), ('ours registered', run_ours_registered),
            ('bug2', run_bug2), ('lrta*', run_lrta))
 
@@ -484,7 +490,8 @@ def _body(rows, conv_rows, results, worlds, encounters, secs, seed) -> str:
            "7-column view), 'ours paper reading' recognises with core.art.PAPER_PARAMS and "
            "'ours registered' with core.art.REGISTERED_PARAMS (both on the 20-column view); "
            "'ours, no tries' is the product with explore_budget 0 (no tries for a shorter "
-           'way, issue 16). '
+           "way, issue 16), 'ours, no shortcuts' with shortcut_reach 0 (a recalled plan "
+           'followed as stored, no shortcut the sensing shows). '
            'Bug2 keeps no memory; LRTA* keeps h while the goal stays (reset in `moved`, where '
            'the goal moves). Moves are commands (ours: fm(d) etc.; baselines: one cell each). '
            "'Plan stops changing' compares the exact move sequence (identical family) or its "

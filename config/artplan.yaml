@@ -81,6 +81,8 @@
     explore: true
     # eq. 1 tried shorter: on a structure this robot has solved from a stored plan before (same class, view and goal offset), cells beyond its best walk there, as a share of it, that a try for a shorter way may cost before it returns to that walk (0: no tries) [0.0, 4.0]
     explore_budget: 0.4
+    # issue 16: while following a recalled plan, a way over cells sensed free in this episode to a later point of the plan (or the goal) shorter than the plan to it is taken, when that point lies at most this many plan cells ahead (0: the plan as stored) [0, 256]
+    shortcut_reach: 32
     # times a recalled plan's avoidance (from its first side move on) is applied again to an obstacle the plan did not expect, before the search [0, 16]
     plan_repeats: 8
     # seed of the planner's random generator; -1 = the local computer timer [-1, 9223372036854775807]
