@@ -769,7 +769,7 @@ class Planner:
         _, i, left = ahead[best]
         way = self._way_to(best, dist)
         backup = deque(list(seg) for seg in self.queue)
-        rest = [seg for seg in list(self.queue)[i + 1:]]
+        rest = list(self.queue)[i + 1:]
         if i < len(self.queue) and left:
             rest.insert(0, [self.queue[i][0], left, 0, None])
         self.queue = deque(rest)
