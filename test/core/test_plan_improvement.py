@@ -96,16 +96,22 @@ _DETOUR_WORLD = '\n'.join([
 ])
 
 
-def _follow(plan, **planner):
-    """Follow a stored plan on the detour world once; (summary, cells walked, all sensed)."""
+def _follow(plan, world_text=_DETOUR_WORLD, stale=(), **planner):
+    """
+    Follow a stored plan on a world once; (scenario, summary, cells a shortcut took unsensed).
+
+    `stale`: cells the robot believes sensed free at the start (a reading that is out of
+    date: the world changed since).
+    """
     from artplan_ros.core.scenarios import scenario_from_text
     from artplan_ros.core.types import Recognition
     p = core_params()
-    scen = scenario_from_text('detour', _DETOUR_WORLD)
+    scen = scenario_from_text('detour', world_text)
     robot = Planner(seed=1, **{**p.get('planner', {}), **planner})
     vision = VisionSensor(**p.get('vision', {}))
     world = WorkSpace(scen)
     robot.begin_episode(scen.start, scen.goal, Recognition(0, 1.0, False, 1), plan)
+    robot.known_free |= set(stale)
     reading = vision.sense(scen.grid, scen.start)
     unsensed = []                       # cells a shortcut moved over before they were sensed
     while (move := robot.decide(reading)) is not None:
@@ -122,6 +128,15 @@ def _follow(plan, **planner):
     return scen, summary, unsensed
 
 
+def _detour_plan():
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Direction, Move
+    F, L, R = Direction.FORWARD, Direction.LEFT, Direction.RIGHT
+    moves = (Move(L, 3), Move(F, 2), Move(R, 3), Move(F, 1), Move(L, 3), Move(F, 3),
+             Move(R, 3), Move(F, 2))
+    return ActionPlan(moves, 0.0, 0)
+
+
 def test_a_needless_detour_the_sensor_shows_is_cut_short():
     """
     Check that the 2nd encounter takes the way its sensing shows instead of the stored detour.
@@ -132,12 +147,7 @@ def test_a_needless_detour_the_sensor_shows_is_cut_short():
     stored (20 cells); with the shortcut the path is shorter, only over cells sensed free
     before the move, and it is still solved from the plan without a search.
     """
-    from artplan_ros.core.plans import ActionPlan
-    from artplan_ros.core.types import Direction, Move
-    F, L, R = Direction.FORWARD, Direction.LEFT, Direction.RIGHT
-    moves = (Move(L, 3), Move(F, 2), Move(R, 3), Move(F, 1), Move(L, 3), Move(F, 3),
-             Move(R, 3), Move(F, 2))
-    plan = ActionPlan(moves, 0.0, 0)
+    plan = _detour_plan()
     scen, stored, _ = _follow(plan, shortcut_reach=0)
     assert stored.reached_goal and stored.path_length == plan.path_length == 20
     scen, cut, unsensed = _follow(plan)
@@ -145,3 +155,23 @@ def test_a_needless_detour_the_sensor_shows_is_cut_short():
     assert cut.path_length < plan.path_length
     assert cut.path_length == shortest_path_length(scen.grid, scen.start, scen.goal)
     assert unsensed == []
+
+
+def test_a_blocked_shortcut_goes_back_to_the_plan():
+    """
+    Check that a shortcut the sensor shows blocked costs only its way back.
+
+    The robot believes three cells sensed free beside and ahead (out of date: one is
+    blocked now), so it takes a shortcut over them; the sensor shows it blocked after the
+    first cell, the robot goes back to where it began and follows the plan on exactly as
+    without shortcuts, to the goal without a search or a collision.
+    """
+    world = _DETOUR_WORLD.splitlines()
+    world[7] = world[7][:6] + '##' + world[7][8:]
+    plan = _detour_plan()
+    _, summary, _ = _follow(plan, '\n'.join(world), stale=[(7, 7), (6, 7), (6, 6)])
+    _, as_stored, _ = _follow(plan, '\n'.join(world), shortcut_reach=0)
+    assert summary.reached_goal and summary.used_plan and not summary.searched
+    assert summary.collisions == 0 and summary.explored
+    assert summary.trace[2:] == as_stored.trace
+    assert summary.path_length == as_stored.path_length + 2
