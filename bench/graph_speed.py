@@ -149,8 +149,11 @@ def ring_node(role: str, steps: int, warmup: int, mode: str = 'executor') -> int
         out = SensorFlags()
         out.header.frame_id = 'map'
         out.near_range, out.far_range = 1, 4
+        probed = []         # set once the probe is matched: no step flows past it unseen
 
         def on_result(m):
+            if not probed:
+                return
             out.episode, out.step, out.row, out.col = m.episode, m.step, m.row, m.col
             out.free_front = out.free_left = out.free_right = out.free_back = 3
             pub.publish(out)
@@ -170,6 +173,7 @@ def ring_node(role: str, steps: int, warmup: int, mode: str = 'executor') -> int
         deadline = time.monotonic() + 30
         while pub.get_subscription_count() < 2 and time.monotonic() < deadline:
             spin_once(0.05)
+        probed.append(True)
     if role != 'planner':
         signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt))
         try:
@@ -211,8 +215,17 @@ def ring_node(role: str, steps: int, warmup: int, mode: str = 'executor') -> int
     return 0
 
 
+#: the namespace of the benchmark's graph runs (a run's own is random; the probe must know it)
+GRAPH_NS = '/bench_graph'
+
+
 class Probe:
-    """Passive sensor_flags subscriber in this process: (time, episode, step) of every message."""
+    """
+    Passive sensor_flags subscriber in this process: (time, episode, step) of every message.
+
+    It listens on the rings' `/sensor_flags` and on the graph's `GRAPH_NS/sensor_flags`
+    (graph runs live in a namespace of their own, graph.run_graph).
+    """
 
     def __init__(self, domain: int):
         from artplan_msgs.msg import SensorFlags
@@ -227,9 +240,10 @@ class Probe:
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(self.node)
         self.stamps: list[tuple[float, int, int]] = []
-        self.sub = self.node.create_subscription(
-            SensorFlags, 'sensor_flags',
+        self.subs = [self.node.create_subscription(
+            SensorFlags, topic,
             lambda m: self.stamps.append((time.perf_counter(), m.episode, m.step)), QOS_STEP)
+            for topic in ('/sensor_flags', f'{GRAPH_NS}/sensor_flags')]
         self.stop = threading.Event()
         self.thread = threading.Thread(target=self._spin, daemon=True)
         self.thread.start()
@@ -242,16 +256,18 @@ class Probe:
         with a graph faster than rclpy's executor; the same for the ring and the graph.
         """
         from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
-        ws = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, self.ctx.handle)
-        sub = self.sub
+        ws = _rclpy.WaitSet(len(self.subs), 0, 0, 0, 0, 0, self.ctx.handle)
         while not self.stop.is_set():
             ws.clear_entities()
-            ws.add_subscription(sub.handle)
+            for sub in self.subs:
+                ws.add_subscription(sub.handle)
             ws.wait(50_000_000)
-            if ws.get_ready_entities('subscription'):
-                taken = sub.handle.take_message(sub.msg_type, sub.raw)
-                if taken is not None:
-                    sub.callback(taken[0])
+            ready = ws.get_ready_entities('subscription')
+            for sub in self.subs:
+                if sub.handle.pointer in ready:
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                    if taken is not None:
+                        sub.callback(taken[0])
 
     def take(self) -> list[tuple[float, int, int]]:
         """Return the stamps so far and start afresh (one probe serves every run of a bench)."""
@@ -323,7 +339,7 @@ def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: 'Probe') 
     t0 = time.perf_counter()
     try:
         results = run_graph(scenarios, seed=1, out_dir=out_dir, domain_id=domain, timeout=900,
-                            env=_env(domain))
+                            env=_env(domain), namespace=GRAPH_NS)
     finally:
         stamps = probe.take()
     wall = time.perf_counter() - t0
