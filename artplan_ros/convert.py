@@ -220,7 +220,16 @@ def msg_to_move(msg: MoveMsg, *, max_distance: int = 65535) -> Move:
             f'move direction {msg.direction} is unknown (0 forward, 1 backward, 2 left, 3 right)')
     if not 1 <= msg.distance <= max_distance:
         raise BadInput(f'move distance {msg.distance} is out of range 1..{max_distance}')
-    return Move(Direction(msg.direction), int(msg.distance))
+    key = (msg.direction, msg.distance)
+    move = _MOVES.get(key)
+    if move is None:        # Move is immutable: one object per (direction, distance)
+        if len(_MOVES) >= 4096:
+            _MOVES.clear()
+        move = _MOVES[key] = Move(Direction(msg.direction), int(msg.distance))
+    return move
+
+
+_MOVES: dict[tuple[int, int], Move] = {}
 
 
 def outcome_to_msg(outcome: MoveOutcome, episode: int, step: int,

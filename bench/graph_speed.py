@@ -345,7 +345,10 @@ def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: 'Probe') 
     wall = time.perf_counter() - t0
     iv, span = step_intervals(stamps)
     steps = sum(r.moves for r in results)
-    return {'intervals': iv, 'span': span, 'wall': wall, 'steps': steps,
+    # the steps the probe saw over its span: a probe matched late (DDS discovery on a loaded
+    # machine) misses the first episodes, and counting those too would inflate the rate
+    seen = sum(1 for s in stamps if s[2] >= 1)
+    return {'intervals': iv, 'span': span, 'wall': wall, 'steps': steps, 'seen': seen,
             'episodes': len(results), 'flags': len(stamps),
             'planner_rate': planner_step_rate(out_dir / 'logs' / 'planner.log')}
 
@@ -407,7 +410,7 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
     best = {m: max(v, key=lambda x: rate(x['intervals'])) for m, v in runs.items()}
     best_graph = max(graphs, key=lambda x: rate(x['intervals']))
     graph_rate = rate(best_graph['intervals'])
-    overall = best_graph['steps'] / best_graph['span']
+    overall = best_graph['seen'] / best_graph['span']
     ms = lambda v: v * 1e3  # noqa: E731
     labels = {'executor': 'bare ring, rclpy SingleThreadedExecutor (3 processes, same msgs/QoS)',
               'events': "bare ring, rclpy.experimental.EventsExecutor (the nodes' runtime)",
@@ -431,8 +434,8 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
             '-',
             '-',
             '-',
-            best_graph['steps'],
-            f"run_graph wall {best_graph['wall']:.1f} s",
+            best_graph['seen'],
+            f"run_graph wall {best_graph['wall']:.1f} s, {best_graph['steps']} steps",
         ],
     ]
     vs_exec = graph_rate / rate(best['executor']['intervals'])

@@ -46,24 +46,24 @@ class VisionSensor:
         self.rows_behind = int(rows_behind)
         self.outside = int(outside)
 
-    def free_count(self, grid: np.ndarray, pos: tuple[int, int], direction: Direction) -> int:
+    def free_count(self, grid, pos: tuple[int, int], direction: Direction) -> int:
         """Count free cells from pos along direction to an obstacle or the edge (<= far_range)."""
-        n, m = grid.shape
-        dr, dc = direction.delta
-        r, c = pos
-        count = 0
-        while count < self.far_range:
-            r, c = r + dr, c + dc
-            if not (0 <= r < n and 0 <= c < m) or grid[r, c]:
-                break
-            count += 1
-        return count
+        return _free_run(grid, pos, direction.delta, self.far_range)
 
-    def sense(self, grid: np.ndarray, pos: tuple[int, int]) -> SensorReading:
-        """Sense with both loops at `pos`: near flags within near_range, far within far_range."""
+    def sense(self, grid, pos: tuple[int, int]) -> SensorReading:
+        """
+        Sense with both loops at `pos`: near flags within near_range, far within far_range.
+
+        `grid` is the work space as a 2-D array or as its rows in lists (`grid.tolist()`,
+        which a node keeps for an episode: read cell by cell, lists are the faster of the two).
+        """
         pos = (int(pos[0]), int(pos[1]))
-        f, b, l, r = (self.free_count(grid, pos, d) for d in _ORDER)
-        near, far = self.near_range, self.far_range
+        far = self.far_range
+        f = _free_run(grid, pos, (-1, 0), far)     # the order of _ORDER: front, back, left, right
+        b = _free_run(grid, pos, (1, 0), far)
+        l = _free_run(grid, pos, (0, -1), far)  # noqa: E741 (left, as in the paper's flags)
+        r = _free_run(grid, pos, (0, 1), far)
+        near = self.near_range
         return SensorReading(
             position=pos,
             front=f < near, left=l < near, right=r < near, back=b < near,
@@ -104,6 +104,29 @@ class VisionSensor:
         """
         return np.array([self.structure_view(s.grid, s.start) for s in scenarios],
                         dtype=np.uint8).reshape(-1, self.view_rows, self.view_cols)
+
+
+def _free_run(grid, pos: tuple[int, int], delta: tuple[int, int], limit: int) -> int:
+    """Free cells from `pos` along `delta` before an obstacle or the edge, at most `limit`."""
+    n = len(grid)
+    m = len(grid[0])
+    dr, dc = delta
+    r, c = pos
+    count = 0
+    if dr:
+        while count < limit:
+            r += dr
+            if not 0 <= r < n or grid[r][c]:
+                break
+            count += 1
+    else:
+        row = grid[r]
+        while count < limit:
+            c += dc
+            if not 0 <= c < m or row[c]:
+                break
+            count += 1
+    return count
 
 
 def shift_views(views: np.ndarray, dr: int, dc: int) -> np.ndarray:

@@ -25,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import faulthandler
 import functools
+import gc
 import math
 import signal
 import sys
@@ -311,6 +312,10 @@ class ArtNode(Node):
         executor = make_executor(self.context)
         executor.add_node(self)
         mark('spinning')
+        # what start-up built (modules, numba, rclpy, the scenarios) is kept for good: frozen, the
+        # collector's passes while running walk only what the run allocates (an unfrozen full
+        # pass in the recognizer took up to 50 ms, in the middle of an episode)
+        gc.freeze()
         try:
             self.run(executor)
         except Stopped:
@@ -356,6 +361,11 @@ class ArtNode(Node):
 
 def _now() -> float:
     return time.monotonic()
+
+
+def stamp_now(clock, stamp) -> None:
+    """Set a message's `builtin_interfaces/Time` field to `clock`'s now, in place (no new msg)."""
+    stamp.sec, stamp.nanosec = divmod(clock.now().nanoseconds, 1_000_000_000)
 
 
 def make_executor(context=None):

@@ -102,6 +102,7 @@ class VisionNode(ArtNode):
         self.maps: dict[tuple[int, int], object] = {}   # episode stamp -> grid (a few latest)
         self.pending: EpisodeEvent | None = None
         self.grid = None
+        self.rows: list | None = None
         self.episode: int | None = None
         self.last_step = -1
         self.last_flags: SensorFlags | None = None
@@ -152,6 +153,7 @@ class VisionNode(ArtNode):
             raise BadInput(f'episode {ev.episode}: start ({ev.start_row}, {ev.start_col}) or size '
                            f'{ev.rows} x {ev.cols} does not fit the {rows} x {cols} map')
         self.grid = grid
+        self.rows = grid.tolist()       # what sense reads each step (lists: faster by cell)
         self.episode = int(ev.episode)
         start = (int(ev.start_row), int(ev.start_col))
         view = self.sensor.structure_view(grid, start)
@@ -170,7 +172,7 @@ class VisionNode(ArtNode):
         self, step: int, cell: tuple[int, int], stamp, outcome: MoveResult | None = None
     ) -> None:
         msg = reading_to_msg(
-            self.sensor.sense(self.grid, cell),
+            self.sensor.sense(self.rows, cell),
             self.episode,
             step,
             msg=self._flags,

@@ -47,8 +47,8 @@ from artplan_ros.core.scenarios import load_scenario_files, scenario_on_map, Sce
 from artplan_ros.core.shortest import shortest_path_length
 from artplan_ros.core.workspace import WorkSpace
 from artplan_ros.nodes.common import (ArtNode, BadInput, guarded, init_ros, Param, QOS_EVENTS,
-                                      QOS_LATCHED, QOS_REPORT, QOS_STEP, startup_failed,
-                                      StartupError, stop_on_signals)
+                                      QOS_LATCHED, QOS_REPORT, QOS_STEP, stamp_now,
+                                      startup_failed, StartupError, stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
@@ -154,6 +154,7 @@ class WorldNode(ArtNode):
         self.create_service(StartEpisode, 'start_episode', self.on_start_episode)
         self._pose = PoseStamped()
         self._result = self.guard.stamp(MoveResult())
+        self._clock = self.get_clock()
         if self.source == 'topic':
             self.get_logger().info('map_source topic: waiting for an OccupancyGrid on map')
         else:
@@ -230,12 +231,14 @@ class WorldNode(ArtNode):
         move = msg_to_move(msg, max_distance=self.p['max_move_distance'])
         outcome = self.ws.apply(move)
         self.last_step = msg.step
-        stamp = self.get_clock().now().to_msg()
         res = outcome_to_msg(outcome, msg.episode, msg.step, msg=self._result)
-        res.header.stamp = stamp
+        stamp_now(self._clock, res.header.stamp)
         self.last_result = res
         self.result_pub.publish(res)
-        self.pose_pub.publish(self._pose_msg(outcome.position, stamp, self._pose))
+        # the pose stream is volatile: with no subscriber (no recorder, viewer) nobody gets it,
+        # so the lock-step ring does not pay for the write
+        if self.pose_pub.get_subscription_count():
+            self.pose_pub.publish(self._pose_msg(outcome.position, res.header.stamp, self._pose))
 
     # --- map frames and goal episodes ----------------------------------------
     def _frame(self, sc) -> MapFrame:

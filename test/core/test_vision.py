@@ -38,6 +38,26 @@ def test_loops_and_free_counts():
     assert r2.front and r2.free_front == 0
 
 
+def test_rows_as_lists_read_like_the_array():
+    """The vision node passes grid.tolist(): every cell and range reads as the array does."""
+    rng = np.random.default_rng(7)
+    for _ in range(40):
+        grid = (rng.random((int(rng.integers(1, 9)), int(rng.integers(1, 9)))) < 0.35)
+        near = int(rng.integers(1, 4))
+        v = VisionSensor(near_range=near, far_range=near + int(rng.integers(0, 4)))
+        rows = grid.astype(np.uint8).tolist()
+        for cell in np.ndindex(grid.shape):
+            assert v.sense(rows, cell) == v.sense(grid, cell)
+            for d in Direction:
+                free = v.free_count(rows, cell, d)
+                dr, dc = d.delta
+                cells = [(cell[0] + dr * k, cell[1] + dc * k) for k in range(1, free + 2)]
+                assert all(not grid[c] for c in cells[:free])      # `free` free cells, then
+                c = cells[free]                                    # an obstacle, the edge,
+                assert (free == v.far_range or not (0 <= c[0] < grid.shape[0]
+                        and 0 <= c[1] < grid.shape[1]) or grid[c])  # or the far range
+
+
 def test_near_range_two():
     s = scen()
     r = VisionSensor(near_range=2, far_range=3).sense(s.grid, (4, 3))
