@@ -192,6 +192,8 @@ class PlannerNode(ArtNode):
         self.results: list = []
         self.timing = dict.fromkeys(('start', 'classify', 'steps', 'moves', 'commit+report'), 0.0)
         self._frame, self._rows = None, 0
+        self._ahead = None          # (index, future): the next episode's start, sent ahead
+        self._stop_at = -1          # the running phase's stop index (run_phase)
         self.goals = None
         self.schedule = None
         if self.p['schedule_file']:
@@ -302,12 +304,16 @@ class PlannerNode(ArtNode):
 
     def _start(self, ex, index: int, request: StartEpisode.Request | None = None):
         """Call start_episode, then take the structure view and step-0 flags (again on timeout)."""
-        self.episode, self.expect = index, 0
+        ahead = self._take_start_ahead(index)
         for attempt in range(self.p['max_retries'] + 1):
-            self.flags = None
             req = request or StartEpisode.Request(index=index)
-            req.run_id = self.guard.run_id
-            resp = self._call(ex, self.start_cli, req, f'the world to start episode {index}')
+            resp = self._answer_ahead(ex, ahead, index) if ahead is not None else None
+            ahead = None
+            if resp is None:
+                self.episode, self.expect = index, 0
+                self.flags = None
+                req.run_id = self.guard.run_id
+                resp = self._call(ex, self.start_cli, req, f'the world to start episode {index}')
             if not resp.ok:
                 if not req.to_goal and index >= resp.count > 0:
                     raise PastEnd()
@@ -323,6 +329,47 @@ class PlannerNode(ArtNode):
                 f'after '
                 f"{self.p['step_timeout']:.2f} s; restarting the episode (attempt {attempt + 1})")
         raise GiveUp(f'gave up on episode {index}: the vision node sent no structure view')
+
+    def _start_ahead(self, index: int) -> None:
+        """
+        Send episode `index`'s start_episode now, before the last episode's commit is answered.
+
+        The world and vision start it while the recognizer commits and the planner
+        reports the last one (the world's START ends the last episode, as the
+        episode_result would), so its structure view is here when _start asks for it.
+        The next classify still waits for the commit's answer (the plan library
+        it reads is the committed one): the episodes are those of a run without it.
+        """
+        self.episode, self.expect = index, 0     # its step-0 flags are kept when they arrive
+        self.flags = None
+        req = StartEpisode.Request(index=index, run_id=self.guard.run_id)
+        self._ahead = (index, self.start_cli.call_async(req))
+
+    def _take_start_ahead(self, index: int):
+        """Return the start_episode future sent ahead for `index`, dropping one for another."""
+        ahead, self._ahead = self._ahead, None
+        if ahead is None:
+            return None
+        if ahead[0] != index:           # an episode run again (stale ticket): not the one ahead
+            if not ahead[1].done():
+                self.start_cli.remove_pending_request(ahead[1])
+            return None
+        return ahead[1]
+
+    def _answer_ahead(self, ex, fut, index: int):
+        """Wait (bounded) for a start sent ahead; None when it got no answer (call it again)."""
+        if self.spin_until(ex, fut.done, self.p['service_timeout']):
+            return fut.result()
+        self.start_cli.remove_pending_request(fut)
+        self.get_logger().warning(f'waiting for the world to start episode {index}: no answer '
+                                  f"after {self.p['service_timeout']:.2f} s; calling again")
+        return None
+
+    def _runs_next(self, index: int, count: int) -> bool:
+        """Tell whether the scenario loop (run_phase) goes on with episode `index` after this."""
+        stop_at = self._stop_at
+        return (index < count and not (stop_at >= 0 and index >= stop_at)
+                and not self.stop.is_set())
 
     def _step(self, ex, move_msg: MoveMsg) -> SensorFlags:
         """
@@ -371,12 +418,13 @@ class PlannerNode(ArtNode):
     def run_phase(self, ex, start: int, stop_at: int) -> None:
         """Run the world's scenarios start..stop_at-1 (-1: to the end), after a resume."""
         index = max(start, self._resume(ex))
+        self._stop_at = stop_at
         while not self.stop.is_set() and not (stop_at >= 0 and index >= stop_at):
             count = self._run_episode_again_if_stale(ex, index)
             if count is None:            # resumed past the end of the file
                 break
             index += 1
-            if index >= count:
+            if not self._runs_next(index, count):
                 break
         last = index - 1
         self.spin_until(ex, lambda: last in self.ended, min(1.0, self.p['step_timeout']))
@@ -593,6 +641,8 @@ class PlannerNode(ArtNode):
         )
         if new_plan is not None:
             creq.plan = self.guard.stamp(plan_to_msg(new_plan))
+        if target is None and self._runs_next(index + 1, int(resp.count)):
+            self._start_ahead(index + 1)
         cm = self._call(ex, self.commit_cli, creq, f'the recognizer to commit episode {index}')
         if not cm.ok:
             if cm.error.startswith(STALE_TICKET):
