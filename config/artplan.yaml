@@ -158,5 +158,5 @@
     live_host: "127.0.0.1"
     # port of the Foxglove WebSocket server (ws://localhost:PORT) [1, 65535]
     live_port: 8765
-    # CPU niceness added to this process: a viewer yields the CPU to the lock-step ring on a loaded machine (0 = as the other nodes) [0, 19]
+    # CPU niceness added to this process once it is ready (it starts at full speed: the run waits for it): a viewer yields the CPU to the lock-step ring on a loaded machine (0 = as the other nodes) [0, 19]
     live_nice: 10

@@ -8,14 +8,16 @@ It subscribes (raw CDR, no decoding) to the topics a viewer wants (map, goal,
 pose, path, structure_view, sensor_flags, action_plan, episode_event and
 episode_result, which carries k and N per episode) and logs each message on a
 Foxglove channel of the same name with the ROS 2 schema (`ros2msg`, the
-definition text rosbag2 writes) and `cdr` encoding, so Foxglove decodes them
-as it decodes a bag. The server listens on `live_host:live_port`
-(localhost by default). A client that subscribes later gets the last message of
-each latched topic (map, goal, structure view, plan, event) at once, as a late
-ROS subscriber would. Once every served topic but `map` (which may come from
-another stack) has a publisher, it publishes the latched `live_ready`
+definition text rosbag2 writes, generated ahead in live_schemas.py so start-up
+needs no rosbags) and `cdr` encoding, so Foxglove decodes them as it decodes a
+bag. The server listens on `live_host:live_port` (localhost by default). A
+client that subscribes later gets the last message of each latched topic (map,
+goal, structure view, plan, event) at once, as a late ROS subscriber would.
+Once every served topic but `map` (which may come from another stack) has had a
+publisher for `ready_grace` seconds, it publishes the latched `live_ready`
 (std_msgs/Empty); bringup --live makes the planner wait for it
-(`wait_for_live`), so a short run is not over before the view has seen it. No TF
+(`wait_for_live`), so a short run is not over before the view has seen it. The
+node starts at full speed and lowers its priority (`live_nice`) once ready. No TF
 is published (there is no tf2_msgs wheel): poses are PoseStamped in frame `map`,
 which Foxglove's 3D panel shows in that frame.
 """
@@ -29,12 +31,14 @@ if __name__ == '__main__':
 
 import gc  # noqa: I100 (after install_early on purpose)
 import os
+from pathlib import Path
 import sys
 import time
 
 from artplan_ros.nodes.common import (ArtNode, init_ros, Param, QOS_LATCHED, startup_failed,
                                       StartupError, stop_on_signals, TOPIC_BY_NAME)
-from artplan_ros.nodes.recorder import make_typestore, msg_class
+from artplan_ros.nodes.recorder import msg_class
+from artplan_ros.share import msg_share_dir
 import foxglove
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -43,6 +47,99 @@ from std_msgs.msg import Empty
 #: the topics served, in the order a viewer's panels use them
 LIVE_TOPICS = ('map', 'goal', 'pose', 'path', 'structure_view', 'sensor_flags', 'action_plan',
                'episode_event', 'episode_result')
+
+
+def schema_texts(type_names) -> dict[str, str]:
+    """
+    Return the ROS 2 definition text (`ros2msg`, as rosbag2 writes it) of each message type.
+
+    rosbags generates them from a typestore that holds just these types and the ones
+    they use, parsed from the installed .msg files (share/<package>/msg/): loading
+    rosbags' whole Jazzy store cost 0.2-0.5 s of the live node's start-up here.
+    """
+    from ament_index_python.packages import get_package_share_directory
+    from rosbags.typesys import get_types_from_msg, get_typestore, Stores
+
+    store = get_typestore(Stores.EMPTY)
+    todo = list(type_names)
+    while todo:
+        name = todo.pop()
+        if name in store.fielddefs:
+            continue
+        pkg, _, short = name.split('/')
+        folder = (msg_share_dir() if pkg == 'artplan_msgs'
+                  else Path(get_package_share_directory(pkg)) / 'msg')
+        types = get_types_from_msg((folder / f'{short}.msg').read_text(encoding='utf-8'), name)
+        store.register(types)
+        todo += [t for t in _type_refs(types[name][1]) if t not in store.fielddefs]
+    return {n: store.generate_msgdef(n, ros_version=2)[0] for n in type_names}
+
+
+def channel_schemas(type_names) -> dict[str, str]:
+    """
+    Return the definition texts of `type_names`: the generated live_schemas, else schema_texts.
+
+    live_schemas.py holds them ready (no rosbags import at start-up); it is used
+    only while the installed artplan_msgs .msg files are those it was generated
+    from (a fingerprint of their text), so a changed message never gets a stale schema.
+    """
+    from artplan_ros.nodes import live_schemas
+
+    if (live_schemas.ARTPLAN_MSGS == artplan_msgs_fingerprint()
+            and all(t in live_schemas.SCHEMAS for t in type_names)):
+        return {t: live_schemas.SCHEMAS[t] for t in type_names}
+    return schema_texts(type_names)
+
+
+def artplan_msgs_fingerprint() -> str:
+    """Return the sha256 of the installed artplan_msgs .msg files (names and texts)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for f in sorted(msg_share_dir().glob('*.msg')):
+        h.update(f.name.encode() + b'\0' + f.read_bytes() + b'\0')
+    return h.hexdigest()
+
+
+def render_schemas() -> str:
+    """Return the text of live_schemas.py (the served topics' definitions, generated)."""
+    types = sorted({TOPIC_BY_NAME[n].type for n in LIVE_TOPICS})
+    texts = schema_texts(types)
+    out = ['# Copyright 2026 artplan_ros maintainers',
+           '# SPDX-License-Identifier: Apache-2.0',
+           '',
+           '"""',
+           "The live node's channel schemas (ros2msg texts, from rosbags): a generated file.",
+           '',
+           'Regenerate it after a message change (test/nodes/test_live.py checks it), writing',
+           'the output of::',
+           '',
+           '    python -c "from artplan_ros.nodes.live import render_schemas as r; '
+           'print(r(), end=\'\')"',
+           '',
+           'to artplan_ros/nodes/live_schemas.py.',
+           '"""',
+           '',
+           '#: sha256 of the artplan_msgs .msg files these texts were generated from',
+           f'ARTPLAN_MSGS = {artplan_msgs_fingerprint()!r}',
+           '',
+           'SCHEMAS = {']
+    for t in types:
+        out.append(f'    {t!r}: (')
+        out += [f'        {line!r}' for line in texts[t].splitlines(keepends=True)]
+        out.append('    ),')
+    out.append('}')
+    return '\n'.join(out) + '\n'
+
+
+def _type_refs(fields):
+    """Yield the 'pkg/msg/Type' names a rosbags field list refers to (nested in its tuples)."""
+    if isinstance(fields, str):
+        if fields.count('/') == 2:
+            yield fields
+    elif isinstance(fields, (tuple, list)):
+        for item in fields:
+            yield from _type_refs(item)
 
 
 class LiveNode(ArtNode):
@@ -61,11 +158,19 @@ class LiveNode(ArtNode):
             1,
             65535,
         ),
+        Param(      # the recorder's parameter of the same name and meaning
+            'ready_grace',
+            0.3,
+            'seconds to wait after all topics matched before announcing ready '
+            "(lets the publishers' side of the match settle)",
+            0.0,
+            10.0,
+        ),
         Param(
             'live_nice',
             10,
-            'CPU niceness added to this process: a viewer yields the CPU to '
-            'the '
+            'CPU niceness added to this process once it is ready (it starts at '
+            'full speed: the run waits for it): a viewer yields the CPU to the '
             'lock-step ring on a loaded machine (0 = as the other nodes)',
             0,
             19,
@@ -74,9 +179,7 @@ class LiveNode(ArtNode):
 
     def __init__(self, stop, **kw) -> None:
         super().__init__('live', stop, **kw)
-        if self.p['live_nice']:
-            os.nice(self.p['live_nice'])
-        store = make_typestore()
+        texts = channel_schemas(sorted({TOPIC_BY_NAME[n].type for n in LIVE_TOPICS}))
         self.last: dict[int, bytes] = {}            # channel id -> last message of a latched topic
         self.channels = {}
         self.counts: dict[str, int] = {}
@@ -91,9 +194,8 @@ class LiveNode(ArtNode):
         for name in LIVE_TOPICS:
             topic = TOPIC_BY_NAME[name]
             full = self.resolve_topic_name(name)
-            text, _ = store.generate_msgdef(topic.type, ros_version=2)
             ch = foxglove.Channel(full, schema=foxglove.Schema(name=topic.type, encoding='ros2msg',
-                                                               data=text.encode()),
+                                                               data=texts[topic.type].encode()),
                                   message_encoding='cdr')
             self.channels[ch.id()] = ch
             latched = topic.qos.durability == QOS_LATCHED.durability
@@ -107,19 +209,36 @@ class LiveNode(ArtNode):
                 )
             )
         self._ready_pub = self.create_publisher(Empty, 'live_ready', QOS_LATCHED)
+        self._matched_at = None
         self._ready_timer = self.create_timer(0.05, self._check_ready)
         self.get_logger().info(f"Foxglove WebSocket server on ws://{self.p['live_host']}:"
                                f"{self.p['live_port']} ({len(self.channels)} channels)")
 
     def _check_ready(self) -> None:
-        if all(
+        """
+        Publish live_ready once every served topic has had a publisher for ready_grace s.
+
+        A subscription that sees its publisher does not mean the publisher has matched
+        it yet (discovery runs both ways): the grace lets that side settle, as the
+        recorder's does, so the first steps are not missed.
+        """
+        if not all(
             sub.get_publisher_count() > 0
             for name, sub in zip(LIVE_TOPICS, self._subs)
             if name != 'map'
         ):
+            self._matched_at = None
+            return
+        now = time.monotonic()
+        if self._matched_at is None:
+            self._matched_at = now
+        if now - self._matched_at >= self.p['ready_grace']:
             self._ready_pub.publish(Empty())
-            self.get_logger().info('every served topic has a publisher; live ready')
+            self.get_logger().info('every served topic has a publisher; live ready (CPU '
+                                   f'{time.process_time():.2f} s)')
             self._ready_timer.cancel()
+            if self.p['live_nice']:         # started at full speed (the run waits for it)
+                os.nice(self.p['live_nice'])
 
     def _forward(self, ch, latched: bool, name: str):
         cid = ch.id()

@@ -145,3 +145,21 @@ def test_a_graph_run_with_live_is_forwarded_whole(tmp_path):
     steps = sum(r.moves for r in res) + len(res)
     assert counts['sensor_flags'] == counts['pose'] == steps, log
     assert counts['episode_result'] == counts['path'] == counts['map'] == len(res) == 4
+
+
+def test_generated_schemas_are_current_and_a_changed_message_is_not_served_stale(monkeypatch):
+    """live_schemas.py equals what rosbags generates now; with other .msg files it is not used."""
+    from pathlib import Path
+
+    from artplan_ros.nodes import live, live_schemas
+
+    module = Path(live_schemas.__file__).read_text(encoding='utf-8')
+    assert module == live.render_schemas(), (
+        'artplan_ros/nodes/live_schemas.py is out of date; regenerate it as its docstring says')
+    types = sorted(live_schemas.SCHEMAS)
+    assert live.channel_schemas(types) == live_schemas.SCHEMAS
+    monkeypatch.setattr(live_schemas, 'SCHEMAS', {t: 'stale' for t in types})
+    assert live.channel_schemas(types) == {t: 'stale' for t in types}      # the fingerprint fits
+    monkeypatch.setattr(live_schemas, 'ARTPLAN_MSGS', '0' * 64)           # messages changed since
+    fresh = live.channel_schemas(types)
+    assert fresh == live.schema_texts(types) and 'MSG: std_msgs/Header' in fresh[types[0]]
