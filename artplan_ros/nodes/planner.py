@@ -12,7 +12,12 @@ flags carry move k's outcome, so the planner wakes once per step) until
 core.Planner.decide returns None, and finally calls `commit_episode` and
 publishes `episode_result`, `action_plan` and the executed `path`. The core
 calls happen in exactly the order of engine.run_episode (docs/architecture.md),
-so a seed gives the same episodes as the in-process engine.
+so a seed gives the same episodes as the in-process engine. Between two
+episodes of a scenario file the planner overlaps what does not depend on each
+other: the next `start_episode` goes out with the commit (the world's START
+ends the last episode), and the last episode's report (results line, path,
+episode_result) is written while the next classify is answered; the next
+classify still waits for the commit, whose plan library it reads.
 
 With `serve_goals` the planner runs no scenario file: it serves goals
 (nodes/navigate.py: the `navigate` action and `goal_pose`), each one an
@@ -194,6 +199,7 @@ class PlannerNode(ArtNode):
         self._frame, self._rows = None, 0
         self._ahead = None          # (index, future): the next episode's start, sent ahead
         self._stop_at = -1          # the running phase's stop index (run_phase)
+        self._pending_report = None     # _report's arguments of an episode not reported yet
         self.goals = None
         self.schedule = None
         if self.p['schedule_file']:
@@ -254,10 +260,16 @@ class PlannerNode(ArtNode):
         self.live_ready = True
 
     # --- bounded waits ---------------------------------------------------------
-    def _call(self, ex, client, req, what: str):
-        """Call a service, retrying on timeout; GiveUp after max_retries."""
+    def _call(self, ex, client, req, what: str, while_waiting=None):
+        """
+        Call a service, retrying on timeout; GiveUp after max_retries.
+
+        `while_waiting` runs once, when the first request is out (work that overlaps the answer).
+        """
         for attempt in range(self.p['max_retries'] + 1):
             fut = client.call_async(req)
+            if while_waiting is not None and attempt == 0:
+                while_waiting()
             if self.spin_until(ex, fut.done, self.p['service_timeout']):
                 return fut.result()
             client.remove_pending_request(fut)
@@ -419,13 +431,16 @@ class PlannerNode(ArtNode):
         """Run the world's scenarios start..stop_at-1 (-1: to the end), after a resume."""
         index = max(start, self._resume(ex))
         self._stop_at = stop_at
-        while not self.stop.is_set() and not (stop_at >= 0 and index >= stop_at):
-            count = self._run_episode_again_if_stale(ex, index)
-            if count is None:            # resumed past the end of the file
-                break
-            index += 1
-            if not self._runs_next(index, count):
-                break
+        try:
+            while not self.stop.is_set() and not (stop_at >= 0 and index >= stop_at):
+                count = self._run_episode_again_if_stale(ex, index)
+                if count is None:            # resumed past the end of the file
+                    break
+                index += 1
+                if not self._runs_next(index, count):
+                    break
+        finally:
+            self._flush_report()        # a committed episode is always reported
         last = index - 1
         self.spin_until(ex, lambda: last in self.ended, min(1.0, self.p['step_timeout']))
         tm = self.timing
@@ -574,7 +589,8 @@ class PlannerNode(ArtNode):
                                 start_row=ev.start_row, start_col=ev.start_col,
                                 goal_row=ev.goal_row, goal_col=ev.goal_col)
         cres = self._call(ex, self.classify_cli, creq,
-                          f'the recognizer to classify episode {index}')
+                          f'the recognizer to classify episode {index}',
+                          while_waiting=self._flush_report)
         if not cres.ok:
             raise Refused(f'recognizer refused episode {index}: {cres.error}')
         recognition = msg_to_recognition(cres.recognition)
@@ -651,7 +667,11 @@ class PlannerNode(ArtNode):
         result = summary.to_result(index - self.index_offset, self.phase, ev.scenario,
                                    ev.paradigm, recognition,
                                    cm.knowledge_level, cm.n_classes, int(ev.shortest_path))
-        path = self._report(result, cells, ev.rows)
+        if self._ahead is not None:     # the next episode is starting: report during its classify
+            self._pending_report = (result, cells, int(ev.rows), self._frame)
+            path = None
+        else:
+            path = self._report(result, cells, int(ev.rows), self._frame)
         tm['commit+report'] += time.perf_counter() - t3
         if target is not None:
             return result, path
@@ -664,7 +684,13 @@ class PlannerNode(ArtNode):
                                 frame_id=self.p['frame_id'], stamp=stamp)
         return frame_pose(self._frame, cell, frame_id=self.p['frame_id'], stamp=stamp)
 
-    def _report(self, result, cells, rows: int):
+    def _flush_report(self) -> None:
+        """Report the last episode if its report waits (for the next classify to be sent)."""
+        pending, self._pending_report = self._pending_report, None
+        if pending is not None:
+            self._report(*pending)
+
+    def _report(self, result, cells, rows: int, frame):
         """Results file line, episode_result and the executed path (returned)."""
         self.results.append(result)
         if self.results_path is not None:
@@ -676,7 +702,7 @@ class PlannerNode(ArtNode):
         path = PathMsg()
         path.header.stamp = now
         path.header.frame_id = self.p['frame_id']
-        if self._frame is None:
+        if frame is None:
             path.poses = [
                 cell_to_pose(
                     c,
@@ -689,7 +715,7 @@ class PlannerNode(ArtNode):
             ]
         else:
             path.poses = [frame_pose(
-                self._frame, c, frame_id=self.p['frame_id'], stamp=now) for c in cells]
+                frame, c, frame_id=self.p['frame_id'], stamp=now) for c in cells]
         self.path_pub.publish(path)
         msg = self.guard.stamp(result_to_msg(result))
         msg.header.stamp = now
