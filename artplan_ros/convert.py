@@ -220,16 +220,21 @@ def msg_to_move(msg: MoveMsg, *, max_distance: int = 65535) -> Move:
             f'move direction {msg.direction} is unknown (0 forward, 1 backward, 2 left, 3 right)')
     if not 1 <= msg.distance <= max_distance:
         raise BadInput(f'move distance {msg.distance} is out of range 1..{max_distance}')
-    key = (msg.direction, msg.distance)
-    move = _MOVES.get(key)
-    if move is None:        # Move is immutable: one object per (direction, distance)
-        if len(_MOVES) >= 4096:
-            _MOVES.clear()
-        move = _MOVES[key] = Move(Direction(msg.direction), int(msg.distance))
-    return move
+    return _move(msg.direction, msg.distance)
 
 
 _MOVES: dict[tuple[int, int], Move] = {}
+
+
+def _move(direction: int, distance: int) -> Move:
+    """Return the Move of a checked direction and distance (immutable: one object per pair)."""
+    key = (direction, distance)
+    move = _MOVES.get(key)
+    if move is None:
+        if len(_MOVES) >= 4096:
+            _MOVES.clear()
+        move = _MOVES[key] = Move(Direction(direction), int(distance))
+    return move
 
 
 def outcome_to_msg(outcome: MoveOutcome, episode: int, step: int,
@@ -265,7 +270,7 @@ def flags_to_outcome(m: SensorFlagsMsg) -> MoveOutcome:
         raise BadInput(f'sensor_flags step {m.step} carries an inconsistent move outcome: '
                        f'direction '
                        f'{m.direction}, requested {m.requested}, moved {m.moved}')
-    return MoveOutcome(move=Move(Direction(m.direction), int(m.requested)), moved=int(m.moved),
+    return MoveOutcome(move=_move(m.direction, m.requested), moved=int(m.moved),
                        collision=bool(m.collision), position=(int(m.row), int(m.col)),
                        reached_goal=bool(m.reached_goal))
 

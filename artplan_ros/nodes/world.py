@@ -194,7 +194,8 @@ class WorldNode(ArtNode):
             if self.map_pub is not None:
                 self.map_pub.publish(self._map_msg(sc, stamp))
             self.goal_pub.publish(self._pose_msg(sc.goal, stamp, PoseStamped()))
-            self.pose_pub.publish(self._pose_msg(sc.start, stamp, self._pose))
+            if self.pose_pub.get_subscription_count():         # volatile (see on_move)
+                self.pose_pub.publish(self._pose_msg(sc.start, stamp, self._pose))
             self.event_pub.publish(ev)
             resp.ok = True
             resp.event = ev
