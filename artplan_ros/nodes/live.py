@@ -160,7 +160,7 @@ class LiveNode(ArtNode):
         ),
         Param(      # the recorder's parameter of the same name and meaning
             'ready_grace',
-            0.3,
+            0.1,
             'seconds to wait after all topics matched before announcing ready '
             "(lets the publishers' side of the match settle)",
             0.0,
