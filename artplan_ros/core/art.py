@@ -260,6 +260,214 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     return P, N
 
 
+@njit(cache=True, nogil=True)
+def _run_shadowed(X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, rho, beta, printed,
+                  learn, labels, choices, news):
+    """
+    The shadowed ART's steps 9-14 for X[start:] one by one; returns (next sample, N).
+
+    Same results as _run with kind 2 (T = |x* ^ W| / |x* v W|, eqs. 6-8, each sum taken
+    sequentially over the cells), found faster: first every neuron's upper bound of T
+    (masses, then the coarse and fine block sums, as in _run); the neurons the bounds leave
+    are scored best bound first, _GROUP at a time in one pass over the cells (independent
+    sums, the same order of additions per neuron), until no remaining bound can beat the
+    best resonating T. Ties still go to the lower neuron index.
+    """
+    P, d = X.shape
+    cap = W.shape[0]
+    nb = WB.shape[1]
+    nbf = bptr.shape[0] - 1
+    xb = np.zeros(nb)
+    ub = np.empty(cap)
+    cand = np.empty(cap, dtype=np.int64)
+    grp = np.empty(_GROUP, dtype=np.int64)
+    ts = np.empty(_GROUP)
+    for i in range(start, P):
+        x = X[i]
+        best = -1
+        best_t = -np.inf
+        top_t = 0.0
+        xnorm = _bound_sum(x)                    # |x*|: only bounds use it
+        bounded = N >= _MIN_BOUNDED
+        if bounded:
+            _fill_sums(x, bcell, bptr, cgrp, xb)
+        nc = 0
+        for k in range(N):                       # upper bounds of every neuron's T
+            lo = xnorm if xnorm < wsum[k] else wsum[k]
+            hi = wsum[k] if xnorm < wsum[k] else xnorm
+            tb = lo / hi if hi > 0.0 else 1.0    # T <= min(|x|, |w|) / max(|x|, |w|)
+            if _ruled_out(tb, tb, rho, best_t, top_t, learn):
+                continue
+            if bounded:
+                wb = WB[k]
+                if wb[0] != wb[0]:               # stale (NaN): recompute this neuron's block sums
+                    _fill_sums(W[k], bcell, bptr, cgrp, wb)
+                if nb > nbf:                     # coarse blocks first
+                    tc = _block_bound(xb, wb, nbf, nb)
+                    if _ruled_out(tc, tc, rho, best_t, top_t, learn):
+                        continue
+                    tb = tc if tc < tb else tb
+                tf = _block_bound(xb, wb, 0, nbf)
+                if _ruled_out(tf, tf, rho, best_t, top_t, learn):
+                    continue
+                tb = tf if tf < tb else tb
+            ub[nc] = tb
+            cand[nc] = k
+            nc += 1
+        order = np.argsort(-ub[:nc], kind='mergesort')    # best bound first
+        q = 0
+        while q < nc:
+            g = 0
+            while q < nc and g < _GROUP:
+                c = order[q]
+                q += 1
+                if _ruled_out(ub[c], ub[c], rho, best_t, top_t, learn):
+                    q = nc                       # the bounds only fall from here on
+                    break
+                grp[g] = cand[c]
+                g += 1
+            if g == 0:
+                break
+            _score_group(x, W, grp, g, ts)
+            for r in range(g):
+                k = grp[r]
+                t = ts[r]
+                if t != t:                       # NaN choice: never a candidate
+                    continue
+                if t > top_t:
+                    top_t = t
+                # step 11: T is also the match; best T among resonating, ties -> lower k
+                if t >= rho and (t > best_t or (t == best_t and k < best)):
+                    best = k
+                    best_t = t
+        if best >= 0:
+            labels[i] = best
+            choices[i] = best_t
+            news[i] = False
+            if learn:
+                wk = W[best]
+                if printed:
+                    for j in range(d):
+                        a = x[j]
+                        w = wk[j]
+                        if a < w:
+                            w = (1.0 - beta) * (w - a)           # eq. 11
+                        elif a > w and w > 0.0:
+                            w = (1.0 + beta) * (a - w)           # eq. 12
+                        elif a > w:
+                            w = beta * a                         # eq. 13
+                        # a == w: unchanged                         eq. 14
+                        wk[j] = w
+                else:
+                    for j in range(d):
+                        wk[j] = wk[j] + beta * (x[j] - wk[j])    # text reading of eqs. 11-14
+                wsum[best] = _bound_sum(wk)
+                WB[best, 0] = np.nan             # block sums stale until a bound needs them
+                counts[best] += 1
+        elif not learn:
+            labels[i] = -1
+            choices[i] = top_t
+            news[i] = False
+        else:
+            if N == cap:
+                return i, N
+            W[N] = x                             # step 12 + eq. 10: new neuron, W = input
+            if bounded:
+                for b in range(nb):
+                    WB[N, b] = xb[b]
+            else:
+                WB[N, 0] = np.nan
+            wsum[N] = xnorm
+            counts[N] = 1
+            labels[i] = N
+            choices[i] = 1.0
+            news[i] = True
+            N += 1
+    return P, N
+
+
+_GROUP = 4   # neurons scored together in one pass over the cells
+
+
+@njit(cache=True, nogil=True, fastmath={'reassoc'})
+def _bound_sum(w):
+    """Return sum(w) for w >= 0, reassociated (SIMD): the shadowed ART's masses feed bounds only."""
+    s = 0.0
+    for j in range(w.shape[0]):
+        s += w[j]
+    return s
+
+
+@njit(cache=True, nogil=True, inline='always')
+def _block_bound(xb, wb, b0, b1):
+    """Upper bound of T from the block sums b0..b1-1: sum of minima over sum of maxima."""
+    sa = 0.0
+    so = 0.0
+    for b in range(b0, b1):
+        u = xb[b]
+        v = wb[b]
+        if u < v:
+            sa += u
+            so += v
+        else:
+            sa += v
+            so += u
+    return sa / so if so > 0.0 else 1.0
+
+
+@njit(cache=True, nogil=True)
+def _score_group(x, W, grp, g, ts):
+    """
+    ts[:g] = T of the neurons grp[:g] (eq. 6), each sum sequential over the cells.
+
+    The four neurons' sums are independent, so one pass over the cells keeps them all going
+    (missing ones repeat the first neuron); each neuron's additions are in _run's order.
+    """
+    k0 = grp[0]
+    k1 = grp[1] if g > 1 else k0
+    k2 = grp[2] if g > 2 else k0
+    k3 = grp[3] if g > 3 else k0
+    w0 = W[k0]
+    w1 = W[k1]
+    w2 = W[k2]
+    w3 = W[k3]
+    a0 = o0 = a1 = o1 = a2 = o2 = a3 = o3 = 0.0
+    for j in range(x.shape[0]):
+        a = x[j]
+        b = w0[j]
+        if a < b:
+            a0 += a
+            o0 += b
+        else:
+            a0 += b
+            o0 += a
+        b = w1[j]
+        if a < b:
+            a1 += a
+            o1 += b
+        else:
+            a1 += b
+            o1 += a
+        b = w2[j]
+        if a < b:
+            a2 += a
+            o2 += b
+        else:
+            a2 += b
+            o2 += a
+        b = w3[j]
+        if a < b:
+            a3 += a
+            o3 += b
+        else:
+            a3 += b
+            o3 += a
+    ts[0] = a0 / o0 if o0 > 0.0 else 1.0                   # eq. 6
+    ts[1] = a1 / o1 if o1 > 0.0 else 1.0
+    ts[2] = a2 / o2 if o2 > 0.0 else 1.0
+    ts[3] = a3 / o3 if o3 > 0.0 else 1.0
+
+
 @njit(cache=True, nogil=True, inline='always')
 def _ruled_out(tb, mb, rho, best_t, top_t, learn):
     """
@@ -438,9 +646,14 @@ class _ARTBase:
         alpha, rho, beta, printed = self._kernel_args()
         i = 0
         while True:
-            i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB, self._bcell,
-                              self._bptr, self._cgrp, self._counts, self._N,
-                              alpha, rho, beta, printed, learn, labels, choices, news)
+            if self._KIND == _SHADOWED:
+                i, self._N = _run_shadowed(Xp, i, self._W, self._wsum, self._WB, self._bcell,
+                                           self._bptr, self._cgrp, self._counts, self._N,
+                                           rho, beta, printed, learn, labels, choices, news)
+            else:
+                i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB,
+                                  self._bcell, self._bptr, self._cgrp, self._counts, self._N,
+                                  alpha, rho, beta, printed, learn, labels, choices, news)
             if i >= P:
                 break
             self._alloc(self._dim, 2 * self._W.shape[0])
