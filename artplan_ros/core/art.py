@@ -267,11 +267,13 @@ def _run_shadowed(X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, rho, beta
     The shadowed ART's steps 9-14 for X[start:] one by one; returns (next sample, N).
 
     Same results as _run with kind 2 (T = |x* ^ W| / |x* v W|, eqs. 6-8, each sum taken
-    sequentially over the cells), found faster: first every neuron's upper bound of T
-    (masses, then the coarse and fine block sums, as in _run); the neurons the bounds leave
-    are scored best bound first, _GROUP at a time in one pass over the cells (independent
-    sums, the same order of additions per neuron), until no remaining bound can beat the
-    best resonating T. Ties still go to the lower neuron index.
+    sequentially over the cells), found faster: first an upper bound of every neuron's T
+    from the masses, then the coarse and the fine block sums (as in _run; WB[k] is kept up
+    to date); the neurons the bounds leave are scored best bound first, _GROUP at a time
+    in one pass over the cells (independent sums, each in _run's order of additions),
+    until no bound left can beat the best resonating T. Ties still go to the lower index.
+    In classify mode every neuron is a candidate (the best T is reported when nothing
+    resonates); the sorted scoring stops as soon as no bound can matter.
     """
     P, d = X.shape
     cap = W.shape[0]
@@ -288,30 +290,24 @@ def _run_shadowed(X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, rho, beta
         best_t = -np.inf
         top_t = 0.0
         xnorm = _bound_sum(x)                    # |x*|: only bounds use it
-        bounded = N >= _MIN_BOUNDED
-        if bounded:
-            _fill_sums(x, bcell, bptr, cgrp, xb)
+        _fill_sums(x, bcell, bptr, cgrp, xb)
         nc = 0
         for k in range(N):                       # upper bounds of every neuron's T
             lo = xnorm if xnorm < wsum[k] else wsum[k]
             hi = wsum[k] if xnorm < wsum[k] else xnorm
             tb = lo / hi if hi > 0.0 else 1.0    # T <= min(|x|, |w|) / max(|x|, |w|)
-            if _ruled_out(tb, tb, rho, best_t, top_t, learn):
+            if learn and tb * _SAFE < rho:
                 continue
-            if bounded:
-                wb = WB[k]
-                if wb[0] != wb[0]:               # stale (NaN): recompute this neuron's block sums
-                    _fill_sums(W[k], bcell, bptr, cgrp, wb)
-                if nb > nbf:                     # coarse blocks first
-                    tc = _block_bound(xb, wb, nbf, nb)
-                    if _ruled_out(tc, tc, rho, best_t, top_t, learn):
-                        continue
-                    tb = tc if tc < tb else tb
-                tf = _block_bound(xb, wb, 0, nbf)
-                if _ruled_out(tf, tf, rho, best_t, top_t, learn):
+            wb = WB[k]
+            if nb > nbf:                         # coarse blocks first
+                tc = _block_bound(xb, wb, nbf, nb)
+                if learn and tc * _SAFE < rho:
                     continue
-                tb = tf if tf < tb else tb
-            ub[nc] = tb
+                tb = tc if tc < tb else tb
+            tf = _block_bound(xb, wb, 0, nbf)
+            if learn and tf * _SAFE < rho:
+                continue
+            ub[nc] = tf if tf < tb else tb
             cand[nc] = k
             nc += 1
         order = np.argsort(-ub[:nc], kind='mergesort')    # best bound first
@@ -362,7 +358,7 @@ def _run_shadowed(X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, rho, beta
                     for j in range(d):
                         wk[j] = wk[j] + beta * (x[j] - wk[j])    # text reading of eqs. 11-14
                 wsum[best] = _bound_sum(wk)
-                WB[best, 0] = np.nan             # block sums stale until a bound needs them
+                _fill_sums(wk, bcell, bptr, cgrp, WB[best])
                 counts[best] += 1
         elif not learn:
             labels[i] = -1
@@ -372,11 +368,7 @@ def _run_shadowed(X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, rho, beta
             if N == cap:
                 return i, N
             W[N] = x                             # step 12 + eq. 10: new neuron, W = input
-            if bounded:
-                for b in range(nb):
-                    WB[N, b] = xb[b]
-            else:
-                WB[N, 0] = np.nan
+            WB[N] = xb
             wsum[N] = xnorm
             counts[N] = 1
             labels[i] = N
@@ -398,20 +390,20 @@ def _bound_sum(w):
     return s
 
 
-@njit(cache=True, nogil=True, inline='always')
+@njit(cache=True, nogil=True, fastmath={'reassoc'})
 def _block_bound(xb, wb, b0, b1):
-    """Upper bound of T from the block sums b0..b1-1: sum of minima over sum of maxima."""
+    """
+    Upper bound of T from the block sums b0..b1-1: sum of minima over sum of maxima.
+
+    Reassociated (SIMD): a bound is inflated by _SAFE before it rules a neuron out.
+    """
     sa = 0.0
     so = 0.0
     for b in range(b0, b1):
         u = xb[b]
         v = wb[b]
-        if u < v:
-            sa += u
-            so += v
-        else:
-            sa += v
-            so += u
+        sa += u if u < v else v
+        so += v if u < v else u
     return sa / so if so > 0.0 else 1.0
 
 
@@ -618,10 +610,10 @@ class _ARTBase:
         WB = np.zeros((cap, nb), dtype=np.float64)
         n = self._N
         if n:
+            WB[:n] = self._WB[:n]
             W[:n] = self._W[:n]
             wsum[:n] = self._wsum[:n]
             counts[:n] = self._counts[:n]
-            WB[:n] = self._WB[:n]
         self._W, self._wsum, self._counts, self._WB = W, wsum, counts, WB
 
     def _check_dim(self, d: int) -> None:
@@ -778,6 +770,8 @@ class _ARTBase:
             for k in range(n):                       # sequential sums, as the kernel keeps them
                 net._wsum[k] = _seq_sum(net._W[k])
             _block_sums(net._W[:n], net._bcell, net._bptr, net._cgrp, net._WB[:n])
+            if net._KIND == _SHADOWED:           # the kernel's masses (bounds only)
+                net._wsum[:n] = [_bound_sum(w) for w in net._W[:n]]
         return net
 
 
