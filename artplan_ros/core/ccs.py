@@ -19,7 +19,6 @@ import numpy as np
 
 _TIE = 1e-12   # relative tolerance under which two S_p (or densities) count as equal
 _DENSE_BYTES = 1 << 24   # X* larger than this (16 MB): CCS scatters from X*'s non-zero cells
-_GRAM_MAX = 2048   # CCS over at most this many samples may use their Gram matrix (32 MB)
 
 
 def density(X: np.ndarray) -> np.ndarray:
@@ -235,55 +234,6 @@ def _seek_scatter(xs, mass, rank, group, first, n_max, tie):
     return centres[:C].copy()
 
 
-@njit(cache=True, nogil=True)
-def _seek_gram(G, mass, rank, group, first, n_max, tie):
-    """
-    Seek centres like _seek, from the Gram matrix G = X* X*^T of the samples.
-
-    When CCS orders (nearly) all samples, every dot product x*_p . y_l is needed anyway:
-    one matrix product (BLAS) gives them all, and each centre then costs O(P): the sum
-    x*_p . sum_l y_l grows by G[p, new centre] (eq. 4), with no pass over the cells.
-    """
-    P = G.shape[0]
-    centres = np.empty(n_max, dtype=np.int64)
-    free = np.ones(P, dtype=np.bool_)
-    dots = np.zeros(P, dtype=np.float64)
-    s = np.empty(P, dtype=np.float64)
-    p = first
-    C = 0
-    while True:
-        centres[C] = p
-        C += 1
-        n_free = 0
-        gp = group[p]
-        for i in range(P):
-            if free[i] and group[i] == gp:
-                free[i] = False
-            if free[i]:
-                n_free += 1
-        if C >= n_max or n_free == 0:
-            break
-        g = G[p]
-        best = np.inf
-        any_finite = False
-        for i in range(P):
-            if free[i]:
-                dots[i] += g[i]
-                v = dots[i] / (C * mass[i]) if mass[i] != 0.0 else np.inf   # eq. 4
-                s[i] = v
-                if v < np.inf:
-                    any_finite = True
-                    if v < best:
-                        best = v
-        tol = tie * max(1.0, abs(best))
-        p = -1
-        for i in range(P):                      # eq. 5: S_min, near-ties to the lowest rank
-            if free[i] and (not any_finite or (s[i] < np.inf and abs(s[i] - best) <= tol)):
-                if p < 0 or rank[i] < rank[p]:
-                    p = i
-    return centres[:C].copy()
-
-
 def seek_cluster_centres(X: np.ndarray, Xs: np.ndarray, c_max: int,
                          first: str = 'min') -> np.ndarray:
     """
@@ -304,9 +254,6 @@ def seek_cluster_centres(X: np.ndarray, Xs: np.ndarray, c_max: int,
     c0 = _pick(dn, rank, first)
     xs = np.ascontiguousarray(Xs.reshape(P, -1), dtype=np.float64)
     mass = xs.sum(axis=1)
-    n_max = min(int(c_max), P)
-    if 2 * n_max >= P and P <= _GRAM_MAX:     # nearly every sample becomes a centre
-        return _seek_gram(xs @ xs.T, mass, rank, group, c0, n_max, _TIE)
     if xs.nbytes > _DENSE_BYTES:
         return _seek_scatter(xs, mass, rank, group, c0, min(int(c_max), P), _TIE)
     return _seek(xs, mass, rank, group, c0, min(int(c_max), P), _TIE)
