@@ -284,6 +284,7 @@ def _run_shadowed(X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, rho, beta
     cand = np.empty(cap, dtype=np.int64)
     grp = np.empty(_GROUP, dtype=np.int64)
     ts = np.empty(_GROUP)
+    ident = np.arange(_GROUP)
     for i in range(start, P):
         x = X[i]
         best = -1
@@ -310,7 +311,10 @@ def _run_shadowed(X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, rho, beta
             ub[nc] = tf if tf < tb else tb
             cand[nc] = k
             nc += 1
-        order = np.argsort(-ub[:nc], kind='mergesort')    # best bound first
+        if nc > _GROUP:                          # best bound first (else all in one pass)
+            order = np.argsort(-ub[:nc], kind='mergesort')
+        else:
+            order = ident[:nc]
         q = 0
         while q < nc:
             g = 0
