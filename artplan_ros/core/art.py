@@ -1205,6 +1205,10 @@ class ShadowedART(_ARTBase):
             self.centres_ = np.zeros(0, dtype=np.int64)
             return Xs
         self.centres_ = seek_cluster_centres(S, Xs, self.c_max, self.first_centre)  # steps 3-6
+        # room for a class per presentation of steps 7-8 at once: zeroed memory is only
+        # touched where a class is written, while growing by doubling copies it each time
+        self._check_dim(Xs.shape[1])
+        self._alloc(self._dim, len(self.centres_) + P)
         self._present(np.ascontiguousarray(Xs[self.centres_]), True)                  # step 7
         return Xs
 
