@@ -53,17 +53,17 @@ def canonical_rank(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     in lexicographic order (bytes of the row-major bit-packed matrix).
     """
     P = X.shape[0]
-    packed = np.packbits(np.asarray(X).reshape(P, -1).astype(bool), axis=1)
-    keys = [row.tobytes() for row in packed]
-    order = sorted(range(P), key=keys.__getitem__)      # stable: ties keep the input order
+    packed = np.ascontiguousarray(np.packbits(np.asarray(X).reshape(P, -1).astype(bool), axis=1))
+    if packed.shape[1] == 0:                            # empty matrices: all identical
+        return np.arange(P, dtype=np.int64), np.zeros(P, dtype=np.int64)
+    keys = packed.view(np.dtype((np.void, packed.shape[1]))).reshape(P)   # compared as bytes
+    order = np.argsort(keys, kind='stable')             # stable: ties keep the input order
     rank = np.empty(P, dtype=np.int64)
     rank[order] = np.arange(P)
+    first = np.ones(P, dtype=np.int64)                  # 1 where a new group starts
+    first[1:] = keys[order[1:]] != keys[order[:-1]]
     group = np.empty(P, dtype=np.int64)
-    g, prev = -1, None
-    for i in order:
-        if keys[i] != prev:
-            g, prev = g + 1, keys[i]
-        group[i] = g
+    group[order] = np.cumsum(first) - 1
     return rank, group
 
 
