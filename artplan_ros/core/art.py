@@ -12,8 +12,11 @@ ART networks for the structural assignment problem (paper, sec. 3.2).
 
 All three share ``_ARTBase``: weights live in one preallocated (capacity, d)
 array grown by doubling; one compiled kernel scores every output neuron and
-learns a whole batch of samples, so a sample costs O(N * d). Readings of the
-paper are recorded in docs/paper-readings.md.
+learns a whole batch of samples, so a sample costs O(N * d). The shadowed ART
+has its own kernel (``_run_shadowed``: bounds of every neuron first, then the few
+left scored four at a time) with exactly the results of the plain one (``_run``,
+kind 2), which the tests compare it with. Readings of the paper are recorded in
+docs/paper-readings.md.
 """
 
 from __future__ import annotations
@@ -73,6 +76,8 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
       w <- I^w, new w = I.
     kind 2 shadowed ART: T = |X*^W| / |X*vW| (eqs. 6-8) is choice and match (step 11),
       new W = X* (eq. 10), update eqs. 11-14 (printed) or w <- w + beta (x* - w) (text).
+      ShadowedART runs _run_shadowed (same results, faster); kind 2 stays here as the
+      plain kernel that test_art_reference compares it with bit for bit.
     Sums run sequentially over the cells, as artlib's numba kernels do.
 
     Exact pruning (the labels, choices and weights are those of scoring every neuron):
@@ -264,7 +269,7 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
 def _run_shadowed(X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, rho, beta, printed,
                   learn, labels, choices, news):
     """
-    The shadowed ART's steps 9-14 for X[start:] one by one; returns (next sample, N).
+    Run the shadowed ART's steps 9-14 for X[start:] one by one; returns (next sample, N).
 
     Same results as _run with kind 2 (T = |x* ^ W| / |x* v W|, eqs. 6-8, each sum taken
     sequentially over the cells), found faster: first an upper bound of every neuron's T
@@ -387,7 +392,7 @@ _GROUP = 4   # neurons scored together in one pass over the cells
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
 def _bound_sum(w):
-    """Return sum(w) for w >= 0, reassociated (SIMD): the shadowed ART's masses feed bounds only."""
+    """Return sum(w) for w >= 0, reassociated (SIMD): the shadowed ART's masses feed bounds."""
     s = 0.0
     for j in range(w.shape[0]):
         s += w[j]
