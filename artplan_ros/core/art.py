@@ -12,11 +12,8 @@ ART networks for the structural assignment problem (paper, sec. 3.2).
 
 All three share ``_ARTBase``: weights live in one preallocated (capacity, d)
 array grown by doubling; one compiled kernel scores every output neuron and
-learns a whole batch of samples, so a sample costs O(N * d). The shadowed ART
-has its own kernel (``_run_shadowed``: bounds of every neuron first, then the few
-left scored four at a time) with exactly the results of the plain one (``_run``,
-kind 2), which the tests compare it with. Readings of the paper are recorded in
-docs/paper-readings.md.
+learns a whole batch of samples, so a sample costs O(N * d). Readings of the
+paper are recorded in docs/paper-readings.md.
 """
 
 from __future__ import annotations
@@ -76,8 +73,6 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
       w <- I^w, new w = I.
     kind 2 shadowed ART: T = |X*^W| / |X*vW| (eqs. 6-8) is choice and match (step 11),
       new W = X* (eq. 10), update eqs. 11-14 (printed) or w <- w + beta (x* - w) (text).
-      ShadowedART runs _run_shadowed (same results, faster); kind 2 stays here as the
-      plain kernel that test_art_reference compares it with bit for bit.
     Sums run sequentially over the cells, as artlib's numba kernels do.
 
     Exact pruning (the labels, choices and weights are those of scoring every neuron):
@@ -265,210 +260,6 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     return P, N
 
 
-@njit(cache=True, nogil=True)
-def _run_shadowed(X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, rho, beta, printed,
-                  learn, labels, choices, news):
-    """
-    Run the shadowed ART's steps 9-14 for X[start:] one by one; returns (next sample, N).
-
-    Same results as _run with kind 2 (T = |x* ^ W| / |x* v W|, eqs. 6-8, each sum taken
-    sequentially over the cells), found faster: first an upper bound of every neuron's T
-    from the masses, then the coarse and the fine block sums (as in _run; WB[k] is kept up
-    to date); the neurons the bounds leave are scored best bound first, _GROUP at a time
-    in one pass over the cells (independent sums, each in _run's order of additions),
-    until no bound left can beat the best resonating T. Ties still go to the lower index.
-    In classify mode every neuron is a candidate (the best T is reported when nothing
-    resonates); the sorted scoring stops as soon as no bound can matter.
-    """
-    P, d = X.shape
-    cap = W.shape[0]
-    nb = WB.shape[1]
-    nbf = bptr.shape[0] - 1
-    xb = np.zeros(nb)
-    ub = np.empty(cap)
-    cand = np.empty(cap, dtype=np.int64)
-    grp = np.empty(_GROUP, dtype=np.int64)
-    ts = np.empty(_GROUP)
-    ident = np.arange(_GROUP)
-    for i in range(start, P):
-        x = X[i]
-        best = -1
-        best_t = -np.inf
-        top_t = 0.0
-        xnorm = _bound_sum(x)                    # |x*|: only bounds use it
-        _fill_sums(x, bcell, bptr, cgrp, xb)
-        nc = 0
-        for k in range(N):                       # upper bounds of every neuron's T
-            lo = xnorm if xnorm < wsum[k] else wsum[k]
-            hi = wsum[k] if xnorm < wsum[k] else xnorm
-            tb = lo / hi if hi > 0.0 else 1.0    # T <= min(|x|, |w|) / max(|x|, |w|)
-            if learn and tb * _SAFE < rho:
-                continue
-            wb = WB[k]
-            if nb > nbf:                         # coarse blocks first
-                tc = _block_bound(xb, wb, nbf, nb)
-                if learn and tc * _SAFE < rho:
-                    continue
-                tb = tc if tc < tb else tb
-            tf = _block_bound(xb, wb, 0, nbf)
-            if learn and tf * _SAFE < rho:
-                continue
-            ub[nc] = tf if tf < tb else tb
-            cand[nc] = k
-            nc += 1
-        if nc > _GROUP:                          # best bound first (else all in one pass)
-            order = np.argsort(-ub[:nc], kind='mergesort')
-        else:
-            order = ident[:nc]
-        q = 0
-        while q < nc:
-            g = 0
-            while q < nc and g < _GROUP:
-                c = order[q]
-                q += 1
-                if _ruled_out(ub[c], ub[c], rho, best_t, top_t, learn):
-                    q = nc                       # the bounds only fall from here on
-                    break
-                grp[g] = cand[c]
-                g += 1
-            if g == 0:
-                break
-            _score_group(x, W, grp, g, ts)
-            for r in range(g):
-                k = grp[r]
-                t = ts[r]
-                if t != t:                       # NaN choice: never a candidate
-                    continue
-                if t > top_t:
-                    top_t = t
-                # step 11: T is also the match; best T among resonating, ties -> lower k
-                if t >= rho and (t > best_t or (t == best_t and k < best)):
-                    best = k
-                    best_t = t
-        if best >= 0:
-            labels[i] = best
-            choices[i] = best_t
-            news[i] = False
-            if learn:
-                wk = W[best]
-                if printed:
-                    for j in range(d):
-                        a = x[j]
-                        w = wk[j]
-                        if a < w:
-                            w = (1.0 - beta) * (w - a)           # eq. 11
-                        elif a > w and w > 0.0:
-                            w = (1.0 + beta) * (a - w)           # eq. 12
-                        elif a > w:
-                            w = beta * a                         # eq. 13
-                        # a == w: unchanged                         eq. 14
-                        wk[j] = w
-                else:
-                    for j in range(d):
-                        wk[j] = wk[j] + beta * (x[j] - wk[j])    # text reading of eqs. 11-14
-                wsum[best] = _bound_sum(wk)
-                _fill_sums(wk, bcell, bptr, cgrp, WB[best])
-                counts[best] += 1
-        elif not learn:
-            labels[i] = -1
-            choices[i] = top_t
-            news[i] = False
-        else:
-            if N == cap:
-                return i, N
-            W[N] = x                             # step 12 + eq. 10: new neuron, W = input
-            WB[N] = xb
-            wsum[N] = xnorm
-            counts[N] = 1
-            labels[i] = N
-            choices[i] = 1.0
-            news[i] = True
-            N += 1
-    return P, N
-
-
-_GROUP = 4   # neurons scored together in one pass over the cells
-
-
-@njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _bound_sum(w):
-    """Return sum(w) for w >= 0, reassociated (SIMD): the shadowed ART's masses feed bounds."""
-    s = 0.0
-    for j in range(w.shape[0]):
-        s += w[j]
-    return s
-
-
-@njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _block_bound(xb, wb, b0, b1):
-    """
-    Upper bound of T from the block sums b0..b1-1: sum of minima over sum of maxima.
-
-    Reassociated (SIMD): a bound is inflated by _SAFE before it rules a neuron out.
-    """
-    sa = 0.0
-    so = 0.0
-    for b in range(b0, b1):
-        u = xb[b]
-        v = wb[b]
-        sa += u if u < v else v
-        so += v if u < v else u
-    return sa / so if so > 0.0 else 1.0
-
-
-@njit(cache=True, nogil=True)
-def _score_group(x, W, grp, g, ts):
-    """
-    ts[:g] = T of the neurons grp[:g] (eq. 6), each sum sequential over the cells.
-
-    The four neurons' sums are independent, so one pass over the cells keeps them all going
-    (missing ones repeat the first neuron); each neuron's additions are in _run's order.
-    """
-    k0 = grp[0]
-    k1 = grp[1] if g > 1 else k0
-    k2 = grp[2] if g > 2 else k0
-    k3 = grp[3] if g > 3 else k0
-    w0 = W[k0]
-    w1 = W[k1]
-    w2 = W[k2]
-    w3 = W[k3]
-    a0 = o0 = a1 = o1 = a2 = o2 = a3 = o3 = 0.0
-    for j in range(x.shape[0]):
-        a = x[j]
-        b = w0[j]
-        if a < b:
-            a0 += a
-            o0 += b
-        else:
-            a0 += b
-            o0 += a
-        b = w1[j]
-        if a < b:
-            a1 += a
-            o1 += b
-        else:
-            a1 += b
-            o1 += a
-        b = w2[j]
-        if a < b:
-            a2 += a
-            o2 += b
-        else:
-            a2 += b
-            o2 += a
-        b = w3[j]
-        if a < b:
-            a3 += a
-            o3 += b
-        else:
-            a3 += b
-            o3 += a
-    ts[0] = a0 / o0 if o0 > 0.0 else 1.0                   # eq. 6
-    ts[1] = a1 / o1 if o1 > 0.0 else 1.0
-    ts[2] = a2 / o2 if o2 > 0.0 else 1.0
-    ts[3] = a3 / o3 if o3 > 0.0 else 1.0
-
-
 @njit(cache=True, nogil=True, inline='always')
 def _ruled_out(tb, mb, rho, best_t, top_t, learn):
     """
@@ -619,10 +410,10 @@ class _ARTBase:
         WB = np.zeros((cap, nb), dtype=np.float64)
         n = self._N
         if n:
-            WB[:n] = self._WB[:n]
             W[:n] = self._W[:n]
             wsum[:n] = self._wsum[:n]
             counts[:n] = self._counts[:n]
+            WB[:n] = self._WB[:n]
         self._W, self._wsum, self._counts, self._WB = W, wsum, counts, WB
 
     def _check_dim(self, d: int) -> None:
@@ -647,14 +438,9 @@ class _ARTBase:
         alpha, rho, beta, printed = self._kernel_args()
         i = 0
         while True:
-            if self._KIND == _SHADOWED:
-                i, self._N = _run_shadowed(Xp, i, self._W, self._wsum, self._WB, self._bcell,
-                                           self._bptr, self._cgrp, self._counts, self._N,
-                                           rho, beta, printed, learn, labels, choices, news)
-            else:
-                i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB,
-                                  self._bcell, self._bptr, self._cgrp, self._counts, self._N,
-                                  alpha, rho, beta, printed, learn, labels, choices, news)
+            i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB, self._bcell,
+                              self._bptr, self._cgrp, self._counts, self._N,
+                              alpha, rho, beta, printed, learn, labels, choices, news)
             if i >= P:
                 break
             self._alloc(self._dim, 2 * self._W.shape[0])
@@ -779,8 +565,6 @@ class _ARTBase:
             for k in range(n):                       # sequential sums, as the kernel keeps them
                 net._wsum[k] = _seq_sum(net._W[k])
             _block_sums(net._W[:n], net._bcell, net._bptr, net._cgrp, net._WB[:n])
-            if net._KIND == _SHADOWED:           # the kernel's masses (bounds only)
-                net._wsum[:n] = [_bound_sum(w) for w in net._W[:n]]
         return net
 
 

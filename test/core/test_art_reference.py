@@ -249,53 +249,14 @@ def test_compiled_structure_and_shadow_equal_the_public_ones_and_the_reference(n
     np.testing.assert_array_equal(Xs, np.array([ref.shadow(ref.structure(x)) for x in X]))
 
 
-def _kernel_run(fast, net, Xs, learn):
-    """Present Xs with the fast or the plain (_run kind 2) kernel to a copy of net's state."""
-    from artplan_ros.core import art
-    W, wsum, WB, counts = (a.copy() for a in (net._W, net._wsum, net._WB, net._counts))
-    P = Xs.shape[0]
-    labels, choices = np.empty(P, dtype=np.int64), np.empty(P)
-    news = np.zeros(P, dtype=np.bool_)
-    alpha, rho, beta, printed = net._kernel_args()
-    if fast:
-        i, N = art._run_shadowed(Xs, 0, W, wsum, WB, net._bcell, net._bptr, net._cgrp, counts,
-                                 net._N, rho, beta, printed, learn, labels, choices, news)
-    else:
-        i, N = art._run(art._SHADOWED, Xs, 0, W, wsum, WB, net._bcell, net._bptr, net._cgrp,
-                        counts, net._N, alpha, rho, beta, printed, learn, labels, choices, news)
-    assert i == P                                  # capacity was enough
-    return labels, choices, news, W[:N], counts[:N]
 
-
-@pytest.mark.parametrize('name', list(CONFIGS))
-@pytest.mark.parametrize('n', [12, 40])
-def test_the_fast_kernel_equals_the_plain_one_bit_for_bit(name, n):
+def test_equal_choices_go_to_the_lower_neuron():
     """
-    Check the pruned, grouped kernel against the plain one on the same state.
-
-    _run_shadowed (block bounds first, then the survivors scored four at a time, best bound
-    first) against _run's kind 2 (every neuron scored in index order): the same labels,
-    choices, new-class flags, weights and counts, exactly, in learn and in classify mode;
-    40 x 40 maps have a coarse level of bounds, 12 x 12 ones none.
-    """
-    X = random_structures(7, P=70, n=n)
-    net = ShadowedART(**CONFIGS[name])
-    net.fit(X[:40])
-    net._alloc(net._dim, 4 * net._W.shape[0] + 64)  # room for every new class below
-    Xs = net._prepare(X[25:])                      # 15 samples it learned, 30 new ones
-    for learn in (False, True):
-        fast, plain = _kernel_run(True, net, Xs, learn), _kernel_run(False, net, Xs, learn)
-        for a, b in zip(fast, plain):
-            np.testing.assert_array_equal(a, b)
-        assert learn or (fast[0] >= 0).any()        # classify: some samples resonate
-
-
-def test_equal_choices_go_to_the_lower_neuron_in_both_kernels():
-    """
-    Check exact ties of T between neurons.
+    Check exact ties of T between neurons against the reference.
 
     A state whose neurons come in identical pairs: every sample's T ties between the two of
-    a pair, and the lower index must win (eq. 9 as the plain kernel and the reference read it).
+    a pair, and the lower index must win (eq. 9, ties to the lower k), in classify and in
+    learn mode (learning then moves the first of a pair away from its twin).
     """
     X = random_structures(11, P=30, n=12)
     net = ShadowedART(rho=0.5, beta=0.3)
@@ -304,13 +265,10 @@ def test_equal_choices_go_to_the_lower_neuron_in_both_kernels():
     state['weights'] = np.repeat(state['weights'], 2, axis=0)      # W0, W0, W1, W1, ...
     state['counts'] = np.repeat(state['counts'], 2)
     state['n_classes'] *= 2
-    twin = ShadowedART.from_state(state)
-    twin._alloc(twin._dim, 4 * twin._W.shape[0])
-    Xs = twin._prepare(X)
-    for learn in (False, True):
-        fast, plain = _kernel_run(True, twin, Xs, learn), _kernel_run(False, twin, Xs, learn)
-        for a, b in zip(fast, plain):
-            np.testing.assert_array_equal(a, b)
-        hit = fast[0][fast[0] >= 0]
-        # classify: always the first of a pair (learning then moves it away from its twin)
-        assert hit.size and (learn or (hit % 2 == 0).all())
+    twin, ref = ShadowedART.from_state(state), Reference(rho=0.5, beta=0.3)
+    ref.W = [w.copy() for w in state['weights']]
+    classes = [twin.classify(x).class_id for x in X]
+    assert classes == [ref.classify(x) for x in X]
+    assert all(k >= 0 and k % 2 == 0 for k in classes)              # the first of a pair
+    assert [twin.learn(x).class_id for x in X] == [ref.learn(x) for x in X]
+    np.testing.assert_allclose(twin.weights, np.array(ref.W), rtol=0, atol=1e-12)
