@@ -100,7 +100,9 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
         top_t = 0.0
         xnorm = 0.0
         nnz = 0
-        if kind != _FUZZY:                       # |I| = d / 2 for complement-coded input
+        if kind == _SHADOWED:                    # |x*| only bounds T: any order will do
+            xnorm = _bound_sum(x)
+        elif kind == _ART1:                      # |I| = d / 2 for complement-coded input
             for j in range(d):
                 xnorm += x[j]
         if kind != _SHADOWED:                    # branch-free: nz[:nnz] = cells with x != 0
@@ -224,10 +226,13 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                 else:
                     for j in range(d):
                         wk[j] = wk[j] + beta * (x[j] - wk[j])    # text reading of eqs. 11-14
-                s = 0.0
-                for j in range(d):
-                    s += abs(wk[j])
-                wsum[best] = s
+                if kind == _SHADOWED:            # |W| only bounds T (weights are >= 0)
+                    wsum[best] = _bound_sum(wk)
+                else:
+                    s = 0.0
+                    for j in range(d):
+                        s += abs(wk[j])
+                    wsum[best] = s
                 WB[best, 0] = np.nan             # block sums stale until a bound needs them
                 counts[best] += 1
         elif not learn:
@@ -237,10 +242,14 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
         else:
             if N == cap:
                 return i, N
-            s = 0.0
-            for j in range(d):                   # step 12 + eq. 10: new neuron, W = input
-                W[N, j] = x[j]
-                s += abs(x[j])
+            if kind == _SHADOWED:                # step 12 + eq. 10: new neuron, W = input
+                W[N] = x
+                s = xnorm
+            else:
+                s = 0.0
+                for j in range(d):
+                    W[N, j] = x[j]
+                    s += abs(x[j])
             if bounded:
                 for b in range(nb):
                     WB[N, b] = xb[b]
@@ -258,6 +267,19 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
             news[i] = True
             N += 1
     return P, N
+
+
+@njit(cache=True, nogil=True, fastmath={'reassoc'})
+def _bound_sum(w):
+    """
+    Return sum(w), reassociated (SIMD; rounding differs from a plain sum by ~1e-16).
+
+    For the shadowed ART's masses |x*| and |W|, which only feed bounds (inflated by _SAFE).
+    """
+    s = 0.0
+    for j in range(w.shape[0]):
+        s += w[j]
+    return s
 
 
 @njit(cache=True, nogil=True, inline='always')
