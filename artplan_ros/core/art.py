@@ -124,42 +124,10 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                 if wb[0] != wb[0]:               # stale (NaN): recompute this neuron's block sums
                     _fill_sums(W[k], bcell, bptr, cgrp, wb)
                 if nb > nbf:                     # coarse blocks first
-                    sa = 0.0
-                    so = 0.0
-                    for b in range(nbf, nb):
-                        u = xb[b]
-                        v = wb[b]
-                        if u < v:
-                            sa += u
-                            so += v
-                        else:
-                            sa += v
-                            so += u
-                    if kind == _SHADOWED:
-                        tb = sa / so if so > 0.0 else 1.0
-                        mb = tb
-                    else:
-                        tb = sa / (alpha + wsum[k])
-                        mb = sa / half
+                    tb, mb = _block_bound(kind, xb, wb, nbf, nb, alpha, wsum[k], half)
                     if _ruled_out(tb, mb, rho, best_t, top_t, learn):
                         continue
-                sa = 0.0
-                so = 0.0
-                for b in range(nbf):
-                    u = xb[b]
-                    v = wb[b]
-                    if u < v:
-                        sa += u
-                        so += v
-                    else:
-                        sa += v
-                        so += u
-                if kind == _SHADOWED:
-                    tb = sa / so if so > 0.0 else 1.0
-                    mb = tb
-                else:
-                    tb = sa / (alpha + wsum[k])
-                    mb = sa / half
+                tb, mb = _block_bound(kind, xb, wb, 0, nbf, alpha, wsum[k], half)
                 if _ruled_out(tb, mb, rho, best_t, top_t, learn):
                     continue
             s_and = 0.0
@@ -280,6 +248,27 @@ def _bound_sum(w):
     for j in range(w.shape[0]):
         s += w[j]
     return s
+
+
+@njit(cache=True, nogil=True, fastmath={'reassoc'})
+def _block_bound(kind, xb, wb, b0, b1, alpha, wsum_k, half):
+    """
+    Return (bound of T, bound of the match) from the block sums b0..b1-1 of x and w.
+
+    sa = sum of the blocks' minima >= |x^w|, so = sum of their maxima <= |x v w|; the sums
+    are reassociated (SIMD): a bound is inflated by _SAFE before it rules a neuron out.
+    """
+    sa = 0.0
+    so = 0.0
+    for b in range(b0, b1):
+        u = xb[b]
+        v = wb[b]
+        sa += u if u < v else v
+        so += v if u < v else u
+    if kind == _SHADOWED:
+        tb = sa / so if so > 0.0 else 1.0
+        return tb, tb
+    return sa / (alpha + wsum_k), sa / half
 
 
 @njit(cache=True, nogil=True, inline='always')
