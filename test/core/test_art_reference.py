@@ -249,7 +249,6 @@ def test_compiled_structure_and_shadow_equal_the_public_ones_and_the_reference(n
     np.testing.assert_array_equal(Xs, np.array([ref.shadow(ref.structure(x)) for x in X]))
 
 
-
 def test_equal_choices_go_to_the_lower_neuron():
     """
     Check exact ties of T between neurons against the reference.
