@@ -178,9 +178,11 @@ class RecognizerNode(ArtNode):
             self._warn_if_network_differs(kwargs)
         self._factory = factory
         # in a thread: the node spins (answers resume and switch_knowledge) while the
-        # kernels load; a classify that comes first waits for them in numba's compiler lock
+        # kernels load; a classify that comes first waits for them in numba's compiler lock.
+        # A daemon that nothing waits for: a stop during a cold compile (seconds under load)
+        # would otherwise hold the process until LLVM is done (bringup killed it at 5 s)
         self._warming = threading.Thread(target=self._warm_up, args=(factory,),
-                                         name='warm-up')
+                                         name='warm-up', daemon=True)
         self._warming.start()
 
     def _warn_if_network_differs(self, given: dict) -> None:
@@ -421,7 +423,6 @@ class RecognizerNode(ArtNode):
 
     def on_shutdown(self) -> None:
         """Try a failed save once more (the disk may have room again); then drop the lock."""
-        self._warming.join(10.0)
         if self.knowledge_path and self.unsaved is not None and not self._save():
             self.get_logger().error(f'knowledge not saved: {self.unsaved}')
         if self.lock is not None:

@@ -383,6 +383,23 @@ def test_sigint_and_sigterm_stop_every_node_with_exit_0(procs, ros, tmp_path):
     assert (tmp_path / 'bags' / 'sig' / 'metadata.yaml').exists()   # the recorder closed its bag
 
 
+def test_recognizer_stopped_while_its_kernels_compile_exits_at_once(procs, ros, tmp_path):
+    """A stop during a cold numba compile (seconds under load) is not held until LLVM is done."""
+    trace = tmp_path / 'trace.txt'
+    env = dict(procs.env, NUMBA_CACHE_DIR=str(tmp_path / 'numba-cache'),   # empty: a cold compile
+               ARTPLAN_STARTUP_TRACE=str(trace))
+    p = procs.start('recognizer', [sys.executable, '-m', 'artplan_ros.nodes.recognizer',
+                                   '--ros-args', '--params-file', str(PARAMS_FILE)], env=env)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (
+            trace.exists() and 'warm-up-start' in trace.read_text()):
+        time.sleep(0.05)
+    assert 'warm-up-start' in trace.read_text(), p.output()
+    p.signal(signal.SIGINT)
+    assert p.wait(4.0) == 0, p.output()      # bringup's stop timeout is 5 s
+    assert 'warm-up-done' not in trace.read_text(), 'the compile ended first: nothing was tested'
+
+
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
 def test_bringup_forwards_signals_and_exits_0(procs, ros, tmp_path, sig):
     b = procs.start('bringup', [sys.executable, '-m', 'artplan_ros.nodes.bringup', '--log-dir',
