@@ -16,6 +16,13 @@ from typing import Callable
 REPO = Path(__file__).resolve().parents[2]
 
 
+def piped(module: str, *args: str, env: dict | None = None) -> subprocess.Popen:
+    """`python -m <module> <args>` from the repository, its output piped, no stdin."""
+    return subprocess.Popen([sys.executable, '-m', module, *args], env=env, cwd=REPO, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            stdin=subprocess.DEVNULL)
+
+
 class NodeProc:
     """One artplan node program as a separate process; its output goes to a log file."""
 

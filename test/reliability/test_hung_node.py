@@ -14,12 +14,10 @@ from __future__ import annotations
 import json
 import os
 import signal
-import subprocess
-import sys
 import time
 
 import pytest
-from rel_helpers import node_pid, REPO
+from rel_helpers import node_pid, piped, REPO
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -29,26 +27,8 @@ EPISODES = 4
 
 def _run_and_freeze_vision(out, env):
     """(exit code, stderr, frozen?) of one run whose vision is stopped after the last result."""
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            '-m',
-            'artplan_ros',
-            'run',
-            '--scenarios',
-            str(SMOKE),
-            '--engine',
-            'graph',
-            '--out',
-            str(out),
-        ],
-        env=env,
-        cwd=REPO,
-        text=True,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        stdin=subprocess.DEVNULL,
-    )
+    proc = piped('artplan_ros', 'run', '--scenarios', str(SMOKE), '--engine', 'graph', '--out',
+                 str(out), env=env)
     results = out / 'graph-results.jsonl'
     frozen = None
     deadline = time.monotonic() + 240

@@ -12,13 +12,11 @@ its topic) is dropped with one throttled log line.
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 import time
 
 from artplan_ros.core.scenarios import dump_scenarios, load_scenarios
 import pytest
-from rel_helpers import NodeProc, Probe, REPO
+from rel_helpers import NodeProc, piped, Probe, REPO
 import yaml
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -31,15 +29,7 @@ def _episodes(out):
 
 
 def _cli(args, env=None):
-    return subprocess.Popen(
-        [sys.executable, '-m', 'artplan_ros', *args],
-        env=env,
-        cwd=REPO,
-        text=True,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        stdin=subprocess.DEVNULL,
-    )
+    return piped('artplan_ros', *args, env=env)
 
 
 def _strip(episodes):

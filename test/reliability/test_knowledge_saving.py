@@ -19,7 +19,7 @@ import sys
 
 from artplan_ros.core.persistence import KnowledgeLock, load_state
 import pytest
-from rel_helpers import NodeProc, REPO
+from rel_helpers import NodeProc, piped, REPO
 
 SMOKE = REPO / 'config' / 'scenarios' / 'smoke.yaml'
 SMOKE_EPISODES = 4
@@ -207,28 +207,8 @@ def test_two_runs_started_at_once_on_one_knowledge_file_never_lose_episodes(tmp_
     """Check one run gets the file, the other is refused naming it (or resumes a finished one)."""
     know = tmp_path / 'shared.knowledge.json'
     procs = [
-        subprocess.Popen(
-            [
-                sys.executable,
-                '-m',
-                'artplan_ros',
-                'run',
-                '--scenarios',
-                str(SMOKE),
-                '--engine',
-                'graph',
-                '--knowledge',
-                str(know),
-                '--out',
-                str(tmp_path / f'out{i}'),
-            ],
-            env=ros_env,
-            cwd=REPO,
-            text=True,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            stdin=subprocess.DEVNULL,
-        )
+        piped('artplan_ros', 'run', '--scenarios', str(SMOKE), '--engine', 'graph', '--knowledge',
+              str(know), '--out', str(tmp_path / f'out{i}'), env=ros_env)
         for i in range(2)
     ]
     outs = [p.communicate(timeout=300) for p in procs]

@@ -12,12 +12,10 @@ node starts; identical warnings come once with their count.
 from __future__ import annotations
 
 import signal
-import subprocess
-import sys
 import time
 
 import pytest
-from rel_helpers import REPO
+from rel_helpers import piped, REPO
 import yaml
 
 SMOKE = REPO / 'config' / 'scenarios' / 'smoke.yaml'
@@ -36,15 +34,7 @@ def _typos(path):
 
 
 def bringup(*args, env=None):
-    return subprocess.Popen(
-        [sys.executable, '-m', 'artplan_ros.nodes.bringup', *args],
-        env=env,
-        cwd=REPO,
-        text=True,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        stdin=subprocess.DEVNULL,
-    )
+    return piped('artplan_ros.nodes.bringup', *args, env=env)
 
 
 @pytest.mark.parametrize('how', [['--strict'], ['-p', 'strict_params:=true']])
