@@ -181,9 +181,8 @@ class RecognizerNode(ArtNode):
         # kernels load; a classify that comes first waits for them in numba's compiler lock.
         # A daemon that nothing waits for: a stop during a cold compile (seconds under load)
         # would otherwise hold the process until LLVM is done (bringup killed it at 5 s)
-        self._warming = threading.Thread(target=self._warm_up, args=(factory,),
-                                         name='warm-up', daemon=True)
-        self._warming.start()
+        threading.Thread(target=self._warm_up, args=(factory,), name='warm-up',
+                         daemon=True).start()
 
     def _warn_if_network_differs(self, given: dict) -> None:
         """Log where a loaded network's parameters (which it keeps) differ from the node's."""
