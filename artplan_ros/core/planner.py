@@ -27,6 +27,7 @@ from .plans import (ActionPlan, better, correct_distance, plan_rewards, synthesi
                     total_reward)
 from .reward import immediate_reward
 from .search import SearchStrategy, Situation
+from .tries import find_pocket, PocketTry
 from .types import Direction, EpisodeResult, Move, MoveOutcome, Recognition, SensorReading
 
 F, B, L, R = Direction.FORWARD, Direction.BACKWARD, Direction.LEFT, Direction.RIGHT
@@ -64,6 +65,10 @@ PARAMETERS = {
                        'sensed free in this episode to a later point of the plan (or the goal) '
                        'shorter than the plan to it is taken, when that point lies at most '
                        'this many plan cells ahead (0: the plan as stored)'),
+    'pocket_turn': (True, None, None, 'issue 16: a recalled plan that goes forward into a pocket, '
+                    'sideways and backward out, then on sideways, first tries the earlier turn '
+                    '(sideways along the row it backs out to); back to the stored plan if the '
+                    'sensor shows that row blocked'),
     'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      'is applied again to an obstacle the plan did not expect, before the search'),
 }
@@ -180,6 +185,8 @@ class Planner:
         self._field = None                  # replanning's cached way (_replan_move)
         self.mode = 'plan' if plan is not None and plan.moves else 'search'
         self._memory_key = _memory_key(recognition, view, self.start, self.goal)
+        self.pocket = self._pocket_try()
+        self._pocket_back = None            # the cell the failed earlier turn goes back to
         self._try_shorter(plan)
         self.pending: str | None = None     # what the issued move was for
         self.block_row: int | None = None   # row of the obstacle that last blocked the search
@@ -244,7 +251,7 @@ class Planner:
         if self.pending == 'plan' and self.queue:
             self.queue[0][2] += outcome.moved
             self.used_plan = True
-        if self.pending in ('explore', 'return', 'shortcut'):
+        if self.pending in ('explore', 'return', 'shortcut', 'pocket'):
             self.used_plan = True               # the stored plan bounds and backs the try
         self.strategy.observe(outcome)
         self.pending = None
@@ -325,6 +332,48 @@ class Planner:
         return True
 
     # --- reinforcement that keeps improving a plan (eq. 1, issue 16) ----------
+    def _pocket_try(self) -> PocketTry | None:
+        """Put the earlier turn past the plan's first pocket in its queue (core.tries)."""
+        if not self.params['pocket_turn'] or not self.params['length_learning']:
+            return None
+        seen = self.memory.get(self._memory_key) if self._memory_key is not None else None
+        if seen is None or seen.unstable:
+            return None                     # only where this robot met this structure before
+        i = find_pocket(self.queue)
+        if i is None:
+            return None
+        pocket = PocketTry(self.queue, i)
+        self.queue = deque(pocket.apply())
+        self.segments = list(self.queue)
+        self.explored = True                # a try, not a search (results.json `explored`)
+        return pocket
+
+    def _pocket_move(self, reading: SensorReading, seg) -> Move | None:
+        """
+        Go back along an earlier turn the sensor showed blocked, then the plan as stored.
+
+        `seg` (when given) is the earlier turn's side move, stopped short: the queue gets
+        the stored plan's moves from where the turn began (core.tries.PocketTry.restore).
+        """
+        if seg is not None:
+            (d, k), items = self.pocket.restore(seg)
+            self.queue = deque(items)
+            self.shortcuts += 1             # the walk no longer matches one plan's moves
+            dr, dc = d.delta
+            self._pocket_back = (self.pos[0] + dr * k, self.pos[1] + dc * k)
+        target = self._pocket_back
+        if target is None or target == self.pos:
+            self._pocket_back = None
+            return None
+        k = abs(target[0] - self.pos[0]) + abs(target[1] - self.pos[1])
+        d = _BY_DELTA[((target[0] - self.pos[0]) // k, (target[1] - self.pos[1]) // k)]
+        n = min(k, reading.free(d))
+        if n == 0:
+            self._pocket_back = None
+            return None
+        self.pending = 'pocket'
+        return Move(d, n)
+
     def _try_shorter(self, plan: ActionPlan | None) -> None:
         """
         Start a try for a shorter way, or follow the known one, when experience allows it.
@@ -593,6 +642,10 @@ class Planner:
         p = self.params
         if not p['length_learning']:
             return self._replay_move(reading)
+        if self._pocket_back is not None:
+            move = self._pocket_move(reading, None)
+            if move is not None:
+                return move
         if p['shortcut_reach'] and self.queue:
             move = self._shortcut_move(reading)
             if move is not None:
@@ -605,6 +658,12 @@ class Planner:
             nxt = self.queue[1][0] if len(self.queue) > 1 else None
             nxt_len = self.queue[1][1] if len(self.queue) > 1 else 0
             free = reading.free(d)
+            if self.pocket is not None and self.pocket.failed(seg, free, reading.free_front,
+                                                              far):
+                move = self._pocket_move(reading, seg)
+                if move is not None:
+                    return move
+                continue
             (r, c), (gr, gc) = self.pos, self.goal
             rows_left = r - gr
             if d == F:
@@ -619,7 +678,8 @@ class Planner:
                     continue
                 if done >= want:
                     # run on to contact when it is in sight within the tolerance
-                    if nxt in (L, R) and free < far and done + free <= want + tol:
+                    if (nxt in (L, R) and free < far and done + free <= want + tol
+                            and (self.pocket is None or seg is not self.pocket.forward)):
                         self.corrections += 1          # d(t+1) > d
                         return self._issue(Move(F, min(free, rows_left)))
                     self.queue.popleft()

@@ -175,3 +175,85 @@ def test_a_blocked_shortcut_goes_back_to_the_plan():
     assert summary.collisions == 0 and summary.explored
     assert summary.trace[2:] == as_stored.trace
     assert summary.path_length == as_stored.path_length + 2
+
+
+_POCKET_WORLD = '\n'.join([
+    '.......G.......',
+    '...............',
+    '...............',
+    '....#######....',
+    '....#.....#....',
+    '....#.....#....',
+    '....#.....#....',
+    '...............',
+    '...............',
+    '...............',
+    '.......S.......',
+])
+
+
+def _pocket_plan():
+    """Into the cup, left inside it, back out below its wall, left past it (as a search left it)."""
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Direction, Move
+    F, B, L, R = Direction.FORWARD, Direction.BACKWARD, Direction.LEFT, Direction.RIGHT
+    return ActionPlan((Move(F, 6), Move(L, 2), Move(B, 3), Move(L, 2), Move(F, 7), Move(R, 4)),
+                      0.0, 0)
+
+
+def _twice(world_text, **planner):
+    """Follow the pocket plan on one world in two episodes of one robot; both summaries."""
+    from artplan_ros.core.scenarios import scenario_from_text
+    from artplan_ros.core.types import Recognition
+    p = core_params()
+    scen = scenario_from_text('pocket', world_text)
+    robot = Planner(seed=1, **{**p.get('planner', {}), **planner})
+    vision = VisionSensor(**p.get('vision', {}))
+    out = []
+    for _ in range(2):
+        world = WorkSpace(scen)
+        view = vision.structure_view(scen.grid, scen.start)
+        robot.begin_episode(scen.start, scen.goal, Recognition(0, 1.0, False, 1), _pocket_plan(),
+                            view=view, view_robot=vision.robot_cell)
+        reading = vision.sense(scen.grid, scen.start)
+        while (move := robot.decide(reading)) is not None:
+            outcome = world.apply(move)
+            robot.observe(outcome)
+            reading = vision.sense(scen.grid, outcome.position)
+        out.append(robot.finish()[0])
+    return scen, out
+
+
+def test_a_plan_into_a_pocket_turns_earlier_where_the_robot_met_the_structure():
+    """
+    Check the earlier turn past a pocket (core.tries, `pocket_turn`).
+
+    The stored plan goes into the cup, left inside it, back out and left past its wall
+    (24 cells). On the robot's first episode there it is followed as stored; on the
+    second the robot turns where the backward move would have ended and reaches the goal
+    by the shortest way (18), from the plan, without a search. With pocket_turn off the
+    second episode follows the plan as stored.
+    """
+    scen, (first, second) = _twice(_POCKET_WORLD)
+    _, (_, stored) = _twice(_POCKET_WORLD, pocket_turn=False)
+    shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
+    assert first.path_length == stored.path_length == 24
+    assert second.reached_goal and second.used_plan and not second.searched
+    assert second.explored and second.path_length == shortest == 18
+
+
+def test_an_earlier_turn_the_sensor_shows_blocked_goes_back_to_the_stored_plan():
+    """
+    Check that an earlier turn the sensor shows blocked costs nothing: the plan goes on.
+
+    A box beside the turn point, on the row below the cup, blocks the earlier turn where it
+    starts: the robot follows the stored plan on from there to the goal, as long as
+    without the try, with no search and no collision.
+    """
+    world = _POCKET_WORLD.splitlines()
+    world[7] = world[7][:6] + '#' + world[7][7:]
+    scen, (_, second) = _twice('\n'.join(world))
+    _, (_, stored) = _twice('\n'.join(world), pocket_turn=False)
+    assert second.reached_goal and second.used_plan and not second.searched
+    assert second.collisions == 0 and second.explored
+    assert second.path_length == stored.path_length == 24
