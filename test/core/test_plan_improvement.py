@@ -193,7 +193,7 @@ _POCKET_WORLD = '\n'.join([
 
 
 def _pocket_plan():
-    """Into the cup, left inside it, back out below its wall, left past it (as a search left it)."""
+    """Into the cup, left inside it, back out below its wall, left past it (a search's plan)."""
     from artplan_ros.core.plans import ActionPlan
     from artplan_ros.core.types import Direction, Move
     F, B, L, R = Direction.FORWARD, Direction.BACKWARD, Direction.LEFT, Direction.RIGHT
