@@ -65,6 +65,10 @@ PARAMETERS = {
                        'sensed free in this episode to a later point of the plan (or the goal) '
                        'shorter than the plan to it is taken, when that point lies at most '
                        'this many plan cells ahead (0: the plan as stored)'),
+    'turn_as_stored': (True, None, None, 'issue 16: on a structure this robot met before, a '
+                       "forward plan move does not run on to contact before the plan's turn when "
+                       'the sensor shows that side open for the next move (it turns where it was '
+                       'learnt)'),
     'pocket_turn': (True, None, None, 'issue 16: a recalled plan that goes forward into a pocket, '
                     'sideways and backward out, then on sideways, first tries the earlier turn '
                     '(sideways along the row it backs out to); back to the stored plan if the '
@@ -332,12 +336,16 @@ class Planner:
         return True
 
     # --- reinforcement that keeps improving a plan (eq. 1, issue 16) ----------
+    def _met_before(self) -> bool:
+        """Tell whether this robot met this structure before (its memory, not the class)."""
+        seen = self.memory.get(self._memory_key) if self._memory_key is not None else None
+        return seen is not None and not seen.unstable
+
     def _pocket_try(self) -> PocketTry | None:
         """Put the earlier turn past the plan's first pocket in its queue (core.tries)."""
         if not self.params['pocket_turn'] or not self.params['length_learning']:
             return None
-        seen = self.memory.get(self._memory_key) if self._memory_key is not None else None
-        if seen is None or seen.unstable:
+        if not self._met_before():
             return None                     # only where this robot met this structure before
         i = find_pocket(self.queue)
         if i is None:
@@ -679,7 +687,9 @@ class Planner:
                 if done >= want:
                     # run on to contact when it is in sight within the tolerance
                     if (nxt in (L, R) and free < far and done + free <= want + tol
-                            and (self.pocket is None or seg is not self.pocket.forward)):
+                            and (self.pocket is None or seg is not self.pocket.forward)
+                            and not (p['turn_as_stored'] and self._met_before()
+                                     and reading.free(nxt) >= min(nxt_len, far))):
                         self.corrections += 1          # d(t+1) > d
                         return self._issue(Move(F, min(free, rows_left)))
                     self.queue.popleft()

@@ -201,8 +201,8 @@ def _pocket_plan():
                       0.0, 0)
 
 
-def _twice(world_text, **planner):
-    """Follow the pocket plan on one world in two episodes of one robot; both summaries."""
+def _twice(world_text, plan=None, **planner):
+    """Follow a plan (the pocket plan) on one world in two episodes of one robot; summaries."""
     from artplan_ros.core.scenarios import scenario_from_text
     from artplan_ros.core.types import Recognition
     p = core_params()
@@ -213,8 +213,8 @@ def _twice(world_text, **planner):
     for _ in range(2):
         world = WorkSpace(scen)
         view = vision.structure_view(scen.grid, scen.start)
-        robot.begin_episode(scen.start, scen.goal, Recognition(0, 1.0, False, 1), _pocket_plan(),
-                            view=view, view_robot=vision.robot_cell)
+        robot.begin_episode(scen.start, scen.goal, Recognition(0, 1.0, False, 1),
+                            plan or _pocket_plan(), view=view, view_robot=vision.robot_cell)
         reading = vision.sense(scen.grid, scen.start)
         while (move := robot.decide(reading)) is not None:
             outcome = world.apply(move)
@@ -257,3 +257,40 @@ def test_an_earlier_turn_the_sensor_shows_blocked_goes_back_to_the_stored_plan()
     assert second.reached_goal and second.used_plan and not second.searched
     assert second.collisions == 0 and second.explored
     assert second.path_length == stored.path_length == 24
+
+
+_TURN_WORLD = '\n'.join([
+    '......G......',
+    '.............',
+    '.............',
+    '#########....',
+    '......#......',
+    '.............',
+    '.............',
+    '.............',
+    '....S........',
+])
+
+
+def test_on_a_structure_met_before_the_plan_turns_where_it_was_learnt():
+    """
+    Check `turn_as_stored`: no run-on to contact before a turn the sensor shows open.
+
+    The stored plan (the shortest, 16 cells) turns right two rows short of the wall,
+    under a box that hangs below it. Run on to the wall first (eq. 2's d + Delta), the
+    side move meets the box and the plan is reversed and left for the search; on the
+    robot's second episode there, with the side open for the next move, it turns where
+    the plan was learnt and follows it to the goal. With turn_as_stored off the second
+    episode is longer.
+    """
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Direction, Move
+    F, L, R = Direction.FORWARD, Direction.LEFT, Direction.RIGHT
+    plan = ActionPlan((Move(F, 3), Move(R, 5), Move(F, 5), Move(L, 3)), 0.0, 0)
+    scen, (first, second) = _twice(_TURN_WORLD, plan)
+    _, (_, off) = _twice(_TURN_WORLD, plan, turn_as_stored=False)
+    shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
+    assert first.path_length > shortest == plan.path_length == 16
+    assert second.reached_goal and second.used_plan and not second.searched
+    assert second.path_length == shortest
+    assert off.path_length > shortest
