@@ -504,7 +504,7 @@ def _body(rows, conv_rows, results, worlds, encounters, secs, seed) -> str:
            "'ours, no tries' is the product with explore_budget 0 (no tries for a shorter "
            "way, issue 16), 'ours, no pocket turn' with pocket_turn off (no earlier turn past "
            "a pocket), 'ours, run on to contact' with turn_as_stored off (the run-on to "
-           "contact before a turn also where the sensor shows the turn open), "
+           'contact before a turn also where the sensor shows the turn open), '
            "'ours, no shortcuts' with shortcut_reach 0 (a recalled plan "
            'followed as stored, no shortcut the sensing shows). '
            'Bug2 keeps no memory; LRTA* keeps h while the goal stays (reset in `moved`, where '
