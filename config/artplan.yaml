@@ -83,6 +83,8 @@
     explore_budget: 0.4
     # issue 16: while following a recalled plan, a way over cells sensed free in this episode to a later point of the plan (or the goal) shorter than the plan to it is taken, when that point lies at most this many plan cells ahead (0: the plan as stored) [0, 256]
     shortcut_reach: 32
+    # issue 16: when a recalled plan first steps onto the goal column far short of the obstacle, the re-targeting by the view judges the plan's avoidance, not that offset
+    retarget_past_offset: true
     # issue 16: on a structure this robot met before, a forward plan move does not run on to contact before the plan's turn when the sensor shows that side open for the next move (it turns where it was learnt)
     turn_as_stored: true
     # issue 16: a recalled plan that goes forward into a pocket, sideways and backward out, then on sideways, first tries the earlier turn (sideways along the row it backs out to); back to the stored plan if the sensor shows that row blocked

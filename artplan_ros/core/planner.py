@@ -27,7 +27,7 @@ from .plans import (ActionPlan, better, correct_distance, plan_rewards, synthesi
                     total_reward)
 from .reward import immediate_reward
 from .search import SearchStrategy, Situation
-from .tries import find_pocket, PocketTry
+from .tries import avoidance_index, find_pocket, PocketTry
 from .types import Direction, EpisodeResult, Move, MoveOutcome, Recognition, SensorReading
 
 F, B, L, R = Direction.FORWARD, Direction.BACKWARD, Direction.LEFT, Direction.RIGHT
@@ -65,6 +65,9 @@ PARAMETERS = {
                        'sensed free in this episode to a later point of the plan (or the goal) '
                        'shorter than the plan to it is taken, when that point lies at most '
                        'this many plan cells ahead (0: the plan as stored)'),
+    'retarget_past_offset': (True, None, None, 'issue 16: when a recalled plan first steps onto '
+                             'the goal column far short of the obstacle, the re-targeting by the '
+                             "view judges the plan's avoidance, not that offset"),
     'turn_as_stored': (True, None, None, 'issue 16: on a structure this robot met before, a '
                        "forward plan move does not run on to contact before the plan's turn when "
                        'the sensor shows that side open for the next move (it turns where it was '
@@ -323,6 +326,11 @@ class Planner:
             return False
         first = next((item for item in self.queue if item[0] in (L, R)), None)
         here = self._view_cell()
+        if self.params['retarget_past_offset'] and first is not None:
+            found = avoidance_index(self.view, here, self.queue, self.goal[1] - self.pos[1],
+                                    1 + self.params['shift_tolerance'])
+            if found is not None:                # judged at the avoidance, not the offset
+                first, here = self.queue[found[0]], found[1]
         side = shorter_side(self.view, here) if first is not None else None
         if side is None or first[0] == side:
             return False

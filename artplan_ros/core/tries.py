@@ -92,3 +92,33 @@ class PocketTry:
         """
         self.active = False
         return (seg[0].opposite, seg[2]), self.backup + self.rest
+
+
+def avoidance_index(view, cell, queue, to_goal: int, reach: int) -> tuple | None:
+    """
+    Return (index, view cell) of the plan's avoidance when the plan begins with an offset.
+
+    The queue's moves laid out by their stored lengths from `cell` (the robot's cell in the
+    structure view). When its first side moves only bring the robot onto the goal column
+    (`to_goal` columns away) far short of the obstacle (none of the view's obstacles
+    within `reach` rows ahead where they start), the next side move that starts with one
+    within `reach` rows is the plan's avoidance: returned with its view cell, so that
+    the re-targeting by the view (planner._retarget) is judged there, not at the offset.
+    None when the plan's first side move is its avoidance, or no side move is found.
+    """
+    rows, cols = view.shape
+    r, c = int(cell[0]), int(cell[1])
+    off = 0
+    for i, item in enumerate(queue):
+        d, n = item[0], item[1]
+        if not (0 <= r < rows and 0 <= c < cols):
+            return None
+        if d not in (F, B):
+            if r > 0 and view[max(0, r - reach):r, c].any():
+                return (i, (r, c)) if off else None
+            off += n if d.delta[1] > 0 else -n
+            if off != to_goal:
+                return None                 # not an offset onto the goal column
+        dr, dc = d.delta
+        r, c = r + dr * n, c + dc * n
+    return None

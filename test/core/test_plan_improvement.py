@@ -294,3 +294,40 @@ def test_on_a_structure_met_before_the_plan_turns_where_it_was_learnt():
     assert second.reached_goal and second.used_plan and not second.searched
     assert second.path_length == shortest
     assert off.path_length > shortest
+
+
+_OFFSET_WORLD = '\n'.join([
+    '.....G.........',
+    '...............',
+    '...............',
+    '##########.....',
+    '...............',
+    '...............',
+    '...............',
+    '...............',
+    '...............',
+    '.......S.......',
+])
+
+
+def test_the_view_judges_the_plans_avoidance_not_an_offset_onto_the_goal_column():
+    """
+    Check `retarget_past_offset`: the view's shorter side is judged at the plan's avoidance.
+
+    The stored plan first steps two cells onto the goal column (five rows short of the
+    wall), then avoids the wall on its right, where it ends. Judged at that offset, the
+    view's shorter side (right) differs from the offset's (left), so the whole plan is
+    mirrored, its avoidance too, and led round the left, where the wall runs to the map's
+    edge, until the side counts as blocked and the plan is reversed: twice as long. Judged
+    at the avoidance, which already goes right, the plan is followed as stored.
+    """
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Direction, Move
+    F, L, R = Direction.FORWARD, Direction.LEFT, Direction.RIGHT
+    plan = ActionPlan((Move(L, 2), Move(F, 5), Move(R, 5), Move(F, 4), Move(L, 5)), 0.0, 0)
+    _, (judged, _) = _twice(_OFFSET_WORLD, plan)
+    _, (mirrored, _) = _twice(_OFFSET_WORLD, plan, retarget_past_offset=False)
+    assert judged.reached_goal and judged.used_plan and not judged.searched
+    assert judged.path_length <= plan.path_length == 21
+    assert not judged.reversed
+    assert mirrored.reversed and mirrored.path_length > 2 * plan.path_length
