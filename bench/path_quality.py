@@ -328,6 +328,11 @@ def run_ours_no_pocket_turn(scenarios: list[Scenario], seed: int) -> list[Episod
     return run_ours(scenarios, seed, planner_params={'pocket_turn': False})
 
 
+def run_ours_offset_mirrored(scenarios: list[Scenario], seed: int) -> list[Episode]:
+    """run_ours with the view judged at a plan's first side move (retarget_past_offset off)."""
+    return run_ours(scenarios, seed, planner_params={'retarget_past_offset': False})
+
+
 def run_ours_run_on(scenarios: list[Scenario], seed: int) -> list[Episode]:
     """run_ours with the run-on to contact before every turn (turn_as_stored off)."""
     return run_ours(scenarios, seed, planner_params={'turn_as_stored': False})
@@ -337,6 +342,7 @@ def run_ours_run_on(scenarios: list[Scenario], seed: int) -> list[Episode]:
 #: core.vision.VIEW_DEFAULTS (the target rows); the rest for comparison
 METHODS = (('ours', run_ours), ('ours, no pocket turn', run_ours_no_pocket_turn),
            ('ours, run on to contact', run_ours_run_on),
+           ('ours, retarget at the offset', run_ours_offset_mirrored),
            ('ours, no shortcuts', run_ours_no_shortcuts),
            ('ours, no tries', run_ours_no_tries),
            ('ours paper reading', run_ours_paper), ('ours registered', run_ours_registered),
@@ -344,8 +350,9 @@ METHODS = (('ours', run_ours), ('ours, no pocket turn', run_ours_no_pocket_turn)
 
 #: World seeds (`--seed`) looked at while developing; issue 16's targets are judged on
 #: FRESH_SEEDS, never looked at before its final run (BENCHMARKS.md).
-DEVELOPMENT_SEEDS = (3, 5, 7, 11, 13, 17, 29, 31, 37, 41, 43, 47, 59, 61, 67, 71, 73)
-FRESH_SEEDS = (79, 83, 89)
+DEVELOPMENT_SEEDS = (3, 5, 7, 11, 13, 17, 29, 31, 37, 41, 43, 47, 59, 61, 67, 71, 73, 79, 83,
+                     89)
+FRESH_SEEDS = (97, 101, 103)
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
@@ -505,6 +512,8 @@ def _body(rows, conv_rows, results, worlds, encounters, secs, seed) -> str:
            "way, issue 16), 'ours, no pocket turn' with pocket_turn off (no earlier turn past "
            "a pocket), 'ours, run on to contact' with turn_as_stored off (the run-on to "
            'contact before a turn also where the sensor shows the turn open), '
+           "'ours, retarget at the offset' with retarget_past_offset off (the view judged at "
+           "a plan's first side move even when it is an offset onto the goal column), "
            "'ours, no shortcuts' with shortcut_reach 0 (a recalled plan "
            'followed as stored, no shortcut the sensing shows). '
            'Bug2 keeps no memory; LRTA* keeps h while the goal stays (reset in `moved`, where '
