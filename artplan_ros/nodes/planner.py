@@ -66,8 +66,8 @@ from artplan_ros.core.ledger import rng_from_text, rng_to_text, STALE_TICKET
 from artplan_ros.core.planner import PARAMETERS as PLANNER_PARAMETERS
 from artplan_ros.core.planner import Planner
 from artplan_ros.nodes.common import (ArtNode, guarded, init_ros, Param, QOS_EVENTS, QOS_LATCHED,
-                                      QOS_REPORT, QOS_STEP, startup_failed, StartupError,
-                                      stop_on_signals)
+                                      QOS_REPORT, QOS_STEP, SPIN_PERIOD, startup_failed,
+                                      StartupError, stop_on_signals, Stopped)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
 from artplan_ros.nodes.startup_trace import mark
 from nav_msgs.msg import OccupancyGrid
@@ -100,6 +100,8 @@ class RestartEpisode(Exception):
 #: sends of one move before the episode is started again from its random state
 RESTART_AFTER = 3
 
+_now = time.monotonic
+
 
 class Refused(GiveUp):
     """The world or the recognizer refused a request (fatal for a scenario file, not a goal)."""
@@ -107,6 +109,26 @@ class Refused(GiveUp):
 
 def _key(stamp) -> tuple[int, int]:
     return int(stamp.sec), int(stamp.nanosec)
+
+
+class _Ring:
+    """One episode's lock-step ring: the move awaited, its sends, the cells walked so far."""
+
+    __slots__ = ('index', 'planner', 'cells', 'target', 'class_id', 'msg', 'step', 'sends',
+                 'sent_at', 'done', 'error')
+
+    def __init__(self, index: int, planner: Planner, cells: list, target, class_id: int,
+                 msg: MoveMsg) -> None:
+        self.index, self.planner, self.cells, self.target = index, planner, cells, target
+        self.class_id, self.msg = class_id, msg
+        self.step = self.sends = 0
+        self.sent_at = 0.0
+        self.done = False
+        self.error: Exception | None = None
+
+    def finish(self, error: Exception | None = None) -> None:
+        """End the ring (the goal, the budget, an interrupted goal, or an error to raise)."""
+        self.done, self.error = True, error
 
 
 class PlannerNode(ArtNode):
@@ -194,6 +216,7 @@ class PlannerNode(ArtNode):
         self.ended: set[int] = set()
         self.recorder_ready = False
         self._move = self.guard.stamp(MoveMsg())
+        self._ring: _Ring | None = None     # the running episode's steps (on_flags moves it)
         self.results: list = []
         self.timing = dict.fromkeys(('start', 'classify', 'steps', 'moves', 'commit+report'), 0.0)
         self._frame, self._rows = None, 0
@@ -234,7 +257,11 @@ class PlannerNode(ArtNode):
         if not self.guard.accepts('sensor_flags', msg):
             return
         if msg.episode == self.episode and msg.step == self.expect:
-            self.flags = msg
+            ring = self._ring
+            if ring is None:
+                self.flags = msg
+            else:
+                self._advance(ring, msg)
         else:
             self.throttled.warning('stray sensor_flags',
                                    f'dropped sensor_flags (episode {msg.episode}, step '
@@ -383,30 +410,78 @@ class PlannerNode(ArtNode):
         return (index < count and not (stop_at >= 0 and index >= stop_at)
                 and not self.stop.is_set())
 
-    def _step(self, ex, move_msg: MoveMsg) -> SensorFlags:
+    # --- the lock-step ring ----------------------------------------------------
+    def _advance(self, ring: '_Ring', flags: SensorFlags) -> None:
         """
-        Publish move k and wait for sensor_flags k, with move k's outcome (re-send on timeout).
+        Take step k's sensor_flags in their callback: observe, decide and send move k+1 at once.
 
-        One wake-up per step: vision forwards the world's move_result inside the flags.
+        The next move leaves from inside the callback, so a step costs no return
+        through the executor before it is sent (the world and vision answer the
+        same way). An error (bad flags, a core error) ends the ring; _drive raises it.
         """
-        self.flags = None
-        got = lambda: self.flags is not None  # noqa: E731
-        for attempt in range(self.p['max_retries'] + 1):
-            self.move_pub.publish(move_msg)
-            if self.spin_until(ex, got, self.p['step_timeout']):
-                return self.flags
+        try:
+            planner = ring.planner
+            outcome = flags_to_outcome(flags)
+            planner.observe(outcome)
+            ring.cells.append(outcome.position)
+            reading = msg_to_reading(flags)
+            if ring.target is not None:
+                self._feedback(ring.target, ring.step, outcome.position, ring.class_id)
+                why = self.goals.interrupt()
+                if why:                 # preempted or canceled: the robot stops here
+                    planner.stop_reason = why
+                    ring.finish()
+                    return
+            move = planner.decide(reading)
+            if move is None:
+                ring.finish()
+            else:
+                self._send(ring, move)
+        except Exception as exc:  # noqa: BLE001 - raised again by _drive, in the driver loop
+            ring.finish(exc)
+
+    def _send(self, ring: '_Ring', move) -> None:
+        """Send move k+1 of the ring and await its sensor_flags (which carry its outcome)."""
+        ring.step += 1
+        self.expect = ring.step
+        move_to_msg(move, ring.index, ring.step, msg=ring.msg)
+        ring.sends = 1
+        ring.sent_at = _now()
+        self.move_pub.publish(ring.msg)
+
+    def _drive(self, ex, ring: '_Ring') -> None:
+        """
+        Spin until the ring is done (on_flags moves it); re-send a move whose flags are late.
+
+        A move without its sensor_flags within step_timeout is sent again (the world and
+        vision re-send their cached answer for a repeated step); after RESTART_AFTER sends
+        the episode is started again (RestartEpisode), after max_retries the planner gives up.
+        """
+        stop = self.stop
+        while not ring.done:
+            if stop.is_set():
+                raise Stopped()
+            ex.spin_once(timeout_sec=SPIN_PERIOD)
+            if ring.done or _now() - ring.sent_at < self.p['step_timeout']:
+                continue
+            n, msg = ring.sends, ring.msg
             self.get_logger().warning(
-                f'waiting for sensor_flags from vision (episode {move_msg.episode}, step '
-                f'{move_msg.step}) '
+                f'waiting for sensor_flags from vision (episode {msg.episode}, step '
+                f'{msg.step}) '
                 f"after {self.p['step_timeout']:.2f} s; re-sending the move (attempt "
-                f'{attempt + 1})')
-            if attempt + 1 >= RESTART_AFTER and attempt < self.p['max_retries']:
-                raise RestartEpisode(f'no answer to move {move_msg.step} of episode '
-                                     f'{move_msg.episode} '
-                                     f'after {attempt + 1} sends (was the world or vision '
+                f'{n})')
+            if n >= RESTART_AFTER and n - 1 < self.p['max_retries']:
+                raise RestartEpisode(f'no answer to move {msg.step} of episode '
+                                     f'{msg.episode} '
+                                     f'after {n} sends (was the world or vision '
                                      f'restarted?)')
-        raise GiveUp(f'gave up on episode {move_msg.episode} step {move_msg.step}: no '
-                     "sensor_flags from vision (with the world's move result)")
+            if n > self.p['max_retries']:
+                raise GiveUp(f'gave up on episode {msg.episode} step {msg.step}: no '
+                             "sensor_flags from vision (with the world's move result)")
+            ring.sends, ring.sent_at = n + 1, _now()
+            self.move_pub.publish(msg)
+        if ring.error is not None:
+            raise ring.error
 
     # --- the episode loop ------------------------------------------------------
     def run(self, ex) -> None:
@@ -607,25 +682,19 @@ class PlannerNode(ArtNode):
         reading = msg_to_reading(flags0)
         t2 = time.perf_counter()
         tm['classify'] += t2 - t1
-        cells = [start]
-        step = 0
-        mmsg = self._move
-        while (move := planner.decide(reading)) is not None:
-            step += 1
-            self.expect = step
-            move_to_msg(move, index, step, msg=mmsg)
-            flags = self._step(ex, mmsg)
-            outcome = flags_to_outcome(flags)
-            planner.observe(outcome)
-            cells.append(outcome.position)
-            reading = msg_to_reading(flags)
-            if target is not None:
-                self._feedback(target, step, outcome.position, recognition.class_id)
-                why = self.goals.interrupt()
-                if why:                 # preempted or canceled: the robot stops here
-                    planner.stop_reason = why
-                    break
-        self.expect = -1
+        ring = _Ring(index, planner, [start], target, recognition.class_id, self._move)
+        self._ring = ring
+        try:
+            move = planner.decide(reading)
+            if move is None:
+                ring.finish()
+            else:
+                self._send(ring, move)
+            self._drive(ex, ring)
+        finally:
+            self._ring = None
+            self.expect = -1
+        cells, step = ring.cells, ring.step
         t3 = time.perf_counter()
         tm['steps'] += t3 - t2
         tm['moves'] += step
