@@ -343,11 +343,17 @@ def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: 'Probe') 
     finally:
         stamps = probe.take()
     wall = time.perf_counter() - t0
-    iv, span = step_intervals(stamps)
+    iv, _ = step_intervals(stamps)
     steps = sum(r.moves for r in results)
-    # the steps the probe saw over its span: a probe matched late (DDS discovery on a loaded
-    # machine) misses the first episodes, and counting those too would inflate the rate
-    seen = sum(1 for s in stamps if s[2] >= 1)
+    # the 'all steps' span runs from the first flags of the second episode the probe saw to
+    # the last: the first one's classify waits for the recognizer's kernels (start-up, which
+    # bench.startup measures; it took up to 18 s here on a loaded machine), not an episode's
+    # overhead. Steps counted are the ones the probe saw in that span: a probe matched late
+    # (DDS discovery on a loaded machine) misses the first episodes, and counting those too
+    # would inflate the rate.
+    later = [s for s in stamps if stamps and s[1] != stamps[0][1]]
+    span = later[-1][0] - later[0][0] if len(later) > 1 else float('nan')
+    seen = sum(1 for s in later if s[2] >= 1)
     return {'intervals': iv, 'span': span, 'wall': wall, 'steps': steps, 'seen': seen,
             'episodes': len(results), 'flags': len(stamps),
             'planner_rate': planner_step_rate(out_dir / 'logs' / 'planner.log')}
@@ -407,10 +413,16 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
 
     def rate(iv):
         return 1.0 / statistics.fmean(iv) if iv else float('nan')
-    best = {m: max(v, key=lambda x: rate(x['intervals'])) for m, v in runs.items()}
-    best_graph = max(graphs, key=lambda x: rate(x['intervals']))
+
+    def key(x):         # a run the probe saw no step of (nan) never counts as the best
+        r = rate(x['intervals'])
+        return r if r == r else -1.0
+    best = {m: max(v, key=key) for m, v in runs.items()}
+    best_graph = max(graphs, key=key)
     graph_rate = rate(best_graph['intervals'])
     overall = best_graph['seen'] / best_graph['span']
+    overall_best = max((g['seen'] / g['span'] for g in graphs if g['span'] > 0),
+                       default=float('nan'))
     ms = lambda v: v * 1e3  # noqa: E731
     labels = {'executor': 'bare ring, rclpy SingleThreadedExecutor (3 processes, same msgs/QoS)',
               'events': "bare ring, rclpy.experimental.EventsExecutor (the nodes' runtime)",
@@ -429,13 +441,15 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
             f"{best_graph['episodes']} episodes, {scen.name}",
         ],
         [
-            'our graph, all steps / flags span (incl. episode start, classify, commit)',
+            'our graph, all steps / flags span from the 2nd episode (incl. episode start, '
+            'classify, commit)',
             f'{overall:.0f}',
             '-',
             '-',
             '-',
             best_graph['seen'],
-            f"run_graph wall {best_graph['wall']:.1f} s, {best_graph['steps']} steps",
+            f"run_graph wall {best_graph['wall']:.1f} s, {best_graph['steps']} steps; "
+            f'best run of this row {overall_best:.0f}',
         ],
     ]
     vs_exec = graph_rate / rate(best['executor']['intervals'])
@@ -457,8 +471,14 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
             'reference',
         ],
         [
-            "graph: the planner's own count (moves / seconds in steps), best run",
-            f"{max(g['planner_rate'] for g in graphs):.0f} steps/s",
+            'graph steps including episode overhead >= 0.7x the lean ring (best run)',
+            f"{overall_best / rate(best['lean']['intervals']):.2f}x",
+            verdict(overall_best / rate(best['lean']['intervals']) >= 0.7),
+        ],
+        [
+            "graph: the planner's own count (moves / seconds in steps), same run / best run",
+            f"{best_graph['planner_rate']:.0f} / {max(g['planner_rate'] for g in graphs):.0f} "
+            'steps/s',
             'reference',
         ],
     ]
@@ -502,6 +522,10 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
             )
             + '; graph '
             + ', '.join(f"{rate(x['intervals']):.0f}" for x in graphs)
+            + " (the planner's own count in the same runs: "
+            + ', '.join(f"{x['planner_rate']:.0f}" for x in graphs)
+            + '; all steps from the 2nd episode: '
+            + ', '.join(f"{x['seen'] / x['span']:.0f}" for x in graphs) + ')'
             + (
                 ('; experiment wall s: ' + ', '.join(f'{k} {v:.1f}' for k, v in exp.items()))
                 if exp

@@ -42,6 +42,9 @@ KEEP_RESULTS = 4
 #: the refusal reason that tells a planner its classify ticket is gone (recognizer restarted):
 #: it runs the episode again from the random state before it
 STALE_TICKET = 'stale ticket'
+#: the refusal reason of a classify that asks for a commit first (Classify.commit_first) the
+#: recognizer has not got yet: the planner asks again once that commit is answered
+COMMIT_PENDING = 'commit pending'
 
 
 class CommitRefused(ValueError):

@@ -62,7 +62,7 @@ from artplan_msgs.srv import Classify, CommitEpisode, Resume, StartEpisode
 from artplan_ros.convert import (cell_to_pose, event_frame, flags_to_outcome, frame_pose,
                                  move_to_msg, msg_to_plan, msg_to_reading, msg_to_recognition,
                                  occupancy_to_grid, plan_to_msg, result_to_msg, view_robot_cell)
-from artplan_ros.core.ledger import rng_from_text, rng_to_text, STALE_TICKET
+from artplan_ros.core.ledger import COMMIT_PENDING, rng_from_text, rng_to_text, STALE_TICKET
 from artplan_ros.core.planner import PARAMETERS as PLANNER_PARAMETERS
 from artplan_ros.core.planner import Planner
 from artplan_ros.nodes.common import (ArtNode, guarded, init_ros, Param, QOS_EVENTS, QOS_LATCHED,
@@ -221,6 +221,8 @@ class PlannerNode(ArtNode):
         self.timing = dict.fromkeys(('start', 'classify', 'steps', 'moves', 'commit+report'), 0.0)
         self._frame, self._rows = None, 0
         self._ahead = None          # (index, future): the next episode's start, sent ahead
+        self._started = None        # (index, response, view, flags0): one _classify_early took
+        self._classified = None     # (index, request, future): its classify, sent early
         self._stop_at = -1          # the running phase's stop index (run_phase)
         self._pending_report = None     # _report's arguments of an episode not reported yet
         self.goals = None
@@ -287,14 +289,15 @@ class PlannerNode(ArtNode):
         self.live_ready = True
 
     # --- bounded waits ---------------------------------------------------------
-    def _call(self, ex, client, req, what: str, while_waiting=None):
+    def _call(self, ex, client, req, what: str, while_waiting=None, sent=None):
         """
         Call a service, retrying on timeout; GiveUp after max_retries.
 
-        `while_waiting` runs once, when the first request is out (work that overlaps the answer).
+        `while_waiting` runs once, when the first request is out (work that overlaps the answer);
+        `sent`: the first request's future when it was sent already (call_async).
         """
         for attempt in range(self.p['max_retries'] + 1):
-            fut = client.call_async(req)
+            fut = sent if sent is not None and attempt == 0 else client.call_async(req)
             if while_waiting is not None and attempt == 0:
                 while_waiting()
             if self.spin_until(ex, fut.done, self.p['service_timeout']):
@@ -343,6 +346,9 @@ class PlannerNode(ArtNode):
 
     def _start(self, ex, index: int, request: StartEpisode.Request | None = None):
         """Call start_episode, then take the structure view and step-0 flags (again on timeout)."""
+        started, self._started = self._started, None
+        if started is not None and started[0] == index:     # taken by _classify_early
+            return started[1:]
         ahead = self._take_start_ahead(index)
         for attempt in range(self.p['max_retries'] + 1):
             req = request or StartEpisode.Request(index=index)
@@ -383,6 +389,87 @@ class PlannerNode(ArtNode):
         self.flags = None
         req = StartEpisode.Request(index=index, run_id=self.guard.run_id)
         self._ahead = (index, self.start_cli.call_async(req))
+
+    def _classify_request(self, index: int, ev, view, commit_first: int = -1):
+        return Classify.Request(episode=index, robot=self.robot, view=view, learn=self.p['learn'],
+                                run_id=self.guard.run_id, phase=self.phase,
+                                start_row=ev.start_row, start_col=ev.start_col,
+                                goal_row=ev.goal_row, goal_col=ev.goal_col,
+                                commit_first=commit_first)
+
+    def _classify_early(self, ex, index: int, commit) -> None:
+        """
+        Send the next episode's classify before episode `index`'s commit is answered.
+
+        Once the next episode's start (sent ahead) has its structure view and step-0
+        flags, its classify goes out with `commit_first=index`: the recognizer serves
+        its requests one at a time in the order they came, so it commits `index` first
+        and the recall reads the plan library with that commit in it, as in a run
+        without the overlap; a classify that came first anyway is refused as 'commit
+        pending' and asked again (_classify). When the commit is answered before the
+        view is here, nothing is sent early (the next episode classifies as before).
+        """
+        if self._ahead is None or self._ahead[0] != index + 1:
+            return
+        fut = self._ahead[1]
+        got = {}
+
+        def view_ready() -> bool:
+            if commit.done():
+                return True
+            if not fut.done():
+                return False
+            resp = fut.result()
+            if resp is None or not resp.ok:
+                return True             # refused: the next episode's _start says why
+            key = _key(resp.event.header.stamp)
+            if (key in self.views and self.flags is not None
+                    and _key(self.flags.header.stamp) == key):
+                got['resp'], got['key'] = resp, key
+                return True
+            return False
+        if not self.spin_until(ex, view_ready, self.p['service_timeout']) or not got:
+            return
+        if commit.done():
+            return                      # nothing gained now: the next episode takes it as before
+        resp = got['resp']
+        view, flags0 = self.views.pop(got['key']), self.flags
+        self._ahead = None
+        self._started = (index + 1, resp, view, flags0)
+        req = self._classify_request(index + 1, resp.event, view, commit_first=index)
+        self._classified = (index + 1, req, self.classify_cli.call_async(req))
+
+    def _drop_early(self) -> None:
+        """Forget the next episode's early start and classify (this episode runs again)."""
+        self._started = None
+        early, self._classified = self._classified, None
+        if early is not None and not early[2].done():
+            self.classify_cli.remove_pending_request(early[2])
+
+    def _classify(self, ex, index: int, ev, view):
+        """
+        Classify episode `index`'s view (the early request when _classify_early sent one).
+
+        The last episode's report is written while the answer is awaited.
+        """
+        what = f'the recognizer to classify episode {index}'
+        early, self._classified = self._classified, None
+        if early is not None and early[0] != index:
+            if not early[2].done():
+                self.classify_cli.remove_pending_request(early[2])
+            early = None
+        if early is None:
+            return self._call(ex, self.classify_cli, self._classify_request(index, ev, view),
+                              what, while_waiting=self._flush_report)
+        _, req, fut = early
+        cres = self._call(ex, self.classify_cli, req, what, while_waiting=self._flush_report,
+                          sent=fut)
+        if not cres.ok and cres.error.startswith(COMMIT_PENDING):
+            # it came before the commit it follows, which is answered now (the last episode
+            # waited for it): asked again, it is served after that commit
+            req.commit_first = -1
+            cres = self._call(ex, self.classify_cli, req, what)
+        return cres
 
     def _take_start_ahead(self, index: int):
         """Return the start_episode future sent ahead for `index`, dropping one for another."""
@@ -659,13 +746,7 @@ class PlannerNode(ArtNode):
             ev.rows)   # the world's map frame of this episode
         t1 = time.perf_counter()
         tm['start'] += t1 - t0
-        creq = Classify.Request(episode=index, robot=self.robot, view=view, learn=self.p['learn'],
-                                run_id=self.guard.run_id, phase=self.phase,
-                                start_row=ev.start_row, start_col=ev.start_col,
-                                goal_row=ev.goal_row, goal_col=ev.goal_col)
-        cres = self._call(ex, self.classify_cli, creq,
-                          f'the recognizer to classify episode {index}',
-                          while_waiting=self._flush_report)
+        cres = self._classify(ex, index, ev, view)
         if not cres.ok:
             raise Refused(f'recognizer refused episode {index}: {cres.error}')
         recognition = msg_to_recognition(cres.recognition)
@@ -694,10 +775,13 @@ class PlannerNode(ArtNode):
         finally:
             self._ring = None
             self.expect = -1
-        cells, step = ring.cells, ring.step
+        cells, step, frame = ring.cells, ring.step, self._frame
         t3 = time.perf_counter()
         tm['steps'] += t3 - t2
         tm['moves'] += step
+        runs_next = target is None and self._runs_next(index + 1, int(resp.count))
+        if runs_next:       # the world and vision start it while this one is finished, committed
+            self._start_ahead(index + 1)
         summary, new_plan = planner.finish()
 
         row = summary.to_result(
@@ -726,21 +810,24 @@ class PlannerNode(ArtNode):
         )
         if new_plan is not None:
             creq.plan = self.guard.stamp(plan_to_msg(new_plan))
-        if target is None and self._runs_next(index + 1, int(resp.count)):
-            self._start_ahead(index + 1)
-        cm = self._call(ex, self.commit_cli, creq, f'the recognizer to commit episode {index}')
+        sent = self.commit_cli.call_async(creq)
+        if runs_next:
+            self._classify_early(ex, index, sent)
+        cm = self._call(ex, self.commit_cli, creq, f'the recognizer to commit episode {index}',
+                        sent=sent)
         if not cm.ok:
+            self._drop_early()
             if cm.error.startswith(STALE_TICKET):
                 raise StaleTicket(f'recognizer refused to commit episode {index}: {cm.error}')
             raise Refused(f'recognizer refused to commit episode {index}: {cm.error}')
         result = summary.to_result(index - self.index_offset, self.phase, ev.scenario,
                                    ev.paradigm, recognition,
                                    cm.knowledge_level, cm.n_classes, int(ev.shortest_path))
-        if self._ahead is not None:     # the next episode is starting: report during its classify
-            self._pending_report = (result, cells, int(ev.rows), self._frame)
+        if runs_next:       # the next episode is starting: report during its classify
+            self._pending_report = (result, cells, int(ev.rows), frame)
             path = None
         else:
-            path = self._report(result, cells, int(ev.rows), self._frame)
+            path = self._report(result, cells, int(ev.rows), frame)
         tm['commit+report'] += time.perf_counter() - t3
         if target is not None:
             return result, path

@@ -45,6 +45,7 @@ from artplan_msgs.msg import Recognition as RecognitionMsg
 from artplan_msgs.srv import Classify, CommitEpisode, Resume, SwitchKnowledge
 from artplan_ros.convert import (MAX_GRID_SIDE, msg_to_plan, occupancy_to_grid, plan_to_msg,
                                  recognition_to_msg)
+from artplan_ros.core.ledger import COMMIT_PENDING
 from artplan_ros.nodes.common import (ArtNode, BadInput, init_ros, Param, QOS_REPORT,
                                       startup_failed, StartupError, stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
@@ -230,6 +231,18 @@ class RecognizerNode(ArtNode):
             self._refuse('classify', req, resp, BadInput(
                 f'episode {req.episode} of this run and phase is already committed '
                 '(a restarted planner resumes after it: call resume)'))
+            return resp
+        if req.commit_first >= 0 and not ledger.is_committed(req.run_id, req.robot, req.phase,
+                                                             req.commit_first):
+            # the planner sent episode commit_first's commit before this request and relies on
+            # the order (this recall reads the plan library that commit updates): arrived
+            # before it, the request is refused and sent again once the commit is answered
+            resp.ok = False
+            resp.error = (f'{COMMIT_PENDING}: episode {req.commit_first} of this run and phase '
+                          f'is not committed yet (asked before episode {req.episode})')
+            self.get_logger().info(f"classify of robot '{req.robot}' episode {req.episode} "
+                                   f'came before the commit of episode {req.commit_first}: '
+                                   'refused, to be asked again')
             return resp
         cached = self._repeated(self._classify_cache, 'classify', req, key)
         if cached is not None:

@@ -34,6 +34,7 @@ if __name__ == '__main__':
 
 import gc  # noqa: I100 (after install_early on purpose)
 import sys
+import time
 
 from artplan_msgs.msg import EpisodeEvent, EpisodeResult
 from artplan_msgs.msg import Move as MoveMsg
@@ -55,6 +56,11 @@ from nav_msgs.msg import OccupancyGrid
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.time import Time
+
+#: seconds between two asks whether anyone subscribes to the pose stream (see _pose_wanted)
+POSE_RECHECK = 0.2
+#: seconds after a start_episode answer when the next scenario is prepared (_prepare_next)
+PREPARE_DELAY = 0.0005
 
 
 class WorldNode(ArtNode):
@@ -155,6 +161,17 @@ class WorldNode(ArtNode):
         self._pose = PoseStamped()
         self._result = self.guard.stamp(MoveResult())
         self._clock = self.get_clock()
+        self._max_distance = self.p['max_move_distance']
+        self._pose_check_at, self._pose_subscribed = 0.0, False
+        # the next scenario's (index, shortest path, map message without stamps), _prepare_next
+        self._prepare: int | None = None
+        self._prepared: tuple | None = None
+        self._goal: PoseStamped | None = None      # the started episode's goal, not yet sent
+        # a one-shot timer (re-armed per start; the EventsExecutor serves no guard conditions)
+        self._prepare_timer = self.create_timer(PREPARE_DELAY, self._prepare_next,
+                                                autostart=False)
+        self._sim_time = bool(self.get_parameter('use_sim_time').value)
+        self.add_post_set_parameters_callback(self._on_use_sim_time)
         if self.source == 'topic':
             self.get_logger().info('map_source topic: waiting for an OccupancyGrid on map')
         else:
@@ -181,24 +198,36 @@ class WorldNode(ArtNode):
                                f'{len(self.scenarios)} scenarios (0..{len(self.scenarios) - 1})')
             else:
                 sc, map_stamp = self.scenarios[req.index], None
+            prep, self._prepared = self._prepared, None
+            if prep is None or prep[0] != (None if req.to_goal else int(req.index)):
+                prep = None
             if self.episode is not None:      # a new start ends the running episode
                 self._publish_event(EpisodeEvent.END)
             self.sc = sc
             self.ws = WorkSpace(sc)
-            self.shortest = shortest_path_length(sc.grid, sc.start, sc.goal)
+            self.shortest = (prep[1] if prep is not None
+                             else shortest_path_length(sc.grid, sc.start, sc.goal))
             self.episode = int(req.index)
             self.last_step = 0
             self.last_result = None
             stamp = map_stamp if map_stamp is not None else self._episode_stamp()
             ev = self._event(EpisodeEvent.START, stamp)
             if self.map_pub is not None:
-                self.map_pub.publish(self._map_msg(sc, stamp))
-            self.goal_pub.publish(self._pose_msg(sc.goal, stamp, PoseStamped()))
-            if self.pose_pub.get_subscription_count():         # volatile (see on_move)
+                grid = prep[2] if prep is not None else self._map_msg(sc, None)
+                grid.header.stamp = grid.info.map_load_time = stamp
+                self.map_pub.publish(grid)
+            self.event_pub.publish(ev)      # vision starts sensing on map + START: those first
+            self._pose_check_at = 0.0                         # asked afresh per episode
+            if self._pose_wanted():                           # volatile (see on_move)
                 self.pose_pub.publish(self._pose_msg(sc.start, stamp, self._pose))
-            self.event_pub.publish(ev)
             resp.ok = True
             resp.event = ev
+            # the latched goal (nobody in the ring reads it) and the next scenario's shortest
+            # path and map follow once this answer is out (_prepare_next)
+            self._goal = self._pose_msg(sc.goal, stamp, PoseStamped())
+            self._prepare = (int(req.index) + 1 if not req.to_goal
+                             and req.index + 1 < len(self.scenarios) else None)
+            self._prepare_timer.reset()
         except (BadInput, ScenarioError) as exc:
             self.get_logger().error(f'rejected start_episode: {exc}')
             resp.ok = False
@@ -208,6 +237,26 @@ class WorldNode(ArtNode):
             resp.ok = False
             resp.error = f'{type(exc).__name__}: {exc}'
         return resp
+
+    @guarded('next episode')
+    def _prepare_next(self) -> None:
+        """
+        Publish the goal, compute the next scenario's shortest path and map message.
+
+        Runs once the start_episode answer is out, while the planner classifies (the world
+        waits for the first move then), so the start answers sooner and the next one
+        publishes at once.
+        """
+        self._prepare_timer.cancel()
+        goal, self._goal = self._goal, None
+        if goal is not None:
+            self.goal_pub.publish(goal)
+        index, self._prepare = self._prepare, None
+        if index is None or index >= len(self.scenarios):
+            return
+        sc = self.scenarios[index]
+        grid = self._map_msg(sc, None) if self.map_pub is not None else None
+        self._prepared = (index, shortest_path_length(sc.grid, sc.start, sc.goal), grid)
 
     @guarded('move')
     def on_move(self, msg: MoveMsg) -> None:
@@ -229,17 +278,42 @@ class WorldNode(ArtNode):
                                      f'{msg.step}): '
                 f'expected step {self.last_step + 1}')
             return
-        move = msg_to_move(msg, max_distance=self.p['max_move_distance'])
+        move = msg_to_move(msg, max_distance=self._max_distance)
         outcome = self.ws.apply(move)
         self.last_step = msg.step
         res = outcome_to_msg(outcome, msg.episode, msg.step, msg=self._result)
-        stamp_now(self._clock, res.header.stamp)
+        self._stamp(res.header.stamp)
         self.last_result = res
         self.result_pub.publish(res)
-        # the pose stream is volatile: with no subscriber (no recorder, viewer) nobody gets it,
-        # so the lock-step ring does not pay for the write
-        if self.pose_pub.get_subscription_count():
+        if self._pose_wanted():
             self.pose_pub.publish(self._pose_msg(outcome.position, res.header.stamp, self._pose))
+
+    def _pose_wanted(self) -> bool:
+        """
+        Tell whether anyone subscribes to the pose stream (asked of DDS at most every 0.2 s).
+
+        The pose is volatile: with no subscriber (no recorder, viewer) nobody gets it, so
+        the lock-step ring does not pay for the write; a subscriber that joins during an
+        episode gets the poses from at most POSE_RECHECK seconds after it was matched
+        (the recorder is matched before the first episode: recorder_ready).
+        """
+        now = time.monotonic()
+        if now >= self._pose_check_at:
+            self._pose_check_at = now + POSE_RECHECK
+            self._pose_subscribed = self.pose_pub.get_subscription_count() > 0
+        return self._pose_subscribed
+
+    def _stamp(self, stamp) -> None:
+        """Set a step's stamp to now: the system clock, or the node's clock under sim time."""
+        if self._sim_time:
+            stamp_now(self._clock, stamp)
+        else:               # what ROS time is without sim time, without rclpy's Time objects
+            stamp.sec, stamp.nanosec = divmod(time.time_ns(), 1_000_000_000)
+
+    def _on_use_sim_time(self, params) -> None:
+        for prm in params:
+            if prm.name == 'use_sim_time':
+                self._sim_time = bool(prm.value)
 
     # --- map frames and goal episodes ----------------------------------------
     def _frame(self, sc) -> MapFrame:
