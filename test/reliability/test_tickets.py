@@ -115,3 +115,40 @@ def test_forged_commits_are_refused_and_an_honest_one_counts_once(ros_env, tmp_p
     finally:
         probe.close()
         node.stop()
+
+
+def test_a_classify_asking_for_a_commit_first_is_refused_until_that_commit_is_in(
+        ros_env, tmp_path):
+    """Classify.commit_first: refused as 'commit pending' (nothing learned, ticket kept) until then."""
+    from artplan_msgs.srv import Classify, CommitEpisode
+
+    node = NodeProc('recognizer', tmp_path, {'run_id': RUN}, env=ros_env)
+    probe = Probe()
+    try:
+        sc, view = _view()
+        (r0, c0), (r1, c1) = sc.start, sc.goal
+
+        def classify(episode: int, commit_first: int):
+            return probe.call(Classify, 'classify', Classify.Request(
+                episode=episode, robot='r', view=view, learn=True, run_id=RUN, phase='run',
+                start_row=r0, start_col=c0, goal_row=r1, goal_col=c1,
+                commit_first=commit_first), timeout=120)
+
+        first = classify(0, -1)
+        assert first.ok, first.error
+        early = classify(1, 0)                 # came before episode 0's commit
+        assert not early.ok and early.error.startswith('commit pending'), early.error
+        assert 'episode 0 of this run and phase is not committed yet' in early.error
+        node.wait_log('came before the commit of episode 0', timeout=10)
+        # the refused request replaced no ticket: episode 0's commit is still honoured
+        done = probe.call(CommitEpisode, 'commit_episode', CommitEpisode.Request(
+            episode=0, robot='r', class_id=first.recognition.class_id, has_plan=False,
+            path_length=abs(r0 - r1) + abs(c0 - c1), reached_goal=True, run_id=RUN,
+            phase='run', ticket=first.ticket))
+        assert done.ok and not done.duplicate, done.error
+        again = classify(1, 0)
+        assert again.ok, again.error
+        assert again.ticket not in (0, first.ticket)
+    finally:
+        probe.close()
+        node.stop()
