@@ -844,10 +844,15 @@ class PlannerNode(ArtNode):
         """Report the last episode if its report waits (for the next classify to be sent)."""
         pending, self._pending_report = self._pending_report, None
         if pending is not None:
-            self._report(*pending)
+            self._report(*pending, need_path=False)
 
-    def _report(self, result, cells, rows: int, frame):
-        """Results file line, episode_result and the executed path (returned)."""
+    def _report(self, result, cells, rows: int, frame, need_path: bool = True):
+        """
+        Results file line, episode_result and the executed path (returned).
+
+        Without `need_path` the path is built only while someone subscribes to it (it is
+        volatile: with nobody matched nobody would get it, as the world's pose stream).
+        """
         self.results.append(result)
         if self.results_path is not None:
             with self.results_path.open('a', encoding='utf-8') as fh:
@@ -855,6 +860,11 @@ class PlannerNode(ArtNode):
         if len(self.results) == 1:
             mark('first-episode')
         now = self.get_clock().now().to_msg()
+        msg = self.guard.stamp(result_to_msg(result))
+        msg.header.stamp = now
+        if not need_path and self.path_pub.get_subscription_count() == 0:
+            self.result_pub.publish(msg)
+            return None
         path = PathMsg()
         path.header.stamp = now
         path.header.frame_id = self.p['frame_id']
@@ -873,8 +883,6 @@ class PlannerNode(ArtNode):
             path.poses = [frame_pose(
                 frame, c, frame_id=self.p['frame_id'], stamp=now) for c in cells]
         self.path_pub.publish(path)
-        msg = self.guard.stamp(result_to_msg(result))
-        msg.header.stamp = now
         self.result_pub.publish(msg)
         return path
 
