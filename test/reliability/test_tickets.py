@@ -119,7 +119,7 @@ def test_forged_commits_are_refused_and_an_honest_one_counts_once(ros_env, tmp_p
 
 def test_a_classify_asking_for_a_commit_first_is_refused_until_that_commit_is_in(
         ros_env, tmp_path):
-    """Classify.commit_first: refused as 'commit pending' (nothing learned, ticket kept) until then."""
+    """Classify.commit_first: refused as 'commit pending' (ticket kept) until that commit."""
     from artplan_msgs.srv import Classify, CommitEpisode
 
     node = NodeProc('recognizer', tmp_path, {'run_id': RUN}, env=ros_env)
