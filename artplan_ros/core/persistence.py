@@ -28,6 +28,7 @@ import math
 import os
 from pathlib import Path
 import re
+import time
 from typing import Any
 
 import numpy as np
@@ -543,16 +544,16 @@ class KnowledgeLock:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            holder = os.pread(fd, 4096, 0).decode(
-                'utf-8', errors='replace').strip() or 'another process'
+            holder = _holder_name(fd)
             os.close(fd)
             raise KnowledgeInUse(f'{self.path}: the knowledge file is in use by {holder}; '
                                  'one run at a time may write it (wait for that run, or use '
                                  'another file)')\
                 from None
         try:
-            os.ftruncate(fd, 0)
-            os.pwrite(fd, (_me() + '\n').encode(), 0)
+            name = (_me() + '\n').encode()
+            os.pwrite(fd, name, 0)    # written before the truncation: never empty while held
+            os.ftruncate(fd, len(name))
         except OSError:
             pass                      # a full disk: the lock holds, the holder stays unnamed
         self.fd = fd
@@ -568,6 +569,16 @@ class KnowledgeLock:
 
     def __exit__(self, *exc) -> None:
         self.release()
+
+
+def _holder_name(fd: int, tries: int = 50) -> str:
+    """Read the lock holder's name; it may not be written yet when the holder has just locked."""
+    for _ in range(tries):
+        holder = os.pread(fd, 4096, 0).decode('utf-8', errors='replace').strip()
+        if holder:
+            return holder
+        time.sleep(0.01)
+    return 'another process'
 
 
 def check_not_locked(path: str | Path) -> None:

@@ -305,3 +305,24 @@ def test_file_from_before_registration_loads_with_the_papers_reading(tmp_path):
     assert back.art.registration == 'none'
     view = VisionSensor().structure_view(_scenarios()[0].grid, _scenarios()[0].start)
     assert back.recall(view, learn=False)[0] == exp.recall(view, learn=False)[0]
+
+
+def test_a_run_refused_just_after_the_holder_locked_still_names_the_holder(tmp_path):
+    """Check the refusal waits for the name a holder writes right after it took the lock."""
+    import fcntl
+    import threading
+
+    from artplan_ros.core.persistence import KnowledgeInUse, KnowledgeLock, lock_path
+
+    know = tmp_path / 'k.json'
+    fd = os.open(lock_path(know), os.O_RDWR | os.O_CREAT, 0o644)
+    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)      # locked, its name not written yet
+    writer = threading.Timer(0.1, os.pwrite, (fd, b'process 4242 on the other host\n', 0))
+    writer.start()
+    try:
+        with pytest.raises(KnowledgeInUse) as refused:
+            KnowledgeLock(know).acquire()
+    finally:
+        writer.join()
+        os.close(fd)
+    assert 'in use by process 4242 on the other host;' in str(refused.value), refused.value
