@@ -63,7 +63,7 @@ _MIN_BOUNDED = 4
 
 @njit(cache=True, nogil=True)
 def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, beta, printed,
-         learn, labels, choices, news):
+         learn, labels, choices, news, exact_choice):
     """
     Present X[start:] one by one; returns (next sample, N). Stops early when W is full.
 
@@ -85,6 +85,13 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     Cells where the input is 0 add exactly 0 to |x^w| and are skipped there.
     Two levels of blocks: WB[k, :nbf] are the fine blocks' sums, WB[k, nbf:] those of coarse
     blocks (fine block b lies in coarse block cgrp[b]); the cheap coarse bound is tried first.
+
+    Shadowed ART, fast first pass: T is scored with reassociated (SIMD) sums, which differ
+    from the sequential ones by at most _tie_margin (a rigorous rounding bound). Every
+    decision is taken only when it holds beyond that margin (T against rho, the best T
+    against each other T); otherwise the sample is presented again with the sequential sums,
+    so labels and weights are exactly those of the sequential kernel. With exact_choice, the
+    reported choice of the winner is its sequential T (a classify with no resonance reruns).
     """
     P, d = X.shape
     cap = W.shape[0]
@@ -93,11 +100,9 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     half = d // 2
     xb = np.zeros(nb)
     nz = np.empty(d, dtype=np.int64)
+    margin = _tie_margin(d)
     for i in range(start, P):
         x = X[i]
-        best = -1
-        best_t = -np.inf
-        top_t = 0.0
         xnorm = 0.0
         nnz = 0
         if kind == _SHADOWED:                    # |x*| only bounds T: any order will do
@@ -112,57 +117,18 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
         bounded = N >= _MIN_BOUNDED and kind != _ART1
         if bounded:
             _fill_sums(x, bcell, bptr, cgrp, xb)
-        for k in range(N):                       # choice function of every output neuron
-            if kind == _SHADOWED:                # T <= min(|x|, |w|) / max(|x|, |w|)
-                lo = xnorm if xnorm < wsum[k] else wsum[k]
-                hi = wsum[k] if xnorm < wsum[k] else xnorm
-                tb = lo / hi if hi > 0.0 else 1.0
-                if _ruled_out(tb, tb, rho, best_t, top_t, learn):
-                    continue
-            if bounded and (kind == _SHADOWED or alpha + wsum[k] > 0.0):
-                wb = WB[k]
-                if wb[0] != wb[0]:               # stale (NaN): recompute this neuron's block sums
-                    _fill_sums(W[k], bcell, bptr, cgrp, wb)
-                if nb > nbf:                     # coarse blocks first
-                    tb, mb = _block_bound(kind, xb, wb, nbf, nb, alpha, wsum[k], half)
-                    if _ruled_out(tb, mb, rho, best_t, top_t, learn):
-                        continue
-                tb, mb = _block_bound(kind, xb, wb, 0, nbf, alpha, wsum[k], half)
-                if _ruled_out(tb, mb, rho, best_t, top_t, learn):
-                    continue
-            s_and = 0.0
-            if kind == _SHADOWED:
-                s_or = 0.0
-                for j in range(d):
-                    a = x[j]
-                    b = W[k, j]
-                    if a < b:
-                        s_and += a
-                        s_or += b
-                    else:
-                        s_and += b
-                        s_or += a
-                t = s_and / s_or if s_or > 0.0 else 1.0      # eq. 6
-                m = t                                         # step 11: T is also the match
-            else:
-                for q in range(nnz):             # x = 0 cells add min(0, w) = 0
-                    j = nz[q]
-                    a = x[j]
-                    b = W[k, j]
-                    s_and += a if a < b else b
-                if kind == _FUZZY:
-                    t = s_and / (alpha + wsum[k])
-                    m = s_and / half
-                else:
-                    t = alpha * s_and / (alpha - 1.0 + wsum[k])
-                    m = s_and / xnorm if xnorm > 0.0 else 1.0
-            if t != t:                           # NaN choice: never a candidate (artlib)
+        # shadowed: first the fast pass (unsure: a decision fell within the rounding margin)
+        fast = kind == _SHADOWED
+        while True:
+            best, best_t, top_t, unsure = _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb,
+                                                 nz, nnz, xnorm, N, nb, nbf, half, alpha, rho,
+                                                 learn, bounded, fast, margin)
+            if fast and (unsure or (exact_choice and best < 0 and not learn)):
+                fast = False
                 continue
-            if t > top_t:
-                top_t = t
-            if m >= rho and t > best_t:          # best T among resonating neurons, ties -> lower k
-                best = k
-                best_t = t
+            break
+        if fast and exact_choice and best >= 0:  # the winner's T with the sequential sums
+            best_t = _shadowed_t(x, W[best])
         if best >= 0:
             labels[i] = best
             choices[i] = best_t
@@ -235,6 +201,115 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
             news[i] = True
             N += 1
     return P, N
+
+
+@njit(cache=True, nogil=True)
+def _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb, nz, nnz, xnorm, N, nb, nbf, half, alpha,
+           rho, learn, bounded, fast, margin):
+    """
+    Score every output neuron for one sample x; returns (best, best T, top T, unsure).
+
+    best: the resonating neuron of highest T (ties to the lower index), -1 if none; top T:
+    the highest T of any neuron scored. fast (shadowed ART): T from reassociated sums, and
+    unsure tells that some decision lay within the rounding margin of these sums.
+    """
+    best = -1
+    best_t = -np.inf
+    top_t = 0.0
+    unsure = False
+    d = x.shape[0]
+    for k in range(N):                           # choice function of every output neuron
+        if kind == _SHADOWED:                # T <= min(|x|, |w|) / max(|x|, |w|)
+            lo = xnorm if xnorm < wsum[k] else wsum[k]
+            hi = wsum[k] if xnorm < wsum[k] else xnorm
+            tb = lo / hi if hi > 0.0 else 1.0
+            if _ruled_out(tb, tb, rho, best_t, top_t, learn):
+                continue
+        if bounded and (kind == _SHADOWED or alpha + wsum[k] > 0.0):
+            wb = WB[k]
+            if wb[0] != wb[0]:               # stale (NaN): recompute this neuron's block sums
+                _fill_sums(W[k], bcell, bptr, cgrp, wb)
+            if nb > nbf:                     # coarse blocks first
+                tb, mb = _block_bound(kind, xb, wb, nbf, nb, alpha, wsum[k], half)
+                if _ruled_out(tb, mb, rho, best_t, top_t, learn):
+                    continue
+            tb, mb = _block_bound(kind, xb, wb, 0, nbf, alpha, wsum[k], half)
+            if _ruled_out(tb, mb, rho, best_t, top_t, learn):
+                continue
+        s_and = 0.0
+        if kind == _SHADOWED:
+            if fast:
+                t = _shadowed_t_fast(x, W[k])
+                if abs(t - rho) <= margin * (t if t > rho else rho):
+                    unsure = True                          # T >= rho not decided
+                if t <= best_t and best_t - t <= margin * (best_t + t):
+                    unsure = True                          # the best T not decided
+                elif t > best_t and best >= 0 and t - best_t <= margin * (best_t + t):
+                    unsure = True
+            else:
+                t = _shadowed_t(x, W[k])                   # eq. 6
+            m = t                                         # step 11: T is also the match
+        else:
+            for q in range(nnz):             # x = 0 cells add min(0, w) = 0
+                j = nz[q]
+                a = x[j]
+                b = W[k, j]
+                s_and += a if a < b else b
+            if kind == _FUZZY:
+                t = s_and / (alpha + wsum[k])
+                m = s_and / half
+            else:
+                t = alpha * s_and / (alpha - 1.0 + wsum[k])
+                m = s_and / xnorm if xnorm > 0.0 else 1.0
+        if t != t:                           # NaN choice: never a candidate (artlib)
+            continue
+        if t > top_t:
+            top_t = t
+        if m >= rho and t > best_t:          # best T among resonating neurons, ties -> lower k
+            best = k
+            best_t = t
+    return best, best_t, top_t, unsure
+
+
+@njit(cache=True, nogil=True)
+def _shadowed_t(x, w):
+    """T = |x ^ w| / |x v w| (eq. 6), both sums sequential over the cells."""
+    s_and = 0.0
+    s_or = 0.0
+    for j in range(x.shape[0]):
+        a = x[j]
+        b = w[j]
+        if a < b:
+            s_and += a
+            s_or += b
+        else:
+            s_and += b
+            s_or += a
+    return s_and / s_or if s_or > 0.0 else 1.0
+
+
+@njit(cache=True, nogil=True, fastmath={'reassoc'})
+def _shadowed_t_fast(x, w):
+    """
+    Return T of eq. 6 from reassociated (SIMD) sums.
+
+    Within _tie_margin(d) * T of _shadowed_t's value (both lie within (2 d + 1) u T of the
+    exact T, u = 2^-53: any order of summing d terms >= 0 errs by at most (d - 1) u per sum).
+    """
+    s_and = 0.0
+    s_or = 0.0
+    for j in range(x.shape[0]):
+        a = x[j]
+        b = w[j]
+        s_and += a if a < b else b
+        s_or += b if a < b else a
+    return s_and / s_or if s_or > 0.0 else 1.0
+
+
+@njit(cache=True, nogil=True)
+def _tie_margin(d):
+    """Relative bound on |fast T - sequential T| for d cells (twice the rigorous bound)."""
+    return 2.0 * (4.0 * d + 8.0) * 2.0 ** -53
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
@@ -439,8 +514,13 @@ class _ARTBase:
         elif d != self._dim:
             raise ValueError(f'input has {d} values, the network was built for {self._dim}')
 
-    def _present(self, Xp: np.ndarray, learn: bool):
-        """Run the kernel over prepared samples; grows the weight array by doubling."""
+    def _present(self, Xp: np.ndarray, learn: bool, exact_choice: bool = False):
+        """
+        Run the kernel over prepared samples; grows the weight array by doubling.
+
+        exact_choice: the returned choices are the sequential sums' T (one-sample calls
+        report it); otherwise only the labels and weights are (they always are).
+        """
         P = Xp.shape[0]
         self._check_dim(Xp.shape[1])
         labels = np.empty(P, dtype=np.int64)
@@ -451,7 +531,8 @@ class _ARTBase:
         while True:
             i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB, self._bcell,
                               self._bptr, self._cgrp, self._counts, self._N,
-                              alpha, rho, beta, printed, learn, labels, choices, news)
+                              alpha, rho, beta, printed, learn, labels, choices, news,
+                              exact_choice)
             if i >= P:
                 break
             self._alloc(self._dim, 2 * self._W.shape[0])
@@ -462,7 +543,7 @@ class _ARTBase:
     # -- the interface ------------------------------------------------------------------------
     def _one(self, x, learn: bool) -> Recognition:
         Xp = self._prepare(np.asarray(x)[None])
-        labels, choices, news = self._present(Xp, learn)
+        labels, choices, news = self._present(Xp, learn, True)
         return Recognition(class_id=int(labels[0]), choice=float(choices[0]),
                            new_class=bool(news[0]), n_classes=self._N, learned=learn)
 
