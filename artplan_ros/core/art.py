@@ -729,6 +729,7 @@ def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs):
     P, n, m = X.shape
     fn, fm = S.shape[1], S.shape[2]
     level = np.empty((fn, fm), dtype=np.int64)
+    rows = np.empty((depth + 1, fn + 2), dtype=np.uint64)
     for p in range(P):
         count = 0
         for r in range(n):
@@ -759,10 +760,65 @@ def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs):
             for r in range(n):
                 for c in range(m):
                     S[p, r, c] = (X[p, r, c] != 0) != inv
+        if fm <= 64:
+            _shadow_bits(S[p], depth, chess, table, rows, Xs[p])
+            continue
         ring_levels(S[p], depth, chess, level)
         for r in range(fn):
             for c in range(fm):
                 Xs[p, r * fm + c] = table[level[r, c]]
+
+
+
+@njit(cache=True, nogil=True)
+def _shadow_bits(Sp, depth, chess, table, rows, out):
+    """
+    Write X* of one structure Sp (at most 64 columns) into out (row-major), as bit rows.
+
+    rows[k, r + 1] holds, as bits, the cells of row r within distance k of an obstacle:
+    each level is the previous one dilated by one cell (3 x 3 square: chessboard, cross:
+    taxicab), outside the map free. A cell's level is the first k whose row holds it, so
+    out = table[level] exactly as ring_levels gives it (integer operations only).
+    """
+    fn, fm = Sp.shape
+    one = np.uint64(1)
+    full = ~np.uint64(0) >> np.uint64(64 - fm)
+    for k in range(depth + 1):
+        rows[k, 0] = 0
+        rows[k, fn + 1] = 0
+    for r in range(fn):
+        bits = np.uint64(0)
+        for c in range(fm):
+            if Sp[r, c]:
+                bits |= one << np.uint64(c)
+        rows[0, r + 1] = bits
+    for k in range(1, depth + 1):
+        for r in range(1, fn + 1):
+            up = rows[k - 1, r - 1]
+            mid = rows[k - 1, r]
+            down = rows[k - 1, r + 1]
+            if chess:
+                v = up | mid | down
+                rows[k, r] = (v | (v << one) | (v >> one)) & full
+            else:
+                rows[k, r] = (up | mid | down | (mid << one) | (mid >> one)) & full
+    last = depth + 1
+    zero = table[last]
+    cnt = np.empty(fm, dtype=np.int64)              # level of each cell of a row
+    for r in range(fn):
+        o = r * fm
+        if rows[depth, r + 1] == 0:
+            for c in range(fm):
+                out[o + c] = zero
+            continue
+        for c in range(fm):
+            cnt[c] = last
+        for k in range(depth + 1):
+            m = rows[k, r + 1]
+            for c in range(fm):
+                cnt[c] -= np.int64((m >> np.uint64(c)) & one)
+        for c in range(fm):
+            out[o + c] = table[cnt[c]]
 
 
 def register_centroid(S: np.ndarray) -> np.ndarray:
