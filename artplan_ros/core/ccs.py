@@ -89,14 +89,13 @@ def _dot(a, b):
     return s
 
 
-@njit(cache=True, nogil=True, inline='always')
-def _refresh(i, C, xs, mass, ysum, dots, seen, s):
-    """dots[i] = x*_i . sum_l y_l now; returns the exact S_i (eq. 4)."""
-    acc = _dot(xs[i], ysum)
-    dots[i] = acc
-    seen[i] = C
-    s[i] = acc / (C * mass[i])
-    return s[i]
+@njit(cache=True, nogil=True, fastmath={'reassoc'})
+def _dot32(a, b):
+    """Return a . b in float32, reassociated (SIMD); a filter only (see _seek)."""
+    s = np.float32(0.0)
+    for j in range(a.shape[0]):
+        s += a[j] * b[j]
+    return s
 
 
 @njit(cache=True, nogil=True)
@@ -107,19 +106,35 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
     Step 5-6 repeated: each next centre has the minimum S_p (eq. 4) over the samples not
     identical to a centre; near-ties (relative `tie`) go to the lowest rank.
 
-    S_p needs x*_p . sum_l y_l. The sum of the centres Y is kept; a sample's dot product
-    with it is refreshed only when needed (lazily): dot products only grow as centres are
-    added, so a stale one is a lower bound of S_p, and a sample whose bound lies above the
-    best exact S_p plus the tie tolerance can neither be the pick nor tie with it. Each
-    centre then costs O(P) plus one refresh (a dot product over d cells) per sample near the
-    minimum, instead of one dot product per remaining sample.
+    S_p needs x*_p . sum_l y_l (exact: _dot over the float64 rows and the float64 sum of
+    the centres Y). lb[p] is a lower bound of it: dot products only grow as centres are
+    added, so a stale one is a lower bound of S_p, and so is a float32 dot product shrunk
+    by its rigorous rounding bound delta. Each step refreshes, in float32 (half the memory
+    traffic), the samples whose bound lies under the first one's upper bound plus the tie
+    tolerance, then exactly only those that can still be the minimum or tie with it: the
+    picks are those of exact dot products everywhere.
     """
     P, d = xs.shape
+    xs32 = np.empty((P, d), dtype=np.float32)
+    for i in range(P):
+        for j in range(d):
+            xs32[i, j] = xs[i, j]
+    # float32 dot of d terms >= 0 (rounded inputs, any order) errs by <= (d + 2) u32 of it
+    delta = (d + 8.0) * 2.0 ** -24 * 1.01
+    lo_f = 1.0 - delta
+    hi_f = 1.0 / (1.0 - 2.0 * delta)
+    slack = 1.0 + 1e-14                          # the bounds' own multiplications rounded
+    inv = np.empty(P, dtype=np.float64)
+    for i in range(P):
+        inv[i] = 1.0 / mass[i] if mass[i] != 0.0 else np.inf
     centres = np.empty(n_max, dtype=np.int64)
     free = np.ones(P, dtype=np.bool_)
     ysum = np.zeros(d, dtype=np.float64)         # sum_l y_l over the centres so far
-    dots = np.zeros(P, dtype=np.float64)         # x*_p . ysum as of centre count seen[p]
-    seen = np.zeros(P, dtype=np.int64)
+    y32 = np.zeros(d, dtype=np.float32)
+    lb = np.zeros(P, dtype=np.float64)           # lower bound of x*_p . ysum
+    ub = np.empty(P, dtype=np.float64)           # upper bound of C S_p (float32 refresh)
+    seen = np.zeros(P, dtype=np.int64)           # step of the exact refresh
+    seen32 = np.zeros(P, dtype=np.int64)         # step of the float32 refresh
     s = np.empty(P, dtype=np.float64)
     p = first
     C = 0
@@ -138,23 +153,41 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
         y = xs[p]
         for j in range(d):
             ysum[j] += y[j]
+            y32[j] = ysum[j]
         lo = -1
-        for i in range(P):                        # lower bounds of S_p (eq. 4); the least
-            if free[i]:
-                s[i] = dots[i] / (C * mass[i]) if mass[i] != 0.0 else np.inf
-                if lo < 0 or s[i] < s[lo]:
+        key_lo = np.inf
+        for i in range(P):                        # the least lower bound of C S_p (eq. 4)
+            if free[i] and mass[i] != 0.0:
+                key = lb[i] * inv[i]
+                if lo < 0 or key < key_lo:
                     lo = i
+                    key_lo = key
         best = np.inf
-        if s[lo] < np.inf:
-            best = _refresh(i=lo, C=C, xs=xs, mass=mass, ysum=ysum, dots=dots, seen=seen, s=s)
-            # best only falls below this first exact value, so every sample that can win or
-            # tie (bound <= best + tolerance) lies under this threshold: one pass refreshes all
-            thr = best + 2.0 * tie * max(1.0, abs(best))
-            for i in range(P):
-                if free[i] and seen[i] != C and s[i] <= thr:
-                    v = _refresh(i=i, C=C, xs=xs, mass=mass, ysum=ysum, dots=dots, seen=seen, s=s)
-                    if v < best:
-                        best = v
+        if lo >= 0:
+            # an upper bound of the minimum of C S_p: the float32 value of the least bound
+            v = np.float64(_dot32(xs32[lo], y32))
+            seen32[lo] = C
+            lb[lo] = v * lo_f
+            ub[lo] = v * hi_f * inv[lo] * slack
+            ub_min = ub[lo]
+            thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
+            for i in range(P):                    # float32 refresh of all that may be under it
+                if free[i] and mass[i] != 0.0 and seen32[i] != C and lb[i] * inv[i] <= thr:
+                    v = np.float64(_dot32(xs32[i], y32))
+                    seen32[i] = C
+                    lb[i] = v * lo_f
+                    ub[i] = v * hi_f * inv[i] * slack
+                    if ub[i] < ub_min:
+                        ub_min = ub[i]
+            thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
+            for i in range(P):                    # exact refresh of those that may win or tie
+                if free[i] and mass[i] != 0.0 and lb[i] * inv[i] <= thr:
+                    acc = _dot(xs[i], ysum)
+                    lb[i] = acc
+                    seen[i] = C
+                    s[i] = acc / (C * mass[i])
+                    if s[i] < best:
+                        best = s[i]
         any_finite = best < np.inf
         tol = tie * max(1.0, abs(best))
         p = -1
