@@ -59,11 +59,12 @@ RECOGNIZER_DEFAULTS = {'registration': 'centroid', 'rho': 0.7, 'beta': 0.03, 'c_
 _SAFE = 1.0 + 1e-9   # a bound is inflated by this before it may rule a neuron out (rounding)
 # block bounds only from this many neurons on (below, they cost more than they save)
 _MIN_BOUNDED = 4
+_RESUM = 64      # text rule: block sums updated linearly, summed afresh every _RESUM updates
 
 
 @njit(cache=True, nogil=True)
 def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, beta, printed,
-         learn, labels, choices, news, exact_choice):
+         learn, labels, choices, news, exact_choice, XB):
     """
     Present X[start:] one by one; returns (next sample, N). Stops early when W is full.
 
@@ -92,6 +93,9 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     against each other T); otherwise the sample is presented again with the sequential sums,
     so labels and weights are exactly those of the sequential kernel. With exact_choice, the
     reported choice of the winner is its sequential T (a classify with no resonance reruns).
+    XB: the block sums of X's rows if the caller has them, else (0, nb) (computed here).
+    With the text rule, a learning neuron's block sums follow it linearly (w + beta (x - w)
+    summed per block; rounding far below _SAFE) and are summed afresh every _RESUM updates.
     """
     P, d = X.shape
     cap = W.shape[0]
@@ -116,7 +120,10 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                 nnz += x[j] != 0.0
         bounded = N >= _MIN_BOUNDED and kind != _ART1
         if bounded:
-            _fill_sums(x, bcell, bptr, cgrp, xb)
+            if XB.shape[0] > 0:
+                xb = XB[i]
+            else:
+                _fill_sums(x, bcell, bptr, cgrp, xb)
         # shadowed: first the fast pass (unsure: a decision fell within the rounding margin)
         fast = kind == _SHADOWED
         while True:
@@ -135,6 +142,7 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
             news[i] = False
             if learn:
                 wk = W[best]
+                wb_kept = False
                 if kind == _FUZZY:
                     for j in range(d):
                         a = x[j]
@@ -160,6 +168,11 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                 else:
                     for j in range(d):
                         wk[j] = wk[j] + beta * (x[j] - wk[j])    # text reading of eqs. 11-14
+                    wb = WB[best]
+                    if bounded and (counts[best] + 1) % _RESUM != 0 and wb[0] == wb[0]:
+                        for b in range(nb):
+                            wb[b] = wb[b] + beta * (xb[b] - wb[b])
+                        wb_kept = True
                 if kind == _SHADOWED:            # |W| only bounds T (weights are >= 0)
                     wsum[best] = _bound_sum(wk)
                 else:
@@ -167,7 +180,8 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                     for j in range(d):
                         s += abs(wk[j])
                     wsum[best] = s
-                WB[best, 0] = np.nan             # block sums stale until a bound needs them
+                if not wb_kept:
+                    WB[best, 0] = np.nan         # block sums stale until a bound needs them
                 counts[best] += 1
         elif not learn:
             labels[i] = -1
@@ -514,12 +528,13 @@ class _ARTBase:
         elif d != self._dim:
             raise ValueError(f'input has {d} values, the network was built for {self._dim}')
 
-    def _present(self, Xp: np.ndarray, learn: bool, exact_choice: bool = False):
+    def _present(self, Xp: np.ndarray, learn: bool, exact_choice: bool = False, XB=None):
         """
         Run the kernel over prepared samples; grows the weight array by doubling.
 
         exact_choice: the returned choices are the sequential sums' T (one-sample calls
         report it); otherwise only the labels and weights are (they always are).
+        XB: the block sums of Xp's rows (as _block_sums gives them), if the caller has them.
         """
         P = Xp.shape[0]
         self._check_dim(Xp.shape[1])
@@ -527,12 +542,14 @@ class _ARTBase:
         choices = np.empty(P, dtype=np.float64)
         news = np.zeros(P, dtype=np.bool_)
         alpha, rho, beta, printed = self._kernel_args()
+        if XB is None:
+            XB = np.zeros((0, self._WB.shape[1]), dtype=np.float64)
         i = 0
         while True:
             i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB, self._bcell,
                               self._bptr, self._cgrp, self._counts, self._N,
                               alpha, rho, beta, printed, learn, labels, choices, news,
-                              exact_choice)
+                              exact_choice, XB)
             if i >= P:
                 break
             self._alloc(self._dim, 2 * self._W.shape[0])
@@ -1111,11 +1128,11 @@ class ShadowedART(_ARTBase):
         centres are presented first; steps 8-15: then every sample in the given
         order. The label of a sample is the class it triggered in that pass.
         """
-        Xs = self._initiate(X)
+        Xs, XB = self._initiate(X)
         if Xs.shape[0] == 0:
             self.labels_ = np.zeros(0, dtype=np.int64)
             return self.labels_
-        self.labels_ = self._present(Xs, True)[0]                                      # step 8
+        self.labels_ = self._present(Xs, True, XB=XB)[0]                               # step 8
         return self.labels_
 
     def initiate(self, X) -> np.ndarray:
@@ -1132,22 +1149,25 @@ class ShadowedART(_ARTBase):
         self._initiate(X)
         return self.centres_.copy()
 
-    def _initiate(self, X) -> np.ndarray:
-        """Step 2-7; returns every sample's X* (flattened) for step 8."""
+    def _initiate(self, X) -> tuple[np.ndarray, np.ndarray]:
+        """Step 2-7; returns every sample's X* (flattened) and its block sums for step 8."""
         Xb = self._binary_maps(np.asarray(X))
         self.reset()
         P = Xb.shape[0]
         S, Xs = self._structure_and_shadow(Xb)                           # step 4
         if P == 0:
             self.centres_ = np.zeros(0, dtype=np.int64)
-            return Xs
+            return Xs, None
         self.centres_ = seek_cluster_centres(S, Xs, self.c_max, self.first_centre)  # steps 3-6
         # room for a class per presentation of steps 7-8 at once: zeroed memory is only
         # touched where a class is written, while growing by doubling copies it each time
         self._check_dim(Xs.shape[1])
         self._alloc(self._dim, len(self.centres_) + P)
-        self._present(np.ascontiguousarray(Xs[self.centres_]), True)                  # step 7
-        return Xs
+        XB = np.empty((P, self._WB.shape[1]), dtype=np.float64)     # each row's block sums
+        _block_sums(Xs, self._bcell, self._bptr, self._cgrp, XB)
+        self._present(np.ascontiguousarray(Xs[self.centres_]), True,
+                      XB=np.ascontiguousarray(XB[self.centres_]))                     # step 7
+        return Xs, XB
 
     def _extra_state(self) -> dict:
         return {'input_shape': [] if self.input_shape is None else list(self.input_shape)}
