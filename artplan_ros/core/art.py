@@ -23,7 +23,7 @@ import math
 from numba import njit
 import numpy as np
 
-from .ccs import seek_cluster_centres
+from .ccs import density, seek_cluster_centres
 from .shadow import check_shadow_params, level_table, ring_levels, shadow_transform
 from .types import Recognition
 
@@ -734,7 +734,7 @@ def _binary(X: np.ndarray, ndim: int, what: str) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True)
-def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs):
+def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs, dn):
     """
     Compute every map's structure and its X* (step 4) in one pass.
 
@@ -753,6 +753,7 @@ def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs):
             for c in range(m):
                 count += X[p, r, c] != 0
         inv = minority and 2 * count > n * m          # density > 1/2: the free cells
+        dn[p] = n * m - count if inv else count       # the structure's density (eq. 3)
         for r in range(fn):
             for c in range(fm):
                 S[p, r, c] = False
@@ -1085,25 +1086,28 @@ class ShadowedART(_ARTBase):
         """X* of matrices already passed through structure()."""
         return shadow_transform(S, self.shadow_depth, self.shadow_decay, self.shadow_metric)
 
-    def _structure_and_shadow(self, Xb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _structure_and_shadow(self, Xb: np.ndarray, with_density: bool = False) -> tuple:
         """
         Return the structures and X* rows of validated binary maps in one pass.
 
         (structure(Xb), X* rows (P, d)) of validated binary maps, in one compiled pass
-        for the chessboard and taxicab metrics (same values as structure() + shadow()).
+        for the chessboard and taxicab metrics (same values as structure() + shadow());
+        with_density, also the structures' densities (ccs.density, eq. 3).
         """
         if self.shadow_metric == 'euclidean':
             S = self.structure(Xb)
-            return S, np.ascontiguousarray(self._shadow_of(S).reshape(S.shape[0], -1))
+            Xs = np.ascontiguousarray(self._shadow_of(S).reshape(S.shape[0], -1))
+            return (S, Xs, density(S)) if with_density else (S, Xs)
         P, n, m = Xb.shape
         fn, fm = self.frame_shape((n, m))
         S = np.empty((P, fn, fm), dtype=np.bool_)
         Xs = np.empty((P, fn * fm), dtype=np.float64)
+        dn = np.empty(P, dtype=np.float64)
         X8 = Xb.view(np.uint8) if Xb.dtype == np.bool_ else Xb
         _structure_and_shadow(np.ascontiguousarray(X8), self.polarity == 'minority',
                               self.registration == 'centroid', self.shadow_depth,
-                              self.shadow_metric == 'chessboard', self._table, S, Xs)
-        return S, Xs
+                              self.shadow_metric == 'chessboard', self._table, S, Xs, dn)
+        return (S, Xs, dn) if with_density else (S, Xs)
 
     def _binary_maps(self, X: np.ndarray) -> np.ndarray:
         Xb = _binary(X, 2, 'ShadowedART input')
@@ -1154,11 +1158,12 @@ class ShadowedART(_ARTBase):
         Xb = self._binary_maps(np.asarray(X))
         self.reset()
         P = Xb.shape[0]
-        S, Xs = self._structure_and_shadow(Xb)                           # step 4
+        S, Xs, dn = self._structure_and_shadow(Xb, True)                 # step 4
         if P == 0:
             self.centres_ = np.zeros(0, dtype=np.int64)
             return Xs, None
-        self.centres_ = seek_cluster_centres(S, Xs, self.c_max, self.first_centre)  # steps 3-6
+        self.centres_ = seek_cluster_centres(S, Xs, self.c_max, self.first_centre,
+                                             dn)                                 # steps 3-6
         # room for a class per presentation of steps 7-8 at once: zeroed memory is only
         # touched where a class is written, while growing by doubling copies it each time
         self._check_dim(Xs.shape[1])

@@ -50,20 +50,52 @@ def canonical_rank(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     (rank, group): lexicographic rank of each binary matrix and an id shared by identical ones.
 
     Identical matrices get consecutive ranks in their input order; groups are numbered
-    in lexicographic order (bytes of the row-major bit-packed matrix).
+    in lexicographic order (of the row-major cells, as bytes of the bit-packed matrix).
     """
     P = X.shape[0]
-    packed = np.ascontiguousarray(np.packbits(np.asarray(X).reshape(P, -1).astype(bool), axis=1))
-    if packed.shape[1] == 0:                            # empty matrices: all identical
+    flat = np.ascontiguousarray(np.asarray(X).reshape(P, -1))
+    if flat.shape[1] == 0:                              # empty matrices: all identical
         return np.arange(P, dtype=np.int64), np.zeros(P, dtype=np.int64)
-    keys = packed.view(np.dtype((np.void, packed.shape[1]))).reshape(P)   # compared as bytes
-    order = np.argsort(keys, kind='stable')             # stable: ties keep the input order
+    if flat.dtype != np.bool_:
+        flat = flat.astype(bool)
+    return _rank(flat)
+
+
+@njit(cache=True, nogil=True)
+def _rank(flat):
+    """
+    Rank the rows of a (P, d) boolean array lexicographically; see canonical_rank.
+
+    Each row becomes words of 64 cells, the first cell in the highest bit (unsigned words
+    compare as the cells do); stable sorts by the words from the last to the first.
+    """
+    P, d = flat.shape
+    nw = (d + 63) // 64
+    keys = np.zeros((nw, P), dtype=np.uint64)
+    one = np.uint64(1)
+    for i in range(P):
+        for j in range(d):
+            if flat[i, j]:
+                keys[j // 64, i] |= one << np.uint64(63 - j % 64)
+    order = np.arange(P)
+    for w in range(nw - 1, -1, -1):                     # stable: ties keep the input order
+        col = keys[w][order]
+        order = order[np.argsort(col, kind='mergesort')]
     rank = np.empty(P, dtype=np.int64)
-    rank[order] = np.arange(P)
-    first = np.ones(P, dtype=np.int64)                  # 1 where a new group starts
-    first[1:] = keys[order[1:]] != keys[order[:-1]]
     group = np.empty(P, dtype=np.int64)
-    group[order] = np.cumsum(first) - 1
+    g = -1
+    for t in range(P):
+        i = order[t]
+        rank[i] = t
+        if t == 0:
+            g += 1
+        else:
+            q = order[t - 1]
+            for w in range(nw):
+                if keys[w, i] != keys[w, q]:
+                    g += 1
+                    break
+        group[i] = g
     return rank, group
 
 
@@ -268,12 +300,13 @@ def _seek_scatter(xs, mass, rank, group, first, n_max, tie):
 
 
 def seek_cluster_centres(X: np.ndarray, Xs: np.ndarray, c_max: int,
-                         first: str = 'min') -> np.ndarray:
+                         first: str = 'min', dn: np.ndarray | None = None) -> np.ndarray:
     """
     Indicate of the cluster centres in the order they were found (eqs. 3-5).
 
     X: (P, n, m) binary matrices, Xs: their shadowed versions X* (step 4).
     Matrices identical to a centre are excluded (X*_p != Y_l, eq. 4).
+    dn: density(X) if the caller has it.
     """
     if first not in ('min', 'max'):
         raise ValueError(f"first centre must be 'min' or 'max' density, got {first!r}")
@@ -283,7 +316,8 @@ def seek_cluster_centres(X: np.ndarray, Xs: np.ndarray, c_max: int,
     if P == 0:
         return np.zeros(0, dtype=np.int64)
     rank, group = canonical_rank(X)
-    dn = density(X)                                   # eq. 3
+    if dn is None:
+        dn = density(X)                               # eq. 3
     c0 = _pick(dn, rank, first)
     xs = np.ascontiguousarray(Xs.reshape(P, -1), dtype=np.float64)
     mass = xs.sum(axis=1)
