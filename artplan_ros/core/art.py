@@ -59,6 +59,8 @@ RECOGNIZER_DEFAULTS = {'registration': 'centroid', 'rho': 0.7, 'beta': 0.03, 'c_
 _SAFE = 1.0 + 1e-9   # a bound is inflated by this before it may rule a neuron out (rounding)
 # block bounds only from this many neurons on (below, they cost more than they save)
 _MIN_BOUNDED = 4
+#: block layouts (blk, bcell, bptr, cgrp) by (class, d, input shape, registration); never written
+_LAYOUTS: dict = {}
 _RESUM = 64      # text rule: block sums updated linearly, summed afresh every _RESUM updates
 
 
@@ -377,12 +379,28 @@ def _ruled_out(tb, mb, rho, best_t, top_t, learn):
 
 @njit(cache=True, nogil=True, inline='always')
 def _gather_sums(x, bcell, bptr, out):
-    """out[b] = sum of x over the cells bcell[bptr[b]:bptr[b + 1]] of block b."""
+    """
+    Write out[b] = sum of x over the cells bcell[bptr[b]:bptr[b + 1]] of block b.
+
+    Four interleaved partial sums (bounds only: the order of the additions is free).
+    """
     for b in range(out.shape[0]):
-        acc = 0.0
-        for t in range(bptr[b], bptr[b + 1]):
-            acc += x[bcell[t]]
-        out[b] = acc
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        a3 = 0.0
+        t = bptr[b]
+        end = bptr[b + 1]
+        while t + 4 <= end:
+            a0 += x[bcell[t]]
+            a1 += x[bcell[t + 1]]
+            a2 += x[bcell[t + 2]]
+            a3 += x[bcell[t + 3]]
+            t += 4
+        while t < end:
+            a0 += x[bcell[t]]
+            t += 1
+        out[b] = (a0 + a1) + (a2 + a3)
 
 
 @njit(cache=True, nogil=True, inline='always')
@@ -519,11 +537,16 @@ class _ARTBase:
     def _check_dim(self, d: int) -> None:
         if self._dim is None:
             self._dim = int(d)
-            self._blk = self._blocks(self._dim)
-            self._bcell = np.argsort(self._blk, kind='stable').astype(np.int64)
-            self._bptr = np.searchsorted(self._blk[self._bcell],
-                                         np.arange(int(self._blk.max()) + 2)).astype(np.int64)
-            self._cgrp = self._coarse(int(self._blk.max()) + 1)
+            key = (type(self), self._dim, getattr(self, 'input_shape', None),
+                   getattr(self, 'registration', None))
+            layout = _LAYOUTS.get(key)
+            if layout is None:                   # shared by networks of the same layout
+                blk = self._blocks(self._dim)
+                bcell = np.argsort(blk, kind='stable').astype(np.int64)
+                bptr = np.searchsorted(blk[bcell], np.arange(int(blk.max()) + 2)).astype(np.int64)
+                layout = (blk, bcell, bptr, self._coarse(int(blk.max()) + 1))
+                _LAYOUTS[key] = layout
+            self._blk, self._bcell, self._bptr, self._cgrp = layout
             self._alloc(self._dim, self._INITIAL_CAPACITY)
         elif d != self._dim:
             raise ValueError(f'input has {d} values, the network was built for {self._dim}')

@@ -101,15 +101,32 @@ def _rank(flat):
 
 def _pick(values: np.ndarray, rank: np.ndarray, mode: str) -> int:
     """Index of the min (or max) value; near-ties go to the lexicographically first matrix."""
-    finite = np.isfinite(values)
-    if not finite.any():
-        cand = np.flatnonzero(~np.isnan(values))
-    else:
-        best = values[finite].min() if mode == 'min' else values[finite].max()
-        tol = _TIE * max(1.0, abs(best))
-        close = np.abs(values - best) <= tol
-        cand = np.flatnonzero(close & finite)
-    return int(cand[np.argmin(rank[cand])])
+    return int(_pick_compiled(np.ascontiguousarray(values, dtype=np.float64), rank,
+                              mode == 'min', _TIE))
+
+
+@njit(cache=True, nogil=True)
+def _pick_compiled(values, rank, lowest, tie):
+    """_pick: the same candidates (finite values within tie of the best, else every non-NaN)."""
+    best = np.inf if lowest else -np.inf
+    any_finite = False
+    for i in range(values.shape[0]):
+        v = values[i]
+        if np.isfinite(v):
+            any_finite = True
+            if (lowest and v < best) or (not lowest and v > best):
+                best = v
+    tol = tie * max(1.0, abs(best))
+    p = -1
+    for i in range(values.shape[0]):
+        v = values[i]
+        if any_finite:
+            ok = np.isfinite(v) and abs(v - best) <= tol
+        else:
+            ok = not np.isnan(v)
+        if ok and (p < 0 or rank[i] < rank[p]):
+            p = i
+    return p
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc', 'contract'})
@@ -160,11 +177,11 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
     for i in range(P):
         inv[i] = 1.0 / mass[i] if mass[i] != 0.0 else np.inf
     centres = np.empty(n_max, dtype=np.int64)
-    free = np.ones(P, dtype=np.bool_)
+    fl = np.arange(P)                            # fl[:nf]: the free samples, in input order
+    nf = P
     ysum = np.zeros(d, dtype=np.float64)         # sum_l y_l over the centres so far
     y32 = np.zeros(d, dtype=np.float32)
     lb = np.zeros(P, dtype=np.float64)           # lower bound of x*_p . ysum
-    ub = np.empty(P, dtype=np.float64)           # upper bound of C S_p (float32 refresh)
     seen = np.zeros(P, dtype=np.int64)           # step of the exact refresh
     seen32 = np.zeros(P, dtype=np.int64)         # step of the float32 refresh
     s = np.empty(P, dtype=np.float64)
@@ -173,47 +190,49 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
     while True:
         centres[C] = p
         C += 1
-        n_free = 0
         gp = group[p]
-        for i in range(P):
-            if free[i] and group[i] == gp:
-                free[i] = False
-            if free[i]:
-                n_free += 1
-        if C >= n_max or n_free == 0:
-            break
         y = xs[p]
         for j in range(d):
             ysum[j] += y[j]
             y32[j] = ysum[j]
+        n = 0
         lo = -1
         key_lo = np.inf
-        for i in range(P):                        # the least lower bound of C S_p (eq. 4)
-            if free[i] and mass[i] != 0.0:
+        for t in range(nf):                      # drop the centre's group; the least lower
+            i = fl[t]                            # bound of C S_p (eq. 4)
+            if group[i] == gp:
+                continue
+            fl[n] = i
+            n += 1
+            if mass[i] != 0.0:
                 key = lb[i] * inv[i]
                 if lo < 0 or key < key_lo:
                     lo = i
                     key_lo = key
+        nf = n
+        if C >= n_max or nf == 0:
+            break
         best = np.inf
         if lo >= 0:
             # an upper bound of the minimum of C S_p: the float32 value of the least bound
             v = np.float64(_dot32(xs32[lo], y32))
             seen32[lo] = C
             lb[lo] = v * lo_f
-            ub[lo] = v * hi_f * inv[lo] * slack
-            ub_min = ub[lo]
+            ub_min = v * hi_f * inv[lo] * slack
             thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
-            for i in range(P):                    # float32 refresh of all that may be under it
-                if free[i] and mass[i] != 0.0 and seen32[i] != C and lb[i] * inv[i] <= thr:
+            for t in range(nf):                  # float32 refresh of all that may be under it
+                i = fl[t]
+                if seen32[i] != C and mass[i] != 0.0 and lb[i] * inv[i] <= thr:
                     v = np.float64(_dot32(xs32[i], y32))
                     seen32[i] = C
                     lb[i] = v * lo_f
-                    ub[i] = v * hi_f * inv[i] * slack
-                    if ub[i] < ub_min:
-                        ub_min = ub[i]
+                    u = v * hi_f * inv[i] * slack
+                    if u < ub_min:
+                        ub_min = u
             thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
-            for i in range(P):                    # exact refresh of those that may win or tie
-                if free[i] and mass[i] != 0.0 and lb[i] * inv[i] <= thr:
+            for t in range(nf):                  # exact refresh of those that may win or tie
+                i = fl[t]
+                if mass[i] != 0.0 and lb[i] * inv[i] <= thr:
                     acc = _dot(xs[i], ysum)
                     lb[i] = acc
                     seen[i] = C
@@ -223,8 +242,9 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
         any_finite = best < np.inf
         tol = tie * max(1.0, abs(best))
         p = -1
-        for i in range(P):                      # eq. 5: S_min, near-ties to the lowest rank
-            if free[i] and (not any_finite or (seen[i] == C and abs(s[i] - best) <= tol)):
+        for t in range(nf):                      # eq. 5: S_min, near-ties to the lowest rank
+            i = fl[t]
+            if not any_finite or (seen[i] == C and abs(s[i] - best) <= tol):
                 if p < 0 or rank[i] < rank[p]:
                     p = i
     return centres[:C].copy()

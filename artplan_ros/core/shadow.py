@@ -12,6 +12,8 @@ The binary input becomes an analogue matrix. See docs/paper-readings.md.
 
 from __future__ import annotations
 
+import functools
+
 from numba import njit
 import numpy as np
 
@@ -90,7 +92,12 @@ def _stack_levels(maps, depth, chess, out):
 
 def level_table(depth: int, decay: float) -> np.ndarray:
     """X* value of each level: decay**d for d = 0..depth, then 0 beyond the shadow."""
-    levels = np.power(float(decay), np.arange(depth + 1, dtype=np.float64))
+    return _level_table(int(depth), float(decay)).copy()
+
+
+@functools.lru_cache(maxsize=64)
+def _level_table(depth: int, decay: float) -> np.ndarray:
+    levels = np.power(decay, np.arange(depth + 1, dtype=np.float64))
     return np.append(levels, 0.0)
 
 
