@@ -19,6 +19,8 @@ import numpy as np
 
 _TIE = 1e-12   # relative tolerance under which two S_p (or densities) count as equal
 _DENSE_BYTES = 1 << 24   # X* larger than this (16 MB): CCS scatters from X*'s non-zero cells
+_SPARSE_D = 1024         # rows this long and at most this full: float32 refreshes from the
+_SPARSE_FILL = 0.3       # non-zero cells (less memory traffic than the dense rows)
 
 
 def density(X: np.ndarray) -> np.ndarray:
@@ -147,6 +149,21 @@ def _dot32(a, b):
     return s
 
 
+@njit(cache=True, nogil=True, fastmath={'reassoc'})
+def _sparse_dot32(idx, val, b):
+    """Return sum_t val[t] b[idx[t]] in float32, reassociated; a filter only (see _seek)."""
+    s = np.float32(0.0)
+    for t in range(idx.shape[0]):
+        s += val[t] * b[idx[t]]
+    return s
+
+
+@njit(cache=True, nogil=True)
+def _approx(i, ptr, idx, val, y32):
+    """The float32 dot product of sample i's X* (sparse rows) with y32."""
+    return np.float64(_sparse_dot32(idx[ptr[i]:ptr[i + 1]], val[ptr[i]:ptr[i + 1]], y32))
+
+
 @njit(cache=True, nogil=True)
 def _seek(xs, mass, rank, group, first, n_max, tie):
     """
@@ -158,16 +175,38 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
     S_p needs x*_p . sum_l y_l (exact: _dot over the float64 rows and the float64 sum of
     the centres Y). lb[p] is a lower bound of it: dot products only grow as centres are
     added, so a stale one is a lower bound of S_p, and so is a float32 dot product shrunk
-    by its rigorous rounding bound delta. Each step refreshes, in float32 (half the memory
-    traffic), the samples whose bound lies under the first one's upper bound plus the tie
+    by its rigorous rounding bound delta (the bound holds for any subset and order of the
+    terms, so for long sparse rows only the non-zero cells are summed). Each step refreshes,
+    in float32 (half the memory traffic), the samples whose bound lies under the first one's upper bound plus the tie
     tolerance, then exactly only those that can still be the minimum or tie with it: the
     picks are those of exact dot products everywhere.
     """
     P, d = xs.shape
-    xs32 = np.empty((P, d), dtype=np.float32)
-    for i in range(P):
-        for j in range(d):
-            xs32[i, j] = xs[i, j]
+    nnz = 0
+    if d >= _SPARSE_D:
+        for i in range(P):
+            for j in range(d):
+                nnz += xs[i, j] != 0.0
+    sparse = d >= _SPARSE_D and nnz < _SPARSE_FILL * P * d
+    # float32 copy of X*: dense rows, or (long sparse rows) their non-zero cells
+    xs32 = np.empty((P if not sparse else 0, d), dtype=np.float32)
+    ptr = np.zeros(P + 1, dtype=np.int64)
+    idx = np.empty(nnz if sparse else 0, dtype=np.int32)
+    val = np.empty(nnz if sparse else 0, dtype=np.float32)
+    if not sparse:
+        for i in range(P):
+            for j in range(d):
+                xs32[i, j] = xs[i, j]
+    else:
+        t = 0
+        for i in range(P):
+            for j in range(d):
+                v = xs[i, j]
+                if v != 0.0:
+                    idx[t] = j
+                    val[t] = v
+                    t += 1
+            ptr[i + 1] = t
     # float32 dot of d terms >= 0 (rounded inputs, any order) errs by <= (d + 2) u32 of it
     delta = (d + 8.0) * 2.0 ** -24 * 1.01
     lo_f = 1.0 - delta
@@ -215,7 +254,8 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
         best = np.inf
         if lo >= 0:
             # an upper bound of the minimum of C S_p: the float32 value of the least bound
-            v = np.float64(_dot32(xs32[lo], y32))
+            v = np.float64(_dot32(xs32[lo], y32)) if not sparse else \
+                _approx(lo, ptr, idx, val, y32)
             seen32[lo] = C
             lb[lo] = v * lo_f
             ub_min = v * hi_f * inv[lo] * slack
@@ -223,7 +263,8 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
             for t in range(nf):                  # float32 refresh of all that may be under it
                 i = fl[t]
                 if seen32[i] != C and mass[i] != 0.0 and lb[i] * inv[i] <= thr:
-                    v = np.float64(_dot32(xs32[i], y32))
+                    v = np.float64(_dot32(xs32[i], y32)) if not sparse else \
+                        _approx(i, ptr, idx, val, y32)
                     seen32[i] = C
                     lb[i] = v * lo_f
                     u = v * hi_f * inv[i] * slack
