@@ -271,3 +271,33 @@ def test_equal_choices_go_to_the_lower_neuron():
     assert all(k >= 0 and k % 2 == 0 for k in classes)              # the first of a pair
     assert [twin.learn(x).class_id for x in X] == [ref.learn(x) for x in X]
     np.testing.assert_allclose(twin.weights, np.array(ref.W), rtol=0, atol=1e-12)
+
+
+def test_decisions_on_rho_itself_follow_the_sequential_sums():
+    """
+    Check T >= rho decided on the sequential sums when rho is exactly a sample's T.
+
+    The kernel scores T first with reassociated sums, which may differ from the sequential
+    ones in the last bits. With rho set to the sequential T of each probe against a one-class
+    network, the probe must resonate (and report exactly that T); with rho one step above,
+    it must not.
+    """
+    X = random_structures(21, P=40, n=12)
+    ref = Reference(rho=0.01, c_max=1)
+    base = ShadowedART(rho=0.01, c_max=1)
+    base.learn(X[1])
+    ref.learn(X[1])
+    state = base.to_state()
+    checked = 0
+    for x in X[2:]:
+        t = ref.choice(ref.shadow(ref.structure(x)))[0]
+        if not 0.0 < t < 1.0:
+            continue
+        for rho, resonates in ((t, True), (float(np.nextafter(t, 2.0)), False)):
+            state['params']['rho'] = rho
+            rec = ShadowedART.from_state(state).classify(x)
+            assert (rec.class_id == 0) == resonates, (t, rho)
+            if resonates:
+                assert rec.choice == t                    # the sequential sums' T, bit for bit
+        checked += 1
+    assert checked >= 20
