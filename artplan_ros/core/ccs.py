@@ -60,16 +60,17 @@ def canonical_rank(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return np.arange(P, dtype=np.int64), np.zeros(P, dtype=np.int64)
     if flat.dtype != np.bool_:
         flat = flat.astype(bool)
-    return _rank(flat)
+    keys = _pack_words(flat)
+    order = np.lexsort(keys[::-1])                      # stable: ties keep the input order
+    return _rank_groups(keys, order)
 
 
 @njit(cache=True, nogil=True)
-def _rank(flat):
+def _pack_words(flat):
     """
-    Rank the rows of a (P, d) boolean array lexicographically; see canonical_rank.
+    Pack each row of a (P, d) boolean array into words of 64 cells, first cell highest.
 
-    Each row becomes words of 64 cells, the first cell in the highest bit (unsigned words
-    compare as the cells do); stable sorts by the words from the last to the first.
+    Returns (words, P) uint64: unsigned words compare as the rows' cells do.
     """
     P, d = flat.shape
     nw = (d + 63) // 64
@@ -79,10 +80,13 @@ def _rank(flat):
         for j in range(d):
             if flat[i, j]:
                 keys[j // 64, i] |= one << np.uint64(63 - j % 64)
-    order = np.arange(P)
-    for w in range(nw - 1, -1, -1):                     # stable: ties keep the input order
-        col = keys[w][order]
-        order = order[np.argsort(col, kind='mergesort')]
+    return keys
+
+
+@njit(cache=True, nogil=True)
+def _rank_groups(keys, order):
+    """rank[order[t]] = t; group ids counting the changes of key along the order."""
+    nw, P = keys.shape
     rank = np.empty(P, dtype=np.int64)
     group = np.empty(P, dtype=np.int64)
     g = -1
