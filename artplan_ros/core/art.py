@@ -219,7 +219,7 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     return P, N
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline='always')
 def _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb, nz, nnz, xnorm, N, nb, nbf, half, alpha,
            rho, learn, bounded, fast, margin):
     """
@@ -287,7 +287,7 @@ def _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb, nz, nnz, xnorm, N, nb, n
     return best, best_t, top_t, unsure
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline='always')
 def _shadowed_t(x, w):
     """T = |x ^ w| / |x v w| (eq. 6), both sums sequential over the cells."""
     s_and = 0.0
@@ -322,7 +322,7 @@ def _shadowed_t_fast(x, w):
     return s_and / s_or if s_or > 0.0 else 1.0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline='always')
 def _tie_margin(d):
     """Relative bound on |fast T - sequential T| for d cells (twice the rigorous bound)."""
     return 2.0 * (4.0 * d + 8.0) * 2.0 ** -53
