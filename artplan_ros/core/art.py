@@ -233,7 +233,6 @@ def _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb, nz, nnz, xnorm, N, nb, n
     best_t = -np.inf
     top_t = 0.0
     unsure = False
-    d = x.shape[0]
     for k in range(N):                           # choice function of every output neuron
         if kind == _SHADOWED:                # T <= min(|x|, |w|) / max(|x|, |w|)
             lo = xnorm if xnorm < wsum[k] else wsum[k]
@@ -808,7 +807,6 @@ def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs, dn)
         for r in range(fn):
             for c in range(fm):
                 Xs[p, r * fm + c] = table[level[r, c]]
-
 
 
 @njit(cache=True, nogil=True)

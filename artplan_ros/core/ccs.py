@@ -164,7 +164,7 @@ def _sparse_dot32(idx, val, b):
 
 @njit(cache=True, nogil=True)
 def _approx(i, ptr, idx, val, y32):
-    """The float32 dot product of sample i's X* (sparse rows) with y32."""
+    """Return the float32 dot product of sample i's X* (sparse rows) with y32."""
     return np.float64(_sparse_dot32(idx[ptr[i]:ptr[i + 1]], val[ptr[i]:ptr[i + 1]], y32))
 
 
@@ -181,9 +181,9 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
     added, so a stale one is a lower bound of S_p, and so is a float32 dot product shrunk
     by its rigorous rounding bound delta (the bound holds for any subset and order of the
     terms, so for long sparse rows only the non-zero cells are summed). Each step refreshes,
-    in float32 (half the memory traffic), the samples whose bound lies under the first one's upper bound plus the tie
-    tolerance, then exactly only those that can still be the minimum or tie with it: the
-    picks are those of exact dot products everywhere.
+    in float32 (half the memory traffic), the samples whose bound lies under the first
+    one's upper bound plus the tie tolerance, then exactly only those that can still be the
+    minimum or tie with it: the picks are those of exact dot products everywhere.
     """
     P, d = xs.shape
     nnz = 0
