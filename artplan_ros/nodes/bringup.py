@@ -51,6 +51,10 @@ PACKAGE = 'artplan_ros'
 #: exit code: the graph finished, but a node did not stop and was killed (graph.py: data complete?)
 EXIT_KILLED_AT_STOP = 3
 _PR_SET_PDEATHSIG = 1
+#: Fast DDS reads its default participant profile from the file this variable names
+PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'
+#: the graph's discovery profile (more and longer initial announcements), share/ or the source tree
+DISCOVERY_PROFILE = ('config', 'fastdds_discovery.xml')
 
 
 def _child_setup() -> None:  # runs in the child before exec
@@ -212,8 +216,24 @@ def check_params(files: list[str], overrides: dict, strict: bool) -> None:
         raise SystemExit(2)
 
 
+def discovery_env(env: dict) -> dict:
+    """
+    Return `env` with the graph's Fast DDS discovery profile, unless it names a profile already.
+
+    The nodes start at the same moment; with Fast DDS's default announcements a
+    participant often learned of another only 2-3 s later (config/fastdds_discovery.xml
+    says why). A user's own FASTRTPS_DEFAULT_PROFILES_FILE is kept as it is.
+    """
+    if PROFILES_ENV in env:
+        return env
+    from artplan_ros.share import share_file
+
+    profile = share_file(*DISCOVERY_PROFILE)
+    return env if profile is None else {**env, PROFILES_ENV: str(profile)}
+
+
 def build_children(args, ros_args: list[str]) -> list[Child]:
-    env = dict(os.environ)
+    env = discovery_env(dict(os.environ))
     if args.domain_id is not None:
         if not 0 <= args.domain_id <= 232:
             raise SystemExit(

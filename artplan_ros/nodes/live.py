@@ -38,6 +38,7 @@ import time
 from artplan_ros.nodes.common import (ArtNode, init_ros, Param, QOS_LATCHED, startup_failed,
                                       StartupError, stop_on_signals, TOPIC_BY_NAME)
 from artplan_ros.nodes.recorder import msg_class
+from artplan_ros.nodes.startup_trace import mark
 from artplan_ros.share import msg_share_dir
 import foxglove
 import rclpy
@@ -210,6 +211,7 @@ class LiveNode(ArtNode):
             )
         self._ready_pub = self.create_publisher(Empty, 'live_ready', QOS_LATCHED)
         self._matched_at = None
+        self._seen: set[str] = set()
         self._ready_timer = self.create_timer(0.05, self._check_ready)
         self.get_logger().info(f"Foxglove WebSocket server on ws://{self.p['live_host']}:"
                                f"{self.p['live_port']} ({len(self.channels)} channels)")
@@ -222,11 +224,12 @@ class LiveNode(ArtNode):
         it yet (discovery runs both ways): the grace lets that side settle, as the
         recorder's does, so the first steps are not missed.
         """
-        if not all(
-            sub.get_publisher_count() > 0
-            for name, sub in zip(LIVE_TOPICS, self._subs)
-            if name != 'map'
-        ):
+        matched = [sub.get_publisher_count() > 0 for sub in self._subs]
+        for name, ok in zip(LIVE_TOPICS, matched):      # the start-up trace: when each came
+            if ok and name not in self._seen:
+                self._seen.add(name)
+                mark(f'matched:{name}')
+        if not all(ok for name, ok in zip(LIVE_TOPICS, matched) if name != 'map'):
             self._matched_at = None
             return
         now = time.monotonic()
@@ -234,6 +237,7 @@ class LiveNode(ArtNode):
             self._matched_at = now
         if now - self._matched_at >= self.p['ready_grace']:
             self._ready_pub.publish(Empty())
+            mark('ready')
             self.get_logger().info('every served topic has a publisher; live ready (CPU '
                                    f'{time.process_time():.2f} s)')
             self._ready_timer.cancel()
