@@ -14,8 +14,10 @@ core.generator.walls_map worlds written with core.mapfile.write_map_file; each
 has two scenarios (corner to corner, headings east and south). Live overhead:
 the same graph run with and without `--live` (the live node with a connected
 Foxglove-protocol client subscribed to every channel), alternating, best of
-`repeats`, on the random set (quick, 20 episodes) or the training set (134
-episodes). Run ``python -m bench.maps [--quick]``.
+`--live-runs` (5; quick 2) and in medians, on the random set (quick, 20 episodes)
+or the training set (134 episodes), with the CPU seconds of the graph's processes
+beside the walls (on a loaded machine the walls move with the load, the CPU much
+less). Run ``python -m bench.maps [--quick] [--live-runs N]``.
 """
 
 from __future__ import annotations
@@ -107,24 +109,26 @@ def graph_run(path: Path, out: Path, live_port: int | None = None, watch: bool =
     Run the graph once on a map file, optionally with the live view watched.
 
     One graph run: (wall seconds, seconds per move from the planner's log, moves, frames seen
-    by the Foxglove client (watch)).
+    by the Foxglove client (watch), the live node's CPU seconds (its log), the CPU seconds of
+    bringup and every node, the Foxglove client's CPU seconds (its thread)).
     """
+    from bench.startup import _children_cpu
     from artplan_ros.domains import allocate_domain_id
     from artplan_ros.graph import run_graph
 
     domain, handle = allocate_domain_id()
     env = dict(__import__('os').environ, ROS_DOMAIN_ID=str(domain),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    frames = {'n': 0}
+    frames = {'n': 0, 'cpu': 0.0}
     stop = threading.Event()
     watcher = None
     if live_port is not None and watch:
         watcher = threading.Thread(target=_watch, args=(live_port, frames, stop), daemon=True)
         watcher.start()
     try:
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), _children_cpu()
         run_graph(path, seed=4, out_dir=out, env=env, timeout=600, live_port=live_port)
-        wall = time.perf_counter() - t0
+        wall, graph_cpu = time.perf_counter() - t0, _children_cpu() - cpu0
     finally:
         stop.set()
         handle.close()
@@ -136,7 +140,7 @@ def graph_run(path: Path, out: Path, live_port: int | None = None, watch: bool =
     if live_port is not None:
         c = re.search(r'; CPU ([0-9.]+) s', (out / 'logs' / 'live.log').read_text())
         cpu = float(c.group(1)) if c else float('nan')
-    return wall, steps_s / max(moves, 1), moves, frames['n'], cpu
+    return wall, steps_s / max(moves, 1), moves, frames['n'], cpu, graph_cpu, frames['cpu']
 
 
 def _watch(port: int, frames: dict, stop: threading.Event) -> None:
@@ -167,6 +171,7 @@ def _watch(port: int, frames: dict, stop: threading.Event) -> None:
                                 )
                         elif frame[:1] == b'\x01':
                             frames['n'] += 1
+                    frames['cpu'] = time.thread_time()
             except (
                 OSError,
                 asyncio.TimeoutError,
@@ -185,6 +190,9 @@ def _free_port() -> int:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.strip().split('\n\n')[0])
     ap.add_argument('--quick', action='store_true', help='one graph run per size, 2 live pairs')
+    ap.add_argument('--live-runs', type=int, default=None,
+                    help='alternating runs of each kind for the live overhead (default 5, '
+                         'quick 2)')
     ap.add_argument('--no-write', action='store_true',
                     help='print only, do not append to BENCHMARKS.md')
     args = ap.parse_args(argv)
@@ -199,7 +207,7 @@ def main(argv=None) -> int:
     inprocess_cost(SMOKE)               # warm-up: imports, first ART calls
     for label, path in files.items():
         ip, ep, moves, reached = min((inprocess_cost(path) for _ in range(3)), key=lambda r: r[0])
-        _wall, gp, gmoves, _, _ = graph_run(path, tmp / f'g-{len(rows)}')
+        _wall, gp, gmoves, *_ = graph_run(path, tmp / f'g-{len(rows)}')
         costs[label] = (ip, gp)
         n_eps = len(load_scenarios(path))
         rows.append(
@@ -242,7 +250,7 @@ def main(argv=None) -> int:
              "O(map); what the step loop costs beyond them is the planner's decide (its look-ups "
              'of remembered obstacles toward the goal row bisect per-column sorted rows).')
 
-    repeats = 2 if args.quick else 5
+    repeats = args.live_runs or (2 if args.quick else 5)
     live_file = REPO / 'config' / 'scenarios' / ('random.yaml' if args.quick else 'training.yaml')
     path = live_file
     port = _free_port()
@@ -265,6 +273,9 @@ def main(argv=None) -> int:
     med_p = statistics.median(r[0] for r in runs['plain'])
     med_l = statistics.median(r[0] for r in runs['live'])
     cpu = statistics.median(r[4] for r in runs['live'])
+    gcpu_p = statistics.median(r[5] for r in runs['plain'])
+    gcpu_l = statistics.median(r[5] for r in runs['live'])
+    view_cpu = statistics.median(r[6] for r in runs['live'])
     body += (
         f'\n\nLive view overhead ({live_file.name}, {len(load_scenarios(live_file))} '
         f'episodes; the '
@@ -274,7 +285,10 @@ def main(argv=None) -> int:
         f'received) '
         f'{wl:.2f} s: x{ratio:.3f} (target <= 1.10: {verdict(ratio <= 1.10)}); medians '
         f'{med_p:.2f} s and '
-        f'{med_l:.2f} s: x{med_l / med_p:.3f}. Every run: plain '
+        f'{med_l:.2f} s: x{med_l / med_p:.3f} ({verdict(med_l / med_p <= 1.10)}). CPU seconds of '
+        'bringup and every node (median, load-independent where the walls are not): plain '
+        f'{gcpu_p:.2f} s, live {gcpu_l:.2f} s: x{gcpu_l / gcpu_p:.3f}; the Foxglove client in '
+        f'this process (its thread, median) {view_cpu:.2f} s more. Every run: plain '
         + ', '.join(f'{r[0]:.2f}' for r in runs['plain'])
         + ' s; live '
         + ', '.join(f'{r[0]:.2f}' for r in runs['live'])

@@ -212,7 +212,7 @@ class LiveNode(ArtNode):
         self._ready_pub = self.create_publisher(Empty, 'live_ready', QOS_LATCHED)
         self._matched_at = None
         self._seen: set[str] = set()
-        self._ready_timer = self.create_timer(0.05, self._check_ready)
+        self._ready_timer = self.create_timer(0.02, self._check_ready)   # on the start path
         self.get_logger().info(f"Foxglove WebSocket server on ws://{self.p['live_host']}:"
                                f"{self.p['live_port']} ({len(self.channels)} channels)")
 
