@@ -35,14 +35,16 @@ from pathlib import Path
 import sys
 import time
 
-from artplan_ros.nodes.common import (ArtNode, init_ros, Param, QOS_LATCHED, startup_failed,
-                                      StartupError, stop_on_signals, TOPIC_BY_NAME)
+from artplan_ros.nodes.common import (ArtNode, init_ros, Param, QOS_LATCHED, SPIN_PERIOD,
+                                      startup_failed, StartupError, stop_on_signals,
+                                      TOPIC_BY_NAME)
 from artplan_ros.nodes.recorder import msg_class
 from artplan_ros.nodes.startup_trace import mark
 from artplan_ros.share import msg_share_dir
 import foxglove
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.task import Future
 from std_msgs.msg import Empty
 
 #: the topics served, in the order a viewer's panels use them
@@ -243,6 +245,18 @@ class LiveNode(ArtNode):
             self._ready_timer.cancel()
             if self.p['live_nice']:         # started at full speed (the run waits for it)
                 os.nice(self.p['live_nice'])
+
+    def run(self, executor) -> None:
+        """
+        Spin until stopped, many callbacks per call.
+
+        spin_until_future_complete on a future that never completes keeps the
+        executor's loop in C++ for up to SPIN_PERIOD, not one Python round per
+        forwarded message; the stop flag is checked between calls.
+        """
+        never = Future()
+        while not self.stop.is_set() and not self.done:
+            executor.spin_until_future_complete(never, timeout_sec=SPIN_PERIOD)
 
     def _forward(self, ch, latched: bool, name: str):
         cid = ch.id()
