@@ -29,7 +29,8 @@ from artplan_ros.nodes._signals import install_early
 if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
-import gc  # noqa: I100 (after install_early on purpose)
+import copy  # noqa: I100 (after install_early on purpose)
+import gc
 import os
 from pathlib import Path
 import sys
@@ -50,6 +51,10 @@ from std_msgs.msg import Empty
 #: the topics served, in the order a viewer's panels use them
 LIVE_TOPICS = ('map', 'goal', 'pose', 'path', 'structure_view', 'sensor_flags', 'action_plan',
                'episode_event', 'episode_result')
+#: history the live node's subscriptions keep (at least): it runs niced (live_nice), so on a
+#: loaded machine its callbacks may fall behind the ring; a topic's own depth (10 per step)
+#: would then let DDS drop the oldest unforwarded messages
+LIVE_DEPTH = 1000
 
 
 def schema_texts(type_names) -> dict[str, str]:
@@ -202,15 +207,10 @@ class LiveNode(ArtNode):
                                   message_encoding='cdr')
             self.channels[ch.id()] = ch
             latched = topic.qos.durability == QOS_LATCHED.durability
-            self._subs.append(
-                self.create_subscription(
-                    msg_class(topic.type),
-                    name,
-                    self._forward(ch, latched, full),
-                    topic.qos,
-                    raw=True,
-                )
-            )
+            qos = copy.copy(topic.qos)      # same QoS, deeper history (LIVE_DEPTH)
+            qos.depth = max(qos.depth, LIVE_DEPTH)
+            self._subs.append(self.create_subscription(
+                msg_class(topic.type), name, self._forward(ch, latched, full), qos, raw=True))
         self._ready_pub = self.create_publisher(Empty, 'live_ready', QOS_LATCHED)
         self._matched_at = None
         self._seen: set[str] = set()

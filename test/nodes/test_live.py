@@ -47,12 +47,16 @@ def _pose(x):
     return p
 
 
-async def _client(port: int, want: dict[str, int], timeout: float):
-    """Foxglove WebSocket protocol: serverInfo, advertise, subscribe, binary MessageData."""
+async def _client(port: int, want: dict[str, int], timeout: float, got=None):
+    """
+    Foxglove WebSocket protocol: serverInfo, advertise, subscribe, binary MessageData.
+
+    `got` ({topic: [payload, ...]}, filled as frames come) lets a caller watch progress.
+    """
     import websockets
 
     topics = set(want)
-    got: dict[str, list[bytes]] = {t: [] for t in topics}
+    got = {t: [] for t in topics} if got is None else got
     async with websockets.connect(f'ws://127.0.0.1:{port}', subprotocols=['foxglove.sdk.v1'],
                                   open_timeout=timeout) as ws:
         channels, subs, next_id = {}, {}, 1
@@ -119,6 +123,57 @@ def test_foxglove_client_receives_map_and_pose_as_cdr(procs, ros):
     xs_seen = [p.pose.position.x for p in poses]
     assert xs_seen == sorted(xs_seen) and all(p.pose.position.y == 1.5 for p in poses)
     assert all(p.header.frame_id == 'map' for p in poses)
+
+
+def test_a_live_node_that_falls_behind_still_forwards_every_message(procs, ros):
+    """
+    The live node is stopped (SIGSTOP) while 300 poses are published, then let go.
+
+    Niced on a busy machine its callbacks lag the lock-step ring; its subscriptions'
+    history (LIVE_DEPTH) holds what it has not forwarded yet, where the topic's own
+    depth (10) would drop all but the last ones. The publisher here keeps its 300 (depth
+    1000) so only the live node's side is tested.
+    """
+    import copy
+    import os
+    import signal
+    import threading
+
+    from artplan_ros.nodes.common import QOS_STEP
+    from geometry_msgs.msg import PoseStamped
+    from rclpy.serialization import deserialize_message
+
+    port = _free_port()
+    live = procs.node('live', '-p', f'live_port:={port}', '-p', 'live_nice:=0')
+    qos = copy.copy(QOS_STEP)
+    qos.depth = 1000
+    pose_pub = ros.node.create_publisher(PoseStamped, 'pose', qos)
+    assert ros.spin_until(lambda: pose_pub.get_subscription_count() > 0, 60), live.output()
+    got = {'pose': []}
+    total = 300
+    t = threading.Thread(target=lambda: asyncio.run(_client(port, {'pose': 10 ** 9}, 120, got)),
+                         daemon=True)
+    t.start()
+    warm = 0
+    while not got['pose'] and warm < 600:      # until the client gets one: the path is open
+        pose_pub.publish(_pose(-1.0 - warm))
+        warm += 1
+        ros.spin_until(lambda: bool(got['pose']), 0.1)
+    assert got['pose'], live.output()
+
+    def after_pause() -> list[float]:
+        xs = (deserialize_message(b, PoseStamped).pose.position.x for b in list(got['pose']))
+        return [x for x in xs if x >= 0]
+    os.kill(live.pid, signal.SIGSTOP)
+    try:
+        for i in range(total):
+            pose_pub.publish(_pose(float(i)))
+    finally:
+        os.kill(live.pid, signal.SIGCONT)
+    ros.spin_until(lambda: len(after_pause()) >= total, 60)
+    xs = after_pause()
+    assert xs == [float(i) for i in range(total)], (
+        f'{len(xs)} of {total} forwarded after the pause\n{live.output()}')
 
 
 def test_a_graph_run_with_live_is_forwarded_whole(tmp_path):
