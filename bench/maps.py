@@ -171,7 +171,6 @@ def _watch(port: int, frames: dict, stop: threading.Event) -> None:
                                 )
                         elif frame[:1] == b'\x01':
                             frames['n'] += 1
-                    frames['cpu'] = time.thread_time()
             except (
                 OSError,
                 asyncio.TimeoutError,
@@ -179,6 +178,7 @@ def _watch(port: int, frames: dict, stop: threading.Event) -> None:
             ):  # noqa: BLE001 - server not up yet / gone
                 await asyncio.sleep(0.1)
     asyncio.run(run())
+    frames['cpu'] = time.thread_time()
 
 
 def _free_port() -> int:

@@ -55,6 +55,10 @@ LIVE_TOPICS = ('map', 'goal', 'pose', 'path', 'structure_view', 'sensor_flags', 
 #: loaded machine its callbacks may fall behind the ring; a topic's own depth (10 per step)
 #: would then let DDS drop the oldest unforwarded messages
 LIVE_DEPTH = 1000
+#: seconds of one spin round in batch mode (live_batch), and the messages forwarded in one
+#: round below which the node has caught up and may sleep (a round of a backlog forwards more)
+BATCH_ROUND = 0.002
+BATCH_BUSY = 8
 
 
 def schema_texts(type_names) -> dict[str, str]:
@@ -175,6 +179,16 @@ class LiveNode(ArtNode):
             10.0,
         ),
         Param(
+            'live_batch',
+            0.05,
+            'seconds the node, once ready and caught up, lets messages gather before '
+            'forwarding them in one go (fewer wake-ups: less CPU taken from the ring; '
+            'the view lags by up to this); 0 = forward each message as it comes',
+            0.0,
+            1.0,
+            live=True,
+        ),
+        Param(
             'live_nice',
             10,
             'CPU niceness added to this process once it is ready (it starts at '
@@ -191,6 +205,7 @@ class LiveNode(ArtNode):
         self.last: dict[int, bytes] = {}            # channel id -> last message of a latched topic
         self.channels = {}
         self.counts: dict[str, int] = {}
+        self._forwarded = [0]                       # messages forwarded (batch mode counts)
         self._subs = []
         listener = _Listener(self)
         try:
@@ -248,27 +263,44 @@ class LiveNode(ArtNode):
 
     def run(self, executor) -> None:
         """
-        Spin until stopped, many callbacks per call.
+        Spin until stopped, many callbacks per call; once ready, forward in batches.
 
         spin_until_future_complete on a future that never completes keeps the
         executor's loop in C++ for up to SPIN_PERIOD, not one Python round per
-        forwarded message; the stop flag is checked between calls.
+        forwarded message; the stop flag is checked between calls. Once ready,
+        with `live_batch` > 0, the node sleeps `live_batch` s whenever it has caught
+        up (fewer than BATCH_BUSY messages in a BATCH_ROUND) and then forwards
+        what gathered in one go: a few wake-ups a second instead of one per
+        message (a third of the CPU per message here), the view up to
+        `live_batch` late. Behind (a full round) or under a stream faster than
+        BATCH_BUSY a round, it does not sleep: it never falls behind for it, and
+        what waits meanwhile is held by the subscriptions' LIVE_DEPTH.
         """
         never = Future()
-        while not self.stop.is_set() and not self.done:
-            executor.spin_until_future_complete(never, timeout_sec=SPIN_PERIOD)
+        stop, forwarded = self.stop, self._forwarded
+        while not stop.is_set() and not self.done:
+            batch = self.p['live_batch'] if self._ready_timer.is_canceled() else 0.0
+            if not batch:
+                executor.spin_until_future_complete(never, timeout_sec=SPIN_PERIOD)
+                continue
+            before = forwarded[0]
+            executor.spin_until_future_complete(never, timeout_sec=BATCH_ROUND)
+            if forwarded[0] - before < BATCH_BUSY:
+                time.sleep(batch)       # caught up: let the next batch gather
 
     def _forward(self, ch, latched: bool, name: str):
         cid = ch.id()
         last = self.last
         counts = self.counts
         counts[name] = 0
+        forwarded = self._forwarded
 
         def on_msg(data: bytes) -> None:
             if latched:
                 last[cid] = data
             ch.log(data, log_time=time.time_ns())
             counts[name] += 1
+            forwarded[0] += 1
         return on_msg
 
     def resend_latched(self, channel_id: int) -> None:

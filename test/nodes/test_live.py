@@ -127,7 +127,7 @@ def test_foxglove_client_receives_map_and_pose_as_cdr(procs, ros):
 
 def test_a_live_node_that_falls_behind_still_forwards_every_message(procs, ros):
     """
-    The live node is stopped (SIGSTOP) while 300 poses are published, then let go.
+    The live node (ready, forwarding in batches) is stopped while 300 poses are published.
 
     Niced on a busy machine its callbacks lag the lock-step ring; its subscriptions'
     history (LIVE_DEPTH) holds what it has not forwarded yet, where the topic's own
@@ -139,16 +139,25 @@ def test_a_live_node_that_falls_behind_still_forwards_every_message(procs, ros):
     import signal
     import threading
 
-    from artplan_ros.nodes.common import QOS_STEP
+    from artplan_ros.nodes.common import QOS_LATCHED, QOS_STEP, TOPIC_BY_NAME
+    from artplan_ros.nodes.live import LIVE_TOPICS
+    from artplan_ros.nodes.recorder import msg_class
     from geometry_msgs.msg import PoseStamped
     from rclpy.serialization import deserialize_message
+    from std_msgs.msg import Empty
 
     port = _free_port()
     live = procs.node('live', '-p', f'live_port:={port}', '-p', 'live_nice:=0')
     qos = copy.copy(QOS_STEP)
     qos.depth = 1000
     pose_pub = ros.node.create_publisher(PoseStamped, 'pose', qos)
-    assert ros.spin_until(lambda: pose_pub.get_subscription_count() > 0, 60), live.output()
+    # a publisher on every other served topic: the node gets ready and forwards in batches
+    others = [ros.node.create_publisher(msg_class(TOPIC_BY_NAME[t].type), t, TOPIC_BY_NAME[t].qos)
+              for t in LIVE_TOPICS if t not in ('map', 'pose')]
+    ready = []
+    ros.node.create_subscription(Empty, 'live_ready', ready.append, QOS_LATCHED)
+    assert ros.spin_until(lambda: ready and pose_pub.get_subscription_count() > 0, 60), (
+        live.output())
     got = {'pose': []}
     total = 300
     t = threading.Thread(target=lambda: asyncio.run(_client(port, {'pose': 10 ** 9}, 120, got)),
@@ -174,6 +183,7 @@ def test_a_live_node_that_falls_behind_still_forwards_every_message(procs, ros):
     xs = after_pause()
     assert xs == [float(i) for i in range(total)], (
         f'{len(xs)} of {total} forwarded after the pause\n{live.output()}')
+    del others              # kept to here: the node stayed ready
 
 
 def test_a_graph_run_with_live_is_forwarded_whole(tmp_path):
