@@ -10,7 +10,9 @@ episode_result, which carries k and N per episode) and logs each message on a
 Foxglove channel of the same name with the ROS 2 schema (`ros2msg`, the
 definition text rosbag2 writes, generated ahead in live_schemas.py so start-up
 needs no rosbags) and `cdr` encoding, so Foxglove decodes them as it decodes a
-bag. The server listens on `live_host:live_port` (localhost by default). A
+bag. Its subscriptions hold up to LIVE_DEPTH messages, and once ready it
+forwards in batches (`live_batch`), so a niced viewer that lags the ring loses
+nothing and wakes a few times a second, not once per message. The server listens on `live_host:live_port` (localhost by default). A
 client that subscribes later gets the last message of each latched topic (map,
 goal, structure view, plan, event) at once, as a late ROS subscriber would.
 Once every served topic but `map` (which may come from another stack) has had a
