@@ -12,16 +12,17 @@ definition text rosbag2 writes, generated ahead in live_schemas.py so start-up
 needs no rosbags) and `cdr` encoding, so Foxglove decodes them as it decodes a
 bag. Its subscriptions hold up to LIVE_DEPTH messages, and once ready it
 forwards in batches (`live_batch`), so a niced viewer that lags the ring loses
-nothing and wakes a few times a second, not once per message. The server listens on `live_host:live_port` (localhost by default). A
-client that subscribes later gets the last message of each latched topic (map,
-goal, structure view, plan, event) at once, as a late ROS subscriber would.
-Once every served topic but `map` (which may come from another stack) has had a
-publisher for `ready_grace` seconds, it publishes the latched `live_ready`
-(std_msgs/Empty); bringup --live makes the planner wait for it
-(`wait_for_live`), so a short run is not over before the view has seen it. The
-node starts at full speed and lowers its priority (`live_nice`) once ready. No TF
-is published (there is no tf2_msgs wheel): poses are PoseStamped in frame `map`,
-which Foxglove's 3D panel shows in that frame.
+nothing and wakes a few times a second, not once per message. The server listens
+on `live_host:live_port` (localhost by default). A client that subscribes later
+gets the last message of each latched topic (map, goal, structure view, plan,
+event) at once, as a late ROS subscriber would. Once every served topic but
+`map` (which may come from another stack) has had a publisher for `ready_grace`
+seconds, it publishes the latched `live_ready` (std_msgs/Empty); bringup --live
+makes the planner wait for it (`wait_for_live`), so a short run is not over
+before the view has seen it. The node starts at full speed and lowers its
+priority (`live_nice`) once ready. No TF is published (there is no tf2_msgs
+wheel): poses are PoseStamped in frame `map`, which Foxglove's 3D panel shows in
+that frame.
 """
 
 from __future__ import annotations
