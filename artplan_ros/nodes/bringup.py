@@ -357,13 +357,15 @@ def supervise(children: list[Child], args) -> int:
             break
     if stop_sig:
         reason = f'signal {signal.Signals(stop_sig[0]).name}'
+    t_stop = time.monotonic()
     stopped = stop_all(
         children,
         args.stop_timeout,
         signal.SIGINT if stop_sig[:1] == [signal.SIGINT] else signal.SIGTERM,
     )
     if reason:
-        print(f'[bringup] stopped ({reason})', file=sys.stderr, flush=True)
+        print(f'[bringup] stopped ({reason}) in {time.monotonic() - t_stop:.2f} s',
+              file=sys.stderr, flush=True)
     if code == 0 and stopped != 'ok':
         code = EXIT_KILLED_AT_STOP if stopped == 'killed' else 1
     return code

@@ -22,13 +22,18 @@ what they share in one place so the nodes stay short:
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 import faulthandler
+import fcntl
 import functools
 import gc
 import math
+import os
+from pathlib import Path
 import signal
 import sys
+import tempfile
 import threading
 import time
 from typing import Any, Callable
@@ -332,6 +337,11 @@ class ArtNode(Node):
                 executor.remove_node(self)
                 executor.shutdown(timeout_sec=1.0)
 
+    def destroy_node(self) -> None:
+        """Destroy the node and its DDS participant while no other node of the domain does."""
+        with leaving_graph(self.context.get_domain_id(), self.get_logger()):
+            super().destroy_node()
+
     def run(self, executor: SingleThreadedExecutor) -> None:
         """Spin until stopped; subclasses with a driver loop override this."""
         while not self.stop.is_set() and not self.done:
@@ -361,6 +371,69 @@ class ArtNode(Node):
 
 def _now() -> float:
     return time.monotonic()
+
+
+#: After a node's participant is destroyed its lock is held this much longer: the other
+#: participants' receive threads have then handled its goodbye (see leaving_graph).
+LEAVE_SETTLE = 0.05
+#: The longest a node waits for another one to leave; then it leaves anyway (the holder hangs:
+#: bringup's stop timeout ends it).
+LEAVE_WAIT = 3.0
+
+
+def leave_lock_file(domain_id: int) -> Path:
+    """Return the lock file the nodes of ROS domain `domain_id` take to leave it one at a time."""
+    return Path(tempfile.gettempdir()) / f'artplan-leave-domain-{int(domain_id)}.lock'
+
+
+@contextmanager
+def leaving_graph(domain_id: int, logger, settle: float = LEAVE_SETTLE,
+                  wait: float = LEAVE_WAIT):
+    """
+    Hold the domain's leave lock (a file lock, across processes) while the body runs.
+
+    Why: in Fast DDS 2.14 (the Jazzy wheels) rmw's destroy_participant calls
+    DomainParticipant::set_listener(nullptr), which waits, holding the participant's
+    listener mutex, for a running discovery callback to end; in these wheels (glibc 2.28,
+    steady-clock wait converted with an overflow) that wait spins and the callback, which
+    needs the mutex to end, never does: the node hangs in destroy_node for good. A
+    discovery callback runs when another participant of the domain comes, goes or removes
+    endpoints, i.e. when another node stops at the same moment (bringup, ros2 launch and a
+    terminal's Ctrl-C signal every node at once). So the nodes of a domain leave it one at
+    a time, whoever asks first; the lock is held `settle` s after the body so that the
+    others have handled this node's goodbye before the next one destroys its participant.
+    After `wait` s the node leaves anyway (the holder hangs), with a warning on `logger`
+    (an rclpy logger; waiting at all is a debug line there). A lock file
+    that cannot be opened (another user's, read-only /tmp) means no waiting.
+    """
+    fd = None
+    try:
+        fd = os.open(leave_lock_file(domain_id), os.O_RDONLY | os.O_CREAT, 0o666)
+    except OSError:
+        pass
+    if fd is not None:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            logger.debug(f'waiting for another node of domain {domain_id} to leave the graph')
+            deadline = _now() + wait
+            while True:
+                time.sleep(0.005)
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                    break
+                except OSError:
+                    if _now() >= deadline:
+                        logger.warning(f'another node of domain {domain_id} did not leave '
+                                       f'within {wait:.1f} s; leaving anyway')
+                        break
+    try:
+        yield
+        if fd is not None:
+            time.sleep(settle)
+    finally:
+        if fd is not None:
+            os.close(fd)              # releases the lock
 
 
 def stamp_now(clock, stamp) -> None:
