@@ -135,6 +135,10 @@ class RosClient:
         return {n for n, _ns in self.node.get_node_names_and_namespaces()}
 
     def close(self) -> None:
+        from artplan_ros.nodes.common import leaving_graph
+
         self.executor.shutdown(timeout_sec=1.0)
-        self.node.destroy_node()
+        # one participant at a time leaves the domain, as the nodes do (Fast DDS 2.14 hang)
+        with leaving_graph(self.context.get_domain_id(), self.node.get_logger()):
+            self.node.destroy_node()
         self.context.try_shutdown()

@@ -11,7 +11,9 @@ recognizer (and the recorder with `--record`; the Foxglove live view with
 `--live`, which is not in the launch file) as separate processes, each with
 the launch file's parameters and remaps, then bringup's own parameter files,
 the namespace and the domain id; forwards SIGINT/SIGTERM to them; stops every
-child (SIGTERM, then SIGKILL after `--stop-timeout`); and exits 0. A child that
+child (SIGTERM, then SIGKILL after `--stop-timeout`; the nodes, signalled at once,
+leave the DDS graph one at a time by themselves: common.leaving_graph, a Fast DDS
+2.14 hang); and exits 0. A child that
 dies is reported by name with its exit code (exit 1, or 2 when a child refused
 its parameters); a child named in `--respawn` is started again instead. When
 the planner has finished its scenario file (it exits 0) the graph is done: the
