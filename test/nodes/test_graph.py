@@ -13,6 +13,7 @@ localhost-only discovery, and every child process is stopped in teardown.
 from __future__ import annotations
 
 from collections import Counter
+import os
 from pathlib import Path
 import signal
 import sys
@@ -400,8 +401,10 @@ def test_recognizer_stopped_while_its_kernels_compile_exits_at_once(procs, ros, 
     assert 'warm-up-done' not in trace.read_text(), 'the compile ended first: nothing was tested'
 
 
-@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
-def test_bringup_forwards_signals_and_exits_0(procs, ros, tmp_path, sig):
+@pytest.mark.parametrize('sig,to_group', [(signal.SIGINT, False), (signal.SIGTERM, False),
+                                           (signal.SIGINT, True)])
+def test_bringup_forwards_signals_and_exits_0(procs, ros, tmp_path, sig, to_group):
+    """`to_group`: the signal goes to bringup's whole process group, as a terminal's Ctrl-C."""
     b = procs.start('bringup', [sys.executable, '-m', 'artplan_ros.nodes.bringup', '--log-dir',
                                 str(tmp_path / 'logs'), '--params-file', str(PARAMS_FILE), '-p',
                                 f'scenario_file:={SMOKE}', '-p', 'exit_when_done:=false'])
@@ -409,18 +412,21 @@ def test_bringup_forwards_signals_and_exits_0(procs, ros, tmp_path, sig):
     children = _children(b.pid)
     assert len(children) == 4, children
     time.sleep(1.0)
-    b.signal(sig)
+    if to_group:
+        os.killpg(b.pid, sig)               # procs.start made bringup a process group leader
+    else:
+        b.signal(sig)
     assert b.wait(30) == 0, b.output()
+    assert f'stopped (signal {sig.name})' in b.output(), b.output()
     # the node processes are gone (bringup reaped them): checked on the processes, not through
     # DDS discovery, whose view of a vanished participant lags on a loaded machine
     assert not [pid for pid in children if Path(f'/proc/{pid}').exists()], children
     for name in ('world', 'vision', 'planner', 'recognizer'):
-        assert 'Traceback' not in (tmp_path / 'logs' / f'{name}.log').read_text()
+        log = (tmp_path / 'logs' / f'{name}.log').read_text()
+        assert 'Traceback' not in log and 'leaving anyway' not in log, log   # left in turn
 
 
 def test_bringup_reports_a_crashed_child_by_name(procs, ros, tmp_path):
-    import os
-
     b = procs.start('bringup', [sys.executable, '-m', 'artplan_ros.nodes.bringup', '--log-dir',
                                 str(tmp_path / 'logs'), '--params-file', str(PARAMS_FILE), '-p',
                                 f'scenario_file:={SMOKE}', '-p', 'exit_when_done:=false'])
