@@ -401,8 +401,8 @@ def test_recognizer_stopped_while_its_kernels_compile_exits_at_once(procs, ros, 
     assert 'warm-up-done' not in trace.read_text(), 'the compile ended first: nothing was tested'
 
 
-@pytest.mark.parametrize('sig,to_group', [(signal.SIGINT, False), (signal.SIGTERM, False),
-                                           (signal.SIGINT, True)])
+@pytest.mark.parametrize(
+    'sig,to_group', [(signal.SIGINT, False), (signal.SIGTERM, False), (signal.SIGINT, True)])
 def test_bringup_forwards_signals_and_exits_0(procs, ros, tmp_path, sig, to_group):
     """`to_group`: the signal goes to bringup's whole process group, as a terminal's Ctrl-C."""
     b = procs.start('bringup', [sys.executable, '-m', 'artplan_ros.nodes.bringup', '--log-dir',
