@@ -299,9 +299,14 @@ def cmd_run(args) -> int:
 
 
 def _write_seed_outputs(out: Path, output, engine: str, seed: int, data_dir: Path,
-                        tests: list, figures: bool = True) -> tuple[dict, list[Path]]:
-    """results.json, knowledge.csv, report.md (and the figures) of one seed's protocol."""
-    from .plots import plot_experiment
+                        tests: list, figures: bool = True,
+                        drawn: dict[str, bytes] | None = None) -> tuple[dict, list[Path]]:
+    """
+    results.json, knowledge.csv, report.md (and the figures) of one seed's protocol.
+
+    `drawn`: the figures already drawn ({file name: PNG bytes}, _FiguresAhead), written as
+    they are; without it they are drawn here.
+    """
     from .report import write_report
     from .results import summarize, write_knowledge_csv, write_results
 
@@ -312,35 +317,78 @@ def _write_seed_outputs(out: Path, output, engine: str, seed: int, data_dir: Pat
                         phase_wall_time_s={k: round(v, 3) for k, v in output.phase_times.items()})
     write_results(out / 'results.json', output.episodes, summary)
     write_knowledge_csv(out / 'knowledge.csv', output.episodes)
-    figs = plot_experiment(output.episodes, out) if figures else []
+    figs: list[Path] = []
+    if figures and drawn is not None:
+        for name, png in drawn.items():
+            (out / name).write_bytes(png)
+            figs.append(out / name)
+    elif figures:
+        from .plots import plot_experiment
+        figs = plot_experiment(output.episodes, out)
     write_report(out / 'report.md', summary, [str(f) for f in figs])
     return summary, figs
 
 
-def _import_plots_meanwhile(factory):
+class _FiguresAhead:
     """
-    Return `factory` that also imports the plotting module in a thread at its first call.
+    A progress factory that draws an experiment's figures while the graph stops.
 
-    Over the graph the first progress bar opens at the first episode; from then on this
-    process only waits for result rows, so importing matplotlib (about a second) then
-    costs the command's wall nothing. The figures are drawn after the run.
+    Over the graph this process only waits for result rows. At the first episode a
+    thread imports the plotting module (matplotlib, about a second); once the phases of
+    the three figures (train-organized, train-random and `test`, the first test set) have
+    all their episodes it draws them to PNG bytes, while bringup stops the nodes (seconds
+    of waiting here). The episodes are those the run returns, so the figures are the ones
+    plot_experiment draws after the run; the files are written only when the run
+    succeeded (_write_seed_outputs). Any failure in the thread leaves the drawing to it.
     """
-    import threading
 
-    started = []
+    def __init__(self, factory):
+        import threading
 
-    def load() -> None:
+        self.factory = factory
+        self.rows: dict[str, list] = {}
+        self.totals: dict[str, int] = {}
+        self.complete = threading.Event()
+        self.drawn: dict[str, bytes] | None = None
+        self.thread = threading.Thread(target=self._draw, name='figures-ahead', daemon=True)
+
+    def __call__(self, phase: str, total: int):
+        if not self.thread.is_alive() and not self.totals:
+            self.thread.start()
+        self.totals[phase], self.rows[phase] = total, []
+        update, close = self.factory(phase, total)
+
+        def wrapped(res) -> None:
+            self.rows[phase].append(res)
+            if update is not None:
+                update(res)
+            if all(p in self.totals and len(self.rows[p]) >= self.totals[p]
+                   for p in self._phases()):
+                self.complete.set()
+        return wrapped, close
+
+    @staticmethod
+    def _phases() -> tuple[str, ...]:
+        return ('train-organized', 'train-random', 'test')
+
+    def _draw(self) -> None:
         try:
-            from . import plots  # noqa: F401
+            from .plots import FIGURES, phase_png
         except Exception:  # noqa: BLE001 - the main thread's import reports it
-            pass
+            return
+        self.complete.wait()
+        try:
+            self.drawn = {name: phase_png(self.rows[phase], title)
+                          for name, phase, title in FIGURES}
+        except Exception:  # noqa: BLE001 - drawn again after the run, where it is reported
+            self.drawn = None
 
-    def wrapped(phase: str, total: int):
-        if not started:
-            started.append(threading.Thread(target=load, name='import-plots', daemon=True))
-            started[0].start()
-        return factory(phase, total)
-    return wrapped
+    def result(self) -> dict[str, bytes] | None:
+        """Return the figures drawn ahead (waiting for the drawing), or None: draw them."""
+        if not self.complete.is_set():
+            return None
+        self.thread.join()
+        return self.drawn
 
 
 def cmd_experiment(args) -> int:
@@ -354,12 +402,13 @@ def cmd_experiment(args) -> int:
     tests = choose_test_sets(args.test, args.random_sets, out, data_dir)
     if args.seeds is None:
         progress = _progress_factory()
-        if args.engine == 'graph':
-            progress = _import_plots_meanwhile(progress)
+        ahead = _FiguresAhead(progress) if args.engine == 'graph' else None
         output = run_experiment(_engine(args.engine, args), seed=args.seed, out_dir=out,
-                                data_dir=data_dir, tests=tests, progress_factory=progress)
+                                data_dir=data_dir, tests=tests,
+                                progress_factory=ahead or progress)
         summary, figures = _write_seed_outputs(
-            out, output, args.engine, args.seed, data_dir, tests)
+            out, output, args.engine, args.seed, data_dir, tests,
+            drawn=ahead.result() if ahead is not None else None)
         cells = measurements(summary)
         print(f'experiment ({args.engine}, seed {args.seed}, {output.wall_time_s:.1f} s):')
         extra = output.files

@@ -89,13 +89,15 @@ def core_params(params_file: str | Path | None = None) -> dict[str, dict]:
     """
     import yaml
 
+    from .core.files import load_yaml
+
     if params_file is None:
         params_file = default_params_file()
     if params_file is None:
         return {}
     path = Path(params_file)
     try:
-        doc = yaml.safe_load(path.read_text(encoding='utf-8')) or {}
+        doc = load_yaml(path.read_text(encoding='utf-8')) or {}
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise ExperimentError(f'{path}: cannot read the parameter file ({exc})') from None
     if not isinstance(doc, dict):
@@ -116,7 +118,20 @@ def core_params(params_file: str | Path | None = None) -> dict[str, dict]:
 
 
 def _core_keys() -> dict[str, set[str]]:
-    """Per node, the parameter names that are keyword arguments of its core object."""
+    """
+    Per node, the parameter names that are keyword arguments of its core object.
+
+    Read from the signatures once per version of the code (code_cache.py): importing
+    core/art.py (numba) only for them cost the CLI a quarter of a second before a graph
+    could start.
+    """
+    from .code_cache import cached
+
+    return {k: set(v) for k, v in cached('core-keys', _read_core_keys).items()}
+
+
+def _read_core_keys() -> dict[str, list[str]]:
+    """_core_keys() from the constructors' signatures (imports core/art.py: numba)."""
     import inspect
 
     from .core.art import ShadowedART
@@ -127,8 +142,8 @@ def _core_keys() -> dict[str, set[str]]:
         return {n for n, p in inspect.signature(fn).parameters.items()
                 if n != 'self' and p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)}
 
-    return {'planner': set(PLANNER_PARAMS), 'vision': kwargs_of(VisionSensor.__init__),
-            'recognizer': kwargs_of(ShadowedART.__init__) | {'knowledge_reading'}}
+    return {'planner': sorted(PLANNER_PARAMS), 'vision': sorted(kwargs_of(VisionSensor.__init__)),
+            'recognizer': sorted(kwargs_of(ShadowedART.__init__) | {'knowledge_reading'})}
 
 
 def with_overrides(base: dict[str, dict], overrides: dict | None) -> dict[str, dict]:
@@ -158,16 +173,50 @@ def initiate_knowledge(training: Sequence[Scenario], path: Path, params: dict[st
     initiated with the CCS centres among all the training structures (the views the robot
     will see at each training start), with an empty plan library. Both engines' training
     phases start from it, so they see the same network.
+
+    The file is a function of the views, the recognizer's parameters and the code, so it
+    is kept per version of them (code_cache.py): a repeated experiment writes the same
+    bytes without numba's start (about half a second) and CCS in this process.
     """
-    from .core.experience import Experience
-    from .core.persistence import save_knowledge
+    import hashlib
+    from importlib.metadata import version
+    import json
+
+    import numpy as np
+
+    from .code_cache import cached
+    from .core.persistence import KnowledgeFileError, write_atomic
     from .core.vision import VisionSensor
 
-    experience = Experience(**params.get('recognizer', {}))
-    experience.initiate(VisionSensor(**params.get('vision', {})).structure_views(training))
+    views = VisionSensor(**params.get('vision', {})).structure_views(training)
+    recognizer = params.get('recognizer', {})
+    inputs = json.dumps({'recognizer': recognizer, 'shape': list(views.shape),
+                         'views': hashlib.sha256(views.tobytes()).hexdigest(),
+                         'numpy': np.__version__, 'numba': version('numba')},
+                        sort_keys=True, default=str)
+
+    def compute() -> str:
+        return _initiated_bytes(views, recognizer).decode('utf-8')
+
+    # written atomically by cached(); validated (checksum, network) wherever it is loaded
+    data = cached('initiated', compute, inputs).encode('utf-8')
     path.parent.mkdir(parents=True, exist_ok=True)
-    save_knowledge(path, experience)
+    try:
+        write_atomic(path, data)
+    except OSError as exc:                  # as save_knowledge says it
+        raise KnowledgeFileError(f'{path}: cannot save knowledge ({exc.strerror or exc})'
+                                 ) from exc
     return path
+
+
+def _initiated_bytes(views, recognizer: dict) -> bytes:
+    """Return the knowledge file of a fresh network initiated with `views` (CCS, numba)."""
+    from .core.experience import Experience
+    from .core.persistence import encode_state
+
+    experience = Experience(**recognizer)
+    experience.initiate(views)
+    return encode_state(experience.to_state())
 
 
 class InprocessEngine:
@@ -410,8 +459,6 @@ def choose_test_sets(files: Sequence[str | Path] | None, random_sets: int, out_d
     1000 .. 1000 + K - 1), written to <out_dir>/scenarios/random-s<seed>.yaml.
     Each file is read here, so a bad one fails before any phase runs.
     """
-    from .core.generator import random_set_seeds, random_set_text
-
     chosen = ([Path(f) for f in files] if files else
               [p for _, p in default_test_files(data_dir)])
     out: list[tuple[str, Path]] = []
@@ -419,6 +466,8 @@ def choose_test_sets(files: Sequence[str | Path] | None, random_sets: int, out_d
         read_scenarios(path)
         out.append((path.stem, path))
     if random_sets:
+        from .core.generator import random_set_seeds, random_set_text
+
         scen_dir = Path(out_dir) / 'scenarios'
         scen_dir.mkdir(parents=True, exist_ok=True)
         for seed in random_set_seeds(random_sets):

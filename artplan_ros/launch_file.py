@@ -30,6 +30,7 @@ from pathlib import Path
 import re
 from typing import Any
 
+from artplan_ros.core.files import load_yaml
 from artplan_ros.share import share_file
 import yaml
 
@@ -146,7 +147,7 @@ def read_launch(path: str | Path, arguments: dict[str, str] | None = None) -> li
     """
     path = Path(path)
     try:
-        doc = yaml.safe_load(path.read_text(encoding='utf-8'))
+        doc = load_yaml(path.read_text(encoding='utf-8'))
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise LaunchFileError(f'{path}: cannot read the launch file ({exc})') from None
     doc = _mapping(doc, {'launch'}, path, 'the top level', ('launch',))

@@ -43,6 +43,16 @@ def _figure():
 
 def plot_phase(episodes: Sequence[dict], path: str | Path, title: str) -> Path:
     """Draw k (line, left axis) and N (steps, right axis) against the sample number."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(phase_png(episodes, title))
+    return path
+
+
+def phase_png(episodes: Sequence, title: str) -> bytes:
+    """Return plot_phase's figure as PNG bytes (drawn ahead, written when the run succeeded)."""
+    import io
+
     eps = [e if isinstance(e, dict) else e.to_dict() for e in episodes]
     x = [int(e['index']) + 1 for e in eps]
     k = [float(e['knowledge_level']) for e in eps]
@@ -75,10 +85,9 @@ def plot_phase(episodes: Sequence[dict], path: str | Path, title: str) -> Path:
     ax_k.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc='lower right', fontsize=8)
     ax_k.set_title(title, fontsize=10)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, format='png')
-    return path
+    out = io.BytesIO()
+    fig.savefig(out, format='png')
+    return out.getvalue()
 
 
 def _finish(fig, ax_k, ax_n, top: float, n_samples: int, title: str, path) -> Path:

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .files import read_input_file
+from .files import load_yaml, read_input_file
 
 #: sides of an accepted map (cells)
 MIN_SIDE, MAX_SIDE = 5, 1024
@@ -88,7 +88,7 @@ def load_map_file(path: str | Path) -> MapData:
     where = str(path)
     raw = read_input_file(path, 'map file', MapFileError, limit=_LIMIT)
     try:
-        doc = yaml.safe_load(raw.decode('utf-8'))
+        doc = load_yaml(raw.decode('utf-8'))
     except UnicodeDecodeError:
         raise MapFileError(f'{where}: not UTF-8 text (a map file is YAML)') from None
     except (yaml.YAMLError, ValueError, TypeError, RecursionError) as exc:

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .files import read_input_file
+from .files import load_yaml, read_input_file
 from .mapfile import load_map_file, MapData, MapFileError
 from .mapframe import heading_towards, MapFrame, to_robot_grid
 
@@ -175,7 +175,7 @@ def parse_scenarios(
     if not isinstance(text, str):
         raise ScenarioError(f'{source}: expected text, got {type(text).__name__}')
     try:
-        data = yaml.safe_load(text)
+        data = load_yaml(text)
     except yaml.YAMLError as exc:
         raise ScenarioError(f'{source}: not valid YAML: {exc}') from exc
     except (ValueError, TypeError, OverflowError) as exc:  # e.g. a bad date: 2001-02-30

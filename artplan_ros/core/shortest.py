@@ -1,22 +1,32 @@
 # Copyright 2026 artplan_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 
-"""Breadth-first shortest 4-connected path: the yardstick for path quality."""
+"""
+Breadth-first shortest 4-connected path: the yardstick for path quality.
+
+scipy is imported at the first search, not with the module (0.15-0.3 s, most of a world
+node's or a CLI's imports); `warm_up()` imports it ahead, off the critical path.
+"""
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.sparse import csr_array
-from scipy.sparse.csgraph import breadth_first_order, dijkstra
 
 
-def _grid_graph(free: np.ndarray) -> tuple[csr_array, np.ndarray]:
+def warm_up() -> None:
+    """Import scipy's graph routines now (the first search would otherwise)."""
+    import scipy.sparse.csgraph  # noqa: F401
+
+
+def _grid_graph(free: np.ndarray):
     """
     Return the 4-connected graph of the free cells, both ways, and the cell numbers.
 
     Built straight in CSR form (row-major cells, up to four neighbours each: up, left,
     right, down), so no sort of an edge list is needed.
     """
+    from scipy.sparse import csr_array
+
     n, m = free.shape
     ok = np.zeros((n, m, 4), dtype=bool)
     ok[1:, :, 0] = free[1:] & free[:-1]            # the cell above is free too
@@ -39,6 +49,8 @@ def bfs_distances(free: np.ndarray, source: tuple[int, int]) -> np.ndarray:
     scipy's compiled unweighted shortest path on the grid graph of the free cells: the
     breadth-first distances without a Python step per cell.
     """
+    from scipy.sparse.csgraph import dijkstra
+
     free = np.asarray(free, dtype=bool)
     dist = np.full(free.shape, -1, dtype=np.int32)
     if not free[source]:
@@ -59,6 +71,8 @@ def shortest_path_length(grid: np.ndarray, start: tuple[int, int], goal: tuple[i
     is the breadth-first distance (a 384x384 map in milliseconds instead of a Python step
     per cell, tenths of a second).
     """
+    from scipy.sparse.csgraph import breadth_first_order
+
     free = ~np.asarray(grid, dtype=bool)
     start, goal = tuple(start), tuple(goal)
     if not (free[start] and free[goal]):

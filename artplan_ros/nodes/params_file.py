@@ -88,9 +88,9 @@ def declared() -> dict[str, set[str]]:
 
     Reading the declarations imports every node module (rclpy, the messages, numba:
     about 0.7 s), which bringup and graph.run_graph paid before any node started; the
-    answer is kept per version of the code (nodes/code_cache.py).
+    answer is kept per version of the code (code_cache.py).
     """
-    from artplan_ros.nodes.code_cache import cached
+    from artplan_ros.code_cache import cached
 
     def compute() -> dict[str, list[str]]:
         return {node: sorted({p.name for p in params} | {'use_sim_time'})
@@ -144,6 +144,7 @@ def check_files(files, overrides: dict | None = None,
     `strict` is true when a file's `/**:` section or an override sets
     `strict_params: true`. Identical warnings come once, with their count.
     """
+    from artplan_ros.core.files import load_yaml
     import yaml
 
     known = declared() if known is None else known
@@ -151,7 +152,7 @@ def check_files(files, overrides: dict | None = None,
     strict = False
     for f in files:
         try:
-            doc = yaml.safe_load(Path(f).read_text(encoding='utf-8'))
+            doc = load_yaml(Path(f).read_text(encoding='utf-8'))
         except (OSError, UnicodeDecodeError, yaml.YAMLError):
             continue                        # rcl refuses the file itself, naming it
         found += unknown_names(doc, str(f), known)

@@ -78,11 +78,11 @@ def experience_params() -> list[Param]:
     """
     Return the Experience keywords as parameters: knowledge_reading + the ShadowedART ones.
 
-    Read from core/art.py's signature once per version of the code (nodes/code_cache.py):
+    Read from core/art.py's signature once per version of the code (code_cache.py):
     importing it (numba) took the recognizer half a second before it could declare its
     parameters and create its services, so their discovery began that much later.
     """
-    from artplan_ros.nodes.code_cache import cached
+    from artplan_ros.code_cache import cached
 
     def compute() -> list[list]:
         return [[p.name, p.default, p.description, p.lo, p.hi] for p in _experience_params()]

@@ -45,7 +45,7 @@ from artplan_ros.convert import (cell_to_pose, frame_pose, grid_to_occupancy, MA
 from artplan_ros.core.mapfile import MapData
 from artplan_ros.core.mapframe import MapFrame, to_map_grid
 from artplan_ros.core.scenarios import load_scenario_files, scenario_on_map, ScenarioError
-from artplan_ros.core.shortest import shortest_path_length
+from artplan_ros.core.shortest import shortest_path_length, warm_up
 from artplan_ros.core.workspace import WorkSpace
 from artplan_ros.nodes.common import (ArtNode, BadInput, guarded, init_ros, Param, QOS_EVENTS,
                                       QOS_LATCHED, QOS_REPORT, QOS_STEP, stamp_now,
@@ -441,6 +441,9 @@ def main(args: list[str] | None = None) -> int:
     except StartupError as exc:
         return startup_failed('world', exc)
     try:
+        # the node's entities exist, so discovery runs (in Fast DDS's threads) while scipy, the
+        # shortest path of every start_episode, is imported here: not at the first episode
+        warm_up()
         node.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -10,7 +10,7 @@ import subprocess
 import sys
 import time
 
-from artplan_ros.nodes import code_cache
+from artplan_ros import code_cache
 
 
 def test_trace_lines_start_with_the_process_start_and_need_the_variable(tmp_path):

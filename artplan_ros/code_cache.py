@@ -6,12 +6,14 @@ Answers computed from the package's code, kept like bytecode: one JSON file per 
 
 Some start-up answers need heavy imports only to read declarations: which
 parameters each node declares (bringup, graph.run_graph: every node module,
-about 0.7 s) or the recognizer's ART keywords (numba, before the node could
-create its services). `cached(name, compute)` keeps compute()'s JSON answer in
-`nodes/__pycache__/<name>-<key>.json`, the key made of the size and modification
-time of every module of the package and the Python version, so any change to the
-code gives a new key and a new answer. A read-only install has no cache and the
-same answers. Only the standard library here.
+about 0.7 s), the recognizer's ART keywords (numba, before the node could
+create its services) or the experiment's initiated network (numba and CCS in the
+CLI before the graph could start). `cached(name, compute, inputs)` keeps compute()'s
+JSON answer in `artplan_ros/__pycache__/<name>-<key>.json`, the key made of the size
+and modification time of every module of the package, the Python version and the
+`inputs` (a text naming whatever else the answer depends on), so any change to the
+code gives a new key and a new answer; only the newest key of a name is kept. A
+read-only install has no cache and the same answers. Only the standard library here.
 """
 
 from __future__ import annotations
@@ -41,16 +43,18 @@ def key_of(package: Path) -> str | None:
 def code_key() -> str | None:
     """Return the key of this package's code (computed once per process)."""
     if not _KEY:
-        key = key_of(Path(__file__).resolve().parents[1])
+        key = key_of(Path(__file__).resolve().parent)
         if key is None:
             return None
         _KEY.append(key)
     return _KEY[0]
 
 
-def cached(name: str, compute: Callable[[], Any]) -> Any:
+def cached(name: str, compute: Callable[[], Any], inputs: str = '') -> Any:
     """Return compute()'s answer (JSON data) for the code as it is, from the cache if there."""
     key = code_key()
+    if key is not None and inputs:
+        key = f"{key}-{hashlib.sha256(inputs.encode()).hexdigest()[:16]}"
     path = Path(__file__).resolve().parent / '__pycache__' / f'{name}-{key}.json'
     if key is not None:
         try:
