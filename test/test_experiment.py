@@ -374,3 +374,49 @@ def test_adjusted_rand_index_equals_sklearns_on_random_labelings():
         b = (a * 5 + 1) % 7 if trial % 4 == 0 else rng.integers(0, int(rng.integers(1, 9)), n)
         assert adjusted_rand_index(list(a), list(b)) == pytest.approx(
             adjusted_rand_score(a, b), abs=1e-12), (a, b)
+
+
+def test_initiated_network_is_kept_per_inputs_and_equals_a_fresh_one(tmp_path):
+    """
+    The initiated knowledge from code_cache is the bytes a fresh initiation writes.
+
+    And a change of the recognizer's parameters is a new answer, not the cached one.
+    """
+    from artplan_ros.core.vision import VisionSensor
+    from artplan_ros.experiment import _initiated_bytes, core_params, initiate_knowledge, \
+        read_scenarios
+
+    training = read_scenarios(REPO / 'config/scenarios/training.yaml')
+    params = core_params()
+    first = initiate_knowledge(training, tmp_path / 'a.json', params).read_bytes()
+    again = initiate_knowledge(training, tmp_path / 'b.json', params).read_bytes()
+    views = VisionSensor(**params.get('vision', {})).structure_views(training)
+    fresh = _initiated_bytes(views, params.get('recognizer', {}))
+    assert first == again == fresh
+    other = {**params, 'recognizer': {**params.get('recognizer', {}), 'rho': 0.5}}
+    changed = initiate_knowledge(training, tmp_path / 'c.json', other).read_bytes()
+    assert changed == _initiated_bytes(views, other['recognizer']) and changed != first
+    assert load_knowledge(tmp_path / 'c.json').art.rho == 0.5
+
+
+def test_figures_drawn_ahead_are_the_figures_of_the_results(experiment, tmp_path):
+    """The graph's figures drawn from the progress rows equal plot_experiment's of results.json."""
+    from artplan_ros.cli import _FiguresAhead
+    from artplan_ros.graph import result_from_dict
+    from artplan_ros.plots import plot_experiment
+
+    out, doc = experiment
+    ahead = _FiguresAhead(lambda phase, total: (None, lambda: None))
+    by_run: dict[str, list] = {}
+    for e in doc['episodes']:          # the run names of the default experiment: its phases
+        by_run.setdefault(e['phase'], []).append(e)
+    assert set(by_run) == {'train-organized', 'train-random', 'test'}
+    for run, rows in by_run.items():
+        update, close = ahead(run, len(rows))
+        for row in rows:
+            update(result_from_dict(row))
+        close()
+    drawn = ahead.result()
+    assert drawn is not None and list(drawn) == list(FIGS)
+    for path in plot_experiment(doc['episodes'], tmp_path):
+        assert drawn[path.name] == path.read_bytes() == (out / path.name).read_bytes()
