@@ -331,21 +331,24 @@ def _write_seed_outputs(out: Path, output, engine: str, seed: int, data_dir: Pat
 
 class _FiguresAhead:
     """
-    A progress factory that draws an experiment's figures while the graph stops.
+    A progress factory that draws an experiment's figures before the run returns.
 
     Over the graph this process only waits for result rows. At the first episode a
     thread imports the plotting module (matplotlib, about a second); once the phases of
     the three figures (train-organized, train-random and `test`, the first test set) have
     all their episodes it draws them to PNG bytes, while bringup stops the nodes (seconds
-    of waiting here). The episodes are those the run returns, so the figures are the ones
-    plot_experiment draws after the run; the files are written only when the run
-    succeeded (_write_seed_outputs). Any failure in the thread leaves the drawing to it.
+    of waiting here). In process, `worker` (figure_worker.FigureWorker, forked before the
+    run) draws each figure on the other core as soon as its phase is done. The episodes
+    are those the run returns, so the figures are the ones plot_experiment draws after
+    the run; the files are written only when the run succeeded (_write_seed_outputs).
+    Any failure leaves the drawing to it.
     """
 
-    def __init__(self, factory):
+    def __init__(self, factory, worker=None):
         import threading
 
         self.factory = factory
+        self.worker = worker
         self.rows: dict[str, list] = {}
         self.totals: dict[str, int] = {}
         self.complete = threading.Event()
@@ -353,7 +356,7 @@ class _FiguresAhead:
         self.thread = threading.Thread(target=self._draw, name='figures-ahead', daemon=True)
 
     def __call__(self, phase: str, total: int):
-        if not self.thread.is_alive() and not self.totals:
+        if self.worker is None and not self.totals:
             self.thread.start()
         self.totals[phase], self.rows[phase] = total, []
         update, close = self.factory(phase, total)
@@ -362,6 +365,8 @@ class _FiguresAhead:
             self.rows[phase].append(res)
             if update is not None:
                 update(res)
+            if len(self.rows[phase]) == total and self.worker is not None:
+                self.worker.phase_done(phase, self.rows[phase])
             if all(p in self.totals and len(self.rows[p]) >= self.totals[p]
                    for p in self._phases()):
                 self.complete.set()
@@ -385,6 +390,9 @@ class _FiguresAhead:
 
     def result(self) -> dict[str, bytes] | None:
         """Return the figures drawn ahead (waiting for the drawing), or None: draw them."""
+        if self.worker is not None:
+            drawn = self.worker.result()
+            return drawn if self.complete.is_set() else None
         if not self.complete.is_set():
             return None
         self.thread.join()
@@ -392,6 +400,19 @@ class _FiguresAhead:
 
 
 def cmd_experiment(args) -> int:
+    worker = None
+    if args.seeds is None and args.engine == 'inprocess':
+        from .figure_worker import core_free, FigureWorker
+        if core_free():
+            worker = FigureWorker.start()       # before numba and the run: a small fork
+    try:
+        return _experiment(args, worker)
+    finally:
+        if worker is not None:
+            worker.close()                      # done already, unless the run failed
+
+
+def _experiment(args, worker) -> int:
     from .experiment import choose_test_sets, read_scenarios, run_experiment, scenarios_dir
     from .report import measurements, PAPER, ROW_LABELS, spread_measurements
 
@@ -402,7 +423,8 @@ def cmd_experiment(args) -> int:
     tests = choose_test_sets(args.test, args.random_sets, out, data_dir)
     if args.seeds is None:
         progress = _progress_factory()
-        ahead = _FiguresAhead(progress) if args.engine == 'graph' else None
+        ahead = (_FiguresAhead(progress) if args.engine == 'graph' else
+                 _FiguresAhead(progress, worker) if worker is not None else None)
         output = run_experiment(_engine(args.engine, args), seed=args.seed, out_dir=out,
                                 data_dir=data_dir, tests=tests,
                                 progress_factory=ahead or progress)

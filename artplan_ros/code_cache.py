@@ -54,7 +54,7 @@ def cached(name: str, compute: Callable[[], Any], inputs: str = '') -> Any:
     """Return compute()'s answer (JSON data) for the code as it is, from the cache if there."""
     key = code_key()
     if key is not None and inputs:
-        key = f"{key}-{hashlib.sha256(inputs.encode()).hexdigest()[:16]}"
+        key = f'{key}-{hashlib.sha256(inputs.encode()).hexdigest()[:16]}'
     path = Path(__file__).resolve().parent / '__pycache__' / f'{name}-{key}.json'
     if key is not None:
         try:

@@ -420,3 +420,42 @@ def test_figures_drawn_ahead_are_the_figures_of_the_results(experiment, tmp_path
     assert drawn is not None and list(drawn) == list(FIGS)
     for path in plot_experiment(doc['episodes'], tmp_path):
         assert drawn[path.name] == path.read_bytes() == (out / path.name).read_bytes()
+
+
+_WORKER_SCRIPT = """
+import json, sys
+from pathlib import Path
+from artplan_ros.figure_worker import FigureWorker
+worker = FigureWorker.start()
+assert worker is not None, 'no fork in a one-thread process'
+from artplan_ros.cli import _FiguresAhead
+from artplan_ros.graph import result_from_dict
+episodes = json.loads(Path(sys.argv[1]).read_text())['episodes']
+ahead = _FiguresAhead(lambda phase, total: (None, lambda: None), worker)
+for phase in ('train-organized', 'train-random', 'test'):   # as run_experiment calls it
+    rows = [e for e in episodes if e['phase'] == phase]
+    update, close = ahead(phase, len(rows))
+    for row in rows:
+        update(result_from_dict(row))
+    close()
+drawn = ahead.result()
+for name, png in drawn.items():
+    (Path(sys.argv[2]) / name).write_bytes(png)
+print(' '.join(drawn))
+"""
+
+
+def test_a_forked_figure_worker_draws_the_figures_of_the_results(experiment, tmp_path):
+    """The in-process experiment's helper (through _FiguresAhead) draws plot_experiment's PNGs."""
+    import subprocess
+    import sys
+
+    from artplan_ros.plots import plot_experiment
+
+    out, doc = experiment
+    p = subprocess.run([sys.executable, '-c', _WORKER_SCRIPT, str(out / 'results.json'),
+                        str(tmp_path)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split() == list(FIGS)
+    for path in plot_experiment(doc['episodes'], tmp_path / 'here'):
+        assert (tmp_path / path.name).read_bytes() == path.read_bytes()

@@ -1,0 +1,143 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The in-process experiment's figures, drawn by a forked helper on the second core.
+
+The in-process experiment runs its episodes in a few tenths of a second; importing
+matplotlib and drawing the three figures then took about as long again, on the same
+core. `FigureWorker.start()` forks a helper before this process loads numba and the
+rest of the run: the helper imports the plotting module while the experiment runs,
+draws each figure as soon as its phase is done (`phase_done`) and hands back the PNG
+bytes (`result`), the bytes plot_experiment writes for the same episodes. It forks only
+where that is safe (POSIX, one Python thread) and, by `core_free()`, only when a second
+core is free: on a busy machine the helper's own start (about 0.1 s of CPU) is a cost
+with no core to hide behind. Any failure leaves the drawing to the caller (`result` is
+None). Only the standard library is imported here.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import signal
+import sys
+import threading
+
+#: the episode fields plots.phase_png reads (the rest stays in this process)
+_FIELDS = ('index', 'knowledge_level', 'n_classes', 'new_class')
+
+
+def _serve(read_fd: int, write_fd: int) -> None:
+    """Draw (phase, rows) requests until (None, None); reply {file name: PNG} or None."""
+    inp, out = os.fdopen(read_fd, 'rb'), os.fdopen(write_fd, 'wb')
+    drawn: dict[str, bytes] = {}
+    failed = False
+    try:
+        from artplan_ros.plots import FIGURES, phase_png
+        titles = {phase: (name, title) for name, phase, title in FIGURES}
+    except Exception:  # noqa: BLE001 - the caller draws (and reports) it
+        failed = True
+    while True:
+        try:
+            phase, rows = pickle.load(inp)
+        except Exception:  # noqa: BLE001 - EOF: the caller is gone or gave up
+            return
+        if phase is None:
+            break
+        if failed or phase not in titles:
+            continue
+        try:
+            name, title = titles[phase]
+            drawn[name] = phase_png(rows, title)
+        except Exception:  # noqa: BLE001 - the caller draws (and reports) it
+            failed = True
+    answer = None if failed else {name: drawn[name] for name, _, _ in FIGURES if name in drawn}
+    try:
+        pickle.dump(answer, out)
+        out.flush()
+    except OSError:
+        pass
+
+
+def core_free() -> bool:
+    """Return True when this process may use two cores and the load leaves one idle."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):
+        return False
+    return cores >= 2 and load <= cores - 1
+
+
+class FigureWorker:
+    """A forked helper that draws the figures of an experiment's phases (see the module)."""
+
+    def __init__(self, pid: int, to_child, from_child) -> None:
+        self.pid, self.to_child, self.from_child = pid, to_child, from_child
+        self.broken = False
+
+    @classmethod
+    def start(cls) -> FigureWorker | None:
+        """Fork the helper; None where forking is not safe or possible (draw in this process)."""
+        if not hasattr(os, 'fork') or threading.active_count() != 1:
+            return None
+        r1, w1 = os.pipe()
+        r2, w2 = os.pipe()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        try:
+            pid = os.fork()
+        except OSError:
+            for fd in (r1, w1, r2, w2):
+                os.close(fd)
+            return None
+        if pid == 0:                                    # the helper
+            try:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)   # the caller's Ctrl-C: EOF here
+                os.close(w1)
+                os.close(r2)
+                _serve(r1, w2)
+            finally:
+                os._exit(0)                             # no atexit, no buffers of the caller's
+        os.close(r1)
+        os.close(w2)
+        return cls(pid, os.fdopen(w1, 'wb'), os.fdopen(r2, 'rb'))
+
+    def phase_done(self, phase: str, episodes) -> None:
+        """Send a finished phase's episodes (EpisodeResult or dicts) to be drawn now."""
+        if self.broken:
+            return
+        rows = [{k: (e[k] if isinstance(e, dict) else getattr(e, k)) for k in _FIELDS}
+                for e in episodes]
+        try:
+            pickle.dump((phase, rows), self.to_child)
+            self.to_child.flush()
+        except OSError:
+            self.broken = True
+
+    def result(self) -> dict[str, bytes] | None:
+        """Return {figure file name: PNG bytes} of the phases sent (waits), or None: draw them."""
+        answer = None
+        try:
+            if not self.broken:
+                pickle.dump((None, None), self.to_child)
+                self.to_child.flush()
+                answer = pickle.load(self.from_child)
+        except Exception:  # noqa: BLE001 - the helper died: the caller draws
+            answer = None
+        finally:
+            self.close()
+        return answer if isinstance(answer, dict) else None
+
+    def close(self) -> None:
+        """Stop the helper (it sees the end of its input) and reap it."""
+        for fh in (self.to_child, self.from_child):
+            try:
+                fh.close()
+            except OSError:
+                pass
+        try:
+            os.waitpid(self.pid, 0)
+        except ChildProcessError:
+            pass
