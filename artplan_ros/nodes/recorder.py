@@ -66,6 +66,10 @@ def make_typestore():
     return store
 
 
+def _not_yet(_data: bytes) -> None:
+    """Stand in for a subscription's bag writer until the bag is open (no spin before)."""
+
+
 def qos_to_rosbags(qos: QoSProfile):
     """Rclpy QoSProfile -> rosbags Qos (what the metadata's offered_qos_profiles holds)."""
     from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
@@ -136,14 +140,22 @@ class RecorderNode(ArtNode):
 
     def __init__(self, stop, **kw) -> None:
         super().__init__('recorder', stop, **kw)
-        from rosbags.rosbag2 import StoragePlugin, Writer
-
         name = self.p['run_name'] or time.strftime('run-%Y%m%d-%H%M%S')
         if '/' in name or name in ('.', '..'):
             raise StartupError(f"run_name '{name}' must be a plain folder name")
         self.path = Path(self.p['bag_dir']) / name
         if self.path.exists():
             raise StartupError(f'bag folder {self.path} exists already; choose another run_name')
+        # the entities first, so their discovery (the planner waits for recorder_ready, which
+        # waits for every topic's publisher) overlaps rosbags' import, the typestore and the
+        # bag's opening; each subscription gets its bag writer below, before the node spins
+        self.writer = None
+        self.counts: dict[str, int] = {}
+        self._subs = [self.create_subscription(msg_class(t.type), t.name, _not_yet, t.qos,
+                                               raw=True) for t in TOPICS]
+        self._ready_pub = self.create_publisher(Empty, 'recorder_ready', QOS_LATCHED)
+        from rosbags.rosbag2 import StoragePlugin, Writer
+
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             store = make_typestore()
@@ -151,13 +163,8 @@ class RecorderNode(ArtNode):
             raise StartupError(f'cannot prepare the bag: {exc}') from None
         self.writer = Writer(self.path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
-        self.counts: dict[str, int] = {}
-        self._subs = []
-        for t in TOPICS:
-            sub = self.create_subscription(
-                msg_class(t.type), t.name, self._writer_for(t, store), t.qos, raw=True)
-            self._subs.append(sub)
-        self._ready_pub = self.create_publisher(Empty, 'recorder_ready', QOS_LATCHED)
+        for t, sub in zip(TOPICS, self._subs):
+            sub.callback = self._writer_for(t, store)
         self._matched_at = None
         self._seen: set[str] = set()
         # every 20 ms: the planner waits for recorder_ready, so the check is on its start path
