@@ -19,7 +19,6 @@ None). Only the standard library is imported here.
 from __future__ import annotations
 
 import os
-import pickle
 import signal
 import sys
 import threading
@@ -28,9 +27,11 @@ import threading
 _FIELDS = ('index', 'knowledge_level', 'n_classes', 'new_class')
 
 
-def _serve(read_fd: int, write_fd: int) -> None:
+def _serve(inp, out, parent_ends) -> None:
     """Draw (phase, rows) requests until (None, None); reply {file name: PNG} or None."""
-    inp, out = os.fdopen(read_fd, 'rb'), os.fdopen(write_fd, 'wb')
+    signal.signal(signal.SIGINT, signal.SIG_IGN)    # the caller's Ctrl-C: an end of input here
+    for conn in parent_ends:                        # so the caller's exit is an end of input
+        conn.close()
     drawn: dict[str, bytes] = {}
     failed = False
     try:
@@ -40,7 +41,7 @@ def _serve(read_fd: int, write_fd: int) -> None:
         failed = True
     while True:
         try:
-            phase, rows = pickle.load(inp)
+            phase, rows = inp.recv()
         except Exception:  # noqa: BLE001 - EOF: the caller is gone or gave up
             return
         if phase is None:
@@ -54,8 +55,7 @@ def _serve(read_fd: int, write_fd: int) -> None:
             failed = True
     answer = None if failed else {name: drawn[name] for name, _, _ in FIGURES if name in drawn}
     try:
-        pickle.dump(answer, out)
-        out.flush()
+        out.send(answer)
     except OSError:
         pass
 
@@ -73,36 +73,33 @@ def core_free() -> bool:
 class FigureWorker:
     """A forked helper that draws the figures of an experiment's phases (see the module)."""
 
-    def __init__(self, pid: int, to_child, from_child) -> None:
-        self.pid, self.to_child, self.from_child = pid, to_child, from_child
+    def __init__(self, process, to_child, from_child) -> None:
+        self.process, self.to_child, self.from_child = process, to_child, from_child
         self.broken = False
 
     @classmethod
     def start(cls) -> FigureWorker | None:
         """Fork the helper; None where forking is not safe or possible (draw in this process)."""
-        if not hasattr(os, 'fork') or threading.active_count() != 1:
+        import multiprocessing
+
+        if threading.active_count() != 1 or 'fork' not in multiprocessing.get_all_start_methods():
             return None
-        r1, w1 = os.pipe()
-        r2, w2 = os.pipe()
+        ctx = multiprocessing.get_context('fork')
+        child_in, to_child = ctx.Pipe(duplex=False)
+        from_child, child_out = ctx.Pipe(duplex=False)
         sys.stdout.flush()
         sys.stderr.flush()
+        process = ctx.Process(target=_serve, args=(child_in, child_out, (to_child, from_child)),
+                              name='figures', daemon=True)
         try:
-            pid = os.fork()
+            process.start()
         except OSError:
-            for fd in (r1, w1, r2, w2):
-                os.close(fd)
+            for conn in (child_in, to_child, from_child, child_out):
+                conn.close()
             return None
-        if pid == 0:                                    # the helper
-            try:
-                signal.signal(signal.SIGINT, signal.SIG_IGN)   # the caller's Ctrl-C: EOF here
-                os.close(w1)
-                os.close(r2)
-                _serve(r1, w2)
-            finally:
-                os._exit(0)                             # no atexit, no buffers of the caller's
-        os.close(r1)
-        os.close(w2)
-        return cls(pid, os.fdopen(w1, 'wb'), os.fdopen(r2, 'rb'))
+        child_in.close()
+        child_out.close()
+        return cls(process, to_child, from_child)
 
     def phase_done(self, phase: str, episodes) -> None:
         """Send a finished phase's episodes (EpisodeResult or dicts) to be drawn now."""
@@ -111,8 +108,7 @@ class FigureWorker:
         rows = [{k: (e[k] if isinstance(e, dict) else getattr(e, k)) for k in _FIELDS}
                 for e in episodes]
         try:
-            pickle.dump((phase, rows), self.to_child)
-            self.to_child.flush()
+            self.to_child.send((phase, rows))
         except OSError:
             self.broken = True
 
@@ -121,9 +117,8 @@ class FigureWorker:
         answer = None
         try:
             if not self.broken:
-                pickle.dump((None, None), self.to_child)
-                self.to_child.flush()
-                answer = pickle.load(self.from_child)
+                self.to_child.send((None, None))
+                answer = self.from_child.recv()
         except Exception:  # noqa: BLE001 - the helper died: the caller draws
             answer = None
         finally:
@@ -132,12 +127,6 @@ class FigureWorker:
 
     def close(self) -> None:
         """Stop the helper (it sees the end of its input) and reap it."""
-        for fh in (self.to_child, self.from_child):
-            try:
-                fh.close()
-            except OSError:
-                pass
-        try:
-            os.waitpid(self.pid, 0)
-        except ChildProcessError:
-            pass
+        for conn in (self.to_child, self.from_child):
+            conn.close()
+        self.process.join()

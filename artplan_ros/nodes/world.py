@@ -34,6 +34,7 @@ if __name__ == '__main__':
 
 import gc  # noqa: I100 (after install_early on purpose)
 import sys
+import threading
 import time
 
 from artplan_msgs.msg import EpisodeEvent, EpisodeResult
@@ -441,9 +442,9 @@ def main(args: list[str] | None = None) -> int:
     except StartupError as exc:
         return startup_failed('world', exc)
     try:
-        # the node's entities exist, so discovery runs (in Fast DDS's threads) while scipy, the
-        # shortest path of every start_episode, is imported here: not at the first episode
-        warm_up()
+        # scipy (the shortest path of every start_episode) is imported in a thread while the
+        # node spins and discovery runs, not at the first episode (which waits for it if early)
+        threading.Thread(target=warm_up, name='warm-up', daemon=True).start()
         node.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
