@@ -234,12 +234,27 @@ def load_scenario_files(paths: str) -> list[Scenario]:
     (artplan experiment) gives it every phase's file, and the phases' scenario indices
     follow one another. Names need to be unique within a file only.
     """
+    return [s for part in load_scenario_parts(paths) for s in part]
+
+
+def load_scenario_parts(paths: str) -> list[list[Scenario]]:
+    """Read several scenario files (a:b:c, as load_scenario_files) and return each one's list."""
     import os
 
     parts = [p for p in str(paths).split(os.pathsep) if p]
     if not parts:
         raise ScenarioError(f'{paths!r}: no scenario file given')
-    return [s for part in parts for s in load_scenarios(part)]
+    return [load_scenarios(part) for part in parts]
+
+
+def part_start(parts: list[list[Scenario]], index: int) -> int:
+    """Return the index of the first scenario of the file that holds scenario `index`."""
+    start = 0
+    for part in parts:
+        if index < start + len(part):
+            return start
+        start += len(part)
+    return start
 
 
 class _Block(str):

@@ -45,7 +45,8 @@ from artplan_ros.convert import (cell_to_pose, frame_pose, grid_to_occupancy, MA
                                  msg_to_move, occupancy_frame, occupancy_to_grid, outcome_to_msg)
 from artplan_ros.core.mapfile import MapData
 from artplan_ros.core.mapframe import MapFrame, to_map_grid
-from artplan_ros.core.scenarios import load_scenario_files, scenario_on_map, ScenarioError
+from artplan_ros.core.scenarios import (load_scenario_parts, part_start, scenario_on_map,
+                                        ScenarioError)
 from artplan_ros.core.shortest import shortest_path_length, warm_up
 from artplan_ros.core.workspace import WorkSpace
 from artplan_ros.nodes.common import (ArtNode, BadInput, guarded, init_ros, Param, QOS_EVENTS,
@@ -125,11 +126,13 @@ class WorldNode(ArtNode):
             raise StartupError(
                 f"parameter 'map_source' must be file or topic, got {self.source!r}")
         self.scenarios = []
+        self.parts: list = []          # the scenarios of each file of `scenario_file`
         if self.source == 'file' and not path:
             raise StartupError("parameter 'scenario_file' is empty: give the scenario YAML file")
         try:
             if path:
-                self.scenarios = load_scenario_files(path)
+                self.parts = load_scenario_parts(path)
+                self.scenarios = [sc for part in self.parts for sc in part]
         except ScenarioError as exc:
             raise StartupError(f'cannot load scenario file: {exc}') from None
         self.sc = None                 # the running (or last) episode's Scenario
@@ -429,7 +432,10 @@ class WorldNode(ArtNode):
         """Publish the END event when the planner finished the episode (latched: none running)."""
         if not self.guard.accepts('episode_result', msg):
             return
-        if self.ws is not None and msg.index == self.episode:
+        if self.ws is None or self.episode is None:
+            return
+        # a schedule's phase reports the index within its own file (nodes/schedule.py)
+        if msg.index in (self.episode, self.episode - part_start(self.parts, self.episode)):
             self._publish_event(EpisodeEvent.END)
 
 

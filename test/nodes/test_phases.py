@@ -182,11 +182,32 @@ def test_one_graph_runs_every_phase_like_the_inprocess_engine(ros_env, tmp_path)
     logs = tmp_path / 'g' / 'graph' / 'experiment' / 'logs'
     assert (logs / 'bringup.log').read_text().count('[bringup] starting') == 1
     assert sorted(p.name for p in (tmp_path / 'bags').iterdir()) == ['experiment']
+    # every episode started and ended, the last one of every phase too (its END comes from its
+    # result, whose index is the one within its phase)
+    assert _episode_events(tmp_path / 'bags' / 'experiment') == [
+        (kind, i) for i in range(len(a)) for kind in ('START', 'END')]
     for name in ('organized', 'random', 'experienced', 'experienced-smoke'):
         g = load_state(tmp_path / 'g' / 'knowledge' / f'{name}.json')
         i = load_state(tmp_path / 'i' / 'knowledge' / f'{name}.json')
         g.pop('runs', None)                  # the graph's ledger of committed episodes
         assert first_difference(i, g) is None, name
+
+
+def _episode_events(bag: Path) -> list[tuple[str, int]]:
+    """Return the bag's episode events as (START or END, the world's episode index)."""
+    from artplan_ros.nodes.recorder import make_typestore
+    from rosbags.rosbag2 import Reader
+
+    store = make_typestore()
+    out = []
+    with Reader(bag) as reader:
+        conns = [c for c in reader.connections if c.topic.endswith('/episode_event')]
+        assert conns, [c.topic for c in reader.connections]
+        for conn, _t, raw in reader.messages(connections=conns):
+            msg = store.deserialize_cdr(raw, conn.msgtype)
+            kind = {msg.START: 'START', msg.END: 'END'}.get(msg.event, msg.event)
+            out.append((kind, int(msg.episode)))
+    return out
 
 
 def test_a_phase_file_another_run_holds_is_refused_before_anything_starts(tmp_path, ros_env):
