@@ -395,25 +395,29 @@ class Planner:
         Start a try for a shorter way, or follow the known one, when experience allows it.
 
         On a structure this robot met before (same class, structure view and goal offset:
-        its memory of it, _remember_structure), once an episode there sensed the obstacles
-        it remembered (one world, not look-alikes) and none sensed a cell otherwise: the
-        known way is the shortest over the cells it sensed free there. If it has walked
-        there from a stored plan (its best walk) and the way through the cells not known
-        blocked (unknown cells taken as free) is shorter than both, and fewer than _TRIES
-        tries there failed, it tries that way: a try may cost at most explore_budget x the
-        shorter of them beyond it (_explore_move), and goes on along the known way when it
-        finds nothing shorter. Else it follows the known way, never longer than its best
-        walk. Eq. 1 decides at commit whether the class's plan changes.
+        its memory of it, _remember_structure) where no episode sensed a cell otherwise
+        than remembered, the known way is the shortest over the cells it sensed free there:
+        followed from the 2nd encounter on (a cell sensed otherwise on the way ends it,
+        _explore_move). Once it has walked there from a stored plan (its best walk), if the
+        way through the cells not known blocked (unknown cells taken as free) is shorter
+        than both, and fewer than _TRIES tries there failed, it tries that way: a try may
+        cost at most explore_budget x (1 + the tries in a row there that stopped where their
+        budget ended, so that the next one reaches further) x the shorter of them beyond it
+        (_explore_move), and goes on along the known way when it finds nothing shorter.
+        Else it follows the known way, never longer than its best walk. Eq. 1
+        decides at commit whether the class's plan changes.
         """
         self.budget = 0
         self.tried = False                  # this episode tried a shorter way
+        self.cut = False                    # its try stopped where the budget ended
         self.explored_way = False           # this episode tried a way or took the known one
         self.plan_cells: set = set()        # cells remembered free there (the best walk's too)
         self.prior_blocked: set = set()     # cells remembered blocked there
-        if plan is None or self.params['explore_budget'] <= 0 or self._memory_key is None:
-            return
+        if (plan is None or self.params['explore_budget'] <= 0 or self._memory_key is None
+                or self.pocket is not None):
+            return                          # (an earlier turn past a pocket is tried first)
         seen = self.memory.get(self._memory_key)
-        if seen is None or seen.unstable or not seen.confirmed:
+        if seen is None or seen.unstable:
             return
         dr, dc = self.start[0] - seen.origin[0], self.start[1] - seen.origin[1]
         self.prior_blocked = _shift(seen.blocked, dr, dc)
@@ -423,7 +427,7 @@ class Planner:
         base = min(x for x in (known, walk, 1 << 30) if x is not None)
         if base >= 1 << 30:
             return
-        self.budget = base + int(self.params['explore_budget'] * base)
+        self.budget = base + int(self.params['explore_budget'] * (1 + seen.cut) * base)
         way = self._optimistic_rest(self.start)
         if walk is not None and way is not None and way < base and seen.failed < _TRIES:
             self.mode = 'explore'
@@ -481,6 +485,7 @@ class Planner:
             if move is not None:
                 self.pending = 'explore'
                 return move
+            self.cut = opt is not None and opt < here   # stopped by its budget, not a wall
             self.mode = 'return'
         (r, c), best = self.pos, None
         for d in Direction:
@@ -521,10 +526,11 @@ class Planner:
 
         Under the key of class, structure view and goal offset: the cells sensed blocked and
         those sensed free (added to what earlier episodes sensed there, less what this one
-        sensed otherwise; in the frame of the latest start), whether it is one world
-        (_SAME_WORLD) and, when a stored plan was followed (or a way tried) to the goal
-        without the search, the cells walked if the walk is the shortest there so far. A
-        structure met once costs no copy: its cells are this episode's own sets.
+        sensed otherwise; in the frame of the latest start), whether an episode sensed a cell
+        otherwise than remembered (not one world) and, when a stored plan was followed (or
+        a way tried) to the goal without the search, the cells walked if the walk is the
+        shortest there so far. A structure met once costs no copy: its cells are this
+        episode's own sets.
         """
         key = self._memory_key
         if key is None or plan is None:
@@ -538,10 +544,6 @@ class Planner:
             seen.origin = self.start
             seen.blocked, seen.free = _shift(seen.blocked, dr, dc), _shift(seen.free, dr, dc)
             seen.walk = _shift(seen.walk, dr, dc)
-            if not self.explored_way and seen.blocked and blocked:
-                # the obstacles this episode sensed were (almost all) sensed there before:
-                # one world, not look-alikes (a shifted obstacle is sensed in other cells)
-                seen.confirmed |= len(blocked & seen.blocked) >= _SAME_WORLD * len(blocked)
             if seen.blocked & free or seen.free & blocked:
                 seen.unstable = True            # sensed otherwise than before: not one world
             seen.blocked = (seen.blocked - free) | blocked
@@ -550,6 +552,7 @@ class Planner:
             shorter = not seen.walk or self.path_length < seen.length
             if self.tried:
                 seen.failed += 0 if shorter else 1
+                seen.cut = seen.cut + 1 if self.cut and not shorter else 0
             if shorter:
                 seen.walk, seen.length = self.walked, self.path_length
         self.memory[key] = seen                 # the most recent last
@@ -1231,8 +1234,7 @@ _BY_DELTA = {d.delta: d for d in Direction}
 
 
 _MEMORY_SIZE = 256   # structures a planner remembers (the oldest is dropped)
-_SAME_WORLD = 0.8    # share of an episode's sensed obstacles known there before: one world
-_TRIES = 2           # failed tries on one structure after which the robot stops trying
+_TRIES = 3           # failed tries on one structure after which the robot stops trying
 
 
 @dataclass
@@ -1245,8 +1247,8 @@ class _Memory:
     walk: set = field(default_factory=set)    # the cells of its best walk there
     length: int = 0                           # that walk's length
     failed: int = 0                           # tries that found no shorter way
+    cut: int = 0                              # tries in a row stopped by their budget
     unstable: bool = False                    # an episode sensed a cell otherwise than before
-    confirmed: bool = False                   # an episode sensed the obstacles remembered
 
 
 def _shift(cells: set, dr: int, dc: int) -> set:

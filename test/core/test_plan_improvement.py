@@ -24,28 +24,8 @@ def _world():
 
 def _encounters(n: int, **planner):
     """N encounters of one world with one robot (product defaults); summaries and plans."""
-    p = core_params()
     scen = _world()
-    robot = Planner(seed=9, **{**p.get('planner', {}), **planner})
-    experience = Experience(**p.get('recognizer', {}))
-    vision = VisionSensor(**p.get('vision', {}))
-    out = []
-    for _ in range(n):
-        world = WorkSpace(scen)
-        view = vision.structure_view(scen.grid, scen.start)
-        rec, plan = experience.recall(view)
-        robot.begin_episode(scen.start, scen.goal, rec, plan, view=view,
-                            view_robot=vision.robot_cell)
-        reading = vision.sense(scen.grid, scen.start)
-        while (move := robot.decide(reading)) is not None:
-            outcome = world.apply(move)
-            robot.observe(outcome)
-            reading = vision.sense(scen.grid, outcome.position)
-        summary, new = robot.finish()
-        experience.commit(rec.class_id, new, summary.path_length, summary.reached_goal,
-                          summary.plan_failed_at is not None)
-        out.append((summary, plan, experience.library.get(rec.class_id)))
-    return scen, out
+    return scen, _repeat(scen, n, 9, **planner)
 
 
 def test_the_fifth_encounter_is_shorter_than_the_second():
@@ -70,14 +50,16 @@ def test_a_failed_try_costs_at_most_its_budget_and_keeps_the_stored_plan(budget)
     """
     Check that a try that finds no shorter way returns to the best walk within its budget.
 
-    Every episode after the first is at most (1 + explore_budget) x the best walk so far,
-    and the class's stored plan never gets longer (eq. 1 keeps the better one).
+    Every episode after the first is at most (1 + explore_budget x (1 + the tries that
+    failed before)) x the best walk so far (a failed try: an episode longer than it), and
+    the class's stored plan never gets longer (eq. 1 keeps the better one).
     """
     _, eps = _encounters(6, explore_budget=budget)
-    best = None
+    best, failed = None, 0
     for summary, _, stored in eps[1:]:
         if best is not None:
-            assert summary.path_length <= best + int(budget * best)
+            assert summary.path_length <= best + int(budget * (1 + failed) * best)
+            failed += summary.path_length > best
         best = summary.path_length if best is None else min(best, summary.path_length)
     lengths = [stored.path_length for _, _, stored in eps]
     assert all(b <= a for a, b in zip(lengths, lengths[1:]))
@@ -281,19 +263,22 @@ def test_on_a_structure_met_before_the_plan_turns_where_it_was_learnt():
     side move meets the box and the plan is reversed and left for the search; on the
     robot's second episode there, with the side open for the next move, it turns where
     the plan was learnt and follows it to the goal. With turn_as_stored off the second
-    episode is longer.
+    episode is longer. (Both without the known way, explore_budget 0: with it, the product's
+    default, the second episode follows the way remembered free, the shortest here too.)
     """
     from artplan_ros.core.plans import ActionPlan
     from artplan_ros.core.types import Direction, Move
     F, L, R = Direction.FORWARD, Direction.LEFT, Direction.RIGHT
     plan = ActionPlan((Move(F, 3), Move(R, 5), Move(F, 5), Move(L, 3)), 0.0, 0)
-    scen, (first, second) = _twice(_TURN_WORLD, plan)
-    _, (_, off) = _twice(_TURN_WORLD, plan, turn_as_stored=False)
+    scen, (first, second) = _twice(_TURN_WORLD, plan, explore_budget=0.0)
+    _, (_, off) = _twice(_TURN_WORLD, plan, turn_as_stored=False, explore_budget=0.0)
+    _, (_, known) = _twice(_TURN_WORLD, plan, turn_as_stored=False)
     shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
     assert first.path_length > shortest == plan.path_length == 16
     assert second.reached_goal and second.used_plan and not second.searched
     assert second.path_length == shortest
     assert off.path_length > shortest
+    assert known.path_length == shortest and known.explored and not known.searched
 
 
 _OFFSET_WORLD = '\n'.join([
@@ -331,3 +316,59 @@ def test_the_view_judges_the_plans_avoidance_not_an_offset_onto_the_goal_column(
     assert judged.path_length <= plan.path_length == 21
     assert not judged.reversed
     assert mirrored.reversed and mirrored.path_length > 2 * plan.path_length
+
+
+def _bench_world(seed: int, n: int, index: int):
+    """Return world `index` of bench.path_quality's worlds for a seed and size."""
+    rng = random.Random(seed * 1000 + n)
+    return [make_layout(n, rng) for _ in range(index + 1)][index].scenario('bench')
+
+
+def _repeat(scen, n: int, seed: int, **planner):
+    """
+    Run n encounters of one world with one robot and one memory (product defaults).
+
+    Returns (summary, recalled plan, the class's stored plan after the commit) per encounter.
+    """
+    p = core_params()
+    robot = Planner(seed=seed, **{**p.get('planner', {}), **planner})
+    experience = Experience(**p.get('recognizer', {}))
+    vision = VisionSensor(**p.get('vision', {}))
+    out = []
+    for _ in range(n):
+        world = WorkSpace(scen)
+        view = vision.structure_view(scen.grid, scen.start)
+        rec, plan = experience.recall(view)
+        robot.begin_episode(scen.start, scen.goal, rec, plan, view=view,
+                            view_robot=vision.robot_cell)
+        reading = vision.sense(scen.grid, scen.start)
+        while (move := robot.decide(reading)) is not None:
+            outcome = world.apply(move)
+            robot.observe(outcome)
+            reading = vision.sense(scen.grid, outcome.position)
+        summary, new = robot.finish()
+        experience.commit(rec.class_id, new, summary.path_length, summary.reached_goal,
+                          summary.plan_failed_at is not None)
+        out.append((summary, plan, experience.library.get(rec.class_id)))
+    return out
+
+
+def test_the_second_encounter_of_a_60x60_world_follows_the_way_known_free():
+    """
+    Check the known way from the 2nd encounter on: within 15 % of the shortest on 60x60.
+
+    A 60x60 bench world (development seed 203, a wall): the first, searching episode
+    leaves a plan that eq. 2 follows round the long way (1.26x the shortest, explore_budget
+    0); with the way over the cells the robot sensed free there (its memory of the
+    structure, never the map) the 2nd encounter is within 1.15x, solved from experience
+    (no search) and marked explored.
+    """
+    scen = _bench_world(203, 60, 0)
+    shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
+    (first, _, _), (second, _, _) = _repeat(scen, 2, 203)
+    _, (as_plan, _, _) = _repeat(scen, 2, 203, explore_budget=0.0)
+    assert first.searched and first.reached_goal
+    assert second.reached_goal and second.used_plan and not second.searched
+    assert second.explored
+    assert second.path_length <= 1.15 * shortest
+    assert as_plan.path_length > 1.15 * shortest
