@@ -396,9 +396,10 @@ class Planner:
 
         On a structure this robot met before (same class, structure view and goal offset:
         its memory of it, _remember_structure) where no episode sensed a cell otherwise
-        than remembered, the known way is the shortest over the cells it sensed free there:
-        followed from the 2nd encounter on (a cell sensed otherwise on the way ends it,
-        _explore_move). Once it has walked there from a stored plan (its best walk), if the
+        than remembered: on the 2nd encounter the stored plan is followed as learnt
+        (_follow_as_learnt); once it has walked there from a stored plan (its best walk),
+        the known way is the shortest over the cells it sensed free there (a cell sensed
+        otherwise on the way ends it, _explore_move), and if the
         way through the cells not known blocked (unknown cells taken as free) is shorter
         than both, and fewer than _TRIES tries there failed, it tries that way: a try may
         cost at most explore_budget x (1 + the tries in a row there that stopped where their
@@ -410,7 +411,7 @@ class Planner:
         self.budget = 0
         self.tried = False                  # this episode tried a shorter way
         self.cut = False                    # its try stopped where the budget ended
-        self.explored_way = False           # this episode tried a way or took the known one
+        self.literal = False                # the stored plan as learnt, while memory vouches
         self.plan_cells: set = set()        # cells remembered free there (the best walk's too)
         self.prior_blocked: set = set()     # cells remembered blocked there
         if (plan is None or self.params['explore_budget'] <= 0 or self._memory_key is None
@@ -424,9 +425,11 @@ class Planner:
         self.plan_cells = _shift(seen.walk | seen.free, dr, dc)
         known = _distances_to(self.goal, self.plan_cells).get(self.start)
         walk = seen.length if seen.walk else None
-        base = min(x for x in (known, walk, 1 << 30) if x is not None)
-        if base >= 1 << 30:
+        if walk is None or not seen.confirmed:
+            if walk is None:
+                self._follow_as_learnt(plan)
             return
+        base = walk if known is None else min(known, walk)
         self.budget = base + int(self.params['explore_budget'] * (1 + seen.cut) * base)
         way = self._optimistic_rest(self.start)
         if walk is not None and way is not None and way < base and seen.failed < _TRIES:
@@ -436,7 +439,42 @@ class Planner:
             self.mode = 'return'                # the known way, never longer than the walk
         else:
             return
-        self.explored = self.explored_way = True
+        self.explored = True
+
+    def _follow_as_learnt(self, plan: ActionPlan) -> None:
+        """
+        Follow the stored plan's moves as learnt on the 2nd encounter of a structure.
+
+        The plan was synthesised from what this robot sensed free there (the shortest way over
+        those cells), so while its sensing agrees with that memory each move goes its stored
+        length (no run-on, re-targeting or other eq. 2 correction, which can lead off that
+        way, _literal_move). A cell sensed otherwise than remembered (another world that looks
+        alike), or a move the sensor shows blocked, hands the plan from that move on to eq. 2.
+        """
+        self.literal = True
+        if self.retargeted:                     # the directions as learnt, not mirrored
+            for item, m in zip(self.queue, plan.moves):
+                item[0] = m.direction
+            self.retargeted = False
+
+    def _literal_move(self, reading: SensorReading) -> Move | None:
+        """Return the next plan move at its stored length (_follow_as_learnt), or None."""
+        if self.known_blocked & self.plan_cells or self.known_free & self.prior_blocked:
+            self.memory[self._memory_key].unstable = True
+            self.literal = False
+            return None
+        while self.queue:
+            seg = self.queue[0]
+            rest = seg[1] - seg[2]
+            if rest <= 0:
+                self.queue.popleft()
+                continue
+            free = reading.free(seg[0])
+            if free == 0:
+                break
+            return self._issue(Move(seg[0], self._reach(rest, free, reading.far_range, 0)))
+        self.literal = False
+        return None
 
     def _optimistic_rest(self, pos) -> int | None:
         """
@@ -526,8 +564,8 @@ class Planner:
 
         Under the key of class, structure view and goal offset: the cells sensed blocked and
         those sensed free (added to what earlier episodes sensed there, less what this one
-        sensed otherwise; in the frame of the latest start), whether an episode sensed a cell
-        otherwise than remembered (not one world) and, when a stored plan was followed (or
+        sensed otherwise; in the frame of the latest start), whether it is one world
+        (_SAME_WORLD; no episode sensed a cell otherwise than remembered) and, when a stored plan was followed (or
         a way tried) to the goal without the search, the cells walked if the walk is the
         shortest there so far. A structure met once costs no copy: its cells are this
         episode's own sets.
@@ -544,6 +582,10 @@ class Planner:
             seen.origin = self.start
             seen.blocked, seen.free = _shift(seen.blocked, dr, dc), _shift(seen.free, dr, dc)
             seen.walk = _shift(seen.walk, dr, dc)
+            if not self.tried and seen.blocked and blocked:
+                # the obstacles this episode sensed were (almost all) sensed there before:
+                # one world, not look-alikes (a shifted obstacle is sensed in other cells)
+                seen.confirmed |= len(blocked & seen.blocked) >= _SAME_WORLD * len(blocked)
             if seen.blocked & free or seen.free & blocked:
                 seen.unstable = True            # sensed otherwise than before: not one world
             seen.blocked = (seen.blocked - free) | blocked
@@ -661,6 +703,10 @@ class Planner:
         p = self.params
         if not p['length_learning']:
             return self._replay_move(reading)
+        if self.literal:
+            move = self._literal_move(reading)
+            if move is not None:
+                return move
         if self._pocket_back is not None:
             move = self._pocket_move(reading, None)
             if move is not None:
@@ -1234,6 +1280,7 @@ _BY_DELTA = {d.delta: d for d in Direction}
 
 
 _MEMORY_SIZE = 256   # structures a planner remembers (the oldest is dropped)
+_SAME_WORLD = 0.8    # share of an episode's sensed obstacles known there before: one world
 _TRIES = 3           # failed tries on one structure after which the robot stops trying
 
 
@@ -1249,6 +1296,7 @@ class _Memory:
     failed: int = 0                           # tries that found no shorter way
     cut: int = 0                              # tries in a row stopped by their budget
     unstable: bool = False                    # an episode sensed a cell otherwise than before
+    confirmed: bool = False                   # an episode sensed the obstacles remembered
 
 
 def _shift(cells: set, dr: int, dc: int) -> set:
