@@ -263,8 +263,9 @@ def test_on_a_structure_met_before_the_plan_turns_where_it_was_learnt():
     side move meets the box and the plan is reversed and left for the search; on the
     robot's second episode there, with the side open for the next move, it turns where
     the plan was learnt and follows it to the goal. With turn_as_stored off the second
-    episode is longer. (Both without the known way, explore_budget 0: with it, the product's
-    default, the second episode follows the way remembered free, the shortest here too.)
+    episode is longer. (Both with explore_budget 0: with it on, the product's default, the
+    second episode follows the plan as learnt where the sensing agrees with the memory, the
+    shortest here too.)
     """
     from artplan_ros.core.plans import ActionPlan
     from artplan_ros.core.types import Direction, Move
@@ -278,7 +279,7 @@ def test_on_a_structure_met_before_the_plan_turns_where_it_was_learnt():
     assert second.reached_goal and second.used_plan and not second.searched
     assert second.path_length == shortest
     assert off.path_length > shortest
-    assert known.path_length == shortest and known.explored and not known.searched
+    assert known.path_length == shortest and known.used_plan and not known.searched
 
 
 _OFFSET_WORLD = '\n'.join([
@@ -353,15 +354,15 @@ def _repeat(scen, n: int, seed: int, **planner):
     return out
 
 
-def test_the_second_encounter_of_a_60x60_world_follows_the_way_known_free():
+def test_the_second_encounter_of_a_60x60_world_follows_the_plan_as_learnt():
     """
     Check the known way from the 2nd encounter on: within 15 % of the shortest on 60x60.
 
     A 60x60 bench world (development seed 203, a wall): the first, searching episode
     leaves a plan that eq. 2 follows round the long way (1.26x the shortest, explore_budget
-    0); with the way over the cells the robot sensed free there (its memory of the
-    structure, never the map) the 2nd encounter is within 1.15x, solved from experience
-    (no search) and marked explored.
+    0); followed as learnt while the sensing agrees with what the robot sensed there (its
+    memory of the structure, never the map) the 2nd encounter is within 1.15x, solved from
+    experience (no search).
     """
     scen = _bench_world(203, 60, 0)
     shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
@@ -369,6 +370,5 @@ def test_the_second_encounter_of_a_60x60_world_follows_the_way_known_free():
     _, (as_plan, _, _) = _repeat(scen, 2, 203, explore_budget=0.0)
     assert first.searched and first.reached_goal
     assert second.reached_goal and second.used_plan and not second.searched
-    assert second.explored
     assert second.path_length <= 1.15 * shortest
     assert as_plan.path_length > 1.15 * shortest
