@@ -350,11 +350,19 @@ class Planner:
         return seen is not None and not seen.unstable
 
     def _pocket_try(self) -> PocketTry | None:
-        """Put the earlier turn past the plan's first pocket in its queue (core.tries)."""
+        """
+        Put the earlier turn past the plan's first pocket in its queue (core.tries).
+
+        Tried until the robot has walked there from a stored plan; from then on the tries for
+        a shorter way (_try_shorter) take over, so a turn the sensor shows blocked each time
+        does not keep them from starting.
+        """
         if not self.params['pocket_turn'] or not self.params['length_learning']:
             return None
         if not self._met_before():
             return None                     # only where this robot met this structure before
+        if self.params['explore_budget'] > 0 and self.memory[self._memory_key].walk:
+            return None                     # walked there from a plan: the tries go further
         i = find_pocket(self.queue)
         if i is None:
             return None
@@ -585,7 +593,9 @@ class Planner:
             if not self.tried and seen.blocked and blocked:
                 # the obstacles this episode sensed were (almost all) sensed there before:
                 # one world, not look-alikes (a shifted obstacle is sensed in other cells)
-                seen.confirmed |= len(blocked & seen.blocked) >= _SAME_WORLD * len(blocked)
+                seen.confirmed |= (len(blocked & seen.blocked) >= _SAME_WORLD * len(
+                    blocked if not _EXP.get('relax') else blocked & (seen.blocked | seen.free))
+                    and bool(blocked & seen.blocked))
             if seen.blocked & free or seen.free & blocked:
                 seen.unstable = True            # sensed otherwise than before: not one world
             seen.blocked = (seen.blocked - free) | blocked
@@ -1277,6 +1287,7 @@ class _Box:
 
 
 _BY_DELTA = {d.delta: d for d in Direction}
+_EXP: dict = {}
 
 
 _MEMORY_SIZE = 256   # structures a planner remembers (the oldest is dropped)
