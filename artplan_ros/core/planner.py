@@ -593,9 +593,7 @@ class Planner:
             if not self.tried and seen.blocked and blocked:
                 # the obstacles this episode sensed were (almost all) sensed there before:
                 # one world, not look-alikes (a shifted obstacle is sensed in other cells)
-                seen.confirmed |= (len(blocked & seen.blocked) >= _SAME_WORLD * len(
-                    blocked if not _EXP.get('relax') else blocked & (seen.blocked | seen.free))
-                    and bool(blocked & seen.blocked))
+                seen.confirmed |= len(blocked & seen.blocked) >= _SAME_WORLD * len(blocked)
             if seen.blocked & free or seen.free & blocked:
                 seen.unstable = True            # sensed otherwise than before: not one world
             seen.blocked = (seen.blocked - free) | blocked
@@ -1287,7 +1285,6 @@ class _Box:
 
 
 _BY_DELTA = {d.delta: d for d in Direction}
-_EXP: dict = {}
 
 
 _MEMORY_SIZE = 256   # structures a planner remembers (the oldest is dropped)
