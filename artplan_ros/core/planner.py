@@ -353,16 +353,16 @@ class Planner:
         """
         Put the earlier turn past the plan's first pocket in its queue (core.tries).
 
-        Tried until the robot has walked there from a stored plan; from then on the tries for
-        a shorter way (_try_shorter) take over, so a turn the sensor shows blocked each time
-        does not keep them from starting.
+        Not tried again on a structure where the sensor showed it blocked (the memory keeps
+        that): the tries for a shorter way (_try_shorter), which a pending turn holds back,
+        take over there.
         """
         if not self.params['pocket_turn'] or not self.params['length_learning']:
             return None
         if not self._met_before():
             return None                     # only where this robot met this structure before
-        if self.params['explore_budget'] > 0 and self.memory[self._memory_key].walk:
-            return None                     # walked there from a plan: the tries go further
+        if self.memory[self._memory_key].pocket_failed:
+            return None                     # shown blocked there before: the tries go on
         i = find_pocket(self.queue)
         if i is None:
             return None
@@ -598,6 +598,7 @@ class Planner:
                 seen.unstable = True            # sensed otherwise than before: not one world
             seen.blocked = (seen.blocked - free) | blocked
             seen.free = (seen.free - blocked) | free
+        seen.pocket_failed |= self.pocket is not None and not self.pocket.active
         if self.used_plan and not self.searched and self.plan_failed_at is None:
             shorter = not seen.walk or self.path_length < seen.length
             if self.tried:
@@ -1305,6 +1306,7 @@ class _Memory:
     cut: int = 0                              # tries in a row stopped by their budget
     unstable: bool = False                    # an episode sensed a cell otherwise than before
     confirmed: bool = False                   # an episode sensed the obstacles remembered
+    pocket_failed: bool = False               # an earlier turn past a pocket was blocked there
 
 
 def _shift(cells: set, dr: int, dc: int) -> set:
