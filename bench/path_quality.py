@@ -348,11 +348,12 @@ METHODS = (('ours', run_ours), ('ours, no pocket turn', run_ours_no_pocket_turn)
            ('ours paper reading', run_ours_paper), ('ours registered', run_ours_registered),
            ('bug2', run_bug2), ('lrta*', run_lrta))
 
-#: World seeds (`--seed`) looked at while developing; issue 16's targets are judged on
-#: FRESH_SEEDS, never looked at before its final run (BENCHMARKS.md).
+#: World seeds (`--seed`) looked at while developing (97-103 were the fresh seeds of an
+#: earlier final run, 200-211 those of the 2nd-encounter work); issue 16's targets are judged
+#: on FRESH_SEEDS, never looked at before their final run (BENCHMARKS.md).
 DEVELOPMENT_SEEDS = (3, 5, 7, 11, 13, 17, 29, 31, 37, 41, 43, 47, 59, 61, 67, 71, 73, 79, 83,
-                     89)
-FRESH_SEEDS = (97, 101, 103)
+                     89, 97, 101, 103) + tuple(range(200, 212))
+FRESH_SEEDS = (1000, 1001, 1002, 1003, 1004, 1005)
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
