@@ -407,16 +407,17 @@ class Planner:
         On a structure this robot met before (same class, structure view and goal offset:
         its memory of it, _remember_structure) where no episode sensed a cell otherwise
         than remembered: on the 2nd encounter the stored plan is followed as learnt
-        (_follow_as_learnt); once it has walked there from a stored plan (its best walk),
-        the known way is the shortest over the cells it sensed free there (a cell sensed
-        otherwise on the way ends it, _explore_move), and if the
-        way through the cells not known blocked (unknown cells taken as free) is shorter
-        than both, and fewer than _TRIES tries there failed, it tries that way: a try may
-        cost at most explore_budget x (1 + the tries in a row there that stopped where their
-        budget ended, so that the next one reaches further) x the shorter of them beyond it
+        (_follow_as_learnt). Once an episode there sensed the obstacles it remembered (one
+        world, not look-alikes) and it has walked there from a stored plan (its best walk),
+        the known way is the shortest over the cells it sensed free there. If the way
+        through the cells not known blocked (unknown cells taken as free) is shorter than
+        both, and fewer than _TRIES tries there failed, it tries that way: a try may cost at
+        most explore_budget x (1 + the tries in a row there that stopped where their budget
+        ended, so that the next one reaches further) x the shorter of them beyond it
         (_explore_move), and goes on along the known way when it finds nothing shorter.
-        Else it follows the known way, never longer than its best walk. Eq. 1
-        decides at commit whether the class's plan changes.
+        Else it follows the known way, never longer than its best walk. A cell sensed
+        otherwise than remembered ends either at once. Eq. 1 decides at commit whether the
+        class's plan changes.
         """
         self.budget = 0
         self.tried = False                  # this episode tried a shorter way
@@ -442,7 +443,7 @@ class Planner:
         base = walk if known is None else min(known, walk)
         self.budget = base + int(self.params['explore_budget'] * (1 + seen.cut) * base)
         way = self._optimistic_rest(self.start)
-        if walk is not None and way is not None and way < base and seen.failed < _TRIES:
+        if way is not None and way < base and seen.failed < _TRIES:
             self.mode = 'explore'
             self.tried = True
         elif known is not None:
@@ -575,10 +576,11 @@ class Planner:
         Under the key of class, structure view and goal offset: the cells sensed blocked and
         those sensed free (added to what earlier episodes sensed there, less what this one
         sensed otherwise; in the frame of the latest start), whether it is one world
-        (_SAME_WORLD; no episode sensed a cell otherwise than remembered) and, when a stored plan was followed (or
-        a way tried) to the goal without the search, the cells walked if the walk is the
-        shortest there so far. A structure met once costs no copy: its cells are this
-        episode's own sets.
+        (_SAME_WORLD; no episode sensed a cell otherwise than remembered), whether an earlier
+        turn past a pocket was blocked there and, when a stored plan was followed (or a way
+        tried) to the goal without the search, the cells walked if the walk is the shortest
+        there so far. A structure met once costs no copy: its cells are this episode's own
+        sets.
         """
         key = self._memory_key
         if key is None or plan is None:
