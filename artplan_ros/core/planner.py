@@ -192,6 +192,7 @@ class Planner:
         self.shortcuts = 0                  # shortcuts taken in this episode
         self._shortcut_blocked = False      # one was blocked: the plan as it is from then on
         self._field = None                  # replanning's cached way (_replan_move)
+        self._learnt: dict = {}             # replanning's learnt h (Adaptive A*, _a_star)
         self.mode = 'plan' if plan is not None and plan.moves else 'search'
         self._memory_key = _memory_key(recognition, view, self.start, self.goal)
         self.pocket = self._pocket_try()
@@ -1115,15 +1116,15 @@ class Planner:
         if cache is None or cache[0] != len(blocked) or pos not in cache[1]:
             if tail is None:
                 tail, old_way, head = {goal: 0}, {goal: None}, goal
-            ends = (goal, pos, self.start)
-            rows = [x[0] for x in ends]
-            cols = [x[1] for x in ends]
+            rows = [goal[0], pos[0], self.start[0]]
+            cols = [goal[1], pos[1], self.start[1]]
             if blocked:
-                rows += blocked.rows_range()
-                cols += (min(blocked.rows_of), max(blocked.rows_of))
+                rows += blocked.bounds[:2]
+                cols += blocked.bounds[2:]
             inside = _Box(min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1)
-            found = _a_star(pos, tail, blocked, inside, goal)
-            way, rest = ({}, {}) if found is None else _link_way(pos, *found, head, old_way, tail)
+            found = _a_star(pos, tail, blocked, inside, goal, self._learnt)
+            way, rest = ({}, {}) if found is None else _link_way(pos, *found, head, old_way, tail,
+                                                                  self._learnt)
             cache = self._field = (len(blocked), way, rest, pos)
         nxt_of = cache[1]
         if pos not in nxt_of:
@@ -1144,41 +1145,54 @@ class Planner:
         return Move(d, max(1, n))
 
 
-def _a_star(pos, tail, blocked, inside, goal) -> tuple | None:
+def _a_star(pos, tail, blocked, inside, goal, learnt=None) -> tuple | None:
     """
-    Run A* from `pos` to the tail of a known shortest way.
+    Run Adaptive A* from `pos` to the tail of a known shortest way.
 
     A* from `pos` on the 4-connected cells of `inside` not in `blocked`, to the first
     cell of `tail` ({cell: its exact distance to the goal along a known free shortest way};
-    at least the goal itself, 0), with h = that distance on `tail` and the Manhattan distance
-    to the goal elsewhere. Only cells off `tail` are expanded, where h is consistent, and h
-    is exact on `tail`, so the way found is a shortest one. Ties of f go to the larger g,
-    then to the first pushed, sideways before up and down (the way leaves the robot sideways
-    first, as the breadth-first field from the goal that this replaces did). Returns (the
-    tail cell reached, {cell: steps from the robot}, the closed cells), None if the goal is
-    unreachable. Searching from the robot keeps the search small: the cells it must expand
-    (f below the way's length) lie in the robot's pocket before the obstacle, not on the
-    goal's side. The heap holds one int per entry, f, then the max g less g, then the push
-    count, in bit fields (the order of the (f, -g, push count) tuples, compared faster).
+    at least the goal itself, 0). h is `learnt` where it has a value, else the Manhattan
+    distance to the goal; `learnt` holds the exact distance on every tail cell and lower
+    bounds elsewhere, so h is admissible and the way found is a shortest one.
+    Adaptive A* (Koenig and Likhachev 2005): after the search every expanded cell s gets
+    learnt[s] = C* - g(s), with C* the way's length: still a lower bound of its distance to
+    the goal (the goal does not move and known blocked cells only get added, so distances
+    only grow) and larger than Manhattan, so the next search from a little further on does
+    not expand again the cells along the known wall it expanded before. The heuristic stays
+    consistent (so a cell is rarely expanded twice); a cell whose g improves is expanded
+    again all the same, so the search is exact with any admissible h. Ties of f go to the
+    larger g, then to the first pushed, sideways before up and down. Returns (the tail cell
+    reached, {cell: steps from the robot}), None if the goal is unreachable. The heap holds
+    one int per entry, f, then the max g less g, then the push count, in bit fields (the
+    order of the (f, -g, push count) tuples, compared faster).
     """
+    if learnt is None:
+        learnt = {}
     gr, gc = goal
     r0, r1, c0, c1 = inside.r0, inside.r1, inside.c0, inside.c1
+    found = _descend(pos, tail, blocked, inside, goal, learnt)
+    if found is not None:
+        return found
     g_of = {pos: 0}
-    closed = set()
+    expanded = []
     pushed = [pos]                          # pushed[k]: the cell of the k-th push
-    h0 = tail.get(pos, abs(pos[0] - gr) + abs(pos[1] - gc))
+    h0 = learnt.get(pos, abs(pos[0] - gr) + abs(pos[1] - gc))
     heap = [(h0 << _F_SHIFT) | (_G_MAX << _SEQ_BITS)]
-    pop, push, add, seen, known = heappop, heappush, closed.add, g_of.get, tail.get
-    # (no `nb in closed` test: h is consistent, so a closed cell's g is already the least)
+    pop, push, add, seen, known = heappop, heappush, expanded.append, g_of.get, learnt.get
     while heap:
         key = pop(heap)
         cur = pushed[key & _SEQ_MASK]
-        if cur in closed:
-            continue
-        add(cur)
+        g = _G_MAX - ((key >> _SEQ_BITS) & _G_MASK)
+        if g != g_of[cur]:
+            continue                        # a stale entry: the cell was reached shorter
         if cur in tail:
-            return cur, g_of, closed
-        g = _G_MAX + 1 - ((key >> _SEQ_BITS) & _G_MASK)
+            c_star = g + tail[cur]
+            for cell in expanded:           # Adaptive A*: h(s) := C* - g(s)
+                learnt[cell] = c_star - g_of[cell]
+            learnt[cur] = tail[cur]
+            return cur, g_of
+        add(cur)
+        g += 1
         g_key = (_G_MAX - g) << _SEQ_BITS
         cr, cc = cur
         for nb in ((cr, cc - 1), (cr, cc + 1), (cr - 1, cc), (cr + 1, cc)):
@@ -1186,11 +1200,47 @@ def _a_star(pos, tail, blocked, inside, goal) -> tuple | None:
                 nr, nc = nb
                 if r0 <= nr <= r1 and c0 <= nc <= c1:
                     g_of[nb] = g
-                    h = known(nb)
-                    f = g + (abs(nr - gr) + abs(nc - gc) if h is None else h)
+                    f = g + known(nb, abs(nr - gr) + abs(nc - gc))
                     push(heap, (f << _F_SHIFT) | g_key | len(pushed))
                     pushed.append(nb)
     return None
+
+
+def _descend(pos, tail, blocked, inside, goal, learnt) -> tuple | None:
+    """
+    Return a way from `pos` to the tail as long as the lower bound h(pos), or None.
+
+    The search's shortcut where h is tight: from the robot, step to a neighbour (not known
+    blocked, inside the box) whose h is one less, the last step's direction first, else
+    left, right, up, down (A*'s order), until a tail cell is reached. Its length is then
+    h(pos) (h on the tail is the exact distance), no way can be shorter than a lower bound,
+    so it is a shortest way, found without a heap (the first search of an episode, straight
+    to the goal, is one). None as soon as no neighbour descends: A* then searches. Returns
+    what _a_star does: (the tail cell reached, {cell: steps from the robot}).
+    """
+    gr, gc = goal
+    r0, r1, c0, c1 = inside.r0, inside.r1, inside.c0, inside.c1
+    known = learnt.get
+    cur, h, g_of, step = pos, known(pos, abs(pos[0] - gr) + abs(pos[1] - gc)), {pos: 0}, None
+    g = 0
+    while cur not in tail:
+        cr, cc = cur
+        options = ((0, -1), (0, 1), (-1, 0), (1, 0))
+        if step is not None:
+            options = (step,) + options
+        for dr, dc in options:
+            nr, nc = cr + dr, cc + dc
+            nb = (nr, nc)
+            if (known(nb, abs(nr - gr) + abs(nc - gc)) == h - 1 and r0 <= nr <= r1
+                    and c0 <= nc <= c1 and nb not in blocked):
+                break
+        else:
+            return None
+        g += 1
+        h -= 1
+        g_of[nb] = g
+        cur, step = nb, (dr, dc)
+    return cur, g_of
 
 
 _SEQ_BITS = 40                              # push counts and g below 2**40
@@ -1198,23 +1248,27 @@ _SEQ_MASK = _G_MASK = _G_MAX = (1 << _SEQ_BITS) - 1
 _F_SHIFT = 2 * _SEQ_BITS
 
 
-def _link_way(pos, end, g_of, closed, head, way, rest) -> tuple[dict, dict]:
+def _link_way(pos, end, g_of, head, way, rest, learnt=None) -> tuple[dict, dict]:
     """
     Link the shortest way from the robot to `end` with the fewest turns in front of the rest.
 
     The way from the robot to `end` (a cell of the kept way: `way`, {cell: next cell},
-    and `rest`, {cell: steps to the goal}, from `head` to the goal) back through closed
-    cells whose distance from the robot falls by one per step (a shortest way), keeping
-    the direction of the last step where it can (fewest turns, so fewest moves), else the
-    first of up, down, left, right; then on along the kept way from `end` to the goal, whose
-    cells before `end` are dropped. Returns the updated (way, rest).
+    and `rest`, {cell: steps to the goal}, from `head` to the goal) back through searched
+    cells whose distance from the robot falls by one per step (a shortest way: each such
+    g is the length of a way from the robot), keeping the direction of the last step where
+    it can (fewest turns, so fewest moves), else the first of up, down, left, right; then on
+    along the kept way from `end` to the goal, whose cells before `end` are dropped. The new
+    cells' exact distances go into `learnt` (the search's h on the way, _a_star). Returns
+    the updated (way, rest).
     """
     cur = head
     while cur != end:
         nxt = way.pop(cur)
         del rest[cur]
         cur = nxt
-    cur, step = end, None
+    if learnt is None:
+        learnt = {}
+    cur, step, g_at = end, None, g_of.get
     while cur != pos:
         want = g_of[cur] - 1
         cr, cc = cur
@@ -1222,11 +1276,11 @@ def _link_way(pos, end, g_of, closed, head, way, rest) -> tuple[dict, dict]:
         if step is not None:
             options = ((cr + step[0], cc + step[1]),) + options
         for nb in options:
-            if nb in closed and g_of[nb] == want:
+            if g_at(nb) == want:
                 break
         step = (nb[0] - cr, nb[1] - cc)
         way[nb] = cur
-        rest[nb] = rest[cur] + 1
+        rest[nb] = learnt[nb] = rest[cur] + 1
         cur = nb
     return way, rest
 
@@ -1241,12 +1295,13 @@ class BlockedCells(set):
     learning order (`order`): replanning checks only the cells learnt since its last look.
     """
 
-    __slots__ = ('rows_of', 'order')
+    __slots__ = ('rows_of', 'order', 'bounds')
 
     def __init__(self, cells=()):
         super().__init__()
         self.rows_of: dict[int, list[int]] = {}
         self.order: list = []                   # the cells in the order they were learnt
+        self.bounds: list | None = None         # [least row, greatest row, least col, greatest]
         for cell in cells:
             self.add(cell)
 
@@ -1254,12 +1309,24 @@ class BlockedCells(set):
         if cell not in self:
             set.add(self, cell)
             self.order.append(cell)
-            insort(self.rows_of.setdefault(cell[1], []), cell[0])
+            r, c = cell
+            insort(self.rows_of.setdefault(c, []), r)
+            b = self.bounds
+            if b is None:
+                self.bounds = [r, r, c, c]
+            else:
+                if r < b[0]:
+                    b[0] = r
+                elif r > b[1]:
+                    b[1] = r
+                if c < b[2]:
+                    b[2] = c
+                elif c > b[3]:
+                    b[3] = c
 
     def rows_range(self) -> tuple[int, int]:
         """Return the least and the greatest row of a known blocked cell (some must be known)."""
-        return (min(rows[0] for rows in self.rows_of.values()),
-                max(rows[-1] for rows in self.rows_of.values()))
+        return self.bounds[0], self.bounds[1]
 
     def update(self, *others) -> None:
         for cells in others:

@@ -8,7 +8,8 @@ Each replanning step of whole episodes is checked against a plain breadth-first 
 on the robot's memory at that moment (unknown cells free, known blocked cells avoided,
 unbounded grid cut to a generous box): the way from the robot has exactly the shortest
 length, every step of it is to a 4-neighbour not known blocked, and the move issued
-follows its first straight segment.
+follows its first straight segment. The search's learnt h (Adaptive A*, kept from one
+search to the next) stays a lower bound of every cell's distance to the goal.
 """
 
 from __future__ import annotations
@@ -43,6 +44,23 @@ def bfs_distance(start, goal, blocked, margin=40):
     return None
 
 
+def bfs_field(goal, blocked, margin=40):
+    """Return the steps from every cell of a generous box to the goal, avoiding `blocked`."""
+    rows = [c[0] for c in blocked] + [goal[0]]
+    cols = [c[1] for c in blocked] + [goal[1]]
+    r0, r1, c0, c1 = min(rows) - margin, max(rows) + margin, min(cols) - margin, max(cols) + margin
+    dist = {goal: 0}
+    q = deque([goal])
+    while q:
+        cur = q.popleft()
+        r, c = cur
+        for nb in ((r - 1, c), (r + 1, c), (r, c - 1), (r, c + 1)):
+            if nb not in dist and nb not in blocked and r0 <= nb[0] <= r1 and c0 <= nb[1] <= c1:
+                dist[nb] = dist[cur] + 1
+                q.append(nb)
+    return dist
+
+
 def run_checked(scenario, seed, monkeypatch):
     checked = []
     original = Planner._replan_move
@@ -66,6 +84,10 @@ def run_checked(scenario, seed, monkeypatch):
         assert cells[1] == (self.pos[0] + dr, self.pos[1] + dc)  # the move follows it
         assert all(cells[k] == (self.pos[0] + dr * k, self.pos[1] + dc * k)
                    for k in range(1, move.distance + 1))
+        if len(checked) % 4 == 0:               # the learnt h is admissible (every 4th step)
+            field = bfs_field(self.goal, self.known_blocked)
+            assert self._learnt and all(h <= field[c] for c, h in self._learnt.items()
+                                        if c in field)
         checked.append(want)
         return move
 
@@ -97,17 +119,18 @@ def test_a_wrong_tail_distance_is_caught(monkeypatch):
     Check that a wrong tail distance is caught.
 
     Sanity: a search that trusts a too-long distance on the reused part of the old way
-    (its stored steps + 2 at each rebuild) gives ways longer than the shortest, and the
-    check above fails.
+    (its stored steps, and the search's h there, + 2 at each rebuild) gives ways longer
+    than the shortest, and the check above fails.
     """
     real = planner_mod._link_way
 
-    def skewed(pos, end, g_of, closed, head, way, rest):
+    def skewed(pos, end, g_of, head, way, rest, learnt):
         cur = end
         while way.get(cur) is not None:          # the kept part, the goal itself excepted
             rest[cur] += 2
+            learnt[cur] = rest[cur]
             cur = way[cur]
-        return real(pos, end, g_of, closed, head, way, rest)
+        return real(pos, end, g_of, head, way, rest, learnt)
 
     monkeypatch.setattr(planner_mod, '_link_way', skewed)
     failed = False
@@ -119,3 +142,21 @@ def test_a_wrong_tail_distance_is_caught(monkeypatch):
             failed = True
             break
     assert failed
+
+
+def test_an_inadmissible_learnt_h_is_caught(monkeypatch):
+    """Sanity: learnt h values one too high (C* - g + 1) fail the checks above."""
+    real = planner_mod._a_star
+
+    def too_high(pos, tail, blocked, inside, goal, learnt=None):
+        found = real(pos, tail, blocked, inside, goal, learnt)
+        for cell in learnt:
+            if cell not in tail:
+                learnt[cell] += 1
+        return found
+
+    monkeypatch.setattr(planner_mod, '_a_star', too_high)
+    with pytest.raises(AssertionError):
+        for seed in range(4):
+            scenario = make_layout(128, random.Random(seed * 7 + 128)).scenario('w')
+            run_checked(scenario, seed, monkeypatch)

@@ -14,6 +14,14 @@ that turns the whole map into lists up front. The same episodes (tabula rasa wor
 run once with the package's code and once with the references swapped in: every
 episode's moves, summary and stored plan must be the same. A deliberately wrong fast
 function is caught.
+
+Replanning is the exception: its search is incremental (Adaptive A*, its h learnt from
+one search to the next), so where several ways are equally short it may take another
+one than the reference's plain A*, and the episode goes on differently from there. What
+must stay equal is compared instead: at every replanning step of the same episodes, the
+way's length equals the reference search's, from scratch, on the same memory (and
+test_replanning.py checks each way against a breadth-first search); the goal is reached
+in the same episodes with either replanning.
 """
 
 from __future__ import annotations
@@ -198,7 +206,6 @@ def ref_is_free(self, cell):
 
 REFERENCES = [(Planner, '_known_ahead', ref_known_ahead),
               (Planner, '_obstacle_row_ahead', ref_obstacle_row_ahead),
-              (Planner, '_replan_move', ref_replan_move),
               (plans_mod, 'forward_first_path', ref_forward_first_path),
               (plans_mod, 'moves_from_cells', ref_moves_from_cells),
               (WorkSpace, 'is_free', ref_is_free)]
@@ -261,12 +268,56 @@ def test_fast_code_gives_the_reference_episodes(fast_episodes, monkeypatch):
         reference = run_all()
     for _, name, _ in REFERENCES:           # every reference ran, so every fast one was compared
         assert calls.get(name, 0) > 0, name
-    assert calls['_replan_move'] >= 100 and calls['forward_first_path'] >= 50
+    assert calls['forward_first_path'] >= 50
     assert reference.keys() == fast_episodes.keys()
     for name in reference:
         assert fast_episodes[name] == reference[name], name
     moves = sum(len(e[0]) for eps in reference.values() for e in eps)
     assert moves > 3000
+
+
+def ref_way_length(planner):
+    """Return the reference search's way length from the robot on its memory (None: no way)."""
+    blocked, pos, goal = planner.known_blocked, planner.pos, planner.goal
+    ends = (goal, pos, planner.start)
+    rows = [x[0] for x in ends] + [c[0] for c in blocked]
+    cols = [x[1] for x in ends] + [c[1] for c in blocked]
+    box = (min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1)
+    way, rest = ref_a_star_field(pos, {goal: 0}, blocked, box, goal, None)
+    return rest.get(pos)
+
+
+def replan_lengths(monkeypatch, replan):
+    """Run every world with `replan` as the replanning; (way length, reference's) per step."""
+    pairs = []
+
+    def checked(self, reading):
+        move = replan(self, reading)
+        if move is not None:
+            pairs.append((self._field[2].get(self.pos), ref_way_length(self)))
+        return move
+
+    monkeypatch.setattr(Planner, '_replan_move', checked)
+    return run_all(), pairs
+
+
+def test_replanning_keeps_the_reference_lengths(fast_episodes, monkeypatch):
+    with monkeypatch.context() as m:
+        episodes, pairs = replan_lengths(m, _REAL_REPLAN)
+    assert len(pairs) >= 100
+    assert all(a == b for a, b in pairs)
+    with monkeypatch.context() as m:
+        m.setattr(Planner, '_replan_move', ref_replan_move)
+        reference = run_all()
+    assert reference.keys() == fast_episodes.keys()
+    for name in reference:
+        assert [e[2] for e in fast_episodes[name]] == [e[2] for e in reference[name]], name
+
+
+def test_a_replanning_longer_than_the_reference_is_caught(monkeypatch):
+    with monkeypatch.context() as m:
+        _, pairs = replan_lengths(m, _stale_replan)
+    assert any(a != b for a, b in pairs)
 
 
 @pytest.mark.parametrize('owner, name, wrong', [
