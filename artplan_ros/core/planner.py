@@ -17,6 +17,7 @@ from __future__ import annotations
 from bisect import bisect_left, insort
 from collections import deque
 from dataclasses import dataclass, field
+from functools import partial
 from heapq import heappop, heappush
 import random
 import time
@@ -1123,8 +1124,8 @@ class Planner:
                 cols += blocked.bounds[2:]
             inside = _Box(min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1)
             found = _a_star(pos, tail, blocked, inside, goal, self._learnt)
-            way, rest = ({}, {}) if found is None else _link_way(pos, *found, head, old_way, tail,
-                                                                  self._learnt)
+            way, rest = ({}, {}) if found is None else _link_way(
+                pos, found[0], found[1], None, head, old_way, tail, self._learnt)
             cache = self._field = (len(blocked), way, rest, pos)
         nxt_of = cache[1]
         if pos not in nxt_of:
@@ -1162,23 +1163,25 @@ def _a_star(pos, tail, blocked, inside, goal, learnt=None) -> tuple | None:
     consistent (so a cell is rarely expanded twice); a cell whose g improves is expanded
     again all the same, so the search is exact with any admissible h. Ties of f go to the
     larger g, then to the first pushed, sideways before up and down. Returns (the tail cell
-    reached, {cell: steps from the robot}), None if the goal is unreachable. The heap holds
+    reached, {cell: steps from the robot}, the expanded cells), None if the goal is
+    unreachable. Without `learnt` it is the plain A* with the Manhattan h. The heap holds
     one int per entry, f, then the max g less g, then the push count, in bit fields (the
     order of the (f, -g, push count) tuples, compared faster).
     """
     if learnt is None:
-        learnt = {}
+        learnt = {}                         # plain A* (Manhattan h), nothing kept
+    else:
+        found = _descend(pos, tail, blocked, inside, goal, learnt)
+        if found is not None:
+            return found
     gr, gc = goal
     r0, r1, c0, c1 = inside.r0, inside.r1, inside.c0, inside.c1
-    found = _descend(pos, tail, blocked, inside, goal, learnt)
-    if found is not None:
-        return found
     g_of = {pos: 0}
-    expanded = []
+    expanded = set()
     pushed = [pos]                          # pushed[k]: the cell of the k-th push
     h0 = learnt.get(pos, abs(pos[0] - gr) + abs(pos[1] - gc))
     heap = [(h0 << _F_SHIFT) | (_G_MAX << _SEQ_BITS)]
-    pop, push, add, seen, known = heappop, heappush, expanded.append, g_of.get, learnt.get
+    pop, push, add, seen, known = heappop, heappush, expanded.add, g_of.get, learnt.get
     while heap:
         key = pop(heap)
         cur = pushed[key & _SEQ_MASK]
@@ -1190,7 +1193,8 @@ def _a_star(pos, tail, blocked, inside, goal, learnt=None) -> tuple | None:
             for cell in expanded:           # Adaptive A*: h(s) := C* - g(s)
                 learnt[cell] = c_star - g_of[cell]
             learnt[cur] = tail[cur]
-            return cur, g_of
+            add(cur)
+            return cur, g_of, expanded
         add(cur)
         g += 1
         g_key = (_G_MAX - g) << _SEQ_BITS
@@ -1216,7 +1220,7 @@ def _descend(pos, tail, blocked, inside, goal, learnt) -> tuple | None:
     h(pos) (h on the tail is the exact distance), no way can be shorter than a lower bound,
     so it is a shortest way, found without a heap (the first search of an episode, straight
     to the goal, is one). None as soon as no neighbour descends: A* then searches. Returns
-    what _a_star does: (the tail cell reached, {cell: steps from the robot}).
+    what _a_star does: (the tail cell reached, {cell: steps from the robot}, its cells).
     """
     gr, gc = goal
     r0, r1, c0, c1 = inside.r0, inside.r1, inside.c0, inside.c1
@@ -1240,7 +1244,7 @@ def _descend(pos, tail, blocked, inside, goal, learnt) -> tuple | None:
         h -= 1
         g_of[nb] = g
         cur, step = nb, (dr, dc)
-    return cur, g_of
+    return cur, g_of, g_of.keys()
 
 
 _SEQ_BITS = 40                              # push counts and g below 2**40
@@ -1248,18 +1252,19 @@ _SEQ_MASK = _G_MASK = _G_MAX = (1 << _SEQ_BITS) - 1
 _F_SHIFT = 2 * _SEQ_BITS
 
 
-def _link_way(pos, end, g_of, head, way, rest, learnt=None) -> tuple[dict, dict]:
+def _link_way(pos, end, g_of, closed, head, way, rest,
+              learnt=None) -> tuple[dict, dict]:
     """
     Link the shortest way from the robot to `end` with the fewest turns in front of the rest.
 
     The way from the robot to `end` (a cell of the kept way: `way`, {cell: next cell},
-    and `rest`, {cell: steps to the goal}, from `head` to the goal) back through searched
-    cells whose distance from the robot falls by one per step (a shortest way: each such
-    g is the length of a way from the robot), keeping the direction of the last step where
-    it can (fewest turns, so fewest moves), else the first of up, down, left, right; then on
-    along the kept way from `end` to the goal, whose cells before `end` are dropped. The new
-    cells' exact distances go into `learnt` (the search's h on the way, _a_star). Returns
-    the updated (way, rest).
+    and `rest`, {cell: steps to the goal}, from `head` to the goal) back through `closed`
+    cells (None: any searched cell, as each g is the length of a way from the robot) whose
+    distance from the robot falls by one per step (a shortest way), keeping the direction
+    of the last step where it can (fewest turns, so fewest moves), else the first of up,
+    down, left, right; then on along the kept way from `end` to the goal, whose cells
+    before `end` are dropped. The new cells' exact distances go into `learnt` (the search's
+    h on the way, _a_star). Returns the updated (way, rest).
     """
     cur = head
     while cur != end:
@@ -1268,7 +1273,8 @@ def _link_way(pos, end, g_of, head, way, rest, learnt=None) -> tuple[dict, dict]
         cur = nxt
     if learnt is None:
         learnt = {}
-    cur, step, g_at = end, None, g_of.get
+    cur, step = end, None
+    g_at = g_of.get if closed is None else partial(_closed_g, g_of, closed)
     while cur != pos:
         want = g_of[cur] - 1
         cr, cc = cur
@@ -1283,6 +1289,11 @@ def _link_way(pos, end, g_of, head, way, rest, learnt=None) -> tuple[dict, dict]
         rest[nb] = learnt[nb] = rest[cur] + 1
         cur = nb
     return way, rest
+
+
+def _closed_g(g_of, closed, cell):
+    """Return g of a closed cell, else None (_link_way through closed cells only)."""
+    return g_of[cell] if cell in closed else None
 
 
 class BlockedCells(set):

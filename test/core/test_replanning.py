@@ -124,13 +124,13 @@ def test_a_wrong_tail_distance_is_caught(monkeypatch):
     """
     real = planner_mod._link_way
 
-    def skewed(pos, end, g_of, head, way, rest, learnt):
+    def skewed(pos, end, g_of, closed, head, way, rest, learnt):
         cur = end
         while way.get(cur) is not None:          # the kept part, the goal itself excepted
             rest[cur] += 2
             learnt[cur] = rest[cur]
             cur = way[cur]
-        return real(pos, end, g_of, head, way, rest, learnt)
+        return real(pos, end, g_of, closed, head, way, rest, learnt)
 
     monkeypatch.setattr(planner_mod, '_link_way', skewed)
     failed = False
