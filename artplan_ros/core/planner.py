@@ -1182,30 +1182,40 @@ def _a_star(pos, tail, blocked, inside, goal, learnt=None) -> tuple | None:
     h0 = learnt.get(pos, abs(pos[0] - gr) + abs(pos[1] - gc))
     heap = [(h0 << _F_SHIFT) | (_G_MAX << _SEQ_BITS)]
     pop, push, add, seen, known = heappop, heappush, expanded.add, g_of.get, learnt.get
-    while heap:
-        key = pop(heap)
-        cur = pushed[key & _SEQ_MASK]
-        g = _G_MAX - ((key >> _SEQ_BITS) & _G_MASK)
-        if g != g_of[cur]:
-            continue                        # a stale entry: the cell was reached shorter
+    nxt = None                              # a child popped next anyway: expanded at once
+    while nxt is not None or heap:
+        if nxt is None:
+            key = pop(heap)
+            cur = pushed[key & _SEQ_MASK]
+            g = _G_MAX - ((key >> _SEQ_BITS) & _G_MASK)
+            if g != g_of[cur]:
+                continue                    # a stale entry: the cell was reached shorter
+            f_cur = key >> _F_SHIFT
+        else:
+            cur, nxt, g = nxt, None, g + 1
         if cur in tail:
-            c_star = g + tail[cur]
-            for cell in expanded:           # Adaptive A*: h(s) := C* - g(s)
-                learnt[cell] = c_star - g_of[cell]
-            learnt[cur] = tail[cur]
-            add(cur)
-            return cur, g_of, expanded
+            return _learn(cur, g + tail[cur], g_of, expanded, learnt)
         add(cur)
-        g += 1
-        g_key = (_G_MAX - g) << _SEQ_BITS
+        g1 = g + 1
+        g_key = (_G_MAX - g1) << _SEQ_BITS
         cr, cc = cur
         for nb in ((cr, cc - 1), (cr, cc + 1), (cr - 1, cc), (cr + 1, cc)):
-            if g < seen(nb, g + 1) and nb not in blocked:
+            if g1 < seen(nb, g1 + 1) and nb not in blocked:
                 nr, nc = nb
                 if r0 <= nr <= r1 and c0 <= nc <= c1:
-                    g_of[nb] = g
-                    f = g + known(nb, abs(nr - gr) + abs(nc - gc))
-                    push(heap, (f << _F_SHIFT) | g_key | len(pushed))
+                    g_of[nb] = g1
+                    h = known(nb)
+                    if h is None:
+                        f = g1 + abs(nr - gr) + abs(nc - gc)
+                        if f == f_cur and nxt is None:
+                            nxt = nb        # the least key: f_cur, no learnt h, largest g
+                            continue
+                        push(heap, (f << _F_SHIFT) | g_key | len(pushed))
+                    else:
+                        f = g1 + h
+                        if f == f_cur and nb in tail:   # no way is shorter than f_cur
+                            return _learn(nb, f, g_of, expanded, learnt)
+                        push(heap, (f << _F_SHIFT) | _LEARNT | g_key | len(pushed))
                     pushed.append(nb)
     return None
 
@@ -1247,9 +1257,18 @@ def _descend(pos, tail, blocked, inside, goal, learnt) -> tuple | None:
     return cur, g_of, g_of.keys()
 
 
+def _learn(end, c_star, g_of, expanded, learnt) -> tuple:
+    """Adaptive A*'s update, h(s) := C* - g(s) for the expanded cells; _a_star's result."""
+    for cell in expanded:
+        learnt[cell] = c_star - g_of[cell]
+    expanded.add(end)
+    return end, g_of, expanded
+
+
 _SEQ_BITS = 40                              # push counts and g below 2**40
 _SEQ_MASK = _G_MASK = _G_MAX = (1 << _SEQ_BITS) - 1
-_F_SHIFT = 2 * _SEQ_BITS
+_LEARNT = 1 << (2 * _SEQ_BITS)              # the bit of a cell with a learnt h (ties: last)
+_F_SHIFT = 2 * _SEQ_BITS + 1
 
 
 def _link_way(pos, end, g_of, closed, head, way, rest,
