@@ -1292,18 +1292,17 @@ def _link_way(pos, end, g_of, closed, head, way, rest,
         cur = nxt
     if learnt is None:
         learnt = {}
-    cur, step = end, None
+    cur, dr, dc = end, None, None
     g_at = g_of.get if closed is None else partial(_closed_g, g_of, closed)
     while cur != pos:
         want = g_of[cur] - 1
         cr, cc = cur
-        options = ((cr - 1, cc), (cr + 1, cc), (cr, cc - 1), (cr, cc + 1))
-        if step is not None:
-            options = ((cr + step[0], cc + step[1]),) + options
-        for nb in options:
-            if g_at(nb) == want:
-                break
-        step = (nb[0] - cr, nb[1] - cc)
+        nb = None if dr is None else (cr + dr, cc + dc)
+        if nb is None or g_at(nb) != want:          # not straight on: the first that fits
+            for nb in ((cr - 1, cc), (cr + 1, cc), (cr, cc - 1), (cr, cc + 1)):
+                if g_at(nb) == want:
+                    break
+            dr, dc = nb[0] - cr, nb[1] - cc
         way[nb] = cur
         rest[nb] = learnt[nb] = rest[cur] + 1
         cur = nb
