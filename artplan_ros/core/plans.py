@@ -5,7 +5,6 @@
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass, field, replace
 import heapq
 from typing import Iterable, Sequence
@@ -140,18 +139,17 @@ def forward_first_path(free: set, start: tuple[int, int],
     if start not in free or goal not in free:
         return None
     dist = {goal: 0}
-    q = deque([goal])
-    pop, push = q.popleft, q.append
-    while q:
-        cur = pop()
-        k = dist[cur] + 1
-        r, c = cur
-        for nb in ((r - 1, c), (r + 1, c), (r, c - 1), (r, c + 1)):
-            if nb in free and nb not in dist:
-                dist[nb] = k
-                push(nb)
-        if start in dist:
-            break
+    layer, k = [goal], 0
+    while layer and start not in dist:      # breadth first, one distance layer at a time
+        k += 1
+        nxt = []
+        add = nxt.append
+        for r, c in layer:
+            for nb in ((r - 1, c), (r + 1, c), (r, c - 1), (r, c + 1)):
+                if nb in free and nb not in dist:
+                    dist[nb] = k
+                    add(nb)
+        layer = nxt
     if start not in dist:
         return None
     path, cur, last = [start], start, None
