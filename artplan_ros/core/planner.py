@@ -1161,12 +1161,17 @@ def _a_star(pos, tail, blocked, inside, goal, learnt=None) -> tuple | None:
     only grow) and larger than Manhattan, so the next search from a little further on does
     not expand again the cells along the known wall it expanded before. The heuristic stays
     consistent (so a cell is rarely expanded twice); a cell whose g improves is expanded
-    again all the same, so the search is exact with any admissible h. Ties of f go to the
-    larger g, then to the first pushed, sideways before up and down. Returns (the tail cell
+    again all the same, so the search is exact with any admissible h. Ties of f go first
+    to a cell without a learnt h (along a wall the learnt h of the known part ties it with
+    the way round the wall's end: expanding it again finds nothing), then to the larger g,
+    then to the first pushed, sideways before up and down; a tail cell generated at the
+    least f ends the search at once (no way is shorter), and a child whose key would be
+    the heap's least is expanded without a push and pop. Returns (the tail cell
     reached, {cell: steps from the robot}, the expanded cells), None if the goal is
     unreachable. Without `learnt` it is the plain A* with the Manhattan h. The heap holds
-    one int per entry, f, then the max g less g, then the push count, in bit fields (the
-    order of the (f, -g, push count) tuples, compared faster).
+    one int per entry, f, then the learnt-h bit, then the max g less g, then the push
+    count, in bit fields (the order of the (f, learnt, -g, push count) tuples, compared
+    faster).
     """
     if learnt is None:
         learnt = {}                         # plain A* (Manhattan h), nothing kept
