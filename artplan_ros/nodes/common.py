@@ -28,6 +28,7 @@ import faulthandler
 import fcntl
 import functools
 import gc
+import importlib
 import math
 import os
 from pathlib import Path
@@ -124,6 +125,13 @@ TOPICS: tuple[Topic, ...] = (
 )
 
 TOPIC_BY_NAME = {t.name: t for t in TOPICS}
+
+
+def msg_class(type_name: str):
+    """'nav_msgs/msg/OccupancyGrid' -> the generated Python class."""
+    pkg, kind, name = type_name.split('/')
+    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+
 
 #: Services: name -> (type, server, client, meaning).
 SERVICES = {
@@ -237,6 +245,11 @@ def declare_params(node: Node, specs: list[Param]) -> dict[str, Any]:
 def _reason(exc: Exception) -> str:
     text = str(exc)
     return text.split('Reason: ', 1)[1] if 'Reason: ' in text else text
+
+
+#: the recorder's and the live node's grace before their ready announcement (ReadyAnnouncer)
+READY_GRACE = Param('ready_grace', 0.1, 'seconds to wait after all topics matched before '
+                    "announcing ready (lets the publishers' side of the match settle)", 0.0, 10.0)
 
 
 def check(cond: bool, message: str) -> None:
@@ -371,6 +384,63 @@ class ArtNode(Node):
 
 def _now() -> float:
     return time.monotonic()
+
+
+class ReadyAnnouncer:
+    """
+    Publish a latched std_msgs/Empty once a node's subscriptions all see their publishers.
+
+    The recorder's `recorder_ready` and the live node's `live_ready`: the planner waits
+    for them (wait_for_recorder, wait_for_live), so a run starts only when they see
+    every topic. A subscription that sees its publisher does not mean the publisher
+    has matched it yet (discovery runs both ways): the announcement comes `ready_grace`
+    s (READY_GRACE) after all matched, so the publishers' first messages are not missed.
+    `optional` topics are not waited for (the live view's `map`, which may come from
+    another stack); with `reset` the grace starts again when a publisher goes meanwhile.
+    Checked every PERIOD s (it is on the run's start path); each topic's first match
+    and the announcement are start-up trace marks. `on_ready` runs once, after it.
+    """
+
+    PERIOD = 0.02
+
+    def __init__(self, node: Node, topic: str, subs: dict[str, Any], grace: float, *,
+                 optional: tuple[str, ...] = (), reset: bool = False,
+                 on_ready: Callable[[], None] | None = None) -> None:
+        from std_msgs.msg import Empty
+
+        self._empty = Empty
+        self._pub = node.create_publisher(Empty, topic, QOS_LATCHED)
+        self._subs, self._grace, self._reset = subs, grace, reset
+        self._required = [name for name in subs if name not in optional]
+        self._on_ready = on_ready
+        self._matched_at: float | None = None
+        self._seen: set[str] = set()
+        self._timer = node.create_timer(self.PERIOD, self._check)
+
+    @property
+    def done(self) -> bool:
+        """Tell whether the announcement has been published."""
+        return self._timer.is_canceled()
+
+    def _check(self) -> None:
+        matched = {name: sub.get_publisher_count() > 0 for name, sub in self._subs.items()}
+        for name, ok in matched.items():             # the start-up trace: when each came
+            if ok and name not in self._seen:
+                self._seen.add(name)
+                mark(f'matched:{name}')
+        if not all(matched[name] for name in self._required):
+            if self._reset:
+                self._matched_at = None
+            return
+        now = _now()
+        if self._matched_at is None:
+            self._matched_at = now
+        if now - self._matched_at >= self._grace:
+            self._pub.publish(self._empty())
+            mark('ready')
+            self._timer.cancel()
+            if self._on_ready is not None:
+                self._on_ready()
 
 
 #: After a node's participant is destroyed its lock is held this much longer: the other

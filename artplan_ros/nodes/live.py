@@ -19,10 +19,10 @@ event) at once, as a late ROS subscriber would. Once every served topic but
 `map` (which may come from another stack) has had a publisher for `ready_grace`
 seconds, it publishes the latched `live_ready` (std_msgs/Empty); bringup --live
 makes the planner wait for it (`wait_for_live`), so a short run is not over
-before the view has seen it. The node starts at full speed and lowers its
-priority (`live_nice`) once ready. No TF is published (there is no tf2_msgs
-wheel): poses are PoseStamped in frame `map`, which Foxglove's 3D panel shows in
-that frame.
+before the view has seen it. The node starts at full speed and lowers the
+priority of every thread of it (`live_nice`) once ready. No TF is published
+(there is no tf2_msgs wheel): poses are PoseStamped in frame `map`, which
+Foxglove's 3D panel shows in that frame.
 """
 
 from __future__ import annotations
@@ -39,17 +39,14 @@ from pathlib import Path
 import sys
 import time
 
-from artplan_ros.nodes.common import (ArtNode, init_ros, Param, QOS_LATCHED, SPIN_PERIOD,
-                                      startup_failed, StartupError, stop_on_signals,
-                                      TOPIC_BY_NAME)
-from artplan_ros.nodes.recorder import msg_class
-from artplan_ros.nodes.startup_trace import mark
+from artplan_ros.nodes.common import (ArtNode, init_ros, msg_class, Param, QOS_LATCHED,
+                                      READY_GRACE, ReadyAnnouncer, SPIN_PERIOD, startup_failed,
+                                      StartupError, stop_on_signals, TOPIC_BY_NAME)
 from artplan_ros.share import msg_share_dir
 import foxglove
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.task import Future
-from std_msgs.msg import Empty
 
 #: the topics served, in the order a viewer's panels use them
 LIVE_TOPICS = ('map', 'goal', 'pose', 'path', 'structure_view', 'sensor_flags', 'action_plan',
@@ -147,6 +144,29 @@ def render_schemas() -> str:
     return '\n'.join(out) + '\n'
 
 
+def nice_all_threads(increment: int) -> None:
+    """
+    Add `increment` to the niceness of every thread of this process (at most 19).
+
+    On Linux the nice value belongs to a thread: os.nice changes the calling
+    thread's only, and the DDS threads (which take every message off the
+    transport) and the WebSocket server's were started before. Each thread is
+    reniced by its id (/proc/self/task); threads started later inherit it. Where
+    there is no /proc, os.nice (per process there).
+    """
+    try:
+        tids = [int(t) for t in os.listdir('/proc/self/task')]
+    except OSError:
+        os.nice(increment)
+        return
+    for tid in tids:
+        try:
+            now = os.getpriority(os.PRIO_PROCESS, tid)
+            os.setpriority(os.PRIO_PROCESS, tid, min(19, now + increment))
+        except OSError:             # the thread has ended meanwhile
+            pass
+
+
 def _type_refs(fields):
     """Yield the 'pkg/msg/Type' names a rosbags field list refers to (nested in its tuples)."""
     if isinstance(fields, str):
@@ -173,14 +193,7 @@ class LiveNode(ArtNode):
             1,
             65535,
         ),
-        Param(      # the recorder's parameter of the same name and meaning
-            'ready_grace',
-            0.1,
-            'seconds to wait after all topics matched before announcing ready '
-            "(lets the publishers' side of the match settle)",
-            0.0,
-            10.0,
-        ),
+        READY_GRACE,        # the recorder's parameter (same name and meaning)
         Param(
             'live_batch',
             0.05,
@@ -194,7 +207,8 @@ class LiveNode(ArtNode):
         Param(
             'live_nice',
             10,
-            'CPU niceness added to this process once it is ready (it starts at '
+            'CPU niceness added to every thread of this process (DDS and WebSocket '
+            'ones too) once it is ready (it starts at '
             'full speed: the run waits for it): a viewer yields the CPU to the '
             'lock-step ring on a loaded machine (0 = as the other nodes)',
             0,
@@ -229,40 +243,19 @@ class LiveNode(ArtNode):
             qos.depth = max(qos.depth, LIVE_DEPTH)
             self._subs.append(self.create_subscription(
                 msg_class(topic.type), name, self._forward(ch, latched, full), qos, raw=True))
-        self._ready_pub = self.create_publisher(Empty, 'live_ready', QOS_LATCHED)
-        self._matched_at = None
-        self._seen: set[str] = set()
-        self._ready_timer = self.create_timer(0.02, self._check_ready)   # on the start path
+        # `map` may come from another stack (map_source:=topic): not waited for
+        self._ready = ReadyAnnouncer(self, 'live_ready', dict(zip(LIVE_TOPICS, self._subs)),
+                                     self.p['ready_grace'], optional=('map',), reset=True,
+                                     on_ready=self._on_ready)
         self.get_logger().info(f"Foxglove WebSocket server on ws://{self.p['live_host']}:"
                                f"{self.p['live_port']} ({len(self.channels)} channels)")
 
-    def _check_ready(self) -> None:
-        """
-        Publish live_ready once every served topic has had a publisher for ready_grace s.
-
-        A subscription that sees its publisher does not mean the publisher has matched
-        it yet (discovery runs both ways): the grace lets that side settle, as the
-        recorder's does, so the first steps are not missed.
-        """
-        matched = [sub.get_publisher_count() > 0 for sub in self._subs]
-        for name, ok in zip(LIVE_TOPICS, matched):      # the start-up trace: when each came
-            if ok and name not in self._seen:
-                self._seen.add(name)
-                mark(f'matched:{name}')
-        if not all(ok for name, ok in zip(LIVE_TOPICS, matched) if name != 'map'):
-            self._matched_at = None
-            return
-        now = time.monotonic()
-        if self._matched_at is None:
-            self._matched_at = now
-        if now - self._matched_at >= self.p['ready_grace']:
-            self._ready_pub.publish(Empty())
-            mark('ready')
-            self.get_logger().info('every served topic has a publisher; live ready (CPU '
-                                   f'{time.process_time():.2f} s)')
-            self._ready_timer.cancel()
-            if self.p['live_nice']:         # started at full speed (the run waits for it)
-                os.nice(self.p['live_nice'])
+    def _on_ready(self) -> None:
+        """Once live_ready is out: log it and lower the priority (it started at full speed)."""
+        self.get_logger().info('every served topic has a publisher; live ready (CPU '
+                               f'{time.process_time():.2f} s)')
+        if self.p['live_nice']:
+            nice_all_threads(self.p['live_nice'])
 
     def run(self, executor) -> None:
         """
@@ -282,7 +275,7 @@ class LiveNode(ArtNode):
         never = Future()
         stop, forwarded = self.stop, self._forwarded
         while not stop.is_set() and not self.done:
-            batch = self.p['live_batch'] if self._ready_timer.is_canceled() else 0.0
+            batch = self.p['live_batch'] if self._ready.done else 0.0
             if not batch:
                 executor.spin_until_future_complete(never, timeout_sec=SPIN_PERIOD)
                 continue

@@ -25,19 +25,17 @@ if __name__ == '__main__':
     install_early()     # before the slow imports: a signal now still gives exit 0
 
 import gc  # noqa: I100 (after install_early on purpose)
-import importlib
 from pathlib import Path
 import sys
 import time
 
-from artplan_ros.nodes.common import (ArtNode, init_ros, Param, QOS_LATCHED, SPIN_PERIOD,
-                                      startup_failed, StartupError, stop_on_signals, TOPICS)
-from artplan_ros.nodes.startup_trace import mark
+from artplan_ros.nodes.common import (ArtNode, init_ros, msg_class, Param, READY_GRACE,
+                                      ReadyAnnouncer, SPIN_PERIOD, startup_failed, StartupError,
+                                      stop_on_signals, TOPICS)
 from artplan_ros.share import msg_share_dir
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Empty
 
 BAG_VERSION = 9          # the rosbag2 metadata version ROS 2 Jazzy writes
 STORAGE = 'mcap'
@@ -121,21 +119,13 @@ def qos_from_rosbags(q) -> QoSProfile:
     )
 
 
-def msg_class(type_name: str):
-    """'nav_msgs/msg/OccupancyGrid' -> the generated Python class."""
-    pkg, kind, name = type_name.split('/')
-    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
-
-
 class RecorderNode(ArtNode):
     """Subscribes (raw) to every artplan topic and writes the CDR bytes to an MCAP bag."""
 
     PARAMS = [
         Param('bag_dir', 'bags', 'folder the bags are written under (bags/<run-name>/)'),
         Param('run_name', '', 'bag folder name; empty = run-YYYYmmdd-HHMMSS'),
-        Param('ready_grace', 0.1, 'seconds to wait after all topics matched before announcing '
-                                  'ready '
-              "(lets the publishers' side of the match settle)", 0.0, 10.0),
+        READY_GRACE,
     ]
 
     def __init__(self, stop, **kw) -> None:
@@ -153,7 +143,6 @@ class RecorderNode(ArtNode):
         self.counts: dict[str, int] = {}
         self._subs = [self.create_subscription(msg_class(t.type), t.name, _not_yet, t.qos,
                                                raw=True) for t in TOPICS]
-        self._ready_pub = self.create_publisher(Empty, 'recorder_ready', QOS_LATCHED)
         from rosbags.rosbag2 import StoragePlugin, Writer
 
         try:
@@ -165,10 +154,10 @@ class RecorderNode(ArtNode):
         self.writer.open()
         for t, sub in zip(TOPICS, self._subs):
             sub.callback = self._writer_for(t, store)
-        self._matched_at = None
-        self._seen: set[str] = set()
-        # every 20 ms: the planner waits for recorder_ready, so the check is on its start path
-        self._ready_timer = self.create_timer(0.02, self._check_ready)
+        self._ready = ReadyAnnouncer(
+            self, 'recorder_ready', {t.name: sub for t, sub in zip(TOPICS, self._subs)},
+            self.p['ready_grace'],
+            on_ready=lambda: self.get_logger().info('all topics matched; recorder ready'))
         self.get_logger().info(f'recording {len(TOPICS)} topics into {self.path}')
 
     def _writer_for(self, topic, store):
@@ -185,21 +174,6 @@ class RecorderNode(ArtNode):
             write(conn, clock(), data)
             counts[sub_name] += 1
         return on_msg
-
-    def _check_ready(self) -> None:
-        matched = [s.get_publisher_count() > 0 for s in self._subs]
-        for t, ok in zip(TOPICS, matched):          # the start-up trace: when each came
-            if ok and t.name not in self._seen:
-                self._seen.add(t.name)
-                mark(f'matched:{t.name}')
-        if all(matched):
-            if self._matched_at is None:
-                self._matched_at = time.monotonic()
-            elif time.monotonic() - self._matched_at >= self.p['ready_grace']:
-                self._ready_pub.publish(Empty())
-                mark('ready')
-                self.get_logger().info('all topics matched; recorder ready')
-                self._ready_timer.cancel()
 
     def run(self, executor) -> None:
         """

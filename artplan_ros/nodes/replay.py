@@ -30,9 +30,9 @@ from pathlib import Path
 import sys
 import time
 
-from artplan_ros.nodes.common import (ArtNode, init_ros, Param, SPIN_PERIOD, startup_failed,
-                                      StartupError, stop_on_signals)
-from artplan_ros.nodes.recorder import msg_class, qos_from_rosbags
+from artplan_ros.nodes.common import (ArtNode, init_ros, msg_class, Param, SPIN_PERIOD,
+                                      startup_failed, StartupError, stop_on_signals)
+from artplan_ros.nodes.recorder import qos_from_rosbags
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy

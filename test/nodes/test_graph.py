@@ -175,7 +175,7 @@ def test_bag_reads_back_with_mcap_independently(recorded):
 
 def test_replay_delivers_the_same_messages_in_order(recorded, procs, ros):
     from artplan_ros.nodes.common import TOPIC_BY_NAME
-    from artplan_ros.nodes.recorder import msg_class
+    from artplan_ros.nodes.common import msg_class
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from rosbags.rosbag2 import Reader
 

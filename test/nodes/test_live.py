@@ -141,7 +141,7 @@ def test_a_live_node_that_falls_behind_still_forwards_every_message(procs, ros):
 
     from artplan_ros.nodes.common import QOS_LATCHED, QOS_STEP, TOPIC_BY_NAME
     from artplan_ros.nodes.live import LIVE_TOPICS
-    from artplan_ros.nodes.recorder import msg_class
+    from artplan_ros.nodes.common import msg_class
     from geometry_msgs.msg import PoseStamped
     from rclpy.serialization import deserialize_message
     from std_msgs.msg import Empty
@@ -184,6 +184,49 @@ def test_a_live_node_that_falls_behind_still_forwards_every_message(procs, ros):
     assert xs == [float(i) for i in range(total)], (
         f'{len(xs)} of {total} forwarded after the pause\n{live.output()}')
     del others              # kept to here: the node stayed ready
+
+
+def _thread_nices(pid: int) -> dict[int, int]:
+    """Return {thread id: nice value} of process `pid`, from /proc (field 19 of each stat)."""
+    import os
+
+    out = {}
+    for tid in os.listdir(f'/proc/{pid}/task'):
+        try:
+            stat = open(f'/proc/{pid}/task/{tid}/stat').read()
+        except OSError:                 # the thread has ended
+            continue
+        out[int(tid)] = int(stat.rsplit(')', 1)[1].split()[16])
+    return out
+
+
+def test_once_ready_every_thread_of_the_live_node_is_niced(procs, ros):
+    """
+    live_nice lowers the priority of every thread, not only the main one.
+
+    On Linux the nice value is per thread: the DDS threads, which take each message
+    off the transport, and the WebSocket server's were started before the node was
+    ready, and os.nice in the main thread would leave them competing with the ring.
+    """
+    import os
+
+    from artplan_ros.nodes.common import msg_class, QOS_LATCHED, TOPIC_BY_NAME
+    from artplan_ros.nodes.live import LIVE_TOPICS
+    from std_msgs.msg import Empty
+
+    base = os.getpriority(os.PRIO_PROCESS, 0)        # the child starts at this thread's nice
+    want = min(19, base + 7)
+    live = procs.node('live', '-p', f'live_port:={_free_port()}', '-p', 'live_nice:=7')
+    pubs = [ros.node.create_publisher(msg_class(TOPIC_BY_NAME[t].type), t, TOPIC_BY_NAME[t].qos)
+            for t in LIVE_TOPICS if t != 'map']
+    ready = []
+    ros.node.create_subscription(Empty, 'live_ready', ready.append, QOS_LATCHED)
+    assert ros.spin_until(lambda: bool(ready), 60), live.output()
+    ros.spin_until(lambda: min(_thread_nices(live.pid).values()) >= want, 10)
+    nices = _thread_nices(live.pid)
+    assert len(nices) > 5, nices            # DDS and tokio threads are there to be checked
+    assert all(n == want for n in nices.values()), (nices, live.output())
+    del pubs
 
 
 def test_a_graph_run_with_live_is_forwarded_whole(tmp_path):
