@@ -55,6 +55,10 @@ LIVE_TOPICS = ('map', 'goal', 'pose', 'path', 'structure_view', 'sensor_flags', 
 #: loaded machine its callbacks may fall behind the ring; a topic's own depth (10 per step)
 #: would then let DDS drop the oldest unforwarded messages
 LIVE_DEPTH = 1000
+#: messages the Foxglove server queues per client (its message_backlog_size; the SDK's default
+#: 1024 drops the oldest beyond that): once niced (live_nice), the server's threads may lag a
+#: loaded machine's ring by a second or more (2000 step messages a second), which it then sends
+MAX_BACKLOG = 8192
 #: seconds of one spin round in batch mode (live_batch), and the messages forwarded in one
 #: round below which the node has caught up and may sleep (a round of a backlog forwards more)
 BATCH_ROUND = 0.002
@@ -227,7 +231,8 @@ class LiveNode(ArtNode):
         listener = _Listener(self)
         try:
             self.server = foxglove.start_server(name='artplan', host=self.p['live_host'],
-                                                port=self.p['live_port'], server_listener=listener)
+                                                port=self.p['live_port'], server_listener=listener,
+                                                message_backlog_size=MAX_BACKLOG)
         except Exception as exc:  # noqa: BLE001 - e.g. the port is taken
             raise StartupError(f"cannot start the Foxglove server on {self.p['live_host']}:"
                                f"{self.p['live_port']}: {exc}") from None
