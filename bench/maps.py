@@ -144,7 +144,12 @@ def graph_run(path: Path, out: Path, live_port: int | None = None, watch: bool =
 
 
 def _watch(port: int, frames: dict, stop: threading.Event) -> None:
-    """Watch as a Foxglove-protocol client: subscribe to every channel, count message frames."""
+    """
+    Watch as a Foxglove-protocol client: subscribe to every channel, count message frames.
+
+    Once `stop` is set it reads on until the connection closes or is quiet for 0.2 s: on a
+    loaded machine this client lags, and frames still queued at the end of the run count.
+    """
     import websockets
 
     async def run():
@@ -154,10 +159,12 @@ def _watch(port: int, frames: dict, stop: threading.Event) -> None:
                     f'ws://127.0.0.1:{port}', subprotocols=['foxglove.sdk.v1'], open_timeout=1
                 ) as ws:
                     sid = 0
-                    while not stop.is_set():
+                    while True:     # after the run, on until what is queued has been read
                         try:
                             frame = await asyncio.wait_for(ws.recv(), 0.2)
                         except asyncio.TimeoutError:
+                            if stop.is_set():
+                                break
                             continue
                         if isinstance(frame, str):
                             msg = json.loads(frame)
