@@ -61,12 +61,13 @@ _SAFE = 1.0 + 1e-9   # a bound is inflated by this before it may rule a neuron o
 _MIN_BOUNDED = 4
 #: block layouts (blk, bcell, bptr, cgrp) by (class, d, input shape, registration); never written
 _LAYOUTS: dict = {}
+_NO_ORDER = np.zeros(0, dtype=np.int64)   # _run: present every row in turn
 _RESUM = 64      # text rule: block sums updated linearly, summed afresh every _RESUM updates
 
 
 @njit(cache=True, nogil=True)
 def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, beta, printed,
-         learn, labels, choices, news, exact_choice, XB):
+         learn, labels, choices, news, exact_choice, XB, order):
     """
     Present X[start:] one by one; returns (next sample, N). Stops early when W is full.
 
@@ -96,10 +97,14 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     so labels and weights are exactly those of the sequential kernel. With exact_choice, the
     reported choice of the winner is its sequential T (a classify with no resonance reruns).
     XB: the block sums of X's rows if the caller has them, else (0, nb) (computed here).
+    order: the rows of X to present, in this order (empty: all of them; labels[i] is the
+    i-th presented sample's).
     With the text rule, a learning neuron's block sums follow it linearly (w + beta (x - w)
     summed per block; rounding far below _SAFE) and are summed afresh every _RESUM updates.
     """
     P, d = X.shape
+    if order.shape[0] > 0:
+        P = order.shape[0]
     cap = W.shape[0]
     nb = WB.shape[1]
     nbf = bptr.shape[0] - 1                      # fine blocks; nb - nbf coarse ones
@@ -108,7 +113,8 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     nz = np.empty(d, dtype=np.int64)
     margin = _tie_margin(d)
     for i in range(start, P):
-        x = X[i]
+        row = order[i] if order.shape[0] > 0 else i
+        x = X[row]
         xnorm = 0.0
         nnz = 0
         if kind == _SHADOWED:                    # |x*| only bounds T: any order will do
@@ -123,7 +129,7 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
         bounded = N >= _MIN_BOUNDED and kind != _ART1
         if bounded:
             if XB.shape[0] > 0:
-                xb = XB[i]
+                xb = XB[row]
             else:
                 _fill_sums(x, bcell, bptr, cgrp, xb)
         # shadowed: first the fast pass (unsure: a decision fell within the rounding margin)
@@ -254,7 +260,7 @@ def _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb, nz, nnz, xnorm, N, nb, n
         s_and = 0.0
         if kind == _SHADOWED:
             if fast:
-                t = _shadowed_t_fast(x, W[k])
+                t = _shadowed_t_fast(x, W[k], xnorm, wsum[k])
                 if abs(t - rho) <= margin * (t if t > rho else rho):
                     unsure = True                          # T >= rho not decided
                 if t <= best_t and best_t - t <= margin * (best_t + t):
@@ -304,20 +310,22 @@ def _shadowed_t(x, w):
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _shadowed_t_fast(x, w):
+def _shadowed_t_fast(x, w, xn, wn):
     """
-    Return T of eq. 6 from reassociated (SIMD) sums.
+    Return T of eq. 6 from a reassociated (SIMD) sum of the minima alone.
 
-    Within _tie_margin(d) * T of _shadowed_t's value (both lie within (2 d + 1) u T of the
-    exact T, u = 2^-53: any order of summing d terms >= 0 errs by at most (d - 1) u per sum).
+    |x v w| = |x| + |w| - |x ^ w| (max + min = a + b cell by cell); xn and wn are |x| and
+    |w| summed in any order. Within _tie_margin(d) * T of _shadowed_t's value: with
+    u = 2^-53, any order of summing d terms >= 0 errs by at most (d - 1) u of the sum, so
+    this T lies within (4 d + 2) u T of the exact T (the three sums' errors are each at most
+    (d - 1) u |x v w|, since |x| + |w| <= 2 |x v w|) and the sequential one within (2 d + 1) u T.
     """
     s_and = 0.0
-    s_or = 0.0
     for j in range(x.shape[0]):
         a = x[j]
         b = w[j]
         s_and += a if a < b else b
-        s_or += b if a < b else a
+    s_or = (xn + wn) - s_and
     return s_and / s_or if s_or > 0.0 else 1.0
 
 
@@ -518,13 +526,20 @@ class _ARTBase:
             self._alloc(self._dim, self._INITIAL_CAPACITY)
 
     def _alloc(self, d: int, cap: int) -> None:
-        W = np.zeros((cap, d), dtype=np.float64)
-        wsum = np.zeros(cap, dtype=np.float64)
-        counts = np.zeros(cap, dtype=np.int64)
+        """
+        Make room for cap neurons, keeping the first N.
+
+        Rows from N on are never read before the kernel writes them (a new neuron's W, sums,
+        count and block sums), so they are left unset: zeroing them (calloc on reused heap
+        memory) cost as much as a small fit's presentations.
+        """
+        W = np.empty((cap, d), dtype=np.float64)
+        wsum = np.empty(cap, dtype=np.float64)
+        counts = np.empty(cap, dtype=np.int64)
         nb = int(self._blk.max()) + 1 if self._blk.size else 0
         if self._cgrp.size:
             nb += int(self._cgrp.max()) + 1
-        WB = np.zeros((cap, nb), dtype=np.float64)
+        WB = np.empty((cap, nb), dtype=np.float64)
         n = self._N
         if n:
             W[:n] = self._W[:n]
@@ -550,15 +565,19 @@ class _ARTBase:
         elif d != self._dim:
             raise ValueError(f'input has {d} values, the network was built for {self._dim}')
 
-    def _present(self, Xp: np.ndarray, learn: bool, exact_choice: bool = False, XB=None):
+    def _present(self, Xp: np.ndarray, learn: bool, exact_choice: bool = False, XB=None,
+                 order=None):
         """
         Run the kernel over prepared samples; grows the weight array by doubling.
 
         exact_choice: the returned choices are the sequential sums' T (one-sample calls
         report it); otherwise only the labels and weights are (they always are).
         XB: the block sums of Xp's rows (as _block_sums gives them), if the caller has them.
+        order: present only these rows of Xp, in this order (labels follow the order).
         """
-        P = Xp.shape[0]
+        if order is None:
+            order = _NO_ORDER
+        P = Xp.shape[0] if order.shape[0] == 0 else order.shape[0]
         self._check_dim(Xp.shape[1])
         labels = np.empty(P, dtype=np.int64)
         choices = np.empty(P, dtype=np.float64)
@@ -571,7 +590,7 @@ class _ARTBase:
             i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB, self._bcell,
                               self._bptr, self._cgrp, self._counts, self._N,
                               alpha, rho, beta, printed, learn, labels, choices, news,
-                              exact_choice, XB)
+                              exact_choice, XB, order)
             if i >= P:
                 break
             self._alloc(self._dim, 2 * self._W.shape[0])
@@ -1191,8 +1210,7 @@ class ShadowedART(_ARTBase):
         self._alloc(self._dim, len(self.centres_) + P)
         XB = np.empty((P, self._WB.shape[1]), dtype=np.float64)     # each row's block sums
         _block_sums(Xs, self._bcell, self._bptr, self._cgrp, XB)
-        self._present(np.ascontiguousarray(Xs[self.centres_]), True,
-                      XB=np.ascontiguousarray(XB[self.centres_]))                     # step 7
+        self._present(Xs, True, XB=XB, order=self.centres_)                          # step 7
         return Xs, XB
 
     def _extra_state(self) -> dict:
