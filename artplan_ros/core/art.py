@@ -62,6 +62,7 @@ _MIN_BOUNDED = 4
 #: block layouts (blk, bcell, bptr, cgrp) by (class, d, input shape, registration); never written
 _LAYOUTS: dict = {}
 _NO_ORDER = np.zeros(0, dtype=np.int64)   # _run: present every row in turn
+_NO_BLOCKS = np.zeros((0, 1), dtype=np.float64)   # _structure_and_shadow: no block sums
 _RESUM = 64      # text rule: block sums updated linearly, summed afresh every _RESUM updates
 
 
@@ -775,14 +776,15 @@ def _binary(X: np.ndarray, ndim: int, what: str) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True)
-def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs, dn):
+def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs, dn, XB, bcell, bptr,
+                          cgrp):
     """
     Compute every map's structure and its X* (step 4) in one pass.
 
     ShadowedART.structure and its X* (step 4) of every (n, m) map of X in one pass:
     S[p] = the structure (minority polarity, centroid registration), Xs[p] = table[level]
     flattened. Integer arithmetic throughout, so the result is exactly that of
-    structure() + shadow_transform().
+    structure() + shadow_transform(). XB (unless empty): each row's block sums (_fill_sums).
     """
     P, n, m = X.shape
     fn, fm = S.shape[1], S.shape[2]
@@ -821,11 +823,13 @@ def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs, dn)
                     S[p, r, c] = (X[p, r, c] != 0) != inv
         if fm <= 64:
             _shadow_bits(S[p], depth, chess, table, rows, Xs[p])
-            continue
-        ring_levels(S[p], depth, chess, level)
-        for r in range(fn):
-            for c in range(fm):
-                Xs[p, r * fm + c] = table[level[r, c]]
+        else:
+            ring_levels(S[p], depth, chess, level)
+            for r in range(fn):
+                for c in range(fm):
+                    Xs[p, r * fm + c] = table[level[r, c]]
+        if XB.shape[0] > 0:
+            _fill_sums(Xs[p], bcell, bptr, cgrp, XB[p])
 
 
 @njit(cache=True, nogil=True)
@@ -1126,28 +1130,38 @@ class ShadowedART(_ARTBase):
         """X* of matrices already passed through structure()."""
         return shadow_transform(S, self.shadow_depth, self.shadow_decay, self.shadow_metric)
 
-    def _structure_and_shadow(self, Xb: np.ndarray, with_density: bool = False) -> tuple:
+    def _structure_and_shadow(self, Xb: np.ndarray, with_density: bool = False,
+                              with_blocks: bool = False) -> tuple:
         """
         Return the structures and X* rows of validated binary maps in one pass.
 
         (structure(Xb), X* rows (P, d)) of validated binary maps, in one compiled pass
         for the chessboard and taxicab metrics (same values as structure() + shadow());
-        with_density, also the structures' densities (ccs.density, eq. 3).
+        with_density, also the structures' densities (ccs.density, eq. 3); with_blocks,
+        also each row's block sums (_block_sums, taken while the row is in cache).
         """
+        P, n, m = Xb.shape
+        fn, fm = self.frame_shape((n, m))
+        XB = _NO_BLOCKS
+        if with_blocks:
+            self._check_dim(fn * fm)
+            XB = np.empty((P, self._WB.shape[1]), dtype=np.float64)
         if self.shadow_metric == 'euclidean':
             S = self.structure(Xb)
             Xs = np.ascontiguousarray(self._shadow_of(S).reshape(S.shape[0], -1))
-            return (S, Xs, density(S)) if with_density else (S, Xs)
-        P, n, m = Xb.shape
-        fn, fm = self.frame_shape((n, m))
-        S = np.empty((P, fn, fm), dtype=np.bool_)
-        Xs = np.empty((P, fn * fm), dtype=np.float64)
-        dn = np.empty(P, dtype=np.float64)
-        X8 = Xb.view(np.uint8) if Xb.dtype == np.bool_ else Xb
-        _structure_and_shadow(np.ascontiguousarray(X8), self.polarity == 'minority',
-                              self.registration == 'centroid', self.shadow_depth,
-                              self.shadow_metric == 'chessboard', self._table, S, Xs, dn)
-        return (S, Xs, dn) if with_density else (S, Xs)
+            dn = density(S)
+            if with_blocks:
+                _block_sums(Xs, self._bcell, self._bptr, self._cgrp, XB)
+        else:
+            S = np.empty((P, fn, fm), dtype=np.bool_)
+            Xs = np.empty((P, fn * fm), dtype=np.float64)
+            dn = np.empty(P, dtype=np.float64)
+            X8 = Xb.view(np.uint8) if Xb.dtype == np.bool_ else Xb
+            _structure_and_shadow(np.ascontiguousarray(X8), self.polarity == 'minority',
+                                  self.registration == 'centroid', self.shadow_depth,
+                                  self.shadow_metric == 'chessboard', self._table, S, Xs, dn,
+                                  XB, self._bcell, self._bptr, self._cgrp)
+        return (S, Xs) + ((dn,) if with_density else ()) + ((XB,) if with_blocks else ())
 
     def _binary_maps(self, X: np.ndarray) -> np.ndarray:
         Xb = _binary(X, 2, 'ShadowedART input')
@@ -1198,18 +1212,15 @@ class ShadowedART(_ARTBase):
         Xb = self._binary_maps(np.asarray(X))
         self.reset()
         P = Xb.shape[0]
-        S, Xs, dn = self._structure_and_shadow(Xb, True)                 # step 4
         if P == 0:
             self.centres_ = np.zeros(0, dtype=np.int64)
-            return Xs, None
+            return self._structure_and_shadow(Xb)[1], None
+        S, Xs, dn, XB = self._structure_and_shadow(Xb, True, True)       # step 4
         self.centres_ = seek_cluster_centres(S, Xs, self.c_max, self.first_centre,
                                              dn)                                 # steps 3-6
         # room for a class per presentation of steps 7-8 at once: zeroed memory is only
         # touched where a class is written, while growing by doubling copies it each time
-        self._check_dim(Xs.shape[1])
         self._alloc(self._dim, len(self.centres_) + P)
-        XB = np.empty((P, self._WB.shape[1]), dtype=np.float64)     # each row's block sums
-        _block_sums(Xs, self._bcell, self._bptr, self._cgrp, XB)
         self._present(Xs, True, XB=XB, order=self.centres_)                          # step 7
         return Xs, XB
 

@@ -169,6 +169,31 @@ def _approx(i, ptr, idx, val, y32):
 
 
 @njit(cache=True, nogil=True)
+def _nonzeros32(xs, ptr, limit):
+    """
+    Return (idx, val, nnz): xs's non-zero cells row by row (CSR, ptr filled), val in float32.
+
+    Branch-free: every cell is written and the position advances only past a non-zero one
+    (the rows' zero pattern is data, a branch on it mispredicts). Stops counting once the
+    row reaching `limit` cells is done (the caller then takes the dense rows).
+    """
+    P, d = xs.shape
+    idx = np.empty(min(P * d, limit + d), dtype=np.int32)
+    val = np.empty(idx.shape[0], dtype=np.float32)
+    t = 0
+    for i in range(P):
+        if t + d > idx.shape[0]:
+            return idx, val, limit + d
+        for j in range(d):
+            v = xs[i, j]
+            idx[t] = j
+            val[t] = v
+            t += v != 0.0
+        ptr[i + 1] = t
+    return idx, val, t
+
+
+@njit(cache=True, nogil=True)
 def _seek(xs, mass, rank, group, first, n_max, tie):
     """
     Pick the next centres (steps 5-6 repeated).
@@ -186,31 +211,20 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
     minimum or tie with it: the picks are those of exact dot products everywhere.
     """
     P, d = xs.shape
-    nnz = 0
-    if d >= _SPARSE_D:
-        for i in range(P):
-            for j in range(d):
-                nnz += xs[i, j] != 0.0
-    sparse = d >= _SPARSE_D and nnz < _SPARSE_FILL * P * d
-    # float32 copy of X*: dense rows, or (long sparse rows) their non-zero cells
-    xs32 = np.empty((P if not sparse else 0, d), dtype=np.float32)
+    # float32 copy of X*: (long sparse rows) their non-zero cells, else the dense rows
     ptr = np.zeros(P + 1, dtype=np.int64)
-    idx = np.empty(nnz if sparse else 0, dtype=np.int32)
-    val = np.empty(nnz if sparse else 0, dtype=np.float32)
+    sparse = d >= _SPARSE_D
+    if sparse:
+        idx, val, nnz = _nonzeros32(xs, ptr, int(_SPARSE_FILL * P * d))
+        sparse = nnz < _SPARSE_FILL * P * d
+    else:
+        idx = np.empty(0, dtype=np.int32)
+        val = np.empty(0, dtype=np.float32)
+    xs32 = np.empty((P if not sparse else 0, d), dtype=np.float32)
     if not sparse:
         for i in range(P):
             for j in range(d):
                 xs32[i, j] = xs[i, j]
-    else:
-        t = 0
-        for i in range(P):
-            for j in range(d):
-                v = xs[i, j]
-                if v != 0.0:
-                    idx[t] = j
-                    val[t] = v
-                    t += 1
-            ptr[i + 1] = t
     # float32 dot of d terms >= 0 (rounded inputs, any order) errs by <= (d + 2) u32 of it
     delta = (d + 8.0) * 2.0 ** -24 * 1.01
     lo_f = 1.0 - delta
@@ -272,8 +286,9 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
                     seen32[i] = C
                     lb[i] = v * lo_f
                     u = v * hi_f * inv[i] * slack
-                    if u < ub_min:
+                    if u < ub_min:                   # a lower threshold for the rest
                         ub_min = u
+                        thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
             thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
             for t in range(nf):                  # exact refresh of those that may win or tie
                 i = fl[t]
