@@ -96,3 +96,28 @@ def test_incremental_centres_equal_the_brute_force_both_paths(sparse, monkeypatc
         for first in ('min', 'max'):
             np.testing.assert_array_equal(seek_cluster_centres(X, Xs, 40, first),
                                           _brute_centres(X, Xs, 40, first))
+
+
+@pytest.mark.parametrize('fill', ['sparse rows', 'dense rows'])
+def test_long_rows_pick_the_brute_force_centres(fill):
+    """
+    Check _seek on rows of >= 1024 cells (its float32 copy of their non-zero cells).
+
+    32 x 32 maps: with few obstacles X* is sparse (the compressed non-zero cells are summed);
+    with many (above the fill limit) the compression stops part way and the dense float32
+    rows are used. Both pick the brute-force centres, duplicates and an empty map included.
+    """
+    import artplan_ros.core.ccs as ccs
+    rng = np.random.default_rng(7)
+    X = np.zeros((36, 32, 32), dtype=np.uint8)
+    for x in X[1:]:
+        for _ in range(rng.integers(1, 3) if fill == 'sparse rows' else 12):
+            r, c = rng.integers(0, 28, 2)
+            x[r:r + rng.integers(1, 5), c:c + rng.integers(1, 9)] = 1
+    X[5] = X[9]
+    Xs = shadow_transform(X, 3, 0.6)
+    nz = np.count_nonzero(Xs) / Xs.size
+    assert (nz < ccs._SPARSE_FILL) == (fill == 'sparse rows')
+    for first in ('min', 'max'):
+        np.testing.assert_array_equal(seek_cluster_centres(X, Xs, 30, first),
+                                      _brute_centres(X, Xs, 30, first))
