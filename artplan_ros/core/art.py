@@ -585,7 +585,7 @@ class _ARTBase:
         news = np.zeros(P, dtype=np.bool_)
         alpha, rho, beta, printed = self._kernel_args()
         if XB is None:
-            XB = np.zeros((0, self._WB.shape[1]), dtype=np.float64)
+            XB = _NO_BLOCKS                      # _run then sums each sample's blocks itself
         i = 0
         while True:
             i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB, self._bcell,
@@ -776,7 +776,15 @@ def _binary(X: np.ndarray, ndim: int, what: str) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True)
-def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs, dn, XB, bcell, bptr,
+def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs, dn):
+    """_structure_and_blocks without block sums (fewer arguments: one-sample calls)."""
+    _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
+                          np.empty((0, 1), dtype=np.float64), np.empty(0, dtype=np.int64),
+                          np.empty(1, dtype=np.int64), np.empty(0, dtype=np.int64))
+
+
+@njit(cache=True, nogil=True)
+def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn, XB, bcell, bptr,
                           cgrp):
     """
     Compute every map's structure and its X* (step 4) in one pass.
@@ -1157,10 +1165,13 @@ class ShadowedART(_ARTBase):
             Xs = np.empty((P, fn * fm), dtype=np.float64)
             dn = np.empty(P, dtype=np.float64)
             X8 = Xb.view(np.uint8) if Xb.dtype == np.bool_ else Xb
-            _structure_and_shadow(np.ascontiguousarray(X8), self.polarity == 'minority',
-                                  self.registration == 'centroid', self.shadow_depth,
-                                  self.shadow_metric == 'chessboard', self._table, S, Xs, dn,
-                                  XB, self._bcell, self._bptr, self._cgrp)
+            args = (np.ascontiguousarray(X8), self.polarity == 'minority',
+                    self.registration == 'centroid', self.shadow_depth,
+                    self.shadow_metric == 'chessboard', self._table, S, Xs, dn)
+            if with_blocks:
+                _structure_and_blocks(*args, XB, self._bcell, self._bptr, self._cgrp)
+            else:
+                _structure_and_shadow(*args)
         return (S, Xs) + ((dn,) if with_density else ()) + ((XB,) if with_blocks else ())
 
     def _binary_maps(self, X: np.ndarray) -> np.ndarray:
