@@ -326,6 +326,11 @@ def encode_state(state: dict) -> bytes:
 
 def decode_state(data: bytes, source: str = '<bytes>') -> dict:
     """Parse and validate knowledge-file bytes into an experience state dict."""
+    return decode_state_digest(data, source)[0]
+
+
+def decode_state_digest(data: bytes, source: str = '<bytes>') -> tuple[dict, str]:
+    """decode_state's state and the file's sha256 (what a journal names as its base)."""
     try:
         return _decode_state(data)
     except KnowledgeFileError as exc:
@@ -334,7 +339,7 @@ def decode_state(data: bytes, source: str = '<bytes>') -> dict:
         raise KnowledgeFileError(f'{source}: nested too deeply') from None
 
 
-def _decode_state(data: bytes) -> dict:
+def _decode_state(data: bytes) -> tuple[dict, str]:
     if not isinstance(data, (bytes, bytearray)):
         raise KnowledgeFileError('expected bytes')
     if not data.strip():
@@ -366,7 +371,7 @@ def _decode_state(data: bytes) -> dict:
                                  f'computed)')
     state = _decode(body, 'experience')
     check_state(state)
-    return state
+    return state, digest
 
 
 # ---------------------------------------------------------------------------
@@ -442,21 +447,47 @@ def write_atomic(path: str | Path, data: bytes) -> None:
     _fsync_dir(directory)
 
 
-def save_state(path: str | Path, state: dict) -> None:
-    """Validate `state` and write it to `path` atomically (the old file survives any failure)."""
+def save_state(path: str | Path, state: dict) -> tuple[str, int]:
+    """
+    Validate `state` and write it to `path` atomically (the old file survives any failure).
+
+    Then remove the file's journal (core/journal.py): its records are in the file now
+    (a crash before the removal leaves a journal of an earlier save, which a load ignores).
+    Returns the file's sha256 and size.
+    """
     data = encode_state(state)
-    check_state(_decode(json.loads(data)['experience'], 'experience'))
+    doc = json.loads(data)
+    check_state(_decode(doc['experience'], 'experience'))
     try:
         write_atomic(path, data)
     except OSError as exc:
         raise KnowledgeFileError(f'{path}: cannot save knowledge ({exc.strerror or exc}); '
                                  'the previous file is unchanged') from exc
+    try:
+        os.unlink(Path(path).with_name(Path(path).name + '.journal'))
+    except OSError:
+        pass                        # none, or not removable: it names an earlier save
+    return doc['sha256'], len(data)
 
 
-def load_state(path: str | Path) -> dict:
-    """Read, parse and validate a knowledge file into an experience state dict."""
+def load_state(path: str | Path, warn=None) -> dict:
+    """
+    Read, parse and validate a knowledge file into an experience state dict.
+
+    Its journal's records (`<file>.journal`, core/journal.py) are applied on top;
+    `warn(text)` (default: logging) is told of a torn last record or a journal
+    that belongs to another save of the file, both ignored.
+    """
+    return load_state_journal(path, warn)[0]
+
+
+def load_state_journal(path: str | Path, warn=None):
+    """load_state's state, the file's sha256 and the journal read (None: there was none)."""
+    from .journal import replay
     data = read_input_file(path, 'knowledge file', KnowledgeFileError, MAX_FILE_BYTES)
-    return decode_state(data, str(Path(path)))
+    state, digest = decode_state_digest(data, str(Path(path)))
+    state, journal = replay(path, state, digest, warn)
+    return state, digest, journal
 
 
 def save_knowledge(path: str | Path, experience) -> None:
@@ -464,10 +495,14 @@ def save_knowledge(path: str | Path, experience) -> None:
     save_state(path, experience.to_state())
 
 
-def load_knowledge(path: str | Path):
-    """Load the `Experience` saved at `path`; KnowledgeFileError names any problem."""
+def load_knowledge(path: str | Path, warn=None):
+    """Load the `Experience` saved at `path` (with its journal); KnowledgeFileError says why not."""
+    return experience_from_state(load_state(path, warn), path)
+
+
+def experience_from_state(state: dict, path: str | Path):
+    """Return the `Experience` of a loaded state; KnowledgeFileError names any problem."""
     from .experience import Experience
-    state = load_state(path)
     try:
         return Experience.from_state(state)
     except (ValueError, TypeError, KeyError, IndexError) as exc:
@@ -586,15 +621,20 @@ def check_not_locked(path: str | Path) -> None:
     KnowledgeLock(path).acquire().release()
 
 
-def save_with_fallback(path: str | Path, experience, fallback: str | Path | None) -> str | None:
+def save_with_fallback(path: str | Path, experience, fallback: str | Path | None,
+                       save=None) -> str | None:
     """
     Save to `path`, or to `fallback` with the reason returned.
 
     None when saved. Else save to `fallback` and return the one-line reason:
     `FILE: OS ERROR; kept in FALLBACK` (or that the fallback could not be written either).
+    `save()` (default: save_knowledge(path, experience)) is the save to `path`.
     """
     try:
-        save_knowledge(path, experience)
+        if save is None:
+            save_knowledge(path, experience)
+        else:
+            save()
         return None
     except KnowledgeFileError as exc:
         cause = exc.__cause__

@@ -15,8 +15,10 @@ answer) gets the cached answer, so the network never learns one view twice.
 With `knowledge_file` set, the experience is loaded at start (a refused file
 stops the node with exit code 2 and is never overwritten), the file is locked
 against a second writer (core/persistence.KnowledgeLock: a locked file stops
-the node with exit code 2 naming the holder) and saved atomically after each
-commit; a save that fails goes to `knowledge_fallback` and is logged
+the node with exit code 2 naming the holder) and kept current after each
+commit by a journal record written before the answer (core/journal.py; the
+whole file at a knowledge switch, at shutdown and when the journal has grown
+larger than the file); a save that fails goes to `knowledge_fallback` and is logged
 ("knowledge not saved: FILE: ERROR; kept in FALLBACK"), graph.py turns it into
 the run's exit 1.
 
@@ -108,19 +110,16 @@ def _experience_params() -> list[Param]:
     return specs
 
 
-def load_knowledge_file(path: str, factory):
-    """Return (experience, loaded): the saved one, or factory() when there is no file yet."""
-    from artplan_ros.core.persistence import load_knowledge_or_new
-    return load_knowledge_or_new(path, factory)
-
-
 #: the recognizer's own parameters, besides the Experience/ShadowedART ones
 RECOGNIZER_EXTRA_PARAMS = [
-    Param('knowledge_file', '', 'knowledge file: loaded at start if it exists, saved after '
-          'each commit; empty = keep the experience in memory only'),
+    Param('knowledge_file', '', 'knowledge file: loaded at start if it exists (with its '
+          'journal), kept current after each commit; empty = keep the experience in memory only'),
     Param('max_view_side', MAX_GRID_SIDE, 'largest structure-view side accepted', 1, 4096),
     Param('knowledge_fallback', '', 'where the experience is saved when knowledge_file cannot be '
           'written (disk full, read-only); empty = nowhere'),
+    Param('knowledge_sync', 'commit', "when a commit's journal record reaches the disk: 'commit' "
+          "(fdatasync before the answer: it survives a power loss) or 'background' (written "
+          'before the answer, so it survives the death of any process; fdatasync just after)'),
     RUN_ID_PARAM,
 ]
 
@@ -156,6 +155,11 @@ class RecognizerNode(ArtNode):
         # why the last save failed (None: the file is current)
         self.unsaved: str | None = None
         self.lock = None
+        self.store = None                # the knowledge file and its journal (core/journal.py)
+        self.sync = self.p['knowledge_sync']
+        if self.sync not in ('commit', 'background'):
+            raise StartupError(f"knowledge_sync must be 'commit' or 'background', got "
+                               f'{self.sync!r}')
         if self.knowledge_path:
             from artplan_ros.core.persistence import KnowledgeInUse, KnowledgeLock
             try:
@@ -167,7 +171,8 @@ class RecognizerNode(ArtNode):
             return Experience(**kwargs)
         try:
             if self.knowledge_path:
-                self.experience, loaded = load_knowledge_file(self.knowledge_path, factory)
+                self.store = self._store(self.knowledge_path)
+                self.experience, loaded = self.store.load(factory)
             else:
                 self.experience, loaded = factory(), False
         except (ValueError, TypeError) as exc:   # KnowledgeFileError is a ValueError
@@ -363,7 +368,7 @@ class RecognizerNode(ArtNode):
     def _switch(self, path: str, source: str) -> bool:
         """Switch to `path` (see on_switch); True if it existed and was loaded; BadInput: no."""
         from artplan_ros.core.persistence import (KnowledgeFileError, KnowledgeInUse,
-                                                  KnowledgeLock, load_knowledge, save_knowledge)
+                                                  KnowledgeLock, load_knowledge)
 
         if (path and not Path(path).is_absolute()) or (source and not Path(source).is_absolute()):
             raise BadInput('knowledge_file and knowledge_from must be absolute paths '
@@ -373,7 +378,7 @@ class RecognizerNode(ArtNode):
         if not self.knowledge_path and self.experience.episodes > 0:
             raise BadInput(f'the experience held now ({self.experience.episodes} episodes) is '
                            'in memory only and would be lost; the switch is refused')
-        if self.knowledge_path and self.unsaved is not None and not self._save():
+        if self.knowledge_path and not self._save(full=True):
             raise BadInput(f'the experience held now is not saved ({self.unsaved}); it stays '
                            'loaded and the switch is refused')
         if path and not Path(path).parent.is_dir():
@@ -388,26 +393,30 @@ class RecognizerNode(ArtNode):
                 except KnowledgeInUse as exc:
                     raise BadInput(str(exc)) from None
             loaded = bool(path) and Path(path).exists()
+            store = self._store(path) if path else None
             try:
                 if loaded:
-                    new = load_knowledge(path)
+                    new, _ = store.load(self._factory)
                 elif source:
                     if not Path(source).is_file():
                         raise BadInput(f'knowledge_from {source}: no such file')
-                    new = load_knowledge(source)
+                    new = load_knowledge(source, warn=self.get_logger().warning)
                 else:
                     new = self._factory()
                 if path and not loaded:
-                    save_knowledge(path, new)     # the phase's file exists from its start on
+                    store.save(new)               # the phase's file exists from its start on
             except KnowledgeFileError as exc:
                 raise BadInput(str(exc)) from None
         except BaseException:
             if lock is not None:
                 lock.release()
             raise
+        if self.store is not None:
+            self.store.close()
         if self.lock is not None:
             self.lock.release()
         self.lock, self.knowledge_path, self.experience = lock, path, new
+        self.store = store
         self.unsaved = None
         self._classify_cache.clear()
         what = (f'loaded {path}' if loaded else
@@ -418,10 +427,30 @@ class RecognizerNode(ArtNode):
             self._warn_if_network_differs({p.name: self.p[p.name] for p in self.EXP_PARAMS})
         return loaded
 
-    def _save(self) -> bool:
-        """Save the experience, else keep it in the fallback and log why; True if saved."""
-        from artplan_ros.core.persistence import save_with_fallback
-        why = save_with_fallback(self.knowledge_path, self.experience, self.fallback)
+    def _store(self, path: str):
+        """Return the writer of the knowledge file `path`: a journal record per commit."""
+        from artplan_ros.core.journal import KnowledgeStore
+        return KnowledgeStore(path, sync=self.sync, warn=self.get_logger().warning)
+
+    def _save(self, full: bool = False) -> bool:
+        """
+        Make the knowledge file hold the experience, else keep it in the fallback; True if saved.
+
+        A commit appends a journal record (full: the whole file is written and the
+        journal removed); either is on disk before the commit is answered. When it
+        fails, the whole file is tried, then the fallback, and the reason logged.
+        """
+        from artplan_ros.core.persistence import KnowledgeFileError, save_with_fallback
+        store = self.store
+        try:
+            if full or self.unsaved is not None:
+                store.save(self.experience)
+            else:
+                store.commit(self.experience)
+            why = None
+        except KnowledgeFileError:
+            why = save_with_fallback(self.knowledge_path, self.experience, self.fallback,
+                                     save=lambda: store.save(self.experience))
         if why is None:
             if self.unsaved is not None:
                 self.get_logger().info(f'knowledge saved to {self.knowledge_path} again')
@@ -434,9 +463,24 @@ class RecognizerNode(ArtNode):
         return False
 
     def on_shutdown(self) -> None:
-        """Try a failed save once more (the disk may have room again); then drop the lock."""
-        if self.knowledge_path and self.unsaved is not None and not self._save():
-            self.get_logger().error(f'knowledge not saved: {self.unsaved}')
+        """
+        Write the whole knowledge file (journal records in it), then drop the lock.
+
+        A failed save is tried once more (the disk may have room again); when the
+        file is current through its journal, a failed full save only leaves the journal.
+        """
+        if self.store is not None:
+            if self.unsaved is not None:
+                if not self._save(full=True):
+                    self.get_logger().error(f'knowledge not saved: {self.unsaved}')
+            elif self.store.pending:
+                from artplan_ros.core.persistence import KnowledgeFileError
+                try:
+                    self.store.save(self.experience)
+                except KnowledgeFileError as exc:
+                    self.get_logger().warning(f'{exc}: the journal {self.store.jpath} keeps '
+                                              'the commits since the last full save')
+            self.store.close()
         if self.lock is not None:
             self.lock.release()
 
