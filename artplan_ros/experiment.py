@@ -293,13 +293,14 @@ class GraphEngine:
                   progress: Progress | None = None,
                   run_name: str | None = None) -> list[EpisodeResult]:
         """`run_name` (default: the phase) names the run and its bag folder."""
+        from .core.persistence import copy_knowledge
         from .graph import run_graph
 
         knowledge = None
         if knowledge_out is not None:
             knowledge_out.parent.mkdir(parents=True, exist_ok=True)
             if knowledge_in is not None and knowledge_in != knowledge_out:
-                shutil.copyfile(knowledge_in, knowledge_out)
+                copy_knowledge(knowledge_in, knowledge_out)     # with its journal's records
             knowledge = knowledge_out
         elif knowledge_in is not None:
             knowledge = knowledge_in

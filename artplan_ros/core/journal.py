@@ -33,22 +33,17 @@ from typing import Any, Callable
 import numpy as np
 
 from . import persistence as kp
-from .persistence import KnowledgeFileError
+from .persistence import journal_path, KnowledgeFileError
 
 JOURNAL_FORMAT = 'artplan-knowledge-journal'
 JOURNAL_VERSION = 1
 #: fsync policies of `KnowledgeStore` (docs/knowledge-file.md, "What survives what")
 SYNC_POLICIES = ('commit', 'background')
-#: a full save replaces the journal once the journal is this many times the file's size
-#: (so a load reads at most about twice the file, and the saves cost about one record each)
-COMPACT_RATIO = 1.0
+#: a full save replaces the journal once the journal is this many times the file's size, so a
+#: load reads at most about 5x the file (docs/knowledge-file.md, "The journal")
+COMPACT_RATIO = 4.0
 
 _log = logging.getLogger(__name__)
-
-
-def journal_path(path: str | Path) -> Path:
-    path = Path(path)
-    return path.with_name(path.name + '.journal')
 
 
 # ---------------------------------------------------------------------------
@@ -93,8 +88,9 @@ def diff(old: Any, new: Any, where: str = 'experience') -> dict | None:
 
     `new` may be to_state() output (tuples, numpy scalars): compared as a load
     would give it back. Patches: {'=': value}, {'{}': {key: patch}, '-': [keys]},
-    {'n': length, '@': [[index, patch], ...]} for lists, and
-    {'rows': n, 'at': [rows], 'data': array} for arrays whose rows changed.
+    {'n': length, '@': [[index, patch], ...]} for lists,
+    {'rows': n, 'at': [rows], 'data': array} for arrays whose rows changed, and
+    {'str': [start, end, middle]} for a long text: old[:start] + middle + old[-end:].
     """
     if isinstance(new, np.ndarray):
         return _diff_array(old, new, where)
@@ -137,7 +133,30 @@ def diff(old: Any, new: Any, where: str = 'experience') -> dict | None:
     new = _plain(new)
     if type(old) is type(new) and old == new:
         return None
+    if isinstance(new, str) and isinstance(old, str) and len(new) >= _LONG_TEXT:
+        # a long text that changed in one place (the planner's random state: its index)
+        p = _common(old, new, 1)
+        s = _common(old[p:], new[p:], -1)
+        if p + s >= len(new) // 2:
+            return {'str': [p, s, new[p:len(new) - s]]}
     return {'=': kp._encode(new, where)}
+
+
+#: texts at least this long are patched by what changed between a common start and end
+_LONG_TEXT = 256
+
+
+def _common(a: str, b: str, sign: int) -> int:
+    """Return the length of the common start (sign 1) or end (sign -1) of a and b."""
+    lo, hi = 0, min(len(a), len(b))
+    while lo < hi:                    # bisection over slice compares (each done in C)
+        mid = (lo + hi + 1) // 2
+        same = a[:mid] == b[:mid] if sign > 0 else a[len(a) - mid:] == b[len(b) - mid:]
+        if same:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
 
 
 def _bad(where: str, what: str) -> KnowledgeFileError:
@@ -184,6 +203,14 @@ def apply(old: Any, patch: Any, where: str = 'experience') -> Any:
         return out
     if set(patch) == {'rows', 'at', 'data'}:
         return _apply_rows(old, patch, where)
+    if set(patch) == {'str'}:
+        spec = patch['str']
+        if not (isinstance(old, str) and isinstance(spec, list) and len(spec) == 3
+                and type(spec[0]) is int and type(spec[1]) is int and isinstance(spec[2], str)
+                and spec[0] >= 0 and spec[1] >= 0 and spec[0] + spec[1] <= len(old)):
+            raise _bad(where, 'a text patch that does not fit the text')
+        p, n, middle = spec
+        return old[:p] + middle + old[len(old) - n:]
     raise _bad(where, f'unknown patch keys {sorted(patch)!r}'[:200])
 
 

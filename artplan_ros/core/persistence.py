@@ -464,10 +464,29 @@ def save_state(path: str | Path, state: dict) -> tuple[str, int]:
         raise KnowledgeFileError(f'{path}: cannot save knowledge ({exc.strerror or exc}); '
                                  'the previous file is unchanged') from exc
     try:
-        os.unlink(Path(path).with_name(Path(path).name + '.journal'))
+        os.unlink(journal_path(path))
     except OSError:
         pass                        # none, or not removable: it names an earlier save
     return doc['sha256'], len(data)
+
+
+def journal_path(path: str | Path) -> Path:
+    """Return `<file>.journal`: the records of the commits since the file's last full save."""
+    path = Path(path)
+    return path.with_name(path.name + '.journal')
+
+
+def copy_knowledge(src: str | Path, dst: str | Path) -> None:
+    """Copy a knowledge file with what its journal adds (byte for byte when it has none)."""
+    import shutil
+    if journal_path(src).exists():
+        save_state(dst, load_state(src))
+        return
+    shutil.copyfile(src, dst)
+    try:
+        os.unlink(journal_path(dst))
+    except OSError:
+        pass
 
 
 def load_state(path: str | Path, warn=None) -> dict:
@@ -496,7 +515,7 @@ def save_knowledge(path: str | Path, experience) -> None:
 
 
 def load_knowledge(path: str | Path, warn=None):
-    """Load the `Experience` saved at `path` (with its journal); KnowledgeFileError says why not."""
+    """Load the Experience saved at `path` (with its journal); KnowledgeFileError says why not."""
     return experience_from_state(load_state(path, warn), path)
 
 
