@@ -142,7 +142,7 @@ def test_a_patch_turns_the_old_state_into_the_new_one(old, new):
 
 
 def _journal_of(tmp_path, commits: int):
-    """A knowledge file after one full save and `commits` journal records; the states."""
+    """Return a knowledge file after one full save and `commits` journal records, the states."""
     states = _served_states(commits + 1)
     path = tmp_path / 'robot.knowledge.json'
     store = KnowledgeStore(path)
