@@ -152,8 +152,6 @@
     max_view_side: 1024
     # where the experience is saved when knowledge_file cannot be written (disk full, read-only); empty = nowhere
     knowledge_fallback: ""
-    # when a commit's journal record reaches the disk: 'commit' (fdatasync before the answer: it survives a power loss) or 'background' (written before the answer, so it survives the death of any process; fdatasync just after)
-    knowledge_sync: commit
     # --- recorder ---
     # folder the bags are written under (bags/<run-name>/)
     bag_dir: bags

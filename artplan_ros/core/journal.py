@@ -15,9 +15,9 @@ warning, the ones before it are kept; damage anywhere else refuses the journal
 (`KnowledgeFileError`) rather than guess. A full save of the file removes the
 journal (its records are in the file then).
 
-`KnowledgeStore` is the writer: `commit` appends a record, written (and with
-`sync='commit'` fsync'ed) before it returns, and makes a full save instead when
-the journal has grown larger than the file.
+`KnowledgeStore` is the writer: `commit` appends a record, written and
+fdatasync'ed before it returns, and makes a full save instead when the journal
+has grown to COMPACT_RATIO times the file.
 """
 
 from __future__ import annotations
@@ -27,7 +27,6 @@ import json
 import logging
 import os
 from pathlib import Path
-import threading
 from typing import Any, Callable
 
 import numpy as np
@@ -37,8 +36,6 @@ from .persistence import journal_path, KnowledgeFileError
 
 JOURNAL_FORMAT = 'artplan-knowledge-journal'
 JOURNAL_VERSION = 1
-#: fsync policies of `KnowledgeStore` (docs/knowledge-file.md, "What survives what")
-SYNC_POLICIES = ('commit', 'background')
 #: a full save replaces the journal once the journal is this many times the file's size, so a
 #: load reads at most about 5x the file (docs/knowledge-file.md, "The journal")
 COMPACT_RATIO = 4.0
@@ -386,31 +383,23 @@ class KnowledgeStore:
 
     `load` reads the file and its journal (and makes a full save when the
     journal had records, so the next records start from a clean one); `commit`
-    appends the difference from the last record or save: a write (and with
-    sync='commit' an fdatasync) before it returns; `save` writes the whole file
-    and removes the journal. Failures raise KnowledgeFileError (cause: the
+    appends the difference from the last record or save, written and
+    fdatasync'ed before it returns; `save` writes the whole file and removes
+    the journal. Failures raise KnowledgeFileError (cause: the
     OSError), after which the next `commit` makes a full save.
     """
 
-    def __init__(self, path: str | Path, sync: str = 'commit',
-                 warn: Callable[[str], None] | None = None) -> None:
-        if sync not in SYNC_POLICIES:
-            raise ValueError(f"sync must be one of {', '.join(SYNC_POLICIES)}, got {sync!r}")
+    def __init__(self, path: str | Path, warn: Callable[[str], None] | None = None) -> None:
         self.path = Path(path)
         self.jpath = journal_path(path)
-        self.sync = sync
         self.warn = warn or _log.warning
         self.base: dict | None = None     # the state the file and journal hold now
         self.digest: str | None = None    # sha256 of the file's save (None: a full save is due)
         self.file_bytes = 0
         self.journal_bytes = 0
+        self.good_bytes = 0               # the journal's length before the record being written
         self.seq = 0
         self.fd: int | None = None
-        self._fd_lock = threading.Lock()
-        self._sync_due = threading.Event()
-        self._closing = False
-        self._generation = 0
-        self._syncer: threading.Thread | None = None
 
     # --- reading -------------------------------------------------------------
     def load(self, factory):
@@ -488,24 +477,22 @@ class KnowledgeStore:
         self.base = state
 
     def _append(self, line: bytes) -> None:
+        """Write one record and fdatasync it: on the disk before the commit is answered."""
         if self.fd is None:
             self._open_journal()
-        self._good = self.journal_bytes
+        self.good_bytes = self.journal_bytes
         _write_all(self.fd, line)
         self.journal_bytes += len(line)
-        if self.sync == 'commit':
-            os.fdatasync(self.fd)
-        else:
-            self._sync_due.set()
+        os.fdatasync(self.fd)
 
     def _open_journal(self) -> None:
+        """Create the journal: its header, fsync'ed with its directory entry."""
         fd = os.open(self.jpath, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_APPEND, 0o644)
         try:
             head = _header(self.digest)
             _write_all(fd, head)
-            if self.sync == 'commit':
-                os.fsync(fd)
-                kp._fsync_dir(self.jpath.parent)
+            os.fsync(fd)
+            kp._fsync_dir(self.jpath.parent)
         except OSError:
             os.close(fd)
             try:
@@ -513,54 +500,22 @@ class KnowledgeStore:
             except OSError:
                 pass
             raise
-        with self._fd_lock:
-            self.fd = fd
-            self._generation += 1
+        self.fd = fd
         self.journal_bytes = len(head)
-        if self.sync == 'background' and self._syncer is None:
-            self._syncer = threading.Thread(target=self._sync_loop, name='journal-sync',
-                                            daemon=True)
-            self._syncer.start()
 
     def _close_journal(self, truncate: bool = False) -> None:
-        with self._fd_lock:
-            fd, self.fd = self.fd, None
+        fd, self.fd = self.fd, None
         if fd is None:
             return
         if truncate:                  # a record cut short by the error: not left as a tail
             try:
-                os.ftruncate(fd, getattr(self, '_good', 0))
+                os.ftruncate(fd, self.good_bytes)
             except OSError:
                 pass
         os.close(fd)
 
-    def _sync_loop(self) -> None:
-        """sync='background': fdatasync the journal soon after each record (power-loss window)."""
-        synced = -1
-        while not self._closing:
-            self._sync_due.wait()
-            self._sync_due.clear()
-            with self._fd_lock:
-                if self.fd is None:
-                    continue
-                try:
-                    os.fdatasync(self.fd)
-                    if synced != self._generation:    # a new journal: its directory entry too
-                        kp._fsync_dir(self.jpath.parent)
-                        synced = self._generation
-                except OSError as exc:
-                    self.warn(f'{self.jpath}: fdatasync failed ({exc.strerror or exc})')
-
     def close(self) -> None:
-        """Stop the background sync (after a last fdatasync) and close the journal."""
-        self._closing = True
-        self._sync_due.set()
-        with self._fd_lock:
-            if self.fd is not None and self.sync == 'background':
-                try:
-                    os.fdatasync(self.fd)
-                except OSError:
-                    pass
+        """Close the journal (every record is on the disk already)."""
         self._close_journal()
 
     @property

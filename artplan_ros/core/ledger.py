@@ -200,7 +200,12 @@ class RunLedger:
 
     # --- state ---------------------------------------------------------------
     def to_state(self) -> dict:
-        return json.loads(json.dumps(self.runs))
+        """Return a copy of the committed runs (what the knowledge file keeps)."""
+        return {run_id: {key: {'committed': list(s['committed']),
+                               'answers': [list(a) for a in s['answers']],
+                               'results': list(s['results']), 'rng_state': s['rng_state']}
+                         for key, s in streams.items()}
+                for run_id, streams in self.runs.items()}
 
     @classmethod
     def from_state(cls, state: Any) -> 'RunLedger':

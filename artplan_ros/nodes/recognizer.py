@@ -117,9 +117,6 @@ RECOGNIZER_EXTRA_PARAMS = [
     Param('max_view_side', MAX_GRID_SIDE, 'largest structure-view side accepted', 1, 4096),
     Param('knowledge_fallback', '', 'where the experience is saved when knowledge_file cannot be '
           'written (disk full, read-only); empty = nowhere'),
-    Param('knowledge_sync', 'commit', "when a commit's journal record reaches the disk: 'commit' "
-          "(fdatasync before the answer: it survives a power loss) or 'background' (written "
-          'before the answer, so it survives the death of any process; fdatasync just after)'),
     RUN_ID_PARAM,
 ]
 
@@ -156,10 +153,6 @@ class RecognizerNode(ArtNode):
         self.unsaved: str | None = None
         self.lock = None
         self.store = None                # the knowledge file and its journal (core/journal.py)
-        self.sync = self.p['knowledge_sync']
-        if self.sync not in ('commit', 'background'):
-            raise StartupError(f"knowledge_sync must be 'commit' or 'background', got "
-                               f'{self.sync!r}')
         if self.knowledge_path:
             from artplan_ros.core.persistence import KnowledgeInUse, KnowledgeLock
             try:
@@ -430,7 +423,7 @@ class RecognizerNode(ArtNode):
     def _store(self, path: str):
         """Return the writer of the knowledge file `path`: a journal record per commit."""
         from artplan_ros.core.journal import KnowledgeStore
-        return KnowledgeStore(path, sync=self.sync, warn=self.get_logger().warning)
+        return KnowledgeStore(path, warn=self.get_logger().warning)
 
     def _save(self, full: bool = False) -> bool:
         """
