@@ -79,8 +79,8 @@ def rng_from_text(rng: random.Random, text: str) -> None:
     """Restore `rng` from rng_to_text's text; ValueError names a malformed state."""
     try:
         version, words, gauss = json.loads(text)
-        rng.setstate((int(version), tuple(int(w) for w in words), gauss))
-    except (ValueError, TypeError) as exc:
+        rng.setstate((int(version), tuple(words), gauss))    # setstate checks every word
+    except (ValueError, TypeError, OverflowError) as exc:
         raise ValueError(f'malformed random generator state: {exc}') from None
 
 
