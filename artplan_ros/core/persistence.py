@@ -16,6 +16,8 @@ cross-consistency and the checksum; any refusal is a `KnowledgeFileError`
 whose message names the file and the problem. Saving is atomic: a temporary
 file in the same directory, flush + fsync, `os.replace`, fsync of the
 directory, so a crash at any instant leaves the old file or the new one, whole.
+Between full saves the recognizer appends one record per commit to the file's
+journal `<file>.journal` (core/journal.py); every load applies it.
 """
 
 from __future__ import annotations
