@@ -55,7 +55,9 @@ def _plain(v: Any) -> Any:
 
 
 def _rows(a: np.ndarray) -> np.ndarray:
-    return np.ascontiguousarray(a).view(np.uint8).reshape(a.shape[0], -1)
+    """Return the rows of `a` as bytes (a row's bytes compare exactly, -0.0 with 0.0 too)."""
+    width = a.itemsize * int(np.prod(a.shape[1:], dtype=np.int64))
+    return np.ascontiguousarray(a).view(np.uint8).reshape(a.shape[0], width)
 
 
 def _diff_array(old: Any, new: np.ndarray, where: str) -> dict | None:

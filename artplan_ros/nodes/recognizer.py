@@ -332,9 +332,9 @@ class RecognizerNode(ArtNode):
         """
         Work on another knowledge file from now on (the next phase of a graph run).
 
-        The experience held now is saved first (its file is current after every
-        commit; a failed save is tried again, and while it fails the switch is
-        refused). The new file is locked, then loaded as it is when it exists,
+        The experience held now is saved first (its file and journal are current
+        after every commit; a failed save is tried again, and while it fails the
+        switch is refused; the whole file is written once the new one is ready). The new file is locked, then loaded as it is when it exists,
         else started from `knowledge_from` (or fresh) and written at once. Any
         refusal names the file and the problem and leaves everything as it was.
         """
@@ -371,7 +371,7 @@ class RecognizerNode(ArtNode):
         if not self.knowledge_path and self.experience.episodes > 0:
             raise BadInput(f'the experience held now ({self.experience.episodes} episodes) is '
                            'in memory only and would be lost; the switch is refused')
-        if self.knowledge_path and not self._save(full=True):
+        if self.knowledge_path and self.unsaved is not None and not self._save(full=True):
             raise BadInput(f'the experience held now is not saved ({self.unsaved}); it stays '
                            'loaded and the switch is refused')
         if path and not Path(path).parent.is_dir():
@@ -405,6 +405,7 @@ class RecognizerNode(ArtNode):
                 lock.release()
             raise
         if self.store is not None:
+            self._compact()                 # the phase's file whole, without its journal
             self.store.close()
         if self.lock is not None:
             self.lock.release()
@@ -419,6 +420,17 @@ class RecognizerNode(ArtNode):
         if loaded or source:
             self._warn_if_network_differs({p.name: self.p[p.name] for p in self.EXP_PARAMS})
         return loaded
+
+    def _compact(self) -> None:
+        """Write the whole file when its journal has records; a failure leaves the journal."""
+        from artplan_ros.core.persistence import KnowledgeFileError
+        if self.unsaved is not None or not self.store.pending:
+            return
+        try:
+            self.store.save(self.experience)
+        except KnowledgeFileError as exc:
+            self.get_logger().warning(f'{exc}: the journal {self.store.jpath} keeps the '
+                                      'commits since the last full save')
 
     def _store(self, path: str):
         """Return the writer of the knowledge file `path`: a journal record per commit."""
@@ -466,13 +478,8 @@ class RecognizerNode(ArtNode):
             if self.unsaved is not None:
                 if not self._save(full=True):
                     self.get_logger().error(f'knowledge not saved: {self.unsaved}')
-            elif self.store.pending:
-                from artplan_ros.core.persistence import KnowledgeFileError
-                try:
-                    self.store.save(self.experience)
-                except KnowledgeFileError as exc:
-                    self.get_logger().warning(f'{exc}: the journal {self.store.jpath} keeps '
-                                              'the commits since the last full save')
+            else:
+                self._compact()
             self.store.close()
         if self.lock is not None:
             self.lock.release()

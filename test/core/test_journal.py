@@ -125,6 +125,9 @@ def _kinds_of_change() -> list[tuple]:
         ({'w': a}, {'w': a.reshape(3, 4).copy()}),
         ({'w': np.zeros((3, 2))}, {'w': signed_zero}),
         ({'c': np.arange(4)}, {'c': np.arange(5)}),
+        ({'w': np.zeros((0, 3))}, {'w': np.ones((1, 3))}),       # an empty network's first
+        ({'c': np.zeros(0, dtype=np.int64)}, {'c': np.ones(1, dtype=np.int64)}),
+        ({'w': np.zeros((2, 0))}, {'w': np.zeros((3, 0))}),
         ({'t': text}, {'t': text.replace('[1,2,3]', '[1,2,4,5]')}),
         ({'t': text}, {'t': text[::-1]}),
         ({'d': {'x': {'y': [1]}}}, {'d': {'x': {'y': [1], 'z': 'q'}}}),

@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from artplan_ros.core.persistence import load_state
+from artplan_ros.core.persistence import first_difference, journal_path, load_state
 from artplan_ros.errors import StartupError
 import pytest
 
@@ -71,7 +71,8 @@ def test_switch_knowledge_refuses_bad_requests_and_keeps_what_was_learned(procs,
     assert load_state(a)['episodes'] == 0           # the phase's file exists from its start
     learn_one(0)
     assert load_state(a)['episodes'] == 1
-    saved_a = a.read_bytes()
+    saved_a = a.read_bytes() + journal_path(a).read_bytes()    # the file and its journal
+    state_a = load_state(a)
 
     corrupt = tmp_path / 'corrupt.json'
     corrupt.write_text('{"format": 1, "episodes": "many"}')
@@ -96,7 +97,7 @@ def test_switch_knowledge_refuses_bad_requests_and_keeps_what_was_learned(procs,
     finally:
         holder.release()
     assert corrupt.read_text() == '{"format": 1, "episodes": "many"}'   # never overwritten
-    assert not b.exists() and a.read_bytes() == saved_a
+    assert not b.exists() and a.read_bytes() + journal_path(a).read_bytes() == saved_a
     # still on a.json, with its episode: the resume of its stream knows it
     res = ros.call(resume, Resume.Request(run_id=RUN, robot='r1', phase='run'))
     assert res.ok and list(res.committed) == [0]
@@ -104,7 +105,9 @@ def test_switch_knowledge_refuses_bad_requests_and_keeps_what_was_learned(procs,
     ok = to(b, a)                                   # b starts as a copy of a
     assert ok.ok and not ok.loaded and ok.episodes == 1, ok.error
     learn_one(0, phase='test')
-    assert load_state(b)['episodes'] == 2 and a.read_bytes() == saved_a
+    # a is whole now (written at the switch) and what it learned is unchanged
+    assert load_state(b)['episodes'] == 2 and not journal_path(a).exists()
+    assert first_difference(load_state(a), state_a) is None
     back = to(a, b)                                 # a exists: loaded as it is, not copied
     assert back.ok and back.loaded and back.episodes == 1, back.error
     assert to(a).ok                                 # a repeated request changes nothing
