@@ -332,11 +332,12 @@ class RecognizerNode(ArtNode):
         """
         Work on another knowledge file from now on (the next phase of a graph run).
 
-        The experience held now is saved first (its file and journal are current
-        after every commit; a failed save is tried again, and while it fails the
-        switch is refused; the whole file is written once the new one is ready). The new file is locked, then loaded as it is when it exists,
-        else started from `knowledge_from` (or fresh) and written at once. Any
-        refusal names the file and the problem and leaves everything as it was.
+        The experience held now is current in its file and journal after every
+        commit (a failed save is tried again first, and while it fails the switch
+        is refused). The new file is locked, then loaded as it is when it exists,
+        else started from `knowledge_from` (or fresh) and written at once; then
+        the old file is written whole (its journal's records in it). Any refusal
+        names the file and the problem and leaves everything as it was.
         """
         refused = self.guard.refusal('switch_knowledge', req)
         if refused:
