@@ -416,7 +416,11 @@ class KnowledgeStore:
         if journal is not None and (journal.patches or journal.torn or journal.stale):
             if journal.stale and journal.patches:
                 self._set_aside(journal.path, 'extends another save')
-            self.save(experience)     # the journal's records into the file; a clean journal next
+            try:
+                self.save(experience)     # the journal's records into the file; a clean one next
+            except KnowledgeFileError as exc:     # e.g. a read-only file system: the journal
+                self.warn(f'{exc}; the journal {self.jpath} stays as it is')    # is kept, and
+                self.digest = None        # the first commit tries the whole file (then fallback)
         return experience, True
 
     def _set_aside_orphan(self) -> None:
