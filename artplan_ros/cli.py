@@ -392,6 +392,9 @@ class _FiguresAhead:
         """Return the figures drawn ahead (waiting for the drawing), or None: draw them."""
         if self.worker is not None:
             drawn = self.worker.result()
+            if self.worker.error is not None:           # loudly: then drawn here
+                print(f'artplan experiment: warning: {one_line(self.worker.error)}; the figures '
+                      'are drawn in this process', file=sys.stderr)
             return drawn if self.complete.is_set() else None
         if not self.complete.is_set():
             return None
@@ -402,8 +405,8 @@ class _FiguresAhead:
 def cmd_experiment(args) -> int:
     worker = None
     if args.seeds is None and args.engine == 'inprocess':
-        from .figure_worker import core_free, FigureWorker
-        if core_free():
+        from .figure_worker import FigureWorker, second_core
+        if second_core():
             worker = FigureWorker.start()       # before numba and the run: a small fork
     try:
         return _experiment(args, worker)

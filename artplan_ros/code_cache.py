@@ -12,7 +12,8 @@ CLI before the graph could start). `cached(name, compute, inputs)` keeps compute
 JSON answer in `artplan_ros/__pycache__/<name>-<key>.json`, the key made of the size
 and modification time of every module of the package, the Python version and the
 `inputs` (a text naming whatever else the answer depends on), so any change to the
-code gives a new key and a new answer; only the newest key of a name is kept. A
+code gives a new key and a new answer; only the newest key of a name is kept.
+`cached_bytes` does the same for bytes (a figure's PNG, plots.phase_png). A
 read-only install has no cache and the same answers. Only the standard library here.
 """
 
@@ -50,26 +51,59 @@ def code_key() -> str | None:
     return _KEY[0]
 
 
+def _path(name: str, inputs: str, suffix: str) -> Path | None:
+    """Return the file of `name`'s answer for this code and `inputs` (None: no code key)."""
+    key = code_key()
+    if key is None:
+        return None
+    if inputs:
+        key = f'{key}-{hashlib.sha256(inputs.encode()).hexdigest()[:16]}'
+    return Path(__file__).resolve().parent / '__pycache__' / f'{name}-{key}{suffix}'
+
+
+def _keep(path: Path | None, name: str, suffix: str, data: bytes) -> None:
+    """Write `data` as `path` atomically, dropping `name`'s older answers (no cache: nothing)."""
+    if path is None:
+        return
+    try:
+        path.parent.mkdir(exist_ok=True)
+        for old in path.parent.glob(f'{name}-*{suffix}'):      # answers for older code
+            old.unlink(missing_ok=True)
+        tmp = path.with_suffix(f'.{os.getpid()}.tmp')
+        tmp.write_bytes(data)
+        os.replace(tmp, path)
+    except OSError:
+        pass                        # a read-only install: no cache, the same answer
+
+
 def cached(name: str, compute: Callable[[], Any], inputs: str = '') -> Any:
     """Return compute()'s answer (JSON data) for the code as it is, from the cache if there."""
-    key = code_key()
-    if key is not None and inputs:
-        key = f'{key}-{hashlib.sha256(inputs.encode()).hexdigest()[:16]}'
-    path = Path(__file__).resolve().parent / '__pycache__' / f'{name}-{key}.json'
-    if key is not None:
+    path = _path(name, inputs, '.json')
+    if path is not None:
         try:
             return json.loads(path.read_text(encoding='utf-8'))
         except (OSError, ValueError):
             pass
     value = compute()
-    if key is not None:
-        try:
-            path.parent.mkdir(exist_ok=True)
-            for old in path.parent.glob(f'{name}-*.json'):      # answers for older code
-                old.unlink(missing_ok=True)
-            tmp = path.with_suffix(f'.{os.getpid()}.tmp')
-            tmp.write_text(json.dumps(value), encoding='utf-8')
-            os.replace(tmp, path)
-        except OSError:
-            pass                        # a read-only install: no cache, the same answer
+    _keep(path, name, '.json', json.dumps(value).encode('utf-8'))
     return value
+
+
+def cached_bytes(name: str, compute: Callable[[], bytes], inputs: str, check: Callable[
+        [bytes], bool] = bool) -> bytes:
+    """
+    Return compute()'s bytes for the code as it is and `inputs`, from the cache if there.
+
+    `check(data)`: whether a cached file is whole (a file cut short is computed again).
+    """
+    path = _path(name, inputs, '.bin')
+    if path is not None:
+        try:
+            data = path.read_bytes()
+            if check(data):
+                return data
+        except OSError:
+            pass
+    data = compute()
+    _keep(path, name, '.bin', data)
+    return data

@@ -4,16 +4,16 @@
 """
 The in-process experiment's figures, drawn by a forked helper on the second core.
 
-The in-process experiment runs its episodes in a few tenths of a second; importing
-matplotlib and drawing the three figures then took about as long again, on the same
-core. `FigureWorker.start()` forks a helper before this process loads numba and the
-rest of the run: the helper imports the plotting module while the experiment runs,
-draws each figure as soon as its phase is done (`phase_done`) and hands back the PNG
-bytes (`result`), the bytes plot_experiment writes for the same episodes. It forks only
-where that is safe (POSIX, one Python thread) and, by `core_free()`, only when a second
-core is free: on a busy machine the helper's own start (about 0.1 s of CPU) is a cost
-with no core to hide behind. Any failure leaves the drawing to the caller (`result` is
-None). Only the standard library is imported here.
+The in-process experiment runs its episodes in a few tenths of a second after numba's
+start (about half a second); importing matplotlib and drawing the three figures took
+about as long again on the same core. `FigureWorker.start()` forks a helper before this
+process loads numba: the helper imports the plotting module while this process starts
+numba, draws each figure (or finds it drawn: plots.phase_png) as soon as its phase is done (`phase_done`) and hands back the PNG bytes (`result`), the bytes
+plot_experiment writes for the same episodes. It forks only where that is safe (POSIX,
+one Python thread, `second_core()`: two cores this process may use). A helper that fails
+says why (`error`, printed by the CLI) and leaves the drawing to the caller (`result` is
+None); it never outlives the caller: it exits at the end of its input, which the
+caller's exit closes. Only the standard library is imported here.
 """
 
 from __future__ import annotations
@@ -28,17 +28,17 @@ _FIELDS = ('index', 'knowledge_level', 'n_classes', 'new_class')
 
 
 def _serve(inp, out, parent_ends) -> None:
-    """Draw (phase, rows) requests until (None, None); reply {file name: PNG} or None."""
+    """Draw (phase, rows) requests until (None, None); reply {file name: PNG} or an error text."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)    # the caller's Ctrl-C: an end of input here
     for conn in parent_ends:                        # so the caller's exit is an end of input
         conn.close()
     drawn: dict[str, bytes] = {}
-    failed = False
+    error = None
     try:
         from artplan_ros.plots import FIGURES, phase_png
         titles = {phase: (name, title) for name, phase, title in FIGURES}
-    except Exception:  # noqa: BLE001 - the caller draws (and reports) it
-        failed = True
+    except Exception as exc:  # noqa: BLE001 - sent to the caller, which draws and reports it
+        error = f'{type(exc).__name__}: {exc}'
     while True:
         try:
             phase, rows = inp.recv()
@@ -46,28 +46,33 @@ def _serve(inp, out, parent_ends) -> None:
             return
         if phase is None:
             break
-        if failed or phase not in titles:
+        if error is not None or phase not in titles:
             continue
         try:
             name, title = titles[phase]
             drawn[name] = phase_png(rows, title)
-        except Exception:  # noqa: BLE001 - the caller draws (and reports) it
-            failed = True
-    answer = None if failed else {name: drawn[name] for name, _, _ in FIGURES if name in drawn}
+        except Exception as exc:  # noqa: BLE001 - sent to the caller, which draws and reports it
+            error = f'{type(exc).__name__}: {exc}'
+    answer = error if error is not None else {
+        name: drawn[name] for name, _, _ in FIGURES if name in drawn}
     try:
         out.send(answer)
     except OSError:
         pass
 
 
-def core_free() -> bool:
-    """Return True when this process may use two cores and the load leaves one idle."""
+def second_core() -> bool:
+    """
+    Return True when this process may run on two cores or more.
+
+    The helper pays off even on a busy machine: its import of matplotlib and its drawing
+    run beside this process's numba start instead of after it, and two runnable processes
+    get two shares of the cores.
+    """
     try:
-        cores = len(os.sched_getaffinity(0))
-        load = os.getloadavg()[0]
+        return len(os.sched_getaffinity(0)) >= 2
     except (AttributeError, OSError):
-        return False
-    return cores >= 2 and load <= cores - 1
+        return (os.cpu_count() or 1) >= 2
 
 
 class FigureWorker:
@@ -76,6 +81,8 @@ class FigureWorker:
     def __init__(self, process, to_child, from_child) -> None:
         self.process, self.to_child, self.from_child = process, to_child, from_child
         self.broken = False
+        #: why the helper drew nothing (None: it did, or it was not asked)
+        self.error: str | None = None
 
     @classmethod
     def start(cls) -> FigureWorker | None:
@@ -109,8 +116,9 @@ class FigureWorker:
                 for e in episodes]
         try:
             self.to_child.send((phase, rows))
-        except OSError:
+        except OSError as exc:
             self.broken = True
+            self.error = f'the figure helper stopped reading ({exc})'
 
     def result(self) -> dict[str, bytes] | None:
         """Return {figure file name: PNG bytes} of the phases sent (waits), or None: draw them."""
@@ -119,11 +127,18 @@ class FigureWorker:
             if not self.broken:
                 self.to_child.send((None, None))
                 answer = self.from_child.recv()
-        except Exception:  # noqa: BLE001 - the helper died: the caller draws
+        except Exception as exc:  # noqa: BLE001 - the helper died: the caller draws
             answer = None
+            self.error = self.error or f'the figure helper ended without an answer ({exc!r})'
         finally:
             self.close()
-        return answer if isinstance(answer, dict) else None
+        if isinstance(answer, str):
+            self.error = answer
+        if answer is not None and not isinstance(answer, (str, dict)):
+            self.error = f'the figure helper answered {type(answer).__name__}'
+        if self.error is None and self.process.exitcode not in (0, None):
+            self.error = f'the figure helper exited with status {self.process.exitcode}'
+        return answer if isinstance(answer, dict) and self.error is None else None
 
     def close(self) -> None:
         """Stop the helper (it sees the end of its input) and reap it."""

@@ -16,8 +16,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
-from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
 import numpy as np
 
 FIGURES = (
@@ -37,8 +35,36 @@ def _figure():
     A bare Figure saves PNGs through Agg and needs no display; pyplot's import (backends,
     state) cost every experiment 0.4 s.
     """
+    from matplotlib.figure import Figure
+
     fig = Figure(figsize=(8, 4.5), dpi=100)
     return fig, fig.subplots()
+
+
+def _max_n_locator():
+    from matplotlib.ticker import MaxNLocator
+
+    return MaxNLocator(integer=True)
+
+
+#: rc settings that do not change a saved figure (the backend's is resolved only by pyplot)
+_RC_NOT_DRAWN = ('backend', 'interactive', 'keymap.', 'toolbar', 'webagg.', 'savefig.directory',
+                 'timezone')
+
+
+def _drawing_inputs() -> str:
+    """
+    Return a text naming everything but the data that a figure's PNG bytes depend on.
+
+    matplotlib's and Pillow's versions and every rc setting that is drawn (a user's
+    matplotlibrc included); plots.py itself is in code_cache's key.
+    """
+    import matplotlib
+    import PIL
+
+    rc = sorted((k, v) for k, v in dict.items(matplotlib.rcParams)
+                if not k.startswith(_RC_NOT_DRAWN))
+    return repr((matplotlib.__version__, matplotlib.__file__, PIL.__version__, rc))
 
 
 def plot_phase(episodes: Sequence[dict], path: str | Path, title: str) -> Path:
@@ -50,18 +76,48 @@ def plot_phase(episodes: Sequence[dict], path: str | Path, title: str) -> Path:
 
 
 def phase_png(episodes: Sequence, title: str) -> bytes:
-    """Return plot_phase's figure as PNG bytes (drawn ahead, written when the run succeeded)."""
-    import io
+    """
+    Return plot_phase's figure as PNG bytes (drawn ahead, written when the run succeeded).
+
+    The bytes are a function of the points drawn, the title and matplotlib's code and
+    settings, so they are kept per version of them (code_cache.cached_bytes): a repeated
+    experiment (the same seed) writes the same figures without drawing them (0.45 s of
+    matplotlib for three).
+    """
+    import json
+
+    from .code_cache import cached_bytes
 
     eps = [e if isinstance(e, dict) else e.to_dict() for e in episodes]
     x = [int(e['index']) + 1 for e in eps]
     k = [float(e['knowledge_level']) for e in eps]
     n = [int(e['n_classes']) for e in eps]
+    new = [bool(e['new_class']) for e in eps]
+    inputs = json.dumps([title, x, k, n, new]) + _drawing_inputs()
+    return cached_bytes(_slug(title), lambda: _draw_phase(x, k, n, new, title),
+                        inputs, check=_whole_png)
+
+
+def _slug(title: str) -> str:
+    """Return a file-name part for a figure's title (its first words)."""
+    return ''.join(c if c.isalnum() else '-' for c in title.split(':')[0]).lower()
+
+
+def _whole_png(data: bytes) -> bool:
+    """Return True for the bytes of a whole PNG (its signature and its IEND chunk)."""
+    return data.startswith(b'\x89PNG\r\n\x1a\n') and data.endswith(b'IEND\xaeB`\x82')
+
+
+def _draw_phase(x: list[int], k: list[float], n: list[int], new_class: list[bool],
+                title: str) -> bytes:
+    """Draw phase_png's figure: k (line, left axis) and N (steps, right axis) per sample."""
+    import io
+
     fig, ax_k = _figure()
     ax_k.plot(x, k, color='tab:blue', marker='.', markersize=4, linewidth=1.4,
               label='knowledge level k')
     ax_k.set_xlabel('sample')
-    ax_k.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax_k.xaxis.set_major_locator(_max_n_locator())
     ax_k.set_ylabel('knowledge level k', color='tab:blue')
     ax_k.tick_params(axis='y', labelcolor='tab:blue')
     ax_k.grid(True, alpha=0.3)
@@ -70,7 +126,7 @@ def phase_png(episodes: Sequence, title: str) -> bytes:
               label='output neurons N')
     ax_n.set_ylabel('number of output neurons N', color='tab:red')
     ax_n.tick_params(axis='y', labelcolor='tab:red')
-    new = [(xi, ni) for xi, ni, e in zip(x, n, eps) if e['new_class']]
+    new = [(xi, ni) for xi, ni, flag in zip(x, n, new_class) if flag]
     if new:
         ax_n.plot(*zip(*new), linestyle='none', marker='^', color='tab:red', markersize=5,
                   label='new class')
@@ -124,7 +180,7 @@ def plot_phase_spread(runs: Sequence[Sequence[dict]], path: str | Path, title: s
                       linewidth=0, label='k, mean ± sd')
     ax_k.plot(x, k_mean, color='tab:blue', linewidth=1.6, label=f'k, mean of {len(runs)} seeds')
     ax_k.set_xlabel('sample')
-    ax_k.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax_k.xaxis.set_major_locator(_max_n_locator())
     ax_k.set_ylabel('knowledge level k', color='tab:blue')
     ax_k.tick_params(axis='y', labelcolor='tab:blue')
     ax_k.grid(True, alpha=0.3)
