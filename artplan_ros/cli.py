@@ -428,7 +428,10 @@ def _experiment(args, worker) -> int:
         progress = _progress_factory()
         ahead = (_FiguresAhead(progress) if args.engine == 'graph' else
                  _FiguresAhead(progress, worker) if worker is not None else None)
-        output = run_experiment(_engine(args.engine, args), seed=args.seed, out_dir=out,
+        engine = _engine(args.engine, args)
+        if args.engine == 'inprocess' and worker is not None:
+            engine.fork_phases = True           # two cores: train-organized beside the rest
+        output = run_experiment(engine, seed=args.seed, out_dir=out,
                                 data_dir=data_dir, tests=tests,
                                 progress_factory=ahead or progress)
         summary, figures = _write_seed_outputs(

@@ -179,7 +179,6 @@ def initiate_knowledge(training: Sequence[Scenario], path: Path, params: dict[st
     bytes without numba's start (about half a second) and CCS in this process.
     """
     import hashlib
-    from importlib.metadata import version
     import json
 
     import numpy as np
@@ -192,7 +191,8 @@ def initiate_knowledge(training: Sequence[Scenario], path: Path, params: dict[st
     recognizer = params.get('recognizer', {})
     inputs = json.dumps({'recognizer': recognizer, 'shape': list(views.shape),
                          'views': hashlib.sha256(views.tobytes()).hexdigest(),
-                         'numpy': np.__version__, 'numba': version('numba')},
+                         'numpy': np.__version__, 'numba': _installed('numba'),
+                         'llvmlite': _installed('llvmlite')},
                         sort_keys=True, default=str)
 
     def compute() -> str:
@@ -209,6 +209,25 @@ def initiate_knowledge(training: Sequence[Scenario], path: Path, params: dict[st
     return path
 
 
+def _installed(package: str) -> str:
+    """
+    Return where `package` is installed and its __init__'s size and time, without importing it.
+
+    A key part for an answer computed with the package (importlib.metadata's version()
+    read every installed distribution's metadata: 0.05-0.1 s of the CLI's start).
+    """
+    import importlib.util
+
+    spec = importlib.util.find_spec(package)
+    if spec is None or not spec.origin:
+        return 'missing'
+    try:
+        st = Path(spec.origin).stat()
+    except OSError:
+        return spec.origin
+    return f'{spec.origin} {st.st_size} {st.st_mtime_ns}'
+
+
 def _initiated_bytes(views, recognizer: dict) -> bytes:
     """Return the knowledge file of a fresh network initiated with `views` (CCS, numba)."""
     from .core.experience import Experience
@@ -220,12 +239,21 @@ def _initiated_bytes(views, recognizer: dict) -> bytes:
 
 
 class InprocessEngine:
-    """Runs a phase with the core library in this process (core/engine.run_scenarios)."""
+    """
+    Runs a phase with the core library in this process (core/engine.run_scenarios).
+
+    With `fork_phases` (the CLI's single-seed experiment on two cores) an experiment's
+    first phase, whose knowledge no later phase reads (train-organized), runs in a forked
+    copy of this process once numba's kernels are loaded, beside the other phases
+    (run_phases, _ForkedPhase): the same code on the same inputs, so the same episodes
+    and knowledge files, in about half the time of the episodes.
+    """
 
     name = 'inprocess'
 
-    def __init__(self, params: dict | None = None):
+    def __init__(self, params: dict | None = None, fork_phases: bool = False):
         self.params = params if params is not None else core_params()
+        self.fork_phases = fork_phases
 
     def core_params(self) -> dict[str, dict]:
         """Return the core constructor arguments this engine's phases run with."""
@@ -260,6 +288,146 @@ class InprocessEngine:
             if lock is not None:
                 lock.release()
         return results
+
+
+    def forks(self, plan: Sequence[PlannedPhase]) -> bool:
+        """Return True when run_phases runs plan[0] in a forked copy (see the class)."""
+        import threading
+
+        return (self.fork_phases and len(plan) > 1 and threading.active_count() == 1
+                and all(p.knowledge_in != plan[0].knowledge_out for p in plan[1:]))
+
+    def run_phases(self, plan: Sequence[PlannedPhase], *, seed: int, out_dir: Path,
+                   progress_factory=None) -> tuple[dict[str, list[EpisodeResult]],
+                                                   dict[str, float]]:
+        """
+        Run plan[0] in a forked copy and the other phases here; ({run name: episodes}, seconds).
+
+        numba's kernels are loaded first (plan[0]'s knowledge checked), so the copy shares
+        them; its episodes come back through a pipe, its progress bar is shown when they
+        are in. An error of the copy is raised here as it was raised there.
+        """
+        from .core.persistence import load_knowledge
+
+        first = plan[0]
+        if first.knowledge_in is not None:
+            load_knowledge(first.knowledge_in)      # numba's start, before the fork
+        child = _ForkedPhase.start(self, first, seed, out_dir)
+        by_name: dict[str, list[EpisodeResult]] = {}
+        times: dict[str, float] = {}
+        try:
+            if child is None:                       # no fork here: in this process
+                by_name[first.run_name], times[first.run_name] = _timed_phase(
+                    self, first, seed, out_dir, progress_factory)
+            for p in plan[1:]:
+                by_name[p.run_name], times[p.run_name] = _timed_phase(
+                    self, p, seed, out_dir, progress_factory)
+            if child is not None:
+                by_name[first.run_name], times[first.run_name] = child.result()
+                _replay(progress_factory, first.run_name, by_name[first.run_name])
+        finally:
+            if child is not None:
+                child.close()
+        return ({p.run_name: by_name[p.run_name] for p in plan},
+                {p.run_name: times[p.run_name] for p in plan})
+
+
+def _timed_phase(engine, p: PlannedPhase, seed: int, out_dir: Path,
+                 progress_factory) -> tuple[list[EpisodeResult], float]:
+    """Run one planned phase in this process with its progress bar; (episodes, seconds)."""
+    t0 = time.monotonic()
+    progress, close = (progress_factory(p.run_name, len(p.scenarios)) if progress_factory
+                       else (None, lambda: None))
+    try:
+        results = engine.run_phase(p.scenarios, p.file, seed=seed, phase=p.phase,
+                                   out_dir=out_dir, knowledge_in=p.knowledge_in,
+                                   knowledge_out=p.knowledge_out, progress=progress,
+                                   run_name=p.run_name)
+    finally:
+        close()
+    return results, time.monotonic() - t0
+
+
+def _replay(progress_factory, run_name: str, episodes: list[EpisodeResult]) -> None:
+    """Show a phase that ran elsewhere in its progress bar (and whatever wraps the bar)."""
+    if progress_factory is None:
+        return
+    update, close = progress_factory(run_name, len(episodes))
+    try:
+        for res in episodes:
+            if update is not None:
+                update(res)
+    finally:
+        close()
+
+
+def _phase_child(conn, engine, p: PlannedPhase, seed: int, out_dir: Path) -> None:
+    """The forked copy's work: run phase `p`, send (episodes, seconds) or the error raised."""
+    try:
+        answer = ('ok', _timed_phase(engine, p, seed, out_dir, None))
+    except BaseException as exc:  # noqa: BLE001 - raised again by the caller
+        answer = ('error', exc)
+    try:
+        conn.send(answer)
+    except Exception:  # noqa: BLE001 - an error that does not pickle: its text then
+        try:
+            conn.send(('error', ExperimentError(f'{p.run_name}: {type(answer[1]).__name__}: '
+                                                f'{answer[1]}')))
+        except OSError:
+            pass                                    # the caller is gone
+    finally:
+        conn.close()
+
+
+class _ForkedPhase:
+    """One phase run by a forked copy of this process (InprocessEngine.run_phases)."""
+
+    def __init__(self, process, conn, run_name: str) -> None:
+        self.process, self.conn, self.run_name = process, conn, run_name
+
+    @classmethod
+    def start(cls, engine, p: PlannedPhase, seed: int, out_dir: Path) -> _ForkedPhase | None:
+        """Fork the copy running `p`; None where forking is not possible (run it here)."""
+        import multiprocessing
+        import sys
+
+        if 'fork' not in multiprocessing.get_all_start_methods():
+            return None
+        ctx = multiprocessing.get_context('fork')
+        mine, theirs = ctx.Pipe(duplex=False)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        process = ctx.Process(target=_phase_child, args=(theirs, engine, p, seed, out_dir),
+                              name=f'phase {p.run_name}', daemon=True)
+        try:
+            process.start()
+        except OSError:
+            mine.close()
+            theirs.close()
+            return None
+        theirs.close()
+        return cls(process, mine, p.run_name)
+
+    def result(self) -> tuple[list[EpisodeResult], float]:
+        """Wait for the copy's (episodes, seconds); raise its error, or say that it died."""
+        try:
+            kind, value = self.conn.recv()
+        except (EOFError, OSError):
+            self.process.join()
+            raise ExperimentError(f'{self.run_name}: the process running the phase ended '
+                                  f'without its episodes (exit status {self.process.exitcode})'
+                                  ) from None
+        if kind == 'error':
+            raise value
+        return value
+
+    def close(self) -> None:
+        """Reap the copy (it ends after its answer; one that outlives the wait is stopped)."""
+        self.conn.close()
+        self.process.join(timeout=5)
+        if self.process.is_alive():
+            self.process.terminate()
+            self.process.join()
 
 
 class GraphEngine:
@@ -390,7 +558,7 @@ class PlannedPhase:
 
 def make_engine(name: str, **kwargs):
     if name == 'inprocess':
-        return InprocessEngine(kwargs.get('params'))
+        return InprocessEngine(kwargs.get('params'), bool(kwargs.get('fork_phases', False)))
     if name == 'graph':
         return GraphEngine(**kwargs)
     raise ExperimentError(f"unknown engine {name!r} (choose {', '.join(ENGINES)})")
@@ -537,7 +705,8 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
     t_all = time.monotonic()
     if engine.name == 'graph':
         engine.bag_dir = Path(bag_dir) if bag_dir is not None else BAGS_ROOT / out_dir.name
-    if getattr(engine, 'one_graph', False):          # every phase on one graph start
+    if (getattr(engine, 'one_graph', False)            # every phase on one graph start
+            or getattr(engine, 'forks', lambda _: False)(plan)):   # or beside each other
         by_name, times = engine.run_phases(plan, seed=seed, out_dir=out_dir,
                                            progress_factory=progress_factory)
         for p in plan:

@@ -265,8 +265,8 @@ def _block_representer(dumper: yaml.Dumper, data: _Block):
     return dumper.represent_scalar('tag:yaml.org,2002:str', str(data), style='|')
 
 
-class _Dumper(yaml.SafeDumper):
-    pass
+class _Dumper(getattr(yaml, 'CSafeDumper', yaml.SafeDumper)):
+    """SafeDumper, emitting through libyaml when PyYAML has it: the same text, half the time."""
 
 
 _Dumper.add_representer(_Block, _block_representer)
