@@ -1,0 +1,148 @@
+# Copyright 2026 artplan_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+
+"""
+The in-process experiment's forked helpers and kept figures give what one process gives.
+
+train-organized in a forked copy (InprocessEngine.fork_phases) gives the episodes and
+knowledge files of the sequential run; its errors are raised in the caller; a figure
+kept by code_cache is the figure drawn again, a changed point or a file cut short draws
+it again; a figure helper that fails says why and is reaped.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+import subprocess
+import sys
+
+from artplan_ros import plots
+from artplan_ros.code_cache import _path
+from artplan_ros.experiment import InprocessEngine, run_experiment
+from artplan_ros.figure_worker import FigureWorker
+import pytest
+
+PHASES = ('train-organized', 'train-random', 'test')
+
+
+def _run(out: Path, fork: bool) -> tuple[list[dict], list[str]]:
+    """Run the default protocol (seed 5) in process; (episodes, progress bars in order)."""
+    bars: list[str] = []
+
+    def factory(name, total):
+        bars.append(name)
+        return None, lambda: None
+
+    output = run_experiment(InprocessEngine(fork_phases=fork), seed=5, out_dir=out,
+                            progress_factory=factory)
+    return [e.to_dict() for e in output.episodes], bars
+
+
+#: a process of its own: pytest runs a thread, and nothing forks beside a thread
+_FORKED = """
+import json, sys
+from pathlib import Path
+sys.path.insert(0, sys.argv[2])
+from test_forked_helpers import _run
+try:
+    episodes, bars = _run(Path(sys.argv[1]), True)
+except Exception as exc:
+    episodes, bars = type(exc).__name__ + ': ' + str(exc), []
+import multiprocessing
+left = len(multiprocessing.active_children())
+print(json.dumps({'episodes': episodes, 'bars': bars, 'left': left}))
+"""
+
+
+def _forked(out: Path) -> dict:
+    p = subprocess.run([sys.executable, '-c', _FORKED, str(out), str(Path(__file__).parent)],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout.splitlines()[-1])
+
+
+def test_a_forked_train_organized_gives_the_episodes_and_files_of_one_process(tmp_path):
+    forked = _forked(tmp_path / 'forked')
+    alone, bars_alone = _run(tmp_path / 'alone', False)
+    assert bars_alone == list(PHASES)
+    assert forked['bars'] == ['train-random', 'test', 'train-organized']   # it ran elsewhere
+    assert forked['left'] == 0
+    assert [e['phase'] for e in forked['episodes']] == [e['phase'] for e in alone]
+    assert forked['episodes'] == json.loads(json.dumps(alone))
+    for name in ('organized.json', 'random.json', 'experienced.json'):
+        assert ((tmp_path / 'forked' / 'knowledge' / name).read_bytes()
+                == (tmp_path / 'alone' / 'knowledge' / name).read_bytes()), name
+
+
+def test_an_error_of_the_forked_phase_is_raised_here_and_nothing_is_left(tmp_path):
+    out = tmp_path / 'out'
+    (out / 'knowledge' / 'organized.json').mkdir(parents=True)     # cannot be saved there
+    forked = _forked(out)
+    assert forked['episodes'].startswith('KnowledgeNotSaved: ')
+    assert 'organized.json' in forked['episodes']
+    assert (out / 'knowledge' / 'random.json').is_file()           # the rest ran in the caller
+    assert forked['left'] == 0
+
+
+ROWS = [{'index': i, 'knowledge_level': 0.3 * i, 'n_classes': 1 + i // 3,
+         'new_class': i % 3 == 0} for i in range(9)]
+TITLE = 'Figure 9: a test figure'
+
+
+def _fresh(rows, title=TITLE) -> bytes:
+    return plots._draw_phase([r['index'] + 1 for r in rows],
+                             [r['knowledge_level'] for r in rows],
+                             [r['n_classes'] for r in rows],
+                             [r['new_class'] for r in rows], title)
+
+
+def _kept_file(rows, title=TITLE) -> Path:
+    inputs = json.dumps([title, [r['index'] + 1 for r in rows],
+                         [float(r['knowledge_level']) for r in rows],
+                         [int(r['n_classes']) for r in rows],
+                         [bool(r['new_class']) for r in rows]]) + plots._drawing_inputs()
+    return _path(plots._slug(title), inputs, '.bin')
+
+
+def test_a_kept_figure_is_the_figure_drawn_again():
+    first = plots.phase_png(ROWS, TITLE)
+    kept = _kept_file(ROWS)
+    assert kept.read_bytes() == first                              # kept by the first call
+    assert plots.phase_png(ROWS, TITLE) == first == _fresh(ROWS)
+
+
+def test_a_changed_point_or_a_file_cut_short_draws_the_figure_again():
+    plots.phase_png(ROWS, TITLE)
+    changed = [dict(r) for r in ROWS]
+    changed[4]['knowledge_level'] += 0.5
+    png = plots.phase_png(changed, TITLE)
+    assert png != plots.phase_png(ROWS, TITLE)
+    assert png == _fresh(changed)
+    kept = _kept_file(ROWS)
+    kept.write_bytes(kept.read_bytes()[:1000])                     # a write cut short
+    assert plots.phase_png(ROWS, TITLE) == _fresh(ROWS)
+    assert kept.read_bytes() == _fresh(ROWS)
+
+
+_FAILING_HELPER = """
+import json
+from artplan_ros.figure_worker import FigureWorker
+worker = FigureWorker.start()
+assert worker is not None, 'no fork in a one-thread process'
+worker.phase_done('train-organized', [{'index': 0, 'knowledge_level': 'not a number',
+                                       'n_classes': 1, 'new_class': True}])
+drawn = worker.result()
+print(json.dumps({'drawn': drawn, 'error': worker.error, 'alive': worker.process.is_alive(),
+                  'exit': worker.process.exitcode}))
+"""
+
+
+def test_a_figure_helper_that_fails_says_why_and_is_reaped():
+    p = subprocess.run([sys.executable, '-c', _FAILING_HELPER], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    got = json.loads(p.stdout.splitlines()[-1])
+    assert got['drawn'] is None
+    assert 'ValueError' in got['error']
+    assert got['alive'] is False and got['exit'] == 0
