@@ -289,7 +289,6 @@ class InprocessEngine:
                 lock.release()
         return results
 
-
     def forks(self, plan: Sequence[PlannedPhase]) -> bool:
         """Return True when run_phases runs plan[0] in a forked copy (see the class)."""
         import threading
@@ -362,7 +361,7 @@ def _replay(progress_factory, run_name: str, episodes: list[EpisodeResult]) -> N
 
 
 def _phase_child(conn, engine, p: PlannedPhase, seed: int, out_dir: Path) -> None:
-    """The forked copy's work: run phase `p`, send (episodes, seconds) or the error raised."""
+    """Run phase `p` in the forked copy; send (episodes, seconds) or the error it raised."""
     try:
         answer = ('ok', _timed_phase(engine, p, seed, out_dir, None))
     except BaseException as exc:  # noqa: BLE001 - raised again by the caller

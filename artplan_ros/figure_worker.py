@@ -8,8 +8,9 @@ The in-process experiment runs its episodes in a few tenths of a second after nu
 start (about half a second); importing matplotlib and drawing the three figures took
 about as long again on the same core. `FigureWorker.start()` forks a helper before this
 process loads numba: the helper imports the plotting module while this process starts
-numba, draws each figure (or finds it drawn: plots.phase_png) as soon as its phase is done (`phase_done`) and hands back the PNG bytes (`result`), the bytes
-plot_experiment writes for the same episodes. It forks only where that is safe (POSIX,
+numba, draws each figure (or finds it drawn: plots.phase_png) as soon as its phase is
+done (`phase_done`) and hands back the PNG bytes (`result`), the bytes plot_experiment
+writes for the same episodes. It forks only where that is safe (POSIX,
 one Python thread, `second_core()`: two cores this process may use). A helper that fails
 says why (`error`, printed by the CLI) and leaves the drawing to the caller (`result` is
 None); it never outlives the caller: it exits at the end of its input, which the

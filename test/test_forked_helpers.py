@@ -20,8 +20,6 @@ import sys
 from artplan_ros import plots
 from artplan_ros.code_cache import _path
 from artplan_ros.experiment import InprocessEngine, run_experiment
-from artplan_ros.figure_worker import FigureWorker
-import pytest
 
 PHASES = ('train-organized', 'train-random', 'test')
 
