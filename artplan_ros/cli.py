@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 from datetime import datetime
+import gc
 import json
 import os
 from pathlib import Path
@@ -218,6 +219,7 @@ def _out_dir(arg: str | None, command: str) -> Path:
 def _progress_factory(enabled: bool = True):
     """Return a tqdm bar per phase showing the episode, the class count N and k."""
     def factory(phase: str, total: int):
+        start_up_over()
         if not enabled:
             return None, lambda: None
         from tqdm import tqdm
@@ -558,6 +560,7 @@ def cmd_cluster(args) -> int:
     if unused:
         raise CliError(f'--mode {args.mode} does not use ' + ', '.join(f'--{k}' for k in unused))
     grids = load_grids(args.grids)
+    start_up_over()
     labels = cluster_labels(grids, args.mode, args.rho, args.beta, args.alpha, args.cmax)
     n_classes = len(set(labels))
     if args.json:
@@ -571,8 +574,45 @@ def cmd_cluster(args) -> int:
 # ---------------------------------------------------------------------------
 
 
+#: set while the program's start-up runs without the cyclic garbage collector (main)
+_START_UP: list[bool] = []
+
+
+def start_up_over() -> None:
+    """
+    End the program's start-up: its objects frozen out of the collector, the collector on.
+
+    A command calls it where its long work begins (a phase's progress bar, a fit). The
+    imports of numpy, numba and the rest build a million objects and made the collector
+    run 300 times (0.15 s of the in-process experiment); frozen (gc.freeze) they are
+    never traversed again, and the work's own garbage is collected as usual.
+    """
+    if _START_UP:
+        _START_UP.clear()
+        gc.freeze()
+        gc.enable()
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the console script; returns the exit status."""
+    """
+    Entry point of the console script; returns the exit status.
+
+    As the program (no `argv`), the start-up runs without the cyclic collector
+    (start_up_over) and the objects left at the end are frozen: the interpreter's exit
+    then skips collecting them (0.2 s with numba loaded) and the system frees them.
+    """
+    if argv is None and gc.isenabled():
+        gc.disable()
+        _START_UP.append(True)
+    try:
+        return _main(argv)
+    finally:
+        if argv is None:
+            start_up_over()
+            gc.freeze()
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

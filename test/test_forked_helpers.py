@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
-The in-process experiment's forked helpers and kept figures give what one process gives.
+The in-process experiment's forked helpers, kept figures and collector-free start-up.
 
 train-organized in a forked copy (InprocessEngine.fork_phases) gives the episodes and
 knowledge files of the sequential run; its errors are raised in the caller; a figure
@@ -144,3 +144,40 @@ def test_a_figure_helper_that_fails_says_why_and_is_reaped():
     assert got['drawn'] is None
     assert 'ValueError' in got['error']
     assert got['alive'] is False and got['exit'] == 0
+
+
+def test_the_program_runs_its_start_up_without_the_collector_and_turns_it_back_on(
+        tmp_path, monkeypatch):
+    """cli.main() as the program: the collector off until the work begins, on after it."""
+    import gc
+
+    from artplan_ros import cli
+    from artplan_ros.core.generator import generate_smoke_set
+    from artplan_ros.core.scenarios import dump_scenarios
+
+    scen = tmp_path / 'smoke.yaml'
+    scen.write_text(dump_scenarios(generate_smoke_set()[:2]), encoding='utf-8')
+    seen: list[bool] = []
+    factory = cli._progress_factory
+
+    def watching(enabled: bool = True):
+        inner = factory(False)
+
+        def wrapped(phase, total):
+            seen.append(gc.isenabled())             # before the start-up ends
+            update, close = inner(phase, total)
+            seen.append(gc.isenabled())             # the work's own garbage: collected
+            return update, close
+        return wrapped
+
+    monkeypatch.setattr(cli, '_progress_factory', watching)
+    monkeypatch.setattr(sys, 'argv', ['artplan', 'run', '--engine', 'inprocess', '--scenarios',
+                                      str(scen), '--out', str(tmp_path / 'out')])
+    frozen = gc.get_freeze_count()
+    try:
+        assert cli.main() == 0
+        assert seen == [False, True]
+        assert gc.isenabled() and gc.get_freeze_count() > frozen
+    finally:
+        gc.enable()
+        gc.unfreeze()
