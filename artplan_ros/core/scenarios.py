@@ -87,14 +87,15 @@ def scenario_from_text(
     n, m = len(rows), width
     if not (MIN_SIZE <= n <= MAX_SIZE and MIN_SIZE <= m <= MAX_SIZE):
         raise fail(f'map is {n}x{m}; rows and columns must be {MIN_SIZE}..{MAX_SIZE}')
-    chars = np.array([list(r) for r in rows])
+    # the rows' bytes as an n x m array (every character is one of . # S G: ASCII)
+    chars = np.frombuffer(''.join(rows).encode('ascii'), dtype=np.uint8).reshape(n, m)
     for ch, label in (('S', 'start'), ('G', 'goal')):
-        count = int((chars == ch).sum())
+        count = int((chars == ord(ch)).sum())
         if count != 1:
             raise fail(f'needs exactly one {ch} ({label}), found {count}')
-    start = tuple(int(v) for v in np.argwhere(chars == 'S')[0])
-    goal = tuple(int(v) for v in np.argwhere(chars == 'G')[0])
-    return Scenario(name=str(name), grid=(chars == '#'), start=start, goal=goal,
+    start = tuple(int(v) for v in np.argwhere(chars == ord('S'))[0])
+    goal = tuple(int(v) for v in np.argwhere(chars == ord('G'))[0])
+    return Scenario(name=str(name), grid=(chars == ord('#')), start=start, goal=goal,
                     paradigm=str(paradigm or ''))
 
 
