@@ -36,8 +36,9 @@ def _serve(inp, out, parent_ends) -> None:
     drawn: dict[str, bytes] = {}
     error = None
     try:
-        from artplan_ros.plots import FIGURES, phase_png
+        from artplan_ros.plots import FIGURES, phase_png, preload
         titles = {phase: (name, title) for name, phase, title in FIGURES}
+        preload()                               # while the caller starts numba
     except Exception as exc:  # noqa: BLE001 - sent to the caller, which draws and reports it
         error = f'{type(exc).__name__}: {exc}'
     while True:

@@ -47,6 +47,13 @@ def _max_n_locator():
     return MaxNLocator(integer=True)
 
 
+def preload() -> None:
+    """Import what drawing needs (matplotlib, its Figure and Agg: 0.3-0.4 s) ahead of a figure."""
+    _drawing_inputs()
+    from matplotlib.backends import backend_agg  # noqa: F401
+    from matplotlib.figure import Figure  # noqa: F401
+
+
 #: rc settings that do not change a saved figure (the backend's is resolved only by pyplot)
 _RC_NOT_DRAWN = ('backend', 'interactive', 'keymap.', 'toolbar', 'webagg.', 'savefig.directory',
                  'timezone')
