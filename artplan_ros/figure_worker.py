@@ -9,8 +9,9 @@ start (about half a second); importing matplotlib and drawing the three figures 
 about as long again on the same core. `FigureWorker.start()` forks a helper before this
 process loads numba: the helper imports the plotting module while this process starts
 numba, draws each figure (or finds it drawn: plots.phase_png) as soon as its phase is
-done (`phase_done`) and hands back the PNG bytes (`result`), the bytes plot_experiment
-writes for the same episodes. It forks only where that is safe (POSIX,
+done (`phase_done`; each in a drawer forked from the helper, so figures whose phases
+end together are drawn side by side) and hands back the PNG bytes (`result`), the bytes
+plot_experiment writes for the same episodes. It forks only where that is safe (POSIX,
 one Python thread, `second_core()`: two cores this process may use). A helper that fails
 says why (`error`, printed by the CLI) and leaves the drawing to the caller (`result` is
 None); it never outlives the caller: it exits at the end of its input, which the
@@ -28,33 +29,80 @@ import threading
 _FIELDS = ('index', 'knowledge_level', 'n_classes', 'new_class')
 
 
+def _draw(conn, rows, title: str) -> None:
+    """Draw one figure (a drawer forked by the helper); send ('ok', PNG) or ('error', text)."""
+    try:
+        from artplan_ros.plots import phase_png
+        answer = ('ok', phase_png(rows, title))
+    except Exception as exc:  # noqa: BLE001 - sent to the caller, which draws and reports it
+        answer = ('error', f'{type(exc).__name__}: {exc}')
+    try:
+        conn.send(answer)
+    except OSError:
+        pass                                        # the helper is gone
+    finally:
+        conn.close()
+
+
 def _serve(inp, out, parent_ends) -> None:
-    """Draw (phase, rows) requests until (None, None); reply {file name: PNG} or an error text."""
+    """
+    Draw (phase, rows) requests until (None, None); reply {file name: PNG} or an error text.
+
+    Each figure is drawn by a drawer forked from this helper (matplotlib loaded), so the
+    figures of phases that end together are drawn side by side on the free cores.
+    """
+    import multiprocessing
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)    # the caller's Ctrl-C: an end of input here
     for conn in parent_ends:                        # so the caller's exit is an end of input
         conn.close()
-    drawn: dict[str, bytes] = {}
+    ctx = multiprocessing.get_context('fork')
+    drawers: dict[str, tuple] = {}
     error = None
     try:
-        from artplan_ros.plots import FIGURES, phase_png, preload
+        from artplan_ros.plots import FIGURES, preload
         titles = {phase: (name, title) for name, phase, title in FIGURES}
         preload()                               # while the caller starts numba
     except Exception as exc:  # noqa: BLE001 - sent to the caller, which draws and reports it
         error = f'{type(exc).__name__}: {exc}'
+    gone = False
     while True:
         try:
             phase, rows = inp.recv()
         except Exception:  # noqa: BLE001 - EOF: the caller is gone or gave up
-            return
+            gone = True
+            break
         if phase is None:
             break
         if error is not None or phase not in titles:
             continue
+        name, title = titles[phase]
+        mine, theirs = ctx.Pipe(duplex=False)
+        drawer = ctx.Process(target=_draw, args=(theirs, rows, title), name=f'figure {name}',
+                             daemon=True)
         try:
-            name, title = titles[phase]
-            drawn[name] = phase_png(rows, title)
-        except Exception as exc:  # noqa: BLE001 - sent to the caller, which draws and reports it
-            error = f'{type(exc).__name__}: {exc}'
+            drawer.start()
+        except OSError as exc:
+            error = f'cannot start a drawer: {exc}'
+            mine.close()
+            continue
+        finally:
+            theirs.close()
+        drawers[name] = (drawer, mine)
+    drawn: dict[str, bytes] = {}
+    for name, (drawer, conn) in drawers.items():    # every drawer reaped, whatever happened
+        try:
+            kind, value = conn.recv()
+        except (EOFError, OSError):
+            kind, value = 'error', f'the drawer of {name} ended without a figure'
+        conn.close()
+        drawer.join()
+        if kind == 'ok':
+            drawn[name] = value
+        elif error is None:
+            error = value
+    if gone:
+        return
     answer = error if error is not None else {
         name: drawn[name] for name, _, _ in FIGURES if name in drawn}
     try:
@@ -98,8 +146,10 @@ class FigureWorker:
         from_child, child_out = ctx.Pipe(duplex=False)
         sys.stdout.flush()
         sys.stderr.flush()
+        # not a daemon: a daemon may not fork its drawers; close() reaps it, and the end
+        # of its input (this process's exit, however it ends) ends it
         process = ctx.Process(target=_serve, args=(child_in, child_out, (to_child, from_child)),
-                              name='figures', daemon=True)
+                              name='figures', daemon=False)
         try:
             process.start()
         except OSError:
