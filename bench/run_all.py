@@ -15,8 +15,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from bench import (art_speed, graph_speed, maps, path_quality, recognizer_presets, scaling,
-                   startup)
+from bench import (art_speed, graph_speed, inprocess, maps, path_quality, recognizer_presets,
+                   scaling, startup)
 
 
 def main(argv=None) -> int:
@@ -41,6 +41,11 @@ def main(argv=None) -> int:
             'startup',        # quick: this tree only; --full: beside the merge base with main
             lambda: startup.run(1 if quick else 3, None if quick else startup.merge_base(),
                                 a.full or a.with_experiment, write),
+        ),
+        (
+            'inprocess',      # the in-process experiment's wall; quick: this tree only
+            lambda: inprocess.run(2 if quick else 5, None if quick else startup.merge_base(),
+                                  write) if (a.full or a.with_experiment) else None,
         ),
         (
             'maps',
