@@ -215,12 +215,13 @@ def move_to_msg(move: Move, episode: int, step: int, msg: MoveMsg | None = None)
 
 def msg_to_move(msg: MoveMsg, *, max_distance: int = 65535) -> Move:
     """Move message -> core Move; BadInput for an unknown direction or a bad distance."""
-    if msg.direction > 3:
+    direction, distance = msg.direction, msg.distance
+    if direction > 3:
         raise BadInput(
-            f'move direction {msg.direction} is unknown (0 forward, 1 backward, 2 left, 3 right)')
-    if not 1 <= msg.distance <= max_distance:
-        raise BadInput(f'move distance {msg.distance} is out of range 1..{max_distance}')
-    return _move(msg.direction, msg.distance)
+            f'move direction {direction} is unknown (0 forward, 1 backward, 2 left, 3 right)')
+    if not 1 <= distance <= max_distance:
+        raise BadInput(f'move distance {distance} is out of range 1..{max_distance}')
+    return _move(direction, distance)
 
 
 _MOVES: dict[tuple[int, int], Move] = {}
@@ -264,15 +265,23 @@ def msg_to_outcome(msg: MoveResultMsg) -> MoveOutcome:
     )
 
 
-def flags_to_outcome(m: SensorFlagsMsg) -> MoveOutcome:
-    """Return the move outcome vision forwards in SensorFlags (step >= 1); BadInput if bad."""
-    if m.direction > 3 or m.requested < 1 or m.moved > m.requested:
+def flags_to_step(m: SensorFlagsMsg) -> tuple[MoveOutcome, SensorReading]:
+    """
+    Return the move outcome vision forwards in SensorFlags (step >= 1) and the reading.
+
+    BadInput for an inconsistent outcome. Both in one pass, each field read once: the
+    planner takes them every lock-step step, and a message field is a Python property.
+    """
+    direction, requested, moved = m.direction, m.requested, m.moved
+    if direction > 3 or requested < 1 or moved > requested:
         raise BadInput(f'sensor_flags step {m.step} carries an inconsistent move outcome: '
                        f'direction '
-                       f'{m.direction}, requested {m.requested}, moved {m.moved}')
-    return MoveOutcome(move=_move(m.direction, m.requested), moved=int(m.moved),
-                       collision=bool(m.collision), position=(int(m.row), int(m.col)),
-                       reached_goal=bool(m.reached_goal))
+                       f'{direction}, requested {requested}, moved {moved}')
+    position = (int(m.row), int(m.col))
+    outcome = MoveOutcome(move=_move(direction, requested), moved=int(moved),
+                          collision=bool(m.collision), position=position,
+                          reached_goal=bool(m.reached_goal))
+    return outcome, _reading(m, position)
 
 
 def reading_to_msg(
@@ -308,8 +317,12 @@ def reading_to_msg(
 
 
 def msg_to_reading(m: SensorFlagsMsg) -> SensorReading:
+    return _reading(m, (int(m.row), int(m.col)))
+
+
+def _reading(m: SensorFlagsMsg, position: tuple[int, int]) -> SensorReading:
     return SensorReading(
-        position=(int(m.row), int(m.col)), front=m.front, left=m.left, right=m.right, back=m.back,
+        position=position, front=m.front, left=m.left, right=m.right, back=m.back,
         far_front=m.far_front, far_left=m.far_left, far_right=m.far_right, far_back=m.far_back,
         free_front=int(m.free_front), free_left=int(m.free_left), free_right=int(m.free_right),
         free_back=int(m.free_back), near_range=int(m.near_range), far_range=int(m.far_range))

@@ -852,6 +852,43 @@ class Planner:
             cells.setdefault(self.goal, (k, len(self.queue), 0))
         return cells
 
+    def _shortcut_ahead(self) -> bool:
+        """
+        Tell whether a point of _plan_ahead may give _shortcut_move a shortcut (False: none).
+
+        No way is shorter than the Manhattan distance h from here, so a point k plan cells
+        ahead gives one only if k - h >= 2 and this episode sensed it free. Along a plan
+        move k - h never shrinks (+0 a cell away from here, +2 toward it), so each move's
+        cells before it reaches 2 are skipped by bisection, not looked at one by one.
+        """
+        reach = self.params['shortcut_reach']
+        free, blocked = self.known_free, self.known_blocked
+        r0, c0 = self.pos
+        r, c, k = r0, c0, 0
+        for i, seg in enumerate(self.queue):
+            whole = max(0, seg[1] - seg[2]) if i == 0 else seg[1]
+            n = min(whole, reach - k)            # _plan_ahead stops at `reach` cells
+            dr, dc = seg[0].delta
+            if n > 0 and k + n - abs(r + dr * n - r0) - abs(c + dc * n - c0) >= 2:
+                lo, hi = 1, n                    # the move's first cell with k - h >= 2
+                while lo < hi:
+                    mid = (lo + hi) // 2
+                    if k + mid - abs(r + dr * mid - r0) - abs(c + dc * mid - c0) >= 2:
+                        hi = mid
+                    else:
+                        lo = mid + 1
+                for j in range(lo, n + 1):
+                    cell = (r + dr * j, c + dc * j)
+                    if cell in free and cell not in blocked:
+                        return True
+            if n < whole:
+                return False
+            r, c, k = r + dr * n, c + dc * n, k + n
+        goal = self.goal
+        k += abs(goal[0] - r) + abs(goal[1] - c)        # the goal after the plan's end
+        return (k <= reach and k - abs(goal[0] - r0) - abs(goal[1] - c0) >= 2
+                and goal in free and goal not in blocked)
+
     def _shortcut_move(self, reading: SensorReading) -> Move | None:
         """
         Return a move of a shortcut to a later point of the recalled plan, or None.
@@ -884,7 +921,7 @@ class Planner:
                     return None
                 self._short = (back[0], back[1], None)
                 return self._way_step(back[0], reading)
-        if self._shortcut_blocked:
+        if self._shortcut_blocked or not self._shortcut_ahead():
             return None
         ahead = self._plan_ahead()
         free = self.known_free

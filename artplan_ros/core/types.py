@@ -58,10 +58,15 @@ class Move:
     distance: int = 1
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, 'direction', Direction(self.direction))
-        if int(self.distance) < 1:
+        # converted only when not of the type already: the planner makes a Move every step,
+        # and Direction(...) of a Direction costs more than the rest of the Move
+        if type(self.direction) is not Direction:
+            object.__setattr__(self, 'direction', Direction(self.direction))
+        distance = self.distance if type(self.distance) is int else int(self.distance)
+        if distance < 1:
             raise ValueError(f'move distance must be at least 1, got {self.distance}')
-        object.__setattr__(self, 'distance', int(self.distance))
+        if distance is not self.distance:
+            object.__setattr__(self, 'distance', distance)
 
     def __str__(self) -> str:
         return f'{self.direction.letter}m({self.distance})'

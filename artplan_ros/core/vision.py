@@ -48,7 +48,7 @@ class VisionSensor:
 
     def free_count(self, grid, pos: tuple[int, int], direction: Direction) -> int:
         """Count free cells from pos along direction to an obstacle or the edge (<= far_range)."""
-        return _free_run(grid, pos, direction.delta, self.far_range)
+        return free_runs(grid, (int(pos[0]), int(pos[1])), self.far_range)[_ORDER.index(direction)]
 
     def sense(self, grid, pos: tuple[int, int]) -> SensorReading:
         """
@@ -59,10 +59,7 @@ class VisionSensor:
         """
         pos = (int(pos[0]), int(pos[1]))
         far = self.far_range
-        f = _free_run(grid, pos, (-1, 0), far)     # the order of _ORDER: front, back, left, right
-        b = _free_run(grid, pos, (1, 0), far)
-        l = _free_run(grid, pos, (0, -1), far)  # noqa: E741 (left, as in the paper's flags)
-        r = _free_run(grid, pos, (0, 1), far)
+        f, b, l, r = free_runs(grid, pos, far)  # noqa: E741 (l: left, as in the paper's flags)
         near = self.near_range
         return SensorReading(
             position=pos,
@@ -106,27 +103,30 @@ class VisionSensor:
                         dtype=np.uint8).reshape(-1, self.view_rows, self.view_cols)
 
 
-def _free_run(grid, pos: tuple[int, int], delta: tuple[int, int], limit: int) -> int:
-    """Free cells from `pos` along `delta` before an obstacle or the edge, at most `limit`."""
-    n = len(grid)
-    m = len(grid[0])
-    dr, dc = delta
+def free_runs(grid, pos: tuple[int, int], limit: int) -> tuple[int, int, int, int]:
+    """
+    Return the free cells from `pos` front, back, left and right (the order of _ORDER).
+
+    Each count runs to an obstacle or the edge, at most `limit`. One call for the four
+    directions: the vision node senses every lock-step step, and four calls cost it twice.
+    """
     r, c = pos
-    count = 0
-    if dr:
-        while count < limit:
-            r += dr
-            if not 0 <= r < n or grid[r][c]:
-                break
-            count += 1
-    else:
-        row = grid[r]
-        while count < limit:
-            c += dc
-            if not 0 <= c < m or row[c]:
-                break
-            count += 1
-    return count
+    n = len(grid)
+    row = grid[r]
+    m = len(row)
+    f = 0
+    while f < limit and r - f > 0 and not grid[r - f - 1][c]:
+        f += 1
+    b = 0
+    while b < limit and r + b + 1 < n and not grid[r + b + 1][c]:
+        b += 1
+    left = 0
+    while left < limit and c - left > 0 and not row[c - left - 1]:
+        left += 1
+    right = 0
+    while right < limit and c + right + 1 < m and not row[c + right + 1]:
+        right += 1
+    return f, b, left, right
 
 
 def shift_views(views: np.ndarray, dr: int, dc: int) -> np.ndarray:

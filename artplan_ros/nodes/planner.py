@@ -59,7 +59,7 @@ from artplan_msgs.msg import EpisodeResult as EpisodeResultMsg
 from artplan_msgs.msg import Move as MoveMsg
 from artplan_msgs.msg import SensorFlags
 from artplan_msgs.srv import Classify, CommitEpisode, Resume, StartEpisode
-from artplan_ros.convert import (cell_to_pose, event_frame, flags_to_outcome, frame_pose,
+from artplan_ros.convert import (cell_to_pose, event_frame, flags_to_step, frame_pose,
                                  move_to_msg, msg_to_plan, msg_to_reading, msg_to_recognition,
                                  occupancy_to_grid, plan_to_msg, result_to_msg, view_robot_cell)
 from artplan_ros.core.ledger import COMMIT_PENDING, rng_from_text, rng_to_text, STALE_TICKET
@@ -508,10 +508,9 @@ class PlannerNode(ArtNode):
         """
         try:
             planner = ring.planner
-            outcome = flags_to_outcome(flags)
+            outcome, reading = flags_to_step(flags)
             planner.observe(outcome)
             ring.cells.append(outcome.position)
-            reading = msg_to_reading(flags)
             if ring.target is not None:
                 self._feedback(ring.target, ring.step, outcome.position, ring.class_id)
                 why = self.goals.interrupt()

@@ -103,6 +103,7 @@ class VisionNode(ArtNode):
         self.pending: EpisodeEvent | None = None
         self.grid = None
         self.rows: list | None = None
+        self.shape = (0, 0)             # the grid's (rows, cols)
         self.episode: int | None = None
         self.last_step = -1
         self.last_flags: SensorFlags | None = None
@@ -154,6 +155,7 @@ class VisionNode(ArtNode):
                            f'{ev.rows} x {ev.cols} does not fit the {rows} x {cols} map')
         self.grid = grid
         self.rows = grid.tolist()       # what sense reads each step (lists: faster by cell)
+        self.shape = (int(rows), int(cols))
         self.episode = int(ev.episode)
         start = (int(ev.start_row), int(ev.start_col))
         view = self.sensor.structure_view(grid, start)
@@ -185,34 +187,37 @@ class VisionNode(ArtNode):
 
     @guarded('move_result')
     def on_move_result(self, msg: MoveResult) -> None:
+        # each field is read once: a message field is a Python property (every step counts)
         if not self.guard.accepts('move_result', msg):
             return
-        if self.grid is None or msg.episode != self.episode:
+        episode, step = msg.episode, msg.step
+        if self.grid is None or episode != self.episode:
             self.throttled.warning('stray move_result', f'dropped move_result (episode '
-                                                        f'{msg.episode}, step {msg.step}): '
+                                                        f'{episode}, step {step}): '
                                    f'current episode is {self.episode}')
             return
-        if msg.step == self.last_step and self.last_flags is not None:
+        last = self.last_step
+        if step == last and self.last_flags is not None:
             self.get_logger().info(
-                f're-sent sensor_flags for episode {msg.episode} step {msg.step} (retry)')
+                f're-sent sensor_flags for episode {episode} step {step} (retry)')
             self.flags_pub.publish(self.last_flags)
             return
-        if msg.step < self.last_step:
+        if step < last:
             self.throttled.warning('stale move_result', f'dropped stale move_result (episode '
-                                                        f'{msg.episode}, step {msg.step}): '
-                                   f'already at step {self.last_step}')
+                                                        f'{episode}, step {step}): '
+                                   f'already at step {last}')
             return
-        if msg.step > self.last_step + 1:
-            self.get_logger().warning(f'move_result jumped from step {self.last_step} to '
-                                      f'{msg.step} '
+        if step > last + 1:
+            self.get_logger().warning(f'move_result jumped from step {last} to '
+                                      f'{step} '
                                       '(missed messages or a restart); sensing at the reported '
                                       'cell')
-        rows, cols = self.grid.shape
-        if not (0 <= msg.row < rows and 0 <= msg.col < cols):
+        row, col = msg.row, msg.col
+        rows, cols = self.shape
+        if not (0 <= row < rows and 0 <= col < cols):
             raise BadInput(
-                f'move_result cell ({msg.row}, {msg.col}) is outside the {rows} x {cols} map')
-        self._publish_flags(int(msg.step), (int(msg.row), int(msg.col)),
-                            msg.header.stamp, outcome=msg)
+                f'move_result cell ({row}, {col}) is outside the {rows} x {cols} map')
+        self._publish_flags(int(step), (int(row), int(col)), msg.header.stamp, outcome=msg)
 
 
 def main(args: list[str] | None = None) -> int:

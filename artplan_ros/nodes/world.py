@@ -266,26 +266,27 @@ class WorldNode(ArtNode):
     def on_move(self, msg: MoveMsg) -> None:
         if not self.guard.accepts('move', msg):
             return
-        if self.ws is None or msg.episode != self.episode:
+        episode, step = msg.episode, msg.step     # read once: message fields are properties
+        if self.ws is None or episode != self.episode:
             self.throttled.warning(
-                'stray move', f'dropped move (episode {msg.episode}, step {msg.step}): '
+                'stray move', f'dropped move (episode {episode}, step {step}): '
                 f'current episode is {self.episode}')
             return
-        if msg.step == self.last_step and self.last_result is not None:
+        if step == self.last_step and self.last_result is not None:
             self.get_logger().info(
-                f're-sent move_result for episode {msg.episode} step {msg.step} (retry)')
+                f're-sent move_result for episode {episode} step {step} (retry)')
             self.result_pub.publish(self.last_result)
             return
-        if msg.step != self.last_step + 1:
+        if step != self.last_step + 1:
             self.throttled.warning(
-                'out-of-order move', f'dropped out-of-order move (episode {msg.episode}, step '
-                                     f'{msg.step}): '
+                'out-of-order move', f'dropped out-of-order move (episode {episode}, step '
+                                     f'{step}): '
                 f'expected step {self.last_step + 1}')
             return
         move = msg_to_move(msg, max_distance=self._max_distance)
         outcome = self.ws.apply(move)
-        self.last_step = msg.step
-        res = outcome_to_msg(outcome, msg.episode, msg.step, msg=self._result)
+        self.last_step = step
+        res = outcome_to_msg(outcome, episode, step, msg=self._result)
         self._stamp(res.header.stamp)
         self.last_result = res
         self.result_pub.publish(res)

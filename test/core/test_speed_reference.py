@@ -8,8 +8,9 @@ The planner's speed functions (issue 16, big maps) are checked against the plain
 versions they replaced, kept here as the reference: `_known_ahead` and
 `_obstacle_row_ahead` scanning every row to the goal row, `forward_first_path` and
 `moves_from_cells` as first written, replanning with its way rebuilt and copied whole
-(`_replan_move`, `_a_star_field`, `_straight_way` of main at 6f5a437), and a work space
-that turns the whole map into lists up front. The same episodes (tabula rasa worlds of
+(`_replan_move`, `_a_star_field`, `_straight_way` of main at 6f5a437), a work space
+that turns the whole map into lists up front, the shortcut search run at every step (no
+`_shortcut_ahead` pre-check, issue 17) and the sensor's four runs one by one. The same episodes (tabula rasa worlds of
 20x20 to 256x256, and families of five encounters that recall, correct and replay plans)
 run once with the package's code and once with the references swapped in: every
 episode's moves, summary and stored plan must be the same. A deliberately wrong fast
@@ -31,6 +32,7 @@ from heapq import heappop, heappush
 import random
 
 from artplan_ros.core import plans as plans_mod
+from artplan_ros.core import vision as vision_mod
 from artplan_ros.core.engine import run_episode
 from artplan_ros.core.experience import Experience
 from artplan_ros.core.planner import Planner
@@ -204,7 +206,27 @@ def ref_is_free(self, cell):
     return 0 <= r < self.rows and 0 <= c < self.cols and not self.ref_cells[r][c]
 
 
+def ref_shortcut_ahead(self):
+    return True                                          # always search for a shortcut
+
+
+def ref_free_runs(grid, pos, limit):
+    out = []
+    for dr, dc in ((-1, 0), (1, 0), (0, -1), (0, 1)):   # front, back, left, right
+        r, c = pos
+        count = 0
+        while count < limit:
+            r, c = r + dr, c + dc
+            if not (0 <= r < len(grid) and 0 <= c < len(grid[0])) or grid[r][c]:
+                break
+            count += 1
+        out.append(count)
+    return tuple(out)
+
+
 REFERENCES = [(Planner, '_known_ahead', ref_known_ahead),
+              (Planner, '_shortcut_ahead', ref_shortcut_ahead),
+              (vision_mod, 'free_runs', ref_free_runs),
               (Planner, '_obstacle_row_ahead', ref_obstacle_row_ahead),
               (plans_mod, 'forward_first_path', ref_forward_first_path),
               (plans_mod, 'moves_from_cells', ref_moves_from_cells),
@@ -329,6 +351,10 @@ def test_a_replanning_longer_than_the_reference_is_caught(monkeypatch):
     (plans_mod, '_PREFS', {k: v[1:] + v[:1] if k else v for k, v in plans_mod._PREFS.items()}),
     # a replanning way kept although a new obstacle lies on it
     (Planner, '_replan_move', lambda self, reading: _stale_replan(self, reading)),
+    # a shortcut two cells shorter than the plan taken for none
+    (Planner, '_shortcut_ahead', lambda self: _shortcut_ahead_wanting(self, slack=3)),
+    # the sensor's far loop one cell short toward the back
+    (vision_mod, 'free_runs', lambda grid, pos, limit: _short_back(grid, pos, limit)),
 ])
 def test_a_wrong_fast_function_is_caught(fast_episodes, monkeypatch, owner, name, wrong):
     monkeypatch.setattr(owner, name, wrong)
@@ -343,3 +369,19 @@ def _stale_replan(self, reading):
     if self._field is not None and self.pos in self._field[1]:
         self._field = (len(self.known_blocked),) + self._field[1:]
     return _REAL_REPLAN(self, reading)
+
+
+def _shortcut_ahead_wanting(self, slack):
+    """_shortcut_ahead that wants a plan point `slack` (not 2) cells longer than straight."""
+    r0, c0 = self.pos
+    cells = self._plan_ahead()
+    return any(k - abs(r - r0) - abs(c - c0) >= slack and (r, c) in self.known_free
+               and (r, c) not in self.known_blocked for (r, c), (k, _, _) in cells.items())
+
+
+_REAL_FREE_RUNS = vision_mod.free_runs
+
+
+def _short_back(grid, pos, limit):
+    f, b, left, right = _REAL_FREE_RUNS(grid, pos, limit)
+    return f, max(0, b - 1), left, right
