@@ -51,6 +51,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 # ---------------------------------------------------------------------------
 # QoS
@@ -356,9 +357,16 @@ class ArtNode(Node):
             super().destroy_node()
 
     def run(self, executor: SingleThreadedExecutor) -> None:
-        """Spin until stopped; subclasses with a driver loop override this."""
+        """
+        Spin until stopped; subclasses with a driver loop override this.
+
+        The executor runs the callbacks for SPIN_PERIOD at a time (a future that never
+        completes), not one callback per call: a lock-step message is then handled
+        without a return to this loop in between (spin_once cost 10-20 us a step here).
+        """
+        never = Future()
         while not self.stop.is_set() and not self.done:
-            executor.spin_once(timeout_sec=SPIN_PERIOD)
+            executor.spin_until_future_complete(never, timeout_sec=SPIN_PERIOD)
 
     def spin_until(self, executor: SingleThreadedExecutor, predicate: Callable[[], bool],
                    timeout: float) -> bool:

@@ -74,6 +74,7 @@ from nav_msgs.msg import OccupancyGrid
 from nav_msgs.msg import Path as PathMsg
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.task import Future
 from std_msgs.msg import Empty
 
 #: core.Planner keyword arguments, declared 1:1 as parameters (same names, defaults, ranges)
@@ -115,7 +116,7 @@ class _Ring:
     """One episode's lock-step ring: the move awaited, its sends, the cells walked so far."""
 
     __slots__ = ('index', 'planner', 'cells', 'target', 'class_id', 'msg', 'step', 'sends',
-                 'sent_at', 'done', 'error')
+                 'sent_at', 'done', 'error', 'finished')
 
     def __init__(self, index: int, planner: Planner, cells: list, target, class_id: int,
                  msg: MoveMsg) -> None:
@@ -125,10 +126,13 @@ class _Ring:
         self.sent_at = 0.0
         self.done = False
         self.error: Exception | None = None
+        self.finished = Future()        # done with the ring: the driver's spin returns then
 
     def finish(self, error: Exception | None = None) -> None:
         """End the ring (the goal, the budget, an interrupted goal, or an error to raise)."""
         self.done, self.error = True, error
+        if not self.finished.done():
+            self.finished.set_result(True)
 
 
 class PlannerNode(ArtNode):
@@ -542,12 +546,14 @@ class PlannerNode(ArtNode):
         A move without its sensor_flags within step_timeout is sent again (the world and
         vision re-send their cached answer for a repeated step); after RESTART_AFTER sends
         the episode is started again (RestartEpisode), after max_retries the planner gives up.
+        The executor runs the ring's callbacks until the ring is done or SPIN_PERIOD passed,
+        without a return here after every step.
         """
         stop = self.stop
         while not ring.done:
             if stop.is_set():
                 raise Stopped()
-            ex.spin_once(timeout_sec=SPIN_PERIOD)
+            ex.spin_until_future_complete(ring.finished, timeout_sec=SPIN_PERIOD)
             if ring.done or _now() - ring.sent_at < self.p['step_timeout']:
                 continue
             n, msg = ring.sends, ring.msg
