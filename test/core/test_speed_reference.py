@@ -10,11 +10,11 @@ versions they replaced, kept here as the reference: `_known_ahead` and
 `moves_from_cells` as first written, replanning with its way rebuilt and copied whole
 (`_replan_move`, `_a_star_field`, `_straight_way` of main at 6f5a437), a work space
 that turns the whole map into lists up front, the shortcut search run at every step (no
-`_shortcut_ahead` pre-check, issue 17) and the sensor's four runs one by one. The same episodes (tabula rasa worlds of
-20x20 to 256x256, and families of five encounters that recall, correct and replay plans)
-run once with the package's code and once with the references swapped in: every
-episode's moves, summary and stored plan must be the same. A deliberately wrong fast
-function is caught.
+`_shortcut_ahead` pre-check, issue 17) and the sensor's four runs one by one. The same
+episodes (tabula rasa worlds of 20x20 to 256x256, and families of five encounters that
+recall, correct and replay plans) run once with the package's code and once with the
+references swapped in: every episode's moves, summary and stored plan must be the same. A
+deliberately wrong fast function is caught.
 
 Replanning is the exception: its search is incremental (Adaptive A*, its h learnt from
 one search to the next), so where several ways are equally short it may take another
