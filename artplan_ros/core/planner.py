@@ -866,7 +866,7 @@ class Planner:
         r0, c0 = self.pos
         r, c, k = r0, c0, 0
         for i, seg in enumerate(self.queue):
-            whole = max(0, seg[1] - seg[2]) if i == 0 else seg[1]
+            whole = max(0, seg[1] - seg[2] if i == 0 else seg[1])   # as _plan_ahead lays out
             n = min(whole, reach - k)            # _plan_ahead stops at `reach` cells
             dr, dc = seg[0].delta
             if n > 0 and k + n - abs(r + dr * n - r0) - abs(c + dc * n - c0) >= 2:
