@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from bisect import bisect_left, insort
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import partial
 from heapq import heappop, heappush
 import random
@@ -163,6 +163,26 @@ class Planner:
         self._active = False
         # the robot's own experience of structures it solved: key -> cells sensed (_Memory)
         self.memory: dict = {}
+
+    # --- the robot's own experience of structures ---------------------------------
+    def memory_snapshot(self) -> dict:
+        """
+        Return the structure memory as it is now, for restore_memory.
+
+        An episode never changes a remembered entry in place (_mark_unstable and
+        _remember_structure put a changed copy under its key), so a copy of the dict is
+        the whole memory: an episode run again (its commit refused) starts from it.
+        """
+        return dict(self.memory)
+
+    def restore_memory(self, snapshot: dict) -> None:
+        """Put back the structure memory of memory_snapshot (an episode run again)."""
+        self.memory = dict(snapshot)
+
+    def _mark_unstable(self) -> None:
+        """Remember that this structure was sensed otherwise than before: not one world."""
+        key = self._memory_key
+        self.memory[key] = replace(self.memory[key], unstable=True)
 
     # --- episode -------------------------------------------------------------
     def begin_episode(self, start, goal, recognition: Recognition | None = None,
@@ -473,7 +493,7 @@ class Planner:
     def _literal_move(self, reading: SensorReading) -> Move | None:
         """Return the next plan move at its stored length (_follow_as_learnt), or None."""
         if self.known_blocked & self.plan_cells or self.known_free & self.prior_blocked:
-            self.memory[self._memory_key].unstable = True
+            self._mark_unstable()
             self.literal = False
             return None
         while self.queue:
@@ -522,7 +542,7 @@ class Planner:
         the structure is marked so and the recalled plan leads on (eq. 2, _plan_move).
         """
         if self.known_blocked & self.plan_cells or self.known_free & self.prior_blocked:
-            self.memory[self._memory_key].unstable = True
+            self._mark_unstable()
             self.mode = 'plan'
             return None
         known = (self.known_free | self.plan_cells) - self.known_blocked
@@ -592,6 +612,7 @@ class Planner:
         if seen is None:
             seen = _Memory(self.start, blocked, free)
         else:
+            seen = replace(seen)                # changed as a copy (memory_snapshot)
             dr, dc = self.start[0] - seen.origin[0], self.start[1] - seen.origin[1]
             seen.origin = self.start
             seen.blocked, seen.free = _shift(seen.blocked, dr, dc), _shift(seen.free, dr, dc)

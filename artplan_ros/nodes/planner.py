@@ -670,14 +670,19 @@ class PlannerNode(ArtNode):
         """
         Run the episode; one whose commit is refused (stale ticket) again from its start state.
 
+        The start state is the random generator and the robot's memory of structures: the
+        refused attempt must leave no trace in what later episodes do.
+
         None when `index` is past the end of the world's file (a resume after the last episode).
         """
         for attempt in range(self.p['max_retries'] + 1):
             rng_before = self.planner.rng.getstate()
+            memory_before = self.planner.memory_snapshot()
             try:
                 return self.run_episode(ex, index)
             except (StaleTicket, RestartEpisode) as exc:
                 self.planner.rng.setstate(rng_before)      # the episode again, as it began
+                self.planner.restore_memory(memory_before)
                 self.get_logger().warning(
                     f'{exc}; running episode {index} again (attempt {attempt + 1})')
             except PastEnd:

@@ -372,3 +372,59 @@ def test_the_second_encounter_of_a_60x60_world_follows_the_plan_as_learnt():
     assert second.reached_goal and second.used_plan and not second.searched
     assert second.path_length <= 1.15 * shortest
     assert as_plan.path_length > 1.15 * shortest
+
+
+def _attempt(robot, experience, vision, scen):
+    """Run one episode of `scen` up to its commit and leave it uncommitted (a refused commit)."""
+    world = WorkSpace(scen)
+    view = vision.structure_view(scen.grid, scen.start)
+    rec, plan = experience.recall(view)
+    robot.begin_episode(scen.start, scen.goal, rec, plan, view=view,
+                        view_robot=vision.robot_cell)
+    reading = vision.sense(scen.grid, scen.start)
+    while (move := robot.decide(reading)) is not None:
+        outcome = world.apply(move)
+        robot.observe(outcome)
+        reading = vision.sense(scen.grid, outcome.position)
+    return rec, robot.finish()
+
+
+@pytest.mark.parametrize('refused', [1, 2, 3])
+def test_an_episode_run_again_after_a_refused_commit_leaves_no_trace(refused):
+    """
+    Check that an attempt whose commit was refused does not change the later episodes.
+
+    The graph's planner runs an episode again when the recognizer refuses its commit (a
+    stale ticket after a restart), from the random state and the structure memory of its
+    start. Six encounters of one world with encounter `refused` attempted twice give the
+    same episodes, the same stored plan and the same memory as six plain encounters; with
+    only the random state put back, the refused attempt's memory makes later encounters
+    differ (checked below, so the test sees the memory matter).
+    """
+    scen = _world()
+    p = core_params()
+    plain = _repeat(scen, 6, 9)
+
+    def run(restore_memory: bool):
+        robot = Planner(seed=9, **p.get('planner', {}))
+        experience = Experience(**p.get('recognizer', {}))
+        vision = VisionSensor(**p.get('vision', {}))
+        out = []
+        for i in range(6):
+            if i == refused:
+                rng, memory = robot.rng.getstate(), robot.memory_snapshot()
+                _attempt(robot, experience, vision, scen)           # commit refused
+                robot.rng.setstate(rng)
+                if restore_memory:
+                    robot.restore_memory(memory)
+            rec, (summary, new) = _attempt(robot, experience, vision, scen)
+            experience.commit(rec.class_id, new, summary.path_length, summary.reached_goal,
+                              summary.plan_failed_at is not None)
+            out.append((summary, experience.library.get(rec.class_id)))
+        return out, robot
+
+    again, robot = run(True)
+    assert [s for s, _ in again] == [s for s, _, _ in plain]
+    assert again[-1][1] == plain[-1][2]
+    without, _ = run(False)
+    assert [s for s, _ in without] != [s for s, _, _ in plain]
