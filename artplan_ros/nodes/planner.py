@@ -663,7 +663,9 @@ class PlannerNode(ArtNode):
                                   f'episodes of '
                                   f'this run were committed before (a restart); '
                                   f'{len(committed) - len(have & set(committed))} result rows '
-                                  f'restored')
+                                  f'restored; the memory of structures that the tries for a '
+                                  f'shorter way use is not in the knowledge file and starts '
+                                  f'empty (docs/paper-readings.md)')
         return committed[-1] + 1
 
     def _run_episode_again_if_stale(self, ex, index: int) -> int | None:

@@ -100,6 +100,7 @@ def test_killed_and_respawned_node_gives_one_row_per_scenario_and_the_same_knowl
     planner_log = (out / 'logs' / 'planner.log').read_text()
     if victim == 'planner':
         assert 'resuming after episode' in planner_log
+        assert 'memory of structures' in planner_log      # said, not lost silently
     elif (
         victim == 'recognizer'
     ):  # a classify ticket died with it, or a commit was answered by the new one
