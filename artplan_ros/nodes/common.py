@@ -48,6 +48,7 @@ import rclpy
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
                               ParameterException)
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -580,7 +581,24 @@ def init_ros(args: list[str] | None = None) -> None:
 
 
 def startup_failed(name: str, exc: Exception) -> int:
-    """Print the one line of a start-up error, shut rclpy down, return exit code 2."""
+    """
+    Print the one line of a start-up error, shut rclpy down, return exit code 2.
+
+    A node whose constructor raised is already in the graph: its traceback holds it, and
+    its DDS participant goes when it is collected. That happens here, inside the domain's
+    leave lock (leaving_graph), like any other node's leaving: a recognizer refusing a
+    damaged knowledge file once hung for good at exit, unlocked, beside other nodes.
+    """
     print(f'[{name}] error: {exc}', file=sys.stderr, flush=True)
-    rclpy.try_shutdown()
+    exc.__traceback__ = None
+    try:
+        domain_id = rclpy.get_default_context().get_domain_id()
+    except Exception:  # noqa: BLE001 - rclpy never started: no participant to leave
+        domain_id = None
+    if domain_id is None:
+        rclpy.try_shutdown()
+        return 2
+    with leaving_graph(domain_id, get_logger(name)):
+        gc.collect()
+        rclpy.try_shutdown()
     return 2
