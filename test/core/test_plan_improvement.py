@@ -331,27 +331,42 @@ def _repeat(scen, n: int, seed: int, **planner):
 
     Returns (summary, recalled plan, the class's stored plan after the commit) per encounter.
     """
-    p = core_params()
-    robot = Planner(seed=seed, **{**p.get('planner', {}), **planner})
-    experience = Experience(**p.get('recognizer', {}))
-    vision = VisionSensor(**p.get('vision', {}))
+    robot, experience, vision = _robot(seed, **planner)
     out = []
     for _ in range(n):
-        world = WorkSpace(scen)
-        view = vision.structure_view(scen.grid, scen.start)
-        rec, plan = experience.recall(view)
-        robot.begin_episode(scen.start, scen.goal, rec, plan, view=view,
-                            view_robot=vision.robot_cell)
-        reading = vision.sense(scen.grid, scen.start)
-        while (move := robot.decide(reading)) is not None:
-            outcome = world.apply(move)
-            robot.observe(outcome)
-            reading = vision.sense(scen.grid, outcome.position)
-        summary, new = robot.finish()
-        experience.commit(rec.class_id, new, summary.path_length, summary.reached_goal,
-                          summary.plan_failed_at is not None)
+        rec, plan, summary, new = _attempt(robot, experience, vision, scen)
+        _commit(experience, rec, summary, new)
         out.append((summary, plan, experience.library.get(rec.class_id)))
     return out
+
+
+def _robot(seed: int, **planner):
+    """Return a robot with the product defaults: (planner, experience, vision sensor)."""
+    p = core_params()
+    return (Planner(seed=seed, **{**p.get('planner', {}), **planner}),
+            Experience(**p.get('recognizer', {})), VisionSensor(**p.get('vision', {})))
+
+
+def _attempt(robot, experience, vision, scen):
+    """Run one episode of `scen` up to its commit: (recognition, recalled plan, summary, plan)."""
+    world = WorkSpace(scen)
+    view = vision.structure_view(scen.grid, scen.start)
+    rec, plan = experience.recall(view)
+    robot.begin_episode(scen.start, scen.goal, rec, plan, view=view,
+                        view_robot=vision.robot_cell)
+    reading = vision.sense(scen.grid, scen.start)
+    while (move := robot.decide(reading)) is not None:
+        outcome = world.apply(move)
+        robot.observe(outcome)
+        reading = vision.sense(scen.grid, outcome.position)
+    summary, new = robot.finish()
+    return rec, plan, summary, new
+
+
+def _commit(experience, rec, summary, new) -> None:
+    """Commit an episode of _attempt to the experience (eq. 1 decides what is stored)."""
+    experience.commit(rec.class_id, new, summary.path_length, summary.reached_goal,
+                      summary.plan_failed_at is not None)
 
 
 def test_the_second_encounter_of_a_60x60_world_follows_the_plan_as_learnt():
@@ -374,21 +389,6 @@ def test_the_second_encounter_of_a_60x60_world_follows_the_plan_as_learnt():
     assert as_plan.path_length > 1.15 * shortest
 
 
-def _attempt(robot, experience, vision, scen):
-    """Run one episode of `scen` up to its commit and leave it uncommitted (a refused commit)."""
-    world = WorkSpace(scen)
-    view = vision.structure_view(scen.grid, scen.start)
-    rec, plan = experience.recall(view)
-    robot.begin_episode(scen.start, scen.goal, rec, plan, view=view,
-                        view_robot=vision.robot_cell)
-    reading = vision.sense(scen.grid, scen.start)
-    while (move := robot.decide(reading)) is not None:
-        outcome = world.apply(move)
-        robot.observe(outcome)
-        reading = vision.sense(scen.grid, outcome.position)
-    return rec, robot.finish()
-
-
 @pytest.mark.parametrize('refused', [1, 2, 3])
 def test_an_episode_run_again_after_a_refused_commit_leaves_no_trace(refused):
     """
@@ -402,13 +402,10 @@ def test_an_episode_run_again_after_a_refused_commit_leaves_no_trace(refused):
     differ (checked below, so the test sees the memory matter).
     """
     scen = _world()
-    p = core_params()
     plain = _repeat(scen, 6, 9)
 
     def run(restore_memory: bool):
-        robot = Planner(seed=9, **p.get('planner', {}))
-        experience = Experience(**p.get('recognizer', {}))
-        vision = VisionSensor(**p.get('vision', {}))
+        robot, experience, vision = _robot(9)
         out = []
         for i in range(6):
             if i == refused:
@@ -417,14 +414,13 @@ def test_an_episode_run_again_after_a_refused_commit_leaves_no_trace(refused):
                 robot.rng.setstate(rng)
                 if restore_memory:
                     robot.restore_memory(memory)
-            rec, (summary, new) = _attempt(robot, experience, vision, scen)
-            experience.commit(rec.class_id, new, summary.path_length, summary.reached_goal,
-                              summary.plan_failed_at is not None)
+            rec, _, summary, new = _attempt(robot, experience, vision, scen)
+            _commit(experience, rec, summary, new)
             out.append((summary, experience.library.get(rec.class_id)))
-        return out, robot
+        return out
 
-    again, robot = run(True)
+    again = run(True)
     assert [s for s, _ in again] == [s for s, _, _ in plain]
     assert again[-1][1] == plain[-1][2]
-    without, _ = run(False)
+    without = run(False)
     assert [s for s, _ in without] != [s for s, _, _ in plain]
