@@ -584,13 +584,19 @@ def startup_failed(name: str, exc: Exception) -> int:
     """
     Print the one line of a start-up error, shut rclpy down, return exit code 2.
 
-    A node whose constructor raised is already in the graph: its traceback holds it, and
-    its DDS participant goes when it is collected. That happens here, inside the domain's
-    leave lock (leaving_graph), like any other node's leaving: a recognizer refusing a
-    damaged knowledge file once hung for good at exit, unlocked, beside other nodes.
+    A node whose constructor raised is already in the graph: the tracebacks of the error
+    and of the errors it came from (`raise ... from None` keeps them as its context) hold
+    it, and its DDS participant goes when it is collected. That happens here, inside the
+    domain's leave lock (leaving_graph), like any other node's leaving: a recognizer
+    refusing a damaged knowledge file once hung for good at exit, unlocked, beside other
+    nodes.
     """
     print(f'[{name}] error: {exc}', file=sys.stderr, flush=True)
-    exc.__traceback__ = None
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:   # let go of the constructor's frames
+        seen.add(id(exc))
+        exc.__traceback__ = None
+        exc = exc.__cause__ or exc.__context__
     try:
         domain_id = rclpy.get_default_context().get_domain_id()
     except Exception:  # noqa: BLE001 - rclpy never started: no participant to leave

@@ -35,3 +35,38 @@ def test_a_node_that_cannot_start_ros_exits_2_with_one_line(ros_env, name, bad):
     assert r.returncode == 2, r.stderr
     assert len(ours) == 1 and ours[0].startswith(f'[{name}] error: cannot start ROS:'), r.stderr
     assert bad[1] in ours[0] and 'Traceback' not in r.stderr, r.stderr
+
+
+_CHILD = """
+import gc, sys
+import rclpy
+from artplan_ros.nodes import recognizer
+
+alive = []
+
+
+def at_shutdown():
+    alive.append(any(isinstance(o, recognizer.RecognizerNode) for o in gc.get_objects()))
+
+
+rclpy.get_default_context().on_shutdown(at_shutdown)
+code = recognizer.main(['--ros-args', '-p', 'knowledge_file:=' + sys.argv[1]])
+print('exit', code, 'alive at shutdown', alive)
+"""
+
+
+def test_a_node_refusing_its_start_is_gone_before_rclpy_shuts_down(ros_env, tmp_path):
+    """
+    Check that a node whose constructor refused its start leaves inside startup_failed.
+
+    The refusal's error (raised `from None`, so its context's traceback still holds the
+    constructor's frame and the node) must let go of the node before rclpy shuts down,
+    which startup_failed does inside the domain's leave lock; left to the end of the
+    program, the node's DDS participant went unlocked (a hang in Fast DDS 2.14).
+    """
+    bad = tmp_path / 'bad.knowledge.json'
+    bad.write_text('{"not": "a knowledge file', encoding='utf-8')
+    r = subprocess.run([sys.executable, '-c', _CHILD, str(bad)], env=ros_env,
+                       capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+    assert '[recognizer] error: cannot start the recognizer:' in r.stderr, r.stderr
+    assert r.stdout.strip().endswith('exit 2 alive at shutdown [False]'), (r.stdout, r.stderr)
