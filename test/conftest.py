@@ -40,14 +40,32 @@ def ros_env(monkeypatch) -> dict[str, str]:
     handle.close()
 
 
+@pytest.hookimpl(wrapper=True, tryfirst=True)
+def pytest_runtest_makereport(item, call):
+    """Keep each phase's report on the test item, so fixtures know whether the test failed."""
+    report = yield
+    setattr(item, f'report_{report.when}', report)
+    return report
+
+
 @pytest.fixture
-def procs(tmp_path, ros_env):
-    """Node programs of one test (ros_helpers.Procs); every one is stopped in teardown."""
+def procs(request, tmp_path, ros_env):
+    """
+    Node programs of one test (ros_helpers.Procs); every one is stopped in teardown.
+
+    When the test failed, the end of each node's log is printed (the report's captured
+    teardown output): a CI run's failure then shows what the nodes said.
+    """
     group = Procs(tmp_path, ros_env)
     try:
         yield group
     finally:
         group.stop_all()
+        report = getattr(request.node, 'report_call', None)
+        if report is not None and report.failed:
+            for proc in group.items:
+                tail = proc.output().splitlines()[-30:]
+                print(f'--- {proc.log.name} (last {len(tail)} lines) ---', *tail, sep='\n')
 
 
 @pytest.fixture
