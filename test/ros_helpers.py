@@ -43,6 +43,30 @@ def ros_environment(domain_id: int) -> dict:
     return env
 
 
+def call_until_answered(spin_until, client, request, timeout: float, resend_after: float = 8.0):
+    """
+    Send `request` and return the first answer, sending it again while none comes.
+
+    A server can take a request before it has matched this client's reply reader; Fast
+    DDS then drops the answer ('client will not receive response'), so a client that
+    never resends waits forever, as the planner's retry knows. Our services answer a
+    repeated request as the first one. AssertionError when nothing answers in `timeout`.
+    """
+    deadline = time.monotonic() + timeout
+    sent = []
+    while time.monotonic() < deadline:
+        sent.append(client.call_async(request))
+        wait = min(resend_after, deadline - time.monotonic())
+        if spin_until(lambda: any(f.done() for f in sent), wait):
+            break
+    done = [f for f in sent if f.done()]
+    for fut in sent:
+        if not fut.done():
+            client.remove_pending_request(fut)
+    assert done, f'no answer from {client.srv_name} ({len(sent)} requests in {timeout:.0f} s)'
+    return done[0].result()
+
+
 class Proc:
     """One child process with its log file."""
 
@@ -127,9 +151,7 @@ class RosClient:
     def call(self, client, request, timeout: float = 30.0):
         assert client.wait_for_service(
             timeout_sec=timeout), f'service {client.srv_name} not available'
-        fut = client.call_async(request)
-        assert self.spin_until(fut.done, timeout), f'no answer from {client.srv_name}'
-        return fut.result()
+        return call_until_answered(self.spin_until, client, request, timeout)
 
     def node_names(self) -> set[str]:
         return {n for n, _ns in self.node.get_node_names_and_namespaces()}

@@ -153,6 +153,7 @@ class RecognizerNode(ArtNode):
         self.unsaved: str | None = None
         self.lock = None
         self.store = None                # the knowledge file and its journal (core/journal.py)
+        self._switched = ('', '', False)    # (knowledge_file, knowledge_from, loaded): last
         if self.knowledge_path:
             from artplan_ros.core.persistence import KnowledgeInUse, KnowledgeLock
             try:
@@ -368,7 +369,10 @@ class RecognizerNode(ArtNode):
             raise BadInput('knowledge_file and knowledge_from must be absolute paths '
                            f'(got {path!r}, {source!r})')
         if path and self.knowledge_path and Path(path) == Path(self.knowledge_path):
-            return True                     # already on it (a repeated request): nothing to do
+            # already on it: nothing to do. The very request that brought it here (a retry
+            # after a lost answer, see Fast DDS's 'client will not receive response') gets
+            # that switch's answer again
+            return self._switched[2] if self._switched[:2] == (path, source) else True
         if not self.knowledge_path and self.experience.episodes > 0:
             raise BadInput(f'the experience held now ({self.experience.episodes} episodes) is '
                            'in memory only and would be lost; the switch is refused')
@@ -413,6 +417,7 @@ class RecognizerNode(ArtNode):
         self.lock, self.knowledge_path, self.experience = lock, path, new
         self.store = store
         self.unsaved = None
+        self._switched = (path, source, loaded)
         self._classify_cache.clear()
         what = (f'loaded {path}' if loaded else
                 f"started {path or 'an in-memory experience'} from {source or 'nothing (fresh)'}")

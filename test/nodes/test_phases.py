@@ -68,6 +68,8 @@ def test_switch_knowledge_refuses_bad_requests_and_keeps_what_was_learned(procs,
     a, b = tmp_path / 'a.json', tmp_path / 'b.json'
     ok = to(a)
     assert ok.ok and not ok.loaded and ok.episodes == 0, ok.error
+    again = to(a)            # the same request (a retry after a lost answer): the same answer
+    assert (again.ok, again.loaded, again.episodes) == (True, False, 0), again.error
     assert load_state(a)['episodes'] == 0           # the phase's file exists from its start
     learn_one(0)
     assert load_state(a)['episodes'] == 1

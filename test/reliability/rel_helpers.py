@@ -13,6 +13,8 @@ import sys
 import time
 from typing import Callable
 
+from ros_helpers import call_until_answered
+
 REPO = Path(__file__).resolve().parents[2]
 
 
@@ -159,9 +161,7 @@ class Probe:
         try:
             assert self.spin_until(client.service_is_ready,
                                    timeout), f'service {name} not available'
-            fut = client.call_async(request)
-            assert self.spin_until(fut.done, timeout), f'service {name} did not answer'
-            return fut.result()
+            return call_until_answered(self.spin_until, client, request, timeout)
         finally:
             self.node.destroy_client(client)
 
