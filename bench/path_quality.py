@@ -333,6 +333,11 @@ def run_ours_offset_mirrored(scenarios: list[Scenario], seed: int) -> list[Episo
     return run_ours(scenarios, seed, planner_params={'retarget_past_offset': False})
 
 
+def run_ours_search_after_failure(scenarios: list[Scenario], seed: int) -> list[Episode]:
+    """run_ours with the paper's search after a failed plan (replan_after_failure off)."""
+    return run_ours(scenarios, seed, planner_params={'replan_after_failure': False})
+
+
 def run_ours_run_on(scenarios: list[Scenario], seed: int) -> list[Episode]:
     """run_ours with the run-on to contact before every turn (turn_as_stored off)."""
     return run_ours(scenarios, seed, planner_params={'turn_as_stored': False})
@@ -344,16 +349,18 @@ METHODS = (('ours', run_ours), ('ours, no pocket turn', run_ours_no_pocket_turn)
            ('ours, run on to contact', run_ours_run_on),
            ('ours, retarget at the offset', run_ours_offset_mirrored),
            ('ours, no shortcuts', run_ours_no_shortcuts),
+           ('ours, search after a failed plan', run_ours_search_after_failure),
            ('ours, no tries', run_ours_no_tries),
            ('ours paper reading', run_ours_paper), ('ours registered', run_ours_registered),
            ('bug2', run_bug2), ('lrta*', run_lrta))
 
-#: World seeds (`--seed`) looked at while developing (97-103 were the fresh seeds of an
-#: earlier final run, 200-211 those of the 2nd-encounter work); issue 16's targets are judged
-#: on FRESH_SEEDS, never looked at before their final run (BENCHMARKS.md).
+#: World seeds (`--seed`) looked at while developing (97-103 and 1000-1005 were the fresh
+#: seeds of earlier final runs, 200-211 those of the 2nd-encounter and failed-plan work);
+#: issue 16's targets are judged on FRESH_SEEDS, never looked at before their final run
+#: (BENCHMARKS.md).
 DEVELOPMENT_SEEDS = (3, 5, 7, 11, 13, 17, 29, 31, 37, 41, 43, 47, 59, 61, 67, 71, 73, 79, 83,
-                     89, 97, 101, 103) + tuple(range(200, 212))
-FRESH_SEEDS = (1000, 1001, 1002, 1003, 1004, 1005)
+                     89, 97, 101, 103) + tuple(range(200, 212)) + tuple(range(1000, 1006))
+FRESH_SEEDS = (3000, 3001, 3002, 3003, 3004, 3005)
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
@@ -516,7 +523,9 @@ def _body(rows, conv_rows, results, worlds, encounters, secs, seed) -> str:
            "'ours, retarget at the offset' with retarget_past_offset off (the view judged at "
            "a plan's first side move even when it is an offset onto the goal column), "
            "'ours, no shortcuts' with shortcut_reach 0 (a recalled plan "
-           'followed as stored, no shortcut the sensing shows). '
+           'followed as stored, no shortcut the sensing shows), '
+           "'ours, search after a failed plan' with replan_after_failure off (the paper's "
+           'search, steps 0-3, where a recalled plan fails, instead of the replanning). '
            'Bug2 keeps no memory; LRTA* keeps h while the goal stays (reset in `moved`, where '
            'the goal moves). Moves are commands (ours: fm(d) etc.; baselines: one cell each). '
            "'Plan stops changing' compares the exact move sequence (identical family) or its "

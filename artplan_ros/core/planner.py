@@ -79,6 +79,10 @@ PARAMETERS = {
                     'sideways and backward out, then on sideways, first tries the earlier turn '
                     '(sideways along the row it backs out to); back to the stored plan if the '
                     'sensor shows that row blocked'),
+    'replan_after_failure': (True, None, None, 'issue 16: a recalled plan that fails (its side '
+                             'stays blocked after the reversal, or it is blocked ahead) hands over '
+                             "to the goal-directed replanning over the robot's own memory instead "
+                             "of the paper's search (off: steps 0-3 as the paper)"),
     'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      'is applied again to an obstacle the plan did not expect, before the search'),
 }
@@ -1069,9 +1073,20 @@ class Planner:
         return True
 
     def _fail_plan(self, reason: str) -> None:
+        """
+        Leave a recalled plan that failed, for the search or the replanning.
+
+        With replan_after_failure (issue 16) the way on is the goal-directed replanning
+        over what this robot sensed (_replan_move), not the paper's search (steps 0-3): on
+        a look-alike world the plan fails deep in the structure (a cup moved by rows the
+        view does not show), where the search's random side moves cost most. The episode
+        counts as searched (a fallback, not solved from experience).
+        """
         self._fall_back(reason)
         self.plan_failed = True
         self.mode = 'search'
+        if self.params['replan_after_failure']:
+            self.mode, self.replanned, self.searched = 'replan', True, True
         self.queue.clear()
         return None
 
