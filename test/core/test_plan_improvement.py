@@ -426,20 +426,14 @@ def test_an_episode_run_again_after_a_refused_commit_leaves_no_trace(refused):
     assert [s for s, _ in without] != [s for s, _, _ in plain]
 
 
-_CUP_WORLD = '\n'.join([
-    '........G........',
-    '.................',
-    '.................',
-    '...###########...',
-    '...#.........#...',
-    '...#.........#...',
-    '...#.........#...',
-    '...#.........#...',
-    '.................',
-    '.................',
-    '.................',
-    '........S........',
-])
+
+def _cup(inside: int) -> str:
+    """A 17-column world with a cup `inside` cells wide (closed on both sides) above the start."""
+    left = (17 - inside - 2) // 2
+    row = '.' * left + '#{}#' + '.' * (17 - left - inside - 2)
+    return '\n'.join(['........G........', '.' * 17, '.' * 17,
+                      row.format('#' * inside)] + [row.format('.' * inside)] * 4
+                     + ['.' * 17] * 3 + ['........S........'])
 
 
 def test_a_plan_that_fails_in_a_cup_hands_over_to_the_replanning():
@@ -447,18 +441,19 @@ def test_a_plan_that_fails_in_a_cup_hands_over_to_the_replanning():
     Check that a recalled plan failing deep in a look-alike structure replans, not searches.
 
     The stored plan (learnt where the obstacle's left end was open) goes up into a cup and
-    avoids on the left; here the cup is closed on both sides, so the side stays blocked,
-    the mirrored plan too, and the plan fails inside the cup. The goal-directed replanning
-    over what the robot sensed leads out of it shorter than the paper's search
-    (replan_after_failure off); both reach the goal and count as searched (a failed plan
-    is no solution from experience).
+    avoids on the left; here the cup is closed on both sides, so the side stays blocked
+    and the plan fails inside the cup. The goal-directed replanning over what the robot
+    sensed leads out of it shorter than the paper's search (replan_after_failure off);
+    both reach the goal and count as searched (a failed plan is no solution from
+    experience). The mirrored plan (the paper's opposite direction) is tried first on
+    both sides.
     """
     from artplan_ros.core.plans import ActionPlan
     from artplan_ros.core.types import Direction, Move
     F, L, R = Direction.FORWARD, Direction.LEFT, Direction.RIGHT
     plan = ActionPlan((Move(F, 6), Move(L, 3), Move(F, 4), Move(R, 3), Move(F, 2)), 0.0, 0)
-    scen, replanned, _ = _follow(plan, _CUP_WORLD)
-    _, searched, _ = _follow(plan, _CUP_WORLD, replan_after_failure=False)
+    scen, replanned, _ = _follow(plan, _cup(9))
+    _, searched, _ = _follow(plan, _cup(9), replan_after_failure=False)
     for s in (replanned, searched):
         assert s.reached_goal and s.plan_failed_at == 1 and s.searched and s.reversed
         assert s.fallback_reason == 'the side the plan avoids on stays blocked'
