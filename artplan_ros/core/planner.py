@@ -80,9 +80,9 @@ PARAMETERS = {
                     '(sideways along the row it backs out to); back to the stored plan if the '
                     'sensor shows that row blocked'),
     'replan_after_failure': (True, None, None, 'issue 16: a recalled plan that fails (its side '
-                             'stays blocked after the reversal, or it is blocked ahead) hands over '
-                             "to the goal-directed replanning over the robot's own memory instead "
-                             "of the paper's search (off: steps 0-3 as the paper)"),
+                             'stays blocked after the reversal, or it is blocked ahead) hands '
+                             "over to the goal-directed replanning over the robot's own memory "
+                             "instead of the paper's search (off: steps 0-3 as the paper)"),
     'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      'is applied again to an obstacle the plan did not expect, before the search'),
 }

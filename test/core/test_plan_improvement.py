@@ -426,9 +426,8 @@ def test_an_episode_run_again_after_a_refused_commit_leaves_no_trace(refused):
     assert [s for s, _ in without] != [s for s, _, _ in plain]
 
 
-
 def _cup(inside: int) -> str:
-    """A 17-column world with a cup `inside` cells wide (closed on both sides) above the start."""
+    """Return a 17-column world with a cup `inside` cells wide (both sides closed) above S."""
     left = (17 - inside - 2) // 2
     row = '.' * left + '#{}#' + '.' * (17 - left - inside - 2)
     return '\n'.join(['........G........', '.' * 17, '.' * 17,
