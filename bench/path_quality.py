@@ -333,9 +333,9 @@ def run_ours_offset_mirrored(scenarios: list[Scenario], seed: int) -> list[Episo
     return run_ours(scenarios, seed, planner_params={'retarget_past_offset': False})
 
 
-def run_ours_search_after_failure(scenarios: list[Scenario], seed: int) -> list[Episode]:
-    """run_ours with the paper's search after a failed plan (replan_after_failure off)."""
-    return run_ours(scenarios, seed, planner_params={'replan_after_failure': False})
+def run_ours_replan_after_failure(scenarios: list[Scenario], seed: int) -> list[Episode]:
+    """run_ours with the replanning after a failed plan (replan_after_failure on)."""
+    return run_ours(scenarios, seed, planner_params={'replan_after_failure': True})
 
 
 def run_ours_run_on(scenarios: list[Scenario], seed: int) -> list[Episode]:
@@ -349,7 +349,7 @@ METHODS = (('ours', run_ours), ('ours, no pocket turn', run_ours_no_pocket_turn)
            ('ours, run on to contact', run_ours_run_on),
            ('ours, retarget at the offset', run_ours_offset_mirrored),
            ('ours, no shortcuts', run_ours_no_shortcuts),
-           ('ours, search after a failed plan', run_ours_search_after_failure),
+           ('ours, replan after a failed plan', run_ours_replan_after_failure),
            ('ours, no tries', run_ours_no_tries),
            ('ours paper reading', run_ours_paper), ('ours registered', run_ours_registered),
            ('bug2', run_bug2), ('lrta*', run_lrta))
@@ -524,8 +524,9 @@ def _body(rows, conv_rows, results, worlds, encounters, secs, seed) -> str:
            "a plan's first side move even when it is an offset onto the goal column), "
            "'ours, no shortcuts' with shortcut_reach 0 (a recalled plan "
            'followed as stored, no shortcut the sensing shows), '
-           "'ours, search after a failed plan' with replan_after_failure off (the paper's "
-           'search, steps 0-3, where a recalled plan fails, instead of the replanning). '
+           "'ours, replan after a failed plan' with replan_after_failure on (the "
+           "goal-directed replanning where a recalled plan fails, instead of the paper's "
+           'search, steps 0-3). '
            'Bug2 keeps no memory; LRTA* keeps h while the goal stays (reset in `moved`, where '
            'the goal moves). Moves are commands (ours: fm(d) etc.; baselines: one cell each). '
            "'Plan stops changing' compares the exact move sequence (identical family) or its "

@@ -89,8 +89,8 @@
     turn_as_stored: true
     # issue 16: a recalled plan that goes forward into a pocket, sideways and backward out, then on sideways, first tries the earlier turn (sideways along the row it backs out to); back to the stored plan if the sensor shows that row blocked
     pocket_turn: true
-    # issue 16: a recalled plan that fails (its side stays blocked after the reversal, or it is blocked ahead) hands over to the goal-directed replanning over the robot's own memory instead of the paper's search (off: steps 0-3 as the paper)
-    replan_after_failure: true
+    # issue 16, beyond the paper: a recalled plan that fails (its side stays blocked after the reversal, or it is blocked ahead) hands over to the goal-directed replanning over the robot's own memory (off: the paper's search, steps 0-3)
+    replan_after_failure: false
     # times a recalled plan's avoidance (from its first side move on) is applied again to an obstacle the plan did not expect, before the search [0, 16]
     plan_repeats: 8
     # seed of the planner's random generator; -1 = the local computer timer [-1, 9223372036854775807]

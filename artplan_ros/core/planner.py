@@ -79,10 +79,10 @@ PARAMETERS = {
                     'sideways and backward out, then on sideways, first tries the earlier turn '
                     '(sideways along the row it backs out to); back to the stored plan if the '
                     'sensor shows that row blocked'),
-    'replan_after_failure': (True, None, None, 'issue 16: a recalled plan that fails (its side '
-                             'stays blocked after the reversal, or it is blocked ahead) hands '
-                             "over to the goal-directed replanning over the robot's own memory "
-                             "instead of the paper's search (off: steps 0-3 as the paper)"),
+    'replan_after_failure': (False, None, None, 'issue 16, beyond the paper: a recalled plan '
+                             'that fails (its side stays blocked after the reversal, or it is '
+                             'blocked ahead) hands over to the goal-directed replanning over the '
+                             "robot's own memory (off: the paper's search, steps 0-3)"),
     'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      'is applied again to an obstacle the plan did not expect, before the search'),
 }

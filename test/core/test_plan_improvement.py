@@ -442,7 +442,7 @@ def test_a_plan_that_fails_in_a_cup_hands_over_to_the_replanning():
     The stored plan (learnt where the obstacle's left end was open) goes up into a cup and
     avoids on the left; here the cup is closed on both sides, so the side stays blocked
     and the plan fails inside the cup. The goal-directed replanning over what the robot
-    sensed leads out of it shorter than the paper's search (replan_after_failure off);
+    sensed (replan_after_failure) leads out of it shorter than the paper's search (default);
     both reach the goal and count as searched (a failed plan is no solution from
     experience). The mirrored plan (the paper's opposite direction) is tried first on
     both sides.
@@ -451,8 +451,8 @@ def test_a_plan_that_fails_in_a_cup_hands_over_to_the_replanning():
     from artplan_ros.core.types import Direction, Move
     F, L, R = Direction.FORWARD, Direction.LEFT, Direction.RIGHT
     plan = ActionPlan((Move(F, 6), Move(L, 3), Move(F, 4), Move(R, 3), Move(F, 2)), 0.0, 0)
-    scen, replanned, _ = _follow(plan, _cup(9))
-    _, searched, _ = _follow(plan, _cup(9), replan_after_failure=False)
+    scen, replanned, _ = _follow(plan, _cup(9), replan_after_failure=True)
+    _, searched, _ = _follow(plan, _cup(9))         # the default: the paper's search
     for s in (replanned, searched):
         assert s.reached_goal and s.plan_failed_at == 1 and s.searched and s.reversed
         assert s.fallback_reason == 'the side the plan avoids on stays blocked'
