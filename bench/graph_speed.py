@@ -16,8 +16,10 @@ ceiling; only this benchmark keeps it). The same passive probe (a subscriber
 in this process) timestamps every ``sensor_flags`` message in all, so all are
 measured the same way: a step is the interval between consecutive flags of
 one episode. Rings and graph runs alternate; the best run of each counts. Also
-the wall time of the default ``artplan experiment`` with each engine. Run
-``python -m bench.graph_speed [--quick]``.
+the wall time of the default ``artplan experiment`` with each engine. With
+``--baseline DIR`` (another checkout, e.g. ``git archive`` of the commit before a
+change) its graph runs alternate with this tree's in the same run, for a
+before/after side by side. Run ``python -m bench.graph_speed [--quick]``.
 """
 
 from __future__ import annotations
@@ -331,16 +333,28 @@ def run_ring(steps: int, domain: int, probe: 'Probe', mode: str = 'executor') ->
     return {'rtts': rtts, 'intervals': iv}
 
 
-def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: 'Probe') -> dict:
-    """Run the product's graph (run_graph) on a scenario file, with the probe on sensor_flags."""
+def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: 'Probe',
+                   code: Path | None = None) -> dict:
+    """
+    Run the product's graph (run_graph) on a scenario file, with the probe on sensor_flags.
+
+    `code`: the checkout whose nodes run (default this one): first on their PYTHONPATH and
+    their working directory (`python -m` puts the working directory first on sys.path).
+    """
     from artplan_ros.graph import run_graph
 
+    env = _env(domain)
+    if code is not None:
+        env['PYTHONPATH'] = str(code) + os.pathsep + env['PYTHONPATH']
+    here = os.getcwd()
     probe.take()
     t0 = time.perf_counter()
     try:
+        os.chdir(code or REPO)
         results = run_graph(scenarios, seed=1, out_dir=out_dir, domain_id=domain, timeout=900,
-                            env=_env(domain), namespace=GRAPH_NS)
+                            env=env, namespace=GRAPH_NS)
     finally:
+        os.chdir(here)
         stamps = probe.take()
     wall = time.perf_counter() - t0
     iv, _ = step_intervals(stamps)
@@ -386,20 +400,23 @@ def _pct(xs, q):
 
 
 def run(quick: bool, repeats: int | None = None, write: bool = True,
-        experiment: bool = True) -> dict:
+        experiment: bool = True, baseline: Path | None = None) -> dict:
     repeats = repeats or (2 if quick else 3)
     steps = 1000 if quick else 3000
     scen = REPO / 'config' / 'scenarios' / ('random.yaml' if quick else 'training.yaml')
     domain, lock = allocate_domain()
     runs: dict[str, list] = {m: [] for m in RING_MODES}
-    graphs = []
+    graphs, base_graphs = [], []
     tmp = Path(tempfile.mkdtemp(prefix='bench-graph-'))
     probe = Probe(domain)
     for r in range(repeats):
-        order = RING_MODES + ('graph',)
+        order = RING_MODES + ('graph',) + (('baseline',) if baseline else ())
         for what in (order if r % 2 == 0 else order[::-1]):
             if what == 'graph':
                 graphs.append(run_graph_once(scen, domain, tmp / f'g{r}', probe))
+            elif what == 'baseline':
+                base_graphs.append(run_graph_once(scen, domain, tmp / f'b{r}', probe,
+                                                  code=baseline))
             else:
                 runs[what].append(run_ring(steps, domain, probe, mode=what))
     probe.close()
@@ -417,12 +434,16 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
     def key(x):         # a run the probe saw no step of (nan) never counts as the best
         r = rate(x['intervals'])
         return r if r == r else -1.0
+
+    def all_steps(gs):      # best and median 'all steps' rate of graph runs
+        xs = [g['seen'] / g['span'] for g in gs if g['span'] > 0]
+        return (max(xs), statistics.median(xs)) if xs else (float('nan'), float('nan'))
+
     best = {m: max(v, key=key) for m, v in runs.items()}
     best_graph = max(graphs, key=key)
     graph_rate = rate(best_graph['intervals'])
     overall = best_graph['seen'] / best_graph['span']
-    overall_best = max((g['seen'] / g['span'] for g in graphs if g['span'] > 0),
-                       default=float('nan'))
+    overall_best = all_steps(graphs)[0]
     ms = lambda v: v * 1e3  # noqa: E731
     labels = {'executor': 'bare ring, rclpy SingleThreadedExecutor (3 processes, same msgs/QoS)',
               'events': "bare ring, rclpy.experimental.EventsExecutor (the nodes' runtime)",
@@ -452,6 +473,13 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
             f'best run of this row {overall_best:.0f}',
         ],
     ]
+    if base_graphs:
+        b_all, b_med = all_steps(base_graphs)
+        t_all, t_med = all_steps(graphs)
+        b_within = max(rate(g['intervals']) for g in base_graphs)
+        rows.append([f'baseline graph ({baseline}), steps within episodes / all steps from the '
+                     '2nd episode (best run)', f'{b_within:.0f} / {b_all:.0f}', '-', '-', '-',
+                     '-', f'all steps median {b_med:.0f} (this tree: {t_med:.0f})'])
     vs_exec = graph_rate / rate(best['executor']['intervals'])
     vs_lean = graph_rate / rate(best['lean']['intervals'])
     targets = [
@@ -482,6 +510,9 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
             'reference',
         ],
     ]
+    if base_graphs:
+        targets.append(['graph steps including episode overhead: this tree / baseline (best; '
+                        'median)', f'{t_all / b_all:.2f}x; {t_med / b_med:.2f}x', 'reference'])
     if exp:
         targets.append(['default `artplan experiment` over the graph < 60 s',
                         f"{exp['graph']:.1f} s", verdict(exp['graph'] < 60)])
@@ -526,6 +557,9 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
             + ', '.join(f"{x['planner_rate']:.0f}" for x in graphs)
             + '; all steps from the 2nd episode: '
             + ', '.join(f"{x['seen'] / x['span']:.0f}" for x in graphs) + ')'
+            + (('; baseline graph ' + ', '.join(f"{rate(x['intervals']):.0f}" for x in base_graphs)
+                + ' (all steps: ' + ', '.join(f"{x['seen'] / x['span']:.0f}" for x in base_graphs)
+                + ')') if base_graphs else '')
             + (
                 ('; experiment wall s: ' + ', '.join(f'{k} {v:.1f}' for k, v in exp.items()))
                 if exp
@@ -544,13 +578,18 @@ def main(argv=None) -> int:
     ap.add_argument('--repeats', type=int)
     ap.add_argument('--no-experiment', action='store_true', help='skip the experiment wall times')
     ap.add_argument('--no-write', action='store_true')
+    ap.add_argument('--baseline', type=Path, metavar='DIR',
+                    help="another checkout whose graph runs alternate with this tree's")
     ap.add_argument('--ring-node', metavar='ROLE', help=argparse.SUPPRESS)
     ap.add_argument('--mode', choices=RING_MODES, default='executor', help=argparse.SUPPRESS)
     ap.add_argument('--steps', type=int, default=1000, help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     if a.ring_node:
         return ring_node(a.ring_node, a.steps, warmup=20, mode=a.mode)
-    run(a.quick, a.repeats, not a.no_write, not a.no_experiment)
+    if a.baseline is not None and not (a.baseline / 'artplan_ros').is_dir():
+        ap.error(f'--baseline {a.baseline}: no artplan_ros package in it')
+    run(a.quick, a.repeats, not a.no_write, not a.no_experiment,
+        a.baseline.resolve() if a.baseline else None)
     return 0
 
 

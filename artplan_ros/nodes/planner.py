@@ -15,9 +15,11 @@ calls happen in exactly the order of engine.run_episode (docs/architecture.md),
 so a seed gives the same episodes as the in-process engine. Between two
 episodes of a scenario file the planner overlaps what does not depend on each
 other: the next `start_episode` goes out with the commit (the world's START
-ends the last episode), and the last episode's report (results line, path,
-episode_result) is written while the next classify is answered; the next
-classify still waits for the commit, whose plan library it reads.
+ends the last episode), the last episode's report (results line, path,
+episode_result) is written as soon as its commit is answered, while the world
+and vision start the next one (or its classify, sent early, is answered), and
+the next episode's `action_plan` is published once its first move is out; the
+next classify still waits for the commit, whose plan library it reads.
 
 With `serve_goals` the planner runs no scenario file: it serves goals
 (nodes/navigate.py: the `navigate` action and `goal_pose`), each one an
@@ -228,7 +230,6 @@ class PlannerNode(ArtNode):
         self._started = None        # (index, response, view, flags0): one _classify_early took
         self._classified = None     # (index, request, future): its classify, sent early
         self._stop_at = -1          # the running phase's stop index (run_phase)
-        self._pending_report = None     # _report's arguments of an episode not reported yet
         self.goals = None
         self.schedule = None
         if self.p['schedule_file']:
@@ -293,17 +294,14 @@ class PlannerNode(ArtNode):
         self.live_ready = True
 
     # --- bounded waits ---------------------------------------------------------
-    def _call(self, ex, client, req, what: str, while_waiting=None, sent=None):
+    def _call(self, ex, client, req, what: str, sent=None):
         """
         Call a service, retrying on timeout; GiveUp after max_retries.
 
-        `while_waiting` runs once, when the first request is out (work that overlaps the answer);
         `sent`: the first request's future when it was sent already (call_async).
         """
         for attempt in range(self.p['max_retries'] + 1):
             fut = sent if sent is not None and attempt == 0 else client.call_async(req)
-            if while_waiting is not None and attempt == 0:
-                while_waiting()
             if self.spin_until(ex, fut.done, self.p['service_timeout']):
                 return fut.result()
             client.remove_pending_request(fut)
@@ -451,11 +449,7 @@ class PlannerNode(ArtNode):
             self.classify_cli.remove_pending_request(early[2])
 
     def _classify(self, ex, index: int, ev, view):
-        """
-        Classify episode `index`'s view (the early request when _classify_early sent one).
-
-        The last episode's report is written while the answer is awaited.
-        """
+        """Classify episode `index`'s view (the early request when _classify_early sent one)."""
         what = f'the recognizer to classify episode {index}'
         early, self._classified = self._classified, None
         if early is not None and early[0] != index:
@@ -464,10 +458,9 @@ class PlannerNode(ArtNode):
             early = None
         if early is None:
             return self._call(ex, self.classify_cli, self._classify_request(index, ev, view),
-                              what, while_waiting=self._flush_report)
+                              what)
         _, req, fut = early
-        cres = self._call(ex, self.classify_cli, req, what, while_waiting=self._flush_report,
-                          sent=fut)
+        cres = self._call(ex, self.classify_cli, req, what, sent=fut)
         if not cres.ok and cres.error.startswith(COMMIT_PENDING):
             # it came before the commit it follows, which is answered now (the last episode
             # waited for it): asked again, it is served after that commit
@@ -598,16 +591,13 @@ class PlannerNode(ArtNode):
         """Run the world's scenarios start..stop_at-1 (-1: to the end), after a resume."""
         index = max(start, self._resume(ex))
         self._stop_at = stop_at
-        try:
-            while not self.stop.is_set() and not (stop_at >= 0 and index >= stop_at):
-                count = self._run_episode_again_if_stale(ex, index)
-                if count is None:            # resumed past the end of the file
-                    break
-                index += 1
-                if not self._runs_next(index, count):
-                    break
-        finally:
-            self._flush_report()        # a committed episode is always reported
+        while not self.stop.is_set() and not (stop_at >= 0 and index >= stop_at):
+            count = self._run_episode_again_if_stale(ex, index)
+            if count is None:            # resumed past the end of the file
+                break
+            index += 1
+            if not self._runs_next(index, count):
+                break
         last = index - 1
         self.spin_until(ex, lambda: last in self.ended, min(1.0, self.p['step_timeout']))
         tm = self.timing
@@ -767,11 +757,6 @@ class PlannerNode(ArtNode):
         planner = self.planner
         planner.begin_episode(start, goal, recognition, plan, view=occupancy_to_grid(view),
                               view_robot=view_robot_cell(view))
-        plan_msg = self.guard.stamp(plan_to_msg(plan, recognition.class_id))
-        plan_msg.header.stamp = self.get_clock().now().to_msg()
-        plan_msg.header.frame_id = self.p['frame_id']
-        self.plan_pub.publish(plan_msg)
-
         reading = msg_to_reading(flags0)
         t2 = time.perf_counter()
         tm['classify'] += t2 - t1
@@ -783,6 +768,12 @@ class PlannerNode(ArtNode):
                 ring.finish()
             else:
                 self._send(ring, move)
+            # the recalled plan (latched, for viewers and bags) once the first move is out: its
+            # publishing overlaps that step's round trip instead of delaying it
+            plan_msg = self.guard.stamp(plan_to_msg(plan, recognition.class_id))
+            plan_msg.header.stamp = self.get_clock().now().to_msg()
+            plan_msg.header.frame_id = self.p['frame_id']
+            self.plan_pub.publish(plan_msg)
             self._drive(ex, ring)
         finally:
             self._ring = None
@@ -835,11 +826,9 @@ class PlannerNode(ArtNode):
         result = summary.to_result(index - self.index_offset, self.phase, ev.scenario,
                                    ev.paradigm, recognition,
                                    cm.knowledge_level, cm.n_classes, int(ev.shortest_path))
-        if runs_next:       # the next episode is starting: report during its classify
-            self._pending_report = (result, cells, int(ev.rows), frame)
-            path = None
-        else:
-            path = self._report(result, cells, int(ev.rows), frame)
+        # reported at once: the next episode (started ahead) is still on its way from the world
+        # and vision, or its classify (sent early) is being answered
+        path = self._report(result, cells, int(ev.rows), frame, need_path=not runs_next)
         tm['commit+report'] += time.perf_counter() - t3
         if target is not None:
             return result, path
@@ -851,12 +840,6 @@ class PlannerNode(ArtNode):
             return cell_to_pose(cell, self._rows, resolution=self.p['resolution'],
                                 frame_id=self.p['frame_id'], stamp=stamp)
         return frame_pose(self._frame, cell, frame_id=self.p['frame_id'], stamp=stamp)
-
-    def _flush_report(self) -> None:
-        """Report the last episode if its report waits (for the next classify to be sent)."""
-        pending, self._pending_report = self._pending_report, None
-        if pending is not None:
-            self._report(*pending, need_path=False)
 
     def _report(self, result, cells, rows: int, frame, need_path: bool = True):
         """
