@@ -7,7 +7,9 @@ recognizer: the robot's experience (core.Experience: shadowed fuzzy ART + plan l
 Serves `classify` (recall: the ART network classifies the structure view and,
 in working mode, keeps learning; the class's stored plan comes back) and
 `commit_episode` (the episode's plan is offered to the plan library and k is
-updated), and publishes each `recognition`. One Experience is shared by every
+updated), and publishes each `recognition` right after its classify answer is
+out (a one-shot timer: the planner's next move waits for the answer, nobody for
+the topic). One Experience is shared by every
 robot that calls it; the single-threaded executor serialises the requests.
 
 A repeated request of the same robot and episode (a planner retry after a lost
@@ -110,6 +112,9 @@ def _experience_params() -> list[Param]:
     return specs
 
 
+#: seconds after a classify answer when its recognition is published (_publish_recognitions)
+PUBLISH_DELAY = 0.0005
+
 #: the recognizer's own parameters, besides the Experience/ShadowedART ones
 RECOGNIZER_EXTRA_PARAMS = [
     Param('knowledge_file', '', 'knowledge file: loaded at start if it exists (with its '
@@ -135,6 +140,10 @@ class RecognizerNode(ArtNode):
         # requests wait in DDS until the node spins, when the experience is there
         self._classify_cache: dict[tuple, tuple] = {}
         self.rec_pub = self.create_publisher(RecognitionMsg, 'recognition', QOS_REPORT)
+        self._recognitions: list = []   # of classify answers sent, to publish (_publish_...)
+        # a one-shot timer, re-armed per answer (the EventsExecutor serves no guard conditions)
+        self._publish_timer = self.create_timer(PUBLISH_DELAY, self._publish_recognitions,
+                                                autostart=False)
         self.create_service(Classify, 'classify', self.on_classify)
         self.create_service(CommitEpisode, 'commit_episode', self.on_commit)
         self.create_service(Resume, 'resume', self.on_resume)
@@ -258,11 +267,19 @@ class RecognizerNode(ArtNode):
             if plan is not None:
                 resp.plan = self.guard.stamp(plan_to_msg(plan))
             resp.recognition.header.stamp = self.get_clock().now().to_msg()
-            self.rec_pub.publish(resp.recognition)
+            self._recognitions.append(resp.recognition)     # once this answer is out
+            self._publish_timer.reset()
             self._classify_cache[(req.run_id, req.robot)] = (key, resp)
         except Exception as exc:  # noqa: BLE001 - the service must answer
             self._refuse('classify', req, resp, exc)
         return resp
+
+    def _publish_recognitions(self) -> None:
+        """Publish the recognitions of the classify answers sent since the last call."""
+        self._publish_timer.cancel()
+        pending, self._recognitions = self._recognitions, []
+        for msg in pending:
+            self.rec_pub.publish(msg)
 
     def on_commit(self, req: CommitEpisode.Request, resp: CommitEpisode.Response):
         from artplan_ros.core.ledger import CommitRefused
@@ -480,6 +497,10 @@ class RecognizerNode(ArtNode):
         A failed save is tried once more (the disk may have room again); when the
         file is current through its journal, a failed full save only leaves the journal.
         """
+        try:
+            self._publish_recognitions()    # a stop right after an answer: still published
+        except Exception as exc:  # noqa: BLE001 - the context may be gone (Ctrl-C)
+            self.get_logger().warning(f'recognitions not published at shutdown: {exc}')
         if self.store is not None:
             if self.unsaved is not None:
                 if not self._save(full=True):
