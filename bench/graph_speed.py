@@ -297,6 +297,25 @@ def step_intervals(stamps) -> tuple[list[float], float]:
     return iv, span
 
 
+def turnarounds(stamps) -> list[float]:
+    """
+    Return, per episode boundary, the seconds from an episode's last flags to the next's step 1.
+
+    That interval holds the next episode's start, structure view and classify (the last
+    one's commit goes beside them) and one lock-step move: the per-episode overhead plus a
+    step, without the steps within episodes that the 'all steps' rate mixes in.
+    """
+    out, prev, boundary = [], None, None
+    for t, ep, step in stamps:
+        if prev is not None and ep != prev[1]:
+            boundary = prev[0] if step <= 1 else None
+        if boundary is not None and step == 1:
+            out.append(t - boundary)
+            boundary = None
+        prev = (t, ep, step)
+    return out
+
+
 def _env(domain: int) -> dict:
     env = dict(os.environ)
     env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
@@ -369,6 +388,7 @@ def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: 'Probe',
     span = later[-1][0] - later[0][0] if len(later) > 1 else float('nan')
     seen = sum(1 for s in later if s[2] >= 1)
     return {'intervals': iv, 'span': span, 'wall': wall, 'steps': steps, 'seen': seen,
+            'turnarounds': turnarounds(stamps),
             'episodes': len(results), 'flags': len(stamps),
             'planner_rate': planner_step_rate(out_dir / 'logs' / 'planner.log')}
 
@@ -510,6 +530,14 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
             'reference',
         ],
     ]
+
+    def turn(gs):           # median / mean turnaround (ms) over every boundary of the runs
+        xs = [x for g in gs for x in g['turnarounds']]
+        return (f'{ms(statistics.median(xs)):.2f} / {ms(statistics.fmean(xs)):.2f}' if xs
+                else '-')
+    targets.append(["graph: episode turnaround, last flags -> the next episode's step-1 flags "
+                    '(every run), median / mean ms', turn(graphs)
+                    + (f' (baseline {turn(base_graphs)})' if base_graphs else ''), 'reference'])
     if base_graphs:
         targets.append(['graph steps including episode overhead: this tree / baseline (best; '
                         'median)', f'{t_all / b_all:.2f}x; {t_med / b_med:.2f}x', 'reference'])
