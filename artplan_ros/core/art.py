@@ -23,7 +23,7 @@ import math
 from numba import njit
 import numpy as np
 
-from .ccs import density, seek_cluster_centres
+from .ccs import density, row_spans, seek_cluster_centres
 from .shadow import check_shadow_params, level_table, ring_levels, shadow_transform
 from .types import Recognition
 
@@ -62,13 +62,14 @@ _MIN_BOUNDED = 4
 #: block layouts (blk, bcell, bptr, cgrp) by (class, d, input shape, registration); never written
 _LAYOUTS: dict = {}
 _NO_ORDER = np.zeros(0, dtype=np.int64)   # _run: present every row in turn
+_NO_SPANS = np.zeros((0, 2), dtype=np.int64)   # _run: find each row's span itself
 _NO_BLOCKS = np.zeros((0, 1), dtype=np.float64)   # _structure_and_shadow: no block sums
 _RESUM = 64      # text rule: block sums updated linearly, summed afresh every _RESUM updates
 
 
 @njit(cache=True, nogil=True)
 def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, beta, printed,
-         learn, labels, choices, news, exact_choice, XB, order):
+         learn, labels, choices, news, exact_choice, XB, order, XS):
     """
     Present X[start:] one by one; returns (next sample, N). Stops early when W is full.
 
@@ -100,6 +101,9 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     XB: the block sums of X's rows if the caller has them, else (0, nb) (computed here).
     order: the rows of X to present, in this order (empty: all of them; labels[i] is the
     i-th presented sample's).
+    XS (shadowed ART): each row's span [start, stop) from its first to its last non-zero
+    cell, if the caller has them, else (0, 2) (found here); outside it x = 0 adds exactly 0
+    to |x ^ w|, so the fast pass sums the minima over the span alone.
     With the text rule, a learning neuron's block sums follow it linearly (w + beta (x - w)
     summed per block; rounding far below _SAFE) and are summed afresh every _RESUM updates.
     """
@@ -118,8 +122,15 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
         x = X[row]
         xnorm = 0.0
         nnz = 0
+        j0 = 0
+        j1 = d
         if kind == _SHADOWED:                    # |x*| only bounds T: any order will do
-            xnorm = _bound_sum(x)
+            if XS.shape[0] > 0:
+                j0 = XS[row, 0]
+                j1 = XS[row, 1]
+            else:
+                j0, j1 = _span(x)
+            xnorm = _bound_sum(x[j0:j1])
         elif kind == _ART1:                      # |I| = d / 2 for complement-coded input
             for j in range(d):
                 xnorm += x[j]
@@ -138,7 +149,7 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
         while True:
             best, best_t, top_t, unsure = _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb,
                                                  nz, nnz, xnorm, N, nb, nbf, half, alpha, rho,
-                                                 learn, bounded, fast, margin)
+                                                 learn, bounded, fast, margin, j0, j1)
             if fast and (unsure or (exact_choice and best < 0 and not learn)):
                 fast = False
                 continue
@@ -228,13 +239,14 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
 
 @njit(cache=True, nogil=True, inline='always')
 def _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb, nz, nnz, xnorm, N, nb, nbf, half, alpha,
-           rho, learn, bounded, fast, margin):
+           rho, learn, bounded, fast, margin, j0, j1):
     """
     Score every output neuron for one sample x; returns (best, best T, top T, unsure).
 
     best: the resonating neuron of highest T (ties to the lower index), -1 if none; top T:
     the highest T of any neuron scored. fast (shadowed ART): T from reassociated sums, and
-    unsure tells that some decision lay within the rounding margin of these sums.
+    unsure tells that some decision lay within the rounding margin of these sums; the fast
+    sums run over x's span [j0, j1) (x = 0 outside).
     """
     best = -1
     best_t = -np.inf
@@ -261,7 +273,7 @@ def _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb, nz, nnz, xnorm, N, nb, n
         s_and = 0.0
         if kind == _SHADOWED:
             if fast:
-                t = _shadowed_t_fast(x, W[k], xnorm, wsum[k])
+                t = _shadowed_t_fast(x[j0:j1], W[k, j0:j1], xnorm, wsum[k])
                 if abs(t - rho) <= margin * (t if t > rho else rho):
                     unsure = True                          # T >= rho not decided
                 if t <= best_t and best_t - t <= margin * (best_t + t):
@@ -291,6 +303,19 @@ def _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb, nz, nnz, xnorm, N, nb, n
             best = k
             best_t = t
     return best, best_t, top_t, unsure
+
+
+@njit(cache=True, nogil=True, inline='always')
+def _span(x):
+    """Return (start, stop): x's cells from its first to its last non-zero ((0, 0) if none)."""
+    d = x.shape[0]
+    lo = 0
+    while lo < d and x[lo] == 0.0:
+        lo += 1
+    hi = d
+    while hi > lo and x[hi - 1] == 0.0:
+        hi -= 1
+    return lo, hi
 
 
 @njit(cache=True, nogil=True, inline='always')
@@ -567,7 +592,7 @@ class _ARTBase:
             raise ValueError(f'input has {d} values, the network was built for {self._dim}')
 
     def _present(self, Xp: np.ndarray, learn: bool, exact_choice: bool = False, XB=None,
-                 order=None):
+                 order=None, spans=None):
         """
         Run the kernel over prepared samples; grows the weight array by doubling.
 
@@ -575,6 +600,7 @@ class _ARTBase:
         report it); otherwise only the labels and weights are (they always are).
         XB: the block sums of Xp's rows (as _block_sums gives them), if the caller has them.
         order: present only these rows of Xp, in this order (labels follow the order).
+        spans: each row's span of non-zero cells (_structure_and_shadow), if the caller has them.
         """
         if order is None:
             order = _NO_ORDER
@@ -586,12 +612,14 @@ class _ARTBase:
         alpha, rho, beta, printed = self._kernel_args()
         if XB is None:
             XB = _NO_BLOCKS                      # _run then sums each sample's blocks itself
+        if spans is None:
+            spans = _NO_SPANS
         i = 0
         while True:
             i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB, self._bcell,
                               self._bptr, self._cgrp, self._counts, self._N,
                               alpha, rho, beta, printed, learn, labels, choices, news,
-                              exact_choice, XB, order)
+                              exact_choice, XB, order, spans)
             if i >= P:
                 break
             self._alloc(self._dim, 2 * self._W.shape[0])
@@ -719,6 +747,18 @@ class _ARTBase:
         return net
 
 
+@njit(cache=True, nogil=True)
+def _row_sums(X):
+    """Return each row's sum, left to right."""
+    out = np.zeros(X.shape[0], dtype=np.float64)
+    for i in range(X.shape[0]):
+        s = 0.0
+        for j in range(X.shape[1]):
+            s += X[i, j]
+        out[i] = s
+    return out
+
+
 @njit(cache=True)
 def _seq_sum(w):
     s = 0.0
@@ -777,22 +817,25 @@ def _binary(X: np.ndarray, ndim: int, what: str) -> np.ndarray:
 
 @njit(cache=True, nogil=True)
 def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs, dn):
-    """_structure_and_blocks without block sums (fewer arguments: one-sample calls)."""
+    """_structure_and_blocks without spans, masses and block sums (one-sample calls)."""
     _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
+                          np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.float64),
                           np.empty((0, 1), dtype=np.float64), np.empty(0, dtype=np.int64),
                           np.empty(1, dtype=np.int64), np.empty(0, dtype=np.int64))
 
 
 @njit(cache=True, nogil=True)
-def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn, XB, bcell, bptr,
-                          cgrp):
+def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn, spans, mass,
+                          XB, bcell, bptr, cgrp):
     """
     Compute every map's structure and its X* (step 4) in one pass.
 
     ShadowedART.structure and its X* (step 4) of every (n, m) map of X in one pass:
     S[p] = the structure (minority polarity, centroid registration), Xs[p] = table[level]
     flattened. Integer arithmetic throughout, so the result is exactly that of
-    structure() + shadow_transform(). XB (unless empty): each row's block sums (_fill_sums).
+    structure() + shadow_transform(). Unless empty: spans[p] = X*'s cells [start, stop)
+    from its first to its last non-zero (_span), mass[p] = |X*| (_bound_sum), XB[p]
+    its block sums (_fill_sums), taken while the row is in cache.
     """
     P, n, m = X.shape
     fn, fm = S.shape[1], S.shape[2]
@@ -830,12 +873,17 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
                 for c in range(m):
                     S[p, r, c] = (X[p, r, c] != 0) != inv
         if fm <= 64:
-            _shadow_bits(S[p], depth, chess, table, rows, Xs[p])
+            j0, j1 = _shadow_bits(S[p], depth, chess, table, rows, Xs[p])
         else:
             ring_levels(S[p], depth, chess, level)
             for r in range(fn):
                 for c in range(fm):
                     Xs[p, r * fm + c] = table[level[r, c]]
+            j0, j1 = _span(Xs[p]) if spans.shape[0] > 0 else (0, 0)
+        if spans.shape[0] > 0:
+            spans[p, 0] = j0
+            spans[p, 1] = j1
+            mass[p] = _bound_sum(Xs[p, j0:j1])   # the zeros outside add exactly 0
         if XB.shape[0] > 0:
             _fill_sums(Xs[p], bcell, bptr, cgrp, XB[p])
 
@@ -849,6 +897,8 @@ def _shadow_bits(Sp, depth, chess, table, rows, out):
     each level is the previous one dilated by one cell (3 x 3 square: chessboard, cross:
     taxicab), outside the map free. A cell's level is the first k whose row holds it, so
     out = table[level] exactly as ring_levels gives it (integer operations only).
+    Returns out's span [start, stop) from its first to its last non-zero cell (_span), read
+    off the deepest level's rows (table[depth + 1] = 0 outside them; (0, 0) if none).
     """
     fn, fm = Sp.shape
     one = np.uint64(1)
@@ -858,9 +908,8 @@ def _shadow_bits(Sp, depth, chess, table, rows, out):
         rows[k, fn + 1] = 0
     for r in range(fn):
         bits = np.uint64(0)
-        for c in range(fm):
-            if Sp[r, c]:
-                bits |= one << np.uint64(c)
+        for c in range(fm):                         # branch-free: the cells are data
+            bits |= np.uint64(Sp[r, c]) << np.uint64(c)
         rows[0, r + 1] = bits
     for k in range(1, depth + 1):
         for r in range(1, fn + 1):
@@ -874,6 +923,22 @@ def _shadow_bits(Sp, depth, chess, table, rows, out):
                 rows[k, r] = (up | mid | down | (mid << one) | (mid >> one)) & full
     last = depth + 1
     zero = table[last]
+    j0 = -1
+    j1 = 0
+    for r in range(fn):
+        m = rows[depth, r + 1]
+        if m != 0:
+            if j0 < 0:
+                c = 0
+                while (m >> np.uint64(c)) & one == 0:
+                    c += 1
+                j0 = r * fm + c
+            c = fm - 1
+            while (m >> np.uint64(c)) & one == 0:
+                c -= 1
+            j1 = r * fm + c + 1
+    if j0 < 0:
+        j0 = 0
     cnt = np.empty(fm, dtype=np.int64)              # level of each cell of a row
     for r in range(fn):
         o = r * fm
@@ -889,6 +954,7 @@ def _shadow_bits(Sp, depth, chess, table, rows, out):
                 cnt[c] -= np.int64((m >> np.uint64(c)) & one)
         for c in range(fm):
             out[o + c] = table[cnt[c]]
+    return j0, j1
 
 
 def register_centroid(S: np.ndarray) -> np.ndarray:
@@ -1146,20 +1212,27 @@ class ShadowedART(_ARTBase):
         (structure(Xb), X* rows (P, d)) of validated binary maps, in one compiled pass
         for the chessboard and taxicab metrics (same values as structure() + shadow());
         with_density, also the structures' densities (ccs.density, eq. 3); with_blocks,
-        also each row's block sums (_block_sums, taken while the row is in cache).
+        also each row's block sums (_block_sums, taken while the row is in cache), its span
+        of non-zero cells and its mass |X*| (for CCS and the kernel).
         """
         P, n, m = Xb.shape
         fn, fm = self.frame_shape((n, m))
         XB = _NO_BLOCKS
+        spans = _NO_SPANS
+        mass = np.empty(0, dtype=np.float64)
         if with_blocks:
             self._check_dim(fn * fm)
             XB = np.empty((P, self._WB.shape[1]), dtype=np.float64)
+            spans = np.empty((P, 2), dtype=np.int64)
+            mass = np.empty(P, dtype=np.float64)
         if self.shadow_metric == 'euclidean':
             S = self.structure(Xb)
             Xs = np.ascontiguousarray(self._shadow_of(S).reshape(S.shape[0], -1))
             dn = density(S)
             if with_blocks:
                 _block_sums(Xs, self._bcell, self._bptr, self._cgrp, XB)
+                spans = row_spans(Xs)
+                mass = _row_sums(Xs)
         else:
             S = np.empty((P, fn, fm), dtype=np.bool_)
             Xs = np.empty((P, fn * fm), dtype=np.float64)
@@ -1169,10 +1242,12 @@ class ShadowedART(_ARTBase):
                     self.registration == 'centroid', self.shadow_depth,
                     self.shadow_metric == 'chessboard', self._table, S, Xs, dn)
             if with_blocks:
-                _structure_and_blocks(*args, XB, self._bcell, self._bptr, self._cgrp)
+                _structure_and_blocks(*args, spans, mass, XB, self._bcell, self._bptr,
+                                      self._cgrp)
             else:
                 _structure_and_shadow(*args)
-        return (S, Xs) + ((dn,) if with_density else ()) + ((XB,) if with_blocks else ())
+        return (S, Xs) + ((dn,) if with_density else ()) + \
+            ((XB, spans, mass) if with_blocks else ())
 
     def _binary_maps(self, X: np.ndarray) -> np.ndarray:
         Xb = _binary(X, 2, 'ShadowedART input')
@@ -1197,11 +1272,11 @@ class ShadowedART(_ARTBase):
         centres are presented first; steps 8-15: then every sample in the given
         order. The label of a sample is the class it triggered in that pass.
         """
-        Xs, XB = self._initiate(X)
+        Xs, XB, spans = self._initiate(X)
         if Xs.shape[0] == 0:
             self.labels_ = np.zeros(0, dtype=np.int64)
             return self.labels_
-        self.labels_ = self._present(Xs, True, XB=XB)[0]                               # step 8
+        self.labels_ = self._present(Xs, True, XB=XB, spans=spans)[0]                  # step 8
         return self.labels_
 
     def initiate(self, X) -> np.ndarray:
@@ -1218,22 +1293,22 @@ class ShadowedART(_ARTBase):
         self._initiate(X)
         return self.centres_.copy()
 
-    def _initiate(self, X) -> tuple[np.ndarray, np.ndarray]:
-        """Step 2-7; returns every sample's X* (flattened) and its block sums for step 8."""
+    def _initiate(self, X) -> tuple:
+        """Step 2-7; returns every sample's X* (flattened), block sums and spans for step 8."""
         Xb = self._binary_maps(np.asarray(X))
         self.reset()
         P = Xb.shape[0]
         if P == 0:
             self.centres_ = np.zeros(0, dtype=np.int64)
-            return self._structure_and_shadow(Xb)[1], None
-        S, Xs, dn, XB = self._structure_and_shadow(Xb, True, True)       # step 4
+            return self._structure_and_shadow(Xb)[1], None, None
+        S, Xs, dn, XB, spans, mass = self._structure_and_shadow(Xb, True, True)  # step 4
         self.centres_ = seek_cluster_centres(S, Xs, self.c_max, self.first_centre,
-                                             dn)                                 # steps 3-6
+                                             dn, spans, mass)                    # steps 3-6
         # room for a class per presentation of steps 7-8 at once: zeroed memory is only
         # touched where a class is written, while growing by doubling copies it each time
         self._alloc(self._dim, len(self.centres_) + P)
-        self._present(Xs, True, XB=XB, order=self.centres_)                          # step 7
-        return Xs, XB
+        self._present(Xs, True, XB=XB, order=self.centres_, spans=spans)             # step 7
+        return Xs, XB, spans
 
     def _extra_state(self) -> dict:
         return {'input_shape': [] if self.input_shape is None else list(self.input_shape)}

@@ -194,7 +194,28 @@ def _nonzeros32(xs, ptr, limit):
 
 
 @njit(cache=True, nogil=True)
-def _seek(xs, mass, rank, group, first, n_max, tie):
+def row_spans(xs):
+    """
+    Return (P, 2) int64: each row's cells [start, stop) from its first to its last non-zero.
+
+    Cells outside add exactly 0 to a dot product with the row (all-zero rows: [0, 0)).
+    """
+    P, d = xs.shape
+    out = np.zeros((P, 2), dtype=np.int64)
+    for i in range(P):
+        lo = 0
+        while lo < d and xs[i, lo] == 0.0:
+            lo += 1
+        hi = d
+        while hi > lo and xs[i, hi - 1] == 0.0:
+            hi -= 1
+        out[i, 0] = lo
+        out[i, 1] = hi
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _seek(xs, mass, rank, group, first, n_max, tie, spans):
     """
     Pick the next centres (steps 5-6 repeated).
 
@@ -202,13 +223,16 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
     identical to a centre; near-ties (relative `tie`) go to the lowest rank.
 
     S_p needs x*_p . sum_l y_l (exact: _dot over the float64 rows and the float64 sum of
-    the centres Y). lb[p] is a lower bound of it: dot products only grow as centres are
-    added, so a stale one is a lower bound of S_p, and so is a float32 dot product shrunk
-    by its rigorous rounding bound delta (the bound holds for any subset and order of the
-    terms, so for long sparse rows only the non-zero cells are summed). Each step refreshes,
-    in float32 (half the memory traffic), the samples whose bound lies under the first
-    one's upper bound plus the tie tolerance, then exactly only those that can still be the
-    minimum or tie with it: the picks are those of exact dot products everywhere.
+    the centres Y). fkey[t] is a lower bound of C S_p = x*_p . sum_l y_l / |x*_p|: dot
+    products only grow as centres are added, so a stale one is a lower bound, and so is a
+    float32 dot product shrunk by its rigorous rounding bound delta (the bound holds for any
+    subset and order of the terms, so for long sparse rows only the non-zero cells are
+    summed, and for the others only the cells of the row's span, spans[p]). Each step
+    refreshes, in float32 (half the memory traffic), the samples whose bound lies under the
+    least one's upper bound plus the tie tolerance, then exactly only those that can still
+    be the minimum or tie with it: the picks are those of exact dot products everywhere.
+    The free samples' state lives in arrays by position in the free list (fi, fgrp, fkey),
+    so each step's passes read contiguous memory.
     """
     P, d = xs.shape
     # float32 copy of X*: (long sparse rows) their non-zero cells, else the dense rows
@@ -223,7 +247,7 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
     xs32 = np.empty((P if not sparse else 0, d), dtype=np.float32)
     if not sparse:
         for i in range(P):
-            for j in range(d):
+            for j in range(spans[i, 0], spans[i, 1]):
                 xs32[i, j] = xs[i, j]
     # float32 dot of d terms >= 0 (rounded inputs, any order) errs by <= (d + 2) u32 of it
     delta = (d + 8.0) * 2.0 ** -24 * 1.01
@@ -234,14 +258,18 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
     for i in range(P):
         inv[i] = 1.0 / mass[i] if mass[i] != 0.0 else np.inf
     centres = np.empty(n_max, dtype=np.int64)
-    fl = np.arange(P)                            # fl[:nf]: the free samples, in input order
+    fi = np.arange(P)                            # fi[:nf]: the free samples, in input order
+    fgrp = group.copy()                          # their groups,
+    fkey = np.zeros(P, dtype=np.float64)         # lower bounds of x*_p . ysum / |x*_p|
+    for i in range(P):
+        if mass[i] == 0.0:
+            fkey[i] = np.inf                     # S_p = inf: never refreshed
     nf = P
     ysum = np.zeros(d, dtype=np.float64)         # sum_l y_l over the centres so far
     y32 = np.zeros(d, dtype=np.float32)
-    lb = np.zeros(P, dtype=np.float64)           # lower bound of x*_p . ysum
-    seen = np.zeros(P, dtype=np.int64)           # step of the exact refresh
-    seen32 = np.zeros(P, dtype=np.int64)         # step of the float32 refresh
-    s = np.empty(P, dtype=np.float64)
+    cand = np.empty(P, dtype=np.int64)           # positions refreshed in float32 this step
+    ex = np.empty(P, dtype=np.int64)             # positions refreshed exactly this step
+    s = np.empty(P, dtype=np.float64)            # their S_p, by position
     p = first
     C = 0
     while True:
@@ -249,62 +277,75 @@ def _seek(xs, mass, rank, group, first, n_max, tie):
         C += 1
         gp = group[p]
         y = xs[p]
-        for j in range(d):
+        for j in range(spans[p, 0], spans[p, 1]):
             ysum[j] += y[j]
             y32[j] = ysum[j]
         n = 0
         lo = -1
         key_lo = np.inf
-        for t in range(nf):                      # drop the centre's group; the least lower
-            i = fl[t]                            # bound of C S_p (eq. 4)
-            if group[i] == gp:
+        for t in range(nf):                      # drop the centre's group; the least bound
+            if fgrp[t] == gp:
                 continue
-            fl[n] = i
+            k = fkey[t]
+            fi[n] = fi[t]
+            fgrp[n] = fgrp[t]
+            fkey[n] = k
+            if k < key_lo:
+                lo = n
+                key_lo = k
             n += 1
-            if mass[i] != 0.0:
-                key = lb[i] * inv[i]
-                if lo < 0 or key < key_lo:
-                    lo = i
-                    key_lo = key
         nf = n
         if C >= n_max or nf == 0:
             break
         best = np.inf
+        ne = 0
         if lo >= 0:
             # an upper bound of the minimum of C S_p: the float32 value of the least bound
-            v = np.float64(_dot32(xs32[lo], y32)) if not sparse else \
-                _approx(lo, ptr, idx, val, y32)
-            seen32[lo] = C
-            lb[lo] = v * lo_f
-            ub_min = v * hi_f * inv[lo] * slack
+            i = fi[lo]
+            v = np.float64(_dot32(xs32[i, spans[i, 0]:spans[i, 1]],
+                                  y32[spans[i, 0]:spans[i, 1]])) if not sparse else \
+                _approx(i, ptr, idx, val, y32)
+            fkey[lo] = v * lo_f * inv[i]
+            ub_min = v * hi_f * inv[i] * slack
             thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
+            cand[0] = lo
+            nc = 1
             for t in range(nf):                  # float32 refresh of all that may be under it
-                i = fl[t]
-                if seen32[i] != C and mass[i] != 0.0 and lb[i] * inv[i] <= thr:
-                    v = np.float64(_dot32(xs32[i], y32)) if not sparse else \
+                if t != lo and fkey[t] <= thr:
+                    i = fi[t]
+                    v = np.float64(_dot32(xs32[i, spans[i, 0]:spans[i, 1]],
+                                          y32[spans[i, 0]:spans[i, 1]])) if not sparse else \
                         _approx(i, ptr, idx, val, y32)
-                    seen32[i] = C
-                    lb[i] = v * lo_f
+                    fkey[t] = v * lo_f * inv[i]
+                    cand[nc] = t
+                    nc += 1
                     u = v * hi_f * inv[i] * slack
                     if u < ub_min:                   # a lower threshold for the rest
                         ub_min = u
                         thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
             thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
-            for t in range(nf):                  # exact refresh of those that may win or tie
-                i = fl[t]
-                if mass[i] != 0.0 and lb[i] * inv[i] <= thr:
-                    acc = _dot(xs[i], ysum)
-                    lb[i] = acc
-                    seen[i] = C
-                    s[i] = acc / (C * mass[i])
-                    if s[i] < best:
-                        best = s[i]
-        any_finite = best < np.inf
-        tol = tie * max(1.0, abs(best))
+            for q in range(nc):                  # exact refresh of those that may win or tie
+                t = cand[q]
+                if fkey[t] <= thr:
+                    i = fi[t]
+                    acc = _dot(xs[i, spans[i, 0]:spans[i, 1]], ysum[spans[i, 0]:spans[i, 1]])
+                    fkey[t] = acc * inv[i]
+                    s[t] = acc / (C * mass[i])
+                    ex[ne] = t
+                    ne += 1
+                    if s[t] < best:
+                        best = s[t]
         p = -1
-        for t in range(nf):                      # eq. 5: S_min, near-ties to the lowest rank
-            i = fl[t]
-            if not any_finite or (seen[i] == C and abs(s[i] - best) <= tol):
+        if best < np.inf:
+            tol = tie * max(1.0, abs(best))
+            for q in range(ne):                  # eq. 5: S_min, near-ties to the lowest rank
+                t = ex[q]
+                i = fi[t]
+                if abs(s[t] - best) <= tol and (p < 0 or rank[i] < rank[p]):
+                    p = i
+        else:
+            for t in range(nf):                  # no mass left: the lowest rank
+                i = fi[t]
                 if p < 0 or rank[i] < rank[p]:
                     p = i
     return centres[:C].copy()
@@ -380,13 +421,15 @@ def _seek_scatter(xs, mass, rank, group, first, n_max, tie):
 
 
 def seek_cluster_centres(X: np.ndarray, Xs: np.ndarray, c_max: int,
-                         first: str = 'min', dn: np.ndarray | None = None) -> np.ndarray:
+                         first: str = 'min', dn: np.ndarray | None = None,
+                         spans: np.ndarray | None = None,
+                         mass: np.ndarray | None = None) -> np.ndarray:
     """
     Indicate of the cluster centres in the order they were found (eqs. 3-5).
 
     X: (P, n, m) binary matrices, Xs: their shadowed versions X* (step 4).
     Matrices identical to a centre are excluded (X*_p != Y_l, eq. 4).
-    dn: density(X) if the caller has it.
+    dn: density(X), spans: row_spans of X*'s rows, mass: their sums, if the caller has them.
     """
     if first not in ('min', 'max'):
         raise ValueError(f"first centre must be 'min' or 'max' density, got {first!r}")
@@ -400,7 +443,10 @@ def seek_cluster_centres(X: np.ndarray, Xs: np.ndarray, c_max: int,
         dn = density(X)                               # eq. 3
     c0 = _pick(dn, rank, first)
     xs = np.ascontiguousarray(Xs.reshape(P, -1), dtype=np.float64)
-    mass = xs.sum(axis=1)
+    if mass is None:
+        mass = xs.sum(axis=1)
     if xs.nbytes > _DENSE_BYTES:
         return _seek_scatter(xs, mass, rank, group, c0, min(int(c_max), P), _TIE)
-    return _seek(xs, mass, rank, group, c0, min(int(c_max), P), _TIE)
+    if spans is None:
+        spans = row_spans(xs)
+    return _seek(xs, mass, rank, group, c0, min(int(c_max), P), _TIE, spans)
