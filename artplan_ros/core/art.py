@@ -63,13 +63,14 @@ _MIN_BOUNDED = 4
 _LAYOUTS: dict = {}
 _NO_ORDER = np.zeros(0, dtype=np.int64)   # _run: present every row in turn
 _NO_SPANS = np.zeros((0, 2), dtype=np.int64)   # _run: find each row's span itself
+_NO_HINTS = np.zeros(0, dtype=np.int64)   # _run: score the neurons in order
 _NO_BLOCKS = np.zeros((0, 1), dtype=np.float64)   # _structure_and_shadow: no block sums
 _RESUM = 64      # text rule: block sums updated linearly, summed afresh every _RESUM updates
 
 
 @njit(cache=True, nogil=True)
 def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, beta, printed,
-         learn, labels, choices, news, exact_choice, XB, order, XS):
+         learn, labels, choices, news, exact_choice, XB, order, XS, hints):
     """
     Present X[start:] one by one; returns (next sample, N). Stops early when W is full.
 
@@ -104,6 +105,9 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     XS (shadowed ART): each row's span [start, stop) from its first to its last non-zero
     cell, if the caller has them, else (0, 2) (found here); outside it x = 0 adds exactly 0
     to |x ^ w|, so the fast pass sums the minima over the span alone.
+    hints (shadowed ART): per row of X, a neuron to score first (-1: none), or empty. A
+    likely winner scored first sets a high best T, under which the bounds rule out more
+    of the others; the winner is the same (ties still go to the lower index).
     With the text rule, a learning neuron's block sums follow it linearly (w + beta (x - w)
     summed per block; rounding far below _SAFE) and are summed afresh every _RESUM updates.
     """
@@ -139,6 +143,9 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                 nz[nnz] = j
                 nnz += x[j] != 0.0
         bounded = N >= _MIN_BOUNDED and kind != _ART1
+        first = hints[row] if hints.shape[0] > 0 and kind == _SHADOWED else -1
+        if first >= N:
+            first = -1
         if bounded:
             if XB.shape[0] > 0:
                 xb = XB[row]
@@ -149,7 +156,7 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
         while True:
             best, best_t, top_t, unsure = _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb,
                                                  nz, nnz, xnorm, N, nb, nbf, half, alpha, rho,
-                                                 learn, bounded, fast, margin, j0, j1)
+                                                 learn, bounded, fast, margin, j0, j1, first)
             if fast and (unsure or (exact_choice and best < 0 and not learn)):
                 fast = False
                 continue
@@ -239,37 +246,51 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
 
 @njit(cache=True, nogil=True, inline='always')
 def _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb, nz, nnz, xnorm, N, nb, nbf, half, alpha,
-           rho, learn, bounded, fast, margin, j0, j1):
+           rho, learn, bounded, fast, margin, j0, j1, first):
     """
     Score every output neuron for one sample x; returns (best, best T, top T, unsure).
 
     best: the resonating neuron of highest T (ties to the lower index), -1 if none; top T:
     the highest T of any neuron scored. fast (shadowed ART): T from reassociated sums, and
     unsure tells that some decision lay within the rounding margin of these sums; the fast
-    sums run over x's span [j0, j1) (x = 0 outside).
+    sums run over x's span [j0, j1) (x = 0 outside). first >= 0: that neuron is scored
+    first, then the others in order.
     """
     best = -1
     best_t = -np.inf
     top_t = 0.0
     unsure = False
-    for k in range(N):                           # choice function of every output neuron
+    for kk in range(N + 1 if first >= 0 else N):   # choice function of every output neuron
+        k = kk
+        if first >= 0:
+            k = first if kk == 0 else kk - 1
+            if kk > 0 and k == first:
+                continue
         if kind == _SHADOWED:                # T <= min(|x|, |w|) / max(|x|, |w|)
             lo = xnorm if xnorm < wsum[k] else wsum[k]
             hi = wsum[k] if xnorm < wsum[k] else xnorm
-            tb = lo / hi if hi > 0.0 else 1.0
-            if _ruled_out(tb, tb, rho, best_t, top_t, learn):
+            if _ruled_out_ratio(lo, hi, rho, best_t, top_t, learn):
                 continue
         if bounded and (kind == _SHADOWED or alpha + wsum[k] > 0.0):
             wb = WB[k]
             if wb[0] != wb[0]:               # stale (NaN): recompute this neuron's block sums
                 _fill_sums(W[k], bcell, bptr, cgrp, wb)
-            if nb > nbf:                     # coarse blocks first
-                tb, mb = _block_bound(kind, xb, wb, nbf, nb, alpha, wsum[k], half)
+            if kind == _SHADOWED:            # T <= sa / so, compared without dividing
+                if nb > nbf:                 # coarse blocks first
+                    sa, so = _block_minmax(xb, wb, nbf, nb)
+                    if _ruled_out_ratio(sa, so, rho, best_t, top_t, learn):
+                        continue
+                sa, so = _block_minmax(xb, wb, 0, nbf)
+                if _ruled_out_ratio(sa, so, rho, best_t, top_t, learn):
+                    continue
+            else:
+                if nb > nbf:                 # coarse blocks first
+                    tb, mb = _block_bound(kind, xb, wb, nbf, nb, alpha, wsum[k], half)
+                    if _ruled_out(tb, mb, rho, best_t, top_t, learn):
+                        continue
+                tb, mb = _block_bound(kind, xb, wb, 0, nbf, alpha, wsum[k], half)
                 if _ruled_out(tb, mb, rho, best_t, top_t, learn):
                     continue
-            tb, mb = _block_bound(kind, xb, wb, 0, nbf, alpha, wsum[k], half)
-            if _ruled_out(tb, mb, rho, best_t, top_t, learn):
-                continue
         s_and = 0.0
         if kind == _SHADOWED:
             if fast:
@@ -299,8 +320,8 @@ def _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb, nz, nnz, xnorm, N, nb, n
             continue
         if t > top_t:
             top_t = t
-        if m >= rho and t > best_t:          # best T among resonating neurons, ties -> lower k
-            best = k
+        if m >= rho and (t > best_t or (t == best_t and k < best)):
+            best = k                         # best T among resonating neurons, ties -> lower k
             best_t = t
     return best, best_t, top_t, unsure
 
@@ -312,8 +333,10 @@ def _span(x):
     lo = 0
     while lo < d and x[lo] == 0.0:
         lo += 1
+    if lo == d:
+        return 0, 0
     hi = d
-    while hi > lo and x[hi - 1] == 0.0:
+    while x[hi - 1] == 0.0:
         hi -= 1
     return lo, hi
 
@@ -393,6 +416,40 @@ def _block_bound(kind, xb, wb, b0, b1, alpha, wsum_k, half):
         tb = sa / so if so > 0.0 else 1.0
         return tb, tb
     return sa / (alpha + wsum_k), sa / half
+
+
+@njit(cache=True, nogil=True, fastmath={'reassoc'})
+def _block_minmax(xb, wb, b0, b1):
+    """
+    Return (sa, so): the sums of the block sums' minima and maxima, blocks b0..b1-1.
+
+    sa >= |x^w| and so <= |x v w|, so sa / so bounds the shadowed T (reassociated sums:
+    _ruled_out_ratio inflates the bound by _SAFE).
+    """
+    sa = 0.0
+    so = 0.0
+    for b in range(b0, b1):
+        u = xb[b]
+        v = wb[b]
+        sa += u if u < v else v
+        so += v if u < v else u
+    return sa, so
+
+
+@njit(cache=True, nogil=True, inline='always')
+def _ruled_out_ratio(num, den, rho, best_t, top_t, learn):
+    """
+    Tell _ruled_out(num / den, num / den, ...) without the division (den >= 0).
+
+    den = 0 (then num = 0, a bound of 1) rules nothing out; every comparison is the
+    division's times den.
+    """
+    a = num * _SAFE
+    if a < best_t * den:
+        return True
+    if learn:
+        return a < rho * den
+    return a < rho * den and a < top_t * den
 
 
 @njit(cache=True, nogil=True, inline='always')
@@ -592,7 +649,7 @@ class _ARTBase:
             raise ValueError(f'input has {d} values, the network was built for {self._dim}')
 
     def _present(self, Xp: np.ndarray, learn: bool, exact_choice: bool = False, XB=None,
-                 order=None, spans=None):
+                 order=None, spans=None, hints=None):
         """
         Run the kernel over prepared samples; grows the weight array by doubling.
 
@@ -601,6 +658,7 @@ class _ARTBase:
         XB: the block sums of Xp's rows (as _block_sums gives them), if the caller has them.
         order: present only these rows of Xp, in this order (labels follow the order).
         spans: each row's span of non-zero cells (_structure_and_shadow), if the caller has them.
+        hints: per row of Xp, a neuron to score first (-1: none); the labels do not depend on it.
         """
         if order is None:
             order = _NO_ORDER
@@ -614,12 +672,14 @@ class _ARTBase:
             XB = _NO_BLOCKS                      # _run then sums each sample's blocks itself
         if spans is None:
             spans = _NO_SPANS
+        if hints is None:
+            hints = _NO_HINTS
         i = 0
         while True:
             i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB, self._bcell,
                               self._bptr, self._cgrp, self._counts, self._N,
                               alpha, rho, beta, printed, learn, labels, choices, news,
-                              exact_choice, XB, order, spans)
+                              exact_choice, XB, order, spans, hints)
             if i >= P:
                 break
             self._alloc(self._dim, 2 * self._W.shape[0])
@@ -1272,11 +1332,11 @@ class ShadowedART(_ARTBase):
         centres are presented first; steps 8-15: then every sample in the given
         order. The label of a sample is the class it triggered in that pass.
         """
-        Xs, XB, spans = self._initiate(X)
+        Xs, XB, spans, hints = self._initiate(X)
         if Xs.shape[0] == 0:
             self.labels_ = np.zeros(0, dtype=np.int64)
             return self.labels_
-        self.labels_ = self._present(Xs, True, XB=XB, spans=spans)[0]                  # step 8
+        self.labels_ = self._present(Xs, True, XB=XB, spans=spans, hints=hints)[0]     # step 8
         return self.labels_
 
     def initiate(self, X) -> np.ndarray:
@@ -1294,21 +1354,23 @@ class ShadowedART(_ARTBase):
         return self.centres_.copy()
 
     def _initiate(self, X) -> tuple:
-        """Step 2-7; returns every sample's X* (flattened), block sums and spans for step 8."""
+        """Step 2-7; returns every sample's X* (flattened), block sums, spans and hints (step 8)."""
         Xb = self._binary_maps(np.asarray(X))
         self.reset()
         P = Xb.shape[0]
         if P == 0:
             self.centres_ = np.zeros(0, dtype=np.int64)
-            return self._structure_and_shadow(Xb)[1], None, None
+            return self._structure_and_shadow(Xb)[1], None, None, None
         S, Xs, dn, XB, spans, mass = self._structure_and_shadow(Xb, True, True)  # step 4
         self.centres_ = seek_cluster_centres(S, Xs, self.c_max, self.first_centre,
                                              dn, spans, mass)                    # steps 3-6
         # room for a class per presentation of steps 7-8 at once: zeroed memory is only
         # touched where a class is written, while growing by doubling copies it each time
         self._alloc(self._dim, len(self.centres_) + P)
-        self._present(Xs, True, XB=XB, order=self.centres_, spans=spans)             # step 7
-        return Xs, XB, spans
+        step7 = self._present(Xs, True, XB=XB, order=self.centres_, spans=spans)[0]  # step 7
+        hints = np.full(P, -1, dtype=np.int64)   # step 8 scores first a centre's own class
+        hints[self.centres_] = step7
+        return Xs, XB, spans, hints
 
     def _extra_state(self) -> dict:
         return {'input_shape': [] if self.input_shape is None else list(self.input_shape)}

@@ -206,8 +206,10 @@ def row_spans(xs):
         lo = 0
         while lo < d and xs[i, lo] == 0.0:
             lo += 1
+        if lo == d:
+            continue                             # no non-zero: [0, 0)
         hi = d
-        while hi > lo and xs[i, hi - 1] == 0.0:
+        while xs[i, hi - 1] == 0.0:
             hi -= 1
         out[i, 0] = lo
         out[i, 1] = hi

@@ -301,3 +301,57 @@ def test_decisions_on_rho_itself_follow_the_sequential_sums():
                 assert rec.choice == t                    # the sequential sums' T, bit for bit
         checked += 1
     assert checked >= 20
+
+
+def test_a_neuron_scored_first_changes_no_label():
+    """
+    Check that a neuron scored first (fit's step 8 hints) keeps the reference's winner.
+
+    The twin state of test_equal_choices_go_to_the_lower_neuron, with the second of each pair
+    (or a random neuron) scored first: every T ties within a pair, and the lower index must
+    still win, in classify and in learn mode; weights stay those of the reference.
+    """
+    X = random_structures(11, P=30, n=12)
+    net = ShadowedART(rho=0.5, beta=0.3)
+    net.fit(X)
+    state = net.to_state()
+    state['weights'] = np.repeat(state['weights'], 2, axis=0)      # W0, W0, W1, W1, ...
+    state['counts'] = np.repeat(state['counts'], 2)
+    state['n_classes'] *= 2
+    rng = np.random.default_rng(4)
+    for learn in (False, True):
+        for how in ('twin', 'random'):
+            twin, ref = ShadowedART.from_state(state), Reference(rho=0.5, beta=0.3)
+            ref.W = [w.copy() for w in state['weights']]
+            Xs = twin._prepare(X)
+            want = [ref.present(x, learn) for x in Xs]
+            if how == 'twin':                    # the second of the pair the reference picks
+                hints = np.array([k + 1 if k >= 0 and k % 2 == 0 else -1 for k in want])
+            else:
+                hints = rng.integers(-1, twin.n_classes, size=len(X))
+            got = twin._present(Xs, learn, hints=hints)[0]
+            assert list(got) == want, (learn, how)
+            np.testing.assert_allclose(twin.weights, np.array(ref.W), rtol=0, atol=1e-12)
+            if not learn:
+                assert all(k >= 0 and k % 2 == 0 for k in got)   # the first of a pair
+
+
+def test_frames_wider_than_64_columns_match_the_reference():
+    """
+    Check frames of more than 64 columns (the shadow pass's ring_levels path) against the reference.
+
+    33 x 33 maps registered into a 65 x 65 frame: X*, its spans and masses come from the
+    distance-transform path instead of the bit rows.
+    """
+    X = random_structures(7, P=10, n=33)
+    kw = {'registration': 'centroid', 'rho': 0.4, 'beta': 0.3}
+    net = ShadowedART(**kw)
+    net.input_shape = (33, 33)
+    _, Xs, _, _, spans, mass = net._structure_and_shadow(X.astype(bool), True, True)
+    assert net.frame_shape() == (65, 65)
+    for x, (a, b), s in zip(Xs, spans, mass):
+        nz = np.flatnonzero(x)
+        assert (a, b) == ((nz[0], nz[-1] + 1) if nz.size else (0, 0))
+        assert s == pytest.approx(x.sum(), rel=1e-12)
+    fast, _ = compare(kw, X, X[:3])
+    assert 1 < fast.n_classes
