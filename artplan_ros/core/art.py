@@ -504,6 +504,28 @@ def _fill_sums(x, bcell, bptr, cgrp, out):
         out[nbf + cgrp[b]] += out[b]
 
 
+@njit(cache=True, nogil=True, inline='always')
+def _fill_sums_in(x, bcell, bptr, cgrp, out, j0, j1):
+    """
+    _fill_sums for an x that is 0 outside its cells [j0, j1).
+
+    A block whose cells (sorted, as _check_dim lays them out) all lie outside sums to 0
+    without being read.
+    """
+    nbf = bptr.shape[0] - 1
+    for b in range(nbf):
+        t = bptr[b]
+        end = bptr[b + 1]
+        if t == end or bcell[t] >= j1 or bcell[end - 1] < j0:
+            out[b] = 0.0
+        else:
+            _gather_sums(x, bcell, bptr[b:b + 2], out[b:b + 1])
+    for c in range(nbf, out.shape[0]):
+        out[c] = 0.0
+    for b in range(cgrp.shape[0]):
+        out[nbf + cgrp[b]] += out[b]
+
+
 @njit(cache=True, nogil=True)
 def _block_sums(W, bcell, bptr, cgrp, WB):
     """WB[k] = the fine and coarse block sums of W[k] (_fill_sums)."""
@@ -945,7 +967,10 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
             spans[p, 1] = j1
             mass[p] = _bound_sum(Xs[p, j0:j1])   # the zeros outside add exactly 0
         if XB.shape[0] > 0:
-            _fill_sums(Xs[p], bcell, bptr, cgrp, XB[p])
+            if spans.shape[0] > 0:
+                _fill_sums_in(Xs[p], bcell, bptr, cgrp, XB[p], j0, j1)
+            else:
+                _fill_sums(Xs[p], bcell, bptr, cgrp, XB[p])
 
 
 @njit(cache=True, nogil=True)
@@ -968,8 +993,9 @@ def _shadow_bits(Sp, depth, chess, table, rows, out):
         rows[k, fn + 1] = 0
     for r in range(fn):
         bits = np.uint64(0)
-        for c in range(fm):                         # branch-free: the cells are data
-            bits |= np.uint64(Sp[r, c]) << np.uint64(c)
+        for c in range(fm):
+            if Sp[r, c]:
+                bits |= one << np.uint64(c)
         rows[0, r + 1] = bits
     for k in range(1, depth + 1):
         for r in range(1, fn + 1):
@@ -983,22 +1009,25 @@ def _shadow_bits(Sp, depth, chess, table, rows, out):
                 rows[k, r] = (up | mid | down | (mid << one) | (mid >> one)) & full
     last = depth + 1
     zero = table[last]
-    j0 = -1
-    j1 = 0
-    for r in range(fn):
-        m = rows[depth, r + 1]
-        if m != 0:
-            if j0 < 0:
-                c = 0
-                while (m >> np.uint64(c)) & one == 0:
-                    c += 1
-                j0 = r * fm + c
-            c = fm - 1
-            while (m >> np.uint64(c)) & one == 0:
-                c -= 1
-            j1 = r * fm + c + 1
-    if j0 < 0:
-        j0 = 0
+    j0 = 0                                          # the span: first and last non-zero rows,
+    j1 = 0                                          # then their first and last cells
+    r0 = 0
+    while r0 < fn and rows[depth, r0 + 1] == 0:
+        r0 += 1
+    if r0 < fn:
+        r1 = fn - 1
+        while rows[depth, r1 + 1] == 0:
+            r1 -= 1
+        m = rows[depth, r0 + 1]
+        c = 0
+        while (m >> np.uint64(c)) & one == 0:
+            c += 1
+        j0 = r0 * fm + c
+        m = rows[depth, r1 + 1]
+        c = fm - 1
+        while (m >> np.uint64(c)) & one == 0:
+            c -= 1
+        j1 = r1 * fm + c + 1
     cnt = np.empty(fm, dtype=np.int64)              # level of each cell of a row
     for r in range(fn):
         o = r * fm

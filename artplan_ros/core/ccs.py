@@ -60,27 +60,15 @@ def canonical_rank(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return np.arange(P, dtype=np.int64), np.zeros(P, dtype=np.int64)
     if flat.dtype != np.bool_:
         flat = flat.astype(bool)
-    keys = _pack_words(flat)
+    packed = np.packbits(flat, axis=1)                  # the first cell is the highest bit
+    nw = -(-packed.shape[1] // 8)
+    if packed.shape[1] != 8 * nw:                       # whole words of 64 cells
+        packed = np.concatenate([packed, np.zeros((P, 8 * nw - packed.shape[1]), np.uint8)],
+                                axis=1)
+    # (words, P): big-endian words compare as the rows' cells do
+    keys = np.ascontiguousarray(np.ascontiguousarray(packed).view('>u8').astype(np.uint64).T)
     order = np.lexsort(keys[::-1])                      # stable: ties keep the input order
     return _rank_groups(keys, order)
-
-
-@njit(cache=True, nogil=True)
-def _pack_words(flat):
-    """
-    Pack each row of a (P, d) boolean array into words of 64 cells, first cell highest.
-
-    Returns (words, P) uint64: unsigned words compare as the rows' cells do.
-    """
-    P, d = flat.shape
-    nw = (d + 63) // 64
-    keys = np.zeros((nw, P), dtype=np.uint64)
-    one = np.uint64(1)
-    for i in range(P):
-        for j in range(d):
-            if flat[i, j]:
-                keys[j // 64, i] |= one << np.uint64(63 - j % 64)
-    return keys
 
 
 @njit(cache=True, nogil=True)

@@ -121,3 +121,25 @@ def test_long_rows_pick_the_brute_force_centres(fill):
     for first in ('min', 'max'):
         np.testing.assert_array_equal(seek_cluster_centres(X, Xs, 30, first),
                                       _brute_centres(X, Xs, 30, first))
+
+
+@pytest.mark.parametrize('shape', [(3, 5), (9, 9), (8, 8), (1, 1), (20, 20)])
+def test_canonical_rank_is_the_lexicographic_order(shape):
+    """
+    Check the rank (the ties' order) and groups against sorted tuples of the cells.
+
+    Cell counts below, at and above whole bytes and 64-cell words; identical matrices share
+    a group and keep their input order.
+    """
+    from artplan_ros.core.ccs import canonical_rank
+    rng = np.random.default_rng(sum(shape))
+    X = rng.random((60,) + shape) < 0.3
+    X[5] = X[7]
+    X[9] = X[40]
+    rank, group = canonical_rank(X)
+    keys = [tuple(int(v) for v in x.ravel()) for x in X]
+    want = sorted(range(len(X)), key=lambda i: (keys[i], i))
+    assert list(np.argsort(rank)) == want
+    for i in range(len(X)):
+        for j in range(len(X)):
+            assert (group[i] == group[j]) == (keys[i] == keys[j])
