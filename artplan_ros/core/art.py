@@ -880,8 +880,13 @@ def _state_int(state: dict, key: str, minimum: int) -> int:
     return int(v)
 
 
-def _binary(X: np.ndarray, ndim: int, what: str) -> np.ndarray:
-    """Validate a batch of 0/1 samples with `ndim` dims per sample; returns bool."""
+def _binary(X: np.ndarray, ndim: int, what: str, check_uint8: bool = True) -> np.ndarray:
+    """
+    Validate a batch of 0/1 samples with `ndim` dims per sample; returns bool.
+
+    check_uint8=False: uint8 values above 1 are left to the caller (a compiled pass that
+    reads every cell anyway checks them; the bool view keeps the bytes).
+    """
     X = np.asarray(X)
     if X.ndim != ndim + 1:
         raise ValueError(
@@ -889,7 +894,7 @@ def _binary(X: np.ndarray, ndim: int, what: str) -> np.ndarray:
     if X.dtype == np.bool_:
         return X
     if X.dtype == np.uint8:                      # the usual maps: one reduction, no copy
-        if X.size and X.max() > 1:
+        if check_uint8 and X.size and X.max() > 1:
             raise ValueError(f'{what} must hold only 0 and 1')
         return X.view(np.bool_)
     if X.dtype.kind not in 'fiu' or not np.all((X == 0) | (X == 1)):
@@ -900,7 +905,7 @@ def _binary(X: np.ndarray, ndim: int, what: str) -> np.ndarray:
 @njit(cache=True, nogil=True)
 def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs, dn):
     """_structure_and_blocks without spans, masses and block sums (one-sample calls)."""
-    _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
+    return _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
                           np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.float64),
                           np.empty((0, 1), dtype=np.float64), np.empty(0, dtype=np.int64),
                           np.empty(1, dtype=np.int64), np.empty(0, dtype=np.int64))
@@ -915,7 +920,8 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
     ShadowedART.structure and its X* (step 4) of every (n, m) map of X in one pass:
     S[p] = the structure (minority polarity, centroid registration), Xs[p] = table[level]
     flattened. Integer arithmetic throughout, so the result is exactly that of
-    structure() + shadow_transform(). Unless empty: spans[p] = X*'s cells [start, stop)
+    structure() + shadow_transform(); returns whether a value of X exceeds 1 (then the
+    outputs are not those of a binary map). Unless empty: spans[p] = X*'s cells [start, stop)
     from its first to its last non-zero (_span), mass[p] = |X*| (_bound_sum), XB[p]
     its block sums (_fill_sums), taken while the row is in cache.
     """
@@ -923,11 +929,14 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
     fn, fm = S.shape[1], S.shape[2]
     level = np.empty((fn, fm), dtype=np.int64)
     rows = np.empty((depth + 1, fn + 2), dtype=np.uint64)
+    big = False
     for p in range(P):
         count = 0
         for r in range(n):
             for c in range(m):
-                count += X[p, r, c] != 0
+                v = X[p, r, c]
+                count += v != 0
+                big |= v > 1
         inv = minority and 2 * count > n * m          # density > 1/2: the free cells
         dn[p] = n * m - count if inv else count       # the structure's density (eq. 3)
         for r in range(fn):
@@ -971,6 +980,7 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
                 _fill_sums_in(Xs[p], bcell, bptr, cgrp, XB[p], j0, j1)
             else:
                 _fill_sums(Xs[p], bcell, bptr, cgrp, XB[p])
+    return big
 
 
 @njit(cache=True, nogil=True)
@@ -1331,15 +1341,18 @@ class ShadowedART(_ARTBase):
                     self.registration == 'centroid', self.shadow_depth,
                     self.shadow_metric == 'chessboard', self._table, S, Xs, dn)
             if with_blocks:
-                _structure_and_blocks(*args, spans, mass, XB, self._bcell, self._bptr,
-                                      self._cgrp)
+                big = _structure_and_blocks(*args, spans, mass, XB, self._bcell, self._bptr,
+                                            self._cgrp)
             else:
-                _structure_and_shadow(*args)
+                big = _structure_and_shadow(*args)
+            if big:                              # _binary_maps left this check to the pass
+                raise ValueError('ShadowedART input must hold only 0 and 1')
         return (S, Xs) + ((dn,) if with_density else ()) + \
             ((XB, spans, mass) if with_blocks else ())
 
     def _binary_maps(self, X: np.ndarray) -> np.ndarray:
-        Xb = _binary(X, 2, 'ShadowedART input')
+        """Validate maps (shape; 0/1 values, for uint8 in _structure_and_shadow's pass)."""
+        Xb = _binary(X, 2, 'ShadowedART input', self.shadow_metric == 'euclidean')
         shape = tuple(int(s) for s in Xb.shape[1:])
         if self.input_shape is None:
             self.input_shape = shape
@@ -1385,12 +1398,13 @@ class ShadowedART(_ARTBase):
     def _initiate(self, X) -> tuple:
         """Step 2-7; returns every sample's X* (flattened), block sums, spans and hints (step 8)."""
         Xb = self._binary_maps(np.asarray(X))
-        self.reset()
         P = Xb.shape[0]
         if P == 0:
+            self.reset()
             self.centres_ = np.zeros(0, dtype=np.int64)
             return self._structure_and_shadow(Xb)[1], None, None, None
         S, Xs, dn, XB, spans, mass = self._structure_and_shadow(Xb, True, True)  # step 4
+        self.reset()                             # the input is valid: forget the old classes
         self.centres_ = seek_cluster_centres(S, Xs, self.c_max, self.first_centre,
                                              dn, spans, mass)                    # steps 3-6
         # room for a class per presentation of steps 7-8 at once: zeroed memory is only

@@ -319,3 +319,26 @@ def test_registered_state_round_trip_and_older_states():
         ShadowedART.from_state(st)
     with pytest.raises(ValueError, match='registration'):
         ShadowedART(registration='pca')
+
+
+@pytest.mark.parametrize('metric', ['chessboard', 'taxicab', 'euclidean'])
+def test_uint8_maps_with_other_values_are_refused_and_nothing_learned_is_lost(metric):
+    """
+    Check uint8 maps holding a 2: one clear error from fit, learn and classify.
+
+    For uint8 the shadow pass checks the values (no separate reduction); the error comes
+    before anything is changed, so the classes learned before stay as they were.
+    """
+    X = np.array([bar(r, 1, 8) for r in range(1, 11)], dtype=np.uint8)
+    net = ShadowedART(rho=0.3, c_max=3, shadow_metric=metric)
+    net.fit(X)
+    before = net.to_state()
+    bad = X.copy()
+    bad[4, 3, 3] = 2
+    for call in (net.fit, lambda b: net.learn(b[4]), lambda b: net.classify(b[4])):
+        with pytest.raises(ValueError, match='0 and 1'):
+            call(bad)
+        after = net.to_state()
+        np.testing.assert_array_equal(after['weights'], before['weights'])
+        assert after['n_classes'] == before['n_classes']
+        np.testing.assert_array_equal(after['counts'], before['counts'])
