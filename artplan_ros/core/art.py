@@ -906,9 +906,9 @@ def _binary(X: np.ndarray, ndim: int, what: str, check_uint8: bool = True) -> np
 def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs, dn):
     """_structure_and_blocks without spans, masses and block sums (one-sample calls)."""
     return _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
-                          np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.float64),
-                          np.empty((0, 1), dtype=np.float64), np.empty(0, dtype=np.int64),
-                          np.empty(1, dtype=np.int64), np.empty(0, dtype=np.int64))
+                                 np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.float64),
+                                 np.empty((0, 1), dtype=np.float64), np.empty(0, dtype=np.int64),
+                                 np.empty(1, dtype=np.int64), np.empty(0, dtype=np.int64))
 
 
 @njit(cache=True, nogil=True)
@@ -1396,7 +1396,7 @@ class ShadowedART(_ARTBase):
         return self.centres_.copy()
 
     def _initiate(self, X) -> tuple:
-        """Step 2-7; returns every sample's X* (flattened), block sums, spans and hints (step 8)."""
+        """Run steps 2-7; return every X* (flattened), block sums, spans and step 8 hints."""
         Xb = self._binary_maps(np.asarray(X))
         P = Xb.shape[0]
         if P == 0:

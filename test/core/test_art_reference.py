@@ -338,7 +338,7 @@ def test_a_neuron_scored_first_changes_no_label():
 
 def test_frames_wider_than_64_columns_match_the_reference():
     """
-    Check frames of more than 64 columns (the shadow pass's ring_levels path) against the reference.
+    Check frames wider than 64 columns (the ring_levels path) against the reference.
 
     33 x 33 maps registered into a 65 x 65 frame: X*, its spans and masses come from the
     distance-transform path instead of the bit rows.
