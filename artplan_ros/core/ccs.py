@@ -55,8 +55,8 @@ def canonical_rank(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     in lexicographic order (of the row-major cells, as bytes of the bit-packed matrix).
     """
     P = X.shape[0]
-    flat = np.ascontiguousarray(np.asarray(X).reshape(P, -1))
-    if flat.shape[1] == 0:                              # empty matrices: all identical
+    flat = np.ascontiguousarray(np.asarray(X).reshape(P, int(np.prod(X.shape[1:]))))
+    if flat.shape[1] == 0 or P == 0:                    # empty matrices: all identical
         return np.arange(P, dtype=np.int64), np.zeros(P, dtype=np.int64)
     if flat.dtype != np.bool_:
         flat = flat.astype(bool)

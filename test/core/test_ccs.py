@@ -143,3 +143,11 @@ def test_canonical_rank_is_the_lexicographic_order(shape):
     for i in range(len(X)):
         for j in range(len(X)):
             assert (group[i] == group[j]) == (keys[i] == keys[j])
+
+
+@pytest.mark.parametrize('shape', [(0, 9, 9), (0, 0, 4), (3, 0, 4)])
+def test_canonical_rank_of_empty_batches_and_empty_matrices(shape):
+    """No matrices give empty ranks; empty matrices are all identical, in input order."""
+    from artplan_ros.core.ccs import canonical_rank
+    rank, group = canonical_rank(np.zeros(shape, dtype=bool))
+    assert list(rank) == list(range(shape[0])) and list(group) == [0] * shape[0]
