@@ -302,12 +302,14 @@ def cmd_run(args) -> int:
 
 def _write_seed_outputs(out: Path, output, engine: str, seed: int, data_dir: Path,
                         tests: list, figures: bool = True,
-                        drawn: dict[str, bytes] | None = None) -> tuple[dict, list[Path]]:
+                        drawn=None) -> tuple[dict, list[Path]]:
     """
     results.json, knowledge.csv, report.md (and the figures) of one seed's protocol.
 
-    `drawn`: the figures already drawn ({file name: PNG bytes}, _FiguresAhead), written as
-    they are; without it they are drawn here.
+    `drawn`: a function returning the figures drawn ahead ({file name: PNG bytes},
+    _FiguresAhead.result), called once results.json and knowledge.csv are written (the
+    figures may still be drawing meanwhile); its figures are written as they are, and
+    without them (None) they are drawn here.
     """
     from .report import write_report
     from .results import summarize, write_knowledge_csv, write_results
@@ -320,6 +322,7 @@ def _write_seed_outputs(out: Path, output, engine: str, seed: int, data_dir: Pat
     write_results(out / 'results.json', output.episodes, summary)
     write_knowledge_csv(out / 'knowledge.csv', output.episodes)
     figs: list[Path] = []
+    drawn = drawn() if figures and drawn is not None else None
     if figures and drawn is not None:
         for name, png in drawn.items():
             (out / name).write_bytes(png)
@@ -438,7 +441,7 @@ def _experiment(args, worker) -> int:
                                 progress_factory=ahead or progress)
         summary, figures = _write_seed_outputs(
             out, output, args.engine, args.seed, data_dir, tests,
-            drawn=ahead.result() if ahead is not None else None)
+            drawn=ahead.result if ahead is not None else None)
         cells = measurements(summary)
         print(f'experiment ({args.engine}, seed {args.seed}, {output.wall_time_s:.1f} s):')
         extra = output.files
@@ -599,11 +602,15 @@ def main(argv: list[str] | None = None) -> int:
 
     As the program (no `argv`), the start-up runs without the cyclic collector
     (start_up_over) and the objects left at the end are frozen: the interpreter's exit
-    then skips collecting them (0.2 s with numba loaded) and the system frees them.
+    then skips collecting them (0.2 s with numba loaded) and the system frees them; and
+    numba does not import coverage unless a measurement runs (lean_imports).
     """
-    if argv is None and gc.isenabled():
-        gc.disable()
-        _START_UP.append(True)
+    if argv is None:
+        from .lean_imports import skip_idle_coverage
+        skip_idle_coverage()            # numba's import of coverage: 0.05 s, for nothing here
+        if gc.isenabled():
+            gc.disable()
+            _START_UP.append(True)
     try:
         return _main(argv)
     finally:

@@ -209,6 +209,37 @@ def initiate_knowledge(training: Sequence[Scenario], path: Path, params: dict[st
     return path
 
 
+def scenario_digest(scenario: Scenario) -> str:
+    """Return a digest of what a scenario's shortest path depends on: its grid, start and goal."""
+    import hashlib
+
+    import numpy as np
+
+    grid = np.ascontiguousarray(scenario.grid, dtype=np.uint8)
+    head = f'{grid.shape} {tuple(scenario.start)} {tuple(scenario.goal)}'.encode()
+    return hashlib.sha1(head + grid.tobytes()).hexdigest()
+
+
+def shortest_lengths(scenarios: Sequence[Scenario]) -> dict[str, int]:
+    """
+    Return {scenario_digest: shortest path length} of the scenarios (the results' yardstick).
+
+    A function of the scenarios and the code, so kept per set of scenarios (code_cache.py):
+    the experiment's phases then neither import scipy's graph routines nor search each
+    map again (0.04-0.05 s of CPU in each process that runs a phase).
+    """
+    from .code_cache import cached
+
+    by_digest = {scenario_digest(s): s for s in scenarios}
+
+    def compute() -> dict[str, int]:
+        from .core.shortest import shortest_path_length
+
+        return {d: shortest_path_length(s.grid, s.start, s.goal) for d, s in by_digest.items()}
+    return {str(d): int(n) for d, n in
+            cached('shortest', compute, ' '.join(sorted(by_digest))).items()}
+
+
 def _installed(package: str) -> str:
     """
     Return where `package` is installed and its __init__'s size and time, without importing it.
@@ -254,6 +285,12 @@ class InprocessEngine:
     def __init__(self, params: dict | None = None, fork_phases: bool = False):
         self.params = params if params is not None else core_params()
         self.fork_phases = fork_phases
+        #: shortest path lengths known ahead, by scenario (know_shortest)
+        self.shortest: dict[str, int] = {}
+
+    def know_shortest(self, scenarios: Sequence[Scenario]) -> None:
+        """Learn the shortest path lengths of scenarios that phases will run (shortest_lengths)."""
+        self.shortest.update(shortest_lengths(scenarios))
 
     def core_params(self) -> dict[str, dict]:
         """Return the core constructor arguments this engine's phases run with."""
@@ -278,8 +315,10 @@ class InprocessEngine:
                           else Experience(**p.get('recognizer', {})))
             planner = Planner(seed=seed, **p.get('planner', {}))
             vision = VisionSensor(**p.get('vision', {}))
+            known = [self.shortest.get(scenario_digest(s)) for s in scenarios]
             results = run_scenarios(scenarios, planner, experience, vision, phase=phase,
-                                    start_index=0, progress=progress)
+                                    start_index=0, progress=progress,
+                                    shortest=known if self.shortest else None)
             if knowledge_out is not None:
                 why = save_with_fallback(knowledge_out, experience, Path(out_dir) / FALLBACK_NAME)
                 if why is not None:
@@ -306,6 +345,7 @@ class InprocessEngine:
         them; its episodes come back through a pipe, its progress bar is shown when they
         are in. An error of the copy is raised here as it was raised there.
         """
+        from .core import engine, planner, vision  # noqa: F401 - run_phase's, before the fork
         from .core.persistence import load_knowledge
 
         first = plan[0]
@@ -699,6 +739,8 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
         experienced[name] = k_out
         plan.append(PlannedPhase('test', scenarios, file, kn_dir / TEST_KNOWLEDGE, k_out, name,
                                  'test' if j == 0 else f'test-{name}'))
+    if hasattr(engine, 'know_shortest'):              # every phase's, one cached set
+        engine.know_shortest([s for p in plan for s in p.scenarios])
     episodes: list[EpisodeResult] = []
     times: dict[str, float] = {}
     t_all = time.monotonic()

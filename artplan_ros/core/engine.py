@@ -5,7 +5,7 @@
 
 from __future__ import annotations
 
-from typing import Callable, Iterable
+from typing import Callable, Iterable, Sequence
 
 from .experience import Experience
 from .planner import Planner
@@ -17,8 +17,14 @@ from .workspace import WorkSpace
 
 
 def run_episode(scenario: Scenario, planner: Planner, experience: Experience,
-                vision: VisionSensor, index: int = 0, phase: str = 'run') -> EpisodeResult:
-    """Classify, begin, sense/decide/apply/observe until done, finish, commit."""
+                vision: VisionSensor, index: int = 0, phase: str = 'run',
+                shortest: int | None = None) -> EpisodeResult:
+    """
+    Classify, begin, sense/decide/apply/observe until done, finish, commit.
+
+    `shortest`: the scenario's shortest path length when known already (the yardstick the
+    result reports; computed here without it).
+    """
     grid = scenario.grid
     world = WorkSpace(scenario)
     view = vision.structure_view(grid, scenario.start)
@@ -33,17 +39,21 @@ def run_episode(scenario: Scenario, planner: Planner, experience: Experience,
     summary, new_plan = planner.finish()
     _, k, n = experience.commit(recognition.class_id, new_plan, summary.path_length,
                                 summary.reached_goal, summary.plan_failed_at is not None)
+    if shortest is None:
+        shortest = shortest_path_length(grid, scenario.start, scenario.goal)
     return summary.to_result(index, phase, scenario.name, scenario.paradigm, recognition, k, n,
-                             shortest_path_length(grid, scenario.start, scenario.goal))
+                             shortest)
 
 
 def run_scenarios(scenarios: Iterable[Scenario], planner: Planner, experience: Experience,
                   vision: VisionSensor, phase: str = 'run', start_index: int = 0,
-                  progress: Callable[[EpisodeResult], None] | None = None) -> list[EpisodeResult]:
-    """Run the scenarios in order with one planner and one experience."""
+                  progress: Callable[[EpisodeResult], None] | None = None,
+                  shortest: Sequence[int | None] | None = None) -> list[EpisodeResult]:
+    """Run the scenarios in order with one planner and one experience (`shortest`: known lengths)."""
     results = []
     for i, s in enumerate(scenarios):
-        res = run_episode(s, planner, experience, vision, index=start_index + i, phase=phase)
+        res = run_episode(s, planner, experience, vision, index=start_index + i, phase=phase,
+                          shortest=shortest[i] if shortest is not None else None)
         results.append(res)
         if progress is not None:
             progress(res)
