@@ -29,11 +29,32 @@ import threading
 _FIELDS = ('index', 'knowledge_level', 'n_classes', 'new_class')
 
 
-def _draw(conn, rows, title: str) -> None:
-    """Draw one figure (a drawer forked by the helper); send ('ok', PNG) or ('error', text)."""
+def _drawer(conn, title: str, inherited) -> None:
+    """
+    One figure's drawer (forked by the helper): its frame now, then rows -> ('ok', PNG).
+
+    Builds the figure's frame (plots.PhaseFigure) while the experiment starts, waits for
+    its phase's rows and answers ('ok', PNG) or ('error', text); None or the end of its
+    input (the helper gone) ends it without drawing.
+    """
+    for other in inherited:                         # the helper's ends: its exit is our EOF
+        other.close()
     try:
-        from artplan_ros.plots import phase_png
-        answer = ('ok', phase_png(rows, title))
+        from artplan_ros.plots import phase_png, PhaseFigure
+        frame, failed = PhaseFigure(title), None
+    except Exception as exc:  # noqa: BLE001 - reported when the rows come
+        frame, failed = None, f'{type(exc).__name__}: {exc}'
+    try:
+        rows = conn.recv()
+    except (EOFError, OSError):
+        rows = None
+    if rows is None:
+        conn.close()
+        return
+    try:
+        if failed is not None:
+            raise RuntimeError(failed)
+        answer = ('ok', phase_png(rows, title, frame))
     except Exception as exc:  # noqa: BLE001 - sent to the caller, which draws and reports it
         answer = ('error', f'{type(exc).__name__}: {exc}')
     try:
@@ -44,12 +65,39 @@ def _draw(conn, rows, title: str) -> None:
         conn.close()
 
 
+def _start_drawers(ctx, figures, helper_ends) -> tuple[dict[str, tuple], str | None]:
+    """
+    Fork one drawer per figure ({phase: (process, connection, file name)}, error or None).
+
+    Forked before any phase is done, so each builds its frame while the caller starts
+    numba and runs the first episodes; the figures of phases that end together are then
+    drawn side by side on the free cores.
+    """
+    drawers: dict[str, tuple] = {}
+    mine: list = list(helper_ends)                  # closed in each drawer
+    for name, phase, title in figures:
+        here, there = ctx.Pipe()
+        drawer = ctx.Process(target=_drawer, args=(there, title, [*mine, here]),
+                             name=f'figure {name}', daemon=True)
+        try:
+            drawer.start()
+        except OSError as exc:
+            here.close()
+            return drawers, f'cannot start a drawer: {exc}'
+        finally:
+            there.close()
+        mine.append(here)
+        drawers[phase] = (drawer, here, name)
+    return drawers, None
+
+
 def _serve(inp, out, parent_ends) -> None:
     """
     Draw (phase, rows) requests until (None, None); reply {file name: PNG} or an error text.
 
-    Each figure is drawn by a drawer forked from this helper (matplotlib loaded), so the
-    figures of phases that end together are drawn side by side on the free cores.
+    Each figure is drawn by its own drawer, forked from this helper once matplotlib is
+    loaded (_start_drawers), so the figures of phases that end together are drawn side by
+    side on the free cores.
     """
     import multiprocessing
 
@@ -58,13 +106,16 @@ def _serve(inp, out, parent_ends) -> None:
         conn.close()
     ctx = multiprocessing.get_context('fork')
     drawers: dict[str, tuple] = {}
+    figures: tuple = ()
     error = None
     try:
         from artplan_ros.plots import FIGURES, preload
-        titles = {phase: (name, title) for name, phase, title in FIGURES}
+        figures = FIGURES
         preload()                               # while the caller starts numba
+        drawers, error = _start_drawers(ctx, FIGURES, (inp, out))
     except Exception as exc:  # noqa: BLE001 - sent to the caller, which draws and reports it
         error = f'{type(exc).__name__}: {exc}'
+    sent: set[str] = set()
     gone = False
     while True:
         try:
@@ -74,37 +125,36 @@ def _serve(inp, out, parent_ends) -> None:
             break
         if phase is None:
             break
-        if error is not None or phase not in titles:
+        if error is not None or phase not in drawers or phase in sent:
             continue
-        name, title = titles[phase]
-        mine, theirs = ctx.Pipe(duplex=False)
-        drawer = ctx.Process(target=_draw, args=(theirs, rows, title), name=f'figure {name}',
-                             daemon=True)
         try:
-            drawer.start()
+            drawers[phase][1].send(rows)
+            sent.add(phase)
         except OSError as exc:
-            error = f'cannot start a drawer: {exc}'
-            mine.close()
-            continue
-        finally:
-            theirs.close()
-        drawers[name] = (drawer, mine)
+            error = f'the drawer of {drawers[phase][2]} stopped reading ({exc})'
     drawn: dict[str, bytes] = {}
-    for name, (drawer, conn) in drawers.items():    # every drawer reaped, whatever happened
-        try:
-            kind, value = conn.recv()
-        except (EOFError, OSError):
-            kind, value = 'error', f'the drawer of {name} ended without a figure'
+    for phase, (drawer, conn, name) in drawers.items():     # every drawer reaped
+        kind, value = 'error', None
+        if phase in sent:
+            try:
+                kind, value = conn.recv()
+            except (EOFError, OSError):
+                value = f'the drawer of {name} ended without a figure'
+        else:
+            try:
+                conn.send(None)                     # not asked: it ends without drawing
+            except OSError:
+                pass
         conn.close()
         drawer.join()
         if kind == 'ok':
             drawn[name] = value
-        elif error is None:
+        elif value is not None and error is None:
             error = value
     if gone:
         return
     answer = error if error is not None else {
-        name: drawn[name] for name, _, _ in FIGURES if name in drawn}
+        name: drawn[name] for name, _, _ in figures if name in drawn}
     try:
         out.send(answer)
     except OSError:

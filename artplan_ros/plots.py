@@ -82,14 +82,14 @@ def plot_phase(episodes: Sequence[dict], path: str | Path, title: str) -> Path:
     return path
 
 
-def phase_png(episodes: Sequence, title: str) -> bytes:
+def phase_png(episodes: Sequence, title: str, frame: PhaseFigure | None = None) -> bytes:
     """
     Return plot_phase's figure as PNG bytes (drawn ahead, written when the run succeeded).
 
     The bytes are a function of the points drawn, the title and matplotlib's code and
     settings, so they are kept per version of them (code_cache.cached_bytes): a repeated
     experiment (the same seed) writes the same figures without drawing them (0.45 s of
-    matplotlib for three).
+    matplotlib for three). `frame`: the figure's PhaseFigure built ahead (same title).
     """
     import json
 
@@ -101,7 +101,7 @@ def phase_png(episodes: Sequence, title: str) -> bytes:
     n = [int(e['n_classes']) for e in eps]
     new = [bool(e['new_class']) for e in eps]
     inputs = json.dumps([title, x, k, n, new]) + _drawing_inputs()
-    return cached_bytes(_slug(title), lambda: _draw_phase(x, k, n, new, title),
+    return cached_bytes(_slug(title), lambda: _draw_phase(x, k, n, new, title, frame),
                         inputs, check=_whole_png)
 
 
@@ -116,41 +116,63 @@ def _whole_png(data: bytes) -> bool:
 
 
 def _draw_phase(x: list[int], k: list[float], n: list[int], new_class: list[bool],
-                title: str) -> bytes:
+                title: str, frame: PhaseFigure | None = None) -> bytes:
     """Draw phase_png's figure: k (line, left axis) and N (steps, right axis) per sample."""
-    import io
+    return (frame if frame is not None else PhaseFigure(title)).png(x, k, n, new_class)
 
-    fig, ax_k = _figure()
-    ax_k.plot(x, k, color='tab:blue', marker='.', markersize=4, linewidth=1.4,
-              label='knowledge level k')
-    ax_k.set_xlabel('sample')
-    ax_k.xaxis.set_major_locator(_max_n_locator())
-    ax_k.set_ylabel('knowledge level k', color='tab:blue')
-    ax_k.tick_params(axis='y', labelcolor='tab:blue')
-    ax_k.grid(True, alpha=0.3)
-    ax_n = ax_k.twinx()
-    ax_n.step(x, n, where='post', color='tab:red', linewidth=1.4,
-              label='output neurons N')
-    ax_n.set_ylabel('number of output neurons N', color='tab:red')
-    ax_n.tick_params(axis='y', labelcolor='tab:red')
-    new = [(xi, ni) for xi, ni, flag in zip(x, n, new_class) if flag]
-    if new:
-        ax_n.plot(*zip(*new), linestyle='none', marker='^', color='tab:red', markersize=5,
-                  label='new class')
-    if k:   # one scale on both axes: k ~ N when every class is solved as well as on average
-        top = max(max(k), max(n), 1.0) * 1.15
-        ax_k.set_ylim(0, top)
-        ax_n.set_ylim(0, top)
-    if x:
-        ax_k.set_xlim(0.5, max(x) + 0.5)
-    lines = ax_k.get_legend_handles_labels()
-    lines2 = ax_n.get_legend_handles_labels()
-    ax_k.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc='lower right', fontsize=8)
-    ax_k.set_title(title, fontsize=10)
-    fig.tight_layout()
-    out = io.BytesIO()
-    fig.savefig(out, format='png')
-    return out.getvalue()
+
+class PhaseFigure:
+    """
+    phase_png's figure in two steps: its frame now, its points when the phase is done.
+
+    The frame (figure, both axes, labels, grid, title, empty k and N lines) needs no data:
+    the figure helper (figure_worker) builds it while the experiment starts, so a phase's
+    end costs only its points, limits, legend, layout and the PNG. The PNG is the one the
+    figure drawn in one go gives (the limits are set explicitly, so lines that get their
+    points later are drawn the same). One use.
+    """
+
+    def __init__(self, title: str):
+        self.fig, self.ax_k = _figure()
+        ax_k = self.ax_k
+        self.k_line, = ax_k.plot([], [], color='tab:blue', marker='.', markersize=4,
+                                 linewidth=1.4, label='knowledge level k')
+        ax_k.set_xlabel('sample')
+        ax_k.xaxis.set_major_locator(_max_n_locator())
+        ax_k.set_ylabel('knowledge level k', color='tab:blue')
+        ax_k.tick_params(axis='y', labelcolor='tab:blue')
+        ax_k.grid(True, alpha=0.3)
+        self.ax_n = ax_n = ax_k.twinx()
+        self.n_line, = ax_n.step([], [], where='post', color='tab:red', linewidth=1.4,
+                                 label='output neurons N')
+        ax_n.set_ylabel('number of output neurons N', color='tab:red')
+        ax_n.tick_params(axis='y', labelcolor='tab:red')
+        ax_k.set_title(title, fontsize=10)
+
+    def png(self, x: list[int], k: list[float], n: list[int], new_class: list[bool]) -> bytes:
+        """Return the PNG bytes of the figure with these points (sample, k, N, new class)."""
+        import io
+
+        ax_k, ax_n = self.ax_k, self.ax_n
+        self.k_line.set_data(x, k)
+        self.n_line.set_data(x, n)
+        new = [(xi, ni) for xi, ni, flag in zip(x, n, new_class) if flag]
+        if new:
+            ax_n.plot(*zip(*new), linestyle='none', marker='^', color='tab:red', markersize=5,
+                      label='new class')
+        if k:   # one scale on both axes: k ~ N when every class is solved as well as on average
+            top = max(max(k), max(n), 1.0) * 1.15
+            ax_k.set_ylim(0, top)
+            ax_n.set_ylim(0, top)
+        if x:
+            ax_k.set_xlim(0.5, max(x) + 0.5)
+        lines = ax_k.get_legend_handles_labels()
+        lines2 = ax_n.get_legend_handles_labels()
+        ax_k.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc='lower right', fontsize=8)
+        self.fig.tight_layout()
+        out = io.BytesIO()
+        self.fig.savefig(out, format='png')
+        return out.getvalue()
 
 
 def _finish(fig, ax_k, ax_n, top: float, n_samples: int, title: str, path) -> Path:

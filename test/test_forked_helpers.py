@@ -123,6 +123,58 @@ def test_a_changed_point_or_a_file_cut_short_draws_the_figure_again():
     assert kept.read_bytes() == _fresh(ROWS)
 
 
+def _drawn_in_one_go(rows, title=TITLE) -> bytes:
+    """Draw the figure straight from its points (plots.py before PhaseFigure): the reference."""
+    import io
+
+    x = [r['index'] + 1 for r in rows]
+    k = [r['knowledge_level'] for r in rows]
+    n = [r['n_classes'] for r in rows]
+    fig, ax_k = plots._figure()
+    ax_k.plot(x, k, color='tab:blue', marker='.', markersize=4, linewidth=1.4,
+              label='knowledge level k')
+    ax_k.set_xlabel('sample')
+    ax_k.xaxis.set_major_locator(plots._max_n_locator())
+    ax_k.set_ylabel('knowledge level k', color='tab:blue')
+    ax_k.tick_params(axis='y', labelcolor='tab:blue')
+    ax_k.grid(True, alpha=0.3)
+    ax_n = ax_k.twinx()
+    ax_n.step(x, n, where='post', color='tab:red', linewidth=1.4, label='output neurons N')
+    ax_n.set_ylabel('number of output neurons N', color='tab:red')
+    ax_n.tick_params(axis='y', labelcolor='tab:red')
+    new = [(xi, r['n_classes']) for xi, r in zip(x, rows) if r['new_class']]
+    if new:
+        ax_n.plot(*zip(*new), linestyle='none', marker='^', color='tab:red', markersize=5,
+                  label='new class')
+    if k:
+        top = max(max(k), max(n), 1.0) * 1.15
+        ax_k.set_ylim(0, top)
+        ax_n.set_ylim(0, top)
+    if x:
+        ax_k.set_xlim(0.5, max(x) + 0.5)
+    lines = ax_k.get_legend_handles_labels()
+    lines2 = ax_n.get_legend_handles_labels()
+    ax_k.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc='lower right', fontsize=8)
+    ax_k.set_title(title, fontsize=10)
+    fig.tight_layout()
+    out = io.BytesIO()
+    fig.savefig(out, format='png')
+    return out.getvalue()
+
+
+def test_a_figure_on_a_frame_built_ahead_is_the_figure_drawn_in_one_go():
+    """plots.PhaseFigure (the drawers' frame, built before the points) gives the same PNG."""
+    no_new = [{**r, 'new_class': False} for r in ROWS]
+    many = [{'index': i, 'knowledge_level': 40 * (1 - 0.97 ** i), 'n_classes': 2 + i // 4,
+             'new_class': i % 4 == 0} for i in range(134)]
+    for rows in (ROWS, no_new, many, ROWS[:1], []):
+        frame = plots.PhaseFigure(TITLE)                # ahead: before the points exist
+        ahead = frame.png([r['index'] + 1 for r in rows], [r['knowledge_level'] for r in rows],
+                          [r['n_classes'] for r in rows], [r['new_class'] for r in rows])
+        assert ahead == _fresh(rows) == _drawn_in_one_go(rows), len(rows)
+    assert _fresh(ROWS) != _drawn_in_one_go(ROWS, 'Figure 9: another title')
+
+
 _FAILING_HELPER = """
 import json
 from artplan_ros.figure_worker import FigureWorker

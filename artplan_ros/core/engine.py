@@ -49,7 +49,7 @@ def run_scenarios(scenarios: Iterable[Scenario], planner: Planner, experience: E
                   vision: VisionSensor, phase: str = 'run', start_index: int = 0,
                   progress: Callable[[EpisodeResult], None] | None = None,
                   shortest: Sequence[int | None] | None = None) -> list[EpisodeResult]:
-    """Run the scenarios in order with one planner and one experience (`shortest`: known lengths)."""
+    """Run the scenarios in order with one planner and one experience (`shortest`: lengths)."""
     results = []
     for i, s in enumerate(scenarios):
         res = run_episode(s, planner, experience, vision, index=start_index + i, phase=phase,
