@@ -121,15 +121,20 @@ def _draw_phase(x: list[int], k: list[float], n: list[int], new_class: list[bool
     return (frame if frame is not None else PhaseFigure(title)).png(x, k, n, new_class)
 
 
+#: tick marks (with their labels and grid lines) each axis of a PhaseFigure makes ahead:
+#: more than MaxNLocator's and AutoLocator's at most 11 (a draw uses as many as it needs)
+_TICKS_AHEAD = 12
+
+
 class PhaseFigure:
     """
     phase_png's figure in two steps: its frame now, its points when the phase is done.
 
-    The frame (figure, both axes, labels, grid, title, empty k and N lines) needs no data:
-    the figure helper (figure_worker) builds it while the experiment starts, so a phase's
-    end costs only its points, limits, legend, layout and the PNG. The PNG is the one the
-    figure drawn in one go gives (the limits are set explicitly, so lines that get their
-    points later are drawn the same). One use.
+    The frame (figure, both axes, labels, grid, title, empty k and N lines, the axes'
+    tick marks) needs no data: the figure helper (figure_worker) builds it while the
+    experiment starts, so a phase's end costs only its points, limits, legend, layout and
+    the PNG. The PNG is the one the figure drawn in one go gives (the limits are set
+    explicitly, so lines that get their points later are drawn the same). One use.
     """
 
     def __init__(self, title: str):
@@ -148,10 +153,14 @@ class PhaseFigure:
         ax_n.set_ylabel('number of output neurons N', color='tab:red')
         ax_n.tick_params(axis='y', labelcolor='tab:red')
         ax_k.set_title(title, fontsize=10)
+        for axis in (ax_k.xaxis, ax_k.yaxis, ax_n.yaxis):   # made as the draw needs them
+            axis.get_major_ticks(_TICKS_AHEAD)
 
     def png(self, x: list[int], k: list[float], n: list[int], new_class: list[bool]) -> bytes:
         """Return the PNG bytes of the figure with these points (sample, k, N, new class)."""
         import io
+
+        from matplotlib.layout_engine import TightLayoutEngine
 
         ax_k, ax_n = self.ax_k, self.ax_n
         self.k_line.set_data(x, k)
@@ -169,7 +178,9 @@ class PhaseFigure:
         lines = ax_k.get_legend_handles_labels()
         lines2 = ax_n.get_legend_handles_labels()
         ax_k.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc='lower right', fontsize=8)
-        self.fig.tight_layout()
+        # fig.tight_layout()'s layout, without the layout engine it leaves on the figure
+        # (which made savefig lay the whole figure out once more before drawing it)
+        TightLayoutEngine().execute(self.fig)
         out = io.BytesIO()
         self.fig.savefig(out, format='png')
         return out.getvalue()
