@@ -13,7 +13,9 @@ JSON answer in `artplan_ros/__pycache__/<name>-<key>.json`, the key made of the 
 and modification time of every module of the package, the Python version and the
 `inputs` (a text naming whatever else the answer depends on), so any change to the
 code gives a new key and a new answer; only the newest key of a name is kept.
-`cached_bytes` does the same for bytes (a figure's PNG, plots.phase_png). A
+`cached_bytes` does the same for bytes (a figure's PNG, plots.phase_png), and
+`table`/`add_to_table` keep one JSON table of answers per key (a scenario's shortest
+path length per scenario, core/shortest.py) that grows as answers are computed. A
 read-only install has no cache and the same answers. Only the standard library here.
 """
 
@@ -107,3 +109,35 @@ def cached_bytes(name: str, compute: Callable[[], bytes], inputs: str, check: Ca
     data = compute()
     _keep(path, name, '.bin', data)
     return data
+
+
+#: entries a table keeps at most: beyond that it starts again from the entries added
+TABLE_LIMIT = 100_000
+
+
+def table(name: str) -> dict[str, Any]:
+    """Return the table `name` kept for the code as it is ({} when there is none)."""
+    path = _path(name, '', '.json')
+    if path is None:
+        return {}
+    try:
+        doc = json.loads(path.read_text(encoding='utf-8'))
+    except (OSError, ValueError):
+        return {}
+    return doc if isinstance(doc, dict) else {}
+
+
+def add_to_table(name: str, entries: dict[str, Any]) -> None:
+    """
+    Add `entries` to the table `name` (written atomically; a full table starts again).
+
+    Two processes adding at once: the last write wins and the other's entries are
+    computed again when next needed, so a table only ever holds right answers.
+    """
+    path = _path(name, '', '.json')
+    if path is None or not entries:
+        return
+    merged = {**table(name), **entries}
+    if len(merged) > TABLE_LIMIT:
+        merged = dict(entries)
+    _keep(path, name, '.json', json.dumps(merged, sort_keys=True).encode('utf-8'))

@@ -209,37 +209,6 @@ def initiate_knowledge(training: Sequence[Scenario], path: Path, params: dict[st
     return path
 
 
-def scenario_digest(scenario: Scenario) -> str:
-    """Return a digest of what a scenario's shortest path depends on: its grid, start and goal."""
-    import hashlib
-
-    import numpy as np
-
-    grid = np.ascontiguousarray(scenario.grid, dtype=np.uint8)
-    head = f'{grid.shape} {tuple(scenario.start)} {tuple(scenario.goal)}'.encode()
-    return hashlib.sha1(head + grid.tobytes()).hexdigest()
-
-
-def shortest_lengths(scenarios: Sequence[Scenario]) -> dict[str, int]:
-    """
-    Return {scenario_digest: shortest path length} of the scenarios (the results' yardstick).
-
-    A function of the scenarios and the code, so kept per set of scenarios (code_cache.py):
-    the experiment's phases then neither import scipy's graph routines nor search each
-    map again (0.04-0.05 s of CPU in each process that runs a phase).
-    """
-    from .code_cache import cached
-
-    by_digest = {scenario_digest(s): s for s in scenarios}
-
-    def compute() -> dict[str, int]:
-        from .core.shortest import shortest_path_length
-
-        return {d: shortest_path_length(s.grid, s.start, s.goal) for d, s in by_digest.items()}
-    return {str(d): int(n) for d, n in
-            cached('shortest', compute, ' '.join(sorted(by_digest))).items()}
-
-
 def _installed(package: str) -> str:
     """
     Return where `package` is installed and its __init__'s size and time, without importing it.
@@ -285,12 +254,22 @@ class InprocessEngine:
     def __init__(self, params: dict | None = None, fork_phases: bool = False):
         self.params = params if params is not None else core_params()
         self.fork_phases = fork_phases
-        #: shortest path lengths known ahead, by scenario (know_shortest)
+        #: shortest path lengths known ahead, by core.shortest.scenario_digest
         self.shortest: dict[str, int] = {}
 
     def know_shortest(self, scenarios: Sequence[Scenario]) -> None:
-        """Learn the shortest path lengths of scenarios that phases will run (shortest_lengths)."""
-        self.shortest.update(shortest_lengths(scenarios))
+        """
+        Learn the shortest path lengths of the scenarios that phases will run.
+
+        Kept per scenario (core.shortest.lengths_of), so the phases of a repeated
+        experiment neither import scipy's graph routines nor search each map again (0.04-
+        0.05 s of CPU in each process that runs a phase).
+        """
+        from .core.shortest import lengths_of, scenario_digest
+
+        unique = list({scenario_digest(s): s for s in scenarios}.items())
+        lengths = lengths_of([s for _, s in unique])
+        self.shortest.update((d, n) for (d, _), n in zip(unique, lengths))
 
     def core_params(self) -> dict[str, dict]:
         """Return the core constructor arguments this engine's phases run with."""
@@ -306,6 +285,7 @@ class InprocessEngine:
         from .core.persistence import (FALLBACK_NAME, KnowledgeLock, KnowledgeNotSaved,
                                        load_knowledge, save_with_fallback)
         from .core.planner import Planner
+        from .core.shortest import scenario_digest
         from .core.vision import VisionSensor
 
         p = self.params
@@ -315,10 +295,11 @@ class InprocessEngine:
                           else Experience(**p.get('recognizer', {})))
             planner = Planner(seed=seed, **p.get('planner', {}))
             vision = VisionSensor(**p.get('vision', {}))
-            known = [self.shortest.get(scenario_digest(s)) for s in scenarios]
+            known = ([self.shortest.get(scenario_digest(s)) for s in scenarios]
+                     if self.shortest else None)
             results = run_scenarios(scenarios, planner, experience, vision, phase=phase,
                                     start_index=0, progress=progress,
-                                    shortest=known if self.shortest else None)
+                                    shortest=known)
             if knowledge_out is not None:
                 why = save_with_fallback(knowledge_out, experience, Path(out_dir) / FALLBACK_NAME)
                 if why is not None:

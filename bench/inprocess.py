@@ -11,10 +11,10 @@ The README's command (seed 0, the default sets, `python -m artplan_ros experimen
 default: the merge base with main), interleaved so both see the same load, warm
 caches (bytecode, numba, code_cache: one run of each first). This tree runs twice per
 round: with its kept figures (the same command again) and with them removed first
-(figures drawn). Per run: the command's wall, and the CPU seconds of the command and
-every process it started; every run's outputs are compared with the baseline's
-(results.json without its times, the figures, knowledge.csv and the knowledge files,
-byte for byte). Target: the command's wall <= 1 s (issue 16).
+(figures drawn), and so does the baseline. Per run: the command's wall, and the CPU
+seconds of the command and every process it started; every run's outputs are compared
+with the baseline's (results.json without its times, the figures, knowledge.csv and the
+knowledge files, byte for byte). Target: the command's wall <= 1 s (issue 16).
 """
 
 from __future__ import annotations
@@ -93,6 +93,21 @@ def _verdict(diffs: dict[str, list[str]], name: str) -> str:
     return 'same' if not diffs[name] else 'DIFFERENT: ' + ', '.join(sorted(set(diffs[name])))
 
 
+def _against_baseline(got: dict, baseline: str | None) -> list[list[str]]:
+    """Rows: this tree's median wall and CPU over the baseline's, figures kept and drawn."""
+    if not baseline:
+        return []
+    rows = []
+    for case, mine, base in (('kept', 'this tree, figures kept', f'baseline {baseline[:12]}'),
+                             ('drawn', 'this tree, figures drawn',
+                              f'baseline {baseline[:12]}, figures drawn')):
+        wall = [statistics.median(r[0] for r in got[n]) for n in (mine, base)]
+        cpu = [statistics.median(r[1] for r in got[n]) for n in (mine, base)]
+        rows.append([f'this tree / baseline, figures {case} (wall; CPU)',
+                     f'{wall[0] / wall[1]:.2f}x; {cpu[0] / cpu[1]:.2f}x', 'reference'])
+    return rows
+
+
 def run(runs: int, baseline: str | None, write: bool) -> dict:
     """Measure (see the module docstring), print and append the section; the numbers."""
     with tempfile.TemporaryDirectory(prefix='bench-inprocess-') as tmp:
@@ -100,8 +115,9 @@ def run(runs: int, baseline: str | None, write: bool) -> dict:
         trees = {'this tree, figures kept': (REPO, False),
                  'this tree, figures drawn': (REPO, True)}
         if baseline:
-            trees = {f'baseline {baseline[:12]}': (baseline_tree(baseline, work / 'base'),
-                                                   False), **trees}
+            base = baseline_tree(baseline, work / 'base')
+            trees = {f'baseline {baseline[:12]}': (base, False),
+                     f'baseline {baseline[:12]}, figures drawn': (base, True), **trees}
         for name, (tree, cold) in trees.items():        # warm: bytecode, numba, code_cache
             run_once(tree, work / 'warm', cold)
         got: dict[str, list[tuple[float, float, float]]] = {name: [] for name in trees}
@@ -132,7 +148,8 @@ def run(runs: int, baseline: str | None, write: bool) -> dict:
     body += [md_table(['target', 'measured (median wall)', 'verdict'], [
         ['in process <= 1 s, figures kept (the same command again)', f'{kept:.2f} s',
          verdict(kept <= 1.0)],
-        ['in process <= 1 s, figures drawn', f'{drawn:.2f} s', verdict(drawn <= 1.0)]]), '',
+        ['in process <= 1 s, figures drawn', f'{drawn:.2f} s', verdict(drawn <= 1.0)],
+        *_against_baseline(got, baseline)]), '',
         'Machine: a shared 2-core VM, loaded by other work while this ran; the walls move '
         'with that load (see the load column).']
     report('In-process experiment wall (issue 16)', '\n'.join(body), 'bench.inprocess', write)

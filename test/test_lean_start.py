@@ -2,12 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
-What the in-process experiment no longer does at its start, and that it loses nothing.
+What the program's start no longer does, and that it loses nothing.
 
 numba does not import coverage in the program unless a measurement runs (lean_imports);
-the shortest path lengths come from a table kept per set of scenarios (experiment.py
-shortest_lengths), the lengths a search gives, and a run with them gives the episodes of
-a run without.
+the shortest path lengths come from a table kept per scenario (core.shortest.lengths_of),
+the lengths a search gives, and a run with them gives the episodes of a run without.
 """
 
 from __future__ import annotations
@@ -18,15 +17,17 @@ import os
 from pathlib import Path
 import subprocess
 import sys
+import time
 
 from artplan_ros.core.engine import run_scenarios
 from artplan_ros.core.experience import Experience
 from artplan_ros.core.planner import Planner
 from artplan_ros.core.scenarios import load_scenarios
-from artplan_ros.core.shortest import shortest_path_length
+from artplan_ros.core.shortest import (kept_lengths, lengths_of, scenario_digest,
+                                       shortest_path_length)
 from artplan_ros.core.vision import VisionSensor
-from artplan_ros.experiment import scenario_digest, shortest_lengths
 import numpy as np
+import pytest
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
 
@@ -67,12 +68,26 @@ def test_the_program_loads_numba_without_coverage_unless_a_measurement_runs(tmp_
     assert _probe('measured', tmp_path) == {'loaded': True, 'numba sees it': True}
 
 
-def test_the_kept_shortest_lengths_are_the_searched_ones(tmp_path):
+@pytest.fixture
+def own_table(monkeypatch):
+    """Give the test a table of lengths of its own (removed after it): nothing kept before."""
+    from artplan_ros import code_cache
+    from artplan_ros.core import shortest
+
+    name = f'shortest-test-{os.getpid()}-{time.monotonic_ns()}'
+    monkeypatch.setattr(shortest, '_TABLE', name)
+    yield name
+    path = code_cache._path(name, '', '.json')
+    if path is not None:
+        path.unlink(missing_ok=True)
+
+
+def test_the_kept_shortest_lengths_are_the_searched_ones(own_table):
     scenarios = load_scenarios(CONFIG / 'random.yaml')
-    table = shortest_lengths(scenarios)
-    assert table == shortest_lengths(scenarios[::-1])       # one set, whatever the order
-    for s in scenarios:
-        assert table[scenario_digest(s)] == shortest_path_length(s.grid, s.start, s.goal)
+    assert kept_lengths(scenarios) == [None] * len(scenarios)     # a table of its own
+    searched = [shortest_path_length(s.grid, s.start, s.goal) for s in scenarios]
+    assert lengths_of(scenarios) == searched
+    assert kept_lengths(scenarios[::-1]) == searched[::-1]          # kept, whatever the order
     moved = scenarios[0]
     grid = np.array(moved.grid, copy=True)
     free = [tuple(c) for c in np.argwhere(~grid.astype(bool)) if tuple(c) not in
@@ -80,19 +95,19 @@ def test_the_kept_shortest_lengths_are_the_searched_ones(tmp_path):
     grid[free[0]] = 1                                       # one cell more is a new scenario
     changed = replace(moved, grid=grid)
     assert scenario_digest(changed) != scenario_digest(moved)
-    assert (shortest_lengths([changed])[scenario_digest(changed)]
-            == shortest_path_length(grid, changed.start, changed.goal))
+    assert kept_lengths([changed, moved]) == [None, searched[0]]
+    assert lengths_of([changed]) == [shortest_path_length(grid, changed.start, changed.goal)]
+    assert kept_lengths([changed]) == lengths_of([changed])
 
 
 def test_known_lengths_give_the_episodes_of_a_search(tmp_path):
     scenarios = load_scenarios(CONFIG / 'training.yaml')[:12]
-    table = shortest_lengths(scenarios)
 
     def run(shortest):
         return [r.to_dict() for r in run_scenarios(
             scenarios, Planner(seed=2), Experience(), VisionSensor(), phase='p',
             shortest=shortest)]
     searched = run(None)
-    assert run([table[scenario_digest(s)] for s in scenarios]) == searched
+    assert run(lengths_of(scenarios)) == searched
     assert run([None] * len(scenarios)) == searched
     assert run([-5] * len(scenarios)) != searched           # the lengths are the ones used

@@ -5,7 +5,11 @@
 Breadth-first shortest 4-connected path: the yardstick for path quality.
 
 scipy is imported at the first search, not with the module (0.15-0.3 s, most of a world
-node's or a CLI's imports); `warm_up()` imports it ahead, off the critical path.
+node's or a CLI's imports); `warm_up()` imports it ahead, off the critical path. A
+scenario's length is a function of its grid, start and goal, so the lengths found are
+kept per version of the code (`kept_lengths`, `keep_lengths`, `lengths_of`: one table in
+code_cache.py): a program that runs known scenarios again neither imports scipy's graph
+routines nor searches the maps.
 """
 
 from __future__ import annotations
@@ -87,3 +91,45 @@ def shortest_path_length(grid: np.ndarray, start: tuple[int, int], goal: tuple[i
             return -1
         steps += 1
     return steps
+
+
+#: the code_cache table of shortest path lengths by scenario_digest
+_TABLE = 'shortest-lengths'
+
+
+def scenario_digest(scenario) -> str:
+    """Return a digest of what a scenario's shortest path depends on: its grid, start and goal."""
+    import hashlib
+
+    grid = np.ascontiguousarray(scenario.grid, dtype=np.uint8)
+    head = f'{grid.shape} {tuple(scenario.start)} {tuple(scenario.goal)}'.encode()
+    return hashlib.sha1(head + grid.tobytes()).hexdigest()
+
+
+def kept_lengths(scenarios) -> list[int | None]:
+    """Return each scenario's kept shortest path length (None: not kept), searching nothing."""
+    from ..code_cache import table
+
+    kept = table(_TABLE)
+    found = [kept.get(scenario_digest(s)) for s in scenarios]
+    return [int(n) if isinstance(n, int) else None for n in found]
+
+
+def keep_lengths(scenarios, lengths) -> None:
+    """Keep the scenarios' shortest path lengths (as shortest_path_length found them)."""
+    from ..code_cache import add_to_table
+
+    add_to_table(_TABLE, {scenario_digest(s): int(n) for s, n in zip(scenarios, lengths)
+                          if n is not None})
+
+
+def lengths_of(scenarios) -> list[int]:
+    """Return the scenarios' shortest path lengths: kept ones, the others searched and kept."""
+    lengths = kept_lengths(scenarios)
+    missing = [i for i, n in enumerate(lengths) if n is None]
+    for i in missing:
+        s = scenarios[i]
+        lengths[i] = shortest_path_length(s.grid, s.start, s.goal)
+    if missing:
+        keep_lengths([scenarios[i] for i in missing], [lengths[i] for i in missing])
+    return lengths

@@ -50,6 +50,7 @@ from artplan_msgs.srv import Classify, CommitEpisode, Resume, SwitchKnowledge
 from artplan_ros.convert import (MAX_GRID_SIDE, msg_to_plan, occupancy_to_grid, plan_to_msg,
                                  recognition_to_msg)
 from artplan_ros.core.ledger import COMMIT_PENDING
+from artplan_ros.lean_imports import skip_idle_coverage
 from artplan_ros.nodes.common import (ArtNode, BadInput, init_ros, Param, QOS_REPORT,
                                       startup_failed, StartupError, stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
@@ -533,6 +534,7 @@ class RecognizerNode(ArtNode):
 
 def main(args: list[str] | None = None) -> int:
     """`ros2 run artplan_ros recognizer`: exit 0 on Ctrl-C/SIGTERM, 2 (one line) on a bad start."""
+    skip_idle_coverage()        # numba's import of coverage: 0.05 s of the start, for nothing
     stop = stop_on_signals()
     try:
         init_ros(args)

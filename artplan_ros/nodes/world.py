@@ -47,7 +47,8 @@ from artplan_ros.core.mapfile import MapData
 from artplan_ros.core.mapframe import MapFrame, to_map_grid
 from artplan_ros.core.scenarios import (load_scenario_parts, part_start, scenario_on_map,
                                         ScenarioError)
-from artplan_ros.core.shortest import shortest_path_length, warm_up
+from artplan_ros.core.shortest import (keep_lengths, kept_lengths, shortest_path_length,
+                                       warm_up)
 from artplan_ros.core.workspace import WorkSpace
 from artplan_ros.nodes.common import (ArtNode, BadInput, guarded, init_ros, Param, QOS_EVENTS,
                                       QOS_LATCHED, QOS_REPORT, QOS_STEP, stamp_now,
@@ -135,6 +136,10 @@ class WorldNode(ArtNode):
                 self.scenarios = [sc for part in self.parts for sc in part]
         except ScenarioError as exc:
             raise StartupError(f'cannot load scenario file: {exc}') from None
+        # each scenario's shortest path length kept by an earlier run (None: searched when
+        # needed), and the indices searched here and not kept yet (keep_new_lengths)
+        self.lengths: list[int | None] = kept_lengths(self.scenarios)
+        self._searched: list[int] = []
         self.sc = None                 # the running (or last) episode's Scenario
         self.ext_map = None            # map_source topic: (MapData, map_load_time) of the last map
         self.robot_map_cell = None     # the robot's map cell after the last episode
@@ -210,7 +215,7 @@ class WorldNode(ArtNode):
             self.sc = sc
             self.ws = WorkSpace(sc)
             self.shortest = (prep[1] if prep is not None
-                             else shortest_path_length(sc.grid, sc.start, sc.goal))
+                             else self._length(None if req.to_goal else int(req.index), sc))
             self.episode = int(req.index)
             self.last_step = 0
             self.last_result = None
@@ -260,7 +265,28 @@ class WorldNode(ArtNode):
             return
         sc = self.scenarios[index]
         grid = self._map_msg(sc, None) if self.map_pub is not None else None
-        self._prepared = (index, shortest_path_length(sc.grid, sc.start, sc.goal), grid)
+        self._prepared = (index, self._length(index, sc), grid)
+        if self._searched and None not in self.lengths:   # the file's last one searched
+            self.keep_new_lengths()
+
+    def _length(self, index: int | None, sc) -> int:
+        """Return the shortest path length of scenario `index` (None: a goal's), kept or found."""
+        if index is not None and self.lengths[index] is not None:
+            return self.lengths[index]
+        n = shortest_path_length(sc.grid, sc.start, sc.goal)
+        if index is not None:
+            self.lengths[index] = n
+            self._searched.append(index)
+        return n
+
+    def needs_search(self) -> bool:
+        """Return True when an episode may search a shortest path (not every length is kept)."""
+        return self.source != 'file' or None in self.lengths
+
+    def keep_new_lengths(self) -> None:
+        """Keep the lengths searched here for later runs (core.shortest.keep_lengths)."""
+        done, self._searched = self._searched, []
+        keep_lengths([self.scenarios[i] for i in done], [self.lengths[i] for i in done])
 
     @guarded('move')
     def on_move(self, msg: MoveMsg) -> None:
@@ -450,12 +476,16 @@ def main(args: list[str] | None = None) -> int:
         return startup_failed('world', exc)
     try:
         # scipy (the shortest path of every start_episode) is imported in a thread while the
-        # node spins and discovery runs, not at the first episode (which waits for it if early)
-        threading.Thread(target=warm_up, name='warm-up', daemon=True).start()
+        # node spins and discovery runs, not at the first episode (which waits for it if early);
+        # not at all when every length of the file is kept (0.25 s of CPU beside the start of
+        # the other nodes; a goal's start_episode then imports it)
+        if node.needs_search():
+            threading.Thread(target=warm_up, name='warm-up', daemon=True).start()
         node.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        node.keep_new_lengths()
         node.destroy_node()
         rclpy.try_shutdown()
         gc.freeze()          # exit without the collector's last passes (common.stop_on_signals)
