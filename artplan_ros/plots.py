@@ -49,7 +49,10 @@ def _max_n_locator():
 
 def preload() -> None:
     """Import what drawing needs (matplotlib, its Figure and Agg: 0.3-0.4 s) ahead of a figure."""
+    from .code_cache import code_key
+
     _drawing_inputs()
+    code_key()                  # once here, not in every drawer forked after this
     from matplotlib.backends import backend_agg  # noqa: F401
     from matplotlib.figure import Figure  # noqa: F401
 

@@ -67,12 +67,21 @@ def _env(domain: int, trace: Path | None = None, tree: Path | None = None) -> di
     return env
 
 
+#: CPU seconds of each bringup_once run (bringup and every node), by tree, in order
+CPU: dict[Path, list[float]] = {}
+
+
 def bringup_once(tree: Path, domain: int, work: Path, trace: Path | None = None) -> float:
-    """Start bringup (smoke scenarios, recording) in `tree`; seconds until the first result row."""
+    """
+    Start bringup (smoke scenarios, recording) in `tree`; seconds until the first result row.
+
+    The run's CPU seconds (bringup and its nodes, the whole run) go to CPU[tree].
+    """
     results = work / f'results-{time.monotonic_ns()}.jsonl'
     cmd = [sys.executable, '-m', 'artplan_ros.nodes.bringup', '--log-dir', str(work / 'logs'),
            f'scenario_file:={SMOKE}', '-p', f'results_file:={results}', '--record',
            '--bag-dir', str(work / 'bags'), '--run-name', f'r{time.monotonic_ns()}']
+    cpu0 = _children_cpu()
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=tree, env=_env(domain, trace, tree),
                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
@@ -88,6 +97,7 @@ def bringup_once(tree: Path, domain: int, work: Path, trace: Path | None = None)
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+    CPU.setdefault(tree, []).append(_children_cpu() - cpu0)
     if first is None and results.exists() and results.stat().st_size > 0:
         first = time.perf_counter() - t0          # written in the last poll interval
     if proc.returncode != 0 or first is None:
@@ -168,6 +178,7 @@ def run(runs: int, baseline: str | None, experiment: bool, write: bool,
             for tree in trees.values():                # warm: bytecode, numba and other caches
                 bringup_once(tree, domain, work)
             traces, firsts = [], {name: [] for name in trees}
+            CPU.clear()                                # the measured runs only
             for i in range(runs):                      # interleaved: the same load for both
                 trace = work / f'trace-{i}.txt'
                 firsts['this tree'].append(bringup_once(REPO, domain, work, trace))
@@ -192,11 +203,15 @@ def run(runs: int, baseline: str | None, experiment: bool, write: bool,
     body = ['Start-up of bringup on the smoke scenarios, recording, this tree: milestones '
             f'(ARTPLAN_STARTUP_TRACE), median of {runs} runs, seconds after the kernel '
             'created the bringup process.', '', md_table(['milestone', 's'], rows), '']
-    frows = [[name, f'{_median(v):.2f}', ', '.join(f'{x:.2f}' for x in v)]
+    frows = [[name, f'{_median(v):.2f}', ', '.join(f'{x:.2f}' for x in v),
+              f'{_median(CPU.get(trees[name], [])):.2f}',
+              f'{os.getloadavg()[0]:.1f}' if name == 'this tree' else '']
              for name, v in firsts.items()]
     body += ['First episode: seconds from starting bringup to the first result row (from '
-             'outside, interleaved runs):', '',
-             md_table(['code', 'median s', 'runs'], frows), '']
+             'outside, interleaved runs), and the CPU seconds of the whole run (bringup and '
+             'its nodes; less moved by the load than the seconds):', '',
+             md_table(['code', 'median s', 'runs', 'median CPU s (run)', 'load at the end'],
+                      frows), '']
     mine = _median(firsts['this tree'])
     targets = [['first episode < 1.5 s after bringup starts (this tree)', f'{mine:.2f} s',
                 verdict(mine < 1.5)]]
