@@ -26,6 +26,7 @@ import json
 import os
 from pathlib import Path
 import sys
+from typing import Callable
 
 DEFAULT_SEED = 0
 SEED_MAX = 2**31 - 1
@@ -302,7 +303,8 @@ def cmd_run(args) -> int:
 
 def _write_seed_outputs(out: Path, output, engine: str, seed: int, data_dir: Path,
                         tests: list, figures: bool = True,
-                        drawn=None) -> tuple[dict, list[Path]]:
+                        drawn: Callable[[], dict[str, bytes] | None] | None = None
+                        ) -> tuple[dict, list[Path]]:
     """
     results.json, knowledge.csv, report.md (and the figures) of one seed's protocol.
 

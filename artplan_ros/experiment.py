@@ -720,7 +720,7 @@ def run_experiment(engine, *, seed: int, out_dir: Path, data_dir: Path | None = 
         experienced[name] = k_out
         plan.append(PlannedPhase('test', scenarios, file, kn_dir / TEST_KNOWLEDGE, k_out, name,
                                  'test' if j == 0 else f'test-{name}'))
-    if hasattr(engine, 'know_shortest'):              # every phase's, one cached set
+    if hasattr(engine, 'know_shortest'):              # every phase's lengths, kept ones read
         engine.know_shortest([s for p in plan for s in p.scenarios])
     episodes: list[EpisodeResult] = []
     times: dict[str, float] = {}
