@@ -23,11 +23,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 import random
 
-from .types import Direction, Move, MoveOutcome
+from .types import Direction, Move, MoveOutcome, quick_init
 
 L, R, F, B = Direction.LEFT, Direction.RIGHT, Direction.FORWARD, Direction.BACKWARD
 
 
+@quick_init
 @dataclass(frozen=True)
 class Situation:
     """What the strategy sees at one time step: step 0 and 1 inputs plus the sensor flags."""
@@ -49,6 +50,7 @@ class Situation:
         return (self.free_front, self.free_back, self.free_left, self.free_right)[d]
 
 
+@quick_init
 @dataclass(frozen=True)
 class Decision:
     move: Move | None

@@ -9,8 +9,43 @@ Coordinates are (row, col) with row 0 at the top of the map, the goal side.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, MISSING
 from enum import IntEnum
+
+
+def quick_init(cls):
+    """
+    Give a frozen dataclass an __init__ that fills the instance's __dict__ directly.
+
+    A frozen dataclass's own __init__ sets each field through object.__setattr__, about
+    0.15 us a field: the lock-step loop makes a 15-field SensorReading, a MoveOutcome and
+    one or two Moves every step, which cost more than the sensing and the move themselves.
+    This __init__ takes the same arguments with the same defaults, stores them in field
+    order and calls __post_init__ as the generated one does; the instances, their
+    equality, hash, repr, immutability and pickling are the dataclass's own. Apply it
+    above @dataclass(frozen=True) (plain defaults only: no default_factory).
+    """
+    names, defaults, params = [], {}, []
+    for f in fields(cls):
+        if not f.init or f.default_factory is not MISSING or f.kw_only:
+            raise TypeError(f'quick_init: field {f.name!r} of {cls.__name__} is not plain')
+        names.append(f.name)
+        if f.default is MISSING:
+            params.append(f.name)
+        else:
+            defaults[f'_default_{f.name}'] = f.default
+            params.append(f'{f.name}=_default_{f.name}')
+    body = ['    _d = self.__dict__'] + [f'    _d[{n!r}] = {n}' for n in names]
+    if hasattr(cls, '__post_init__'):
+        body.append('    self.__post_init__()')
+    src = f'def __init__(self, {", ".join(params)}):\n' + '\n'.join(body) + '\n'
+    namespace = dict(defaults)
+    exec(src, namespace)                    # as dataclasses builds its own __init__
+    init = namespace['__init__']
+    init.__qualname__ = f'{cls.__qualname__}.__init__'
+    init.__doc__ = cls.__init__.__doc__
+    cls.__init__ = init
+    return cls
 
 
 class Direction(IntEnum):
@@ -57,21 +92,24 @@ class Move:
     direction: Direction
     distance: int = 1
 
-    def __post_init__(self) -> None:
-        # converted only when not of the type already: the planner makes a Move every step,
-        # and Direction(...) of a Direction costs more than the rest of the Move
-        if type(self.direction) is not Direction:
-            object.__setattr__(self, 'direction', Direction(self.direction))
-        distance = self.distance if type(self.distance) is int else int(self.distance)
-        if distance < 1:
-            raise ValueError(f'move distance must be at least 1, got {self.distance}')
-        if distance is not self.distance:
-            object.__setattr__(self, 'distance', distance)
+    def __init__(self, direction: Direction, distance: int = 1) -> None:
+        # the planner makes a Move every step: converted only when not of the type already
+        # (Direction(...) of a Direction costs more than the rest of the Move), and stored in
+        # __dict__ at once, as quick_init does, not through the frozen class's __setattr__
+        if type(direction) is not Direction:
+            direction = Direction(direction)
+        value = distance if type(distance) is int else int(distance)
+        if value < 1:
+            raise ValueError(f'move distance must be at least 1, got {distance}')
+        fields_ = self.__dict__
+        fields_['direction'] = direction
+        fields_['distance'] = value
 
     def __str__(self) -> str:
         return f'{self.direction.letter}m({self.distance})'
 
 
+@quick_init
 @dataclass(frozen=True)
 class MoveOutcome:
     """What the work space did with a move: it stops at contact (a collision)."""
@@ -83,6 +121,7 @@ class MoveOutcome:
     reached_goal: bool
 
 
+@quick_init
 @dataclass(frozen=True)
 class SensorReading:
     """
