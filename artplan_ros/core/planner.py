@@ -274,9 +274,11 @@ class Planner:
         self.pos = tuple(outcome.position)
         d = outcome.move.direction
         dr, dc = d.delta
-        for k in range(1, outcome.moved + 1):
-            self.known_free.add((before[0] + dr * k, before[1] + dc * k))
-            self.walked.add((before[0] + dr * k, before[1] + dc * k))
+        if outcome.moved:
+            r, c = before
+            cells = [(r + dr * k, c + dc * k) for k in range(1, outcome.moved + 1)]
+            self.known_free.update(cells)
+            self.walked.update(cells)
         if outcome.collision:
             self.collisions += 1
             self.known_blocked.add((self.pos[0] + dr, self.pos[1] + dc))
@@ -700,12 +702,24 @@ class Planner:
         r, c = self.pos
         free, blocked, far = self.known_free, self.known_blocked, reading.far_range
         free.add(self.pos)
-        for (dr, dc), f in (((-1, 0), reading.free_front), ((1, 0), reading.free_back),
-                            ((0, -1), reading.free_left), ((0, 1), reading.free_right)):
-            for k in range(1, f + 1):
-                free.add((r + dr * k, c + dc * k))
-            if f < far:
-                blocked.add((r + dr * (f + 1), c + dc * (f + 1)))
+        # each set gets its cells in the same order as one add per cell would (so the same
+        # sets, iteration order included); a known blocked cell costs no BlockedCells.add call
+        f = reading.free_front
+        free.update([(r - k, c) for k in range(1, f + 1)])
+        if f < far and (r - f - 1, c) not in blocked:
+            blocked.add((r - f - 1, c))
+        f = reading.free_back
+        free.update([(r + k, c) for k in range(1, f + 1)])
+        if f < far and (r + f + 1, c) not in blocked:
+            blocked.add((r + f + 1, c))
+        f = reading.free_left
+        free.update([(r, c - k) for k in range(1, f + 1)])
+        if f < far and (r, c - f - 1) not in blocked:
+            blocked.add((r, c - f - 1))
+        f = reading.free_right
+        free.update([(r, c + k) for k in range(1, f + 1)])
+        if f < far and (r, c + f + 1) not in blocked:
+            blocked.add((r, c + f + 1))
 
     def _known_ahead(self, col: int) -> bool:
         """Return a remembered obstacle in `col` between the robot and the goal row."""

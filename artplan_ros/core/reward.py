@@ -28,6 +28,8 @@ def immediate_reward(
     """r(s, a) for the move that took the robot from `before` to outcome.position."""
     if outcome.collision:
         return BLOCKED if outcome.moved == 0 else LIMITED
-    if outcome.reached_goal or manhattan(outcome.position, goal) < manhattan(before, goal):
+    (r, c), (gr, gc) = outcome.position, goal        # manhattan, inlined: once every step
+    if (outcome.reached_goal
+            or abs(r - gr) + abs(c - gc) < abs(before[0] - gr) + abs(before[1] - gc)):
         return APPROACH
     return AVOID

@@ -37,11 +37,20 @@ class WorkSpace:
         """Move cell by cell; stop before an obstacle or the edge (collision=True)."""
         dr, dc = move.direction.delta
         r, c = self.position
-        moved = 0
-        while moved < move.distance and self.is_free((r + dr, c + dc)):
-            r, c = r + dr, c + dc
+        moved, want = 0, move.distance
+        rows, cols, cells = self.rows, self.cols, self._cells
+        while moved < want:                     # is_free, inlined: a call per cell costs more
+            nr, nc = r + dr, c + dc
+            if not (0 <= nr < rows and 0 <= nc < cols):
+                break
+            row = cells[nr]
+            if row is None:
+                row = cells[nr] = self.grid[nr].tolist()
+            if row[nc]:
+                break
+            r, c = nr, nc
             moved += 1
-        collision = moved < move.distance
+        collision = moved < want
         self.position = (r, c)
         self.path_length += moved
         self.collisions += int(collision)

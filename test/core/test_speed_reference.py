@@ -9,8 +9,10 @@ versions they replaced, kept here as the reference: `_known_ahead` and
 `_obstacle_row_ahead` scanning every row to the goal row, `forward_first_path` and
 `moves_from_cells` as first written, replanning with its way rebuilt and copied whole
 (`_replan_move`, `_a_star_field`, `_straight_way` of main at 6f5a437), a work space
-that turns the whole map into lists up front, the shortcut search run at every step (no
-`_shortcut_ahead` pre-check, issue 17) and the sensor's four runs one by one. The same
+that turns the whole map into lists up front and moves one `is_free` call per cell, the
+shortcut search run at every step (no `_shortcut_ahead` pre-check, issue 17), the sensor's
+four runs one by one, and the memory's and the reward's bookkeeping of every step
+(`_remember`, `observe`, `immediate_reward`) one cell and one call at a time. The same
 episodes (tabula rasa worlds of 20x20 to 256x256, and families of five encounters that
 recall, correct and replay plans) run once with the package's code and once with the
 references swapped in: every episode's moves, summary and stored plan must be the same. A
@@ -31,12 +33,13 @@ from collections import deque
 from heapq import heappop, heappush
 import random
 
+from artplan_ros.core import planner as planner_mod
 from artplan_ros.core import plans as plans_mod
 from artplan_ros.core import vision as vision_mod
 from artplan_ros.core.engine import run_episode
 from artplan_ros.core.experience import Experience
 from artplan_ros.core.planner import Planner
-from artplan_ros.core.types import Direction, Move
+from artplan_ros.core.types import Direction, Move, MoveOutcome
 from artplan_ros.core.vision import VisionSensor
 from artplan_ros.core.workspace import WorkSpace
 from bench.path_quality import family, graph_params, make_layout
@@ -206,6 +209,65 @@ def ref_is_free(self, cell):
     return 0 <= r < self.rows and 0 <= c < self.cols and not self.ref_cells[r][c]
 
 
+def ref_apply(self, move):
+    dr, dc = _STEP[move.direction]                       # one is_free call per cell
+    r, c = self.position
+    moved = 0
+    while moved < move.distance and self.is_free((r + dr, c + dc)):
+        r, c = r + dr, c + dc
+        moved += 1
+    collision = moved < move.distance
+    self.position = (r, c)
+    self.path_length += moved
+    self.collisions += int(collision)
+    return MoveOutcome(move=move, moved=moved, collision=collision,
+                       position=self.position, reached_goal=self.position == self.goal)
+
+
+def ref_remember(self, reading):
+    r, c = self.pos                                      # one add per cell
+    free, blocked, far = self.known_free, self.known_blocked, reading.far_range
+    free.add(self.pos)
+    for (dr, dc), f in (((-1, 0), reading.free_front), ((1, 0), reading.free_back),
+                        ((0, -1), reading.free_left), ((0, 1), reading.free_right)):
+        for k in range(1, f + 1):
+            free.add((r + dr * k, c + dc * k))
+        if f < far:
+            blocked.add((r + dr * (f + 1), c + dc * (f + 1)))
+
+
+def ref_observe(self, outcome):
+    before = self.pos                                    # the cells moved over, one by one
+    self.pos = tuple(outcome.position)
+    dr, dc = _STEP[outcome.move.direction]
+    for k in range(1, outcome.moved + 1):
+        self.known_free.add((before[0] + dr * k, before[1] + dc * k))
+        self.walked.add((before[0] + dr * k, before[1] + dc * k))
+    if outcome.collision:
+        self.collisions += 1
+        self.known_blocked.add((self.pos[0] + dr, self.pos[1] + dc))
+    self.path_length += outcome.moved
+    self.rewards.append(planner_mod.immediate_reward(before, outcome, self.goal))
+    self.distances.append(max(outcome.moved, 1))
+    if self.pending == 'plan' and self.queue:
+        self.queue[0][2] += outcome.moved
+        self.used_plan = True
+    if self.pending in ('explore', 'return', 'shortcut', 'pocket'):
+        self.used_plan = True
+    self.strategy.observe(outcome)
+    self.pending = None
+
+
+def ref_immediate_reward(before, outcome, goal):
+    def manhattan(a, b):
+        return abs(a[0] - b[0]) + abs(a[1] - b[1])
+    if outcome.collision:
+        return -1.0 if outcome.moved == 0 else -0.5
+    if outcome.reached_goal or manhattan(outcome.position, goal) < manhattan(before, goal):
+        return 1.0
+    return 0.5
+
+
 def ref_shortcut_ahead(self):
     return True                                          # always search for a shortcut
 
@@ -230,7 +292,11 @@ REFERENCES = [(Planner, '_known_ahead', ref_known_ahead),
               (Planner, '_obstacle_row_ahead', ref_obstacle_row_ahead),
               (plans_mod, 'forward_first_path', ref_forward_first_path),
               (plans_mod, 'moves_from_cells', ref_moves_from_cells),
-              (WorkSpace, 'is_free', ref_is_free)]
+              (WorkSpace, 'is_free', ref_is_free),
+              (WorkSpace, 'apply', ref_apply),
+              (Planner, '_remember', ref_remember),
+              (Planner, 'observe', ref_observe),
+              (planner_mod, 'immediate_reward', ref_immediate_reward)]
 
 
 # --- the episodes ----------------------------------------------------------------------------
