@@ -252,11 +252,11 @@ def run_ours(
         view = vision.structure_view(s.grid, s.start)
         rec, plan = experience.recall(view)
         planner.begin_episode(s.start, s.goal, rec, plan, view=view, view_robot=vision.robot_cell)
-        reading = vision.sense(s.grid, s.start)
+        reading = vision.sense(world.cells, s.start)       # as core.engine.run_episode
         while (move := planner.decide(reading)) is not None:
             outcome = world.apply(move)
             planner.observe(outcome)
-            reading = vision.sense(s.grid, outcome.position)
+            reading = vision.sense(world.cells, outcome.position)
         summary, new_plan = planner.finish()
         experience.commit(rec.class_id, new_plan, summary.path_length, summary.reached_goal,
                           summary.plan_failed_at is not None)

@@ -31,11 +31,12 @@ def run_episode(scenario: Scenario, planner: Planner, experience: Experience,
     recognition, plan = experience.recall(view)
     planner.begin_episode(scenario.start, scenario.goal, recognition, plan, view=view,
                           view_robot=vision.robot_cell)
-    reading = vision.sense(grid, scenario.start)
+    rows = world.cells                  # the sensor reads the work space's row lists
+    reading = vision.sense(rows, scenario.start)
     while (move := planner.decide(reading)) is not None:
         outcome = world.apply(move)
         planner.observe(outcome)
-        reading = vision.sense(grid, outcome.position)
+        reading = vision.sense(rows, outcome.position)
     summary, new_plan = planner.finish()
     _, k, n = experience.commit(recognition.class_id, new_plan, summary.path_length,
                                 summary.reached_goal, summary.plan_failed_at is not None)

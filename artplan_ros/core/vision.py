@@ -55,18 +55,19 @@ class VisionSensor:
         Sense with both loops at `pos`: near flags within near_range, far within far_range.
 
         `grid` is the work space as a 2-D array or as its rows in lists (`grid.tolist()`,
-        which a node keeps for an episode: read cell by cell, lists are the faster of the two).
+        which a node keeps for an episode, or the in-process work space's GridRows: read
+        cell by cell, lists are the faster of the two).
         """
         pos = (int(pos[0]), int(pos[1]))
         far = self.far_range
         f, b, l, r = free_runs(grid, pos, far)  # noqa: E741 (l: left, as in the paper's flags)
         near = self.near_range
-        return SensorReading(
-            position=pos,
-            front=f < near, left=l < near, right=r < near, back=b < near,
-            far_front=f < far, far_left=l < far, far_right=r < far, far_back=b < far,
-            free_front=f, free_left=l, free_right=r, free_back=b,
-            near_range=near, far_range=far)
+        # by position (every step; keywords cost more): position, front, left, right, back,
+        # far_front, far_left, far_right, far_back, free_front, free_left, free_right,
+        # free_back, near_range, far_range
+        return SensorReading(pos, f < near, l < near, r < near, b < near,
+                             f < far, l < far, r < far, b < far,
+                             f, l, r, b, near, far)
 
     @property
     def robot_cell(self) -> tuple[int, int]:

@@ -11,13 +11,38 @@ from .scenarios import Scenario
 from .types import Move, MoveOutcome
 
 
+class GridRows(dict):
+    """
+    A grid's rows as Python lists, each made when first read: `rows[r][c]` is `grid[r][c]`.
+
+    Row index -> row list, filled on first access (dict.__missing__), and len() is the
+    grid's row count, so VisionSensor.sense reads it as it reads the grid: the in-process
+    engine's sensor and work space read the map cell by cell, a list's cell reads faster
+    than a numpy array's, and only the rows touched are converted (converting the whole
+    map per episode would grow with its area). Only indexed: iterating gives row indices.
+    """
+
+    __slots__ = ('grid',)
+
+    def __init__(self, grid):
+        super().__init__()
+        self.grid = grid
+
+    def __missing__(self, r: int) -> list:
+        row = self[r] = self.grid[r].tolist()
+        return row
+
+    def __len__(self) -> int:
+        return len(self.grid)
+
+
 class WorkSpace:
     """Robot pose, goal and moves of distance d; a move stops at contact (a collision)."""
 
     def __init__(self, scenario: Scenario):
         self.grid = np.asarray(scenario.grid, dtype=bool)
         self.rows, self.cols = self.grid.shape
-        self._cells: list = [None] * self.rows  # rows as Python lists, made when first touched
+        self.cells = GridRows(self.grid)        # rows as Python lists, made when first touched
         self.start = tuple(scenario.start)
         self.goal = tuple(scenario.goal)
         self.position = self.start
@@ -28,25 +53,17 @@ class WorkSpace:
         r, c = cell
         if not (0 <= r < self.rows and 0 <= c < self.cols):
             return False
-        row = self._cells[r]
-        if row is None:                         # a row per touch, not the map per episode
-            row = self._cells[r] = self.grid[r].tolist()
-        return not row[c]
+        return not self.cells[r][c]             # a row per touch, not the map per episode
 
     def apply(self, move: Move) -> MoveOutcome:
         """Move cell by cell; stop before an obstacle or the edge (collision=True)."""
         dr, dc = move.direction.delta
         r, c = self.position
         moved, want = 0, move.distance
-        rows, cols, cells = self.rows, self.cols, self._cells
+        rows, cols, cells = self.rows, self.cols, self.cells
         while moved < want:                     # is_free, inlined: a call per cell costs more
             nr, nc = r + dr, c + dc
-            if not (0 <= nr < rows and 0 <= nc < cols):
-                break
-            row = cells[nr]
-            if row is None:
-                row = cells[nr] = self.grid[nr].tolist()
-            if row[nc]:
+            if not (0 <= nr < rows and 0 <= nc < cols) or cells[nr][nc]:
                 break
             r, c = nr, nc
             moved += 1

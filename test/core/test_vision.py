@@ -6,6 +6,7 @@
 from artplan_ros.core.scenarios import parse_scenarios
 from artplan_ros.core.types import Direction
 from artplan_ros.core.vision import VisionSensor
+from artplan_ros.core.workspace import GridRows
 import numpy as np
 
 MAP = """
@@ -39,15 +40,17 @@ def test_loops_and_free_counts():
 
 
 def test_rows_as_lists_read_like_the_array():
-    """The vision node passes grid.tolist(): every cell and range reads as the array does."""
+    """The vision node passes grid.tolist(), the engine GridRows: every cell reads as the array."""
     rng = np.random.default_rng(7)
     for _ in range(40):
         grid = (rng.random((int(rng.integers(1, 9)), int(rng.integers(1, 9)))) < 0.35)
         near = int(rng.integers(1, 4))
         v = VisionSensor(near_range=near, far_range=near + int(rng.integers(0, 4)))
         rows = grid.astype(np.uint8).tolist()
+        lazy = GridRows(grid)                   # the in-process engine's rows, made on demand
         for cell in np.ndindex(grid.shape):
             assert v.sense(rows, cell) == v.sense(grid, cell)
+            assert v.sense(lazy, cell) == v.sense(grid, cell)
             for d in Direction:
                 free = v.free_count(rows, cell, d)
                 dr, dc = d.delta
