@@ -274,11 +274,12 @@ class Planner:
         self.pos = tuple(outcome.position)
         d = outcome.move.direction
         dr, dc = d.delta
-        if outcome.moved:
-            r, c = before
-            cells = [(r + dr * k, c + dc * k) for k in range(1, outcome.moved + 1)]
-            self.known_free.update(cells)
-            self.walked.update(cells)
+        r, c = before
+        free, walked = self.known_free.add, self.walked.add
+        for k in range(1, outcome.moved + 1):
+            cell = (r + dr * k, c + dc * k)
+            free(cell)
+            walked(cell)
         if outcome.collision:
             self.collisions += 1
             self.known_blocked.add((self.pos[0] + dr, self.pos[1] + dc))
@@ -702,22 +703,28 @@ class Planner:
         r, c = self.pos
         free, blocked, far = self.known_free, self.known_blocked, reading.far_range
         free.add(self.pos)
-        # each set gets its cells in the same order as one add per cell would (so the same
-        # sets, iteration order included); a known blocked cell costs no BlockedCells.add call
+        # one direction after the other, unrolled (the loop over a tuple of directions costs
+        # more than the adds), the cells in the order of one add per cell (the same sets);
+        # a cell known blocked costs no BlockedCells.add call
+        add = free.add
         f = reading.free_front
-        free.update([(r - k, c) for k in range(1, f + 1)])
+        for k in range(1, f + 1):
+            add((r - k, c))
         if f < far and (r - f - 1, c) not in blocked:
             blocked.add((r - f - 1, c))
         f = reading.free_back
-        free.update([(r + k, c) for k in range(1, f + 1)])
+        for k in range(1, f + 1):
+            add((r + k, c))
         if f < far and (r + f + 1, c) not in blocked:
             blocked.add((r + f + 1, c))
         f = reading.free_left
-        free.update([(r, c - k) for k in range(1, f + 1)])
+        for k in range(1, f + 1):
+            add((r, c - k))
         if f < far and (r, c - f - 1) not in blocked:
             blocked.add((r, c - f - 1))
         f = reading.free_right
-        free.update([(r, c + k) for k in range(1, f + 1)])
+        for k in range(1, f + 1):
+            add((r, c + k))
         if f < far and (r, c + f + 1) not in blocked:
             blocked.add((r, c + f + 1))
 
