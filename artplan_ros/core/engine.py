@@ -31,7 +31,7 @@ def run_episode(scenario: Scenario, planner: Planner, experience: Experience,
     recognition, plan = experience.recall(view)
     planner.begin_episode(scenario.start, scenario.goal, recognition, plan, view=view,
                           view_robot=vision.robot_cell)
-    rows = world.cells                  # the sensor reads the work space's row lists
+    rows = world.cells                  # the sensor reads the work space's rows (GridRows)
     reading = vision.sense(rows, scenario.start)
     while (move := planner.decide(reading)) is not None:
         outcome = world.apply(move)

@@ -54,9 +54,9 @@ class VisionSensor:
         """
         Sense with both loops at `pos`: near flags within near_range, far within far_range.
 
-        `grid` is the work space as a 2-D array or as its rows in lists (`grid.tolist()`,
-        which a node keeps for an episode, or the in-process work space's GridRows: read
-        cell by cell, lists are the faster of the two).
+        `grid` is the work space as a 2-D array or as its rows (`grid.tolist()`, which a
+        node keeps for an episode, or the in-process work space's GridRows of bytes rows:
+        read cell by cell, lists and bytes are faster than an array).
         """
         pos = (int(pos[0]), int(pos[1]))
         far = self.far_range

@@ -13,23 +13,24 @@ from .types import Move, MoveOutcome
 
 class GridRows(dict):
     """
-    A grid's rows as Python lists, each made when first read: `rows[r][c]` is `grid[r][c]`.
+    A grid's rows, each made when first read: `rows[r][c]` is 1 where `grid[r][c]` is set.
 
-    Row index -> row list, filled on first access (dict.__missing__), and len() is the
-    grid's row count, so VisionSensor.sense reads it as it reads the grid: the in-process
-    engine's sensor and work space read the map cell by cell, a list's cell reads faster
-    than a numpy array's, and only the rows touched are converted (converting the whole
-    map per episode would grow with its area). Only indexed: iterating gives row indices.
+    Row index -> the row as bytes (0 free, 1 obstacle), filled on first access
+    (dict.__missing__), and len() is the grid's row count, so VisionSensor.sense reads it as
+    it reads the grid. The in-process engine's sensor and work space read the map cell by
+    cell: a bytes or list cell reads faster than a numpy array's, and a row's bytes cost a
+    copy of the row (tolist() costs a Python object per cell, several times more), made
+    only for the rows touched. Only indexed: iterating gives row indices.
     """
 
     __slots__ = ('grid',)
 
     def __init__(self, grid):
         super().__init__()
-        self.grid = grid
+        self.grid = np.asarray(grid, dtype=bool)
 
-    def __missing__(self, r: int) -> list:
-        row = self[r] = self.grid[r].tolist()
+    def __missing__(self, r: int) -> bytes:
+        row = self[r] = self.grid[r].tobytes()
         return row
 
     def __len__(self) -> int:
@@ -42,7 +43,7 @@ class WorkSpace:
     def __init__(self, scenario: Scenario):
         self.grid = np.asarray(scenario.grid, dtype=bool)
         self.rows, self.cols = self.grid.shape
-        self.cells = GridRows(self.grid)        # rows as Python lists, made when first touched
+        self.cells = GridRows(self.grid)        # rows as bytes, made when first touched
         self.start = tuple(scenario.start)
         self.goal = tuple(scenario.goal)
         self.position = self.start
