@@ -67,13 +67,14 @@ def timed(fn: Callable[[], object]) -> tuple[float, object]:
     return time.perf_counter() - t0, out
 
 
-def interleaved_best(contenders: Sequence[tuple[str, Callable[[], object]]], repeats: int
-                     ) -> dict[str, tuple[float, object]]:
+def interleaved_best(contenders: Sequence[tuple[str, Callable[[], object]]], repeats: int,
+                     rounds: dict | None = None) -> dict[str, tuple[float, object]]:
     """
     Return the best-of-`repeats` wall time per contender, interleaved.
 
     Best-of-`repeats` wall time per contender; contenders alternate (order rotates each
-    round) so load from other processes hits all of them alike.
+    round) so load from other processes hits all of them alike. `rounds` (a dict, when
+    given) gets each contender's time of every round, for ratios paired by round.
     """
     best: dict[str, tuple[float, object]] = {}
     items = list(contenders)
@@ -81,6 +82,8 @@ def interleaved_best(contenders: Sequence[tuple[str, Callable[[], object]]], rep
         order = items[r % len(items):] + items[:r % len(items)]
         for name, fn in order:
             t, out = timed(fn)
+            if rounds is not None:
+                rounds.setdefault(name, []).append(t)
             if name not in best or t < best[name][0]:
                 best[name] = (t, out)
     return best

@@ -73,17 +73,26 @@ def slope(xs, ys) -> float:
     return float(np.polyfit(lx, ly, 1)[0])
 
 
-EPISODE_REPEATS = 20   # episodes take milliseconds: best of 20 rides out load spikes
+EPISODE_REPEATS = 40   # episodes take milliseconds: best of 40 rides out load spikes
 
 
-def episode(n: int, seed: int):
-    """(our seconds, Bug2 seconds, our path/shortest, moves) for one episode on an n x n world."""
+def episode(n: int, seed: int, paired: dict | None = None):
+    """
+    Return (our seconds, Bug2 seconds, our path/shortest, moves, reached) on an n x n world.
+
+    Best of EPISODE_REPEATS interleaved rounds each; `paired` (when given) gets, under n,
+    the median over the rounds of our time over Bug2's in the same round.
+    """
     from bench.baselines.bug2 import bug2
     from bench.path_quality import make_layout, run_ours, shortest
     s = make_layout(n, random.Random(seed)).scenario(f's{n}')
     shortest(s.grid, s.start, s.goal)                       # memoised: not in the timing
+    rounds: dict = {}
     best = interleaved_best([('ours', lambda: run_ours([s], seed)[0]),
-                             ('bug2', lambda: bug2(s.grid, s.start, s.goal))], EPISODE_REPEATS)
+                             ('bug2', lambda: bug2(s.grid, s.start, s.goal))], EPISODE_REPEATS,
+                            rounds)
+    if paired is not None:
+        paired[n] = float(np.median(np.divide(rounds['ours'], rounds['bug2'])))
     ep = best['ours'][1]
     return best['ours'][0], best['bug2'][0], ep.length / shortest(s.grid, s.start, s.goal), \
         ep.moves, ep.reached
@@ -119,9 +128,9 @@ def run(quick: bool, write: bool = True) -> dict:
     keys = list(cost)
     s_all = slope([N * n * n for n, N in keys], [cost[k] for k in keys])
 
-    ep_rows, ep_t, ep = [], [], {}
+    ep_rows, ep_t, ep, paired = [], [], {}, {}
     for n in sizes:
-        t, tb, ratio, moves, ok = episode(n, seed=n)
+        t, tb, ratio, moves, ok = episode(n, seed=n, paired=paired)
         ep_t.append(t)
         ep[n] = (t, tb, ratio * _shortest(n, seed=n))
         ep_rows.append([f'{n}x{n}', f'{t * 1e3:.2f}', f'{tb * 1e3:.3f}', f'{t / tb:.1f}x',
@@ -150,6 +159,9 @@ def run(quick: bool, write: bool = True) -> dict:
         f'best of {EPISODE_REPEATS}, Bug2 timed alongside on the same world:', '',
         md_table(['map', 'ours ms', 'Bug2 ms', 'ours / Bug2', 'our moves', 'len/short',
                   'reached'], ep_rows), '',
+        f'Median over the {EPISODE_REPEATS} rounds of ours / Bug2 in the same round (less '
+        'sensitive to load than the best times): '
+        + ', '.join(f'{n}x{n} {v:.1f}x' for n, v in paired.items()) + '.', '',
         "Targets ('grows with the path' is met when the time's growth from 128x128 to "
         "256x256 is nearer, in ratio, to the path's than to the area's x4):", '',
         targets, '',
