@@ -139,16 +139,35 @@ def forward_first_path(free: set, start: tuple[int, int],
     if start not in free or goal not in free:
         return None
     dist = {goal: 0}
+    unseen = set(free)                      # the free cells without a distance yet
+    unseen.discard(goal)
+    take = unseen.remove
     layer, k = [goal], 0
-    while layer and start not in dist:      # breadth first, one distance layer at a time
+    while layer and start in unseen:        # breadth first, one distance layer at a time
         k += 1
         nxt = []
         add = nxt.append
-        for r, c in layer:
-            for nb in ((r - 1, c), (r + 1, c), (r, c - 1), (r, c + 1)):
-                if nb in free and nb not in dist:
-                    dist[nb] = k
-                    add(nb)
+        for r, c in layer:                  # the four neighbours unrolled: the hot loop of
+            nb = (r - 1, c)                 # plan synthesis (one test per neighbour, no
+            if nb in unseen:                # tuple of neighbours built per cell)
+                take(nb)
+                dist[nb] = k
+                add(nb)
+            nb = (r + 1, c)
+            if nb in unseen:
+                take(nb)
+                dist[nb] = k
+                add(nb)
+            nb = (r, c - 1)
+            if nb in unseen:
+                take(nb)
+                dist[nb] = k
+                add(nb)
+            nb = (r, c + 1)
+            if nb in unseen:
+                take(nb)
+                dist[nb] = k
+                add(nb)
         layer = nxt
     if start not in dist:
         return None
