@@ -60,28 +60,32 @@ def command_line(module: str | None = None) -> str:
     return 'python -m ' + (module or main) + args
 
 
-def timed(fn: Callable[[], object]) -> tuple[float, object]:
-    """(seconds, result) of one call."""
-    t0 = time.perf_counter()
+def timed(fn: Callable[[], object], clock: Callable[[], float] = time.perf_counter
+          ) -> tuple[float, object]:
+    """(seconds, result) of one call, by `clock` (default: wall time)."""
+    t0 = clock()
     out = fn()
-    return time.perf_counter() - t0, out
+    return clock() - t0, out
 
 
 def interleaved_best(contenders: Sequence[tuple[str, Callable[[], object]]], repeats: int,
-                     rounds: dict | None = None) -> dict[str, tuple[float, object]]:
+                     rounds: dict | None = None,
+                     clock: Callable[[], float] = time.perf_counter
+                     ) -> dict[str, tuple[float, object]]:
     """
     Return the best-of-`repeats` wall time per contender, interleaved.
 
-    Best-of-`repeats` wall time per contender; contenders alternate (order rotates each
-    round) so load from other processes hits all of them alike. `rounds` (a dict, when
-    given) gets each contender's time of every round, for ratios paired by round.
+    Best-of-`repeats` wall time (or `clock`'s, e.g. time.process_time) per contender;
+    contenders alternate (order rotates each round) so load from other processes hits all
+    of them alike. `rounds` (a dict, when given) gets each contender's time of every round,
+    for ratios paired by round.
     """
     best: dict[str, tuple[float, object]] = {}
     items = list(contenders)
     for r in range(repeats):
         order = items[r % len(items):] + items[:r % len(items)]
         for name, fn in order:
-            t, out = timed(fn)
+            t, out = timed(fn, clock)
             if rounds is not None:
                 rounds.setdefault(name, []).append(t)
             if name not in best or t < best[name][0]:

@@ -80,18 +80,21 @@ def episode(n: int, seed: int, paired: dict | None = None):
     """
     Return (our seconds, Bug2 seconds, our path/shortest, moves, reached) on an n x n world.
 
-    Best of EPISODE_REPEATS interleaved rounds each; `paired` (when given) gets, under n,
-    the median over the rounds of our time over Bug2's in the same round.
+    Best wall time of EPISODE_REPEATS interleaved rounds each; `paired` (when given) gets,
+    under n, the median over as many more rounds of our process CPU time over Bug2's in the
+    same round (CPU time leaves out the time other processes hold the core, which under load
+    interrupts a 2 ms episode more often than a 0.2 ms one).
     """
     from bench.baselines.bug2 import bug2
     from bench.path_quality import make_layout, run_ours, shortest
     s = make_layout(n, random.Random(seed)).scenario(f's{n}')
     shortest(s.grid, s.start, s.goal)                       # memoised: not in the timing
-    rounds: dict = {}
-    best = interleaved_best([('ours', lambda: run_ours([s], seed)[0]),
-                             ('bug2', lambda: bug2(s.grid, s.start, s.goal))], EPISODE_REPEATS,
-                            rounds)
+    contenders = [('ours', lambda: run_ours([s], seed)[0]),
+                  ('bug2', lambda: bug2(s.grid, s.start, s.goal))]
+    best = interleaved_best(contenders, EPISODE_REPEATS)
     if paired is not None:
+        rounds: dict = {}
+        interleaved_best(contenders, EPISODE_REPEATS, rounds, clock=time.process_time)
         paired[n] = float(np.median(np.divide(rounds['ours'], rounds['bug2'])))
     ep = best['ours'][1]
     return best['ours'][0], best['bug2'][0], ep.length / shortest(s.grid, s.start, s.goal), \
@@ -159,8 +162,8 @@ def run(quick: bool, write: bool = True) -> dict:
         f'best of {EPISODE_REPEATS}, Bug2 timed alongside on the same world:', '',
         md_table(['map', 'ours ms', 'Bug2 ms', 'ours / Bug2', 'our moves', 'len/short',
                   'reached'], ep_rows), '',
-        f'Median over the {EPISODE_REPEATS} rounds of ours / Bug2 in the same round (less '
-        'sensitive to load than the best times): '
+        f'Process CPU time, median over {EPISODE_REPEATS} more interleaved rounds of ours / '
+        'Bug2 in the same round (CPU time leaves out the time the load holds the core): '
         + ', '.join(f'{n}x{n} {v:.1f}x' for n, v in paired.items()) + '.', '',
         "Targets ('grows with the path' is met when the time's growth from 128x128 to "
         "256x256 is nearer, in ratio, to the path's than to the area's x4):", '',
