@@ -243,11 +243,12 @@ def outcome_to_msg(outcome: MoveOutcome, episode: int, step: int,
     out = msg if msg is not None else MoveResultMsg()
     out.episode = int(episode)
     out.step = int(step)
-    out.direction = int(outcome.move.direction)
-    out.requested = int(outcome.move.distance)
+    move, position = outcome.move, outcome.position
+    out.direction = int(move.direction)
+    out.requested = move.distance           # a Move keeps an int distance
     out.moved = int(outcome.moved)
     out.collision = bool(outcome.collision)
-    out.row, out.col = int(outcome.position[0]), int(outcome.position[1])
+    out.row, out.col = int(position[0]), int(position[1])
     out.reached_goal = bool(outcome.reached_goal)
     return out
 
@@ -277,10 +278,9 @@ def flags_to_step(m: SensorFlagsMsg) -> tuple[MoveOutcome, SensorReading]:
         raise BadInput(f'sensor_flags step {m.step} carries an inconsistent move outcome: '
                        f'direction '
                        f'{direction}, requested {requested}, moved {moved}')
-    position = (int(m.row), int(m.col))
-    outcome = MoveOutcome(move=_move(direction, requested), moved=int(moved),
-                          collision=bool(m.collision), position=position,
-                          reached_goal=bool(m.reached_goal))
+    position = (m.row, m.col)           # message ints: Python ints already
+    outcome = MoveOutcome(_move(direction, requested), moved, m.collision, position,
+                          m.reached_goal)
     return outcome, _reading(m, position)
 
 
@@ -296,13 +296,14 @@ def reading_to_msg(
     out.episode = int(episode)
     out.step = int(step)
     out.row, out.col = int(r.position[0]), int(r.position[1])
-    out.front, out.left, out.right, out.back = bool(
-        r.front), bool(r.left), bool(r.right), bool(r.back)
-    out.far_front, out.far_left = bool(r.far_front), bool(r.far_left)
-    out.far_right, out.far_back = bool(r.far_right), bool(r.far_back)
-    out.free_front, out.free_left = int(r.free_front), int(r.free_left)
-    out.free_right, out.free_back = int(r.free_right), int(r.free_back)
-    out.near_range, out.far_range = int(r.near_range), int(r.far_range)
+    # no bool()/int() of the flags and counts: a SensorReading holds Python bools and ints
+    # (VisionSensor.sense, msg_to_reading), and vision sets these every lock-step step
+    (out.front, out.left, out.right, out.back,
+     out.far_front, out.far_left, out.far_right, out.far_back) = (
+        r.front, r.left, r.right, r.back, r.far_front, r.far_left, r.far_right, r.far_back)
+    out.free_front, out.free_left, out.free_right, out.free_back = (
+        r.free_front, r.free_left, r.free_right, r.free_back)
+    out.near_range, out.far_range = r.near_range, r.far_range
     if outcome is None:
         out.direction = out.requested = out.moved = 0
         out.collision = out.reached_goal = False
@@ -321,11 +322,12 @@ def msg_to_reading(m: SensorFlagsMsg) -> SensorReading:
 
 
 def _reading(m: SensorFlagsMsg, position: tuple[int, int]) -> SensorReading:
-    return SensorReading(
-        position=position, front=m.front, left=m.left, right=m.right, back=m.back,
-        far_front=m.far_front, far_left=m.far_left, far_right=m.far_right, far_back=m.far_back,
-        free_front=int(m.free_front), free_left=int(m.free_left), free_right=int(m.free_right),
-        free_back=int(m.free_back), near_range=int(m.near_range), far_range=int(m.far_range))
+    # positional, no int()/bool(): a message's int and bool fields are Python ints and bools
+    # (the planner reads one every lock-step step)
+    return SensorReading(position, m.front, m.left, m.right, m.back,
+                         m.far_front, m.far_left, m.far_right, m.far_back,
+                         m.free_front, m.free_left, m.free_right, m.free_back,
+                         m.near_range, m.far_range)
 
 
 # ---------------------------------------------------------------------------
