@@ -226,15 +226,26 @@ class Probe:
     Passive sensor_flags subscriber in this process: (time, episode, step) of every message.
 
     It listens on the rings' `/sensor_flags` and on the graph's `GRAPH_NS/sensor_flags`
-    (graph runs live in a namespace of their own, graph.run_graph).
+    (graph runs live in a namespace of their own, graph.run_graph). Before a graph run
+    (`arm`) it stands in for the recorder: it announces `recorder_ready` once it sees the
+    graph's vision, and the planner (wait_for_recorder) starts only then, as a ring's
+    vision waits for the probe; else a probe matched late on a loaded machine missed a
+    run's first episodes or the whole run.
     """
 
     def __init__(self, domain: int):
         from artplan_msgs.msg import SensorFlags
-        from artplan_ros.nodes.common import QOS_STEP
+        from artplan_ros.nodes.common import QOS_STEP, READY_GRACE
         import rclpy
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
+        from rclpy.qos import HistoryPolicy, QoSProfile
+        from std_msgs.msg import Empty
+
+        self._empty, self._grace = Empty, READY_GRACE.default
+        self._ready_pub = None
+        self._armed_at: float | None = None
+        self._armed = False
 
         self.ctx = Context()
         rclpy.init(context=self.ctx, domain_id=domain)
@@ -242,10 +253,13 @@ class Probe:
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(self.node)
         self.stamps: list[tuple[float, int, int]] = []
-        self.subs = [self.node.create_subscription(
-            SensorFlags, topic,
-            lambda m: self.stamps.append((time.perf_counter(), m.episode, m.step)), QOS_STEP)
-            for topic in ('/sensor_flags', f'{GRAPH_NS}/sensor_flags')]
+        # a deep queue: a probe that falls behind on a loaded machine takes the queued flags
+        # later but loses none (with the rings' depth 10 it lost the oldest, and the intervals
+        # left were the short ones of the burst it took: the fastest ring was overrated)
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100_000,
+                         reliability=QOS_STEP.reliability, durability=QOS_STEP.durability)
+        self.subs = [self.node.create_subscription(SensorFlags, topic, self._record, qos)
+                     for topic in ('/sensor_flags', f'{GRAPH_NS}/sensor_flags')]
         self.stop = threading.Event()
         self.thread = threading.Thread(target=self._spin, daemon=True)
         self.thread.start()
@@ -269,7 +283,42 @@ class Probe:
                 if sub.handle.pointer in ready:
                     taken = sub.handle.take_message(sub.msg_type, sub.raw)
                     if taken is not None:
-                        sub.callback(taken[0])
+                        self._record(*taken)
+            if self._armed:
+                self._announce()
+
+    def _record(self, msg, info=None) -> None:
+        """
+        Keep (time, episode, step) of one sensor_flags message.
+
+        The time is the message's source timestamp (the publisher's DDS stamps it as it
+        writes), so a step's interval is vision's publish to its next one, in either ring
+        and the graph, whatever this process's thread was doing when it took the message.
+        """
+        self.stamps.append((info['source_timestamp'] * 1e-9, msg.episode, msg.step))
+
+    def arm(self) -> None:
+        """Before a graph run: announce recorder_ready once its vision is matched (_announce)."""
+        from artplan_ros.nodes.common import QOS_LATCHED
+
+        # a fresh latched publisher per run: the last run's announcement goes with the old one
+        if self._ready_pub is not None:
+            self.node.destroy_publisher(self._ready_pub)
+        self._ready_pub = self.node.create_publisher(
+            self._empty, f'{GRAPH_NS}/recorder_ready', QOS_LATCHED)
+        self._armed_at, self._armed = None, True
+
+    def _announce(self) -> None:
+        """Publish recorder_ready READY_GRACE s after the graph's sensor_flags were matched."""
+        if self.subs[1].get_publisher_count() == 0:
+            self._armed_at = None
+            return
+        now = time.monotonic()
+        if self._armed_at is None:
+            self._armed_at = now
+        elif now - self._armed_at >= self._grace:
+            self._ready_pub.publish(self._empty())
+            self._armed = False
 
     def take(self) -> list[tuple[float, int, int]]:
         """Return the stamps so far and start afresh (one probe serves every run of a bench)."""
@@ -367,11 +416,13 @@ def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: 'Probe',
         env['PYTHONPATH'] = str(code) + os.pathsep + env['PYTHONPATH']
     here = os.getcwd()
     probe.take()
+    probe.arm()
     t0 = time.perf_counter()
     try:
         os.chdir(code or REPO)
         results = run_graph(scenarios, seed=1, out_dir=out_dir, domain_id=domain, timeout=900,
-                            env=env, namespace=GRAPH_NS)
+                            env=env, namespace=GRAPH_NS,
+                            params={'planner': {'wait_for_recorder': True}})
     finally:
         os.chdir(here)
         stamps = probe.take()
@@ -468,13 +519,21 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
     labels = {'executor': 'bare ring, rclpy SingleThreadedExecutor (3 processes, same msgs/QoS)',
               'events': "bare ring, rclpy.experimental.EventsExecutor (the nodes' runtime)",
               'lean': 'bare ring, lean rcl wait loop (private rclpy API: the ceiling)'}
-    rows = [[labels[m], f"{rate(x['intervals']):.0f}", f"{1.0 / statistics.fmean(x['rtts']):.0f}",
+
+    def median_rate(xs):      # the median run: steadier than the best on a loaded machine
+        rates = [r for r in (rate(x['intervals']) for x in xs) if r == r]
+        return statistics.median(rates) if rates else float('nan')
+    med = {m: median_rate(v) for m, v in runs.items()}
+    med_graph = median_rate(graphs)
+    rows = [[labels[m], f"{rate(x['intervals']):.0f}", f'{med[m]:.0f}',
+             f"{1.0 / statistics.fmean(x['rtts']):.0f}",
              f"{ms(_pct(x['intervals'], .5)):.2f}", f"{ms(_pct(x['intervals'], .99)):.2f}",
              len(x['intervals']), '-'] for m, x in best.items()]
     rows += [
         [
             'our graph (EventsExecutor), steps within episodes',
             f'{graph_rate:.0f}',
+            f'{med_graph:.0f}',
             '-',
             f"{ms(_pct(best_graph['intervals'], .5)):.2f}",
             f"{ms(_pct(best_graph['intervals'], .99)):.2f}",
@@ -488,6 +547,7 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
             '-',
             '-',
             '-',
+            '-',
             best_graph['seen'],
             f"run_graph wall {best_graph['wall']:.1f} s, {best_graph['steps']} steps; "
             f'best run of this row {overall_best:.0f}',
@@ -498,10 +558,16 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
         t_all, t_med = all_steps(graphs)
         b_within = max(rate(g['intervals']) for g in base_graphs)
         rows.append([f'baseline graph ({baseline}), steps within episodes / all steps from the '
-                     '2nd episode (best run)', f'{b_within:.0f} / {b_all:.0f}', '-', '-', '-',
+                     '2nd episode (best run)', f'{b_within:.0f} / {b_all:.0f}',
+                     f'{median_rate(base_graphs):.0f}', '-', '-', '-',
                      '-', f'all steps median {b_med:.0f} (this tree: {t_med:.0f})'])
     vs_exec = graph_rate / rate(best['executor']['intervals'])
     vs_lean = graph_rate / rate(best['lean']['intervals'])
+    vs_lean_median = med_graph / med['lean']
+    # each repeat runs the lean ring and the graph one after the other (the order alternates),
+    # so a pair saw about the same load: the ratio of each pair, as well as best and median
+    paired = [rate(g['intervals']) / rate(x['intervals']) for g, x in zip(graphs, runs['lean'])]
+    paired_ok = [r for r in paired if r == r]
     targets = [
         [
             'graph lock-step rate >= 1.0x the executor-spun bare ring',
@@ -512,6 +578,18 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
             'graph lock-step rate >= 0.8x the lean rcl ring',
             f'{vs_lean:.2f}x',
             verdict(vs_lean >= 0.8),
+        ],
+        [
+            'the same, median run against median run',
+            f'{vs_lean_median:.2f}x',
+            verdict(vs_lean_median >= 0.8),
+        ],
+        [
+            'the same, each graph run against the lean ring run next to it (lowest, median)',
+            f"{', '.join(f'{r:.2f}' for r in paired)}: lowest "
+            f"{min(paired_ok, default=float('nan')):.2f}x, median "
+            f"{statistics.median(paired_ok) if paired_ok else float('nan'):.2f}x",
+            verdict(bool(paired_ok) and len(paired_ok) == len(paired) and min(paired_ok) >= 0.8),
         ],
         [
             "EventsExecutor bare ring vs lean rcl ring (the runtime's own cost)",
@@ -549,20 +627,22 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
                         f"{exp['graph'] / exp['inprocess']:.1f}x)", 'reference'])
     body = '\n'.join(
         [
-            f'Best of {repeats} alternating runs each; ring {steps} round trips; the probe '
-            '(a passive `sensor_flags` subscriber in the benchmark process) times both the same '
-            'way. '
+            f'Best and median of {repeats} alternating runs each; ring {steps} round trips; the '
+            'probe (a passive `sensor_flags` subscriber in the benchmark process) times both the '
+            'same way; a graph run starts once the probe sees it (it announces recorder_ready). '
             'Steps/s = 1 / mean interval between consecutive flags of one episode (step k-1 -> k, '
-            "k >= 2: step 0 -> 1 holds the episode's classify). The probe takes each message "
-            'straight '
-            'from an rcl wait set, so it keeps up with both (an executor-spun probe saturated '
-            'near '
-            '190 msgs/s and capped both rates).',
+            "k >= 2: step 0 -> 1 holds the episode's classify). A message's time is its DDS "
+            "source timestamp (vision's write) and the probe's queue is deep, so a probe that "
+            'lags on a loaded machine neither loses steps nor shortens intervals (with depth 10 '
+            "it lost the oldest of a backlog and kept the burst's short intervals, which "
+            'overrated the fastest ring); the probe takes each message straight from an rcl '
+            'wait set.',
             '',
             md_table(
                 [
                     'contender',
-                    'steps/s (probe)',
+                    'steps/s (probe, best run)',
+                    'steps/s (probe, median run)',
                     'steps/s (driver RTT)',
                     'p50 ms',
                     'p99 ms',
