@@ -1,7 +1,7 @@
 # Copyright 2026 artplan_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 
-"""The per-step value types' own __init__ (set in the instance dict) keeps the dataclass's contract."""
+"""The per-step value types' own __init__ (fields set in the instance dict) keeps the contract."""
 
 import dataclasses
 import inspect
@@ -19,7 +19,7 @@ def test_init_takes_exactly_the_fields_in_order(cls):
 
 
 def _values(cls):
-    """A distinct value per field: a field the __init__ forgets or swaps shows in the checks."""
+    """Return a distinct value per field: a field the __init__ forgets or swaps shows."""
     return {f.name: ('value of', f.name) for f in dataclasses.fields(cls)}
 
 
