@@ -122,7 +122,8 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = 'run', start_i
               run_name: str | None = None, env: dict | None = None,
               progress: Callable[[EpisodeResult], None] | None = None,
               params_file=None, run_id: str | None = None, strict: bool = False,
-              respawn: str = '', live_port: int | None = None) -> list[EpisodeResult]:
+              respawn: str = '', live_port: int | None = None,
+              live_process: bool = False) -> list[EpisodeResult]:
     """
     Run `scenarios_file` over the node graph; the per-episode results in order.
 
@@ -132,7 +133,8 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = 'run', start_i
     `bag`: also record out_dir/bags/<run_name>/. `timeout` bounds the whole run.
     `namespace`: default `/artplan/<run id>`. `strict`: unknown parameter names are errors.
     `respawn`: comma-separated nodes bringup starts again when they die. `live_port`: also
-    serve the graph to Foxglove on ws://localhost:<live_port> (the live node).
+    serve the graph to Foxglove on ws://localhost:<live_port> (the live node, composed into the
+    world's process; `live_process`: as a process of its own).
     Raises GraphError naming the failing node and quoting its log, KnowledgeNotSaved
     when the knowledge file does not hold the run's episodes.
     """
@@ -167,7 +169,7 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = 'run', start_i
         run_name=run_name or f"{phase}-{time.strftime('%Y%m%d-%H%M%S')}",
         namespace=namespace or run_namespace(run_id), run_id=run_id, domain_id=domain_id,
         timeout=timeout, env=env, params_file=params_file, strict=strict, respawn=respawn,
-        live_port=live_port,
+        live_port=live_port, live_process=live_process,
         progress=None if progress is None else (lambda _name, res: progress(res)))
     if knowledge is not None:
         _check_saved(Path(knowledge), knowledge_before + len(got[phase]), fallback, out / 'logs')
@@ -253,7 +255,7 @@ def run_graph_phases(phases: Sequence[GraphPhase], *, out_dir, bag: bool = False
         os.pathsep.join(files), out, common, per_node, follow, expected=expected, bag=bag,
         run_name=run_name, namespace=namespace or run_namespace(run_id), run_id=run_id,
         domain_id=domain_id, timeout=timeout, env=env, params_file=params_file,
-        strict=strict, respawn='', live_port=None, progress=progress)
+        strict=strict, respawn='', live_port=None, live_process=False, progress=progress)
     # every phase's file holds its start's episodes and its own (the start: its
     # knowledge_from as it ended, since in a schedule it is done before the phase begins)
     for ph, spec in zip(phases, specs):
@@ -285,7 +287,7 @@ def _run_bringup(scenario_file: str, out: Path, common: dict, per_node: dict[str
                  follow: list[tuple[str, Path]], *, expected: dict[str, int], bag: bool,
                  run_name: str, namespace: str, run_id: str, domain_id: int | None,
                  timeout: float, env: dict | None, params_file, strict: bool, respawn: str,
-                 live_port: int | None,
+                 live_port: int | None, live_process: bool,
                  progress: Callable[[str, EpisodeResult], None] | None
                  ) -> dict[str, list[EpisodeResult]]:
     """
@@ -314,6 +316,8 @@ def _run_bringup(scenario_file: str, out: Path, common: dict, per_node: dict[str
         cmd += ['--domain-id', str(int(domain_id))]
     if live_port is not None:
         cmd += ['--live', '--live-port', str(int(live_port))]
+        if live_process:
+            cmd += ['--live-process']
     if bag:
         cmd += ['--record', '--bag-dir', str((out / 'bags').resolve()), '--run-name', run_name]
     run_env = dict(os.environ if env is None else env)

@@ -58,17 +58,20 @@ class NodeSpec:
     params: list = field(default_factory=list)
     remaps: list[tuple[str, str]] = field(default_factory=list)
 
-    def ros_args(self, values_file: Path | None = None) -> list[str]:
+    def ros_args(self, values_file: Path | None = None, *, target: str = '') -> list[str]:
         """
         Return the `--ros-args` part of the node's command line (ros2 launch passes the same).
 
         `values_file`: where the name/value parameters were written (see
         write_values_file); they take the place of the first name/value entry.
+        `target`: the node's own name in the code; its remap rules then apply to that
+        node only (`-r target:from:=to`), as when several nodes share a process.
         """
-        out = ['-r', f'__node:={self.name}']
+        rule = f'{target}:' if target else ''
+        out = ['-r', f'{rule}__node:={self.name}']
         if self.namespace:
             ns = self.namespace if self.namespace.startswith('/') else '/' + self.namespace
-            out += ['-r', f'__ns:={ns}']
+            out += ['-r', f'{rule}__ns:={ns}']
         placed = False
         for p in self.params:
             if isinstance(p, Path):
@@ -77,7 +80,7 @@ class NodeSpec:
                 out += ['--params-file', str(values_file)]
                 placed = True
         for src, dst in self.remaps:
-            out += ['-r', f'{src}:={dst}']
+            out += ['-r', f'{rule}{src}:={dst}']
         return out
 
     def values(self) -> dict[str, Any]:

@@ -104,7 +104,8 @@ def inprocess_cost(path: Path, seed: int = 4) -> tuple[float, float, int, int]:
 _STEPS = re.compile(r'finished \d+ episodes, (\d+) moves; .* steps ([0-9.]+) \(')
 
 
-def graph_run(path: Path, out: Path, live_port: int | None = None, watch: bool = False):
+def graph_run(path: Path, out: Path, live_port: int | None = None, watch: bool = False,
+              live_process: bool = False):
     """
     Run the graph once on a map file, optionally with the live view watched.
 
@@ -127,7 +128,8 @@ def graph_run(path: Path, out: Path, live_port: int | None = None, watch: bool =
         watcher.start()
     try:
         t0, cpu0 = time.perf_counter(), _children_cpu()
-        run_graph(path, seed=4, out_dir=out, env=env, timeout=600, live_port=live_port)
+        run_graph(path, seed=4, out_dir=out, env=env, timeout=600, live_port=live_port,
+                  live_process=live_process)
         wall, graph_cpu = time.perf_counter() - t0, _children_cpu() - cpu0
     finally:
         stop.set()
@@ -138,7 +140,8 @@ def graph_run(path: Path, out: Path, live_port: int | None = None, watch: bool =
     moves, steps_s = (int(m.group(1)), float(m.group(2))) if m else (0, 0.0)
     cpu = 0.0
     if live_port is not None:
-        c = re.search(r'; CPU ([0-9.]+) s', (out / 'logs' / 'live.log').read_text())
+        log = out / 'logs' / ('live.log' if live_process else 'world.log')
+        c = re.search(r'; CPU ([0-9.]+) s', log.read_text())
         cpu = float(c.group(1)) if c else float('nan')
     return wall, steps_s / max(moves, 1), moves, frames['n'], cpu, graph_cpu, frames['cpu']
 

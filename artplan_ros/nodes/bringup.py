@@ -49,6 +49,11 @@ from artplan_ros.nodes.startup_trace import mark
 
 #: the nodes bringup starts unless --nodes says otherwise (the recorder: with --record)
 GRAPH = ('recognizer', 'world', 'vision', 'planner')
+#: the node whose process --live composes the live view into (common.compose_guests)
+LIVE_HOST = 'world'
+#: the option of a node program naming the nodes composed into it (common.COMPOSE_OPTION; not
+#: imported from there: bringup does not import rclpy)
+COMPOSE_OPTION = '--compose'
 PACKAGE = 'artplan_ros'
 #: exit code: the graph finished, but a node did not stop and was killed (graph.py: data complete?)
 EXIT_KILLED_AT_STOP = 3
@@ -124,6 +129,9 @@ def parse_args(argv: list[str]) -> tuple[argparse.Namespace, list[str]]:
                     help='also start the live node (Foxglove WebSocket server)')
     ap.add_argument('--live-port', type=int, default=None,
                     help="the live node's port (default 8765)")
+    ap.add_argument('--live-process', action='store_true',
+                    help='with --live: run the live node as a process of its own, not composed '
+                         "into the world's")
     ap.add_argument('--run-name', default='', help='recorder bag folder name')
     ap.add_argument('--bag-dir', default='', help='recorder bag parent folder')
     ap.add_argument('--nodes', default=','.join(GRAPH),
@@ -296,12 +304,23 @@ def build_children(args, ros_args: list[str]) -> list[Child]:
     if args.live and 'planner' in per_node:       # the live view sees the whole run
         per_node['planner']['wait_for_live'] = True
     overrides = write_overrides(per_node) if any(per_node.values()) else None
+    # the live view runs in the world's process (composition) unless --live-process
+    host = LIVE_HOST if 'live' in names and not args.live_process and LIVE_HOST in names else None
+    if host is not None:
+        names.remove('live')
     children = []
     for name in names:
         spec = specs[name]
         values = write_values_file(spec, _temp_file(f'{name}-launch-params'))
-        argv = [sys.executable, '-m', f'{PACKAGE}.nodes.{spec.exec}',
-                '--ros-args', *spec.ros_args(values)]
+        if name == host:
+            guest = specs['live']
+            argv = [sys.executable, '-m', f'{PACKAGE}.nodes.{spec.exec}', COMPOSE_OPTION, 'live',
+                    '--ros-args', *spec.ros_args(values, target=spec.exec),
+                    *guest.ros_args(write_values_file(guest, _temp_file('live-launch-params')),
+                                    target=guest.exec)]
+        else:
+            argv = [sys.executable, '-m', f'{PACKAGE}.nodes.{spec.exec}',
+                    '--ros-args', *spec.ros_args(values)]
         for f in files:
             argv += ['--params-file', str(f)]
         if overrides is not None:

@@ -299,6 +299,8 @@ class ArtNode(Node):
 
     #: set by the subclass: the node's parameters
     PARAMS: list[Param] = []
+    #: topics this node hands to its taps (see `taps`), not only to DDS
+    TAPPED: tuple[str, ...] = ()
 
     def __init__(self, name: str, stop: threading.Event, **kwargs) -> None:
         super().__init__(name, **kwargs)
@@ -307,6 +309,12 @@ class ArtNode(Node):
         self.exit_code = 0
         self.p = declare_params(self, self.PARAMS)
         self.add_post_set_parameters_callback(self._post_set)
+        #: nodes composed into this process (compose_guests): spun by this node's executor,
+        #: stopped and destroyed with it
+        self.guests: list[ArtNode] = []
+        #: in-process consumers of a topic this node publishes, by topic name (a composed live
+        #: view): the node calls each with every message of the topic (those of TAPPED)
+        self.taps: dict[str, list[Callable[[Any], None]]] = {}
 
     def _post_set(self, params) -> None:
         for prm in params:
@@ -331,6 +339,8 @@ class ArtNode(Node):
         """
         executor = make_executor(self.context)
         executor.add_node(self)
+        for guest in self.guests:
+            executor.add_node(guest)
         mark('spinning')
         # what start-up built (modules, numba, rclpy, the scenarios) is kept for good: frozen, the
         # collector's passes while running walk only what the run allocates (an unfrozen full
@@ -345,16 +355,27 @@ class ArtNode(Node):
             self.exit_code = 2
         finally:
             try:
+                for guest in self.guests:
+                    guest.on_shutdown()
                 self.on_shutdown()
             finally:
                 # the executor lets go of the node's entities before destroy_node, which
                 # otherwise can wait for them (destroy_when_not_in_use)
+                for guest in self.guests:
+                    executor.remove_node(guest)
                 executor.remove_node(self)
                 executor.shutdown(timeout_sec=1.0)
 
     def destroy_node(self) -> None:
-        """Destroy the node and its DDS participant while no other node of the domain does."""
+        """
+        Destroy the node (and its guests) while no other node of the domain leaves.
+
+        One turn of the leave lock for the whole process: its nodes share one DDS
+        participant (one per context).
+        """
         with leaving_graph(self.context.get_domain_id(), self.get_logger()):
+            for guest in self.guests:
+                Node.destroy_node(guest)
             super().destroy_node()
 
     def run(self, executor: SingleThreadedExecutor) -> None:
@@ -568,6 +589,38 @@ def stop_on_signals() -> threading.Event:
     if _signals.PENDING:
         stop.set()
     return stop
+
+
+#: the command-line option (before --ros-args) naming nodes to compose into a node's process
+COMPOSE_OPTION = '--compose'
+#: the nodes that can be composed into another node's process: name -> (module, class)
+GUESTS = {'live': ('artplan_ros.nodes.live', 'LiveNode')}
+
+
+def compose_guests(host: ArtNode, args: list[str] | None = None) -> None:
+    """
+    Construct the nodes `--compose NAME[,NAME]` names (ROS composition) into `host`'s process.
+
+    They share its context (one DDS participant), its executor and its thread, and leave
+    the graph with it: no process, interpreter, rclpy import or participant of their own
+    (bringup --live composes the live view into the world this way). They are constructed
+    with `host=`; their own `run` loop is not used. A StartupError of theirs
+    propagates (the host's main reports it).
+    """
+    argv = list(sys.argv[1:] if args is None else args)
+    if '--ros-args' in argv:
+        argv = argv[:argv.index('--ros-args')]
+    names = []
+    for i, a in enumerate(argv):
+        if a == COMPOSE_OPTION and i + 1 < len(argv):
+            names += [n for n in argv[i + 1].split(',') if n]
+        elif a.startswith(COMPOSE_OPTION + '='):
+            names += [n for n in a.split('=', 1)[1].split(',') if n]
+    for name in names:
+        if name not in GUESTS:
+            raise StartupError(f'{COMPOSE_OPTION} {name}: only {sorted(GUESTS)} can be composed')
+        module, cls = GUESTS[name]
+        host.guests.append(getattr(importlib.import_module(module), cls)(host.stop, host=host))
 
 
 def init_ros(args: list[str] | None = None) -> None:

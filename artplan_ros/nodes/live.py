@@ -40,12 +40,15 @@ import sys
 import time
 
 from artplan_ros.nodes.common import (ArtNode, init_ros, msg_class, Param, QOS_LATCHED,
-                                      READY_GRACE, ReadyAnnouncer, SPIN_PERIOD, startup_failed,
-                                      StartupError, stop_on_signals, TOPIC_BY_NAME)
+                                      QOS_STEP, READY_GRACE, ReadyAnnouncer, SPIN_PERIOD,
+                                      startup_failed, StartupError, stop_on_signals,
+                                      TOPIC_BY_NAME)
 from artplan_ros.share import msg_share_dir
 import foxglove
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.qos import ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from rclpy.task import Future
 
 #: the topics served, in the order a viewer's panels use them
@@ -220,14 +223,21 @@ class LiveNode(ArtNode):
         ),
     ]
 
-    def __init__(self, stop, **kw) -> None:
+    def __init__(self, stop, host: ArtNode | None = None, **kw) -> None:
         super().__init__('live', stop, **kw)
+        #: in another node's process (common.compose_guests): its executor, no renicing;
+        #: the host's own topics it hands over (TAPPED) are taken from it, not over DDS
+        self.composed = host is not None
+        composed = self.composed
+        tapped = host.TAPPED if host is not None else ()
         texts = channel_schemas(sorted({TOPIC_BY_NAME[n].type for n in LIVE_TOPICS}))
         self.last: dict[int, bytes] = {}            # channel id -> last message of a latched topic
         self.channels = {}
         self.counts: dict[str, int] = {}
         self._forwarded = [0]                       # messages forwarded (batch mode counts)
-        self._subs = []
+        #: composed: (channel, data, log time) held by the callbacks until the flush timer
+        self._pending: list = []
+        self._subs = {}
         listener = _Listener(self)
         try:
             self.server = foxglove.start_server(name='artplan', host=self.p['live_host'],
@@ -244,14 +254,25 @@ class LiveNode(ArtNode):
                                   message_encoding='cdr')
             self.channels[ch.id()] = ch
             latched = topic.qos.durability == QOS_LATCHED.durability
+            forward = self._forward(ch, latched, full)
+            if name in tapped:              # the host's message itself, serialized here
+                host.taps.setdefault(name, []).append(
+                    lambda msg, forward=forward: forward(serialize_message(msg)))
+                continue
             qos = copy.copy(topic.qos)      # same QoS, deeper history (LIVE_DEPTH)
             qos.depth = max(qos.depth, LIVE_DEPTH)
-            self._subs.append(self.create_subscription(
-                msg_class(topic.type), name, self._forward(ch, latched, full), qos, raw=True))
+            if composed and topic.qos == QOS_STEP:
+                # a best-effort reader costs the lock-step publisher (vision) a third of a
+                # reliable one; the host is not niced, so it keeps up with the ring
+                qos.reliability = ReliabilityPolicy.BEST_EFFORT
+            self._subs[name] = self.create_subscription(
+                msg_class(topic.type), name, forward, qos, raw=True)
         # `map` may come from another stack (map_source:=topic): not waited for
-        self._ready = ReadyAnnouncer(self, 'live_ready', dict(zip(LIVE_TOPICS, self._subs)),
+        self._ready = ReadyAnnouncer(self, 'live_ready', self._subs,
                                      self.p['ready_grace'], optional=('map',), reset=True,
                                      on_ready=self._on_ready)
+        if composed:        # the host's executor: no sleeping loop, a timer forwards in bursts
+            self.create_timer(max(self.p['live_batch'], BATCH_ROUND), self._flush)
         self.get_logger().info(f"Foxglove WebSocket server on ws://{self.p['live_host']}:"
                                f"{self.p['live_port']} ({len(self.channels)} channels)")
 
@@ -259,7 +280,7 @@ class LiveNode(ArtNode):
         """Once live_ready is out: log it and lower the priority (it started at full speed)."""
         self.get_logger().info('every served topic has a publisher; live ready (CPU '
                                f'{time.process_time():.2f} s)')
-        if self.p['live_nice']:
+        if self.p['live_nice'] and not self.composed:
             nice_all_threads(self.p['live_nice'])
 
     def run(self, executor) -> None:
@@ -295,14 +316,28 @@ class LiveNode(ArtNode):
         counts = self.counts
         counts[name] = 0
         forwarded = self._forwarded
+        pending = self._pending
+        held = self.composed
 
         def on_msg(data: bytes) -> None:
             if latched:
                 last[cid] = data
-            ch.log(data, log_time=time.time_ns())
+            if held:
+                pending.append((ch, data, time.time_ns()))
+            else:
+                ch.log(data, log_time=time.time_ns())
             counts[name] += 1
             forwarded[0] += 1
         return on_msg
+
+    def _flush(self) -> None:
+        """Composed: log what the callbacks held since the last flush (one burst for the server)."""
+        pending = self._pending
+        if pending:
+            batch = pending[:]
+            del pending[:len(batch)]
+            for ch, data, stamp in batch:
+                ch.log(data, log_time=stamp)
 
     def resend_latched(self, channel_id: int) -> None:
         """Give a client that subscribed the current value of a latched topic."""
@@ -312,6 +347,7 @@ class LiveNode(ArtNode):
             ch.log(data, log_time=time.time_ns())
 
     def on_shutdown(self) -> None:
+        self._flush()
         self.server.stop()
         self.get_logger().info('forwarded ' + ', '.join(f'{k} {v}' for k, v in self.counts.items())
                                + f'; CPU {time.process_time():.2f} s')

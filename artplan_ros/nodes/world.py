@@ -50,8 +50,8 @@ from artplan_ros.core.scenarios import (load_scenario_parts, part_start, scenari
 from artplan_ros.core.shortest import (keep_lengths, kept_lengths, shortest_path_length,
                                        warm_up)
 from artplan_ros.core.workspace import WorkSpace
-from artplan_ros.nodes.common import (ArtNode, BadInput, guarded, init_ros, Param, QOS_EVENTS,
-                                      QOS_LATCHED, QOS_REPORT, QOS_STEP, stamp_now,
+from artplan_ros.nodes.common import (ArtNode, BadInput, compose_guests, guarded, init_ros, Param,
+                                      QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, stamp_now,
                                       startup_failed, StartupError, stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
 from geometry_msgs.msg import PoseStamped
@@ -68,6 +68,9 @@ PREPARE_DELAY = 0.0005
 
 class WorldNode(ArtNode):
     """Holds the scenarios and the current WorkSpace; serves start_episode, applies moves."""
+
+    #: the pose stream goes to in-process taps too (a composed live view: no DDS hop)
+    TAPPED = ('pose',)
 
     PARAMS = [
         Param(
@@ -228,7 +231,7 @@ class WorldNode(ArtNode):
             self.event_pub.publish(ev)      # vision starts sensing on map + START: those first
             self._pose_check_at = 0.0                         # asked afresh per episode
             if self._pose_wanted():                           # volatile (see on_move)
-                self.pose_pub.publish(self._pose_msg(sc.start, stamp, self._pose))
+                self._send_pose(self._pose_msg(sc.start, stamp, self._pose))
             resp.ok = True
             resp.event = ev
             # the latched goal (nobody in the ring reads it) and the next scenario's shortest
@@ -317,7 +320,7 @@ class WorldNode(ArtNode):
         self.last_result = res
         self.result_pub.publish(res)
         if self._pose_wanted():
-            self.pose_pub.publish(self._pose_msg(outcome.position, res.header.stamp, self._pose))
+            self._send_pose(self._pose_msg(outcome.position, res.header.stamp, self._pose))
 
     def _pose_wanted(self) -> bool:
         """
@@ -332,7 +335,14 @@ class WorldNode(ArtNode):
         if now >= self._pose_check_at:
             self._pose_check_at = now + POSE_RECHECK
             self._pose_subscribed = self.pose_pub.get_subscription_count() > 0
-        return self._pose_subscribed
+        return self._pose_subscribed or bool(self.taps.get('pose'))
+
+    def _send_pose(self, msg: PoseStamped) -> None:
+        """Publish the pose (while subscribed) and give it to the in-process taps (live view)."""
+        if self._pose_subscribed:
+            self.pose_pub.publish(msg)
+        for tap in self.taps.get('pose', ()):
+            tap(msg)
 
     def _stamp(self, stamp) -> None:
         """Set a step's stamp to now: the system clock, or the node's clock under sim time."""
@@ -472,6 +482,7 @@ def main(args: list[str] | None = None) -> int:
     try:
         init_ros(args)
         node = WorldNode(stop)
+        compose_guests(node, args)
     except StartupError as exc:
         return startup_failed('world', exc)
     try:

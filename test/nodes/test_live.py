@@ -229,12 +229,15 @@ def test_once_ready_every_thread_of_the_live_node_is_niced(procs, ros):
     del pubs
 
 
-def test_a_graph_run_with_live_is_forwarded_whole(tmp_path):
+@pytest.mark.parametrize('live_process', [False, True], ids=['composed', 'own-process'])
+def test_a_graph_run_with_live_is_forwarded_whole(tmp_path, live_process):
     """
     Check that a graph run with live is forwarded whole.
 
     run_graph(live_port=...) (artplan run --live): the planner waits for live_ready, so the
-    live node forwards every step of even a short run.
+    live node forwards every step of even a short run. By default it runs inside the
+    world's process (composed: no live.log, its lines in world.log; the pose handed over
+    in the process, the step topics read best-effort); with live_process as its own process.
     """
     import re
 
@@ -244,10 +247,12 @@ def test_a_graph_run_with_live_is_forwarded_whole(tmp_path):
     domain, handle = lease_domain()
     try:
         res = run_graph(SMOKE, seed=3, out_dir=tmp_path, env=ros_environment(domain), timeout=150,
-                        live_port=_free_port())
+                        live_port=_free_port(), live_process=live_process)
     finally:
         handle.close()
-    log = (tmp_path / 'logs' / 'live.log').read_text()
+    logs = tmp_path / 'logs'
+    assert (logs / 'live.log').exists() == live_process, sorted(p.name for p in logs.iterdir())
+    log = (logs / ('live.log' if live_process else 'world.log')).read_text()
     counts = {k: int(v) for k, v in re.findall(r'/(\w+) (\d+)', log.split('forwarded', 1)[1])}
     # step-0 flags and start pose per episode
     steps = sum(r.moves for r in res) + len(res)
