@@ -17,7 +17,9 @@ Foxglove-protocol client subscribed to every channel), alternating, best of
 `--live-runs` (5; quick 2) and in medians, on the random set (quick, 20 episodes)
 or the training set (134 episodes), with the CPU seconds of the graph's processes
 beside the walls (on a loaded machine the walls move with the load, the CPU much
-less). Run ``python -m bench.maps [--quick] [--live-runs N]``.
+less), and a third kind in the same alternation: the live node as a process of its
+own (`--live-process`, the layout before it was composed into the world's process;
+`--no-process` skips it). Run ``python -m bench.maps [--quick] [--live-runs N]``.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import os
 from pathlib import Path
 import re
 import socket
@@ -118,7 +121,7 @@ def graph_run(path: Path, out: Path, live_port: int | None = None, watch: bool =
     from artplan_ros.graph import run_graph
 
     domain, handle = allocate_domain_id()
-    env = dict(__import__('os').environ, ROS_DOMAIN_ID=str(domain),
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     frames = {'n': 0, 'cpu': 0.0}
     stop = threading.Event()
@@ -203,6 +206,8 @@ def main(argv=None) -> int:
     ap.add_argument('--live-runs', type=int, default=None,
                     help='alternating runs of each kind for the live overhead (default 5, '
                          'quick 2)')
+    ap.add_argument('--no-process', action='store_true',
+                    help='skip the third kind of live runs (the live node as its own process)')
     ap.add_argument('--no-write', action='store_true',
                     help='print only, do not append to BENCHMARKS.md')
     args = ap.parse_args(argv)
@@ -264,18 +269,20 @@ def main(argv=None) -> int:
     live_file = REPO / 'config' / 'scenarios' / ('random.yaml' if args.quick else 'training.yaml')
     path = live_file
     port = _free_port()
-    runs = {'plain': [], 'live': []}
+    runs = {'plain': [], 'live': [], 'process': []}
+    loads = {'plain': [], 'live': [], 'process': []}
 
-    def plain():
-        r = graph_run(path, tmp / f"plain-{len(runs['plain'])}")
-        runs['plain'].append(r)
-        return r
-
-    def live():
-        r = graph_run(path, tmp / f"live-{len(runs['live'])}", live_port=port, watch=True)
-        runs['live'].append(r)
-        return r
-    best = interleaved_best([('plain', plain), ('live', live)], repeats)
+    def kind(name, **kw):
+        def run():
+            loads[name].append(os.getloadavg()[0])
+            r = graph_run(path, tmp / f'{name}-{len(runs[name])}', **kw)
+            runs[name].append(r)
+            return r
+        return name, run
+    kinds = [kind('plain'), kind('live', live_port=port, watch=True)]
+    if not args.no_process:
+        kinds.append(kind('process', live_port=port, watch=True, live_process=True))
+    best = interleaved_best(kinds, repeats)
     wp, wl = best['plain'][0], best['live'][0]
     frames = best['live'][1][3]
     ratio = wl / wp
@@ -311,7 +318,28 @@ def main(argv=None) -> int:
             if max(r[0] for r in runs['plain']) >= min(r[0] for r in runs['live'])
             else ''
         )
+        + (" `--live` composes the live node into the world's process (bringup); its CPU "
+           "above is its share of the world's thread (imports, construction, callbacks, "
+           'flushes), not counting the DDS and WebSocket threads.')
+        + ' Load average (1 min) at the start of each run: plain '
+        + ', '.join(f'{x:.1f}' for x in loads['plain']) + '; live '
+        + ', '.join(f'{x:.1f}' for x in loads['live']) + '.'
     )
+    if runs['process']:
+        pr = runs['process']
+        wq = best['process'][0]
+        med_q = statistics.median(r[0] for r in pr)
+        gcpu_q = statistics.median(r[5] for r in pr)
+        body += (
+            '\n\nSide by side in the same alternation, the live node as a process of its own '
+            '(`bringup --live --live-process`, the layout before composition; '
+            f'{best["process"][1][3]} message frames): best {wq:.2f} s: x{wq / wp:.3f} of plain, '
+            f'median {med_q:.2f} s: x{med_q / med_p:.3f}; CPU of bringup and every node '
+            f'{gcpu_q:.2f} s: x{gcpu_q / gcpu_p:.3f}; its own CPU (median, its process) '
+            f'{statistics.median(r[4] for r in pr):.2f} s. Every run: '
+            + ', '.join(f'{r[0]:.2f}' for r in pr) + ' s; load '
+            + ', '.join(f'{x:.1f}' for x in loads['process']) + '.'
+        )
     report('Maps: per-step cost over map size, live view overhead', body, 'bench.maps',
            write=not args.no_write)
     return 0

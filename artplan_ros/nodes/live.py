@@ -39,6 +39,7 @@ from pathlib import Path
 import sys
 import time
 
+_IMPORT_START = time.thread_time()
 from artplan_ros.nodes.common import (ArtNode, init_ros, msg_class, Param, QOS_LATCHED,
                                       QOS_STEP, READY_GRACE, ReadyAnnouncer, SPIN_PERIOD,
                                       startup_failed, StartupError, stop_on_signals,
@@ -50,6 +51,10 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.qos import ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rclpy.task import Future
+
+#: this thread's CPU seconds importing what the live view needs beyond what was loaded before
+#: (composed into another node: foxglove and this module; on its own: rclpy and the rest too)
+IMPORT_CPU = time.thread_time() - _IMPORT_START
 
 #: the topics served, in the order a viewer's panels use them
 LIVE_TOPICS = ('map', 'goal', 'pose', 'path', 'structure_view', 'sensor_flags', 'action_plan',
@@ -151,21 +156,37 @@ def render_schemas() -> str:
     return '\n'.join(out) + '\n'
 
 
-def nice_all_threads(increment: int) -> None:
+def thread_ids() -> set[int]:
+    """Return the ids of this process's threads (/proc/self/task; empty where there is none)."""
+    try:
+        return {int(t) for t in os.listdir('/proc/self/task')}
+    except OSError:
+        return set()
+
+
+def thread_name(tid: int) -> str:
+    """Return the name of thread `tid` of this process ('' if it has ended)."""
+    try:
+        return Path(f'/proc/self/task/{tid}/comm').read_text().strip()
+    except OSError:
+        return ''
+
+
+def nice_all_threads(increment: int, tids: set[int] | None = None) -> None:
     """
-    Add `increment` to the niceness of every thread of this process (at most 19).
+    Add `increment` to the niceness of every thread of this process (at most 19), or of `tids`.
 
     On Linux the nice value belongs to a thread: os.nice changes the calling
     thread's only, and the DDS threads (which take every message off the
     transport) and the WebSocket server's were started before. Each thread is
     reniced by its id (/proc/self/task); threads started later inherit it. Where
-    there is no /proc, os.nice (per process there).
+    there is no /proc, os.nice (per process there; not with `tids`).
     """
-    try:
-        tids = [int(t) for t in os.listdir('/proc/self/task')]
-    except OSError:
-        os.nice(increment)
-        return
+    if tids is None:
+        tids = thread_ids()
+        if not tids:
+            os.nice(increment)
+            return
     for tid in tids:
         try:
             now = os.getpriority(os.PRIO_PROCESS, tid)
@@ -224,6 +245,7 @@ class LiveNode(ArtNode):
     ]
 
     def __init__(self, stop, host: ArtNode | None = None, **kw) -> None:
+        started = time.thread_time()
         super().__init__('live', stop, **kw)
         #: in another node's process (common.compose_guests): its executor, no renicing;
         #: the host's own topics it hands over (TAPPED) are taken from it, not over DDS
@@ -235,10 +257,14 @@ class LiveNode(ArtNode):
         self.channels = {}
         self.counts: dict[str, int] = {}
         self._forwarded = [0]                       # messages forwarded (batch mode counts)
+        #: composed: the CPU seconds of the host's thread spent on the live view (imports,
+        #: construction, callbacks, flushes), what the log's 'CPU' reports then
+        self._cpu = [IMPORT_CPU]
         #: composed: (channel, data, log time) held by the callbacks until the flush timer
         self._pending: list = []
         self._subs = {}
         listener = _Listener(self)
+        before = thread_ids()
         try:
             self.server = foxglove.start_server(name='artplan', host=self.p['live_host'],
                                                 port=self.p['live_port'], server_listener=listener,
@@ -246,6 +272,12 @@ class LiveNode(ArtNode):
         except Exception as exc:  # noqa: BLE001 - e.g. the port is taken
             raise StartupError(f"cannot start the Foxglove server on {self.p['live_host']}:"
                                f"{self.p['live_port']}: {exc}") from None
+        #: the WebSocket server's threads (started just now; not a DDS thread that a discovery
+        #: event may have started meanwhile): composed, only these are niced
+        self.server_threads = {t for t in thread_ids() - before
+                               if not thread_name(t).startswith('dds.')}
+        if composed and self.p['live_nice']:
+            nice_all_threads(self.p['live_nice'], self.server_threads)
         for name in LIVE_TOPICS:
             topic = TOPIC_BY_NAME[name]
             full = self.resolve_topic_name(name)
@@ -256,8 +288,7 @@ class LiveNode(ArtNode):
             latched = topic.qos.durability == QOS_LATCHED.durability
             forward = self._forward(ch, latched, full)
             if name in tapped:              # the host's message itself, serialized here
-                host.taps.setdefault(name, []).append(
-                    lambda msg, forward=forward: forward(serialize_message(msg)))
+                host.taps.setdefault(name, []).append(self._tap(forward))
                 continue
             qos = copy.copy(topic.qos)      # same QoS, deeper history (LIVE_DEPTH)
             qos.depth = max(qos.depth, LIVE_DEPTH)
@@ -273,13 +304,14 @@ class LiveNode(ArtNode):
                                      on_ready=self._on_ready)
         if composed:        # the host's executor: no sleeping loop, a timer forwards in bursts
             self.create_timer(max(self.p['live_batch'], BATCH_ROUND), self._flush)
+            self._cpu[0] += time.thread_time() - started
         self.get_logger().info(f"Foxglove WebSocket server on ws://{self.p['live_host']}:"
                                f"{self.p['live_port']} ({len(self.channels)} channels)")
 
     def _on_ready(self) -> None:
         """Once live_ready is out: log it and lower the priority (it started at full speed)."""
         self.get_logger().info('every served topic has a publisher; live ready (CPU '
-                               f'{time.process_time():.2f} s)')
+                               f'{self.cpu_seconds():.2f} s)')
         if self.p['live_nice'] and not self.composed:
             nice_all_threads(self.p['live_nice'])
 
@@ -317,27 +349,51 @@ class LiveNode(ArtNode):
         counts[name] = 0
         forwarded = self._forwarded
         pending = self._pending
-        held = self.composed
+        cpu = self._cpu
+        clock = time.thread_time
 
         def on_msg(data: bytes) -> None:
             if latched:
                 last[cid] = data
-            if held:
-                pending.append((ch, data, time.time_ns()))
-            else:
-                ch.log(data, log_time=time.time_ns())
+            ch.log(data, log_time=time.time_ns())
             counts[name] += 1
             forwarded[0] += 1
-        return on_msg
+
+        def held(data: bytes) -> None:      # composed: held until the flush timer
+            t = clock()
+            if latched:
+                last[cid] = data
+            pending.append((ch, data, time.time_ns()))
+            counts[name] += 1
+            forwarded[0] += 1
+            cpu[0] += clock() - t
+        return held if self.composed else on_msg
+
+    def _tap(self, forward):
+        """Return a host tap: serialize the host's message (CDR, as DDS would) and forward it."""
+        cpu, clock = self._cpu, time.thread_time
+
+        def tap(msg) -> None:
+            t = clock()
+            data = serialize_message(msg)
+            cpu[0] += clock() - t
+            forward(data)
+        return tap
 
     def _flush(self) -> None:
         """Composed: log what the callbacks held since the last flush (one burst for the server)."""
         pending = self._pending
         if pending:
+            t = time.thread_time()
             batch = pending[:]
             del pending[:len(batch)]
             for ch, data, stamp in batch:
                 ch.log(data, log_time=stamp)
+            self._cpu[0] += time.thread_time() - t
+
+    def cpu_seconds(self) -> float:
+        """Return the CPU seconds of the live view: its process's, or (composed) its share."""
+        return self._cpu[0] if self.composed else time.process_time()
 
     def resend_latched(self, channel_id: int) -> None:
         """Give a client that subscribed the current value of a latched topic."""
@@ -350,7 +406,8 @@ class LiveNode(ArtNode):
         self._flush()
         self.server.stop()
         self.get_logger().info('forwarded ' + ', '.join(f'{k} {v}' for k, v in self.counts.items())
-                               + f'; CPU {time.process_time():.2f} s')
+                               + f'; CPU {self.cpu_seconds():.2f} s'
+                               + (" (in the host's thread)" if self.composed else ''))
 
 
 class _Listener(foxglove.ServerListener):

@@ -15,6 +15,7 @@ import json
 import socket
 import struct
 
+import numpy as np
 import pytest
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -47,11 +48,12 @@ def _pose(x):
     return p
 
 
-async def _client(port: int, want: dict[str, int], timeout: float, got=None):
+async def _client(port: int, want: dict[str, int], timeout: float, got=None, subscribed=None):
     """
     Foxglove WebSocket protocol: serverInfo, advertise, subscribe, binary MessageData.
 
-    `got` ({topic: [payload, ...]}, filled as frames come) lets a caller watch progress.
+    `got` ({topic: [payload, ...]}, filled as frames come) lets a caller watch progress;
+    `subscribed` (a threading.Event) is set once every wanted topic's subscribe is sent.
     """
     import websockets
 
@@ -76,6 +78,9 @@ async def _client(port: int, want: dict[str, int], timeout: float, got=None):
                                 next_id += 1
                         if new:
                             await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': new}))
+                        if subscribed is not None and topics <= {
+                                ch['topic'].lstrip('/') for ch in subs.values()}:
+                            subscribed.set()
                     continue
                 if frame[0] != 0x01:                       # MessageData
                     continue
@@ -123,6 +128,69 @@ def test_foxglove_client_receives_map_and_pose_as_cdr(procs, ros):
     xs_seen = [p.pose.position.x for p in poses]
     assert xs_seen == sorted(xs_seen) and all(p.pose.position.y == 1.5 for p in poses)
     assert all(p.header.frame_id == 'map' for p in poses)
+
+
+def test_the_live_view_composed_into_the_world_serves_its_map_and_pose(procs, ros):
+    """
+    `world --compose live` (what bringup --live starts): one process serves Foxglove.
+
+    The live node shares the world's process and executor; the world hands it the pose
+    in the process (serialized there, no DDS publication: nobody else subscribes). A
+    Foxglove-protocol client gets the map and the poses of an episode started and moved
+    through the world's own interfaces, as CDR that decodes to the scenario's cells.
+    """
+    import threading
+
+    from artplan_msgs.msg import Move
+    from artplan_msgs.srv import StartEpisode
+    from artplan_ros.convert import cell_to_pose, occupancy_to_grid
+    from artplan_ros.core.scenarios import load_scenarios
+    from artplan_ros.nodes.common import msg_class, QOS_LATCHED, QOS_STEP, TOPIC_BY_NAME
+    from artplan_ros.nodes.live import LIVE_TOPICS
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import OccupancyGrid
+    from rclpy.serialization import deserialize_message
+    from ros_helpers import SMOKE
+    from std_msgs.msg import Empty
+
+    port = _free_port()
+    world = procs.node('world', '-p', f'scenario_file:={SMOKE}', '-p', f'live_port:={port}',
+                       args=('--compose', 'live'))
+    # the topics other nodes publish: with a publisher each the live view gets ready
+    others = [ros.node.create_publisher(msg_class(TOPIC_BY_NAME[t].type), t, TOPIC_BY_NAME[t].qos)
+              for t in LIVE_TOPICS if TOPIC_BY_NAME[t].publisher != 'world']
+    ready = []
+    ros.node.create_subscription(Empty, 'live_ready', ready.append, QOS_LATCHED)
+    assert ros.spin_until(lambda: bool(ready), 60), world.output()
+    assert {'world', 'live'} <= ros.node_names(), ros.node_names()
+    out, subscribed = {}, threading.Event()
+    t = threading.Thread(target=lambda: out.update(
+        r=asyncio.run(_client(port, {'map': 1, 'pose': 2}, 60, subscribed=subscribed))))
+    t.start()
+    assert ros.spin_until(subscribed.is_set, 60), world.output()   # before the start pose
+    cli = ros.node.create_client(StartEpisode, 'start_episode')
+    resp = ros.call(cli, StartEpisode.Request(index=1), timeout=60)
+    assert resp.ok, world.output()
+    move_pub = ros.node.create_publisher(Move, 'move', QOS_STEP)
+    assert ros.spin_until(lambda: move_pub.get_subscription_count() > 0, 30), world.output()
+    move_pub.publish(Move(episode=1, step=1, direction=Move.FORWARD, distance=1))
+    while t.is_alive():
+        ros.executor.spin_once(timeout_sec=0.05)
+    assert 'r' in out, world.output()
+    got, _subs = out['r']
+    sc = load_scenarios(SMOKE)[1]
+    m = deserialize_message(got['map'][0], OccupancyGrid)
+    assert np.array_equal(occupancy_to_grid(m), sc.grid.astype(np.uint8))
+    rows = sc.grid.shape[0]
+    start, after = sc.start, (sc.start[0] - 1, sc.start[1])         # one cell forward
+    for raw, cell in zip(got['pose'], (start, after)):
+        p = deserialize_message(raw, PoseStamped)
+        want = cell_to_pose(cell, rows, resolution=m.info.resolution)
+        assert p.header.frame_id == 'map', p
+        assert (p.pose.position.x, p.pose.position.y) == pytest.approx(
+            (want.pose.position.x, want.pose.position.y)), (p, cell)
+    assert 'forwarded' not in world.output()            # still serving (its stop logs it)
+    del others
 
 
 def test_a_live_node_that_falls_behind_still_forwards_every_message(procs, ros):
