@@ -65,10 +65,11 @@ class NodeSpec:
         `values_file`: where the name/value parameters were written (see
         write_values_file); they take the place of the first name/value entry.
         `target`: the node's own name in the code; its remap rules then apply to that
-        node only (`-r target:from:=to`), as when several nodes share a process.
+        node only, as when several nodes share a process: `-r target:__node:=name`, the
+        others aimed at the new name (rcl matches them against the name after `__node`).
         """
-        rule = f'{target}:' if target else ''
-        out = ['-r', f'{rule}__node:={self.name}']
+        rule = f'{self.name}:' if target else ''
+        out = ['-r', f'{target}:__node:={self.name}' if target else f'__node:={self.name}']
         if self.namespace:
             ns = self.namespace if self.namespace.startswith('/') else '/' + self.namespace
             out += ['-r', f'{rule}__ns:={ns}']

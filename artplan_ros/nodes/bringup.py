@@ -8,7 +8,8 @@ ros2 launch is not installable here, so this small supervisor plays its part.
 It reads the same launch file (launch/artplan.launch.yaml, through
 artplan_ros.launch_file) and starts its nodes world, vision, planner and
 recognizer (and the recorder with `--record`; the Foxglove live view with
-`--live`, which is not in the launch file) as separate processes, each with
+`--live`, which is not in the launch file, composed into the world's process:
+`world --compose live`, unless `--live-process`) as separate processes, each with
 the launch file's parameters and remaps, then bringup's own parameter files,
 the namespace and the domain id; forwards SIGINT/SIGTERM to them; stops every
 child (SIGTERM, then SIGKILL after `--stop-timeout`; the nodes, signalled at once,
@@ -27,7 +28,7 @@ no node would read is a warning naming the closest known name
 
     bringup [--launch-file F] [NAME:=VALUE ...]   # launch arguments, as for ros2 launch
             [--params-file F] [--namespace /robot1] [--domain-id 7] [--record]
-            [--live [--live-port 8765]]
+            [--live [--live-port 8765] [--live-process]]
             [--run-name NAME] [--bag-dir bags] [--log-dir DIR] [-p name:=value ...] [--strict]
             [--ros-args ...]   # passed on to every child
 """

@@ -620,7 +620,12 @@ def compose_guests(host: ArtNode, args: list[str] | None = None) -> None:
         if name not in GUESTS:
             raise StartupError(f'{COMPOSE_OPTION} {name}: only {sorted(GUESTS)} can be composed')
         module, cls = GUESTS[name]
-        host.guests.append(getattr(importlib.import_module(module), cls)(host.stop, host=host))
+        started = time.thread_time()
+        node_class = getattr(importlib.import_module(module), cls)
+        imported = time.thread_time() - started
+        guest = node_class(host.stop, host=host)
+        guest.import_cpu = imported         # what the log's CPU share of the host counts too
+        host.guests.append(guest)
 
 
 def init_ros(args: list[str] | None = None) -> None:

@@ -20,7 +20,18 @@ event) at once, as a late ROS subscriber would. Once every served topic but
 seconds, it publishes the latched `live_ready` (std_msgs/Empty); bringup --live
 makes the planner wait for it (`wait_for_live`), so a short run is not over
 before the view has seen it. The node starts at full speed and lowers the
-priority of every thread of it (`live_nice`) once ready. No TF is published
+priority of every thread of it (`live_nice`) once ready.
+
+Composed into another node's process (common.compose_guests; bringup --live
+puts it into the world's: `world --compose live`) it shares that node's
+executor, thread and DDS participant: no process, interpreter or participant
+of its own and one leave of the graph less at the stop. The host's own step
+topic (the world's pose, its TAPPED) is handed over in the process and
+serialized here, not published over DDS; the step topics of other nodes are
+read best-effort (a third of a reliable reader's cost to their publisher; the
+host is not niced, so it keeps up); callbacks only hold the bytes, a timer
+forwards them every `live_batch` s in one burst, and only the WebSocket
+server's threads are niced. No TF is published
 (there is no tf2_msgs wheel): poses are PoseStamped in frame `map`, which
 Foxglove's 3D panel shows in that frame.
 """
@@ -39,7 +50,6 @@ from pathlib import Path
 import sys
 import time
 
-_IMPORT_START = time.thread_time()
 from artplan_ros.nodes.common import (ArtNode, init_ros, msg_class, Param, QOS_LATCHED,
                                       QOS_STEP, READY_GRACE, ReadyAnnouncer, SPIN_PERIOD,
                                       startup_failed, StartupError, stop_on_signals,
@@ -51,10 +61,6 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.qos import ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rclpy.task import Future
-
-#: this thread's CPU seconds importing what the live view needs beyond what was loaded before
-#: (composed into another node: foxglove and this module; on its own: rclpy and the rest too)
-IMPORT_CPU = time.thread_time() - _IMPORT_START
 
 #: the topics served, in the order a viewer's panels use them
 LIVE_TOPICS = ('map', 'goal', 'pose', 'path', 'structure_view', 'sensor_flags', 'action_plan',
@@ -257,9 +263,11 @@ class LiveNode(ArtNode):
         self.channels = {}
         self.counts: dict[str, int] = {}
         self._forwarded = [0]                       # messages forwarded (batch mode counts)
-        #: composed: the CPU seconds of the host's thread spent on the live view (imports,
-        #: construction, callbacks, flushes), what the log's 'CPU' reports then
-        self._cpu = [IMPORT_CPU]
+        #: composed: the CPU seconds of the host's thread spent on the live view (construction,
+        #: callbacks, flushes; compose_guests adds its import to `import_cpu`), what the log's
+        #: 'CPU' reports then
+        self._cpu = [0.0]
+        self.import_cpu = 0.0
         #: composed: (channel, data, log time) held by the callbacks until the flush timer
         self._pending: list = []
         self._subs = {}
@@ -381,7 +389,7 @@ class LiveNode(ArtNode):
         return tap
 
     def _flush(self) -> None:
-        """Composed: log what the callbacks held since the last flush (one burst for the server)."""
+        """Composed: log what the callbacks held since the last flush, in one burst."""
         pending = self._pending
         if pending:
             t = time.thread_time()
@@ -393,7 +401,7 @@ class LiveNode(ArtNode):
 
     def cpu_seconds(self) -> float:
         """Return the CPU seconds of the live view: its process's, or (composed) its share."""
-        return self._cpu[0] if self.composed else time.process_time()
+        return self._cpu[0] + self.import_cpu if self.composed else time.process_time()
 
     def resend_latched(self, channel_id: int) -> None:
         """Give a client that subscribed the current value of a latched topic."""

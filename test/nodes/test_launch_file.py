@@ -82,6 +82,37 @@ def test_an_undeclared_launch_argument_is_refused():
         read_launch(LAUNCH, {'scenario': 'x.yaml'})
 
 
+def test_remap_rules_aimed_at_one_node_of_a_shared_process_reach_that_node_only():
+    """
+    ros_args(target=...): bringup --live composes the live node into the world's process.
+
+    A plain `-r __node:=world` would rename every node of that process (the live node
+    too); aimed at the node's own name, each node of the process gets its own name,
+    namespace and remaps.
+    """
+    import rclpy
+    from rclpy.node import Node
+
+    from artplan_ros.launch_file import NodeSpec
+
+    world = NodeSpec('artplan_ros', 'world', 'world2', '/robot', remaps=[('map', 'ext_map')])
+    live = NodeSpec('artplan_ros', 'live', 'live', '/robot')
+    args = world.ros_args(target='world') + live.ros_args(target='live')
+    assert args[:2] == ['-r', 'world:__node:=world2'] and 'world2:map:=ext_map' in args
+    ctx = rclpy.Context()
+    rclpy.init(args=['x', '--ros-args', *args], context=ctx)
+    try:
+        a, b = Node('world', context=ctx), Node('live', context=ctx)
+        assert (a.get_fully_qualified_name(), b.get_fully_qualified_name()) == (
+            '/robot/world2', '/robot/live')
+        assert a.resolve_topic_name('map') == '/robot/ext_map'
+        assert b.resolve_topic_name('map') == '/robot/map'
+        a.destroy_node()
+        b.destroy_node()
+    finally:
+        ctx.try_shutdown()
+
+
 def test_bringup_refuses_a_launch_file_with_an_unsupported_key_in_one_line(procs, tmp_path):
     bad = tmp_path / 'bad.launch.yaml'
     bad.write_text(LAUNCH.read_text().replace(
