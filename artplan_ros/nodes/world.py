@@ -484,6 +484,7 @@ def main(args: list[str] | None = None) -> int:
         node = WorldNode(stop)
         compose_guests(node, args)
     except StartupError as exc:
+        node = None     # a guest refused: the world goes too (collected in the leave lock)
         return startup_failed('world', exc)
     try:
         # scipy (the shortest path of every start_episode) is imported in a thread while the

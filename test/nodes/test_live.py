@@ -344,3 +344,23 @@ def test_generated_schemas_are_current_and_a_changed_message_is_not_served_stale
     monkeypatch.setattr(live_schemas, 'ARTPLAN_MSGS', '0' * 64)           # messages changed since
     fresh = live.channel_schemas(types)
     assert fresh == live.schema_texts(types) and 'MSG: std_msgs/Header' in fresh[types[0]]
+
+
+def test_a_graph_run_whose_live_port_is_taken_fails_with_one_clear_reason(tmp_path):
+    """The composed live view cannot listen: the run fails naming the port, not a hang."""
+    from artplan_ros.graph import GraphError, run_graph
+    from ros_helpers import lease_domain, ros_environment, SMOKE
+
+    with socket.socket() as taken:
+        taken.bind(('127.0.0.1', 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        domain, handle = lease_domain()
+        try:
+            with pytest.raises(GraphError) as err:
+                run_graph(SMOKE, seed=3, out_dir=tmp_path, env=ros_environment(domain),
+                          timeout=150, live_port=port)
+        finally:
+            handle.close()
+    assert f'cannot start the Foxglove server on 127.0.0.1:{port}' in str(err.value), err.value
+    assert 'world' in str(err.value), err.value
