@@ -233,7 +233,8 @@ class LiveNode(ArtNode):
             0.05,
             'seconds the node, once ready and caught up, lets messages gather before '
             'forwarding them in one go (fewer wake-ups: less CPU taken from the ring; '
-            'the view lags by up to this); 0 = forward each message as it comes',
+            'the view lags by up to this); 0 = forward each message as it comes (composed '
+            "into another node's process: every 2 ms)",
             0.0,
             1.0,
             live=True,
@@ -310,11 +311,19 @@ class LiveNode(ArtNode):
         self._ready = ReadyAnnouncer(self, 'live_ready', self._subs,
                                      self.p['ready_grace'], optional=('map',), reset=True,
                                      on_ready=self._on_ready)
+        self._flush_timer = None
         if composed:        # the host's executor: no sleeping loop, a timer forwards in bursts
-            self.create_timer(max(self.p['live_batch'], BATCH_ROUND), self._flush)
+            self._flush_timer = self.create_timer(max(self.p['live_batch'], BATCH_ROUND),
+                                                  self._flush)
             self._cpu[0] += time.thread_time() - started
         self.get_logger().info(f"Foxglove WebSocket server on ws://{self.p['live_host']}:"
                                f"{self.p['live_port']} ({len(self.channels)} channels)")
+
+    def on_live_param(self, name: str, value) -> None:
+        """Composed: a new `live_batch` is the flush timer's new period (0: every round)."""
+        if name == 'live_batch' and self._flush_timer is not None:
+            self.destroy_timer(self._flush_timer)
+            self._flush_timer = self.create_timer(max(float(value), BATCH_ROUND), self._flush)
 
     def _on_ready(self) -> None:
         """Once live_ready is out: log it and lower the priority (it started at full speed)."""
