@@ -42,10 +42,14 @@ def test_bringup_gives_every_child_the_profile_and_keeps_a_users_own(monkeypatch
     from ros_helpers import SMOKE
 
     monkeypatch.delenv(PROFILES_ENV, raising=False)
-    argv = [f'scenario_file:={SMOKE}', '--live', '--record', '--bag-dir', str(tmp_path)]
+    argv = [f'scenario_file:={SMOKE}', '--live', '--live-process', '--record', '--bag-dir',
+            str(tmp_path)]
     children = _children(argv)
     assert {c.name for c in children} >= {'world', 'vision', 'planner', 'recognizer', 'live',
                                           'recorder'}
+    # without --live-process the live node is composed into the world's process (same env)
+    composed = {c.name: c for c in _children([a for a in argv if a != '--live-process'])}
+    assert 'live' not in composed and '--compose' in composed['world'].argv, composed['world'].argv
     profiles = {c.env.get(PROFILES_ENV) for c in children}
     assert len(profiles) == 1
     profile = Path(profiles.pop())
