@@ -166,7 +166,7 @@
     live_host: "127.0.0.1"
     # port of the Foxglove WebSocket server (ws://localhost:PORT) [1, 65535]
     live_port: 8765
-    # seconds the node, once ready and caught up, lets messages gather before forwarding them in one go (fewer wake-ups: less CPU taken from the ring; the view lags by up to this); 0 = forward each message as it comes [0.0, 1.0]
+    # seconds the node, once ready and caught up, lets messages gather before forwarding them in one go (fewer wake-ups: less CPU taken from the ring; the view lags by up to this); 0 = forward each message as it comes (composed into another node's process: every 2 ms) [0.0, 1.0]
     live_batch: 0.05
-    # CPU niceness added to every thread of this process (DDS and WebSocket ones too) once it is ready (it starts at full speed: the run waits for it): a viewer yields the CPU to the lock-step ring on a loaded machine (0 = as the other nodes) [0, 19]
+    # CPU niceness added to every thread of this process (DDS and WebSocket ones too) once it is ready (it starts at full speed: the run waits for it): a viewer yields the CPU to the lock-step ring on a loaded machine (0 = as the other nodes); composed into another node's process: only the WebSocket server's threads, from the start [0, 19]
     live_nice: 10

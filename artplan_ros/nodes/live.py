@@ -245,7 +245,8 @@ class LiveNode(ArtNode):
             'CPU niceness added to every thread of this process (DDS and WebSocket '
             'ones too) once it is ready (it starts at '
             'full speed: the run waits for it): a viewer yields the CPU to the '
-            'lock-step ring on a loaded machine (0 = as the other nodes)',
+            'lock-step ring on a loaded machine (0 = as the other nodes); composed into '
+            "another node's process: only the WebSocket server's threads, from the start",
             0,
             19,
         ),
