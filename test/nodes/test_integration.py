@@ -206,19 +206,24 @@ def test_topic_map_action_preempt_cancel_goal_pose(goal_graph):
     res = _result(ros, h)
     assert res.status == GoalStatus.STATUS_ABORTED and 'lies in an obstacle' in res.result.reason
 
-    # 3. a second goal preempts the first: the first ends aborted with reason 'preempted'
-    far = _pose(*_xy(SIDE - 2, 2))
-    second = []
+    # 3. a second goal preempts the first: the first ends aborted with reason 'preempted'.
+    # The second is sent at the first's first feedback; on a loaded machine the first can
+    # reach its far goal before the second is in (it then must have succeeded), so it is
+    # tried again, from where the robot stands, toward another far corner
+    for far in (_xy(SIDE - 2, 2), _xy(2, SIDE - 2), _xy(SIDE - 2, 2)):
+        second = []
 
-    def on_fb(_m):
-        if not second:
-            second.append(client.send_goal_async(_goal(_pose(*_xy(70, 60)))))
-    h1 = _send(ros, client, far, on_fb)
-    r1 = _result(ros, h1)
-    assert r1.status == GoalStatus.STATUS_ABORTED and r1.result.reason == 'preempted'
-    assert ros.spin_until(second[0].done, 30)
-    r2 = _result(ros, second[0].result())
-    assert r2.status == GoalStatus.STATUS_SUCCEEDED and r2.result.reached
+        def on_fb(_m):
+            if not second:
+                second.append(client.send_goal_async(_goal(_pose(*_xy(70, 60)))))
+        r1 = _result(ros, _send(ros, client, _pose(*far), on_fb))
+        assert ros.spin_until(lambda: bool(second) and second[0].done(), 30), 'no 2nd goal'
+        r2 = _result(ros, second[0].result())
+        assert r2.status == GoalStatus.STATUS_SUCCEEDED and r2.result.reached
+        if r1.status != GoalStatus.STATUS_SUCCEEDED:
+            break
+    assert r1.status == GoalStatus.STATUS_ABORTED and r1.result.reason == 'preempted', \
+        (r1.status, r1.result.reason)
 
     # 4. cancel stops the robot
     fb = []
