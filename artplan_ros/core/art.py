@@ -397,28 +397,7 @@ def _bound_sum(w):
     return s
 
 
-@njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _block_bound(kind, xb, wb, b0, b1, alpha, wsum_k, half):
-    """
-    Return (bound of T, bound of the match) from the block sums b0..b1-1 of x and w.
-
-    sa = sum of the blocks' minima >= |x^w|, so = sum of their maxima <= |x v w|; the sums
-    are reassociated (SIMD): a bound is inflated by _SAFE before it rules a neuron out.
-    """
-    sa = 0.0
-    so = 0.0
-    for b in range(b0, b1):
-        u = xb[b]
-        v = wb[b]
-        sa += u if u < v else v
-        so += v if u < v else u
-    if kind == _SHADOWED:
-        tb = sa / so if so > 0.0 else 1.0
-        return tb, tb
-    return sa / (alpha + wsum_k), sa / half
-
-
-@njit(cache=True, nogil=True, fastmath={'reassoc'})
+@njit(cache=True, nogil=True, fastmath={'reassoc'}, inline='always')
 def _block_minmax(xb, wb, b0, b1):
     """
     Return (sa, so): the sums of the block sums' minima and maxima, blocks b0..b1-1.
@@ -434,6 +413,21 @@ def _block_minmax(xb, wb, b0, b1):
         sa += u if u < v else v
         so += v if u < v else u
     return sa, so
+
+
+@njit(cache=True, nogil=True, fastmath={'reassoc'})
+def _block_bound(kind, xb, wb, b0, b1, alpha, wsum_k, half):
+    """
+    Return (bound of T, bound of the match) from the block sums b0..b1-1 of x and w.
+
+    sa = sum of the blocks' minima >= |x^w|, so = sum of their maxima <= |x v w|; the sums
+    are reassociated (SIMD): a bound is inflated by _SAFE before it rules a neuron out.
+    """
+    sa, so = _block_minmax(xb, wb, b0, b1)
+    if kind == _SHADOWED:
+        tb = sa / so if so > 0.0 else 1.0
+        return tb, tb
+    return sa / (alpha + wsum_k), sa / half
 
 
 @njit(cache=True, nogil=True, inline='always')

@@ -249,6 +249,18 @@ def test_compiled_structure_and_shadow_equal_the_public_ones_and_the_reference(n
     np.testing.assert_array_equal(Xs, np.array([ref.shadow(ref.structure(x)) for x in X]))
 
 
+def _twin_state():
+    """Return samples and a fitted state whose neurons come in identical pairs (W0, W0, W1...)."""
+    X = random_structures(11, P=30, n=12)
+    net = ShadowedART(rho=0.5, beta=0.3)
+    net.fit(X)
+    state = net.to_state()
+    state['weights'] = np.repeat(state['weights'], 2, axis=0)
+    state['counts'] = np.repeat(state['counts'], 2)
+    state['n_classes'] *= 2
+    return X, state
+
+
 def test_equal_choices_go_to_the_lower_neuron():
     """
     Check exact ties of T between neurons against the reference.
@@ -257,13 +269,7 @@ def test_equal_choices_go_to_the_lower_neuron():
     a pair, and the lower index must win (eq. 9, ties to the lower k), in classify and in
     learn mode (learning then moves the first of a pair away from its twin).
     """
-    X = random_structures(11, P=30, n=12)
-    net = ShadowedART(rho=0.5, beta=0.3)
-    net.fit(X)
-    state = net.to_state()
-    state['weights'] = np.repeat(state['weights'], 2, axis=0)      # W0, W0, W1, W1, ...
-    state['counts'] = np.repeat(state['counts'], 2)
-    state['n_classes'] *= 2
+    X, state = _twin_state()
     twin, ref = ShadowedART.from_state(state), Reference(rho=0.5, beta=0.3)
     ref.W = [w.copy() for w in state['weights']]
     classes = [twin.classify(x).class_id for x in X]
@@ -311,13 +317,7 @@ def test_a_neuron_scored_first_changes_no_label():
     (or a random neuron) scored first: every T ties within a pair, and the lower index must
     still win, in classify and in learn mode; weights stay those of the reference.
     """
-    X = random_structures(11, P=30, n=12)
-    net = ShadowedART(rho=0.5, beta=0.3)
-    net.fit(X)
-    state = net.to_state()
-    state['weights'] = np.repeat(state['weights'], 2, axis=0)      # W0, W0, W1, W1, ...
-    state['counts'] = np.repeat(state['counts'], 2)
-    state['n_classes'] *= 2
+    X, state = _twin_state()
     rng = np.random.default_rng(4)
     for learn in (False, True):
         for how in ('twin', 'random'):
