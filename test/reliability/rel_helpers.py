@@ -166,8 +166,12 @@ class Probe:
             self.node.destroy_client(client)
 
     def close(self) -> None:
+        from artplan_ros.nodes.common import leaving_graph
+
         try:
             self.ex.shutdown(timeout_sec=1.0)
-            self.node.destroy_node()
+            # one participant at a time leaves the domain, as the nodes do (Fast DDS 2.14)
+            with leaving_graph(self.ctx.get_domain_id(), self.node.get_logger()):
+                self.node.destroy_node()
         finally:
             self.ctx.try_shutdown()

@@ -80,8 +80,11 @@ def test_a_recognizer_killed_right_after_acknowledging_a_commit_restarts_with_it
         assert held['episodes'] == 3
         assert held['runs'][RUN]['r|run']['committed'] == [0, 1, 2]
 
-        again = NodeProc('recognizer', tmp_path, params, env=ros_env, tag='-restarted')
+        # the old probe leaves before the new node joins: a node destroyed while Fast DDS
+        # matches a joining participant's endpoints once crashed the test process (SIGSEGV
+        # in rmw destroy_node, a fresh-clone run of 2026-12-17)
         probe = _fresh(probe)
+        again = NodeProc('recognizer', tmp_path, params, env=ros_env, tag='-restarted')
         assert _committed(probe) == [0, 1, 2]
         req, first = answers[-1]
         dup = probe.call(CommitEpisode, 'commit_episode', req)
@@ -117,8 +120,8 @@ def test_a_torn_last_journal_record_is_reported_and_the_records_before_it_kept(
         whole = jp.read_bytes()
         last = whole.rstrip(b'\n').rfind(b'\n') + 1
         jp.write_bytes(whole[:last + (len(whole) - last) // 3])   # a write cut short
+        probe = _fresh(probe)                       # before the new node joins (above)
         again = NodeProc('recognizer', tmp_path, params, env=ros_env, tag='-restarted')
-        probe = _fresh(probe)
         assert _committed(probe) == [0, 1]
         line = again.wait_log('cut short and is ignored')
         assert str(jp) in line and 'record 2 is incomplete' in line, line
