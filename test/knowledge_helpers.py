@@ -6,6 +6,9 @@
 from __future__ import annotations
 
 import functools
+import os
+import signal
+import time
 
 from artplan_ros.core.engine import run_episode
 from artplan_ros.core.experience import Experience
@@ -39,3 +42,24 @@ def experience_states(count: int, seed: int = 1) -> list[dict]:
         run_episode(scenarios[i % len(scenarios)], planner, exp, vision, index=i)
         out.append(exp.to_state())
     return out
+
+
+def kill_child_at_random(child, rng, longest: float) -> list[int]:
+    """
+    Fork `child(wfd)`, SIGKILL it 0..`longest` s later; the indices it wrote to the pipe.
+
+    `child` writes each index it finished (acknowledged, saved) to the pipe `wfd` and
+    ends with os._exit; the kill must be what ended it.
+    """
+    rfd, wfd = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.close(rfd)
+        child(wfd)
+    os.close(wfd)
+    time.sleep(rng.uniform(0.0, longest))
+    os.kill(pid, signal.SIGKILL)
+    _, status = os.waitpid(pid, 0)
+    assert os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGKILL
+    with os.fdopen(rfd) as fh:
+        return [int(x) for x in fh.read().split()]

@@ -14,8 +14,6 @@ import functools
 import json
 import os
 import random
-import signal
-import time
 
 from artplan_ros.core import journal
 from artplan_ros.core.engine import run_episode
@@ -27,7 +25,7 @@ from artplan_ros.core.persistence import (decode_state, first_difference, journa
                                           save_state)
 from artplan_ros.core.planner import Planner
 from artplan_ros.core.vision import VisionSensor
-from knowledge_helpers import _scenarios
+from knowledge_helpers import _scenarios, kill_child_at_random
 import numpy as np
 import pytest
 
@@ -249,18 +247,8 @@ def test_sigkill_at_random_instants_never_loses_an_acknowledged_commit(tmp_path,
     last = 0
     outcomes = {'acknowledged': 0, 'one more': 0, 'records': 0}
     for kill in range(60):
-        rfd, wfd = os.pipe()
-        pid = os.fork()
-        if pid == 0:
-            os.close(rfd)
-            _committer(str(path), states, last + 1, wfd)
-        os.close(wfd)
-        time.sleep(rng.uniform(0.0, 0.3))
-        os.kill(pid, signal.SIGKILL)
-        _, status = os.waitpid(pid, 0)
-        assert os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGKILL
-        with os.fdopen(rfd) as fh:
-            done = [int(x) for x in fh.read().split()]
+        done = kill_child_at_random(
+            functools.partial(_committer, str(path), states, last + 1), rng, 0.3)
         if done:
             last = done[-1]
         found = read_journal(path)

@@ -5,13 +5,12 @@
 
 from __future__ import annotations
 
+import functools
 import os
 import random
-import signal
-import time
 
 from artplan_ros.core.persistence import first_difference, load_state, normalize_state, save_state
-from knowledge_helpers import experience_states
+from knowledge_helpers import experience_states, kill_child_at_random
 import pytest
 
 KILLS = 60
@@ -39,18 +38,8 @@ def test_kill_minus_nine_during_saves_leaves_old_or_new_file(tmp_path):
     last_done = 0
     outcomes = {'old': 0, 'new': 0, 'temp_left': 0}
     for kill in range(KILLS):
-        rfd, wfd = os.pipe()
-        pid = os.fork()
-        if pid == 0:  # child
-            os.close(rfd)
-            _saver(str(path), states, last_done + 1, wfd)
-        os.close(wfd)
-        time.sleep(rng.uniform(0.0, 0.25))
-        os.kill(pid, signal.SIGKILL)
-        _, status = os.waitpid(pid, 0)
-        assert os.WIFSIGNALED(status) and os.WTERMSIG(status) == signal.SIGKILL
-        with os.fdopen(rfd) as fh:
-            done = [int(x) for x in fh.read().split()]
+        done = kill_child_at_random(
+            functools.partial(_saver, str(path), states, last_done + 1), rng, 0.25)
         if done:
             last_done = done[-1]
         if any(p.name.endswith('.tmp') for p in tmp_path.iterdir()):
