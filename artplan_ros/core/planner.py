@@ -165,6 +165,7 @@ class Planner:
         self.strategy = SearchStrategy(p['small_step'], max(p['small_step'], p['large_step']),
                                        p['redraw_each_step'], p['literal_reversal'])
         self._active = False
+        self._unrecorded = None             # a step observe left to record_step
         # the robot's own experience of structures it solved: key -> cells sensed (_Memory)
         self.memory: dict = {}
 
@@ -198,6 +199,7 @@ class Planner:
         self.pos = self.start
         self.known_free: set = {self.start}
         self.walked: set = {self.start}     # cells moved over (the memory's walk)
+        self._unrecorded = None             # (before, outcome) observe left to record_step
         self.known_blocked = BlockedCells()
         # [direction, stored length d, cells moved so far, clearance it must open (None: not
         # decided)]
@@ -269,23 +271,33 @@ class Planner:
         self.branches.append(self.pending or '')
         return move
 
-    def observe(self, outcome: MoveOutcome) -> None:
+    def observe(self, outcome: MoveOutcome, record: bool = True) -> None:
+        """
+        Take the outcome of the last move: the robot's new state, what the move showed.
+
+        With `record` False, what only `finish` reads (the reward r(s, a) and distance of
+        the move, eq. 1, and the cells walked) waits for `record_step`: a lock-step node
+        calls that once the next move is out, off the step's critical path. The next
+        observe and finish record a waiting step first, so the figures are the same.
+        """
+        if self._unrecorded is not None:
+            self.record_step()
         before = self.pos
         self.pos = tuple(outcome.position)
         d = outcome.move.direction
         dr, dc = d.delta
         r, c = before
-        free, walked = self.known_free.add, self.walked.add
+        free = self.known_free.add
         for k in range(1, outcome.moved + 1):
-            cell = (r + dr * k, c + dc * k)
-            free(cell)
-            walked(cell)
+            free((r + dr * k, c + dc * k))
         if outcome.collision:
             self.collisions += 1
             self.known_blocked.add((self.pos[0] + dr, self.pos[1] + dc))
         self.path_length += outcome.moved
-        self.rewards.append(immediate_reward(before, outcome, self.goal))        # r(s, a)
-        self.distances.append(max(outcome.moved, 1))
+        if record:
+            self._record(before, outcome)
+        else:
+            self._unrecorded = (before, outcome)
         if self.pending == 'plan' and self.queue:
             self.queue[0][2] += outcome.moved
             self.used_plan = True
@@ -294,8 +306,25 @@ class Planner:
         self.strategy.observe(outcome)
         self.pending = None
 
+    def record_step(self) -> None:
+        """Record the step an `observe(..., record=False)` left waiting (none: nothing)."""
+        step, self._unrecorded = self._unrecorded, None
+        if step is not None:
+            self._record(*step)
+
+    def _record(self, before: tuple[int, int], outcome: MoveOutcome) -> None:
+        """Keep a move's reward r(s, a), its distance (eq. 1) and the cells it walked."""
+        dr, dc = outcome.move.direction.delta
+        r, c = before
+        walked = self.walked.add
+        for k in range(1, outcome.moved + 1):
+            walked((r + dr * k, c + dc * k))
+        self.rewards.append(immediate_reward(before, outcome, self.goal))        # r(s, a)
+        self.distances.append(max(outcome.moved, 1))
+
     def finish(self) -> tuple[EpisodeSummary, ActionPlan | None]:
         """Return the episode summary and the plan synthesised from it (None: goal not reached)."""
+        self.record_step()
         reached = self.pos == self.goal
         if not self.stop_reason:
             self.stop_reason = 'goal' if reached else 'stopped'

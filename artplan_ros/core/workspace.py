@@ -72,5 +72,5 @@ class WorkSpace:
         self.position = (r, c)
         self.path_length += moved
         self.collisions += int(collision)
-        return MoveOutcome(move=move, moved=moved, collision=collision,
-                           position=self.position, reached_goal=self.position == self.goal)
+        # by position: move, moved, collision, position, reached_goal (every step)
+        return MoveOutcome(move, moved, collision, self.position, self.position == self.goal)

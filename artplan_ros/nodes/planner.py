@@ -261,7 +261,8 @@ class PlannerNode(ArtNode):
 
     # --- callbacks: keep only the awaited step -------------------------------
     def on_flags(self, msg: SensorFlags) -> None:
-        if not self.guard.accepts('sensor_flags', msg):
+        # the run id compared here first: the guard's call only for another run's (every step)
+        if msg.run_id != self.guard.run_id and not self.guard.accepts('sensor_flags', msg):
             return
         if msg.episode == self.episode and msg.step == self.expect:
             ring = self._ring
@@ -501,25 +502,30 @@ class PlannerNode(ArtNode):
 
         The next move leaves from inside the callback, so a step costs no return
         through the executor before it is sent (the world and vision answer the
-        same way). An error (bad flags, a core error) ends the ring; _drive raises it.
+        same way). What the decision does not need waits until the move is out: the core's
+        record of the step (Planner.record_step: reward, distance, cells walked) and the
+        ring's cell. An error (bad flags, a core error) ends the ring; _drive raises it.
         """
         try:
             planner = ring.planner
             outcome, reading = flags_to_step(flags)
-            planner.observe(outcome)
-            ring.cells.append(outcome.position)
-            if ring.target is not None:
-                self._feedback(ring.target, ring.step, outcome.position, ring.class_id)
-                why = self.goals.interrupt()
-                if why:                 # preempted or canceled: the robot stops here
-                    planner.stop_reason = why
+            planner.observe(outcome, record=False)
+            try:
+                if ring.target is not None:
+                    self._feedback(ring.target, ring.step, outcome.position, ring.class_id)
+                    why = self.goals.interrupt()
+                    if why:                 # preempted or canceled: the robot stops here
+                        planner.stop_reason = why
+                        ring.finish()
+                        return
+                move = planner.decide(reading)
+                if move is None:
                     ring.finish()
-                    return
-            move = planner.decide(reading)
-            if move is None:
-                ring.finish()
-            else:
-                self._send(ring, move)
+                else:
+                    self._send(ring, move)
+            finally:
+                planner.record_step()
+                ring.cells.append(outcome.position)
         except Exception as exc:  # noqa: BLE001 - raised again by _drive, in the driver loop
             ring.finish(exc)
 

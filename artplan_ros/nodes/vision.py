@@ -188,7 +188,7 @@ class VisionNode(ArtNode):
     @guarded('move_result')
     def on_move_result(self, msg: MoveResult) -> None:
         # each field is read once: a message field is a Python property (every step counts)
-        if not self.guard.accepts('move_result', msg):
+        if msg.run_id != self.guard.run_id and not self.guard.accepts('move_result', msg):
             return
         episode, step = msg.episode, msg.step
         if self.grid is None or episode != self.episode:
@@ -217,7 +217,7 @@ class VisionNode(ArtNode):
         if not (0 <= row < rows and 0 <= col < cols):
             raise BadInput(
                 f'move_result cell ({row}, {col}) is outside the {rows} x {cols} map')
-        self._publish_flags(int(step), (int(row), int(col)), msg.header.stamp, outcome=msg)
+        self._publish_flags(step, (row, col), msg.header.stamp, outcome=msg)   # message ints
 
 
 def main(args: list[str] | None = None) -> int:

@@ -362,3 +362,71 @@ def test_a_plan_whose_side_move_clears_the_obstacle_is_not_mirrored():
     summary, _ = episode(scen, p, _plan_left(7), with_view=True)
     assert summary.reached_goal and not p.retargeted
     assert [m.direction for m in summary.trace if m.direction in (L, R)][0] == L
+
+
+def _episodes_recorded(scenarios, defer: bool):
+    """Run `scenarios` with one planner and experience; defer: the lock-step node's order."""
+    from artplan_ros.core.experience import Experience
+
+    planner, experience, vision = Planner(1), Experience(), VisionSensor()
+    out = []
+    for sc in scenarios:
+        world = WorkSpace(sc)
+        view = vision.structure_view(sc.grid, sc.start)
+        recognition, plan = experience.recall(view)
+        planner.begin_episode(sc.start, sc.goal, recognition, plan, view=view,
+                              view_robot=vision.robot_cell)
+        reading = vision.sense(world.cells, sc.start)
+        passed = {tuple(sc.start)}
+        while (move := planner.decide(reading)) is not None:
+            if defer:
+                planner.record_step()       # after the move is out, as nodes/planner does
+            (r, c), (dr, dc) = world.position, move.direction.delta
+            outcome = world.apply(move)
+            passed.update((r + dr * k, c + dc * k) for k in range(1, outcome.moved + 1))
+            planner.observe(outcome, record=not defer)
+            reading = vision.sense(world.cells, outcome.position)
+        record = (list(planner.rewards), list(planner.distances))   # finish records the last
+        summary, new_plan = planner.finish()
+        assert planner.walked == passed and len(planner.rewards) == summary.moves
+        out.append((summary, new_plan, planner.rewards, planner.distances, set(planner.walked),
+                    record[0] == planner.rewards or defer))
+        experience.commit(recognition.class_id, new_plan, summary.path_length,
+                          summary.reached_goal, summary.plan_failed_at is not None)
+    return out
+
+
+def test_observe_with_its_record_deferred_gives_the_same_episodes():
+    """
+    observe(record=False) + record_step (the planner node, after the next move is out).
+
+    The same summaries (total reward U, eq. 1), plans, rewards, distances and walked cells
+    (the structure memory's walk, read by later episodes) as observe's own record.
+    """
+    from artplan_ros.core.scenarios import load_scenarios
+    from pathlib import Path
+
+    scen = load_scenarios(Path(__file__).resolve().parents[2] / 'config' / 'scenarios'
+                          / 'training.yaml')[:40]
+    now, later = _episodes_recorded(scen, False), _episodes_recorded(scen, True)
+    assert sum(len(e[2]) for e in now) > 100          # steps were taken and recorded
+    assert [e[:5] for e in later] == [e[:5] for e in now]
+    assert all(e[5] for e in now)                     # observe's own record is at once
+
+
+def test_a_deferred_record_is_taken_by_the_next_observe_and_by_finish():
+    """Without record_step the next observe and finish record the waiting step themselves."""
+    sc = scenario_from_text('wall', WALL)
+    runs = []
+    for record in (True, False):
+        planner, world, vision = Planner(3), WorkSpace(sc), VisionSensor()
+        planner.begin_episode(sc.start, sc.goal, REC, None)
+        reading = vision.sense(world.cells, sc.start)
+        while (move := planner.decide(reading)) is not None:
+            outcome = world.apply(move)
+            planner.observe(outcome, record=record)
+            reading = vision.sense(world.cells, outcome.position)
+        summary, plan = planner.finish()
+        runs.append((summary, plan, planner.rewards, planner.distances, planner.walked))
+    assert len(runs[0][2]) == len(runs[0][0].trace) > 0
+    assert runs[1] == runs[0]
