@@ -533,7 +533,7 @@ class PlannerNode(ArtNode):
         """Send move k+1 of the ring and await its sensor_flags (which carry its outcome)."""
         ring.step += 1
         self.expect = ring.step
-        move_to_msg(move, ring.index, ring.step, msg=ring.msg)
+        move_to_msg(move, ring.index, ring.step, ring.msg)      # by position (every step)
         ring.sends = 1
         ring.sent_at = _now()
         self.move_pub.publish(ring.msg)

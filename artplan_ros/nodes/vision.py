@@ -173,13 +173,9 @@ class VisionNode(ArtNode):
     def _publish_flags(
         self, step: int, cell: tuple[int, int], stamp, outcome: MoveResult | None = None
     ) -> None:
-        msg = reading_to_msg(
-            self.sensor.sense(self.rows, cell),
-            self.episode,
-            step,
-            msg=self._flags,
-            outcome=outcome,
-        )
+        # by position (every step): reading, episode, step, the message to fill, the outcome
+        msg = reading_to_msg(self.sensor.sense(self.rows, cell), self.episode, step,
+                             self._flags, outcome)
         msg.header.stamp = stamp
         self.last_step = step
         self.last_flags = msg
@@ -217,7 +213,7 @@ class VisionNode(ArtNode):
         if not (0 <= row < rows and 0 <= col < cols):
             raise BadInput(
                 f'move_result cell ({row}, {col}) is outside the {rows} x {cols} map')
-        self._publish_flags(step, (row, col), msg.header.stamp, outcome=msg)   # message ints
+        self._publish_flags(step, (row, col), msg.header.stamp, msg)   # message ints
 
 
 def main(args: list[str] | None = None) -> int:

@@ -316,7 +316,7 @@ class WorldNode(ArtNode):
         move = msg_to_move(msg, max_distance=self._max_distance)
         outcome = self.ws.apply(move)
         self.last_step = step
-        res = outcome_to_msg(outcome, episode, step, msg=self._result)
+        res = outcome_to_msg(outcome, episode, step, self._result)      # by position
         self._stamp(res.header.stamp)
         self.last_result = res
         self.result_pub.publish(res)
