@@ -85,6 +85,15 @@ PARAMETERS = {
                              "robot's own memory (off: the paper's search, steps 0-3)"),
     'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      'is applied again to an obstacle the plan did not expect, before the search'),
+    'side_run_on': (True, None, None, 'issue 16, eq. 2 d + Delta: a side move of a recalled plan '
+                    'that ends, at its stored length, below an obstacle where the plan goes '
+                    'forward next runs on in Delta steps until the forward way is open (as an '
+                    'avoidance move), instead of dropping the forward move and going on'),
+    'back_off': (4, 0, 64, 'issue 16, eq. 2 d - Delta: where a forward move of a recalled '
+                 "plan ends and the sensor shows the plan's next side move blocked nearer than "
+                 'its stored length, the robot backs over cells it walked in Delta steps, at '
+                 'most this many cells, until that side is open (the obstacle came toward the '
+                 'robot); forward again to where it was if it never opens (0: off)'),
 }
 
 
@@ -224,6 +233,7 @@ class Planner:
         self._memory_key = _memory_key(recognition, view, self.start, self.goal)
         self.pocket = self._pocket_try()
         self._pocket_back = None            # the cell the failed earlier turn goes back to
+        self._backing = None                # [forward segment, cells backed, given up] (back_off)
         self._try_shorter(plan)
         self.pending: str | None = None     # what the issued move was for
         self.block_row: int | None = None   # row of the obstacle that last blocked the search
@@ -822,6 +832,16 @@ class Planner:
             (r, c), (gr, gc) = self.pos, self.goal
             rows_left = r - gr
             if d == F:
+                move = self._back_off(reading, seg, nxt, nxt_len) if (
+                    p['back_off'] and nxt in (L, R) and rows_left > 0
+                    and (done >= want or free == 0)) else None
+                if move is not None:
+                    return move
+                done = seg[2]                           # less what was backed, if it gave up
+                back = self._backing
+                if back is not None and back[0] is seg and back[1] and not back[2]:
+                    self.queue.popleft()                # backed to where the side is open
+                    continue
                 if free == 0 and nxt not in (L, R) and done < want - tol and rows_left > 0:
                     if self._reanchor():
                         continue
@@ -886,6 +906,12 @@ class Planner:
                     step = min(delta, free)
                 return self._issue(Move(d, step))
             # a move with nothing to open: its stored length, cut by what the sensor sees
+            if (p['side_run_on'] and lateral and nxt == F and done >= want and free > 0
+                    and rows_left > 0 and reading.free_front == 0):
+                # the forward move the side move led to is blocked at once: the obstacle
+                # shifted sideways, so d + Delta (eq. 2) until the way forward is open
+                seg[3] = max(1, min(far, nxt_len, rows_left))
+                continue
             if done >= want or free == 0:
                 if done < want:
                     self.corrections += 1
@@ -902,6 +928,39 @@ class Planner:
             return self._issue(Move(d, self._reach(rest, free, far, 0)))
         self.mode = 'search'                       # plan done: approach the goal (P)
         return None
+
+    def _back_off(self, reading: SensorReading, seg, side, side_len) -> Move | None:
+        """
+        Return a backward move to where the plan's next side move is open, or None.
+
+        A forward plan move ends where the sensor shows the next side move blocked nearer
+        than its stored length (and nearer than the far loop's reach): the obstacle came
+        toward the robot (a shifted or moved look-alike), so the forward move was d - Delta
+        too long (eq. 2). Back in Delta steps over walked cells while the side stays
+        blocked, at most back_off cells; if it never opens, forward
+        again to where the move ended and the plan goes on as before (None from then on).
+        """
+        p, far = self.params, reading.far_range
+        want = min(side_len, far)
+        back = self._backing
+        if back is None or back[0] is not seg:
+            if want < 2 or reading.free(side) >= want:
+                return None
+            back = self._backing = [seg, 0, False]
+        if back[2]:
+            return None
+        if reading.free(side) >= want:
+            return None                             # open here: the side move goes on
+        behind = (self.pos[0] + 1, self.pos[1])
+        if (back[1] >= p['back_off'] or reading.free_back == 0 or behind not in self.walked):
+            back[2] = True                          # never opened: forward to where it was
+            seg[2] -= back[1]
+            return None
+        step = min(p['delta'], reading.free_back, p['back_off'] - back[1])
+        back[1] += step
+        self.corrections += 1                       # d(t+1) < d: the obstacle is nearer
+        self.pending = 'back_off'
+        return Move(B, step)
 
     # --- shortcuts the sensor shows while a plan is followed (issue 16) ------
     def _plan_ahead(self) -> dict:
