@@ -60,7 +60,7 @@
     # moves of the paper's search before goal-directed replanning [1, 100000]
     patience: 150
     # search stops at one cell that count as a loop (then replanning) [2, 1000]
-    loop_visits: 4
+    loop_visits: 2
     # Delta, the length learning parameter of eq. 2 (cells) [1, 8]
     delta: 1
     # eq. 2 Delta steps past d + shift_tolerance before a plan move's side counts as blocked (mirror once, then search) [0, 64]
@@ -93,6 +93,10 @@
     replan_after_failure: false
     # times a recalled plan's avoidance (from its first side move on) is applied again to an obstacle the plan did not expect, before the search [0, 16]
     plan_repeats: 8
+    # issue 16, eq. 2 d + Delta: a side move of a recalled plan that ends, at its stored length, below an obstacle where the plan goes forward next runs on in Delta steps until the forward way is open (as an avoidance move), instead of dropping the forward move and going on
+    side_run_on: true
+    # issue 16, eq. 2 d - Delta: where a forward move of a recalled plan ends and the sensor shows the plan's next side move blocked nearer than its stored length, the robot backs over cells it walked in Delta steps, at most this many cells, until that side is open (the obstacle came toward the robot); forward again to where it was if it never opens (0: off) [0, 64]
+    back_off: 4
     # seed of the planner's random generator; -1 = the local computer timer [-1, 9223372036854775807]
     seed: -1
     # phase label of the episode results (train-organized, train-random, test, run)

@@ -39,7 +39,7 @@ PARAMETERS = {
     'large_step': (4, 1, 16, 'cells of a larger search step and of a backward move'),
     'move_budget': (400, 1, 100000, "moves per episode before it stops with reason 'budget'"),
     'patience': (150, 1, 100000, "moves of the paper's search before goal-directed replanning"),
-    'loop_visits': (4, 2, 1000, 'search stops at one cell that count as a loop (then replanning)'),
+    'loop_visits': (2, 2, 1000, 'search stops at one cell that count as a loop (then replanning)'),
     'delta': (1, 1, 8, 'Delta, the length learning parameter of eq. 2 (cells)'),
     'max_corrections': (4, 0, 64, 'eq. 2 Delta steps past d + shift_tolerance before a plan '
                         "move's side counts as blocked (mirror once, then search)"),

@@ -14,6 +14,12 @@ from artplan_ros.experiment import core_params
 from bench.path_quality import make_layout
 import pytest
 
+#: the worlds of these tests were chosen for what the first, searching episode learns (or a
+#: plan left for the search does) with the search handing over to the replanning at the
+#: 4th stop at one cell (loop_visits 4, before issue 16's earlier hand-over): they test the
+#: plan's tries, not the search
+SEARCH = {'loop_visits': 4}
+
 
 def _world():
     """Return a fixed 30x30 bench world (staggered bars) whose first plans go the long way."""
@@ -189,7 +195,7 @@ def _twice(world_text, plan=None, **planner):
     from artplan_ros.core.types import Recognition
     p = core_params()
     scen = scenario_from_text('pocket', world_text)
-    robot = Planner(seed=1, **{**p.get('planner', {}), **planner})
+    robot = Planner(seed=1, **{**p.get('planner', {}), **SEARCH, **planner})
     vision = VisionSensor(**p.get('vision', {}))
     out = []
     for _ in range(2):
@@ -234,8 +240,9 @@ def test_an_earlier_turn_the_sensor_shows_blocked_goes_back_to_the_stored_plan()
     """
     world = _POCKET_WORLD.splitlines()
     world[7] = world[7][:6] + '#' + world[7][7:]
-    scen, (_, second) = _twice('\n'.join(world))
-    _, (_, stored) = _twice('\n'.join(world), pocket_turn=False)
+    # back_off 0: backing off the blocked turn (issue 16) would find a shorter way here
+    scen, (_, second) = _twice('\n'.join(world), back_off=0)
+    _, (_, stored) = _twice('\n'.join(world), pocket_turn=False, back_off=0)
     assert second.reached_goal and second.used_plan and not second.searched
     assert second.collisions == 0 and second.explored
     assert second.path_length == stored.path_length == 24
@@ -271,15 +278,72 @@ def test_on_a_structure_met_before_the_plan_turns_where_it_was_learnt():
     from artplan_ros.core.types import Direction, Move
     F, L, R = Direction.FORWARD, Direction.LEFT, Direction.RIGHT
     plan = ActionPlan((Move(F, 3), Move(R, 5), Move(F, 5), Move(L, 3)), 0.0, 0)
-    scen, (first, second) = _twice(_TURN_WORLD, plan, explore_budget=0.0)
-    _, (_, off) = _twice(_TURN_WORLD, plan, turn_as_stored=False, explore_budget=0.0)
-    _, (_, known) = _twice(_TURN_WORLD, plan, turn_as_stored=False)
+    # back_off 0: backing off from the box (test_a_side_move_blocked_nearer_...) would save
+    # the first episode too
+    scen, (first, second) = _twice(_TURN_WORLD, plan, explore_budget=0.0, back_off=0)
+    _, (_, off) = _twice(_TURN_WORLD, plan, turn_as_stored=False, explore_budget=0.0,
+                         back_off=0)
+    _, (_, known) = _twice(_TURN_WORLD, plan, turn_as_stored=False, back_off=0)
     shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
     assert first.path_length > shortest == plan.path_length == 16
     assert second.reached_goal and second.used_plan and not second.searched
     assert second.path_length == shortest
     assert off.path_length > shortest
     assert known.path_length == shortest and known.used_plan and not known.searched
+
+
+def test_a_side_move_blocked_nearer_than_stored_backs_off_to_where_it_is_open():
+    """
+    Check `back_off`: the forward move ran on to contact, the plan's side move is blocked.
+
+    The plan of the test above run on to the wall (no earlier episode there, so the run-on
+    to contact before the turn) ends under the box, where its side move is blocked one
+    cell away: the robot backs one row and follows the plan from there, the shortest way
+    plus the run-on and back (18), without a search. With back_off 0 the side move is
+    reversed and the plan left for the search.
+    """
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Direction, Move
+    F, L, R, B = Direction.FORWARD, Direction.LEFT, Direction.RIGHT, Direction.BACKWARD
+    plan = ActionPlan((Move(F, 3), Move(R, 5), Move(F, 5), Move(L, 3)), 0.0, 0)
+    kw = {'explore_budget': 0.0, 'turn_as_stored': False}
+    scen, (first, _) = _twice(_TURN_WORLD, plan, **kw)
+    _, (without, _) = _twice(_TURN_WORLD, plan, back_off=0, **kw)
+    shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
+    assert first.reached_goal and first.used_plan and not first.searched
+    assert first.path_length == shortest + 2 and first.collisions == 0
+    assert Move(B, 1) in first.trace
+    assert without.searched and without.plan_failed and without.path_length > first.path_length
+
+
+_SHIFTED_CUP_WORLD = '\n'.join(
+    ['.....G.......', '.............', '..#######....'] + ['..#.....#....'] * 4
+    + ['.............', '.....S.......'])
+
+
+def test_a_side_move_that_ends_below_the_obstacle_runs_on_until_the_way_forward_is_open():
+    """
+    Check `side_run_on`: a plan learnt on a cup one column further right.
+
+    From below the cup the way forward is open, so the plan's side move (left 3) has
+    nothing to open there and runs its stored length, to below the cup's left wall,
+    where the plan's forward move is blocked at once. It runs on one cell (d + Delta) and
+    the plan goes on to the goal: the shortest way, no search. With side_run_on off the
+    blocked forward move is dropped, the next side move leads back under the cup, into
+    it, and the plan fails.
+    """
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Direction, Move
+    F, L, R = Direction.FORWARD, Direction.LEFT, Direction.RIGHT
+    plan = ActionPlan((Move(F, 1), Move(L, 3), Move(F, 6), Move(R, 3), Move(F, 1)), 0.0, 0)
+    # no view re-targeting, tries, run-on to contact or backing off: the side move alone
+    kw = {'retarget': False, 'explore_budget': 0.0, 'shift_tolerance': 0, 'back_off': 0}
+    scen, (first, _) = _twice(_SHIFTED_CUP_WORLD, plan, **kw)
+    _, (without, _) = _twice(_SHIFTED_CUP_WORLD, plan, side_run_on=False, **kw)
+    shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
+    assert first.reached_goal and not first.searched and first.plan_failed_at is None
+    assert first.path_length == shortest and first.collisions == 0
+    assert without.plan_failed and without.path_length > shortest
 
 
 _OFFSET_WORLD = '\n'.join([
@@ -341,9 +405,9 @@ def _repeat(scen, n: int, seed: int, **planner):
 
 
 def _robot(seed: int, **planner):
-    """Return a robot with the product defaults: (planner, experience, vision sensor)."""
+    """Return a robot with the product defaults but SEARCH: (planner, experience, sensor)."""
     p = core_params()
-    return (Planner(seed=seed, **{**p.get('planner', {}), **planner}),
+    return (Planner(seed=seed, **{**p.get('planner', {}), **SEARCH, **planner}),
             Experience(**p.get('recognizer', {})), VisionSensor(**p.get('vision', {})))
 
 
