@@ -338,6 +338,12 @@ def run_ours_replan_after_failure(scenarios: list[Scenario], seed: int) -> list[
     return run_ours(scenarios, seed, planner_params={'replan_after_failure': True})
 
 
+def run_ours_before_path5(scenarios: list[Scenario], seed: int) -> list[Episode]:
+    """run_ours as before branch h-path5: search hand-over at the 4th stop, no back-off/run-on."""
+    return run_ours(scenarios, seed, planner_params={'loop_visits': 4, 'back_off': 0,
+                                                     'side_run_on': False})
+
+
 def run_ours_run_on(scenarios: list[Scenario], seed: int) -> list[Episode]:
     """run_ours with the run-on to contact before every turn (turn_as_stored off)."""
     return run_ours(scenarios, seed, planner_params={'turn_as_stored': False})
@@ -345,7 +351,8 @@ def run_ours_run_on(scenarios: list[Scenario], seed: int) -> list[Episode]:
 
 #: 'ours' is the product: config/artplan.yaml, i.e. core.art.RECOGNIZER_DEFAULTS and
 #: core.vision.VIEW_DEFAULTS (the target rows); the rest for comparison
-METHODS = (('ours', run_ours), ('ours, no pocket turn', run_ours_no_pocket_turn),
+METHODS = (('ours', run_ours), ('ours before h-path5', run_ours_before_path5),
+           ('ours, no pocket turn', run_ours_no_pocket_turn),
            ('ours, run on to contact', run_ours_run_on),
            ('ours, retarget at the offset', run_ours_offset_mirrored),
            ('ours, no shortcuts', run_ours_no_shortcuts),
@@ -355,12 +362,15 @@ METHODS = (('ours', run_ours), ('ours, no pocket turn', run_ours_no_pocket_turn)
            ('bug2', run_bug2), ('lrta*', run_lrta))
 
 #: World seeds (`--seed`) looked at while developing (97-103 and 1000-1005 were the fresh
-#: seeds of earlier final runs, 200-211 those of the 2nd-encounter and failed-plan work);
+#: seeds of earlier final runs, 200-211 those of the 2nd-encounter and failed-plan work, and
+#: with 1000-1005 of the search hand-over and back-off work of branch h-path5);
 #: issue 16's targets are judged on FRESH_SEEDS, never looked at before their final run
-#: (BENCHMARKS.md).
+#: (BENCHMARKS.md); JUDGED_SEEDS were the fresh seeds of an earlier judgement (h-path4's,
+#: 2026-12-17 00:30), reported again for continuity, never used to choose anything.
 DEVELOPMENT_SEEDS = (3, 5, 7, 11, 13, 17, 29, 31, 37, 41, 43, 47, 59, 61, 67, 71, 73, 79, 83,
                      89, 97, 101, 103) + tuple(range(200, 212)) + tuple(range(1000, 1006))
-FRESH_SEEDS = (3000, 3001, 3002, 3003, 3004, 3005)
+JUDGED_SEEDS = (3000, 3001, 3002, 3003, 3004, 3005)
+FRESH_SEEDS = (4000, 4001, 4002, 4003, 4004, 4005)
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
@@ -508,6 +518,8 @@ def _body(rows, conv_rows, results, worlds, encounters, secs, seed) -> str:
             'moves/ep', 'collisions/ep', 'plan stops changing: worlds / median enc.',
             'later eps solved from recalled plan', 'of those, no new search']
     fresh = ('a fresh seed, not looked at while developing' if seed in FRESH_SEEDS else
+             'the fresh seed of an earlier judgement, not used while developing since'
+             if seed in JUDGED_SEEDS else
              'looked at while developing' if seed in DEVELOPMENT_SEEDS else 'not listed')
     txt = [f'World seed {seed} ({fresh}). '
            f'{worlds} seeded worlds per size, {encounters} encounters per family; ratios are '
@@ -516,6 +528,9 @@ def _body(rows, conv_rows, results, worlds, encounters, secs, seed) -> str:
            "'ours' is the product (config/artplan.yaml: core.art.RECOGNIZER_DEFAULTS on the "
            "7-column view), 'ours paper reading' recognises with core.art.PAPER_PARAMS and "
            "'ours registered' with core.art.REGISTERED_PARAMS (both on the 20-column view); "
+           "'ours before h-path5' is the product with loop_visits 4, back_off 0 and "
+           'side_run_on off (the search hands over to the replanning at the 4th stop at a '
+           "cell, no back-off or run-on of a plan's side move: as before branch h-path5); "
            "'ours, no tries' is the product with explore_budget 0 (no tries for a shorter "
            "way, issue 16), 'ours, no pocket turn' with pocket_turn off (no earlier turn past "
            "a pocket), 'ours, run on to contact' with turn_as_stored off (the run-on to "
@@ -549,7 +564,8 @@ def main(argv=None) -> int:
     ap.add_argument('--seed', type=int, default=7,
                     help='world seed (default 7); seeds looked at while developing: '
                     f'{", ".join(map(str, DEVELOPMENT_SEEDS))}; issue 16\'s targets were judged '
-                    f'on the fresh seed(s) {", ".join(map(str, FRESH_SEEDS))}')
+                    f'on the fresh seed(s) {", ".join(map(str, FRESH_SEEDS))} (earlier: '
+                    f'{", ".join(map(str, JUDGED_SEEDS))})')
     ap.add_argument('--no-write', action='store_true', help='do not append to BENCHMARKS.md')
     a = ap.parse_args(argv)
     run(a.quick, a.worlds, a.encounters, a.seed, not a.no_write)
