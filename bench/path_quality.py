@@ -365,12 +365,13 @@ METHODS = (('ours', run_ours), ('ours before h-path5', run_ours_before_path5),
 #: seeds of earlier final runs, 200-211 those of the 2nd-encounter and failed-plan work, and
 #: with 1000-1005 of the search hand-over and back-off work of branch h-path5);
 #: issue 16's targets are judged on FRESH_SEEDS, never looked at before their final run
-#: (BENCHMARKS.md); JUDGED_SEEDS were the fresh seeds of an earlier judgement (h-path4's,
-#: 2026-12-17 00:30), reported again for continuity, never used to choose anything.
+#: (BENCHMARKS.md); JUDGED_SEEDS were the fresh seeds of earlier judgements (h-path4's,
+#: 2026-12-17 00:30, and h-path5's, 03:10), reported again for continuity, never used to
+#: choose anything. Branch h-path6 chose on DEVELOPMENT_SEEDS only (all of them).
 DEVELOPMENT_SEEDS = (3, 5, 7, 11, 13, 17, 29, 31, 37, 41, 43, 47, 59, 61, 67, 71, 73, 79, 83,
                      89, 97, 101, 103) + tuple(range(200, 212)) + tuple(range(1000, 1006))
-JUDGED_SEEDS = (3000, 3001, 3002, 3003, 3004, 3005)
-FRESH_SEEDS = (4000, 4001, 4002, 4003, 4004, 4005)
+JUDGED_SEEDS = (3000, 3001, 3002, 3003, 3004, 3005, 4000, 4001, 4002, 4003, 4004, 4005)
+FRESH_SEEDS = (5000, 5001, 5002, 5003, 5004, 5005)
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
