@@ -81,7 +81,7 @@
     explore: true
     # eq. 1 tried shorter: on a structure this robot has solved from a stored plan before (same class, view and goal offset), cells beyond its best walk there, as a share of it, that a try for a shorter way may cost before it returns to that walk (times 1 + the tries in a row there that this stopped); on its 2nd encounter the plan goes as learnt while the sensing agrees (0: neither) [0.0, 4.0]
     explore_budget: 0.4
-    # issue 16: while following a recalled plan, a way over cells sensed free in this episode to a later point of the plan (or the goal) shorter than the plan to it is taken, when that point lies at most this many plan cells ahead (0: the plan as stored) [0, 256]
+    # issue 16: while following a recalled plan, a way over cells sensed free in this episode (and, while the plan goes as learnt on the 2nd encounter, those sensed free there before) to a later point of the plan (or the goal) shorter than the plan to it is taken, when that point lies at most this many plan cells ahead (0: the plan as stored) [0, 256]
     shortcut_reach: 32
     # issue 16: when a recalled plan first steps onto the goal column far short of the obstacle, the re-targeting by the view judges the plan's avoidance, not that offset
     retarget_past_offset: true

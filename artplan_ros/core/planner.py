@@ -65,7 +65,9 @@ PARAMETERS = {
                        'tries in a row there that this stopped); on its 2nd encounter the plan '
                        'goes as learnt while the sensing agrees (0: neither)'),
     'shortcut_reach': (32, 0, 256, 'issue 16: while following a recalled plan, a way over cells '
-                       'sensed free in this episode to a later point of the plan (or the goal) '
+                       'sensed free in this episode (and, while the plan goes as learnt on the '
+                       '2nd encounter, those sensed free there before) to a later point of the '
+                       'plan (or the goal) '
                        'shorter than the plan to it is taken, when that point lies at most '
                        'this many plan cells ahead (0: the plan as stored)'),
     'retarget_past_offset': (True, None, None, 'issue 16: when a recalled plan first steps onto '
@@ -803,6 +805,12 @@ class Planner:
         p = self.params
         if not p['length_learning']:
             return self._replay_move(reading)
+        if self.literal and p['shortcut_reach'] and (self.queue or self._short is not None):
+            # a shortcut over cells sensed free, here and there before (_sensed_free)
+            move = self._shortcut_move(reading)
+            if move is not None:
+                self.pending = 'shortcut'
+                return move
         if self.literal:
             move = self._literal_move(reading)
             if move is not None:
@@ -996,7 +1004,7 @@ class Planner:
         cells before it reaches 2 are skipped by bisection, not looked at one by one.
         """
         reach = self.params['shortcut_reach']
-        free, blocked = self.known_free, self.known_blocked
+        free, blocked = self._sensed_free(), self.known_blocked
         r0, c0 = self.pos
         r, c, k = r0, c0, 0
         for i, seg in enumerate(self.queue):
@@ -1022,6 +1030,18 @@ class Planner:
         k += abs(goal[0] - r) + abs(goal[1] - c)        # the goal after the plan's end
         return (k <= reach and k - abs(goal[0] - r0) - abs(goal[1] - c0) >= 2
                 and goal in free and goal not in blocked)
+
+    def _sensed_free(self) -> set:
+        """
+        Return the cells a shortcut may go over: sensed free in this episode.
+
+        While the plan goes as learnt (_follow_as_learnt: the sensing agrees with the memory
+        of the structure so far) also the cells sensed free there before, the robot's own
+        experience: the plan is the shortest over what the first episode sensed, and with
+        what this one senses a shorter way can open. A cell sensed otherwise ends the as
+        learnt following, and with it this.
+        """
+        return self.known_free | self.plan_cells if self.literal else self.known_free
 
     def _shortcut_move(self, reading: SensorReading) -> Move | None:
         """
@@ -1058,7 +1078,7 @@ class Planner:
         if self._shortcut_blocked or not self._shortcut_ahead():
             return None
         ahead = self._plan_ahead()
-        free = self.known_free
+        free = self._sensed_free()
         blocked = self.known_blocked
         ahead = {cell: v for cell, v in ahead.items() if cell in free and cell not in blocked}
         if not ahead:

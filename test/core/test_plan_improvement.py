@@ -453,6 +453,27 @@ def test_the_second_encounter_of_a_60x60_world_follows_the_plan_as_learnt():
     assert as_plan.path_length > 1.15 * shortest
 
 
+def test_the_second_encounter_takes_a_shortcut_over_cells_sensed_there_before():
+    """
+    Check that a plan followed as learnt takes a shortcut over cells the robot sensed free.
+
+    A 30x30 bench world (development seed 41, staggered bars): the plan is the shortest
+    over what the first, searching episode sensed, and on the 2nd encounter the far sensor
+    loop shows cells that, with those the first episode sensed free there (the robot's own
+    memory, never the map), give a way two cells shorter: it takes it (explored, no
+    search) and reaches the goal on a shortest path; with shortcut_reach 0 it follows the
+    plan as learnt, two cells longer.
+    """
+    scen = _bench_world(41, 30, 0)
+    shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
+    (first, _, _), (second, _, _) = _repeat(scen, 2, 41, loop_visits=2)
+    _, (as_learnt, _, _) = _repeat(scen, 2, 41, loop_visits=2, shortcut_reach=0)
+    assert first.searched and first.reached_goal
+    assert second.reached_goal and second.used_plan and not second.searched
+    assert second.explored and second.path_length == shortest
+    assert not as_learnt.explored and as_learnt.path_length == shortest + 2
+
+
 @pytest.mark.parametrize('refused', [1, 2, 3])
 def test_an_episode_run_again_after_a_refused_commit_leaves_no_trace(refused):
     """
