@@ -134,7 +134,7 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                 j1 = XS[row, 1]
             else:
                 j0, j1 = _span(x)
-            xnorm = _bound_sum(x[j0:j1])
+            xnorm = _bound_sum(x, j0, j1)
         elif kind == _ART1:                      # |I| = d / 2 for complement-coded input
             for j in range(d):
                 xnorm += x[j]
@@ -162,7 +162,7 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                 continue
             break
         if fast and exact_choice and best >= 0:  # the winner's T with the sequential sums
-            best_t = _shadowed_t(x, W[best])
+            best_t = _shadowed_t(x, W, best)
         if best >= 0:
             labels[i] = best
             choices[i] = best_t
@@ -195,13 +195,12 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                 else:
                     for j in range(d):
                         wk[j] = wk[j] + beta * (x[j] - wk[j])    # text reading of eqs. 11-14
-                    wb = WB[best]
-                    if bounded and (counts[best] + 1) % _RESUM != 0 and wb[0] == wb[0]:
+                    if bounded and (counts[best] + 1) % _RESUM != 0 and WB[best, 0] == WB[best, 0]:
                         for b in range(nb):
-                            wb[b] = wb[b] + beta * (xb[b] - wb[b])
+                            WB[best, b] = WB[best, b] + beta * (xb[b] - WB[best, b])
                         wb_kept = True
                 if kind == _SHADOWED:            # |W| only bounds T (weights are >= 0)
-                    wsum[best] = _bound_sum(wk)
+                    wsum[best] = _bound_sum(wk, 0, d)
                 else:
                     s = 0.0
                     for j in range(d):
@@ -272,29 +271,28 @@ def _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb, nz, nnz, xnorm, N, nb, n
             if _ruled_out_ratio(lo, hi, rho, best_t, top_t, learn):
                 continue
         if bounded and (kind == _SHADOWED or alpha + wsum[k] > 0.0):
-            wb = WB[k]
-            if wb[0] != wb[0]:               # stale (NaN): recompute this neuron's block sums
-                _fill_sums(W[k], bcell, bptr, cgrp, wb)
+            if WB[k, 0] != WB[k, 0]:         # stale (NaN): recompute this neuron's block sums
+                _fill_sums(W[k], bcell, bptr, cgrp, WB[k])
             if kind == _SHADOWED:            # T <= sa / so, compared without dividing
                 if nb > nbf:                 # coarse blocks first
-                    sa, so = _block_minmax(xb, wb, nbf, nb)
+                    sa, so = _block_minmax(xb, WB, k, nbf, nb)
                     if _ruled_out_ratio(sa, so, rho, best_t, top_t, learn):
                         continue
-                sa, so = _block_minmax(xb, wb, 0, nbf)
+                sa, so = _block_minmax(xb, WB, k, 0, nbf)
                 if _ruled_out_ratio(sa, so, rho, best_t, top_t, learn):
                     continue
             else:
                 if nb > nbf:                 # coarse blocks first
-                    tb, mb = _block_bound(kind, xb, wb, nbf, nb, alpha, wsum[k], half)
+                    tb, mb = _block_bound(xb, WB, k, nbf, nb, alpha, wsum[k], half)
                     if _ruled_out(tb, mb, rho, best_t, top_t, learn):
                         continue
-                tb, mb = _block_bound(kind, xb, wb, 0, nbf, alpha, wsum[k], half)
+                tb, mb = _block_bound(xb, WB, k, 0, nbf, alpha, wsum[k], half)
                 if _ruled_out(tb, mb, rho, best_t, top_t, learn):
                     continue
         s_and = 0.0
         if kind == _SHADOWED:
             if fast:
-                t = _shadowed_t_fast(x[j0:j1], W[k, j0:j1], xnorm, wsum[k])
+                t = _shadowed_t_fast(x, W, k, j0, j1, xnorm, wsum[k])
                 if abs(t - rho) <= margin * (t if t > rho else rho):
                     unsure = True                          # T >= rho not decided
                 if t <= best_t and best_t - t <= margin * (best_t + t):
@@ -302,7 +300,7 @@ def _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb, nz, nnz, xnorm, N, nb, n
                 elif t > best_t and best >= 0 and t - best_t <= margin * (best_t + t):
                     unsure = True
             else:
-                t = _shadowed_t(x, W[k])                   # eq. 6
+                t = _shadowed_t(x, W, k)                   # eq. 6
             m = t                                         # step 11: T is also the match
         else:
             for q in range(nnz):             # x = 0 cells add min(0, w) = 0
@@ -342,13 +340,13 @@ def _span(x):
 
 
 @njit(cache=True, nogil=True, inline='always')
-def _shadowed_t(x, w):
-    """T = |x ^ w| / |x v w| (eq. 6), both sums sequential over the cells."""
+def _shadowed_t(x, W, k):
+    """T = |x ^ w| / |x v w| (eq. 6) for w = W[k], both sums sequential over the cells."""
     s_and = 0.0
     s_or = 0.0
     for j in range(x.shape[0]):
         a = x[j]
-        b = w[j]
+        b = W[k, j]
         if a < b:
             s_and += a
             s_or += b
@@ -359,9 +357,12 @@ def _shadowed_t(x, w):
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _shadowed_t_fast(x, w, xn, wn):
+def _shadowed_t_fast(x, W, k, j0, j1, xn, wn):
     """
-    Return T of eq. 6 from a reassociated (SIMD) sum of the minima alone.
+    Return T of eq. 6 for w = W[k] from a reassociated (SIMD) sum of the minima alone.
+
+    The minima are summed over x's cells [j0, j1) (x = 0 outside adds min(0, w) = 0),
+    indexed rather than sliced (numba updates a slice's reference count atomically).
 
     |x v w| = |x| + |w| - |x ^ w| (max + min = a + b cell by cell); xn and wn are |x| and
     |w| summed in any order. Within _tie_margin(d) * T of _shadowed_t's value: with
@@ -370,10 +371,12 @@ def _shadowed_t_fast(x, w, xn, wn):
     (d - 1) u |x v w|, since |x| + |w| <= 2 |x v w|) and the sequential one within (2 d + 1) u T.
     """
     s_and = 0.0
-    for j in range(x.shape[0]):
+    j = np.uint64(j0)                        # unsigned: no wraparound, so SIMD loads
+    while j < np.uint64(j1):
         a = x[j]
-        b = w[j]
+        b = W[np.uint64(k), j]
         s_and += a if a < b else b
+        j += np.uint64(1)
     s_or = (xn + wn) - s_and
     return s_and / s_or if s_or > 0.0 else 1.0
 
@@ -385,22 +388,24 @@ def _tie_margin(d):
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _bound_sum(w):
+def _bound_sum(w, j0, j1):
     """
-    Return sum(w), reassociated (SIMD; rounding differs from a plain sum by ~1e-16).
+    Return sum(w[j0:j1]), reassociated (SIMD; rounding differs from a plain sum by ~1e-16).
 
     For the shadowed ART's masses |x*| and |W|, which only feed bounds (inflated by _SAFE).
     """
     s = 0.0
-    for j in range(w.shape[0]):
+    j = np.uint64(j0)                        # unsigned: no wraparound, so SIMD loads
+    while j < np.uint64(j1):
         s += w[j]
+        j += np.uint64(1)
     return s
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'}, inline='always')
-def _block_minmax(xb, wb, b0, b1):
+def _block_minmax(xb, WB, k, b0, b1):
     """
-    Return (sa, so): the sums of the block sums' minima and maxima, blocks b0..b1-1.
+    Return (sa, so): the sums of the minima and maxima of xb and WB[k], blocks b0..b1-1.
 
     sa >= |x^w| and so <= |x v w|, so sa / so bounds the shadowed T (reassociated sums:
     _ruled_out_ratio inflates the bound by _SAFE).
@@ -409,24 +414,21 @@ def _block_minmax(xb, wb, b0, b1):
     so = 0.0
     for b in range(b0, b1):
         u = xb[b]
-        v = wb[b]
+        v = WB[k, b]
         sa += u if u < v else v
         so += v if u < v else u
     return sa, so
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _block_bound(kind, xb, wb, b0, b1, alpha, wsum_k, half):
+def _block_bound(xb, WB, k, b0, b1, alpha, wsum_k, half):
     """
-    Return (bound of T, bound of the match) from the block sums b0..b1-1 of x and w.
+    Return fuzzy ART's (bound of T, bound of the match) from the block sums b0..b1-1.
 
-    sa = sum of the blocks' minima >= |x^w|, so = sum of their maxima <= |x v w|; the sums
-    are reassociated (SIMD): a bound is inflated by _SAFE before it rules a neuron out.
+    sa = sum of the minima of the block sums of x and w = WB[k] >= |x^w|; the sum is
+    reassociated (SIMD): a bound is inflated by _SAFE before it rules a neuron out.
     """
-    sa, so = _block_minmax(xb, wb, b0, b1)
-    if kind == _SHADOWED:
-        tb = sa / so if so > 0.0 else 1.0
-        return tb, tb
+    sa, _ = _block_minmax(xb, WB, k, b0, b1)
     return sa / (alpha + wsum_k), sa / half
 
 
@@ -462,36 +464,34 @@ def _ruled_out(tb, mb, rho, best_t, top_t, learn):
 
 
 @njit(cache=True, nogil=True, inline='always')
-def _gather_sums(x, bcell, bptr, out):
+def _gather_sum(x, bcell, t, end):
     """
-    Write out[b] = sum of x over the cells bcell[bptr[b]:bptr[b + 1]] of block b.
+    Return the sum of x over the cells bcell[t:end] (one block).
 
     Four interleaved partial sums (bounds only: the order of the additions is free).
     """
-    for b in range(out.shape[0]):
-        a0 = 0.0
-        a1 = 0.0
-        a2 = 0.0
-        a3 = 0.0
-        t = bptr[b]
-        end = bptr[b + 1]
-        while t + 4 <= end:
-            a0 += x[bcell[t]]
-            a1 += x[bcell[t + 1]]
-            a2 += x[bcell[t + 2]]
-            a3 += x[bcell[t + 3]]
-            t += 4
-        while t < end:
-            a0 += x[bcell[t]]
-            t += 1
-        out[b] = (a0 + a1) + (a2 + a3)
+    a0 = 0.0
+    a1 = 0.0
+    a2 = 0.0
+    a3 = 0.0
+    while t + 4 <= end:
+        a0 += x[bcell[t]]
+        a1 += x[bcell[t + 1]]
+        a2 += x[bcell[t + 2]]
+        a3 += x[bcell[t + 3]]
+        t += 4
+    while t < end:
+        a0 += x[bcell[t]]
+        t += 1
+    return (a0 + a1) + (a2 + a3)
 
 
 @njit(cache=True, nogil=True, inline='always')
 def _fill_sums(x, bcell, bptr, cgrp, out):
     """out[:nbf] = x's fine block sums, out[nbf:] its coarse block sums (sums of fine ones)."""
     nbf = bptr.shape[0] - 1
-    _gather_sums(x, bcell, bptr, out[:nbf])
+    for b in range(nbf):
+        out[b] = _gather_sum(x, bcell, bptr[b], bptr[b + 1])
     for c in range(nbf, out.shape[0]):
         out[c] = 0.0
     for b in range(cgrp.shape[0]):
@@ -513,7 +513,7 @@ def _fill_sums_in(x, bcell, bptr, cgrp, out, j0, j1):
         if t == end or bcell[t] >= j1 or bcell[end - 1] < j0:
             out[b] = 0.0
         else:
-            _gather_sums(x, bcell, bptr[b:b + 2], out[b:b + 1])
+            out[b] = _gather_sum(x, bcell, t, end)
     for c in range(nbf, out.shape[0]):
         out[c] = 0.0
     for b in range(cgrp.shape[0]):
@@ -968,7 +968,7 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
         if spans.shape[0] > 0:
             spans[p, 0] = j0
             spans[p, 1] = j1
-            mass[p] = _bound_sum(Xs[p, j0:j1])   # the zeros outside add exactly 0
+            mass[p] = _bound_sum(Xs[p], j0, j1)   # the zeros outside add exactly 0
         if XB.shape[0] > 0:
             if spans.shape[0] > 0:
                 _fill_sums_in(Xs[p], bcell, bptr, cgrp, XB[p], j0, j1)
