@@ -60,21 +60,17 @@ def canonical_rank(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return np.arange(P, dtype=np.int64), np.zeros(P, dtype=np.int64)
     if flat.dtype != np.bool_:
         flat = flat.astype(bool)
-    packed = np.packbits(flat, axis=1)                  # the first cell is the highest bit
-    nw = -(-packed.shape[1] // 8)
-    if packed.shape[1] != 8 * nw:                       # whole words of 64 cells
-        packed = np.concatenate([packed, np.zeros((P, 8 * nw - packed.shape[1]), np.uint8)],
-                                axis=1)
-    # (words, P): big-endian words compare as the rows' cells do
-    keys = np.ascontiguousarray(np.ascontiguousarray(packed).view('>u8').astype(np.uint64).T)
-    order = np.lexsort(keys[::-1])                      # stable: ties keep the input order
-    return _rank_groups(keys, order)
+    packed = np.ascontiguousarray(np.packbits(flat, axis=1))   # the first cell: highest bit
+    # each packed row as one opaque value: numpy orders them as their bytes (memcmp), which
+    # is the order of the rows' cells; stable: ties keep the input order
+    order = np.argsort(packed.view(np.dtype((np.void, packed.shape[1]))).ravel(), kind='stable')
+    return _rank_groups(packed, order)
 
 
 @njit(cache=True, nogil=True)
-def _rank_groups(keys, order):
-    """rank[order[t]] = t; group ids counting the changes of key along the order."""
-    nw, P = keys.shape
+def _rank_groups(packed, order):
+    """rank[order[t]] = t; group ids counting the changes of the packed row along the order."""
+    P, nb = packed.shape
     rank = np.empty(P, dtype=np.int64)
     group = np.empty(P, dtype=np.int64)
     g = -1
@@ -85,8 +81,8 @@ def _rank_groups(keys, order):
             g += 1
         else:
             q = order[t - 1]
-            for w in range(nw):
-                if keys[w, i] != keys[w, q]:
+            for b in range(nb):
+                if packed[i, b] != packed[q, b]:
                     g += 1
                     break
         group[i] = g
