@@ -924,19 +924,32 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
     level = np.empty((fn, fm), dtype=np.int64)
     rows = np.empty((depth + 1, fn + 2), dtype=np.uint64)
     big = False
+    nm = np.uint64(n * m)
+    X2 = X.reshape(P, n * m)                          # flat loops over a whole map: SIMD
+    S2 = S.reshape(P, fn * fm)
     for p in range(P):
+        up = np.uint64(p)
         count = 0
-        for r in range(n):
-            for c in range(m):
-                v = X[p, r, c]
-                count += v != 0
-                big |= v > 1
+        top = 0
+        t = np.uint64(0)                              # unsigned: no wraparound, so SIMD
+        while t < nm:
+            v = X2[up, t]
+            count += v != 0
+            top = max(top, v)
+            t += np.uint64(1)
+        big |= top > 1
         inv = minority and 2 * count > n * m          # density > 1/2: the free cells
         dn[p] = n * m - count if inv else count       # the structure's density (eq. 3)
-        for r in range(fn):
-            for c in range(fm):
-                S[p, r, c] = False
-        if centroid:
+        if not centroid:                              # the frame is the map
+            t = np.uint64(0)
+            while t < nm:
+                S2[up, t] = (X2[up, t] != 0) != inv
+                t += np.uint64(1)
+        else:
+            t = np.uint64(0)
+            while t < np.uint64(fn * fm):
+                S2[up, t] = False
+                t += np.uint64(1)
             k = 0
             rsum = 0
             csum = 0
@@ -953,10 +966,6 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
                     for c in range(m):
                         if (X[p, r, c] != 0) != inv:
                             S[p, r + (n - 1) - r0, c + (m - 1) - c0] = True
-        else:
-            for r in range(n):
-                for c in range(m):
-                    S[p, r, c] = (X[p, r, c] != 0) != inv
         if fm <= 64:
             j0, j1 = _shadow_bits(S[p], depth, chess, table, rows, Xs[p])
         else:
@@ -997,9 +1006,8 @@ def _shadow_bits(Sp, depth, chess, table, rows, out):
         rows[k, fn + 1] = 0
     for r in range(fn):
         bits = np.uint64(0)
-        for c in range(fm):
-            if Sp[r, c]:
-                bits |= one << np.uint64(c)
+        for c in range(fm):                         # branch-free: the cells are data
+            bits |= np.uint64(Sp[r, c]) << np.uint64(c)
         rows[0, r + 1] = bits
     for k in range(1, depth + 1):
         for r in range(1, fn + 1):
