@@ -129,27 +129,36 @@ def _dot(a, b):
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _dot32(a, b):
-    """Return a . b in float32, reassociated (SIMD); a filter only (see _seek)."""
+def _row_dot32(X, i, y, a, b):
+    """
+    Return X[i, a:b] . y[a:b] in float32, reassociated (SIMD); a filter only (see _seek).
+
+    Indexed, not sliced (numba updates a slice's reference count atomically), with unsigned
+    indices (no negative-index wraparound, so contiguous SIMD loads rather than gathers).
+    """
     s = np.float32(0.0)
-    for j in range(a.shape[0]):
-        s += a[j] * b[j]
+    j = np.uint64(a)
+    while j < np.uint64(b):
+        s += X[np.uint64(i), j] * y[j]
+        j += np.uint64(1)
     return s
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _sparse_dot32(idx, val, b):
-    """Return sum_t val[t] b[idx[t]] in float32, reassociated; a filter only (see _seek)."""
+def _sparse_dot32(idx, val, a, b, y):
+    """Return sum_t val[t] y[idx[t]] over t in [a, b) in float32, reassociated; a filter."""
     s = np.float32(0.0)
-    for t in range(idx.shape[0]):
-        s += val[t] * b[idx[t]]
+    t = np.uint64(a)                             # unsigned, indexed (as _row_dot32)
+    while t < np.uint64(b):
+        s += val[t] * y[idx[t]]
+        t += np.uint64(1)
     return s
 
 
 @njit(cache=True, nogil=True)
 def _approx(i, ptr, idx, val, y32):
     """Return the float32 dot product of sample i's X* (sparse rows) with y32."""
-    return np.float64(_sparse_dot32(idx[ptr[i]:ptr[i + 1]], val[ptr[i]:ptr[i + 1]], y32))
+    return np.float64(_sparse_dot32(idx, val, ptr[i], ptr[i + 1], y32))
 
 
 @njit(cache=True, nogil=True)
@@ -288,9 +297,8 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
         if lo >= 0:
             # an upper bound of the minimum of C S_p: the float32 value of the least bound
             i = fi[lo]
-            v = np.float64(_dot32(xs32[i, spans[i, 0]:spans[i, 1]],
-                                  y32[spans[i, 0]:spans[i, 1]])) if not sparse else \
-                _approx(i, ptr, idx, val, y32)
+            v = np.float64(_row_dot32(xs32, i, y32, spans[i, 0], spans[i, 1])) \
+                if not sparse else _approx(i, ptr, idx, val, y32)
             fkey[lo] = v * lo_f * inv[i]
             ub_min = v * hi_f * inv[i] * slack
             thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
@@ -299,9 +307,8 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
             for t in range(nf):                  # float32 refresh of all that may be under it
                 if t != lo and fkey[t] <= thr:
                     i = fi[t]
-                    v = np.float64(_dot32(xs32[i, spans[i, 0]:spans[i, 1]],
-                                          y32[spans[i, 0]:spans[i, 1]])) if not sparse else \
-                        _approx(i, ptr, idx, val, y32)
+                    v = np.float64(_row_dot32(xs32, i, y32, spans[i, 0], spans[i, 1])) \
+                        if not sparse else _approx(i, ptr, idx, val, y32)
                     fkey[t] = v * lo_f * inv[i]
                     cand[nc] = t
                     nc += 1
