@@ -154,9 +154,77 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
         # shadowed: first the fast pass (unsure: a decision fell within the rounding margin)
         fast = kind == _SHADOWED
         while True:
-            best, best_t, top_t, unsure = _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb,
-                                                 nz, nnz, xnorm, N, nb, nbf, half, alpha, rho,
-                                                 learn, bounded, fast, margin, j0, j1, first)
+            # score every output neuron: best = the resonating one of highest T (ties to the
+            # lower index), -1 if none; top_t = the highest T of any neuron scored; unsure
+            # (fast pass): some decision lay within the rounding margin of the fast sums.
+            # Written out here, not a function: an inlined function's array arguments are
+            # new references, counted atomically at every presentation.
+            best = -1
+            best_t = -np.inf
+            top_t = 0.0
+            unsure = False
+            for kk in range(N + 1 if first >= 0 else N):   # choice function of every neuron
+                k = kk
+                if first >= 0:
+                    k = first if kk == 0 else kk - 1
+                    if kk > 0 and k == first:
+                        continue
+                if kind == _SHADOWED:                # T <= min(|x|, |w|) / max(|x|, |w|)
+                    lo = xnorm if xnorm < wsum[k] else wsum[k]
+                    hi = wsum[k] if xnorm < wsum[k] else xnorm
+                    if _ruled_out_ratio(lo, hi, rho, best_t, top_t, learn):
+                        continue
+                if bounded and (kind == _SHADOWED or alpha + wsum[k] > 0.0):
+                    if WB[k, 0] != WB[k, 0]:         # stale (NaN): recompute its block sums
+                        _fill_sums(W[k], bcell, bptr, cgrp, WB[k])
+                    if kind == _SHADOWED:            # T <= sa / so, compared without dividing
+                        if nb > nbf:                 # coarse blocks first
+                            sa, so = _block_minmax(xb, WB, k, nbf, nb)
+                            if _ruled_out_ratio(sa, so, rho, best_t, top_t, learn):
+                                continue
+                        sa, so = _block_minmax(xb, WB, k, 0, nbf)
+                        if _ruled_out_ratio(sa, so, rho, best_t, top_t, learn):
+                            continue
+                    else:
+                        if nb > nbf:                 # coarse blocks first
+                            tb, mb = _block_bound(xb, WB, k, nbf, nb, alpha, wsum[k], half)
+                            if _ruled_out(tb, mb, rho, best_t, top_t, learn):
+                                continue
+                        tb, mb = _block_bound(xb, WB, k, 0, nbf, alpha, wsum[k], half)
+                        if _ruled_out(tb, mb, rho, best_t, top_t, learn):
+                            continue
+                s_and = 0.0
+                if kind == _SHADOWED:
+                    if fast:
+                        t = _shadowed_t_fast(x, W, k, j0, j1, xnorm, wsum[k])
+                        if abs(t - rho) <= margin * (t if t > rho else rho):
+                            unsure = True                          # T >= rho not decided
+                        if t <= best_t and best_t - t <= margin * (best_t + t):
+                            unsure = True                          # the best T not decided
+                        elif t > best_t and best >= 0 and t - best_t <= margin * (best_t + t):
+                            unsure = True
+                    else:
+                        t = _shadowed_t(x, W, k)               # eq. 6
+                    m = t                                     # step 11: T is also the match
+                else:
+                    for q in range(nnz):             # x = 0 cells add min(0, w) = 0
+                        j = nz[q]
+                        xv = x[j]
+                        wv = W[k, j]
+                        s_and += xv if xv < wv else wv
+                    if kind == _FUZZY:
+                        t = s_and / (alpha + wsum[k])
+                        m = s_and / half
+                    else:
+                        t = alpha * s_and / (alpha - 1.0 + wsum[k])
+                        m = s_and / xnorm if xnorm > 0.0 else 1.0
+                if t != t:                           # NaN choice: never a candidate (artlib)
+                    continue
+                if t > top_t:
+                    top_t = t
+                if m >= rho and (t > best_t or (t == best_t and k < best)):
+                    best = k                 # best T among resonating neurons, ties -> lower k
+                    best_t = t
             if fast and (unsure or (exact_choice and best < 0 and not learn)):
                 fast = False
                 continue
@@ -241,87 +309,6 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
             news[i] = True
             N += 1
     return P, N
-
-
-@njit(cache=True, nogil=True, inline='always')
-def _score(kind, x, W, WB, wsum, bcell, bptr, cgrp, xb, nz, nnz, xnorm, N, nb, nbf, half, alpha,
-           rho, learn, bounded, fast, margin, j0, j1, first):
-    """
-    Score every output neuron for one sample x; returns (best, best T, top T, unsure).
-
-    best: the resonating neuron of highest T (ties to the lower index), -1 if none; top T:
-    the highest T of any neuron scored. fast (shadowed ART): T from reassociated sums, and
-    unsure tells that some decision lay within the rounding margin of these sums; the fast
-    sums run over x's span [j0, j1) (x = 0 outside). first >= 0: that neuron is scored
-    first, then the others in order.
-    """
-    best = -1
-    best_t = -np.inf
-    top_t = 0.0
-    unsure = False
-    for kk in range(N + 1 if first >= 0 else N):   # choice function of every output neuron
-        k = kk
-        if first >= 0:
-            k = first if kk == 0 else kk - 1
-            if kk > 0 and k == first:
-                continue
-        if kind == _SHADOWED:                # T <= min(|x|, |w|) / max(|x|, |w|)
-            lo = xnorm if xnorm < wsum[k] else wsum[k]
-            hi = wsum[k] if xnorm < wsum[k] else xnorm
-            if _ruled_out_ratio(lo, hi, rho, best_t, top_t, learn):
-                continue
-        if bounded and (kind == _SHADOWED or alpha + wsum[k] > 0.0):
-            if WB[k, 0] != WB[k, 0]:         # stale (NaN): recompute this neuron's block sums
-                _fill_sums(W[k], bcell, bptr, cgrp, WB[k])
-            if kind == _SHADOWED:            # T <= sa / so, compared without dividing
-                if nb > nbf:                 # coarse blocks first
-                    sa, so = _block_minmax(xb, WB, k, nbf, nb)
-                    if _ruled_out_ratio(sa, so, rho, best_t, top_t, learn):
-                        continue
-                sa, so = _block_minmax(xb, WB, k, 0, nbf)
-                if _ruled_out_ratio(sa, so, rho, best_t, top_t, learn):
-                    continue
-            else:
-                if nb > nbf:                 # coarse blocks first
-                    tb, mb = _block_bound(xb, WB, k, nbf, nb, alpha, wsum[k], half)
-                    if _ruled_out(tb, mb, rho, best_t, top_t, learn):
-                        continue
-                tb, mb = _block_bound(xb, WB, k, 0, nbf, alpha, wsum[k], half)
-                if _ruled_out(tb, mb, rho, best_t, top_t, learn):
-                    continue
-        s_and = 0.0
-        if kind == _SHADOWED:
-            if fast:
-                t = _shadowed_t_fast(x, W, k, j0, j1, xnorm, wsum[k])
-                if abs(t - rho) <= margin * (t if t > rho else rho):
-                    unsure = True                          # T >= rho not decided
-                if t <= best_t and best_t - t <= margin * (best_t + t):
-                    unsure = True                          # the best T not decided
-                elif t > best_t and best >= 0 and t - best_t <= margin * (best_t + t):
-                    unsure = True
-            else:
-                t = _shadowed_t(x, W, k)                   # eq. 6
-            m = t                                         # step 11: T is also the match
-        else:
-            for q in range(nnz):             # x = 0 cells add min(0, w) = 0
-                j = nz[q]
-                a = x[j]
-                b = W[k, j]
-                s_and += a if a < b else b
-            if kind == _FUZZY:
-                t = s_and / (alpha + wsum[k])
-                m = s_and / half
-            else:
-                t = alpha * s_and / (alpha - 1.0 + wsum[k])
-                m = s_and / xnorm if xnorm > 0.0 else 1.0
-        if t != t:                           # NaN choice: never a candidate (artlib)
-            continue
-        if t > top_t:
-            top_t = t
-        if m >= rho and (t > best_t or (t == best_t and k < best)):
-            best = k                         # best T among resonating neurons, ties -> lower k
-            best_t = t
-    return best, best_t, top_t, unsure
 
 
 @njit(cache=True, nogil=True, inline='always')
