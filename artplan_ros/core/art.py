@@ -551,6 +551,7 @@ class _ARTBase:
         self._bptr = np.zeros(1, dtype=np.int64)          # block b: _bcell[_bptr[b]:_bptr[b + 1]]
         self._cgrp = np.zeros(0, dtype=np.int64)          # coarse block of each fine block
         self._WB = np.zeros((0, 0), dtype=np.float64)     # block sums of each neuron's weights
+        self._nb = 0                                      # fine + coarse blocks per neuron
         self._N = 0
         self.n_samples = 0
 
@@ -604,12 +605,12 @@ class _ARTBase:
         """How many samples each neuron has learned (a copy)."""
         return self._counts[:self._N].copy()
 
-    def reset(self) -> None:
-        """Forget everything (N = 0); the input size is kept."""
+    def reset(self, capacity: int | None = None) -> None:
+        """Forget everything (N = 0); the input size is kept (room for `capacity` neurons)."""
         self._N = 0
         self.n_samples = 0
         if self._dim is not None:
-            self._alloc(self._dim, self._INITIAL_CAPACITY)
+            self._alloc(self._dim, capacity or self._INITIAL_CAPACITY)
 
     def _alloc(self, d: int, cap: int) -> None:
         """
@@ -622,10 +623,7 @@ class _ARTBase:
         W = np.empty((cap, d), dtype=np.float64)
         wsum = np.empty(cap, dtype=np.float64)
         counts = np.empty(cap, dtype=np.int64)
-        nb = int(self._blk.max()) + 1 if self._blk.size else 0
-        if self._cgrp.size:
-            nb += int(self._cgrp.max()) + 1
-        WB = np.empty((cap, nb), dtype=np.float64)
+        WB = np.empty((cap, self._nb), dtype=np.float64)
         n = self._N
         if n:
             W[:n] = self._W[:n]
@@ -644,9 +642,11 @@ class _ARTBase:
                 blk = self._blocks(self._dim)
                 bcell = np.argsort(blk, kind='stable').astype(np.int64)
                 bptr = np.searchsorted(blk[bcell], np.arange(int(blk.max()) + 2)).astype(np.int64)
-                layout = (blk, bcell, bptr, self._coarse(int(blk.max()) + 1))
+                cgrp = self._coarse(int(blk.max()) + 1)
+                nb = int(blk.max()) + 1 + (int(cgrp.max()) + 1 if cgrp.size else 0)
+                layout = (blk, bcell, bptr, cgrp, nb)
                 _LAYOUTS[key] = layout
-            self._blk, self._bcell, self._bptr, self._cgrp = layout
+            self._blk, self._bcell, self._bptr, self._cgrp, self._nb = layout
             self._alloc(self._dim, self._INITIAL_CAPACITY)
         elif d != self._dim:
             raise ValueError(f'input has {d} values, the network was built for {self._dim}')
@@ -1393,12 +1393,11 @@ class ShadowedART(_ARTBase):
             self.centres_ = np.zeros(0, dtype=np.int64)
             return self._structure_and_shadow(Xb)[1], None, None, None
         S, Xs, dn, XB, spans, mass = self._structure_and_shadow(Xb, True, True)  # step 4
-        self.reset()                             # the input is valid: forget the old classes
         self.centres_ = seek_cluster_centres(S, Xs, self.c_max, self.first_centre,
                                              dn, spans, mass)                    # steps 3-6
-        # room for a class per presentation of steps 7-8 at once: zeroed memory is only
-        # touched where a class is written, while growing by doubling copies it each time
-        self._alloc(self._dim, len(self.centres_) + P)
+        # the input is valid: forget the old classes, with room for a class per presentation
+        # of steps 7-8 at once (growing by doubling would copy the weights each time)
+        self.reset(len(self.centres_) + P)
         step7 = self._present(Xs, True, XB=XB, order=self.centres_, spans=spans)[0]  # step 7
         hints = np.full(P, -1, dtype=np.int64)   # step 8 scores first a centre's own class
         hints[self.centres_] = step7

@@ -14,6 +14,8 @@ input, so the centres do not depend on the order of the samples.
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
 import numpy as np
 
@@ -55,7 +57,7 @@ def canonical_rank(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     in lexicographic order (of the row-major cells, as bytes of the bit-packed matrix).
     """
     P = X.shape[0]
-    flat = np.ascontiguousarray(np.asarray(X).reshape(P, int(np.prod(X.shape[1:]))))
+    flat = np.ascontiguousarray(np.asarray(X).reshape(P, math.prod(X.shape[1:])))
     if flat.shape[1] == 0 or P == 0:                    # empty matrices: all identical
         return np.arange(P, dtype=np.int64), np.zeros(P, dtype=np.int64)
     if flat.dtype != np.bool_:
