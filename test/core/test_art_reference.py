@@ -355,3 +355,26 @@ def test_frames_wider_than_64_columns_match_the_reference():
         assert s == pytest.approx(x.sum(), rel=1e-12)
     fast, _ = compare(kw, X, X[:3])
     assert 1 < fast.n_classes
+
+
+def test_a_second_fit_forgets_the_first_and_matches_the_reference():
+    """
+    Fit after learning other maps: the old classes are gone (fit allocates after CCS).
+
+    The second fit must equal the reference's fresh fit (labels, weights), and a later
+    learn must still grow the network past the room the fit reserved.
+    """
+    X, other = random_structures(5), random_structures(6, P=30)
+    net = ShadowedART(rho=0.6, beta=0.2)
+    net.fit(other)
+    for x in other[:5]:
+        net.learn(x)
+    assert net.n_classes > 0
+    ref = Reference(rho=0.6, beta=0.2)
+    assert list(net.fit(X)) == ref.fit(X)
+    np.testing.assert_allclose(net.weights, np.array(ref.W), rtol=0, atol=1e-12)
+    assert int(net.counts.sum()) == len(net.centres_) + len(X)   # steps 7 and 8 only
+    probe = random_structures(7, P=90)                # enough new classes to outgrow the room
+    for x in probe:
+        assert net.learn(x).class_id == ref.learn(x)
+    np.testing.assert_allclose(net.weights, np.array(ref.W), rtol=0, atol=1e-12)
