@@ -389,13 +389,15 @@ def _bound_sum(w, j0, j1):
     return s
 
 
-@njit(cache=True, nogil=True, fastmath={'reassoc'}, inline='always')
+@njit(cache=True, nogil=True, fastmath={'reassoc'})
 def _block_minmax(xb, WB, k, b0, b1):
     """
     Return (sa, so): the sums of the minima and maxima of xb and WB[k], blocks b0..b1-1.
 
     sa >= |x^w| and so <= |x v w|, so sa / so bounds the shadowed T (reassociated sums:
-    _ruled_out_ratio inflates the bound by _SAFE).
+    _ruled_out_ratio inflates the bound by _SAFE). Not inlined by numba (LLVM inlines it):
+    numba's inlining would bind xb and WB as new references, counted atomically at every
+    neuron, and drop the reassociation that makes the sums SIMD.
     """
     sa = 0.0
     so = 0.0
