@@ -453,38 +453,9 @@ def _ruled_out(tb, mb, rho, best_t, top_t, learn):
 
 
 @njit(cache=True, nogil=True, inline='always')
-def _gather_sum(x, bcell, t, end):
-    """
-    Return the sum of x over the cells bcell[t:end] (one block).
-
-    Four interleaved partial sums (bounds only: the order of the additions is free).
-    """
-    a0 = 0.0
-    a1 = 0.0
-    a2 = 0.0
-    a3 = 0.0
-    while t + 4 <= end:
-        a0 += x[bcell[t]]
-        a1 += x[bcell[t + 1]]
-        a2 += x[bcell[t + 2]]
-        a3 += x[bcell[t + 3]]
-        t += 4
-    while t < end:
-        a0 += x[bcell[t]]
-        t += 1
-    return (a0 + a1) + (a2 + a3)
-
-
-@njit(cache=True, nogil=True, inline='always')
 def _fill_sums(x, bcell, bptr, cgrp, out):
     """out[:nbf] = x's fine block sums, out[nbf:] its coarse block sums (sums of fine ones)."""
-    nbf = bptr.shape[0] - 1
-    for b in range(nbf):
-        out[b] = _gather_sum(x, bcell, bptr[b], bptr[b + 1])
-    for c in range(nbf, out.shape[0]):
-        out[c] = 0.0
-    for b in range(cgrp.shape[0]):
-        out[nbf + cgrp[b]] += out[b]
+    _fill_sums_in(x, bcell, bptr, cgrp, out, 0, x.shape[0])
 
 
 @njit(cache=True, nogil=True, inline='always')
@@ -493,7 +464,9 @@ def _fill_sums_in(x, bcell, bptr, cgrp, out, j0, j1):
     _fill_sums for an x that is 0 outside its cells [j0, j1).
 
     A block whose cells (sorted, as _check_dim lays them out) all lie outside sums to 0
-    without being read.
+    without being read. A block's sum: four interleaved partial sums over its cells
+    bcell[bptr[b]:bptr[b + 1]] (bounds only: the order of the additions is free), written
+    here rather than in a function per block (numba would count its array arguments).
     """
     nbf = bptr.shape[0] - 1
     for b in range(nbf):
@@ -501,8 +474,21 @@ def _fill_sums_in(x, bcell, bptr, cgrp, out, j0, j1):
         end = bptr[b + 1]
         if t == end or bcell[t] >= j1 or bcell[end - 1] < j0:
             out[b] = 0.0
-        else:
-            out[b] = _gather_sum(x, bcell, t, end)
+            continue
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        a3 = 0.0
+        while t + 4 <= end:
+            a0 += x[bcell[t]]
+            a1 += x[bcell[t + 1]]
+            a2 += x[bcell[t + 2]]
+            a3 += x[bcell[t + 3]]
+            t += 4
+        while t < end:
+            a0 += x[bcell[t]]
+            t += 1
+        out[b] = (a0 + a1) + (a2 + a3)
     for c in range(nbf, out.shape[0]):
         out[c] = 0.0
     for b in range(cgrp.shape[0]):
