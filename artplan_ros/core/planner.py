@@ -288,9 +288,10 @@ class Planner:
         Take the outcome of the last move: the robot's new state, what the move showed.
 
         With `record` False, what only `finish` reads (the reward r(s, a) and distance of
-        the move, eq. 1, and the cells walked) waits for `record_step`: a lock-step node
-        calls that once the next move is out, off the step's critical path. The next
-        observe and finish record a waiting step first, so the figures are the same.
+        the move, eq. 1) waits for `record_step`: a lock-step node calls that once the
+        next move is out, off the step's critical path. The next observe and finish record
+        a waiting step first, so the figures are the same. The cells walked are kept at
+        once: decide reads them (a back-off goes back over walked cells only).
         """
         if self._unrecorded is not None:
             self.record_step()
@@ -299,9 +300,11 @@ class Planner:
         d = outcome.move.direction
         dr, dc = d.delta
         r, c = before
-        free = self.known_free.add
+        free, walked = self.known_free.add, self.walked.add
         for k in range(1, outcome.moved + 1):
-            free((r + dr * k, c + dc * k))
+            cell = (r + dr * k, c + dc * k)
+            free(cell)
+            walked(cell)
         if outcome.collision:
             self.collisions += 1
             self.known_blocked.add((self.pos[0] + dr, self.pos[1] + dc))
@@ -325,12 +328,7 @@ class Planner:
             self._record(*step)
 
     def _record(self, before: tuple[int, int], outcome: MoveOutcome) -> None:
-        """Keep a move's reward r(s, a), its distance (eq. 1) and the cells it walked."""
-        dr, dc = outcome.move.direction.delta
-        r, c = before
-        walked = self.walked.add
-        for k in range(1, outcome.moved + 1):
-            walked((r + dr * k, c + dc * k))
+        """Keep a move's reward r(s, a) and its distance (eq. 1)."""
         self.rewards.append(immediate_reward(before, outcome, self.goal))        # r(s, a)
         self.distances.append(max(outcome.moved, 1))
 

@@ -503,7 +503,7 @@ class PlannerNode(ArtNode):
         The next move leaves from inside the callback, so a step costs no return
         through the executor before it is sent (the world and vision answer the
         same way). What the decision does not need waits until the move is out: the core's
-        record of the step (Planner.record_step: reward, distance, cells walked) and the
+        record of the step (Planner.record_step: reward and distance) and the
         ring's cell. An error (bad flags, a core error) ends the ring; _drive raises it.
         """
         try:
