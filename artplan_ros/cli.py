@@ -604,12 +604,14 @@ def main(argv: list[str] | None = None) -> int:
 
     As the program (no `argv`), the start-up runs without the cyclic collector
     (start_up_over) and the objects left at the end are frozen: the interpreter's exit
-    then skips collecting them (0.2 s with numba loaded) and the system frees them; and
-    numba does not import coverage unless a measurement runs (lean_imports).
+    then skips collecting them (0.2 s with numba loaded) and the system frees them;
+    numba does not import coverage unless a measurement runs, and OpenBLAS starts no
+    worker threads unless the user set a thread count (lean_imports).
     """
     if argv is None:
-        from .lean_imports import skip_idle_coverage
+        from .lean_imports import one_blas_thread, skip_idle_coverage
         skip_idle_coverage()            # numba's import of coverage: 0.05 s, for nothing here
+        one_blas_thread()               # OpenBLAS's spinning workers: 0.25 s of CPU (2 cores)
         if gc.isenabled():
             gc.disable()
             _START_UP.append(True)

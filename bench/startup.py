@@ -106,14 +106,20 @@ def bringup_once(tree: Path, domain: int, work: Path, trace: Path | None = None)
     return first
 
 
-def breakdown(trace: Path) -> dict[tuple[str, str], float]:
-    """Return {(program or '*', event): seconds after bringup's process start} of one trace."""
+def breakdown(trace: Path) -> dict[tuple[str, str], tuple[float, float]]:
+    """
+    Return {(program or '*', event): (seconds after bringup's process start, CPU s)}.
+
+    The CPU seconds are those the program's process had used by then (every thread; for
+    '*', those of the last program); a trace line without them counts nan.
+    """
     rows = [line.split() for line in trace.read_text().splitlines() if line.strip()]
     base = min(float(r[0]) for r in rows if r[2] == 'bringup' and r[3] == 'process-start')
-    out: dict[tuple[str, str], float] = {}
-    for t, _pid, who, event in rows:
+    out: dict[tuple[str, str], tuple[float, float]] = {}
+    for t, _pid, who, event, *cpu in rows:
         key = (who, event)
-        out[key] = min(out.get(key, float('inf')), float(t) - base)
+        got = (float(t) - base, float(cpu[0]) if cpu else float('nan'))
+        out[key] = min(out.get(key, got), got)
     for event in ('process-start', 'imported'):
         out[('*', event)] = max(out[(n, event)] for n in NODES if (n, event) in out)
     out[('*', 'spinning')] = max(out[(n, 'spinning')] for n in ('world', 'vision', 'planner'))
@@ -199,10 +205,14 @@ def run(runs: int, baseline: str | None, experiment: bool, write: bool,
     rows = []
     for who, event, meaning in MILESTONES:
         vals = [t[(who, event)] for t in traces if (who, event) in t]
-        rows.append([meaning, f'{_median(vals):.3f}' if vals else '-'])
+        cpus = [c for _, c in vals if c == c]
+        rows.append([meaning, f'{_median([s for s, _ in vals]):.3f}' if vals else '-',
+                     f'{_median(cpus):.3f}' if cpus and event != 'process-start' else '-'])
     body = ['Start-up of bringup on the smoke scenarios, recording, this tree: milestones '
             f'(ARTPLAN_STARTUP_TRACE), median of {runs} runs, seconds after the kernel '
-            'created the bringup process.', '', md_table(['milestone', 's'], rows), '']
+            'created the bringup process, and the CPU seconds that process had used by '
+            'then (all its threads; the last node\'s for the "last node" rows).', '',
+            md_table(['milestone', 's', 'CPU s of the process'], rows), '']
     frows = [[name, f'{_median(v):.2f}', ', '.join(f'{x:.2f}' for x in v),
               f'{_median(CPU.get(trees[name], [])):.2f}',
               f'{os.getloadavg()[0]:.1f}' if name == 'this tree' else '']

@@ -46,6 +46,7 @@ import time
 
 from artplan_ros.launch_file import (default_launch_file, LaunchFileError, NodeSpec, read_launch,
                                      write_values_file)
+from artplan_ros.lean_imports import one_blas_thread
 from artplan_ros.nodes.startup_trace import mark
 
 #: the nodes bringup starts unless --nodes says otherwise (the recorder: with --record)
@@ -434,6 +435,7 @@ def stop_all(children: list[Child], timeout: float, sig: int) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     mark('imported')
+    one_blas_thread()       # the nodes inherit it (their installed scripts import numpy first)
     argv = list(sys.argv[1:] if argv is None else argv)
     args, ros_args = parse_args(argv)
     children = build_children(args, ros_args)

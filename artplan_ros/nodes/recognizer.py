@@ -50,7 +50,7 @@ from artplan_msgs.srv import Classify, CommitEpisode, Resume, SwitchKnowledge
 from artplan_ros.convert import (MAX_GRID_SIDE, msg_to_plan, occupancy_to_grid, plan_to_msg,
                                  recognition_to_msg)
 from artplan_ros.core.ledger import COMMIT_PENDING
-from artplan_ros.lean_imports import skip_idle_coverage
+from artplan_ros.lean_imports import numba_without_blas_probe, skip_idle_coverage
 from artplan_ros.nodes.common import (ArtNode, BadInput, init_ros, Param, QOS_REPORT,
                                       startup_failed, StartupError, stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
@@ -153,6 +153,8 @@ class RecognizerNode(ArtNode):
             from artplan_ros.core.experience import Experience
         except Exception as exc:  # noqa: BLE001 - the core must be importable to start
             raise StartupError(f'cannot import the ART network (core/art.py): {exc}') from None
+        # here, before the warm-up thread: it keeps scipy.linalg unimportable for a moment
+        numba_without_blas_probe()
 
         kwargs = {p.name: self.p[p.name] for p in self.EXP_PARAMS}
         self.knowledge_path = self.p['knowledge_file']

@@ -6,8 +6,10 @@ Start-up trace: where a graph's first second goes (bench/startup.py reads it).
 
 With ARTPLAN_STARTUP_TRACE=<file> in the environment, every node program and
 bringup append one line per start-up milestone to that file:
-`<unix time> <pid> <program> <event>`; the first line of a process is its
-`process-start` (from /proc: when the kernel created it, before Python ran).
+`<unix time> <pid> <program> <event> <CPU s>`, the last the CPU seconds the
+process had used by then (every thread; less moved by other work than the times);
+the first line of a process is its `process-start` (from /proc: when the kernel
+created it, before Python ran; CPU 0).
 Without the variable `mark` does nothing. Only the standard library here: it
 is imported before the slow imports of a node.
 """
@@ -50,8 +52,8 @@ def mark(event: str, who: str | None = None) -> None:
         _started.append(True)
         start = process_start_time()
         if start is not None:
-            lines.append(f'{start:.6f} {os.getpid()} {who} process-start\n')
-    lines.append(f'{time.time():.6f} {os.getpid()} {who} {event}\n')
+            lines.append(f'{start:.6f} {os.getpid()} {who} process-start 0\n')
+    lines.append(f'{time.time():.6f} {os.getpid()} {who} {event} {time.process_time():.4f}\n')
     try:
         with open(path, 'a', encoding='utf-8') as fh:
             fh.write(''.join(lines))
