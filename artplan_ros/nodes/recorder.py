@@ -64,6 +64,30 @@ def make_typestore():
     return store
 
 
+def message_definitions() -> dict[str, list[str]]:
+    """
+    Return {message type: [definition, RIHS01 hash]} of every recorded topic's type.
+
+    What rosbags' Writer.add_connection takes from the typestore (make_typestore), kept
+    per version of this package, of rosbags' type system and of the .msg files
+    (code_cache): building the typestore (Jazzy's whole store, parsed .msg files) cost
+    the recorder 0.1-0.2 s of CPU before it could spin, on the run's start path.
+    """
+    import rosbags.typesys
+
+    from artplan_ros.code_cache import cached, key_of
+
+    msgs = sorted(msg_dir().glob('*.msg'))
+    inputs = '\n'.join([str(key_of(Path(rosbags.typesys.__file__).parent))]
+                       + [f'{f.name}\n{f.read_text()}' for f in msgs])
+
+    def compute() -> dict[str, list[str]]:
+        store = make_typestore()
+        return {t: [store.generate_msgdef(t, ros_version=2)[0], store.hash_rihs01(t)]
+                for t in sorted({topic.type for topic in TOPICS})}
+    return cached('recorder-msgdefs', compute, inputs)
+
+
 def _not_yet(_data: bytes) -> None:
     """Stand in for a subscription's bag writer until the bag is open (no spin before)."""
 
@@ -147,23 +171,23 @@ class RecorderNode(ArtNode):
 
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            store = make_typestore()
+            defs = message_definitions()
         except (OSError, FileNotFoundError) as exc:
             raise StartupError(f'cannot prepare the bag: {exc}') from None
         self.writer = Writer(self.path, version=BAG_VERSION, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
         for t, sub in zip(TOPICS, self._subs):
-            sub.callback = self._writer_for(t, store)
+            sub.callback = self._writer_for(t, *defs[t.type])
         self._ready = ReadyAnnouncer(
             self, 'recorder_ready', {t.name: sub for t, sub in zip(TOPICS, self._subs)},
             self.p['ready_grace'],
             on_ready=lambda: self.get_logger().info('all topics matched; recorder ready'))
         self.get_logger().info(f'recording {len(TOPICS)} topics into {self.path}')
 
-    def _writer_for(self, topic, store):
+    def _writer_for(self, topic, msgdef: str, rihs01: str):
         sub_name = self.resolve_topic_name(topic.name)
         conn = self.writer.add_connection(
-            sub_name, topic.type, typestore=store, serialization_format='cdr',
+            sub_name, topic.type, msgdef=msgdef, rihs01=rihs01, serialization_format='cdr',
             offered_qos_profiles=[qos_to_rosbags(topic.qos)])
         write = self.writer.write
         clock = time.time_ns

@@ -134,6 +134,9 @@ def test_bag_reads_back_with_rosbags(recorded):
     decoded: dict[str, list] = {}
     with Reader(bag) as reader:
         types = {c.topic: c.msgtype for c in reader.connections}
+        for c in reader.connections:        # the kept definitions (message_definitions)
+            assert c.msgdef.data == store.generate_msgdef(c.msgtype, ros_version=2)[0]
+            assert c.digest == store.hash_rihs01(c.msgtype)
         for conn, _t, raw in reader.messages():
             counts[conn.topic] += 1
             decoded.setdefault(conn.topic, []).append(store.deserialize_cdr(raw, conn.msgtype))

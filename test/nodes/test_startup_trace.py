@@ -69,3 +69,16 @@ def test_the_code_key_changes_with_a_module(tmp_path):
     (pkg / 'c.py').write_text('')
     assert code_cache.key_of(pkg) not in (first, second)      # a new module
     assert code_cache.code_key() == code_cache.code_key()     # once per process
+
+
+def test_the_recorders_kept_message_definitions_are_the_typestores():
+    from artplan_ros.nodes.common import TOPICS
+    from artplan_ros.nodes.recorder import make_typestore, message_definitions
+
+    kept = message_definitions()
+    store = make_typestore()
+    assert set(kept) == {t.type for t in TOPICS}
+    for msgtype, (msgdef, rihs01) in kept.items():
+        assert msgdef == store.generate_msgdef(msgtype, ros_version=2)[0]
+        assert rihs01 == store.hash_rihs01(msgtype) and rihs01.startswith('RIHS01_')
+    assert message_definitions() == kept                    # read back from the cache
