@@ -24,7 +24,8 @@ from numba import njit
 import numpy as np
 
 from .ccs import density, row_spans, seek_cluster_centres
-from .shadow import check_shadow_params, level_table, ring_levels, shadow_transform
+from .shadow import (check_shadow_params, dilated_levels, level_table, ring_levels,
+                     shadow_transform)
 from .types import Recognition
 
 STATE_FORMAT = 'artplan_ros.art'
@@ -1340,6 +1341,38 @@ class ShadowedART(_ARTBase):
 
     def _prepare(self, X: np.ndarray) -> np.ndarray:
         return self._structure_and_shadow(self._binary_maps(X))[1]
+
+    def _one(self, x, learn: bool) -> Recognition:
+        if learn and self._N == 0 and self.shadow_metric != 'euclidean':
+            return self._first_class(x)
+        return super()._one(x, learn)
+
+    def _first_class(self, x) -> Recognition:
+        """
+        Learn an empty network's first sample in numpy: class 0 with W_0 = X* (eq. 10).
+
+        With no neuron to choose, the first sample triggers none and makes class 0
+        (step 12) whatever it is; its X* is the compiled pass's (structure() and
+        shadow.dilated_levels give the same integers and the same table values), and
+        W, |W|, the count and N are set as the kernel sets them (|W| only bounds T: any
+        order of summing will do; the block sums are left stale, as below _MIN_BOUNDED).
+        So a fresh recognizer answers its first classify without numba's start (0.2-0.3 s
+        of CPU on the graph's first episode; the kernels load in a thread meanwhile).
+        """
+        Xb = self._binary_maps(np.asarray(x)[None])
+        if Xb.size and Xb.view(np.uint8).max() > 1:   # what the compiled pass checks
+            raise ValueError('ShadowedART input must hold only 0 and 1')
+        S = self.structure(Xb)[0]
+        xs = self._table[dilated_levels(S, self.shadow_depth,
+                                        self.shadow_metric == 'chessboard')].ravel()
+        self._check_dim(xs.size)
+        self._W[0] = xs
+        self._wsum[0] = xs.sum()
+        self._WB[0, 0] = np.nan
+        self._counts[0] = 1
+        self._N = 1
+        self.n_samples += 1
+        return Recognition(class_id=0, choice=1.0, new_class=True, n_classes=1, learned=True)
 
     def fit(self, X) -> np.ndarray:
         """

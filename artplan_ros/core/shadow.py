@@ -84,6 +84,28 @@ def ring_levels(ob, depth, chess, out):
             out[r, c] = v
 
 
+def dilated_levels(ob: np.ndarray, depth: int, chess: bool) -> np.ndarray:
+    """
+    Return ring_levels(ob, depth, chess) computed with numpy, without a compiled kernel.
+
+    The cells within distance k of an obstacle are the obstacles dilated k times by one
+    cell (3 x 3 square: chessboard, cross: taxicab), outside the map free; a cell's level
+    is the first k that reaches it, depth + 1 beyond. Boolean and integer operations only,
+    so the levels are ring_levels' exactly. For the first sample of an empty network
+    (art.ShadowedART), which a program answers before numba's kernels are loaded.
+    """
+    reach = np.asarray(ob, dtype=bool)
+    level = np.where(reach, 0, depth + 1).astype(np.int64)
+    for k in range(1, depth + 1):
+        p = np.pad(reach, 1)
+        grown = p[1:-1, 1:-1] | p[:-2, 1:-1] | p[2:, 1:-1] | p[1:-1, :-2] | p[1:-1, 2:]
+        if chess:
+            grown |= p[:-2, :-2] | p[:-2, 2:] | p[2:, :-2] | p[2:, 2:]
+        level[grown & ~reach] = k
+        reach = grown
+    return level
+
+
 @njit(cache=True, nogil=True)
 def _stack_levels(maps, depth, chess, out):
     for p in range(maps.shape[0]):

@@ -378,3 +378,46 @@ def test_a_second_fit_forgets_the_first_and_matches_the_reference():
     for x in probe:
         assert net.learn(x).class_id == ref.learn(x)
     np.testing.assert_allclose(net.weights, np.array(ref.W), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize('name', list(CONFIGS))
+def test_an_empty_networks_first_sample_learned_in_numpy_is_the_kernels(name):
+    """
+    Check the first sample of an empty network, learned without the compiled kernels.
+
+    ShadowedART.learn on an empty network (what a fresh recognizer's first classify
+    does before numba's kernels are loaded) gives the Recognition, weights, counts and
+    state of the compiled path (learn_many) and of the reference, for empty, sparse and
+    dense first maps; learning goes on with the same labels and weights after it.
+    """
+    from artplan_ros.core.art import _ARTBase
+
+    kw = CONFIGS[name]
+    X = random_structures(21, P=16, n=9)
+    for first in (0, 1, 2, 3, 8):                       # empty, sparse, dense (inverted)
+        seq = np.concatenate([X[first:first + 1], X])
+        numpy_net, kernel_net, once = ShadowedART(**kw), ShadowedART(**kw), ShadowedART(**kw)
+        ref = Reference(**kw)
+        rec = numpy_net.learn(seq[0])
+        assert rec == _ARTBase._one(once, seq[0], True)    # the compiled path's Recognition
+        assert (rec.class_id, rec.new_class, rec.n_classes, rec.choice) == (0, True, 1, 1.0)
+        assert list(kernel_net.learn_many(seq[:1])) == [0] == [ref.learn(seq[0])]
+        a, b = numpy_net.to_state(), kernel_net.to_state()
+        np.testing.assert_array_equal(a.pop('weights'), b.pop('weights'))
+        np.testing.assert_array_equal(a.pop('counts'), b.pop('counts'))
+        assert a == b
+        np.testing.assert_array_equal(numpy_net.weights, np.array(ref.W))
+        labels = [numpy_net.learn(x).class_id for x in seq[1:]]
+        assert labels == list(kernel_net.learn_many(seq[1:])) == [ref.learn(x) for x in seq[1:]]
+        np.testing.assert_array_equal(numpy_net.weights, kernel_net.weights)
+        np.testing.assert_allclose(numpy_net.weights, np.array(ref.W), rtol=0, atol=1e-12)
+
+
+def test_an_empty_networks_first_sample_refuses_what_the_compiled_path_refuses():
+    for bad in (np.full((5, 5), 2, dtype=np.uint8), np.full((5, 5), 0.5), np.zeros(5)):
+        for net in (ShadowedART(), ShadowedART(shadow_metric='euclidean')):
+            with pytest.raises(ValueError) as err:
+                net.learn(bad)
+            with pytest.raises(ValueError) as compiled:
+                ShadowedART().learn_many(bad[None])
+            assert str(err.value) == str(compiled.value) and net.n_classes == 0

@@ -94,3 +94,25 @@ def test_stack_transform_equals_per_map_distance_transform(metric, depth):
     X[3, :, -1] = 1
     np.testing.assert_array_equal(shadow_transform(X, depth, 0.6, metric),
                                   _reference(X, depth, 0.6, metric))
+
+
+@pytest.mark.parametrize('metric', ['chessboard', 'taxicab'])
+def test_dilated_levels_in_numpy_are_the_compiled_ring_levels(metric):
+    """shadow.dilated_levels (an empty network's first sample) gives ring_levels' integers."""
+    from artplan_ros.core.shadow import dilated_levels, ring_levels
+
+    rng = np.random.default_rng(7)
+    chess = metric == 'chessboard'
+    for shape in ((13, 9), (1, 7), (6, 1), (5, 70), (19, 19)):
+        for depth in (0, 1, 2, 4, 7):
+            for density in (0.0, 0.03, 0.2, 1.0):
+                ob = rng.random(shape) < density
+                want = np.empty(shape, dtype=np.int64)
+                ring_levels(ob, depth, chess, want)
+                got = dilated_levels(ob, depth, chess)
+                assert got.dtype == np.int64
+                np.testing.assert_array_equal(got, want)
+    ob = np.zeros((9, 9), dtype=bool)
+    ob[4, 4] = True
+    levels = dilated_levels(ob, 3, chess)
+    assert levels[1, 1] == (3 if chess else 4) and levels[4, 1] == 3 and levels[0, 0] == 4
