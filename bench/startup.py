@@ -45,7 +45,10 @@ MILESTONES = (
     ('*', 'process-start', 'the last node process created'),
     ('*', 'imported', 'the last node imported (rclpy, messages, core)'),
     ('*', 'spinning', 'world, vision and planner constructed and spinning (the last)'),
-    ('recognizer', 'warm-up-start', 'recognizer: network and knowledge ready, kernels loading'),
+    ('recognizer', 'spinning', 'recognizer: network and knowledge ready, spinning'),
+    ('recognizer', 'warm-up-start', 'recognizer: ART kernels loading (an empty network: once '
+                                    'its first classify is answered)'),
+    ('recorder', 'spinning', 'recorder: bag open, spinning'),
     ('recognizer', 'warm-up-done', 'recognizer: ART kernels loaded (numba cache)'),
     ('recorder', 'ready', 'recorder: every topic matched, recorder_ready sent'),
     ('planner', 'peers-matched', 'planner: world, vision, recognizer (and recorder) matched'),
@@ -69,6 +72,17 @@ def _env(domain: int, trace: Path | None = None, tree: Path | None = None) -> di
 
 #: CPU seconds of each bringup_once run (bringup and every node), by tree, in order
 CPU: dict[Path, list[float]] = {}
+#: seconds from starting bringup to the second result row, by tree, in order (the first
+#: episode may be answered before the recognizer's kernels are loaded; the second waits)
+SECOND: dict[Path, list[float]] = {}
+
+
+def _rows(path: Path) -> int:
+    """Return how many whole result rows `path` holds (0 when it does not exist)."""
+    try:
+        return path.read_bytes().count(b'\n')
+    except OSError:
+        return 0
 
 
 def bringup_once(tree: Path, domain: int, work: Path, trace: Path | None = None) -> float:
@@ -86,11 +100,14 @@ def bringup_once(tree: Path, domain: int, work: Path, trace: Path | None = None)
     proc = subprocess.Popen(cmd, cwd=tree, env=_env(domain, trace, tree),
                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
-    first = None
+    first = second = None
     try:
         while proc.poll() is None and time.perf_counter() - t0 < 120:
-            if first is None and results.exists() and results.stat().st_size > 0:
-                first = time.perf_counter() - t0
+            if second is None and results.exists() and results.stat().st_size > 0:
+                rows = _rows(results)
+                now = time.perf_counter() - t0
+                first = now if first is None else first
+                second = now if rows >= 2 else None
             time.sleep(0.005)
         proc.wait(60)
     finally:
@@ -98,8 +115,12 @@ def bringup_once(tree: Path, domain: int, work: Path, trace: Path | None = None)
             proc.kill()
             proc.wait()
     CPU.setdefault(tree, []).append(_children_cpu() - cpu0)
+    now = time.perf_counter() - t0                # written in the last poll interval
     if first is None and results.exists() and results.stat().st_size > 0:
-        first = time.perf_counter() - t0          # written in the last poll interval
+        first = now
+    if second is None and _rows(results) >= 2:
+        second = now
+    SECOND.setdefault(tree, []).append(float('nan') if second is None else second)
     if proc.returncode != 0 or first is None:
         raise RuntimeError(f'bringup in {tree} failed (exit {proc.returncode}); logs in '
                            f"{work / 'logs'}")
@@ -185,6 +206,7 @@ def run(runs: int, baseline: str | None, experiment: bool, write: bool,
                 bringup_once(tree, domain, work)
             traces, firsts = [], {name: [] for name in trees}
             CPU.clear()                                # the measured runs only
+            SECOND.clear()
             for i in range(runs):                      # interleaved: the same load for both
                 trace = work / f'trace-{i}.txt'
                 firsts['this tree'].append(bringup_once(REPO, domain, work, trace))
@@ -214,14 +236,16 @@ def run(runs: int, baseline: str | None, experiment: bool, write: bool,
             'then (all its threads; the last node\'s for the "last node" rows).', '',
             md_table(['milestone', 's', 'CPU s of the process'], rows), '']
     frows = [[name, f'{_median(v):.2f}', ', '.join(f'{x:.2f}' for x in v),
+              f'{_median(SECOND.get(trees[name], [])):.2f}',
               f'{_median(CPU.get(trees[name], [])):.2f}',
               f'{os.getloadavg()[0]:.1f}' if name == 'this tree' else '']
              for name, v in firsts.items()]
     body += ['First episode: seconds from starting bringup to the first result row (from '
-             'outside, interleaved runs), and the CPU seconds of the whole run (bringup and '
-             'its nodes; less moved by the load than the seconds):', '',
-             md_table(['code', 'median s', 'runs', 'median CPU s (run)', 'load at the end'],
-                      frows), '']
+             'outside, interleaved runs), the same to the second row, and the CPU seconds '
+             'of the whole run (bringup and its nodes; less moved by the load than the '
+             'seconds):', '',
+             md_table(['code', 'median s', 'runs', 'second episode: median s',
+                       'median CPU s (run)', 'load at the end'], frows), '']
     mine = _median(firsts['this tree'])
     targets = [['first episode < 1.5 s after bringup starts (this tree)', f'{mine:.2f} s',
                 verdict(mine < 1.5)]]

@@ -5,7 +5,8 @@
 What the program's start no longer does, and that it loses nothing.
 
 numba does not import coverage in the program unless a measurement runs, nor scipy.linalg
-for its BLAS probe, and OpenBLAS starts no spinning worker threads (lean_imports);
+for its BLAS probe, and OpenBLAS starts no spinning worker threads (lean_imports); numba is
+imported at the first call of a kernel, not with the ART modules (core/jit.py);
 the shortest path lengths come from a table kept per scenario (core.shortest.lengths_of),
 the lengths a search gives, and a run with them gives the episodes of a run without.
 """
@@ -132,6 +133,40 @@ def test_numba_loads_its_kernels_without_scipy_linalg_and_the_labels_are_the_sam
     assert plain['loaded'] and not skipped['loaded']           # numba's probe loaded it
     assert skipped['skipped'] is True and skipped['imports'] and skipped['again'] is False
     assert skipped['labels'] == plain['labels'] and len(set(plain['labels'])) > 1
+
+
+#: the ART modules imported, an empty network's first sample learned, then a kernel called
+_LAZY = """
+import json, sys
+import numpy as np
+from artplan_ros.core import art, ccs, jit, shadow
+from artplan_ros.core.art import RECOGNIZER_DEFAULTS, ShadowedART
+from artplan_ros.core.shadow import ring_levels
+out = {'imported': 'numba' in sys.modules}
+net = ShadowedART(**RECOGNIZER_DEFAULTS)
+x = np.zeros((7, 7), dtype=np.uint8)
+x[2:4, 1:5] = 1
+net.learn(x)
+out['first sample'] = 'numba' in sys.modules or jit.loaded()
+levels = np.empty((7, 7), dtype=np.int64)
+ring_levels(x.astype(bool), 2, True, levels)        # a kernel bound by name before the load
+out['second sample'] = net.learn(np.eye(7, dtype=np.uint8)).class_id
+out['loaded'] = 'numba' in sys.modules and jit.loaded()
+out['kinds'] = sorted({type(v).__module__.split('.')[0] for m in (art, ccs, shadow)
+                       for v in vars(m).values() if isinstance(v, jit.Kernel)
+                       or type(v).__module__.startswith('numba')})
+out['levels'] = levels.tolist() == shadow.dilated_levels(x, 2, True).tolist()
+print(json.dumps(out))
+"""
+
+
+def test_numba_is_imported_at_the_first_kernel_call_not_with_the_art_modules():
+    p = subprocess.run([sys.executable, '-c', _LAZY], capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    got = json.loads(p.stdout.splitlines()[-1])
+    assert got == {'imported': False, 'first sample': False, 'second sample': 1,
+                   'loaded': True, 'kinds': ['numba'], 'levels': True}
 
 
 @pytest.fixture

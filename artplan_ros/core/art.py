@@ -20,10 +20,10 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
 import numpy as np
 
 from .ccs import density, row_spans, seek_cluster_centres
+from .jit import njit
 from .shadow import (check_shadow_params, dilated_levels, level_table, ring_levels,
                      shadow_transform)
 from .types import Recognition

@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
 import numpy as np
+
+from .jit import njit
 
 _TIE = 1e-12   # relative tolerance under which two S_p (or densities) count as equal
 _DENSE_BYTES = 1 << 24   # X* larger than this (16 MB): CCS scatters from X*'s non-zero cells

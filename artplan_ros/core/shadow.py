@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import functools
 
-from numba import njit
 import numpy as np
+
+from .jit import njit
 
 METRICS = ('chessboard', 'taxicab', 'euclidean')
 

@@ -115,6 +115,8 @@ def _experience_params() -> list[Param]:
 
 #: seconds after a classify answer when its recognition is published (_publish_recognitions)
 PUBLISH_DELAY = 0.0005
+#: seconds after the start when an empty network's kernels load though no classify came
+WARM_UP_AFTER = 1.0
 
 #: the recognizer's own parameters, besides the Experience/ShadowedART ones
 RECOGNIZER_EXTRA_PARAMS = [
@@ -153,8 +155,6 @@ class RecognizerNode(ArtNode):
             from artplan_ros.core.experience import Experience
         except Exception as exc:  # noqa: BLE001 - the core must be importable to start
             raise StartupError(f'cannot import the ART network (core/art.py): {exc}') from None
-        # here, before the warm-up thread: it keeps scipy.linalg unimportable for a moment
-        numba_without_blas_probe()
 
         kwargs = {p.name: self.p[p.name] for p in self.EXP_PARAMS}
         self.knowledge_path = self.p['knowledge_file']
@@ -191,8 +191,14 @@ class RecognizerNode(ArtNode):
         self._factory = factory
         # in a thread: the node spins (answers resume and switch_knowledge) while the
         # kernels load; a classify that comes first waits for them in numba's compiler lock.
+        # An empty network answers its first classify without them (ShadowedART learns a
+        # first sample in numpy): then they load once that answer is out (or WARM_UP_AFTER
+        # s after the start), not beside the other nodes' start, all on the same two cores.
         # A daemon that nothing waits for: a stop during a cold compile (seconds under load)
         # would otherwise hold the process until LLVM is done (bringup killed it at 5 s)
+        self._answered = threading.Event()
+        if self.experience.n_classes > 0:
+            self._answered.set()             # its first classify needs the kernels: now
         threading.Thread(target=self._warm_up, args=(factory,), name='warm-up',
                          daemon=True).start()
 
@@ -209,13 +215,19 @@ class RecognizerNode(ArtNode):
 
     def _warm_up(self, factory) -> None:
         """
-        Compile the ART kernels before serving.
+        Load the ART kernels (numba's cache, else a compile) on a throw-away experience.
 
-        Compile the ART kernels (numba) on a throw-away experience before serving,
-        so the first classify answers in milliseconds, not seconds.
+        So a classify answers in milliseconds, not seconds. With an empty network they
+        load once the first classify is answered (it needs none) or WARM_UP_AFTER s
+        after the start, whichever comes first.
         """
         import numpy as np
+        self._answered.wait(WARM_UP_AFTER)
         mark('warm-up-start')
+        # numba's import is here too (core/jit.py); scipy.linalg, out of reach for a moment,
+        # is used by nothing the recognizer runs meanwhile (the euclidean shadow's ndimage
+        # does not import it)
+        numba_without_blas_probe()
         try:
             tmp = factory()
             a = np.zeros((8, 8), dtype=np.uint8)
@@ -280,6 +292,7 @@ class RecognizerNode(ArtNode):
     def _publish_recognitions(self) -> None:
         """Publish the recognitions of the classify answers sent since the last call."""
         self._publish_timer.cancel()
+        self._answered.set()                 # an answer is out: the kernels may load now
         pending, self._recognitions = self._recognitions, []
         for msg in pending:
             self.rec_pub.publish(msg)

@@ -167,6 +167,12 @@ class RecorderNode(ArtNode):
         self.counts: dict[str, int] = {}
         self._subs = [self.create_subscription(msg_class(t.type), t.name, _not_yet, t.qos,
                                                raw=True) for t in TOPICS]
+        # recorder_ready's publisher too (the planner's last match); it announces only
+        # from the spin on, when the bag below is open
+        self._ready = ReadyAnnouncer(
+            self, 'recorder_ready', {t.name: sub for t, sub in zip(TOPICS, self._subs)},
+            self.p['ready_grace'],
+            on_ready=lambda: self.get_logger().info('all topics matched; recorder ready'))
         from rosbags.rosbag2 import StoragePlugin, Writer
 
         try:
@@ -178,10 +184,6 @@ class RecorderNode(ArtNode):
         self.writer.open()
         for t, sub in zip(TOPICS, self._subs):
             sub.callback = self._writer_for(t, *defs[t.type])
-        self._ready = ReadyAnnouncer(
-            self, 'recorder_ready', {t.name: sub for t, sub in zip(TOPICS, self._subs)},
-            self.p['ready_grace'],
-            on_ready=lambda: self.get_logger().info('all topics matched; recorder ready'))
         self.get_logger().info(f'recording {len(TOPICS)} topics into {self.path}')
 
     def _writer_for(self, topic, msgdef: str, rihs01: str):
