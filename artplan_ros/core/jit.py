@@ -53,7 +53,7 @@ class Kernel:
 
 
 def njit(*args, **options):
-    """`numba.njit`, deferred: `@njit(cache=True, ...)` or `@njit` (see the module)."""
+    """Return numba's njit decorator, deferred: @njit(cache=True, ...) or @njit (the module)."""
     if args and callable(args[0]) and len(args) == 1 and not options:
         return _record(args[0], {})
 
