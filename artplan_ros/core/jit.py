@@ -53,7 +53,7 @@ class Kernel:
 
 
 def njit(*args, **options):
-    """Return numba's njit decorator, deferred: @njit(cache=True, ...) or @njit (the module)."""
+    """Return numba's decorator, deferred: used bare or with numba's options (see the module)."""
     if args and callable(args[0]) and len(args) == 1 and not options:
         return _record(args[0], {})
 
