@@ -169,6 +169,39 @@ def test_numba_is_imported_at_the_first_kernel_call_not_with_the_art_modules():
                    'loaded': True, 'kinds': ['numba'], 'levels': True}
 
 
+#: a module of kernels that call each other, imported after numba is in use
+_LATE = """
+import sys
+import numpy as np
+from artplan_ros.core.art import ShadowedART
+ShadowedART().learn_many(np.eye(5, dtype=np.uint8)[None])      # the kernels in use
+sys.path.insert(0, sys.argv[1])
+import late_kernels
+print(late_kernels.outer(20), type(late_kernels.inner).__module__.split('.')[0])
+"""
+_LATE_MODULE = """
+from artplan_ros.core.jit import njit
+
+
+@njit(cache=False)
+def inner(n):
+    return n * 2
+
+
+@njit
+def outer(n):
+    return inner(n) + 1
+"""
+
+
+def test_kernels_of_a_module_imported_after_the_load_call_each_other(tmp_path):
+    (tmp_path / 'late_kernels.py').write_text(_LATE_MODULE)
+    p = subprocess.run([sys.executable, '-c', _LATE, str(tmp_path)], capture_output=True,
+                       text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split() == ['41', 'numba']
+
+
 @pytest.fixture
 def own_table(monkeypatch):
     """Give the test a table of lengths of its own (removed after it): nothing kept before."""

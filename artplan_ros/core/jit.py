@@ -39,8 +39,8 @@ class Kernel:
         self.dispatcher = None
 
     def __call__(self, *args, **kwargs):
-        if self.dispatcher is None:
-            load_kernels()
+        if self.dispatcher is None or self.py_func.__globals__.get(self.__name__) is self:
+            load_kernels()              # (a kernel of a module imported after the load: now)
         return self.dispatcher(*args, **kwargs)
 
     def __getattr__(self, name: str):
@@ -66,9 +66,6 @@ def _record(func: Callable, options: dict[str, Any]) -> Kernel:
     kernel = Kernel(func, options)
     with _LOCK:
         _KERNELS.append(kernel)
-        loaded = any(k.dispatcher is not None for k in _KERNELS)
-    if loaded:                     # a module imported after the first call: its kernels now
-        load_kernels()
     return kernel
 
 
@@ -78,17 +75,16 @@ def loaded() -> bool:
 
 
 def load_kernels() -> None:
-    """Import numba and make every recorded kernel a dispatcher in every namespace (once)."""
+    """Import numba, make every recorded kernel a dispatcher and put it in every namespace."""
     with _LOCK:
         waiting = [k for k in _KERNELS if k.dispatcher is None]
-        if not waiting:
-            return
-        import numba
+        if waiting:
+            import numba
 
-        for k in waiting:
-            k.dispatcher = numba.njit(**k.options)(k.py_func)
-        swap = {id(k): k.dispatcher for k in waiting}
-        spaces = [k.py_func.__globals__ for k in waiting]
+            for k in waiting:
+                k.dispatcher = numba.njit(**k.options)(k.py_func)
+        swap = {id(k): k.dispatcher for k in _KERNELS}
+        spaces = [k.py_func.__globals__ for k in _KERNELS]
         spaces += [vars(m) for name, m in list(sys.modules.items())
                    if name.startswith(_PACKAGE) and m is not None]
         done: set[int] = set()

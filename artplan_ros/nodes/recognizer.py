@@ -197,7 +197,7 @@ class RecognizerNode(ArtNode):
         # A daemon that nothing waits for: a stop during a cold compile (seconds under load)
         # would otherwise hold the process until LLVM is done (bringup killed it at 5 s)
         self._answered = threading.Event()
-        if self.experience.n_classes > 0:
+        if self.experience.n_classes > 0 or self.p['shadow_metric'] == 'euclidean':
             self._answered.set()             # its first classify needs the kernels: now
         threading.Thread(target=self._warm_up, args=(factory,), name='warm-up',
                          daemon=True).start()
