@@ -328,9 +328,7 @@ class InprocessEngine:
         """
         from .core import engine, planner, vision  # noqa: F401 - run_phase's, before the fork
         from .core.persistence import load_knowledge
-        from .lean_imports import numba_without_blas_probe
 
-        numba_without_blas_probe()                  # before numba's start: 0.1 s less of it
         first = plan[0]
         if first.knowledge_in is not None:
             load_knowledge(first.knowledge_in)      # numba's start, before the fork

@@ -11,12 +11,6 @@ the ART kernels (the CLI, the recognizer). A measurement imports coverage before
 program's own code runs (`coverage run`, or coverage's start-up hook for subprocesses), so
 a program that starts without it loaded has no measurement to report to.
 
-numba's array maths (numba.np.arraymath, loaded at the first compile or cache load) probes
-for a BLAS by importing scipy.linalg (0.1 s of CPU; scipy.linalg loads half of scipy), only
-to decide whether np.correlate and np.convolve in compiled code take their float inner
-products from BLAS (numba 0.68: the probe's only use); the project's kernels call neither
-(numba_without_blas_probe).
-
 OpenBLAS (numpy's and scipy's BLAS) starts a worker thread per core when it is loaded,
 and the workers spin waiting for work before they sleep: 20-30 ms of CPU per process
 that imports numpy, 0.25 s over the in-process experiment's processes, on the two cores
@@ -58,24 +52,4 @@ def one_blas_thread() -> bool:
     if 'numpy' in sys.modules or any(os.environ.get(v) for v in BLAS_THREAD_VARS):
         return False
     os.environ['OPENBLAS_NUM_THREADS'] = '1'
-    return True
-
-
-def numba_without_blas_probe() -> bool:
-    """
-    Load numba's array maths with scipy.linalg kept out of its BLAS probe (see the module).
-
-    The probe then finds no BLAS (compiled np.correlate/np.convolve loop in Python's order);
-    scipy.linalg imports as usual afterwards. Returns True when it did so; False when the
-    array maths or scipy.linalg were loaded already (nothing to save). Called where a
-    program first loads the ART kernels (the recognizer's warm-up, the experiment).
-    """
-    if 'numba.np.arraymath' in sys.modules or 'scipy.linalg' in sys.modules:
-        return False
-    sys.modules['scipy.linalg'] = None          # the import system's "not importable" entry
-    try:
-        import numba.np.arraymath  # noqa: F401
-    finally:
-        if sys.modules.get('scipy.linalg', 0) is None:
-            del sys.modules['scipy.linalg']
     return True

@@ -4,8 +4,8 @@
 """
 What the program's start no longer does, and that it loses nothing.
 
-numba does not import coverage in the program unless a measurement runs, nor scipy.linalg
-for its BLAS probe, and OpenBLAS starts no spinning worker threads (lean_imports); numba is
+numba does not import coverage in the program unless a measurement runs, and OpenBLAS
+starts no spinning worker threads (lean_imports); numba is
 imported at the first call of a kernel, not with the ART modules (core/jit.py);
 the shortest path lengths come from a table kept per scenario (core.shortest.lengths_of),
 the lengths a search gives, and a run with them gives the episodes of a run without.
@@ -103,36 +103,6 @@ def test_node_programs_start_openblas_without_worker_threads_unless_the_user_set
     assert _threads('node') == (1, '1')               # a node program's start: no workers
     assert _threads('numpy first') == (plain, 'None')
     assert _threads('node', OMP_NUM_THREADS='2') == (plain, 'None')     # the user's choice
-
-
-#: kernels loaded (a fit) with numba's BLAS probe kept off scipy.linalg or not: the labels,
-#: and whether scipy.linalg was loaded by then and still imports
-_PROBE_BLAS = """
-import json, sys
-import numpy as np
-from artplan_ros.lean_imports import numba_without_blas_probe
-skipped = numba_without_blas_probe() if sys.argv[1] == 'skip' else None
-from artplan_ros.core.art import ShadowedART
-rng = np.random.default_rng(3)
-labels = ShadowedART(rho=0.8).fit((rng.random((40, 9, 9)) < 0.1).astype(np.uint8)).tolist()
-loaded = 'scipy.linalg' in sys.modules
-import scipy.linalg
-print(json.dumps({'skipped': skipped, 'loaded': loaded, 'labels': labels,
-                  'imports': scipy.linalg.cython_blas is not None,
-                  'again': numba_without_blas_probe()}))
-"""
-
-
-def test_numba_loads_its_kernels_without_scipy_linalg_and_the_labels_are_the_same():
-    def probe(mode):
-        p = subprocess.run([sys.executable, '-c', _PROBE_BLAS, mode], capture_output=True,
-                           text=True, timeout=300)
-        assert p.returncode == 0, p.stderr
-        return json.loads(p.stdout.splitlines()[-1])
-    plain, skipped = probe('plain'), probe('skip')
-    assert plain['loaded'] and not skipped['loaded']           # numba's probe loaded it
-    assert skipped['skipped'] is True and skipped['imports'] and skipped['again'] is False
-    assert skipped['labels'] == plain['labels'] and len(set(plain['labels'])) > 1
 
 
 #: the ART modules imported, an empty network's first sample learned, then a kernel called

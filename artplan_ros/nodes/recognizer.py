@@ -50,7 +50,7 @@ from artplan_msgs.srv import Classify, CommitEpisode, Resume, SwitchKnowledge
 from artplan_ros.convert import (MAX_GRID_SIDE, msg_to_plan, occupancy_to_grid, plan_to_msg,
                                  recognition_to_msg)
 from artplan_ros.core.ledger import COMMIT_PENDING
-from artplan_ros.lean_imports import numba_without_blas_probe, skip_idle_coverage
+from artplan_ros.lean_imports import skip_idle_coverage
 from artplan_ros.nodes.common import (ArtNode, BadInput, init_ros, Param, QOS_REPORT,
                                       startup_failed, StartupError, stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
@@ -224,10 +224,7 @@ class RecognizerNode(ArtNode):
         import numpy as np
         self._answered.wait(WARM_UP_AFTER)
         mark('warm-up-start')
-        # numba's import is here too (core/jit.py); scipy.linalg, out of reach for a moment,
-        # is used by nothing the recognizer runs meanwhile (the euclidean shadow's ndimage
-        # does not import it)
-        numba_without_blas_probe()
+        # numba is imported here too (core/jit.py), at the first kernel call
         try:
             tmp = factory()
             a = np.zeros((8, 8), dtype=np.uint8)
