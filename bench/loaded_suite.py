@@ -17,10 +17,12 @@ from __future__ import annotations
 
 import argparse
 import os
+from pathlib import Path
 import shlex
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 
 from bench.common import md_table, REPO, report, verdict
@@ -49,7 +51,7 @@ def summary_line(output: str) -> str:
 
 def failed_tests(output: str) -> list[str]:
     """Return the node ids of pytest's 'FAILED ...' / 'ERROR ...' summary lines."""
-    return [ln.split()[1] for ln in output.splitlines()
+    return [ln.split(' ', 1)[1].split(' - ', 1)[0] for ln in output.splitlines()
             if ln.startswith(('FAILED ', 'ERROR ')) and len(ln.split()) > 1]
 
 
@@ -68,6 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     cmd = ['make', 'test'] + ([f'PYTEST_ARGS={shlex.join(pytest_args)}'] if pytest_args else [])
     rows = []
+    logs = Path(tempfile.mkdtemp(prefix='loaded_suite-'))   # a failed run's whole output
     burners = start_burners(args.burners)
     try:
         for i in range(args.runs):
@@ -79,8 +82,14 @@ def main(argv: list[str] | None = None) -> int:
             failed = ', '.join(failed_tests(out)) or '-'
             rows.append([i + 1, p.returncode, f'{wall:.0f}', summary_line(out), failed,
                          verdict(p.returncode == 0)])
+            kept = ''
+            if p.returncode != 0:
+                log = logs / f'run-{i + 1}.log'
+                log.write_text(out, encoding='utf-8')
+                kept = f' (output: {log})'
             print(
-                f'run {i + 1}/{args.runs}: exit {p.returncode} in {wall:.0f} s: {rows[-1][3]}',
+                f'run {i + 1}/{args.runs}: exit {p.returncode} in {wall:.0f} s: '
+                f'{rows[-1][3]}{kept}',
                 flush=True,
             )
     finally:
