@@ -16,7 +16,9 @@ from rel_helpers import NodeProc
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-EPISODES = 10
+#: enough episodes that the kill lands mid-run: 10 took 0.6 s by 2026-12-17, and a run
+#: that had finished before the kill left nothing to wait for (a flaky failure under load)
+EPISODES = 60
 KILL_AFTER = 3
 
 
@@ -31,7 +33,7 @@ def _wait(pred, timeout, what, logs):
     while time.monotonic() < deadline:
         if pred():
             return
-        time.sleep(0.1)
+        time.sleep(0.02)
     raise AssertionError(f'timed out waiting for {what}\n' + '\n'.join(
         f'--- {n.name} ---\n{n.text()[-1500:]}' for n in logs))
 
@@ -59,6 +61,7 @@ def test_node_killed_and_restarted_mid_run(victim, waiting_for, ros_env, tmp_pat
               240, f'{KILL_AFTER} episodes', nodes.values())
         nodes[victim].kill9()
         killed_at = len(_results(results))
+        assert killed_at < EPISODES, 'the run ended before the kill: nothing left to recover'
         saved = load_knowledge(know)            # what the victim had saved when it died
         mark = len(nodes['planner'].text())
         # the planner notices, waits with a bounded timeout and says what for
