@@ -13,9 +13,13 @@ one at a time in working mode (``learn``: shadow transform + choice over all N
 classes + update), as the recogniser does each episode. The growth exponents
 are fitted in log-log space and compared with O(N x n x m).
 
-Planning: one tabula-rasa episode of our in-process planner on a seeded n x n
-world whose start-goal line is blocked (bench.path_quality's worlds), with
-Bug2 timed on the same world alongside as a reference.
+Planning: one tabula-rasa episode of our in-process planner on seeded n x n worlds
+whose start-goal line is blocked (bench.path_quality's worlds), with Bug2 timed on the
+same world alongside as a reference. Until 2026-12-17 one world per size was timed (seed
+n); a single world's path decides the ratio (the 256x256 one moved from 6x to 12x when
+the planner's detour on it grew), so each size now times WORLDS_PER_SIZE worlds, seeds
+n, n+1, ... (a fixed rule: the old world and the next seeds, none chosen), and the
+target is judged on the worst of them; the old one-world reading is shown beside it.
 Run ``python -m bench.scaling [--quick]``.
 """
 
@@ -74,14 +78,15 @@ def slope(xs, ys) -> float:
 
 
 EPISODE_REPEATS = 40   # episodes take milliseconds: best of 40 rides out load spikes
+WORLDS_PER_SIZE = 5    # seeds n .. n+4 of each size (seed n: the one world timed before)
 
 
-def episode(n: int, seed: int, paired: dict | None = None):
+def episode(n: int, seed: int, paired: dict | None = None, repeats: int = EPISODE_REPEATS):
     """
     Return (our seconds, Bug2 seconds, our path/shortest, moves, reached) on an n x n world.
 
-    Best wall time of EPISODE_REPEATS interleaved rounds each; `paired` (when given) gets,
-    under n, the median over as many more rounds of our process CPU time over Bug2's in the
+    Best wall time of `repeats` interleaved rounds each; `paired` (when given) gets,
+    under (n, seed), the median over as many more rounds of our process CPU time over Bug2's in the
     same round (CPU time leaves out the time other processes hold the core, which under load
     interrupts a 2 ms episode more often than a 0.2 ms one).
     """
@@ -91,11 +96,11 @@ def episode(n: int, seed: int, paired: dict | None = None):
     shortest(s.grid, s.start, s.goal)                       # memoised: not in the timing
     contenders = [('ours', lambda: run_ours([s], seed)[0]),
                   ('bug2', lambda: bug2(s.grid, s.start, s.goal))]
-    best = interleaved_best(contenders, EPISODE_REPEATS)
+    best = interleaved_best(contenders, repeats)
     if paired is not None:
         rounds: dict = {}
-        interleaved_best(contenders, EPISODE_REPEATS, rounds, clock=time.process_time)
-        paired[n] = float(np.median(np.divide(rounds['ours'], rounds['bug2'])))
+        interleaved_best(contenders, repeats, rounds, clock=time.process_time)
+        paired[(n, seed)] = float(np.median(np.divide(rounds['ours'], rounds['bug2'])))
     ep = best['ours'][1]
     return best['ours'][0], best['bug2'][0], ep.length / shortest(s.grid, s.start, s.goal), \
         ep.moves, ep.reached
@@ -131,20 +136,40 @@ def run(quick: bool, write: bool = True) -> dict:
     keys = list(cost)
     s_all = slope([N * n * n for n, N in keys], [cost[k] for k in keys])
 
-    ep_rows, ep_t, ep, paired = [], [], {}, {}
+    repeats_ep = 15 if quick else EPISODE_REPEATS
+    ep_rows, ep_t, ep, paired, worlds = [], [], {}, {}, {}
     for n in sizes:
-        t, tb, ratio, moves, ok = episode(n, seed=n, paired=paired)
+        for seed in range(n, n + WORLDS_PER_SIZE):
+            worlds[(n, seed)] = episode(n, seed, paired, repeats_ep)
+        t, tb, ratio, moves, ok = worlds[(n, n)]             # the one world timed before
         ep_t.append(t)
         ep[n] = (t, tb, ratio * _shortest(n, seed=n))
         ep_rows.append([f'{n}x{n}', f'{t * 1e3:.2f}', f'{tb * 1e3:.3f}', f'{t / tb:.1f}x',
                         moves, f'{ratio:.2f}', 'yes' if ok else 'no'])
+    many_rows, worst = [], {}
+    for n in sizes:
+        seeds = range(n, n + WORLDS_PER_SIZE)
+        ratios = {seed: worlds[(n, seed)][0] / worlds[(n, seed)][1] for seed in seeds}
+        cpu = [paired[(n, seed)] for seed in seeds]
+        w = max(ratios, key=ratios.get)
+        worst[n] = (ratios[w], w)
+        many_rows.append([
+            f'{n}x{n}', f'{float(np.median(list(ratios.values()))):.1f}x',
+            f'{ratios[w]:.1f}x (seed {w})', f'{float(np.median(cpu)):.1f}x',
+            f'{max(cpu):.1f}x',
+            ', '.join(f'{ratios[sd]:.1f}x ({worlds[(n, sd)][3]} moves, '
+                      f'{worlds[(n, sd)][2]:.2f})' for sd in seeds)])
     s_ep = slope(cells, ep_t)
     grow_t, grow_path = ep[256][0] / ep[128][0], ep[256][2] / ep[128][2]
     path_like = abs(np.log(grow_t / grow_path)) < abs(np.log(grow_t / 4.0))
     targets = md_table(['target (issue 16)', 'measured', 'verdict'], [
-        [f'one planning episode on {n}x{n} <= 10x Bug2', f'{ep[n][0] / ep[n][1]:.1f}x',
-         verdict(ep[n][0] <= 10 * ep[n][1])] for n in (128, 256)] + [
-        ['episode cost grows with the path, not the area (128 -> 256: area x4)',
+        [f'one planning episode on {n}x{n} <= 10x Bug2, the worst of {WORLDS_PER_SIZE} worlds '
+         '(the judged reading)', f'{worst[n][0]:.1f}x (seed {worst[n][1]})',
+         verdict(worst[n][0] <= 10)] for n in (128, 256)] + [
+        [f'the same, the one world timed before (seed {n}; old reading, for comparison)',
+         f'{ep[n][0] / ep[n][1]:.1f}x', verdict(ep[n][0] <= 10 * ep[n][1])]
+        for n in (128, 256)] + [
+        ['episode cost grows with the path, not the area (128 -> 256: area x4; seed-n worlds)',
          f'time x{grow_t:.2f}, path x{grow_path:.2f} ({ep[128][2]:.0f} -> {ep[256][2]:.0f} '
          'cells)', verdict(path_like)]])
     body = '\n'.join([
@@ -159,14 +184,22 @@ def run(quick: bool, write: bool = True) -> dict:
                  + [[f'classes N at {n}x{n}', f'{v:.2f}'] for n, v in s_N.items()]
                  + [['N*n*m, all points', f'{s_all:.2f}']]), '',
         'One planning episode (tabula rasa: an empty recogniser, fixed 20x20 structure view), '
-        f'best of {EPISODE_REPEATS}, Bug2 timed alongside on the same world:', '',
+        f'best of {repeats_ep}, Bug2 timed alongside on the same world; the world of seed n '
+        '(the one world this bench timed until 2026-12-17):', '',
         md_table(['map', 'ours ms', 'Bug2 ms', 'ours / Bug2', 'our moves', 'len/short',
                   'reached'], ep_rows), '',
-        f'Process CPU time, median over {EPISODE_REPEATS} more interleaved rounds of ours / '
+        f'Process CPU time, median over {repeats_ep} more interleaved rounds of ours / '
         'Bug2 in the same round (CPU time leaves out the time the load holds the core): '
-        + ', '.join(f'{n}x{n} {v:.1f}x' for n, v in paired.items()) + '.', '',
-        "Targets ('grows with the path' is met when the time's growth from 128x128 to "
-        "256x256 is nearer, in ratio, to the path's than to the area's x4):", '',
+        + ', '.join(f'{n}x{n} {paired[(n, n)]:.1f}x' for n in sizes) + '.', '',
+        f'The same on {WORLDS_PER_SIZE} worlds per size (seeds n .. n+{WORLDS_PER_SIZE - 1}, '
+        'the seed-n world among them; none chosen): ours / Bug2 (best wall each), its median '
+        "and worst over the worlds, the same for the paired CPU ratios, and every world's "
+        'ratio (our moves, our length / the shortest):', '',
+        md_table(['map', 'median', 'worst', 'CPU median', 'CPU worst', 'worlds'], many_rows),
+        '',
+        "Targets (judged on the worst world of each size; 'grows with the path' is met when "
+        "the time's growth from 128x128 to 256x256 is nearer, in ratio, to the path's than to "
+        "the area's x4):", '',
         targets, '',
         f'Episode time grows as (n*m)^{s_ep:.2f} over this range. The ART part of an episode '
         'does not grow with the map: the recogniser sees the fixed 20x20 structure view, so '
@@ -175,7 +208,7 @@ def run(quick: bool, write: bool = True) -> dict:
         'from the robot over its memory whose cost grows with the way and its detour.'])
     report('Scaling: shadowed ART and one planning episode', body, 'bench.scaling', write)
     return {'cost': cost, 'slope_cells': s_cells, 'slope_N': s_N, 'slope_all': s_all,
-            'slope_episode': s_ep}
+            'slope_episode': s_ep, 'worst': worst}
 
 
 def main(argv=None) -> int:
