@@ -1381,8 +1381,6 @@ def _a_star(pos, tail, blocked, inside, goal, learnt=None) -> tuple | None:
             return found
     gr, gc = goal
     r0, r1, c0, c1 = inside.r0, inside.r1, inside.c0, inside.c1
-    if not (r0 <= pos[0] <= r1 and c0 <= pos[1] <= c1):
-        raise ValueError(f'{pos} lies outside the search box')   # the unrolled loop's bounds
     g_of = {pos: 0}
     expanded = set()
     pushed = [pos]                          # pushed[k]: the cell of the k-th push
@@ -1405,83 +1403,24 @@ def _a_star(pos, tail, blocked, inside, goal, learnt=None) -> tuple | None:
         add(cur)
         g1 = g + 1
         g_key = (_G_MAX - g1) << _SEQ_BITS
-        g2 = g1 + 1
         cr, cc = cur
-        hr, hc = abs(cr - gr), abs(cc - gc)
-        # the four neighbours unrolled, left, right, up, down (the hot loop of replanning:
-        # no tuple of neighbours per cell; `cur` lies in the box, so each neighbour checks
-        # the one bound it can cross, and the Manhattan h of `cur`'s other coordinate)
-        if cc > c0:
-            nb = (cr, cc - 1)
-            if g1 < seen(nb, g2) and nb not in blocked:
-                g_of[nb] = g1
-                h = known(nb)
-                if h is None:
-                    f = g1 + hr + abs(cc - 1 - gc)
-                    if f == f_cur and nxt is None:
-                        nxt = nb            # the least key: f_cur, no learnt h, largest g
-                    else:
+        for nb in ((cr, cc - 1), (cr, cc + 1), (cr - 1, cc), (cr + 1, cc)):
+            if g1 < seen(nb, g1 + 1) and nb not in blocked:
+                nr, nc = nb
+                if r0 <= nr <= r1 and c0 <= nc <= c1:
+                    g_of[nb] = g1
+                    h = known(nb)
+                    if h is None:
+                        f = g1 + abs(nr - gr) + abs(nc - gc)
+                        if f == f_cur and nxt is None:
+                            nxt = nb        # the least key: f_cur, no learnt h, largest g
+                            continue
                         push(heap, (f << _F_SHIFT) | g_key | len(pushed))
-                        pushed.append(nb)
-                else:
-                    f = g1 + h
-                    if f == f_cur and nb in tail:   # no way is shorter than f_cur
-                        return _learn(nb, f, g_of, expanded, learnt)
-                    push(heap, (f << _F_SHIFT) | _LEARNT | g_key | len(pushed))
-                    pushed.append(nb)
-        if cc < c1:
-            nb = (cr, cc + 1)
-            if g1 < seen(nb, g2) and nb not in blocked:
-                g_of[nb] = g1
-                h = known(nb)
-                if h is None:
-                    f = g1 + hr + abs(cc + 1 - gc)
-                    if f == f_cur and nxt is None:
-                        nxt = nb            # the least key: f_cur, no learnt h, largest g
                     else:
-                        push(heap, (f << _F_SHIFT) | g_key | len(pushed))
-                        pushed.append(nb)
-                else:
-                    f = g1 + h
-                    if f == f_cur and nb in tail:   # no way is shorter than f_cur
-                        return _learn(nb, f, g_of, expanded, learnt)
-                    push(heap, (f << _F_SHIFT) | _LEARNT | g_key | len(pushed))
-                    pushed.append(nb)
-        if cr > r0:
-            nb = (cr - 1, cc)
-            if g1 < seen(nb, g2) and nb not in blocked:
-                g_of[nb] = g1
-                h = known(nb)
-                if h is None:
-                    f = g1 + abs(cr - 1 - gr) + hc
-                    if f == f_cur and nxt is None:
-                        nxt = nb            # the least key: f_cur, no learnt h, largest g
-                    else:
-                        push(heap, (f << _F_SHIFT) | g_key | len(pushed))
-                        pushed.append(nb)
-                else:
-                    f = g1 + h
-                    if f == f_cur and nb in tail:   # no way is shorter than f_cur
-                        return _learn(nb, f, g_of, expanded, learnt)
-                    push(heap, (f << _F_SHIFT) | _LEARNT | g_key | len(pushed))
-                    pushed.append(nb)
-        if cr < r1:
-            nb = (cr + 1, cc)
-            if g1 < seen(nb, g2) and nb not in blocked:
-                g_of[nb] = g1
-                h = known(nb)
-                if h is None:
-                    f = g1 + abs(cr + 1 - gr) + hc
-                    if f == f_cur and nxt is None:
-                        nxt = nb            # the least key: f_cur, no learnt h, largest g
-                    else:
-                        push(heap, (f << _F_SHIFT) | g_key | len(pushed))
-                        pushed.append(nb)
-                else:
-                    f = g1 + h
-                    if f == f_cur and nb in tail:   # no way is shorter than f_cur
-                        return _learn(nb, f, g_of, expanded, learnt)
-                    push(heap, (f << _F_SHIFT) | _LEARNT | g_key | len(pushed))
+                        f = g1 + h
+                        if f == f_cur and nb in tail:   # no way is shorter than f_cur
+                            return _learn(nb, f, g_of, expanded, learnt)
+                        push(heap, (f << _F_SHIFT) | _LEARNT | g_key | len(pushed))
                     pushed.append(nb)
     return None
 
