@@ -106,6 +106,27 @@ def episode(n: int, seed: int, paired: dict | None = None, repeats: int = EPISOD
         ep.moves, ep.reached
 
 
+def world_seeds(n: int) -> range:
+    """Return the seeds of the n x n worlds timed: n (the one world of before) and the next."""
+    return range(n, n + WORLDS_PER_SIZE)
+
+
+def over_worlds(worlds: dict, paired: dict, n: int) -> tuple[dict, float, int, float, float]:
+    """
+    Return one size's ratios over its worlds: the judged reading is the worst world's.
+
+    `worlds`: {(n, seed): episode()'s tuple}, `paired`: {(n, seed): CPU ratio}. Returns
+    ({seed: ours / Bug2}, their median, the seed of the worst, the CPU ratios' median and
+    their worst).
+    """
+    seeds = world_seeds(n)
+    ratios = {seed: worlds[(n, seed)][0] / worlds[(n, seed)][1] for seed in seeds}
+    cpu = [paired[(n, seed)] for seed in seeds]
+    worst = max(ratios, key=ratios.get)
+    return (ratios, float(np.median(list(ratios.values()))), worst, float(np.median(cpu)),
+            max(cpu))
+
+
 def _shortest(n: int, seed: int) -> int:
     """Return the shortest path length on episode(n, seed)'s world (memoised)."""
     from bench.path_quality import make_layout, shortest
@@ -139,7 +160,7 @@ def run(quick: bool, write: bool = True) -> dict:
     repeats_ep = 15 if quick else EPISODE_REPEATS
     ep_rows, ep_t, ep, paired, worlds = [], [], {}, {}, {}
     for n in sizes:
-        for seed in range(n, n + WORLDS_PER_SIZE):
+        for seed in world_seeds(n):
             worlds[(n, seed)] = episode(n, seed, paired, repeats_ep)
         t, tb, ratio, moves, ok = worlds[(n, n)]             # the one world timed before
         ep_t.append(t)
@@ -148,15 +169,12 @@ def run(quick: bool, write: bool = True) -> dict:
                         moves, f'{ratio:.2f}', 'yes' if ok else 'no'])
     many_rows, worst = [], {}
     for n in sizes:
-        seeds = range(n, n + WORLDS_PER_SIZE)
-        ratios = {seed: worlds[(n, seed)][0] / worlds[(n, seed)][1] for seed in seeds}
-        cpu = [paired[(n, seed)] for seed in seeds]
-        w = max(ratios, key=ratios.get)
+        seeds = world_seeds(n)
+        ratios, med, w, cpu_med, cpu_worst = over_worlds(worlds, paired, n)
         worst[n] = (ratios[w], w)
         many_rows.append([
-            f'{n}x{n}', f'{float(np.median(list(ratios.values()))):.1f}x',
-            f'{ratios[w]:.1f}x (seed {w})', f'{float(np.median(cpu)):.1f}x',
-            f'{max(cpu):.1f}x',
+            f'{n}x{n}', f'{med:.1f}x', f'{ratios[w]:.1f}x (seed {w})', f'{cpu_med:.1f}x',
+            f'{cpu_worst:.1f}x',
             ', '.join(f'{ratios[sd]:.1f}x ({worlds[(n, sd)][3]} moves, '
                       f'{worlds[(n, sd)][2]:.2f})' for sd in seeds)])
     s_ep = slope(cells, ep_t)
