@@ -91,6 +91,11 @@ PARAMETERS = {
                     'that ends, at its stored length, below an obstacle where the plan goes '
                     'forward next runs on in Delta steps until the forward way is open (as an '
                     'avoidance move), instead of dropping the forward move and going on'),
+    'side_back_off': (4, 0, 64, 'issue 16, eq. 2: a side move of a recalled plan, before a '
+                      'forward one, that stops at contact short of its stored length backs over '
+                      'cells it walked in Delta steps, at most this many cells, until that side '
+                      'is open, and goes on sideways there (the wall it was to pass reaches '
+                      'lower: a shifted or moved look-alike); 0: off'),
     'back_off': (4, 0, 64, 'issue 16, eq. 2 d - Delta: where a forward move of a recalled '
                  "plan ends and the sensor shows the plan's next side move blocked nearer than "
                  'its stored length, the robot backs over cells it walked in Delta steps, at '
@@ -236,6 +241,7 @@ class Planner:
         self.pocket = self._pocket_try()
         self._pocket_back = None            # the cell the failed earlier turn goes back to
         self._backing = None                # [forward segment, cells backed, given up] (back_off)
+        self._side_backing = None           # [side move, cells backed, given up]
         self._try_shorter(plan)
         self.pending: str | None = None     # what the issued move was for
         self.block_row: int | None = None   # row of the obstacle that last blocked the search
@@ -918,6 +924,12 @@ class Planner:
                 # shifted sideways, so d + Delta (eq. 2) until the way forward is open
                 seg[3] = max(1, min(far, nxt_len, rows_left))
                 continue
+            side = self._side_backing
+            if (p['side_back_off'] and lateral and nxt == F and done < want and rows_left > 0
+                    and (free == 0 or (side is not None and side[0] is seg and side[1]))):
+                move = self._side_back_off(reading, seg)     # cut at contact: back, then on
+                if move is not None:
+                    return move
             if done >= want or free == 0:
                 if done < want:
                     self.corrections += 1
@@ -967,6 +979,45 @@ class Planner:
         self.corrections += 1                       # d(t+1) < d: the obstacle is nearer
         self.pending = 'back_off'
         return Move(B, step)
+
+    def _side_back_off(self, reading: SensorReading, seg) -> Move | None:
+        """
+        Return a backward move to where a plan's side move cut at contact is open, or None.
+
+        A side move of a recalled plan, before a forward one, stopped at contact short of its
+        stored length d with the way ahead open: the wall it was to pass reaches lower than
+        when the plan was learnt (a cup or an L shifted or moved toward the robot), so the
+        forward move from here would run up the inside of the structure. Back in Delta steps
+        over cells the sensor shows free while that side stays blocked, at most side_back_off cells, and go
+        on with the side move's rest where it opens (eq. 2: the forward move before it was
+        d - Delta too long; the next forward move gets the cells backed, d + Delta). If it
+        never opens, the backed cells go to the next forward move too and the plan goes on
+        as before (None).
+        """
+        p = self.params
+        back = self._side_backing
+        if back is None or back[0] is not seg:
+            back = self._side_backing = [seg, 0, False]
+        if back[2]:
+            return None
+        if reading.free(seg[0]) > 0:
+            self._pay_back(back)                    # open: the forward move gets them back
+            return None
+        if back[1] >= p['side_back_off'] or reading.free_back == 0:
+            back[2] = True                          # never opened: on as before
+            self._pay_back(back)
+            return None
+        step = min(p['delta'], reading.free_back, p['side_back_off'] - back[1])
+        back[1] += step
+        self.corrections += 1                       # d(t+1) < d: the wall reaches lower
+        self.pending = 'back_off'
+        return Move(B, step)
+
+    def _pay_back(self, back) -> None:
+        """Give the cells a side back-off backed to the plan's next (forward) move."""
+        if back[1] and len(self.queue) > 1 and self.queue[1][0] == F:
+            self.queue[1][1] += back[1]
+        back[1] = 0
 
     # --- shortcuts the sensor shows while a plan is followed (issue 16) ------
     def _plan_ahead(self) -> dict:

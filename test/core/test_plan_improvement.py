@@ -346,6 +346,35 @@ def test_a_side_move_that_ends_below_the_obstacle_runs_on_until_the_way_forward_
     assert without.plan_failed and without.path_length > shortest
 
 
+_LOWER_WALL_WORLD = '\n'.join(['........G......', '...............', '.##############']
+                              + ['.#.............'] * 7 + ['...............', '........S......'])
+
+
+def test_a_side_move_cut_at_contact_backs_off_below_the_wall_and_goes_on():
+    """
+    Check `side_back_off`: a plan learnt on a cup whose left wall ended two rows higher.
+
+    The plan's side move (left 8, nothing to open: the way ahead is free inside the cup)
+    is stopped at contact by the wall after 6 cells, beyond the far loop's reach where it
+    began. The robot backs one row, where that side is open, goes on sideways past the wall
+    and up outside it (the forward move one cell longer): the shortest way plus the cell
+    into the cup and back, no search. With side_back_off 0 the forward move runs up inside
+    the cup, its side moves stay blocked, the plan is mirrored and then fails.
+    """
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Direction, Move
+    F, L, R, B = Direction.FORWARD, Direction.LEFT, Direction.RIGHT, Direction.BACKWARD
+    plan = ActionPlan((Move(F, 2), Move(L, 8), Move(F, 9), Move(R, 8)), 0.0, 0)
+    kw = {'retarget': False, 'explore_budget': 0.0}
+    scen, (first, _) = _twice(_LOWER_WALL_WORLD, plan, **kw)
+    _, (without, _) = _twice(_LOWER_WALL_WORLD, plan, side_back_off=0, **kw)
+    shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
+    assert first.reached_goal and not first.searched and first.plan_failed_at is None
+    assert first.path_length == shortest + 2 and first.collisions == 1
+    assert Move(B, 1) in first.trace and Move(F, 10) in first.trace
+    assert without.plan_failed and without.searched and without.path_length > 3 * shortest
+
+
 _OFFSET_WORLD = '\n'.join([
     '.....G.........',
     '...............',
