@@ -95,6 +95,8 @@
     plan_repeats: 8
     # issue 16, eq. 2 d + Delta: a side move of a recalled plan that ends, at its stored length, below an obstacle where the plan goes forward next runs on in Delta steps until the forward way is open (as an avoidance move), instead of dropping the forward move and going on
     side_run_on: true
+    # issue 16: the cells of the structure view ahead of the robot (what it sees of the structure from its start) count as sensed for the plan synthesised at the end and the memory of the structure
+    view_cells: true
     # issue 16, eq. 2: a side move of a recalled plan, before a forward one, that stops at contact short of its stored length backs over cells it walked in Delta steps, at most this many cells, until that side is open, and goes on sideways there (the wall it was to pass reaches lower: a shifted or moved look-alike); 0: off [0, 64]
     side_back_off: 4
     # issue 16, eq. 2 d - Delta: where a forward move of a recalled plan ends and the sensor shows the plan's next side move blocked nearer than its stored length, the robot backs over cells it walked in Delta steps, at most this many cells, until that side is open (the obstacle came toward the robot); forward again to where it was if it never opens (0: off) [0, 64]

@@ -91,6 +91,9 @@ PARAMETERS = {
                     'that ends, at its stored length, below an obstacle where the plan goes '
                     'forward next runs on in Delta steps until the forward way is open (as an '
                     'avoidance move), instead of dropping the forward move and going on'),
+    'view_cells': (True, None, None, 'issue 16: the cells of the structure view ahead of the '
+                   'robot (what it sees of the structure from its start) count as sensed for '
+                   'the plan synthesised at the end and the memory of the structure'),
     'side_back_off': (4, 0, 64, 'issue 16, eq. 2: a side move of a recalled plan, before a '
                       'forward one, that stops at contact short of its stored length backs over '
                       'cells it walked in Delta steps, at most this many cells, until that side '
@@ -229,6 +232,10 @@ class Planner:
         self.retargeted = False
         self.view = view if self.params['retarget'] else None
         self.view_robot = view_robot
+        self._start_view = (view, view_robot) if (self.params['view_cells'] and view is not None
+                                                  and view_robot is not None) else None
+        self._start_span = None             # free cells left and right at the start (_remember)
+        self.view_free = self.view_blocked = frozenset()
         self._retarget()
         self.reversed = False
         self._short = None                  # the shortcut being followed (_shortcut_move)
@@ -355,7 +362,11 @@ class Planner:
             trace=list(self.trace))
         plan = None
         if reached:
-            plan = synthesize_plan(self.known_free, self.start, self.goal)
+            if self._start_view is not None and self._start_span is not None:
+                self.view_free, self.view_blocked = _view_cells(
+                    *self._start_view, self.start, self.goal, self._start_span)
+                self.view_free -= self.known_blocked
+            plan = synthesize_plan(self.known_free | self.view_free, self.start, self.goal)
             corrected = self._corrected_plan()
             if corrected is not None and (plan is None or better(corrected, plan)):
                 plan = corrected
@@ -660,6 +671,8 @@ class Planner:
         if key is None or plan is None:
             return
         free, blocked = self.known_free, self.known_blocked
+        if self.view_free or self.view_blocked:     # what the view showed at the start
+            free, blocked = free | self.view_free, blocked | self.view_blocked
         seen = self.memory.pop(key, None)
         if seen is None:
             seen = _Memory(self.start, blocked, free)
@@ -748,6 +761,8 @@ class Planner:
         r, c = self.pos
         free, blocked, far = self.known_free, self.known_blocked, reading.far_range
         free.add(self.pos)
+        if self._start_span is None:            # the first reading: at the start
+            self._start_span = (reading.free_left, reading.free_right)
         # one direction after the other, unrolled (the loop over a tuple of directions costs
         # more than the adds), the cells in the order of one add per cell (the same sets);
         # a cell known blocked costs no BlockedCells.add call
@@ -988,11 +1003,11 @@ class Planner:
         stored length d with the way ahead open: the wall it was to pass reaches lower than
         when the plan was learnt (a cup or an L shifted or moved toward the robot), so the
         forward move from here would run up the inside of the structure. Back in Delta steps
-        over cells the sensor shows free while that side stays blocked, at most side_back_off cells, and go
-        on with the side move's rest where it opens (eq. 2: the forward move before it was
-        d - Delta too long; the next forward move gets the cells backed, d + Delta). If it
-        never opens, the backed cells go to the next forward move too and the plan goes on
-        as before (None).
+        over cells the sensor shows free while that side stays blocked, at most side_back_off
+        cells, and go on with the side move's rest where it opens (eq. 2: the forward move
+        before it was d - Delta too long; the next forward move gets the cells backed,
+        d + Delta). If it never opens, the backed cells go to the next forward move too and
+        the plan goes on as before (None).
         """
         p = self.params
         back = self._side_backing
@@ -1693,6 +1708,28 @@ def _distances_to(goal, cells: set) -> dict:
                 dist[nb] = k
                 q.append(nb)
     return dist
+
+
+def _view_cells(view, robot, start, goal, span) -> tuple[set, set]:
+    """
+    Return the structure view's free and blocked cells ahead of the robot, in map cells.
+
+    The structure view is what the robot sees of the structure from its start (sec. 3.2:
+    "the robot's or its effector's view", the recognizer's input), so its cells ahead count
+    as sensed, as the far loop's do (issue 16): the plan synthesised at the end may go over
+    them (the short side of an obstacle the searching episode never walked past) and the
+    memory of the structure holds them. A view cell off the map reads free, so only the
+    rows from the goal's to the start's (both on the map) are taken, and only the columns
+    the far loop showed free at the start on each side (`span`: free left, free right; a
+    map edge there is sensed blocked).
+    """
+    rr, rc = robot
+    r0, c0 = start[0] - rr, start[1] - rc
+    top = max(0, min(goal[0], start[0]) - r0)
+    lo, hi = max(0, rc - span[0]), min(np.shape(view)[1], rc + span[1] + 1)
+    ahead = np.asarray(view)[top:rr, lo:hi]
+    return tuple({(r0 + top + int(r), c0 + lo + int(c)) for r, c in zip(*np.nonzero(ahead == x))}
+                 for x in (0, 1))
 
 
 def view_clearance(view, robot, side: Direction) -> int | None:

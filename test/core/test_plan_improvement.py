@@ -573,3 +573,49 @@ def test_a_plan_that_fails_in_a_cup_hands_over_to_the_replanning():
     assert replanned.replanned
     assert replanned.path_length < searched.path_length
     assert replanned.path_length < 2.5 * shortest_path_length(scen.grid, scen.start, scen.goal)
+
+
+def test_the_structure_view_shows_the_short_side_the_first_episode_never_walked():
+    """
+    Check `view_cells`: the structure view's cells count as sensed for the plan.
+
+    On this 30x30 offset wall the first, searching episode goes round the long side, so
+    the plan synthesised from the cells its far loop sensed is 41 cells; the structure
+    view it saw from the start shows the way past the wall's near end free, so with the
+    view's cells the plan, followed on the 2nd encounter, is the shortest way. The first
+    episode itself is the same with and without them (the view only joins the plan and
+    the memory at the end).
+    """
+    scen = _bench_world(61, 30, 0)
+    shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
+    runs = {}
+    for on in (True, False):
+        robot = Planner(seed=61, **{**core_params().get('planner', {}), 'view_cells': on})
+        experience = Experience(**core_params().get('recognizer', {}))
+        vision = VisionSensor(**core_params().get('vision', {}))
+        runs[on] = []
+        for _ in range(2):
+            rec, _, summary, new = _attempt(robot, experience, vision, scen)
+            _commit(experience, rec, summary, new)
+            runs[on].append(summary)
+    (first, second), (first_off, second_off) = runs[True], runs[False]
+    assert first.trace == first_off.trace and first.searched
+    assert second.reached_goal and second.used_plan and not second.searched
+    assert second.path_length == shortest < second_off.path_length
+
+
+def test_view_cells_off_the_map_are_not_taken_as_sensed():
+    """
+    Check that a view cell off the map (which reads free) never counts as sensed free.
+
+    The robot starts one column from the map's left edge, five rows below the goal row:
+    only the rows from the goal's to the start's and the columns the far loop showed free
+    at the start (one to the left, where the edge is sensed blocked) are taken.
+    """
+    import numpy as np
+    from artplan_ros.core.planner import _view_cells
+    view = np.zeros((20, 7), dtype=np.uint8)
+    view[15, 5] = 1
+    free, blocked = _view_cells(view, (17, 3), (5, 1), (0, 1), (1, 4))
+    assert free | blocked == {(r, c) for r in range(5) for c in range(5)}
+    assert blocked == {(3, 3)}
