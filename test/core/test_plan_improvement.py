@@ -470,12 +470,13 @@ def test_the_second_encounter_of_a_60x60_world_follows_the_plan_as_learnt():
     leaves a plan that eq. 2 follows round the long way (1.26x the shortest, explore_budget
     0); followed as learnt while the sensing agrees with what the robot sensed there (its
     memory of the structure, never the map) the 2nd encounter is within 1.15x, solved from
-    experience (no search).
+    experience (no search). view_cells off: with the structure view's cells the plan is
+    the shortest way already (test_the_structure_view_shows_the_short_side_...).
     """
     scen = _bench_world(203, 60, 0)
     shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
-    (first, _, _), (second, _, _) = _repeat(scen, 2, 203)
-    _, (as_plan, _, _) = _repeat(scen, 2, 203, explore_budget=0.0)
+    (first, _, _), (second, _, _) = _repeat(scen, 2, 203, view_cells=False)
+    _, (as_plan, _, _) = _repeat(scen, 2, 203, explore_budget=0.0, view_cells=False)
     assert first.searched and first.reached_goal
     assert second.reached_goal and second.used_plan and not second.searched
     assert second.path_length <= 1.15 * shortest
@@ -491,12 +492,14 @@ def test_the_second_encounter_takes_a_shortcut_over_cells_sensed_there_before():
     loop shows cells that, with those the first episode sensed free there (the robot's own
     memory, never the map), give a way two cells shorter: it takes it (explored, no
     search) and reaches the goal on a shortest path; with shortcut_reach 0 it follows the
-    plan as learnt, two cells longer.
+    plan as learnt, two cells longer. view_cells off: with the structure view's cells the
+    plan synthesised from the first episode is the shortest way already.
     """
     scen = _bench_world(41, 30, 0)
     shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
-    (first, _, _), (second, _, _) = _repeat(scen, 2, 41, loop_visits=2)
-    _, (as_learnt, _, _) = _repeat(scen, 2, 41, loop_visits=2, shortcut_reach=0)
+    (first, _, _), (second, _, _) = _repeat(scen, 2, 41, loop_visits=2, view_cells=False)
+    _, (as_learnt, _, _) = _repeat(scen, 2, 41, loop_visits=2, shortcut_reach=0,
+                                   view_cells=False)
     assert first.searched and first.reached_goal
     assert second.reached_goal and second.used_plan and not second.searched
     assert second.explored and second.path_length == shortest
@@ -513,13 +516,14 @@ def test_an_episode_run_again_after_a_refused_commit_leaves_no_trace(refused):
     start. Six encounters of one world with encounter `refused` attempted twice give the
     same episodes, the same stored plan and the same memory as six plain encounters; with
     only the random state put back, the refused attempt's memory makes later encounters
-    differ (checked below, so the test sees the memory matter).
+    differ (checked below, so the test sees the memory matter). view_cells off: the
+    structure view's cells make the memory matter less on this world (at encounter 3 not).
     """
     scen = _world()
-    plain = _repeat(scen, 6, 9)
+    plain = _repeat(scen, 6, 9, view_cells=False)
 
     def run(restore_memory: bool):
-        robot, experience, vision = _robot(9)
+        robot, experience, vision = _robot(9, view_cells=False)
         out = []
         for i in range(6):
             if i == refused:
