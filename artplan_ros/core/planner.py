@@ -234,7 +234,7 @@ class Planner:
         self.view_robot = view_robot
         self._start_view = (view, view_robot) if (self.params['view_cells'] and view is not None
                                                   and view_robot is not None) else None
-        self._start_span = None             # free cells left and right at the start (_remember)
+        self._start_span = None             # free cells left and right at the start (decide)
         self.view_free = self.view_blocked = frozenset()
         self._retarget()
         self.reversed = False
@@ -268,6 +268,8 @@ class Planner:
         if not self._active:
             raise RuntimeError('decide() outside an episode')
         self._remember(reading)
+        if self._start_span is None:            # the first reading: at the start (_view_cells)
+            self._start_span = (reading.free_left, reading.free_right)
         if self.pos == self.goal:
             self.stop_reason = 'goal'
             return None
@@ -761,8 +763,6 @@ class Planner:
         r, c = self.pos
         free, blocked, far = self.known_free, self.known_blocked, reading.far_range
         free.add(self.pos)
-        if self._start_span is None:            # the first reading: at the start
-            self._start_span = (reading.free_left, reading.free_right)
         # one direction after the other, unrolled (the loop over a tuple of directions costs
         # more than the adds), the cells in the order of one add per cell (the same sets);
         # a cell known blocked costs no BlockedCells.add call
