@@ -367,11 +367,15 @@ METHODS = (('ours', run_ours), ('ours before h-path5', run_ours_before_path5),
 #: issue 16's targets are judged on FRESH_SEEDS, never looked at before their final run
 #: (BENCHMARKS.md); JUDGED_SEEDS were the fresh seeds of earlier judgements (h-path4's,
 #: 2026-12-17 00:30, and h-path5's, 03:10), reported again for continuity, never used to
-#: choose anything. Branch h-path6 chose on DEVELOPMENT_SEEDS only (all of them).
-DEVELOPMENT_SEEDS = (3, 5, 7, 11, 13, 17, 29, 31, 37, 41, 43, 47, 59, 61, 67, 71, 73, 79, 83,
-                     89, 97, 101, 103) + tuple(range(200, 212)) + tuple(range(1000, 1006))
-JUDGED_SEEDS = (3000, 3001, 3002, 3003, 3004, 3005, 4000, 4001, 4002, 4003, 4004, 4005)
-FRESH_SEEDS = (5000, 5001, 5002, 5003, 5004, 5005)
+#: choose anything. Branch h-path6 chose on DEVELOPMENT_SEEDS only (all of them); branch
+#: h-path7 on all of them and the new 100-140 (added then), judged on 6000-6005 (5000-5005
+#: were h-path6's fresh seeds).
+DEVELOPMENT_SEEDS = tuple(sorted(
+    {3, 5, 7, 11, 13, 17, 29, 31, 37, 41, 43, 47, 59, 61, 67, 71, 73, 79, 83, 89, 97, 101, 103}
+    | set(range(100, 141)) | set(range(200, 212)) | set(range(1000, 1006))))
+JUDGED_SEEDS = (3000, 3001, 3002, 3003, 3004, 3005, 4000, 4001, 4002, 4003, 4004, 4005,
+                5000, 5001, 5002, 5003, 5004, 5005)
+FRESH_SEEDS = (6000, 6001, 6002, 6003, 6004, 6005)
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
