@@ -24,6 +24,7 @@ _TIE = 1e-12   # relative tolerance under which two S_p (or densities) count as 
 _DENSE_BYTES = 1 << 24   # X* larger than this (16 MB): CCS scatters from X*'s non-zero cells
 _SPARSE_D = 1024         # rows this long and at most this full: float32 refreshes from the
 _SPARSE_FILL = 0.3       # non-zero cells (less memory traffic than the dense rows)
+_RUN32 = 32              # float32 refreshes run over whole runs of this many cells
 
 
 def density(X: np.ndarray) -> np.ndarray:
@@ -147,6 +148,17 @@ def _row_dot32(X, i, y, a, b):
     return s
 
 
+@njit(cache=True, nogil=True, fastmath={'reassoc', 'contract'})
+def _row_dot64(X, i, y, a, b):
+    """Return X[i, a:b] . y[a:b], reassociated (SIMD), indexed and unsigned as _row_dot32."""
+    s = 0.0
+    j = np.uint64(a)
+    while j < np.uint64(b):
+        s += X[np.uint64(i), j] * y[j]
+        j += np.uint64(1)
+    return s
+
+
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
 def _sparse_dot32(idx, val, a, b, y):
     """Return sum_t val[t] y[idx[t]] over t in [a, b) in float32, reassociated; a filter."""
@@ -242,13 +254,28 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
     else:
         idx = np.empty(0, dtype=np.int32)
         val = np.empty(0, dtype=np.float32)
-    xs32 = np.empty((P if not sparse else 0, d), dtype=np.float32)
+    # dense rows: each span widened to whole runs of _RUN32 cells (the zeros added are exact),
+    # so the float32 dot products run without a scalar remainder
+    d32 = -(-d // _RUN32) * _RUN32
+    xs32 = np.empty((P if not sparse else 0, d32), dtype=np.float32)
+    sp32 = np.zeros((P, 2), dtype=np.int64)
     if not sparse:
         for i in range(P):
-            for j in range(spans[i, 0], spans[i, 1]):
+            a, b = spans[i, 0], spans[i, 1]
+            if a == b:
+                continue
+            a32 = a // _RUN32 * _RUN32
+            b32 = min(d32, -(-b // _RUN32) * _RUN32)
+            sp32[i, 0] = a32
+            sp32[i, 1] = b32
+            for j in range(a32, a):
+                xs32[i, j] = 0.0
+            for j in range(a, b):
                 xs32[i, j] = xs[i, j]
-    # float32 dot of d terms >= 0 (rounded inputs, any order) errs by <= (d + 2) u32 of it
-    delta = (d + 8.0) * 2.0 ** -24 * 1.01
+            for j in range(b, b32):
+                xs32[i, j] = 0.0
+    # float32 dot of n terms >= 0 (rounded inputs, any order) errs by <= (n + 2) u32 of it
+    delta = (d32 + 8.0) * 2.0 ** -24 * 1.01
     lo_f = 1.0 - delta
     hi_f = 1.0 / (1.0 - 2.0 * delta)
     slack = 1.0 + 1e-14                          # the bounds' own multiplications rounded
@@ -264,8 +291,9 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
             fkey[i] = np.inf                     # S_p = inf: never refreshed
     nf = P
     ysum = np.zeros(d, dtype=np.float64)         # sum_l y_l over the centres so far
-    y32 = np.zeros(d, dtype=np.float32)
-    cand = np.empty(P, dtype=np.int64)           # positions refreshed in float32 this step
+    y32 = np.zeros(d32, dtype=np.float32)
+    cand = np.empty(P + 1, dtype=np.int64)       # positions refreshed in float32 this step
+    v32 = np.empty(P + 1, dtype=np.float64)      # their float32 dot products
     ex = np.empty(P, dtype=np.int64)             # positions refreshed exactly this step
     s = np.empty(P, dtype=np.float64)            # their S_p, by position
     p = first
@@ -274,10 +302,12 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
         centres[C] = p
         C += 1
         gp = group[p]
-        y = xs[p]
-        for j in range(spans[p, 0], spans[p, 1]):
-            ysum[j] += y[j]
+        up = np.uint64(p)
+        j = np.uint64(spans[p, 0])               # unsigned, indexed: SIMD (as _row_dot32)
+        while j < np.uint64(spans[p, 1]):
+            ysum[j] += xs[up, j]
             y32[j] = ysum[j]
+            j += np.uint64(1)
         n = 0
         lo = -1
         key_lo = np.inf
@@ -300,31 +330,34 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
         if lo >= 0:
             # an upper bound of the minimum of C S_p: the float32 value of the least bound
             i = fi[lo]
-            v = np.float64(_row_dot32(xs32, i, y32, spans[i, 0], spans[i, 1])) \
+            v = np.float64(_row_dot32(xs32, i, y32, sp32[i, 0], sp32[i, 1])) \
                 if not sparse else _approx(i, ptr, idx, val, y32)
             fkey[lo] = v * lo_f * inv[i]
             ub_min = v * hi_f * inv[i] * slack
             thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
             cand[0] = lo
             nc = 1
-            for t in range(nf):                  # float32 refresh of all that may be under it
-                if t != lo and fkey[t] <= thr:
-                    i = fi[t]
-                    v = np.float64(_row_dot32(xs32, i, y32, spans[i, 0], spans[i, 1])) \
-                        if not sparse else _approx(i, ptr, idx, val, y32)
-                    fkey[t] = v * lo_f * inv[i]
-                    cand[nc] = t
-                    nc += 1
-                    u = v * hi_f * inv[i] * slack
-                    if u < ub_min:                   # a lower threshold for the rest
-                        ub_min = u
-                        thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
+            for t in range(nf):                  # all that may be under it, branch-free
+                cand[nc] = t
+                nc += (fkey[t] <= thr) & (t != lo)
+            for q in range(1, nc):               # their float32 refresh: nothing depends on
+                i = fi[cand[q]]                  # one value before the next is started, so
+                v32[q] = np.float64(_row_dot32(xs32, i, y32, sp32[i, 0], sp32[i, 1])) \
+                    if not sparse else _approx(i, ptr, idx, val, y32)   # the processor
+            for q in range(1, nc):               # overlaps them (no mispredicted branch)
+                t = cand[q]
+                i = fi[t]
+                v = v32[q]
+                fkey[t] = v * lo_f * inv[i]
+                u = v * hi_f * inv[i] * slack
+                if u < ub_min:                   # the least upper bound: the threshold
+                    ub_min = u
             thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
             for q in range(nc):                  # exact refresh of those that may win or tie
                 t = cand[q]
                 if fkey[t] <= thr:
                     i = fi[t]
-                    acc = _dot(xs[i, spans[i, 0]:spans[i, 1]], ysum[spans[i, 0]:spans[i, 1]])
+                    acc = _row_dot64(xs, i, ysum, spans[i, 0], spans[i, 1])
                     fkey[t] = acc * inv[i]
                     s[t] = acc / (C * mass[i])
                     ex[ne] = t
