@@ -878,12 +878,12 @@ def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs, dn)
     return _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
                                  np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.float64),
                                  np.empty((0, 1), dtype=np.float64), np.empty(0, dtype=np.int64),
-                                 np.empty(1, dtype=np.int64), np.empty(0, dtype=np.int64), 0)
+                                 np.empty(1, dtype=np.int64), np.empty(0, dtype=np.int64))
 
 
 @njit(cache=True, nogil=True)
 def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn, spans, mass,
-                          XB, bcell, bptr, cgrp, tile):
+                          XB, bcell, bptr, cgrp):
     """
     Compute every map's structure and its X* (step 4) in one pass.
 
@@ -893,11 +893,9 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
     structure() + shadow_transform(); returns whether a value of X exceeds 1 (then the
     outputs are not those of a binary map). Unless empty: spans[p] = X*'s cells [start, stop)
     from its first to its last non-zero (_span), mass[p] = |X*| (_bound_sum), XB[p]
-    its block sums (_fill_sums; _tile_sums if tile > 0: the blocks are tile x tile tiles),
-    taken while the row is in cache.
+    its block sums (_fill_sums), taken while the row is in cache.
     """
     P, n, m = X.shape
-    acc = np.empty(S.shape[2], dtype=np.float64)
     fn, fm = S.shape[1], S.shape[2]
     level = np.empty((fn, fm), dtype=np.int64)
     rows = np.empty((depth + 1, fn + 2), dtype=np.uint64)
@@ -957,48 +955,11 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
             spans[p, 1] = j1
             mass[p] = _bound_sum(Xs[p], j0, j1)   # the zeros outside add exactly 0
         if XB.shape[0] > 0:
-            if tile > 0:
-                _tile_sums(Xs, p, fn, fm, tile, cgrp, XB, acc)
-            elif spans.shape[0] > 0:
+            if spans.shape[0] > 0:
                 _fill_sums_in(Xs[p], bcell, bptr, cgrp, XB[p], j0, j1)
             else:
                 _fill_sums(Xs[p], bcell, bptr, cgrp, XB[p])
     return big
-
-
-@njit(cache=True, nogil=True)
-def _tile_sums(Xs, p, fn, fm, tile, cgrp, XB, acc):
-    """
-    XB[p] = the block sums (_fill_sums) of X*'s row p when the blocks are tile x tile tiles.
-
-    The blocks of ShadowedART._blocks: tile (a, b) holds rows a*tile.. and columns b*tile..
-    of the (fn, fm) frame, numbered row-major. Each band of `tile` rows is summed column by
-    column (acc, contiguous: SIMD), then each tile's columns; no cell-list indirection.
-    Bounds only, so the order of the additions is free. Coarse sums as _fill_sums_in.
-    """
-    ntc = (fm + tile - 1) // tile
-    ntr = (fn + tile - 1) // tile
-    nbf = ntr * ntc
-    up = np.uint64(p)
-    ufm = np.uint64(fm)
-    for a in range(ntr):
-        for c in range(fm):
-            acc[c] = 0.0
-        for r in range(a * tile, min(fn, a * tile + tile)):
-            o = np.uint64(r) * ufm
-            c = np.uint64(0)
-            while c < ufm:
-                acc[c] += Xs[up, o + c]
-                c += np.uint64(1)
-        for b in range(ntc):
-            t = 0.0
-            for c in range(b * tile, min(fm, b * tile + tile)):
-                t += acc[c]
-            XB[p, a * ntc + b] = t
-    for c in range(nbf, XB.shape[1]):
-        XB[p, c] = 0.0
-    for b in range(cgrp.shape[0]):
-        XB[p, nbf + cgrp[b]] += XB[p, b]
 
 
 @njit(cache=True, nogil=True)
@@ -1289,14 +1250,6 @@ class ShadowedART(_ARTBase):
             return super()._blocks(d)
         return _tiles(*frame, self._TILE, self._TILE)
 
-    def _tile_of(self, fn: int, fm: int) -> int:
-        """_TILE if this network's blocks are the _TILE x _TILE tiles of an (fn, fm) frame, else 0."""
-        t = self._TILE
-        blk = self._blk
-        tiled = (fn, fm) == self.frame_shape() and blk.shape[0] == fn * fm and fn > t and fm > t \
-            and blk[t] == 1 and blk[t * fm] == -(-fm // t)
-        return t if tiled else 0
-
     def _coarse(self, nbf: int) -> np.ndarray:
         """4 x 4 groups of the tiles (16 x 16 cells) as the coarse level."""
         frame = self.frame_shape()
@@ -1369,7 +1322,7 @@ class ShadowedART(_ARTBase):
                     self.shadow_metric == 'chessboard', self._table, S, Xs, dn)
             if with_blocks:
                 big = _structure_and_blocks(*args, spans, mass, XB, self._bcell, self._bptr,
-                                            self._cgrp, self._tile_of(fn, fm))
+                                            self._cgrp)
             else:
                 big = _structure_and_shadow(*args)
             if big:                              # _binary_maps left this check to the pass
