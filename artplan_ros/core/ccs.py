@@ -177,13 +177,14 @@ def _approx(i, ptr, idx, val, y32):
 
 
 @njit(cache=True, nogil=True)
-def _nonzeros32(xs, ptr, limit):
+def _nonzeros32(xs, spans, ptr, limit):
     """
     Return (idx, val, nnz): xs's non-zero cells row by row (CSR, ptr filled), val in float32.
 
-    Branch-free: every cell is written and the position advances only past a non-zero one
-    (the rows' zero pattern is data, a branch on it mispredicts). Stops counting once the
-    row reaching `limit` cells is done (the caller then takes the dense rows).
+    Only each row's span (row_spans: outside it the row is 0) is read. Branch-free: every
+    cell is written and the position advances only past a non-zero one (the rows' zero
+    pattern is data, a branch on it mispredicts). Stops counting once the row reaching
+    `limit` cells is done (the caller then takes the dense rows).
     """
     P, d = xs.shape
     idx = np.empty(min(P * d, limit + d), dtype=np.int32)
@@ -192,7 +193,7 @@ def _nonzeros32(xs, ptr, limit):
     for i in range(P):
         if t + d > idx.shape[0]:
             return idx, val, limit + d
-        for j in range(d):
+        for j in range(spans[i, 0], spans[i, 1]):
             v = xs[i, j]
             idx[t] = j
             val[t] = v
@@ -249,7 +250,7 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
     ptr = np.zeros(P + 1, dtype=np.int64)
     sparse = d >= _SPARSE_D
     if sparse:
-        idx, val, nnz = _nonzeros32(xs, ptr, int(_SPARSE_FILL * P * d))
+        idx, val, nnz = _nonzeros32(xs, spans, ptr, int(_SPARSE_FILL * P * d))
         sparse = nnz < _SPARSE_FILL * P * d
     else:
         idx = np.empty(0, dtype=np.int32)
