@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from .ccs import density, row_spans, seek_cluster_centres
+from .ccs import density, rank_of_bit_rows, row_spans, seek_cluster_centres, seek_compiled
 from .jit import njit
 from .shadow import (check_shadow_params, dilated_levels, level_table, ring_levels,
                      shadow_transform)
@@ -66,6 +66,7 @@ _NO_ORDER = np.zeros(0, dtype=np.int64)   # _run: present every row in turn
 _NO_SPANS = np.zeros((0, 2), dtype=np.int64)   # _run: find each row's span itself
 _NO_HINTS = np.zeros(0, dtype=np.int64)   # _run: score the neurons in order
 _NO_BLOCKS = np.zeros((0, 1), dtype=np.float64)   # _structure_and_shadow: no block sums
+_NO_KEYS = np.zeros((0, 1), dtype=np.uint64)      # _structure_and_blocks: no bit rows
 _RESUM = 64      # text rule: block sums updated linearly, summed afresh every _RESUM updates
 
 
@@ -878,12 +879,13 @@ def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs, dn)
     return _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
                                  np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.float64),
                                  np.empty((0, 1), dtype=np.float64), np.empty(0, dtype=np.int64),
-                                 np.empty(1, dtype=np.int64), np.empty(0, dtype=np.int64))
+                                 np.empty(1, dtype=np.int64), np.empty(0, dtype=np.int64),
+                                 np.empty((0, 1), dtype=np.uint64))
 
 
 @njit(cache=True, nogil=True)
 def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn, spans, mass,
-                          XB, bcell, bptr, cgrp):
+                          XB, bcell, bptr, cgrp, keys):
     """
     Compute every map's structure and its X* (step 4) in one pass.
 
@@ -893,7 +895,9 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
     structure() + shadow_transform(); returns whether a value of X exceeds 1 (then the
     outputs are not those of a binary map). Unless empty: spans[p] = X*'s cells [start, stop)
     from its first to its last non-zero (_span), mass[p] = |X*| (_bound_sum), XB[p]
-    its block sums (_fill_sums), taken while the row is in cache.
+    its block sums (_fill_sums), taken while the row is in cache; keys[p, r] = row r of
+    the structure as bits (cell c: bit c; frames of at most 64 columns), for
+    ccs.rank_of_bit_rows.
     """
     P, n, m = X.shape
     fn, fm = S.shape[1], S.shape[2]
@@ -944,6 +948,9 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
                             S[p, r + (n - 1) - r0, c + (m - 1) - c0] = True
         if fm <= 64:
             j0, j1 = _shadow_bits(S[p], depth, chess, table, rows, Xs[p])
+            if keys.shape[0] > 0:
+                for r in range(fn):
+                    keys[p, r] = rows[0, r + 1]
         else:
             ring_levels(S[p], depth, chess, level)
             for r in range(fn):
@@ -960,6 +967,59 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
             else:
                 _fill_sums(Xs[p], bcell, bptr, cgrp, XB[p])
     return big
+
+
+@njit(cache=True, nogil=True)
+def _fit_compiled(X, minority, centroid, depth, chess, table, fn, fm, nb, bcell, bptr, cgrp,
+                  c_max, first_min, rho, beta, printed):
+    """
+    Run ShadowedART.fit's steps 2-8 in one compiled call (frames of at most 64 columns).
+
+    The structures and X* (step 4) with their densities (eq. 3), spans, masses, block sums
+    and bit rows in one pass (_structure_and_blocks); the canonical ranks from the bit rows
+    (ccs.rank_of_bit_rows); CCS (steps 3-6, ccs.seek_compiled); then the weights, with room
+    for a class per presentation, and the presentations of step 7 (the centres) and step 8
+    (every sample, its centre's class scored first) by _run. The same functions as the
+    step-by-step path, so the same centres, labels and weights, without a Python call, an
+    intermediate array handed back or a dispatch between the steps. Returns (big, centres,
+    labels, W, wsum, WB, counts, N); big: a value of X exceeds 1 (nothing else is valid).
+    """
+    P = X.shape[0]
+    d = fn * fm
+    S = np.empty((P, fn, fm), dtype=np.bool_)
+    Xs = np.empty((P, d), dtype=np.float64)
+    dn = np.empty(P, dtype=np.float64)
+    spans = np.empty((P, 2), dtype=np.int64)
+    mass = np.empty(P, dtype=np.float64)
+    XB = np.empty((P, nb), dtype=np.float64)
+    keys = np.empty((P, fn), dtype=np.uint64)
+    big = _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn, spans,
+                                mass, XB, bcell, bptr, cgrp, keys)              # step 4
+    if big:
+        none = np.empty(0, dtype=np.int64)
+        return (True, none, none, np.empty((0, d), dtype=np.float64), np.empty(0),
+                np.empty((0, nb), dtype=np.float64), none, 0)
+    rank, group = rank_of_bit_rows(keys)
+    centres = seek_compiled(Xs, dn, spans, mass, rank, group, c_max, first_min)   # steps 3-6
+    C = centres.shape[0]
+    cap = C + P                                  # a class per presentation at most
+    W = np.empty((cap, d), dtype=np.float64)
+    wsum = np.empty(cap, dtype=np.float64)
+    counts = np.empty(cap, dtype=np.int64)
+    WB = np.empty((cap, nb), dtype=np.float64)
+    step7 = np.empty(C, dtype=np.int64)
+    choices = np.empty(max(C, P), dtype=np.float64)
+    news = np.zeros(max(C, P), dtype=np.bool_)
+    none = np.empty(0, dtype=np.int64)
+    _, N = _run(_SHADOWED, Xs, 0, W, wsum, WB, bcell, bptr, cgrp, counts, 0, 0.0, rho, beta,
+                printed, True, step7, choices, news, False, XB, centres, spans, none)   # step 7
+    hints = np.full(P, -1, dtype=np.int64)       # step 8 scores first a centre's own class
+    for q in range(C):
+        hints[centres[q]] = step7[q]
+    labels = np.empty(P, dtype=np.int64)
+    _, N = _run(_SHADOWED, Xs, 0, W, wsum, WB, bcell, bptr, cgrp, counts, N, 0.0, rho, beta,
+                printed, True, labels, choices, news, False, XB, none, spans, hints)  # step 8
+    return False, centres, labels, W, wsum, WB, counts, N
 
 
 @njit(cache=True, nogil=True)
@@ -1322,7 +1382,7 @@ class ShadowedART(_ARTBase):
                     self.shadow_metric == 'chessboard', self._table, S, Xs, dn)
             if with_blocks:
                 big = _structure_and_blocks(*args, spans, mass, XB, self._bcell, self._bptr,
-                                            self._cgrp)
+                                            self._cgrp, _NO_KEYS)
             else:
                 big = _structure_and_shadow(*args)
             if big:                              # _binary_maps left this check to the pass
@@ -1385,13 +1445,34 @@ class ShadowedART(_ARTBase):
         Steps 2-6: CCS picks at most c_max centres (order-free); steps 7-14: the
         centres are presented first; steps 8-15: then every sample in the given
         order. The label of a sample is the class it triggered in that pass.
+        Chessboard and taxicab maps of at most 64 columns (frame): one compiled call
+        (_fit_compiled); else step by step (_initiate, _present), with the same result.
         """
-        Xs, XB, spans, hints = self._initiate(X)
-        if Xs.shape[0] == 0:
-            self.labels_ = np.zeros(0, dtype=np.int64)
+        Xb = self._binary_maps(np.asarray(X))
+        P = Xb.shape[0]
+        fn, fm = self.frame_shape(tuple(int(s) for s in Xb.shape[1:]))
+        if P == 0 or self.shadow_metric == 'euclidean' or fm > 64:
+            Xs, XB, spans, hints = self._initiate(Xb)
+            if Xs.shape[0] == 0:
+                self.labels_ = np.zeros(0, dtype=np.int64)
+                return self.labels_
+            self.labels_ = self._present(Xs, True, XB=XB, spans=spans, hints=hints)[0]  # step 8
             return self.labels_
-        self.labels_ = self._present(Xs, True, XB=XB, spans=spans, hints=hints)[0]     # step 8
-        return self.labels_
+        self._check_dim(fn * fm)
+        X8 = Xb.view(np.uint8) if Xb.dtype == np.bool_ else Xb
+        alpha, rho, beta, printed = self._kernel_args()
+        big, centres, labels, W, wsum, WB, counts, N = _fit_compiled(
+            np.ascontiguousarray(X8), self.polarity == 'minority', self.registration == 'centroid',
+            self.shadow_depth, self.shadow_metric == 'chessboard', self._table, fn, fm, self._nb,
+            self._bcell, self._bptr, self._cgrp, self.c_max, self.first_centre == 'min', rho, beta,
+            printed)
+        if big:                                  # _binary_maps left this check to the pass
+            raise ValueError('ShadowedART input must hold only 0 and 1')
+        self.centres_ = centres
+        self._W, self._wsum, self._WB, self._counts, self._N = W, wsum, WB, counts, int(N)
+        self.n_samples = len(centres) + P        # steps 7 and 8
+        self.labels_ = labels
+        return labels
 
     def initiate(self, X) -> np.ndarray:
         """

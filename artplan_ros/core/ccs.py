@@ -93,6 +93,79 @@ def _rank_groups(packed, order):
     return rank, group
 
 
+@njit(cache=True, nogil=True)
+def rank_of_bit_rows(bits):
+    """
+    Return canonical_rank's (rank, group) of matrices given as bit rows (at most 64 columns).
+
+    bits[p, r] holds row r of matrix p, cell c as bit c. The lexicographic order of the
+    row-major cells (the first cell first) compares the rows in turn; at the first rows
+    that differ, the matrix with a 1 at their first differing cell (the lowest set bit of
+    their xor) is the greater. A stable merge sort of the indices by that order, so
+    identical matrices keep their input order; groups as in canonical_rank. For a
+    compiled fit, which has the rows from the shadow pass (no packbits, no sort in numpy).
+    """
+    P = bits.shape[0]
+    order = np.arange(P)
+    tmp = np.empty(P, dtype=np.int64)
+    width = 1
+    while width < P:                          # bottom-up merge sort: stable
+        for lo in range(0, P, 2 * width):
+            mid = min(lo + width, P)
+            hi = min(lo + 2 * width, P)
+            a = lo
+            b = mid
+            for t in range(lo, hi):
+                if a < mid and (b >= hi or _bit_rows_cmp(bits, order[a], order[b]) <= 0):
+                    tmp[t] = order[a]
+                    a += 1
+                else:
+                    tmp[t] = order[b]
+                    b += 1
+        order, tmp = tmp, order
+        width *= 2
+    rank = np.empty(P, dtype=np.int64)
+    group = np.empty(P, dtype=np.int64)
+    g = -1
+    for t in range(P):
+        i = order[t]
+        rank[i] = t
+        if t == 0 or _bit_rows_cmp(bits, order[t - 1], i) != 0:
+            g += 1
+        group[i] = g
+    return rank, group
+
+
+@njit(cache=True, nogil=True)
+def _bit_rows_cmp(bits, a, b):
+    """Return -1, 0 or 1: matrix a before, equal to or after matrix b (rank_of_bit_rows)."""
+    for r in range(bits.shape[1]):
+        x = bits[a, r]
+        y = bits[b, r]
+        if x != y:
+            diff = x ^ y
+            low = diff & (~diff + np.uint64(1))
+            return 1 if x & low else -1
+    return 0
+
+
+@njit(cache=True, nogil=True)
+def seek_compiled(xs, dn, spans, mass, rank, group, c_max, first_min):
+    """
+    Return the centres of seek_cluster_centres from X*'s rows, inside a compiled fit.
+
+    The same steps (eq. 3's first centre, then _seek or, for large X*, _seek_scatter) for
+    a caller that has the structures' densities, X*'s spans and masses and the canonical
+    ranks already (ShadowedART's compiled fit).
+    """
+    P = xs.shape[0]
+    c0 = _pick_compiled(dn, rank, first_min, _TIE)                     # eq. 3
+    n_max = min(c_max, P)
+    if xs.shape[0] * xs.shape[1] * 8 > _DENSE_BYTES:
+        return _seek_scatter(xs, mass, rank, group, c0, n_max, _TIE)
+    return _seek(xs, mass, rank, group, c0, n_max, _TIE, spans)
+
+
 def _pick(values: np.ndarray, rank: np.ndarray, mode: str) -> int:
     """Index of the min (or max) value; near-ties go to the lexicographically first matrix."""
     return int(_pick_compiled(np.ascontiguousarray(values, dtype=np.float64), rank,

@@ -139,7 +139,8 @@ class Reference:
         S = [self.structure(x) for x in X]
         Xs = [self.shadow(s) for s in S]
         self.W = []
-        for c in self.centres(S, Xs):                             # step 7
+        self.centres_ = self.centres(S, Xs)
+        for c in self.centres_:                                   # step 7
             self.present(Xs[c])
         return [self.present(x) for x in Xs]                      # step 8
 
@@ -189,6 +190,7 @@ def compare(kw, X, probe):
     """Fit on X, then learn and classify every probe sample: labels equal, weights 1e-12."""
     fast, ref = ShadowedART(**kw), Reference(**kw)
     fit_fast, fit_ref = fast.fit(X), ref.fit(X)
+    assert list(fast.centres_) == ref.centres_                   # CCS, ties included
     assert list(fit_fast) == fit_ref
     np.testing.assert_allclose(fast.weights, np.array(ref.W), rtol=0, atol=1e-12)
     for x in probe:
@@ -421,3 +423,24 @@ def test_an_empty_networks_first_sample_refuses_what_the_compiled_path_refuses()
             with pytest.raises(ValueError) as compiled:
                 ShadowedART().learn_many(bad[None])
             assert str(err.value) == str(compiled.value) and net.n_classes == 0
+
+
+@pytest.mark.parametrize('name', ['paper', 'printed'])
+def test_ties_in_ccs_go_to_the_lexicographically_first_map(name):
+    """
+    Check CCS's ties (eq. 3's least density, eq. 5's least S_p) against the reference.
+
+    Single-obstacle maps all share the least density, and maps that are mirror images
+    of each other tie in S_p: the centres (their order too), labels and weights must be
+    the reference's, which breaks every tie by the lexicographic order of the maps.
+    """
+    rng = np.random.default_rng(8)
+    X = np.zeros((30, 9, 9), dtype=np.uint8)
+    for k, (r, c) in enumerate([(1, 1), (1, 7), (7, 1), (7, 7), (4, 4), (0, 4), (8, 4)]):
+        X[k, r, c] = 1
+    for x in X[7:19]:
+        r, c = rng.integers(0, 7, size=2)
+        x[r:r + 2, c:c + rng.integers(1, 3)] = 1
+    X[19:30] = X[7:18, :, ::-1]                     # mirror images: equal S_p in pairs
+    fast, ref = compare(CONFIGS[name], X, X[:4])
+    assert len(fast.centres_) > 7

@@ -151,3 +151,32 @@ def test_canonical_rank_of_empty_batches_and_empty_matrices(shape):
     from artplan_ros.core.ccs import canonical_rank
     rank, group = canonical_rank(np.zeros(shape, dtype=bool))
     assert list(rank) == list(range(shape[0])) and list(group) == [0] * shape[0]
+
+
+@pytest.mark.parametrize('shape', [(3, 5), (9, 9), (1, 1), (20, 20), (4, 64), (7, 63)])
+def test_rank_of_bit_rows_is_canonical_rank(shape):
+    """
+    Check the compiled fit's ranks (from bit rows) against canonical_rank's and sorted cells.
+
+    Random matrices with duplicates, several empty ones and rows that differ only in their
+    last column (the bit 63 of a 64-column row): the same rank and group for every matrix.
+    """
+    from artplan_ros.core.ccs import canonical_rank, rank_of_bit_rows
+    rng = np.random.default_rng(sum(shape) + 1)
+    X = rng.random((70,) + shape) < 0.3
+    X[5] = X[7]
+    X[9] = X[40]
+    X[11] = X[12] = X[30] = False
+    X[13] = X[14]
+    X[13, 0, -1] = not X[14, 0, -1]
+    weights = np.left_shift(np.uint64(1), np.arange(shape[1], dtype=np.uint64))
+    bits = (X.astype(np.uint64) * weights).sum(axis=2, dtype=np.uint64)
+    rank, group = rank_of_bit_rows(bits)
+    want_rank, want_group = canonical_rank(X)
+    np.testing.assert_array_equal(rank, want_rank)
+    np.testing.assert_array_equal(group, want_group)
+    keys = [tuple(int(v) for v in x.ravel()) for x in X]
+    assert list(np.argsort(rank)) == sorted(range(len(X)), key=lambda i: (keys[i], i))
+    for P in (0, 1):
+        r, g = rank_of_bit_rows(bits[:P])
+        assert list(r) == list(range(P)) and list(g) == [0] * P
