@@ -13,11 +13,21 @@ a numba dispatcher with its options (cache=True: the same cache files as before)
 puts the dispatchers in place of the records in the package's module namespaces, so
 kernels that call each other are compiled against dispatchers, and the Python callers
 call them directly from then on. Only the standard library until then.
+
+numba's cache keys a compiled function on its own file's time stamp only: a kernel that
+calls or inlines a kernel of another file (`art._fit_compiled` calls CCS and the shadow
+pass) kept the old code after that other file changed, silently. Unless the user chose
+`NUMBA_CACHE_DIR` (numba's documented setting), the kernels are cached in a folder named
+after the sources of every kernel module (`kernel_cache_dir`), so any change to one of them
+compiles them all anew.
 """
 
 from __future__ import annotations
 
 import functools
+import hashlib
+import os
+from pathlib import Path
 import sys
 import threading
 from typing import Any, Callable
@@ -69,6 +79,27 @@ def _record(func: Callable, options: dict[str, Any]) -> Kernel:
     return kernel
 
 
+def kernel_sources_digest(folder: Path) -> str:
+    """Hash the sources of the kernel modules in `folder` (those importing this module)."""
+    digest = hashlib.sha256()
+    for path in sorted(folder.glob('*.py')):
+        text = path.read_bytes()
+        if b'from .jit import' in text:
+            digest.update(path.name.encode() + b'\0' + text + b'\0')
+    return digest.hexdigest()[:16]
+
+
+def kernel_cache_dir() -> str | None:
+    """Return the cache folder for these kernel sources (created), or None where none can be."""
+    try:
+        base = Path(os.environ.get('XDG_CACHE_HOME') or Path.home() / '.cache')
+        folder = base / 'artplan_ros' / 'numba' / kernel_sources_digest(Path(__file__).parent)
+        folder.mkdir(parents=True, exist_ok=True)
+    except (OSError, RuntimeError):     # no home, read-only: numba's own place (__pycache__)
+        return None
+    return str(folder)
+
+
 def loaded() -> bool:
     """Tell whether numba is in use (a kernel was called); recorded kernels have dispatchers."""
     return any(k.dispatcher is not None for k in _KERNELS)
@@ -79,6 +110,10 @@ def load_kernels() -> None:
     with _LOCK:
         waiting = [k for k in _KERNELS if k.dispatcher is None]
         if waiting:
+            if 'numba' not in sys.modules and not os.environ.get('NUMBA_CACHE_DIR'):
+                folder = kernel_cache_dir()     # read by numba at its import
+                if folder is not None:
+                    os.environ['NUMBA_CACHE_DIR'] = folder
             import numba
 
             for k in waiting:
