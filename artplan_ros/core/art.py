@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 
+from . import art_numpy
 from .ccs import density, rank_of_bit_rows, row_spans, seek_cluster_centres, seek_compiled
 from .jit import njit
 from .shadow import (check_shadow_params, dilated_levels, level_table, ring_levels,
@@ -794,10 +795,14 @@ class _ARTBase:
             net._W[:n] = W
             net._counts[:n] = counts
             net._N = n
-            for k in range(n):                       # sequential sums, as the kernel keeps them
-                net._wsum[k] = _seq_sum(net._W[k])
-            _block_sums(net._W[:n], net._bcell, net._bptr, net._cgrp, net._WB[:n])
+            net._restore_sums(n)
         return net
+
+    def _restore_sums(self, n: int) -> None:
+        """|W| and the block sums of the first n neurons, loaded (from_state)."""
+        for k in range(n):                           # sequential sums, as the kernel keeps them
+            self._wsum[k] = _seq_sum(self._W[k])
+        _block_sums(self._W[:n], self._bcell, self._bptr, self._cgrp, self._WB[:n])
 
 
 @njit(cache=True, nogil=True)
@@ -1240,6 +1245,9 @@ class ShadowedART(_ARTBase):
 
     _KIND = _SHADOWED
     _PARAMS_BEFORE_THEY_EXISTED = {'registration': 'none'}
+    #: 'auto', 'numba' or 'numpy': who computes (core/art_numpy.py: the rule; same results).
+    #: Not a parameter of the network (not in its state): set it on a network or the class.
+    backend = 'auto'
 
     def __init__(self, rho: float = 0.5, beta: float = 0.03, c_max: int = 256,
                  shadow_depth: int = 3, shadow_decay: float = 0.6, first_centre: str = 'min',
@@ -1402,7 +1410,21 @@ class ShadowedART(_ARTBase):
         return Xb
 
     def _prepare(self, X: np.ndarray) -> np.ndarray:
+        if art_numpy.uses_numpy(self, X.shape[0] if X.ndim else 1):
+            return art_numpy.prepare(self, X)
         return self._structure_and_shadow(self._binary_maps(X))[1]
+
+    def _present(self, Xp: np.ndarray, learn: bool, exact_choice: bool = False, XB=None,
+                 order=None, spans=None, hints=None):
+        if art_numpy.uses_numpy(self, Xp.shape[0] if order is None else len(order)):
+            return art_numpy.present(self, Xp, learn, order)
+        return super()._present(Xp, learn, exact_choice, XB, order, spans, hints)
+
+    def _restore_sums(self, n: int) -> None:
+        if art_numpy.uses_numpy(self, 1):
+            art_numpy.restore_sums(self, n)
+        else:
+            super()._restore_sums(n)
 
     def _one(self, x, learn: bool) -> Recognition:
         if learn and self._N == 0 and self.shadow_metric != 'euclidean':
@@ -1446,12 +1468,14 @@ class ShadowedART(_ARTBase):
         centres are presented first; steps 8-15: then every sample in the given
         order. The label of a sample is the class it triggered in that pass.
         Chessboard and taxicab maps of at most 64 columns (frame): one compiled call
-        (_fit_compiled); else step by step (_initiate, _present), with the same result.
+        (_fit_compiled); else, or in numpy (art_numpy.uses_numpy), step by step
+        (_initiate, _present), with the same result.
         """
         Xb = self._binary_maps(np.asarray(X))
         P = Xb.shape[0]
         fn, fm = self.frame_shape(tuple(int(s) for s in Xb.shape[1:]))
-        if P == 0 or self.shadow_metric == 'euclidean' or fm > 64:
+        if P == 0 or self.shadow_metric == 'euclidean' or fm > 64 \
+                or art_numpy.uses_numpy(self, P):
             Xs, XB, spans, hints = self._initiate(Xb)
             if Xs.shape[0] == 0:
                 self.labels_ = np.zeros(0, dtype=np.int64)
@@ -1496,6 +1520,8 @@ class ShadowedART(_ARTBase):
             self.reset()
             self.centres_ = np.zeros(0, dtype=np.int64)
             return self._structure_and_shadow(Xb)[1], None, None, None
+        if art_numpy.uses_numpy(self, P):
+            return art_numpy.initiate(self, Xb), None, None, None
         S, Xs, dn, XB, spans, mass = self._structure_and_shadow(Xb, True, True)  # step 4
         self.centres_ = seek_cluster_centres(S, Xs, self.c_max, self.first_centre,
                                              dn, spans, mass)                    # steps 3-6
