@@ -10,7 +10,7 @@ microseconds. The same equations as art._run's shadowed kind and ccs's CCS, givi
 same labels, choices and weights (test/core/test_art_numpy.py checks both backends
 against the reference implementation of test_art_reference.py):
 
-- X* (step 4): structure() then shadow.dilated_levels, integers and the same level
+- X* (step 4): structure() then shadow.dilated_levels: integers and the same level
   table as the compiled pass, so X* is bit-identical;
 - T = |x* ^ W| / |x* v W| (eqs. 6-8) for every neuron at once, both sums sequential
   over the cells (np.cumsum, as the kernel's exact pass sums), so T is the kernel's
@@ -42,8 +42,11 @@ from .shadow import dilated_levels
 
 BACKENDS = ('auto', 'numba', 'numpy')
 
-#: 'auto': numpy for one-sample calls while N * d (neurons x cells) is at most this
-AUTO_LIMIT = 1 << 16
+#: 'auto': numpy for one-sample calls while N * d (neurons x cells) is at most this. Measured
+#: (2026-12-17, the shared 2-core VM, load 3.6): a numpy classify costs 0.1 ms + ~8 ns per
+#: neuron-cell (0.11 ms at 8 x 169, 0.7 ms at 256 x 169), a warm kernel 15-30 us, numba's
+#: start 0.45 s of CPU: at the limit (~0.4 ms a call) numba pays off after ~1000 calls
+AUTO_LIMIT = 1 << 15
 
 
 def uses_numpy(net, n_samples: int) -> bool:

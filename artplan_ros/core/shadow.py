@@ -96,14 +96,21 @@ def dilated_levels(ob: np.ndarray, depth: int, chess: bool) -> np.ndarray:
     (art.ShadowedART), which a program answers before numba's kernels are loaded.
     """
     reach = np.asarray(ob, dtype=bool)
-    level = np.where(reach, 0, depth + 1).astype(np.int64)
-    for k in range(1, depth + 1):
-        p = np.pad(reach, 1)
-        grown = p[1:-1, 1:-1] | p[:-2, 1:-1] | p[2:, 1:-1] | p[1:-1, :-2] | p[1:-1, 2:]
-        if chess:
-            grown |= p[:-2, :-2] | p[:-2, 2:] | p[2:, :-2] | p[2:, 2:]
-        level[grown & ~reach] = k
-        reach = grown
+    n, m = reach.shape
+    level = np.full((n, m), depth + 1, dtype=np.int64)
+    p = np.zeros((n + 2, m + 2), dtype=bool)    # the reached cells inside a free border
+    q = np.zeros((n + 2, m), dtype=bool)        # (chessboard) their row runs, same border
+    p[1:-1, 1:-1] = reach
+    for k in range(depth + 1):                  # level = depth + 1 - (levels k reaching it)
+        level -= p[1:-1, 1:-1]
+        if k == depth:
+            break
+        row = p[1:-1, :-2] | p[1:-1, 1:-1] | p[1:-1, 2:]
+        if chess:                               # 3 x 3 square: the row runs, then columns
+            q[1:-1] = row
+            p[1:-1, 1:-1] = q[:-2] | q[1:-1] | q[2:]
+        else:                                   # cross: the row run and the column's cells
+            p[1:-1, 1:-1] = row | p[:-2, 1:-1] | p[2:, 1:-1]
     return level
 
 
