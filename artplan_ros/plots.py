@@ -163,8 +163,6 @@ class PhaseFigure:
         """Return the PNG bytes of the figure with these points (sample, k, N, new class)."""
         import io
 
-        from matplotlib.layout_engine import TightLayoutEngine
-
         ax_k, ax_n = self.ax_k, self.ax_n
         self.k_line.set_data(x, k)
         self.n_line.set_data(x, n)
@@ -181,12 +179,45 @@ class PhaseFigure:
         lines = ax_k.get_legend_handles_labels()
         lines2 = ax_n.get_legend_handles_labels()
         ax_k.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc='lower right', fontsize=8)
-        # fig.tight_layout()'s layout, without the layout engine it leaves on the figure
-        # (which made savefig lay the whole figure out once more before drawing it)
-        TightLayoutEngine().execute(self.fig)
+        self._lay_out()
         out = io.BytesIO()
         self.fig.savefig(out, format='png')
         return out.getvalue()
+
+    def _lay_out(self) -> None:
+        """
+        Set fig.tight_layout()'s subplot parameters, kept per the texts they depend on.
+
+        Tight layout measures the texts around the axes (tick labels, their offsets, the
+        axis labels, the title; the legend and the clipped lines lie inside the axes) by
+        drawing them, 40 % of a figure's PNG. The same texts in a figure of the same size
+        under the same settings (_drawing_inputs) give the same parameters, so they are kept
+        (code_cache.cached, by those texts as the figure holds them before its layout) and a
+        later figure with the same texts gets them set directly: the same PNG bytes. The
+        layout engine is run, not left on the figure (savefig would lay it out again).
+        """
+        import json
+
+        from matplotlib.layout_engine import TightLayoutEngine
+
+        from .code_cache import cached
+
+        fig = self.fig
+        texts: list = [fig.get_size_inches().tolist(), fig.dpi, self.ax_k.get_title()]
+        for axis in (self.ax_k.xaxis, self.ax_k.yaxis, self.ax_n.yaxis):
+            fmt = axis.get_major_formatter()
+            texts.append([fmt.format_ticks(axis.get_majorticklocs()), fmt.get_offset(),
+                          axis.get_label_text()])
+
+        def tight() -> list[float]:
+            TightLayoutEngine().execute(fig)
+            sp = fig.subplotpars
+            return [sp.left, sp.right, sp.bottom, sp.top, sp.wspace, sp.hspace]
+
+        left, right, bottom, top, wspace, hspace = cached(
+            'layout-' + _slug(self.ax_k.get_title()), tight, json.dumps(texts) + _drawing_inputs())
+        fig.subplots_adjust(left=left, right=right, bottom=bottom, top=top, wspace=wspace,
+                            hspace=hspace)
 
 
 def _finish(fig, ax_k, ax_n, top: float, n_samples: int, title: str, path) -> Path:
