@@ -244,7 +244,7 @@ class InprocessEngine:
 
     With `fork_phases` (the CLI's single-seed experiment on two cores) an experiment's
     first phase, whose knowledge no later phase reads (train-organized), runs in a forked
-    copy of this process once numba's kernels are loaded, beside the other phases
+    copy of this process once plan[0]'s knowledge is loaded, beside the other phases
     (run_phases, _ForkedPhase): the same code on the same inputs, so the same episodes
     and knowledge files, in about half the time of the episodes.
     """
@@ -322,16 +322,16 @@ class InprocessEngine:
         """
         Run plan[0] in a forked copy and the other phases here; ({run name: episodes}, seconds).
 
-        numba's kernels are loaded first (plan[0]'s knowledge checked), so the copy shares
-        them; its episodes come back through a pipe, its progress bar is shown when they
-        are in. An error of the copy is raised here as it was raised there.
+        plan[0]'s knowledge is checked first (and whatever kernels that loads, numba's for a
+        large network, are shared by the copy); its episodes come back through a pipe, its
+        progress bar is shown when they are in. An error of the copy is raised here as it was raised there.
         """
         from .core import engine, planner, vision  # noqa: F401 - run_phase's, before the fork
         from .core.persistence import load_knowledge
 
         first = plan[0]
         if first.knowledge_in is not None:
-            load_knowledge(first.knowledge_in)      # numba's start, before the fork
+            load_knowledge(first.knowledge_in)      # checked before the fork
         child = _ForkedPhase.start(self, first, seed, out_dir)
         by_name: dict[str, list[EpisodeResult]] = {}
         times: dict[str, float] = {}
