@@ -324,7 +324,8 @@ class InprocessEngine:
 
         plan[0]'s knowledge is checked first (and whatever kernels that loads, numba's for a
         large network, are shared by the copy); its episodes come back through a pipe, its
-        progress bar is shown when they are in. An error of the copy is raised here as it was raised there.
+        progress bar is shown when they are in. An error of the copy is raised here as it was
+        raised there.
         """
         from .core import engine, planner, vision  # noqa: F401 - run_phase's, before the fork
         from .core.persistence import load_knowledge
