@@ -26,10 +26,11 @@ the block sums are marked stale (NaN), which the kernel recomputes when it needs
 a network may pass from one backend to the other at any call.
 
 Which backend runs (`ShadowedART.backend`): 'numba' always the kernels, 'numpy' always
-this module, 'auto' (the default) this module for one-sample calls (learn, classify, a
-one-sample fit) while numba's kernels are not loaded in this process and N * d <=
-AUTO_LIMIT; the kernels otherwise (batches, large networks, or once numba is loaded
-anyway). BENCHMARKS.md (issue 16, branch h-lean2) has the measurement behind the limit.
+this module, 'auto' (the default) this module while numba's kernels are not loaded in this
+process and the call is small: P samples against M = max(N, min(c_max, P)) neurons of d
+cells, P * M * d at most AUTO_LIMIT for one sample (learn, classify: calls that repeat)
+and at most AUTO_BATCH_LIMIT for a batch (fit, initiate, learn_many, classify_many: once);
+the kernels otherwise (large networks, or once numba is loaded anyway).
 """
 
 from __future__ import annotations
@@ -47,6 +48,10 @@ BACKENDS = ('auto', 'numba', 'numpy')
 #: neuron-cell (0.11 ms at 8 x 169, 0.7 ms at 256 x 169), a warm kernel 15-30 us, numba's
 #: start 0.45 s of CPU: at the limit (~0.4 ms a call) numba pays off after ~1000 calls
 AUTO_LIMIT = 1 << 15
+#: 'auto': numpy for a batch while P * M * d is at most this (see the module). Measured as
+#: AUTO_LIMIT, on the 134 training views (134 x 33 x 1521 = 6.7 M): initiate 51-64 ms, fit
+#: 68-76 ms in numpy; the kernels 1.47 s for the first initiate (numba's start), 2-6 ms warm
+AUTO_BATCH_LIMIT = 1 << 23
 
 
 def uses_numpy(net, n_samples: int) -> bool:
@@ -58,7 +63,13 @@ def uses_numpy(net, n_samples: int) -> bool:
         return False
     if backend != 'auto':
         raise ValueError(f'ShadowedART backend must be one of {BACKENDS}, got {backend!r}')
-    return n_samples == 1 and net._N * (net._dim or 0) <= AUTO_LIMIT and not jit.loaded()
+    d = net._dim
+    if d is None:
+        frame = net.frame_shape()
+        d = frame[0] * frame[1] if frame is not None else 0
+    work = n_samples * max(net._N, min(net.c_max, n_samples)) * d
+    return (work <= (AUTO_LIMIT if n_samples <= 1 else AUTO_BATCH_LIMIT)
+            and not jit.loaded())
 
 
 def shadow_rows(net, Xb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -117,10 +117,12 @@ def test_auto_uses_numpy_for_one_sample_on_small_networks_only():
     from artplan_ros.core import jit
     loaded = jit.loaded()
     assert art_numpy.uses_numpy(net, 1) == (not loaded)
-    assert not art_numpy.uses_numpy(net, 2)             # batches: the kernels
+    assert art_numpy.uses_numpy(net, 50) == (not loaded)
     big = ShadowedART()
     big._N, big._dim = art_numpy.AUTO_LIMIT // 100 + 1, 100
-    assert not art_numpy.uses_numpy(big, 1)
+    assert not art_numpy.uses_numpy(big, 1)               # one sample, a large network
+    assert art_numpy.uses_numpy(big, 2) == (not loaded)   # a batch: a larger budget
+    assert not art_numpy.uses_numpy(big, art_numpy.AUTO_BATCH_LIMIT // big._N // 100 + 1)
     net.backend = big.backend = 'numpy'
     assert art_numpy.uses_numpy(net, 5) and art_numpy.uses_numpy(big, 1000)
     net.backend = 'numba'
@@ -131,7 +133,7 @@ def test_auto_uses_numpy_for_one_sample_on_small_networks_only():
 
 
 def test_a_process_learning_and_classifying_small_networks_never_imports_numba():
-    """A fresh process: a knowledge state loaded, samples learned and classified, no numba."""
+    """A fresh process: a fit, samples learned, a state loaded, classified: no numba."""
     code = '\n'.join([
         'import sys',
         'import numpy as np',
@@ -139,6 +141,7 @@ def test_a_process_learning_and_classifying_small_networks_never_imports_numba()
         'rng = np.random.default_rng(0)',
         'X = (rng.random((40, 20, 20)) < 0.1).astype(np.uint8)',
         "net = ShadowedART(**dict(RECOGNIZER_DEFAULTS, rho=0.95))",
+        'net.fit(X[:20])',
         'a = [net.learn(x).class_id for x in X[:20]]',
         'net = ShadowedART.from_state(net.to_state())',
         'a += [net.classify(x).class_id for x in X[20:]]',
