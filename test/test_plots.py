@@ -9,7 +9,7 @@ from artplan_ros import plots
 
 
 def _tight_png(title, *rows):
-    """The figure as drawn before the layout was kept: tight layout run on each figure."""
+    """Draw the figure as before the layout was kept: tight layout run on each figure."""
     from matplotlib.layout_engine import TightLayoutEngine
 
     fig = plots.PhaseFigure(title)

@@ -142,7 +142,7 @@ def present(net, Xp: np.ndarray, learn: bool, order=None):
 
 
 def _learn(net, k: int, x: np.ndarray, beta: float, printed: bool) -> None:
-    """The triggered neuron learns x (eqs. 11-14, or the text's reading), as the kernel does."""
+    """Let the triggered neuron learn x (eqs. 11-14, or the text's reading) as the kernel does."""
     w = net._W[k]
     if printed:
         net._W[k] = np.where(x < w, (1.0 - beta) * (w - x),             # eq. 11

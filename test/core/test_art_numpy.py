@@ -48,7 +48,7 @@ def check_against_reference(kw, X, probe):
         assert labels == want
         assert [r.class_id for r in recs] == want_probe
         np.testing.assert_allclose(net.weights, np.array(ref.W), rtol=0, atol=1e-12)
-    (la, ra, na), (lb, rb, nb) = got['numpy'], got['numba']
+    (_, ra, na), (_, rb, nb) = got['numpy'], got['numba']
     assert ra == rb                                     # choices bit for bit, new classes, N
     np.testing.assert_array_equal(na.centres_, nb.centres_)
     np.testing.assert_allclose(na.weights, nb.weights, rtol=0, atol=1e-12)
@@ -140,7 +140,7 @@ def test_a_process_learning_and_classifying_small_networks_never_imports_numba()
         'from artplan_ros.core.art import ShadowedART, RECOGNIZER_DEFAULTS',
         'rng = np.random.default_rng(0)',
         'X = (rng.random((40, 20, 20)) < 0.1).astype(np.uint8)',
-        "net = ShadowedART(**dict(RECOGNIZER_DEFAULTS, rho=0.95))",
+        'net = ShadowedART(**dict(RECOGNIZER_DEFAULTS, rho=0.95))',
         'net.fit(X[:20])',
         'a = [net.learn(x).class_id for x in X[:20]]',
         'net = ShadowedART.from_state(net.to_state())',
