@@ -1421,10 +1421,10 @@ class ShadowedART(_ARTBase):
         return super()._present(Xp, learn, exact_choice, XB, order, spans, hints)
 
     def _restore_sums(self, n: int) -> None:
-        if art_numpy.uses_numpy(self, 1):
-            art_numpy.restore_sums(self, n)
-        else:
+        if self.backend == 'numba':
             super()._restore_sums(n)
+        else:                       # bounds only, usable by both backends: no kernel to load
+            art_numpy.restore_sums(self, n)
 
     def _one(self, x, learn: bool) -> Recognition:
         if learn and self._N == 0 and self.shadow_metric != 'euclidean':

@@ -30,7 +30,8 @@ this module, 'auto' (the default) this module while numba's kernels are not load
 process and the call is small: P samples against M = max(N, min(c_max, P)) neurons of d
 cells, P * M * d at most AUTO_LIMIT for one sample (learn, classify: calls that repeat)
 and at most AUTO_BATCH_LIMIT for a batch (fit, initiate, learn_many, classify_many: once);
-the kernels otherwise (large networks, or once numba is loaded anyway).
+the kernels otherwise (large networks, or once numba is loaded anyway). A loaded state's
+sums (from_state) are set here unless the backend is 'numba', whatever the network's size.
 """
 
 from __future__ import annotations
