@@ -227,6 +227,7 @@ class RecognizerNode(ArtNode):
         # numba is imported here too (core/jit.py), at the first kernel call
         try:
             tmp = factory()
+            tmp.art.backend = 'numba'   # 'auto' would answer these small calls in numpy
             a = np.zeros((8, 8), dtype=np.uint8)
             a[2:4, 2:6] = 1
             b = np.eye(8, dtype=np.uint8)
