@@ -118,7 +118,7 @@ class _Ring:
     """One episode's lock-step ring: the move awaited, its sends, the cells walked so far."""
 
     __slots__ = ('index', 'planner', 'cells', 'target', 'class_id', 'msg', 'step', 'sends',
-                 'sent_at', 'done', 'error', 'finished')
+                 'sent_at', 'done', 'error', 'finished', 'ahead')
 
     def __init__(self, index: int, planner: Planner, cells: list, target, class_id: int,
                  msg: MoveMsg) -> None:
@@ -129,6 +129,7 @@ class _Ring:
         self.done = False
         self.error: Exception | None = None
         self.finished = Future()        # done with the ring: the driver's spin returns then
+        self.ahead: int | None = None   # the episode whose start goes out as this one ends
 
     def finish(self, error: Exception | None = None) -> None:
         """End the ring (the goal, the budget, an interrupted goal, or an error to raise)."""
@@ -205,7 +206,11 @@ class PlannerNode(ArtNode):
             SensorFlags, 'sensor_flags', self.on_flags, QOS_STEP)
         self.view_sub = self.create_subscription(
             OccupancyGrid, 'structure_view', self.on_view, QOS_LATCHED)
-        self.create_subscription(EpisodeEvent, 'episode_event', self.on_event, QOS_EVENTS)
+        # episode_event only for a phase's last episode (_watch_events): the world's END of
+        # it is what the planner waits for before it stops; at every other episode boundary
+        # an END and a START would wake this node while the next episode's start is on
+        # the critical path (its START comes with the start_episode answer anyway)
+        self._event_sub = None
         self.create_subscription(Empty, 'recorder_ready', self.on_recorder_ready, QOS_LATCHED)
         self.live_ready = False
         self.create_subscription(Empty, 'live_ready', self.on_live_ready, QOS_LATCHED)
@@ -266,7 +271,7 @@ class PlannerNode(ArtNode):
             return
         if msg.episode == self.episode and msg.step == self.expect:
             ring = self._ring
-            if ring is None:
+            if ring is None or ring.done:
                 self.flags = msg
             else:
                 self._advance(ring, msg)
@@ -287,6 +292,16 @@ class PlannerNode(ArtNode):
             return
         if msg.event == EpisodeEvent.END:
             self.ended.add(int(msg.episode))
+
+    def _watch_events(self) -> None:
+        """
+        Subscribe to episode_event (transient local: the recent events come on matching).
+
+        Created during a phase's last episode, so matching overlaps its steps.
+        """
+        if self._event_sub is None:
+            self._event_sub = self.create_subscription(EpisodeEvent, 'episode_event',
+                                                       self.on_event, QOS_EVENTS)
 
     def on_recorder_ready(self, _msg: Empty) -> None:
         self.recorder_ready = True
@@ -400,7 +415,7 @@ class PlannerNode(ArtNode):
                                 goal_row=ev.goal_row, goal_col=ev.goal_col,
                                 commit_first=commit_first)
 
-    def _classify_early(self, ex, index: int, commit) -> None:
+    def _classify_early(self, ex, index: int) -> None:
         """
         Send the next episode's classify before episode `index`'s commit is answered.
 
@@ -409,8 +424,8 @@ class PlannerNode(ArtNode):
         its requests one at a time in the order they came, so it commits `index` first
         and the recall reads the plan library with that commit in it, as in a run
         without the overlap; a classify that came first anyway is refused as 'commit
-        pending' and asked again (_classify). When the commit is answered before the
-        view is here, nothing is sent early (the next episode classifies as before).
+        pending' and asked again (_classify). It goes out whether or not the commit is
+        answered by then: either way the classify is the next thing the ring waits for.
         """
         if self._ahead is None or self._ahead[0] != index + 1:
             return
@@ -418,8 +433,6 @@ class PlannerNode(ArtNode):
         got = {}
 
         def view_ready() -> bool:
-            if commit.done():
-                return True
             if not fut.done():
                 return False
             resp = fut.result()
@@ -433,8 +446,6 @@ class PlannerNode(ArtNode):
             return False
         if not self.spin_until(ex, view_ready, self.p['service_timeout']) or not got:
             return
-        if commit.done():
-            return                      # nothing gained now: the next episode takes it as before
         resp = got['resp']
         view, flags0 = self.views.pop(got['key']), self.flags
         self._ahead = None
@@ -520,7 +531,7 @@ class PlannerNode(ArtNode):
                         return
                 move = planner.decide(reading)
                 if move is None:
-                    ring.finish()
+                    self._end_ring(ring)
                 else:
                     self._send(ring, move)
             finally:
@@ -528,6 +539,18 @@ class PlannerNode(ArtNode):
                 ring.cells.append(outcome.position)
         except Exception as exc:  # noqa: BLE001 - raised again by _drive, in the driver loop
             ring.finish(exc)
+
+    def _end_ring(self, ring: '_Ring') -> None:
+        """
+        End the ring at its last decision; the next episode's start goes out at once.
+
+        Sent from inside the last flags' callback (before the core's record of the step
+        and the executor's return): the world and vision start the next episode while
+        this one is finished and committed (_start_ahead).
+        """
+        ring.finish()
+        if ring.ahead is not None:
+            self._start_ahead(ring.ahead)
 
     def _send(self, ring: '_Ring', move) -> None:
         """Send move k+1 of the ring and await its sensor_flags (which carry its outcome)."""
@@ -605,7 +628,10 @@ class PlannerNode(ArtNode):
             if not self._runs_next(index, count):
                 break
         last = index - 1
+        self._watch_events()
         self.spin_until(ex, lambda: last in self.ended, min(1.0, self.p['step_timeout']))
+        self.destroy_subscription(self._event_sub)
+        self._event_sub = None
         tm = self.timing
         rate = tm['moves'] / tm['steps'] if tm['steps'] > 0 else 0.0
         self.get_logger().info(
@@ -767,11 +793,15 @@ class PlannerNode(ArtNode):
         t2 = time.perf_counter()
         tm['classify'] += t2 - t1
         ring = _Ring(index, planner, [start], target, recognition.class_id, self._move)
+        if target is None and self._runs_next(index + 1, int(resp.count)):
+            ring.ahead = index + 1
+        elif target is None:
+            self._watch_events()        # the phase's last episode: its END is awaited
         self._ring = ring
         try:
             move = planner.decide(reading)
             if move is None:
-                ring.finish()
+                self._end_ring(ring)
             else:
                 self._send(ring, move)
             # the recalled plan (latched, for viewers and bags) once the first move is out: its
@@ -783,14 +813,15 @@ class PlannerNode(ArtNode):
             self._drive(ex, ring)
         finally:
             self._ring = None
-            self.expect = -1
+            if self.episode == index:   # else the next one's start is out: its step 0 awaited
+                self.expect = -1
         cells, step, frame = ring.cells, ring.step, self._frame
         t3 = time.perf_counter()
         tm['steps'] += t3 - t2
         tm['moves'] += step
-        runs_next = target is None and self._runs_next(index + 1, int(resp.count))
-        if runs_next:       # the world and vision start it while this one is finished, committed
-            self._start_ahead(index + 1)
+        # the next episode's start went out with the last decision (_end_ring): the world and
+        # vision start it while this one is finished and committed
+        runs_next = ring.ahead is not None and self._ahead is not None
         summary, new_plan = planner.finish()
 
         row = summary.to_result(
@@ -821,7 +852,7 @@ class PlannerNode(ArtNode):
             creq.plan = self.guard.stamp(plan_to_msg(new_plan))
         sent = self.commit_cli.call_async(creq)
         if runs_next:
-            self._classify_early(ex, index, sent)
+            self._classify_early(ex, index)
         cm = self._call(ex, self.commit_cli, creq, f'the recognizer to commit episode {index}',
                         sent=sent)
         if not cm.ok:
@@ -832,8 +863,9 @@ class PlannerNode(ArtNode):
         result = summary.to_result(index - self.index_offset, self.phase, ev.scenario,
                                    ev.paradigm, recognition,
                                    cm.knowledge_level, cm.n_classes, int(ev.shortest_path))
-        # reported at once: the next episode (started ahead) is still on its way from the world
-        # and vision, or its classify (sent early) is being answered
+        # reported at once: the next episode's classify (sent early, after this commit) is
+        # being answered, and nothing else runs then (the world prepares the next scenario
+        # when this episode_result comes)
         path = self._report(result, cells, int(ev.rows), frame, need_path=not runs_next)
         tm['commit+report'] += time.perf_counter() - t3
         if target is not None:

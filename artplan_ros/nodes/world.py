@@ -62,8 +62,9 @@ from rclpy.time import Time
 
 #: seconds between two asks whether anyone subscribes to the pose stream (see _pose_wanted)
 POSE_RECHECK = 0.2
-#: seconds after a start_episode answer when the next scenario is prepared (_prepare_next)
-PREPARE_DELAY = 0.0005
+#: seconds after a start_episode answer when the next scenario is prepared (_prepare_next) if
+#: neither the last episode's episode_result nor this episode's first move came by then
+PREPARE_DELAY = 0.02
 
 
 class WorldNode(ArtNode):
@@ -255,9 +256,12 @@ class WorldNode(ArtNode):
         """
         Publish the goal, compute the next scenario's shortest path and map message.
 
-        Runs once the start_episode answer is out, while the planner classifies (the world
-        waits for the first move then), so the start answers sooner and the next one
-        publishes at once.
+        Runs when the last episode's episode_result comes (the planner reports it while the
+        recognizer classifies the episode started now: vision and the world are idle then),
+        else once the episode's first move is answered, else PREPARE_DELAY s after the
+        start_episode answer; not right after that answer, when the two cores are busy with
+        vision's structure view, the recognizer's commit and the planner's. So the start
+        answers sooner and the next one publishes at once.
         """
         self._prepare_timer.cancel()
         goal, self._goal = self._goal, None
@@ -322,6 +326,8 @@ class WorldNode(ArtNode):
         self.result_pub.publish(res)
         if self._pose_wanted():
             self._send_pose(self._pose_msg(outcome.position, res.header.stamp, self._pose))
+        if step == 1 and (self._goal is not None or self._prepare is not None):
+            self._prepare_next()        # not done yet (no episode_result came): do it now
 
     def _pose_wanted(self) -> bool:
         """
@@ -475,6 +481,10 @@ class WorldNode(ArtNode):
         # a schedule's phase reports the index within its own file (nodes/schedule.py)
         if msg.index in (self.episode, self.episode - part_start(self.parts, self.episode)):
             self._publish_event(EpisodeEvent.END)
+        elif self._goal is not None or self._prepare is not None:
+            # the last episode's report: the planner sent it while the recognizer classifies
+            # the episode started now, when vision and this node are idle
+            self._prepare_next()
 
 
 def main(args: list[str] | None = None) -> int:
