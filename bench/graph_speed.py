@@ -438,8 +438,15 @@ def run_graph_once(scenarios: Path, domain: int, out_dir: Path, probe: 'Probe',
     later = [s for s in stamps if stamps and s[1] != stamps[0][1]]
     span = later[-1][0] - later[0][0] if len(later) > 1 else float('nan')
     seen = sum(1 for s in later if s[2] >= 1)
+    # the same from the 3rd episode: since the recognizer loads its kernels once its first
+    # classify is answered (the first episode's start-up, bench.startup), the 2nd episode's
+    # classify waits for them (0.4-0.7 s here), which the span from the 2nd episode holds
+    steady = [s for s in later if s[1] != later[0][1]]
+    span3 = steady[-1][0] - steady[0][0] if len(steady) > 1 else float('nan')
+    seen3 = sum(1 for s in steady if s[2] >= 1)
     return {'intervals': iv, 'span': span, 'wall': wall, 'steps': steps, 'seen': seen,
-            'turnarounds': turnarounds(stamps),
+            'span3': span3, 'seen3': seen3,
+            'turnarounds': turnarounds(stamps), 'turnarounds_steady': turnarounds(later),
             'episodes': len(results), 'flags': len(stamps),
             'planner_rate': planner_step_rate(out_dir / 'logs' / 'planner.log')}
 
@@ -506,8 +513,8 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
         r = rate(x['intervals'])
         return r if r == r else -1.0
 
-    def all_steps(gs):      # best and median 'all steps' rate of graph runs
-        xs = [g['seen'] / g['span'] for g in gs if g['span'] > 0]
+    def all_steps(gs, span='span', seen='seen'):    # best, median 'all steps' rate of runs
+        xs = [g[seen] / g[span] for g in gs if g[span] > 0]
         return (max(xs), statistics.median(xs)) if xs else (float('nan'), float('nan'))
 
     best = {m: max(v, key=key) for m, v in runs.items()}
@@ -515,6 +522,7 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
     graph_rate = rate(best_graph['intervals'])
     overall = best_graph['seen'] / best_graph['span']
     overall_best = all_steps(graphs)[0]
+    steady_best, steady_median = all_steps(graphs, 'span3', 'seen3')
     ms = lambda v: v * 1e3  # noqa: E731
     labels = {'executor': 'bare ring, rclpy SingleThreadedExecutor (3 processes, same msgs/QoS)',
               'events': "bare ring, rclpy.experimental.EventsExecutor (the nodes' runtime)",
@@ -552,15 +560,29 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
             f"run_graph wall {best_graph['wall']:.1f} s, {best_graph['steps']} steps; "
             f'best run of this row {overall_best:.0f}',
         ],
+        [
+            "our graph, all steps / flags span from the 3rd episode (the 2nd one's classify "
+            "waits for the recognizer's kernels, loaded once the first is answered)",
+            f"{best_graph['seen3'] / best_graph['span3']:.0f}",
+            f'{steady_median:.0f}',
+            '-',
+            '-',
+            '-',
+            best_graph['seen3'],
+            f'best run of this row {steady_best:.0f}',
+        ],
     ]
     if base_graphs:
         b_all, b_med = all_steps(base_graphs)
         t_all, t_med = all_steps(graphs)
         b_within = max(rate(g['intervals']) for g in base_graphs)
+        b3_all, b3_med = all_steps(base_graphs, 'span3', 'seen3')
         rows.append([f'baseline graph ({baseline}), steps within episodes / all steps from the '
-                     '2nd episode (best run)', f'{b_within:.0f} / {b_all:.0f}',
+                     '2nd episode / from the 3rd (best run)',
+                     f'{b_within:.0f} / {b_all:.0f} / {b3_all:.0f}',
                      f'{median_rate(base_graphs):.0f}', '-', '-', '-',
-                     '-', f'all steps median {b_med:.0f} (this tree: {t_med:.0f})'])
+                     '-', f'all steps median {b_med:.0f} / {b3_med:.0f} (this tree: {t_med:.0f} '
+                     f'/ {steady_median:.0f})'])
     vs_exec = graph_rate / rate(best['executor']['intervals'])
     vs_lean = graph_rate / rate(best['lean']['intervals'])
     vs_lean_median = med_graph / med['lean']
@@ -602,6 +624,12 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
             verdict(overall_best / rate(best['lean']['intervals']) >= 0.7),
         ],
         [
+            'the same, all steps from the 3rd episode (best run; median run against median run)',
+            f"{steady_best / rate(best['lean']['intervals']):.2f}x; "
+            f"{steady_median / med['lean']:.2f}x",
+            verdict(steady_best / rate(best['lean']['intervals']) >= 0.7),
+        ],
+        [
             "graph: the planner's own count (moves / seconds in steps), same run / best run",
             f"{best_graph['planner_rate']:.0f} / {max(g['planner_rate'] for g in graphs):.0f} "
             'steps/s',
@@ -609,13 +637,18 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
         ],
     ]
 
-    def turn(gs):           # median / mean turnaround (ms) over every boundary of the runs
-        xs = [x for g in gs for x in g['turnarounds']]
+    def turn(gs, key='turnarounds'):    # median / mean turnaround (ms), every boundary of runs
+        xs = [x for g in gs for x in g[key]]
         return (f'{ms(statistics.median(xs)):.2f} / {ms(statistics.fmean(xs)):.2f}' if xs
                 else '-')
     targets.append(["graph: episode turnaround, last flags -> the next episode's step-1 flags "
                     '(every run), median / mean ms', turn(graphs)
                     + (f' (baseline {turn(base_graphs)})' if base_graphs else ''), 'reference'])
+    steady = 'turnarounds_steady'
+    targets.append(['the same without the 1st -> 2nd episode boundary (the kernels load then), '
+                    'median / mean ms', turn(graphs, steady)
+                    + (f' (baseline {turn(base_graphs, steady)})' if base_graphs else ''),
+                    'reference'])
     if base_graphs:
         targets.append(['graph steps including episode overhead: this tree / baseline (best; '
                         'median)', f'{t_all / b_all:.2f}x; {t_med / b_med:.2f}x', 'reference'])
@@ -664,9 +697,13 @@ def run(quick: bool, repeats: int | None = None, write: bool = True,
             + " (the planner's own count in the same runs: "
             + ', '.join(f"{x['planner_rate']:.0f}" for x in graphs)
             + '; all steps from the 2nd episode: '
-            + ', '.join(f"{x['seen'] / x['span']:.0f}" for x in graphs) + ')'
+            + ', '.join(f"{x['seen'] / x['span']:.0f}" for x in graphs)
+            + '; from the 3rd: '
+            + ', '.join(f"{x['seen3'] / x['span3']:.0f}" for x in graphs) + ')'
             + (('; baseline graph ' + ', '.join(f"{rate(x['intervals']):.0f}" for x in base_graphs)
                 + ' (all steps: ' + ', '.join(f"{x['seen'] / x['span']:.0f}" for x in base_graphs)
+                + '; from the 3rd: '
+                + ', '.join(f"{x['seen3'] / x['span3']:.0f}" for x in base_graphs)
                 + ')') if base_graphs else '')
             + (
                 ('; experiment wall s: ' + ', '.join(f'{k} {v:.1f}' for k, v in exp.items()))
