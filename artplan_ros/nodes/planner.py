@@ -780,16 +780,19 @@ class PlannerNode(ArtNode):
             ev.rows)   # the world's map frame of this episode
         t1 = time.perf_counter()
         tm['start'] += t1 - t0
+        # what the first decision reads besides the classify answer, converted while that
+        # answer is on its way (the classify was sent as the view came: _classify_early)
+        grid_view, view_robot = occupancy_to_grid(view), view_robot_cell(view)
+        reading = msg_to_reading(flags0)
+        start, goal = (ev.start_row, ev.start_col), (ev.goal_row, ev.goal_col)
         cres = self._classify(ex, index, ev, view)
         if not cres.ok:
             raise Refused(f'recognizer refused episode {index}: {cres.error}')
         recognition = msg_to_recognition(cres.recognition)
         plan = msg_to_plan(cres.plan) if cres.has_plan else None
-        start, goal = (ev.start_row, ev.start_col), (ev.goal_row, ev.goal_col)
         planner = self.planner
-        planner.begin_episode(start, goal, recognition, plan, view=occupancy_to_grid(view),
-                              view_robot=view_robot_cell(view))
-        reading = msg_to_reading(flags0)
+        planner.begin_episode(start, goal, recognition, plan, view=grid_view,
+                              view_robot=view_robot)
         t2 = time.perf_counter()
         tm['classify'] += t2 - t1
         ring = _Ring(index, planner, [start], target, recognition.class_id, self._move)

@@ -114,6 +114,7 @@ class VisionNode(ArtNode):
         self.result_sub = self.create_subscription(
             MoveResult, 'move_result', self.on_move_result, QOS_STEP)
         self._flags = self.guard.stamp(SensorFlags())
+        self._view_msg = OccupancyGrid()
 
     @guarded('map')
     def on_map(self, msg: OccupancyGrid) -> None:
@@ -165,6 +166,7 @@ class VisionNode(ArtNode):
                 self.sensor.robot_cell,
                 frame_id=self.p['view_frame_id'],
                 stamp=ev.header.stamp,
+                msg=self._view_msg,     # every field set anew; serialized by the publish
             )
         )
         self.last_step = -1

@@ -180,6 +180,7 @@ class WorldNode(ArtNode):
         self._prepare: int | None = None
         self._prepared: tuple | None = None
         self._goal: PoseStamped | None = None      # the started episode's goal, not yet sent
+        self._started: EpisodeEvent | None = None  # the running episode's START message
         # a one-shot timer (re-armed per start; the EventsExecutor serves no guard conditions)
         self._prepare_timer = self.create_timer(PREPARE_DELAY, self._prepare_next,
                                                 autostart=False)
@@ -214,6 +215,13 @@ class WorldNode(ArtNode):
             prep, self._prepared = self._prepared, None
             if prep is None or prep[0] != (None if req.to_goal else int(req.index)):
                 prep = None
+            stamp = map_stamp if map_stamp is not None else self._episode_stamp()
+            if self.map_pub is not None:
+                # the map first (its own topic: vision pairs it with the START by the stamp),
+                # so vision converts it while the END and START events are still on their way
+                grid = prep[2] if prep is not None else self._map_msg(sc, None)
+                grid.header.stamp = grid.info.map_load_time = stamp
+                self.map_pub.publish(grid)
             if self.episode is not None:      # a new start ends the running episode
                 self._publish_event(EpisodeEvent.END)
             self.sc = sc
@@ -223,18 +231,14 @@ class WorldNode(ArtNode):
             self.episode = int(req.index)
             self.last_step = 0
             self.last_result = None
-            stamp = map_stamp if map_stamp is not None else self._episode_stamp()
             ev = self._event(EpisodeEvent.START, stamp)
-            if self.map_pub is not None:
-                grid = prep[2] if prep is not None else self._map_msg(sc, None)
-                grid.header.stamp = grid.info.map_load_time = stamp
-                self.map_pub.publish(grid)
             self.event_pub.publish(ev)      # vision starts sensing on map + START: those first
             self._pose_check_at = 0.0                         # asked afresh per episode
             if self._pose_wanted():                           # volatile (see on_move)
                 self._send_pose(self._pose_msg(sc.start, stamp, self._pose))
             resp.ok = True
             resp.event = ev
+            self._started = ev          # its END is this message again (_publish_event)
             # the latched goal (nobody in the ring reads it) and the next scenario's shortest
             # path and map follow once this answer is out (_prepare_next)
             self._goal = self._pose_msg(sc.goal, stamp, PoseStamped())
@@ -467,7 +471,16 @@ class WorldNode(ArtNode):
         return self.guard.stamp(ev)
 
     def _publish_event(self, kind: int) -> None:
-        self.event_pub.publish(self._event(kind, self.get_clock().now().to_msg()))
+        stamp = self.get_clock().now().to_msg()
+        ev = self._started
+        if kind == EpisodeEvent.END and ev is not None and ev.episode == self.episode:
+            # the running episode's START message, sent long ago, with the END's kind and stamp
+            # (the same fields): not built again while the next episode's start waits for it
+            ev.event, ev.header.stamp = kind, stamp
+            self._started = None
+        else:
+            ev = self._event(kind, stamp)
+        self.event_pub.publish(ev)
         if kind == EpisodeEvent.END:
             self.episode = None
 
