@@ -215,6 +215,7 @@ class WorldNode(ArtNode):
             prep, self._prepared = self._prepared, None
             if prep is None or prep[0] != (None if req.to_goal else int(req.index)):
                 prep = None
+            ended_at = self.get_clock().now().to_msg()     # the END's stamp: before the START's
             stamp = map_stamp if map_stamp is not None else self._episode_stamp()
             if self.map_pub is not None:
                 # the map first (its own topic: vision pairs it with the START by the stamp),
@@ -223,7 +224,7 @@ class WorldNode(ArtNode):
                 grid.header.stamp = grid.info.map_load_time = stamp
                 self.map_pub.publish(grid)
             if self.episode is not None:      # a new start ends the running episode
-                self._publish_event(EpisodeEvent.END)
+                self._publish_event(EpisodeEvent.END, ended_at)
             self.sc = sc
             self.ws = WorkSpace(sc)
             self.shortest = (prep[1] if prep is not None
@@ -470,8 +471,9 @@ class WorldNode(ArtNode):
         ev.header.frame_id = self.frame
         return self.guard.stamp(ev)
 
-    def _publish_event(self, kind: int) -> None:
-        stamp = self.get_clock().now().to_msg()
+    def _publish_event(self, kind: int, stamp=None) -> None:
+        if stamp is None:
+            stamp = self.get_clock().now().to_msg()
         ev = self._started
         if kind == EpisodeEvent.END and ev is not None and ev.episode == self.episode:
             # the running episode's START message, sent long ago, with the END's kind and stamp
