@@ -91,6 +91,8 @@
     pocket_turn: true
     # issue 16, beyond the paper: a recalled plan that fails (its side stays blocked after the reversal, or it is blocked ahead) hands over to the goal-directed replanning over the robot's own memory (off: the paper's search, steps 0-3)
     replan_after_failure: false
+    # issue 16, beyond the paper: an avoidance side move of a recalled plan stopped at contact while the way ahead stays blocked, where the robot sensed a wall on the other side of the move within this many cells known free (a pocket of a look-alike structure), hands over to the goal-directed replanning at once, no mirror (0: the mirror, then the search or, with replan_after_failure, the replanning) [0, 256]
+    pocket_replan: 12
     # times a recalled plan's avoidance (from its first side move on) is applied again to an obstacle the plan did not expect, before the search [0, 16]
     plan_repeats: 8
     # issue 16, eq. 2 d + Delta: a side move of a recalled plan that ends, at its stored length, below an obstacle where the plan goes forward next runs on in Delta steps until the forward way is open (as an avoidance move), instead of dropping the forward move and going on

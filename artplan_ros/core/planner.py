@@ -85,6 +85,12 @@ PARAMETERS = {
                              'that fails (its side stays blocked after the reversal, or it is '
                              'blocked ahead) hands over to the goal-directed replanning over the '
                              "robot's own memory (off: the paper's search, steps 0-3)"),
+    'pocket_replan': (12, 0, 256, 'issue 16, beyond the paper: an avoidance side move of a '
+                      'recalled plan stopped at contact while the way ahead stays blocked, where '
+                      'the robot sensed a wall on the other side of the move within this many '
+                      'cells known free (a pocket of a look-alike structure), hands over to the '
+                      'goal-directed replanning at once, no mirror (0: the mirror, then the '
+                      'search or, with replan_after_failure, the replanning)'),
     'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      'is applied again to an obstacle the plan did not expect, before the search'),
     'side_run_on': (True, None, None, 'issue 16, eq. 2 d + Delta: a side move of a recalled plan '
@@ -918,6 +924,9 @@ class Planner:
                     continue
                 limit = want + tol + delta * p['max_corrections']
                 if free == 0 or done >= limit:
+                    if lateral and free == 0 and self._mirror_shut(seg):
+                        return self._fail_plan('the side the plan avoids on is shut at '
+                                               'contact', replan=True)
                     if lateral and self._reverse_plan():
                         continue
                     if not lateral and free > 0:
@@ -1265,7 +1274,27 @@ class Planner:
                 item[0] = item[0].opposite
         return True
 
-    def _fail_plan(self, reason: str) -> None:
+    def _mirror_shut(self, seg) -> bool:
+        """
+        Tell whether the mirrored side is shut where this side move began (a pocket).
+
+        `pocket_replan` (issue 16): the robot sensed an obstacle on the other side of the
+        move's first cell, within that many cells it knows free: the mirror (the paper's
+        opposite direction) would only lead into that wall. A cell off the map's low edge
+        does not count (a map edge is no pocket's wall).
+        """
+        d, done = seg[0], seg[2]
+        dr, dc = d.delta
+        cell = (self.pos[0] - dr * done, self.pos[1] - dc * done)
+        for _ in range(self.params['pocket_replan']):
+            cell = (cell[0] - dr, cell[1] - dc)
+            if cell in self.known_blocked:
+                return min(cell) >= 0
+            if cell not in self.known_free:
+                return False
+        return False
+
+    def _fail_plan(self, reason: str, replan: bool = False) -> None:
         """
         Leave a recalled plan that failed, for the search or the replanning.
 
@@ -1273,12 +1302,14 @@ class Planner:
         over what this robot sensed (_replan_move), not the paper's search (steps 0-3): on
         a look-alike world the plan fails deep in the structure (a cup moved by rows the
         view does not show), where the search's random side moves cost most. The episode
-        counts as searched (a fallback, not solved from experience).
+        counts as searched (a fallback, not solved from experience). `replan`: this
+        failure hands over to the replanning whatever replan_after_failure says (a pocket,
+        `pocket_replan`).
         """
         self._fall_back(reason)
         self.plan_failed = True
         self.mode = 'search'
-        if self.params['replan_after_failure']:
+        if replan or self.params['replan_after_failure']:
             self.mode, self.replanned, self.searched = 'replan', True, True
         self.queue.clear()
         return None

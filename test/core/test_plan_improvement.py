@@ -563,20 +563,49 @@ def test_a_plan_that_fails_in_a_cup_hands_over_to_the_replanning():
     sensed (replan_after_failure) leads out of it shorter than the paper's search (default);
     both reach the goal and count as searched (a failed plan is no solution from
     experience). The mirrored plan (the paper's opposite direction) is tried first on
-    both sides.
+    both sides (`pocket_replan` 0: with it the cup's far wall, sensed, skips the mirror).
     """
     from artplan_ros.core.plans import ActionPlan
     from artplan_ros.core.types import Direction, Move
     F, L, R = Direction.FORWARD, Direction.LEFT, Direction.RIGHT
     plan = ActionPlan((Move(F, 6), Move(L, 3), Move(F, 4), Move(R, 3), Move(F, 2)), 0.0, 0)
-    scen, replanned, _ = _follow(plan, _cup(9), replan_after_failure=True)
-    _, searched, _ = _follow(plan, _cup(9))         # the default: the paper's search
+    scen, replanned, _ = _follow(plan, _cup(9), replan_after_failure=True, pocket_replan=0)
+    _, searched, _ = _follow(plan, _cup(9), pocket_replan=0)   # the paper's search
     for s in (replanned, searched):
         assert s.reached_goal and s.plan_failed_at == 1 and s.searched and s.reversed
         assert s.fallback_reason == 'the side the plan avoids on stays blocked'
     assert replanned.replanned
     assert replanned.path_length < searched.path_length
     assert replanned.path_length < 2.5 * shortest_path_length(scen.grid, scen.start, scen.goal)
+
+
+def test_a_side_move_shut_at_contact_in_a_pocket_replans_without_the_mirror():
+    """
+    Check `pocket_replan`: a side move stopped at contact in a pocket replans at once.
+
+    The stored plan goes up into a cup and avoids on the left; here the cup is closed on
+    both sides. In a cup 7 cells wide the robot's far loop sensed the right wall from where
+    the side move began, so the mirror (the paper's opposite direction) would only lead
+    into it: with `pocket_replan` (default) the plan fails at the left wall and the
+    replanning leads out, no mirror; with 0 the mirror and then the search follow, longer.
+    In a cup 11 cells wide, looked at over 4 cells only, the right wall lies beyond: the
+    mirror is tried as with 0.
+    """
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Direction, Move
+    F, L, R = Direction.FORWARD, Direction.LEFT, Direction.RIGHT
+    plan = ActionPlan((Move(F, 6), Move(L, 3), Move(F, 4), Move(R, 3), Move(F, 2)), 0.0, 0)
+    scen, pocket, _ = _follow(plan, _cup(7))
+    _, mirrored, _ = _follow(plan, _cup(7), pocket_replan=0)
+    assert pocket.reached_goal and pocket.plan_failed_at == 1 and pocket.replanned
+    assert not pocket.reversed and pocket.searched
+    assert pocket.fallback_reason == 'the side the plan avoids on is shut at contact'
+    assert mirrored.reached_goal and mirrored.reversed
+    assert pocket.path_length < mirrored.path_length
+    assert pocket.path_length < 2 * shortest_path_length(scen.grid, scen.start, scen.goal)
+    _, wide, _ = _follow(plan, _cup(11), pocket_replan=4)
+    _, wide_off, _ = _follow(plan, _cup(11), pocket_replan=0)
+    assert wide.reversed and wide.path_length == wide_off.path_length
 
 
 def test_the_structure_view_shows_the_short_side_the_first_episode_never_walked():
