@@ -338,6 +338,11 @@ def run_ours_replan_after_failure(scenarios: list[Scenario], seed: int) -> list[
     return run_ours(scenarios, seed, planner_params={'replan_after_failure': True})
 
 
+def run_ours_mirror_in_pocket(scenarios: list[Scenario], seed: int) -> list[Episode]:
+    """run_ours with the mirror also in a pocket (pocket_replan 0: the product before h-path8)."""
+    return run_ours(scenarios, seed, planner_params={'pocket_replan': 0})
+
+
 def run_ours_before_path5(scenarios: list[Scenario], seed: int) -> list[Episode]:
     """run_ours as before branch h-path5: search hand-over at the 4th stop, no back-off/run-on."""
     return run_ours(scenarios, seed, planner_params={'loop_visits': 4, 'back_off': 0,
@@ -357,6 +362,7 @@ METHODS = (('ours', run_ours), ('ours before h-path5', run_ours_before_path5),
            ('ours, retarget at the offset', run_ours_offset_mirrored),
            ('ours, no shortcuts', run_ours_no_shortcuts),
            ('ours, replan after a failed plan', run_ours_replan_after_failure),
+           ('ours, mirror in a pocket', run_ours_mirror_in_pocket),
            ('ours, no tries', run_ours_no_tries),
            ('ours paper reading', run_ours_paper), ('ours registered', run_ours_registered),
            ('bug2', run_bug2), ('lrta*', run_lrta))
@@ -369,13 +375,14 @@ METHODS = (('ours', run_ours), ('ours before h-path5', run_ours_before_path5),
 #: 2026-12-17 00:30, and h-path5's, 03:10), reported again for continuity, never used to
 #: choose anything. Branch h-path6 chose on DEVELOPMENT_SEEDS only (all of them); branch
 #: h-path7 on all of them and the new 100-140 (added then), judged on 6000-6005 (5000-5005
-#: were h-path6's fresh seeds).
+#: were h-path6's fresh seeds); branch h-path8 on all DEVELOPMENT_SEEDS, judged on
+#: 8000-8005 (6000-6005 were h-path7's fresh seeds).
 DEVELOPMENT_SEEDS = tuple(sorted(
     {3, 5, 7, 11, 13, 17, 29, 31, 37, 41, 43, 47, 59, 61, 67, 71, 73, 79, 83, 89, 97, 101, 103}
     | set(range(100, 141)) | set(range(200, 212)) | set(range(1000, 1006))))
 JUDGED_SEEDS = (3000, 3001, 3002, 3003, 3004, 3005, 4000, 4001, 4002, 4003, 4004, 4005,
-                5000, 5001, 5002, 5003, 5004, 5005)
-FRESH_SEEDS = (6000, 6001, 6002, 6003, 6004, 6005)
+                5000, 5001, 5002, 5003, 5004, 5005, 6000, 6001, 6002, 6003, 6004, 6005)
+FRESH_SEEDS = (8000, 8001, 8002, 8003, 8004, 8005)
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
@@ -546,7 +553,9 @@ def _body(rows, conv_rows, results, worlds, encounters, secs, seed) -> str:
            'followed as stored, no shortcut the sensing shows), '
            "'ours, replan after a failed plan' with replan_after_failure on (the "
            "goal-directed replanning where a recalled plan fails, instead of the paper's "
-           'search, steps 0-3). '
+           "search, steps 0-3), 'ours, mirror in a pocket' with pocket_replan 0 (a plan's "
+           'side move shut at contact in a pocket is mirrored, then the search: the product '
+           'before branch h-path8). '
            'Bug2 keeps no memory; LRTA* keeps h while the goal stays (reset in `moved`, where '
            'the goal moves). Moves are commands (ours: fm(d) etc.; baselines: one cell each). '
            "'Plan stops changing' compares the exact move sequence (identical family) or its "
