@@ -118,6 +118,20 @@ PUBLISH_DELAY = 0.0005
 #: seconds after the start when an empty network's kernels load though no classify came
 WARM_UP_AFTER = 1.0
 
+
+def _hold_numpy(experience, hold: bool) -> None:
+    """
+    Answer with the shadowed ART's numpy backend while the kernels load (`hold`), else 'auto'.
+
+    Same labels and weights (core/art_numpy.py): a classify beside the warm-up answers at
+    once instead of waiting for numba (0.4-0.7 s from its cache here, a cold compile 20 s).
+    """
+    from artplan_ros.core.art import ShadowedART     # imported by then (the experience's)
+    net = experience.art
+    if isinstance(net, ShadowedART):
+        net.backend = 'numpy' if hold else 'auto'
+
+
 #: the recognizer's own parameters, besides the Experience/ShadowedART ones
 RECOGNIZER_EXTRA_PARAMS = [
     Param('knowledge_file', '', 'knowledge file: loaded at start if it exists (with its '
@@ -189,14 +203,15 @@ class RecognizerNode(ArtNode):
                                    f'{len(self.experience.library)} plans')
             self._warn_if_network_differs(kwargs)
         self._factory = factory
-        # in a thread: the node spins (answers resume and switch_knowledge) while the
-        # kernels load; a classify that comes first waits for them in numba's compiler lock.
+        # in a thread: the node spins and answers while the kernels load, every request
+        # meanwhile in the network's numpy backend (_hold_numpy: the same results).
         # An empty network answers its first classify without them (ShadowedART learns a
         # first sample in numpy): then they load once that answer is out (or WARM_UP_AFTER
         # s after the start), not beside the other nodes' start, all on the same two cores.
         # A daemon that nothing waits for: a stop during a cold compile (seconds under load)
         # would otherwise hold the process until LLVM is done (bringup killed it at 5 s)
         self._answered = threading.Event()
+        self._kernels_ready = threading.Event()
         if self.experience.n_classes > 0 or self.p['shadow_metric'] == 'euclidean':
             self._answered.set()             # its first classify needs the kernels: now
         threading.Thread(target=self._warm_up, args=(factory,), name='warm-up',
@@ -223,6 +238,7 @@ class RecognizerNode(ArtNode):
         """
         import numpy as np
         self._answered.wait(WARM_UP_AFTER)
+        _hold_numpy(self.experience, True)
         mark('warm-up-start')
         # numba is imported here too (core/jit.py), at the first kernel call
         try:
@@ -237,6 +253,8 @@ class RecognizerNode(ArtNode):
             tmp.recall(b, learn=False)
         except Exception as exc:  # noqa: BLE001 - the first classify compiles then
             self.get_logger().warning(f'warming up the ART kernels failed: {exc}')
+        self._kernels_ready.set()
+        _hold_numpy(self.experience, False)
         mark('warm-up-done')
 
     def on_classify(self, req: Classify.Request, resp: Classify.Response):
@@ -445,6 +463,7 @@ class RecognizerNode(ArtNode):
             self.store.close()
         if self.lock is not None:
             self.lock.release()
+        _hold_numpy(new, not self._kernels_ready.is_set())
         self.lock, self.knowledge_path, self.experience = lock, path, new
         self.store = store
         self.unsaved = None

@@ -404,6 +404,61 @@ def test_recognizer_stopped_while_its_kernels_compile_exits_at_once(procs, ros, 
     assert 'warm-up-done' not in trace.read_text(), 'the compile ended first: nothing was tested'
 
 
+def test_a_held_network_answers_in_numpy_though_the_kernels_are_loaded():
+    """_hold_numpy: 'numpy' while the warm-up runs, 'auto' (the kernels, once loaded) after."""
+    from types import SimpleNamespace
+
+    from artplan_ros.core import art_numpy, jit
+    from artplan_ros.core.art import ShadowedART
+    from artplan_ros.nodes.recognizer import _hold_numpy
+
+    loaded = ShadowedART()
+    loaded.backend = 'numba'
+    for x in (np.eye(6, dtype=np.uint8), np.ones((6, 6), dtype=np.uint8)):
+        loaded.learn(x)                     # the 2nd sample in a kernel (the 1st in numpy)
+    assert jit.loaded()
+    exp = SimpleNamespace(art=ShadowedART())
+    exp.art.learn(np.eye(6, dtype=np.uint8))
+    assert not art_numpy.uses_numpy(exp.art, 1)              # 'auto' with numba loaded
+    _hold_numpy(exp, True)
+    assert art_numpy.uses_numpy(exp.art, 1) and art_numpy.uses_numpy(exp.art, 500)
+    _hold_numpy(exp, False)
+    assert exp.art.backend == 'auto' and not art_numpy.uses_numpy(exp.art, 1)
+
+
+def test_recognizer_answers_in_numpy_while_its_kernels_compile(procs, ros, tmp_path):
+    """A classify beside the warm-up's cold compile is answered, not held until LLVM is done."""
+    from artplan_msgs.srv import Classify
+    from artplan_ros.convert import grid_to_occupancy
+
+    trace = tmp_path / 'trace.txt'
+    env = dict(procs.env, NUMBA_CACHE_DIR=str(tmp_path / 'numba-cache'),   # empty: a cold compile
+               ARTPLAN_STARTUP_TRACE=str(trace))
+    p = procs.start('recognizer', [sys.executable, '-m', 'artplan_ros.nodes.recognizer',
+                                   '--ros-args', '--params-file', str(PARAMS_FILE)], env=env)
+    classify = ros.node.create_client(Classify, 'classify')
+    view = np.zeros((20, 20), dtype=np.uint8)
+    view[8, 5:14] = 1
+
+    def ask(robot):
+        r = ros.call(classify, Classify.Request(episode=1, robot=robot,
+                                                view=grid_to_occupancy(view), learn=True), 90)
+        assert r.ok, (r.error, p.output()[-2000:])
+        return r.recognition
+
+    first = ask('r1')                         # an empty network: no kernel needed
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and 'warm-up-start' not in trace.read_text():
+        time.sleep(0.05)
+    assert 'warm-up-start' in trace.read_text(), p.output()
+    time.sleep(1.5)                           # numba imported (0.2 s), compiling (15 s and more)
+    second = ask('r2')                        # the same view: recognised, while numba compiles
+    assert 'warm-up-done' not in trace.read_text(), 'the compile ended first: nothing was tested'
+    assert not second.new_class and second.class_id == first.class_id
+    p.signal(signal.SIGINT)
+    assert p.wait(10.0) == 0, p.output()
+
+
 @pytest.mark.parametrize(
     'sig,to_group', [(signal.SIGINT, False), (signal.SIGTERM, False), (signal.SIGINT, True)])
 def test_bringup_forwards_signals_and_exits_0(procs, ros, tmp_path, sig, to_group):
