@@ -342,12 +342,14 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
             b32 = min(d32, -(-b // _RUN32) * _RUN32)
             sp32[i, 0] = a32
             sp32[i, 1] = b32
-            for j in range(a32, a):
-                xs32[i, j] = 0.0
-            for j in range(a, b):
-                xs32[i, j] = xs[i, j]
-            for j in range(b, b32):
-                xs32[i, j] = 0.0
+            ui = np.uint64(i)                    # unsigned, indexed: SIMD (as _row_dot32)
+            j = np.uint64(a32)                   # X*'s cells outside [a, b) are 0: one
+            while j < np.uint64(min(b32, d)):    # contiguous copy of the run's cells
+                xs32[ui, j] = xs[ui, j]
+                j += np.uint64(1)
+            while j < np.uint64(b32):            # beyond the last cell (d < d32): zeros
+                xs32[ui, j] = 0.0
+                j += np.uint64(1)
     # float32 dot of n terms >= 0 (rounded inputs, any order) errs by <= (n + 2) u32 of it
     delta = (d32 + 8.0) * 2.0 ** -24 * 1.01
     lo_f = 1.0 - delta
