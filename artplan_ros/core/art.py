@@ -902,7 +902,8 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
     from its first to its last non-zero (_span), mass[p] = |X*| (_bound_sum), XB[p]
     its block sums (_fill_sums), taken while the row is in cache; keys[p, r] = row r of
     the structure as bits (cell c: bit c; frames of at most 64 columns), for
-    ccs.rank_of_bit_rows.
+    ccs.rank_of_bit_rows. S of one map only (shape (1, fn, fm)) serves every map in turn
+    (a compiled fit that needs the bit rows alone: less memory to write and keep in cache).
     """
     P, n, m = X.shape
     fn, fm = S.shape[1], S.shape[2]
@@ -911,9 +912,11 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
     big = False
     nm = np.uint64(n * m)
     X2 = X.reshape(P, n * m)                          # flat loops over a whole map: SIMD
-    S2 = S.reshape(P, fn * fm)
+    S2 = S.reshape(S.shape[0], fn * fm)
     for p in range(P):
         up = np.uint64(p)
+        sp = p if S.shape[0] == P else 0              # S's row for this map
+        usp = np.uint64(sp)
         count = 0
         top = 0
         t = np.uint64(0)                              # unsigned: no wraparound, so SIMD
@@ -928,12 +931,12 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
         if not centroid:                              # the frame is the map
             t = np.uint64(0)
             while t < nm:
-                S2[up, t] = (X2[up, t] != 0) != inv
+                S2[usp, t] = (X2[up, t] != 0) != inv
                 t += np.uint64(1)
         else:
             t = np.uint64(0)
             while t < np.uint64(fn * fm):
-                S2[up, t] = False
+                S2[usp, t] = False
                 t += np.uint64(1)
             k = 0
             rsum = 0
@@ -950,14 +953,14 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
                 for r in range(n):
                     for c in range(m):
                         if (X[p, r, c] != 0) != inv:
-                            S[p, r + (n - 1) - r0, c + (m - 1) - c0] = True
+                            S[sp, r + (n - 1) - r0, c + (m - 1) - c0] = True
         if fm <= 64:
-            j0, j1 = _shadow_bits(S[p], depth, chess, table, rows, Xs[p])
+            j0, j1 = _shadow_bits(S[sp], depth, chess, table, rows, Xs[p])
             if keys.shape[0] > 0:
                 for r in range(fn):
                     keys[p, r] = rows[0, r + 1]
         else:
-            ring_levels(S[p], depth, chess, level)
+            ring_levels(S[sp], depth, chess, level)
             for r in range(fn):
                 for c in range(fm):
                     Xs[p, r * fm + c] = table[level[r, c]]
@@ -991,8 +994,8 @@ def _fit_compiled(X, minority, centroid, depth, chess, table, fn, fm, nb, bcell,
     """
     P = X.shape[0]
     d = fn * fm
-    S = np.empty((P, fn, fm), dtype=np.bool_)
-    Xs = np.empty((P, d), dtype=np.float64)
+    S = np.empty((1, fn, fm), dtype=np.bool_)    # one map's structure at a time: the bit rows
+    Xs = np.empty((P, d), dtype=np.float64)      # (keys) are what the ranks need
     dn = np.empty(P, dtype=np.float64)
     spans = np.empty((P, 2), dtype=np.int64)
     mass = np.empty(P, dtype=np.float64)
