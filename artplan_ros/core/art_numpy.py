@@ -19,7 +19,7 @@ against the reference implementation of test_art_reference.py):
 - a new neuron W = x* (step 12, eq. 10), or the winner's update (eqs. 11-14, or the
   text's w + beta (x* - w)), element by element as the kernel computes it;
 - CCS (eqs. 3-5), S_p recomputed for the free samples at each step (ccs.relative_similarity),
-  near-ties to the lexicographically first matrix (ccs.canonical_rank's order).
+  near-ties to the lexicographically first matrix (ccs.canonical_rank, numpy).
 
 |W| and the block sums only feed the kernel's bounds: |W| is summed in any order here and
 the block sums are marked stale (NaN), which the kernel recomputes when it needs them, so
@@ -39,7 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import jit
-from .ccs import _TIE, density, relative_similarity
+from .ccs import _TIE, canonical_rank, density, relative_similarity
 from .shadow import dilated_levels
 
 BACKENDS = ('auto', 'numba', 'numpy')
@@ -172,23 +172,6 @@ def restore_sums(net, n: int) -> None:
     """|W| of the first n neurons (any order: a bound) and their block sums marked stale."""
     net._wsum[:n] = net._W[:n].sum(axis=1)
     net._WB[:n, 0] = np.nan
-
-
-def canonical_rank(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """ccs.canonical_rank in numpy: (lexicographic rank, id shared by identical matrices)."""
-    P = X.shape[0]
-    flat = np.asarray(X).reshape(P, -1).astype(bool)
-    if flat.shape[1] == 0 or P == 0:
-        return np.arange(P, dtype=np.int64), np.zeros(P, dtype=np.int64)
-    packed = np.ascontiguousarray(np.packbits(flat, axis=1))
-    order = np.argsort(packed.view(np.dtype((np.void, packed.shape[1]))).ravel(), kind='stable')
-    rank = np.empty(P, dtype=np.int64)
-    rank[order] = np.arange(P)
-    ordered = packed[order]
-    change = np.concatenate([[0], np.any(ordered[1:] != ordered[:-1], axis=1)])
-    group = np.empty(P, dtype=np.int64)
-    group[order] = np.cumsum(change)
-    return rank, group
 
 
 def _pick(values: np.ndarray, rank: np.ndarray, lowest: bool, among: np.ndarray) -> int:

@@ -68,28 +68,12 @@ def canonical_rank(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     # each packed row as one opaque value: numpy orders them as their bytes (memcmp), which
     # is the order of the rows' cells; stable: ties keep the input order
     order = np.argsort(packed.view(np.dtype((np.void, packed.shape[1]))).ravel(), kind='stable')
-    return _rank_groups(packed, order)
-
-
-@njit(cache=True, nogil=True)
-def _rank_groups(packed, order):
-    """rank[order[t]] = t; group ids counting the changes of the packed row along the order."""
-    P, nb = packed.shape
     rank = np.empty(P, dtype=np.int64)
+    rank[order] = np.arange(P)
+    ordered = packed[order]                   # a group starts where the packed row changes
+    change = np.concatenate([[0], np.any(ordered[1:] != ordered[:-1], axis=1)])
     group = np.empty(P, dtype=np.int64)
-    g = -1
-    for t in range(P):
-        i = order[t]
-        rank[i] = t
-        if t == 0:
-            g += 1
-        else:
-            q = order[t - 1]
-            for b in range(nb):
-                if packed[i, b] != packed[q, b]:
-                    g += 1
-                    break
-        group[i] = g
+    group[order] = np.cumsum(change)
     return rank, group
 
 
