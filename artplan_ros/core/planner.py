@@ -998,11 +998,7 @@ class Planner:
             back[2] = True                          # never opened: forward to where it was
             seg[2] -= back[1]
             return None
-        step = min(p['delta'], reading.free_back, p['back_off'] - back[1])
-        back[1] += step
-        self.corrections += 1                       # d(t+1) < d: the obstacle is nearer
-        self.pending = 'back_off'
-        return Move(B, step)
+        return self._step_back(reading, back, p['back_off'])   # d(t+1) < d: it is nearer
 
     def _side_back_off(self, reading: SensorReading, seg) -> Move | None:
         """
@@ -1031,9 +1027,13 @@ class Planner:
             back[2] = True                          # never opened: on as before
             self._pay_back(back)
             return None
-        step = min(p['delta'], reading.free_back, p['side_back_off'] - back[1])
+        return self._step_back(reading, back, p['side_back_off'])   # the wall reaches lower
+
+    def _step_back(self, reading: SensorReading, back, limit: int) -> Move:
+        """Back one Delta step (at most `limit` cells in all), a correction d(t+1) < d (eq. 2)."""
+        step = min(self.params['delta'], reading.free_back, limit - back[1])
         back[1] += step
-        self.corrections += 1                       # d(t+1) < d: the wall reaches lower
+        self.corrections += 1
         self.pending = 'back_off'
         return Move(B, step)
 
