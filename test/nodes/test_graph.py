@@ -387,18 +387,28 @@ def test_sigint_and_sigterm_stop_every_node_with_exit_0(procs, ros, tmp_path):
     assert (tmp_path / 'bags' / 'sig' / 'metadata.yaml').exists()   # the recorder closed its bag
 
 
-def test_recognizer_stopped_while_its_kernels_compile_exits_at_once(procs, ros, tmp_path):
-    """A stop during a cold numba compile (seconds under load) is not held until LLVM is done."""
+def _cold_recognizer(procs, tmp_path):
+    """Start a recognizer whose kernels compile cold; (its process, its start-up trace)."""
     trace = tmp_path / 'trace.txt'
     env = dict(procs.env, NUMBA_CACHE_DIR=str(tmp_path / 'numba-cache'),   # empty: a cold compile
                ARTPLAN_STARTUP_TRACE=str(trace))
     p = procs.start('recognizer', [sys.executable, '-m', 'artplan_ros.nodes.recognizer',
                                    '--ros-args', '--params-file', str(PARAMS_FILE)], env=env)
+    return p, trace
+
+
+def _wait_warm_up_start(p, trace) -> None:
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and not (
             trace.exists() and 'warm-up-start' in trace.read_text()):
         time.sleep(0.05)
     assert 'warm-up-start' in trace.read_text(), p.output()
+
+
+def test_recognizer_stopped_while_its_kernels_compile_exits_at_once(procs, ros, tmp_path):
+    """A stop during a cold numba compile (seconds under load) is not held until LLVM is done."""
+    p, trace = _cold_recognizer(procs, tmp_path)
+    _wait_warm_up_start(p, trace)
     p.signal(signal.SIGINT)
     assert p.wait(4.0) == 0, p.output()      # bringup's stop timeout is 5 s
     assert 'warm-up-done' not in trace.read_text(), 'the compile ended first: nothing was tested'
@@ -426,16 +436,18 @@ def test_a_held_network_answers_in_numpy_though_the_kernels_are_loaded():
     assert exp.art.backend == 'auto' and not art_numpy.uses_numpy(exp.art, 1)
 
 
-def test_recognizer_answers_in_numpy_while_its_kernels_compile(procs, ros, tmp_path):
-    """A classify beside the warm-up's cold compile is answered, not held until LLVM is done."""
+def test_recognizer_answers_right_while_its_kernels_compile(procs, ros, tmp_path):
+    """
+    A classify beside the warm-up's cold compile (answered by the held numpy backend) is right.
+
+    The same view again is recognised as the class the first answer made. That it does not
+    wait for the compile is a latency, not asserted here (no timed assertions); the hold
+    itself is test_a_held_network_answers_in_numpy_though_the_kernels_are_loaded's.
+    """
     from artplan_msgs.srv import Classify
     from artplan_ros.convert import grid_to_occupancy
 
-    trace = tmp_path / 'trace.txt'
-    env = dict(procs.env, NUMBA_CACHE_DIR=str(tmp_path / 'numba-cache'),   # empty: a cold compile
-               ARTPLAN_STARTUP_TRACE=str(trace))
-    p = procs.start('recognizer', [sys.executable, '-m', 'artplan_ros.nodes.recognizer',
-                                   '--ros-args', '--params-file', str(PARAMS_FILE)], env=env)
+    p, trace = _cold_recognizer(procs, tmp_path)
     classify = ros.node.create_client(Classify, 'classify')
     view = np.zeros((20, 20), dtype=np.uint8)
     view[8, 5:14] = 1
@@ -447,10 +459,7 @@ def test_recognizer_answers_in_numpy_while_its_kernels_compile(procs, ros, tmp_p
         return r.recognition
 
     first = ask('r1')                         # an empty network: no kernel needed
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and 'warm-up-start' not in trace.read_text():
-        time.sleep(0.05)
-    assert 'warm-up-start' in trace.read_text(), p.output()
+    _wait_warm_up_start(p, trace)
     time.sleep(1.5)                           # numba imported (0.2 s), compiling (15 s and more)
     second = ask('r2')                        # the same view: recognised, while numba compiles
     assert 'warm-up-done' not in trace.read_text(), 'the compile ended first: nothing was tested'
