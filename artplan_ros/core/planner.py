@@ -91,6 +91,13 @@ PARAMETERS = {
                       'cells known free (a pocket of a look-alike structure), hands over to the '
                       'goal-directed replanning at once, no mirror (0: the mirror, then the '
                       'search or, with replan_after_failure, the replanning)'),
+    'new_class_replan': (False, None, None, 'issue 16, beyond the paper: an episode with no '
+                         'plan (a new class) on a robot that has solved a structure before goes '
+                         "by the goal-directed replanning over its own sensing, not the paper's "
+                         'search (steps 0-3); a tabula-rasa robot still searches'),
+    'search_view_side': (False, None, None, "issue 16, beyond the paper: the search's avoidance "
+                         'round starts toward the side where the structure view shows the '
+                         'obstacle ahead end sooner (R is still drawn; off: R decides)'),
     'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      'is applied again to an obstacle the plan did not expect, before the search'),
     'side_run_on': (True, None, None, 'issue 16, eq. 2 d + Delta: a side move of a recalled plan '
@@ -237,6 +244,7 @@ class Planner:
         self.explored = False               # a side move tried d - Delta (eq. 2 exploration)
         self.retargeted = False
         self.view = view if self.params['retarget'] else None
+        self._raw_view = view
         self.view_robot = view_robot
         self._start_view = (view, view_robot) if (self.params['view_cells'] and view is not None
                                                   and view_robot is not None) else None
@@ -250,6 +258,10 @@ class Planner:
         self._field = None                  # replanning's cached way (_replan_move)
         self._learnt: dict = {}             # replanning's learnt h (Adaptive A*, _a_star)
         self.mode = 'plan' if plan is not None and plan.moves else 'search'
+        self._new_replan = (self.mode == 'search' and self.params['new_class_replan']
+                            and bool(self.memory))
+        if self._new_replan:                # issue 16: experience of other structures
+            self.mode, self.replanned = 'replan', True
         self._memory_key = _memory_key(recognition, view, self.start, self.goal)
         self.pocket = self._pocket_try()
         self._pocket_back = None            # the cell the failed earlier turn goes back to
@@ -1358,7 +1370,11 @@ class Planner:
             move = self._plan_move(reading)
             if move is not None:
                 return move
-        decision = self.strategy.step(s, self.rng)
+        prefer = None
+        if (self.params['search_view_side'] and not self.strategy.active
+                and self.view_robot is not None and self._raw_view is not None):
+            prefer = shorter_side(self._raw_view, self._view_cell())
+        decision = self.strategy.step(s, self.rng, prefer)
         if decision.branch in ('avoid', 'reverse', 'larger', 'backward'):
             if self.used_plan:
                 self._fall_back("an obstacle after the plan's last move")
@@ -1439,6 +1455,11 @@ class Planner:
             if ahead is None or (ahead[0] - cur[0], ahead[1] - cur[1]) != step:
                 break
             cur, n = ahead, n + 1
+        if self._new_replan and blocked and not self.searched:
+            self.searched = True            # an obstacle to go round, with no plan for it
+            self.fallback_reason = ('a new class: no plan yet' if self.recognition is not None
+                                    and self.recognition.new_class
+                                    else 'no stored plan for the class')
         self.pending = 'replan'
         return Move(d, max(1, n))
 

@@ -89,7 +89,8 @@ class SearchStrategy:
         self.last_r: int | None = None
 
     # --- steps 0-2 -------------------------------------------------------------
-    def step(self, s: Situation, rng: random.Random) -> Decision:
+    def step(self, s: Situation, rng: random.Random, prefer: Direction | None = None) -> Decision:
+        """Run steps 0-3 once; `prefer`: the side a new avoidance round starts toward."""
         if s.at_goal:                                              # step 0
             return Decision(None, 'goal')
         if s.path_move is not None and not s.path_blocked:         # step 1
@@ -99,7 +100,7 @@ class SearchStrategy:
             self.reset()
             limit = s.forward_limit if s.forward_limit > 0 else self.small_step
             return Decision(Move(F, min(s.free_front, self.large_step, limit)), 'forward')
-        return self.avoid(s, rng)                                  # step 2, first branch -> 3
+        return self.avoid(s, rng, prefer=prefer)                   # step 2, first branch -> 3
 
     # --- step 3 ----------------------------------------------------------------
     def _draw(self, rng: random.Random) -> None:
@@ -107,14 +108,18 @@ class SearchStrategy:
         self.right_move = self.last_r > 49
         self.left_move = not self.right_move
 
-    def avoid(self, s: Situation, rng: random.Random, _depth: int = 0) -> Decision:
+    def avoid(self, s: Situation, rng: random.Random, _depth: int = 0,
+              prefer: Direction | None = None) -> Decision:
         """Step 3, the avoiding procedure."""
         if not self.active or self.redraw_each_step:
-            if not self.active:
+            start = not self.active
+            if start:
                 self.active = True
                 self.right_cycle = self.left_cycle = 0
                 self.travelled = {L: 0, R: 0}
             self._draw(rng)
+            if start and prefer is not None:
+                self._set_move(prefer)
         if _depth > 8:
             return Decision(None, 'stuck')
         if self.right_cycle < 5 or self.left_cycle < 5:
