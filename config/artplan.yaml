@@ -93,10 +93,10 @@
     replan_after_failure: false
     # issue 16, beyond the paper: an avoidance side move of a recalled plan stopped at contact while the way ahead stays blocked, where the robot sensed a wall on the other side of the move within this many cells known free (a pocket of a look-alike structure), hands over to the goal-directed replanning at once, no mirror (0: the mirror, then the search or, with replan_after_failure, the replanning) [0, 256]
     pocket_replan: 12
-    # issue 16, beyond the paper: an episode with no plan (a new class) on a robot that has solved a structure before goes by the goal-directed replanning over its own sensing, not the paper's search (steps 0-3); a tabula-rasa robot still searches
-    new_class_replan: false
+    # issue 16, beyond the paper: an episode with no plan (a new class) on a robot that has solved a structure before goes by the goal-directed replanning over its own sensing, the obstacles of its structure view from the start included, not the paper's search (steps 0-3); a tabula-rasa robot still searches
+    new_class_replan: true
     # issue 16, beyond the paper: the search's avoidance round starts toward the side where the structure view shows the obstacle ahead end sooner (R is still drawn; off: R decides)
-    search_view_side: false
+    search_view_side: true
     # times a recalled plan's avoidance (from its first side move on) is applied again to an obstacle the plan did not expect, before the search [0, 16]
     plan_repeats: 8
     # issue 16, eq. 2 d + Delta: a side move of a recalled plan that ends, at its stored length, below an obstacle where the plan goes forward next runs on in Delta steps until the forward way is open (as an avoidance move), instead of dropping the forward move and going on

@@ -91,11 +91,12 @@ PARAMETERS = {
                       'cells known free (a pocket of a look-alike structure), hands over to the '
                       'goal-directed replanning at once, no mirror (0: the mirror, then the '
                       'search or, with replan_after_failure, the replanning)'),
-    'new_class_replan': (False, None, None, 'issue 16, beyond the paper: an episode with no '
+    'new_class_replan': (True, None, None, 'issue 16, beyond the paper: an episode with no '
                          'plan (a new class) on a robot that has solved a structure before goes '
-                         "by the goal-directed replanning over its own sensing, not the paper's "
-                         'search (steps 0-3); a tabula-rasa robot still searches'),
-    'search_view_side': (False, None, None, "issue 16, beyond the paper: the search's avoidance "
+                         'by the goal-directed replanning over its own sensing, the obstacles of '
+                         "its structure view from the start included, not the paper's search "
+                         '(steps 0-3); a tabula-rasa robot still searches'),
+    'search_view_side': (True, None, None, "issue 16, beyond the paper: the search's avoidance "
                          'round starts toward the side where the structure view shows the '
                          'obstacle ahead end sooner (R is still drawn; off: R decides)'),
     'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
@@ -288,6 +289,10 @@ class Planner:
         self._remember(reading)
         if self._start_span is None:            # the first reading: at the start (_view_cells)
             self._start_span = (reading.free_left, reading.free_right)
+            if self._new_replan and self._start_view is not None:
+                # the view's obstacles ahead, seen from the start, are known to the replanning
+                self.known_blocked.update(_view_cells(*self._start_view, self.start, self.goal,
+                                                      self._start_span)[1])
         if self.pos == self.goal:
             self.stop_reason = 'goal'
             return None
