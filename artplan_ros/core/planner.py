@@ -93,8 +93,8 @@ PARAMETERS = {
                       'search or, with replan_after_failure, the replanning)'),
     'new_class_replan': (True, None, None, 'issue 16, beyond the paper: an episode with no '
                          'plan (a new class) on a robot that has solved a structure before goes '
-                         'by the goal-directed replanning over its own sensing, the obstacles of '
-                         "its structure view from the start included, not the paper's search "
+                         'by the goal-directed replanning over its own sensing (view_cells: the '
+                         "obstacles of its structure view included), not the paper's search "
                          '(steps 0-3); a tabula-rasa robot still searches'),
     'search_view_side': (True, None, None, "issue 16, beyond the paper: the search's avoidance "
                          'round starts toward the side where the structure view shows the '
@@ -107,7 +107,8 @@ PARAMETERS = {
                     'avoidance move), instead of dropping the forward move and going on'),
     'view_cells': (True, None, None, 'issue 16: the cells of the structure view ahead of the '
                    'robot (what it sees of the structure from its start) count as sensed for '
-                   'the plan synthesised at the end and the memory of the structure'),
+                   'the plan synthesised at the end and the memory of the structure, and its '
+                   'obstacles for the goal-directed replanning'),
     'side_back_off': (4, 0, 64, 'issue 16, eq. 2: a side move of a recalled plan, before a '
                       'forward one, that stops at contact short of its stored length backs over '
                       'cells it walked in Delta steps, at most this many cells, until that side '
@@ -257,6 +258,7 @@ class Planner:
         self.shortcuts = 0                  # shortcuts taken in this episode
         self._shortcut_blocked = False      # one was blocked: the plan as it is from then on
         self._field = None                  # replanning's cached way (_replan_move)
+        self._view_known = False            # the view's obstacles added (_replan_move)
         self._learnt: dict = {}             # replanning's learnt h (Adaptive A*, _a_star)
         self.mode = 'plan' if plan is not None and plan.moves else 'search'
         self._new_replan = (self.mode == 'search' and self.params['new_class_replan']
@@ -289,10 +291,6 @@ class Planner:
         self._remember(reading)
         if self._start_span is None:            # the first reading: at the start (_view_cells)
             self._start_span = (reading.free_left, reading.free_right)
-            if self._new_replan and self._start_view is not None:
-                # the view's obstacles ahead, seen from the start, are known to the replanning
-                self.known_blocked.update(_view_cells(*self._start_view, self.start, self.goal,
-                                                      self._start_span)[1])
         if self.pos == self.goal:
             self.stop_reason = 'goal'
             return None
@@ -1411,6 +1409,13 @@ class Planner:
         rebuild drops the cells up to the last new obstacle and links the new part in front
         of the rest, so its bookkeeping is the cells that change, not the whole way.
         """
+        if (not self._view_known and self._start_view is not None
+                and self._start_span is not None):
+            # view_cells: the obstacles the structure view showed ahead from the start are
+            # known to the replanning (sensed, as the far loop's; issue 16)
+            self._view_known = True
+            self.known_blocked.update(_view_cells(*self._start_view, self.start, self.goal,
+                                                  self._start_span)[1])
         blocked = self.known_blocked
         pos, goal = self.pos, self.goal
         cache = self._field             # (blocked cells checked, way, rest, the way's first cell)
