@@ -93,7 +93,7 @@
     replan_after_failure: false
     # issue 16, beyond the paper: an avoidance side move of a recalled plan stopped at contact while the way ahead stays blocked, where the robot sensed a wall on the other side of the move within this many cells known free (a pocket of a look-alike structure), hands over to the goal-directed replanning at once, no mirror (0: the mirror, then the search or, with replan_after_failure, the replanning) [0, 256]
     pocket_replan: 12
-    # issue 16, beyond the paper: an episode with no plan (a new class) on a robot that has solved a structure before goes by the goal-directed replanning over its own sensing (view_cells: the obstacles of its structure view included), not the paper's search (steps 0-3); a tabula-rasa robot still searches
+    # issue 16, beyond the paper: an episode with no plan (a new class) on a robot that has solved a structure before goes by the goal-directed replanning over its own sensing (replan_view: the obstacles of its structure view included), not the paper's search (steps 0-3); a tabula-rasa robot still searches
     new_class_replan: true
     # issue 16, beyond the paper: the search's avoidance round starts toward the side where the structure view shows the obstacle ahead end sooner (R is still drawn; off: R decides)
     search_view_side: true
@@ -101,8 +101,10 @@
     plan_repeats: 8
     # issue 16, eq. 2 d + Delta: a side move of a recalled plan that ends, at its stored length, below an obstacle where the plan goes forward next runs on in Delta steps until the forward way is open (as an avoidance move), instead of dropping the forward move and going on
     side_run_on: true
-    # issue 16: the cells of the structure view ahead of the robot (what it sees of the structure from its start) count as sensed for the plan synthesised at the end and the memory of the structure, and its obstacles for the goal-directed replanning
+    # issue 16: the cells of the structure view ahead of the robot (what it sees of the structure from its start) count as sensed for the plan synthesised at the end and the memory of the structure
     view_cells: true
+    # issue 16: with view_cells, the obstacles of the structure view ahead of the robot count as sensed for the goal-directed replanning (the safety net, a pocket, a new class)
+    replan_view: true
     # issue 16, eq. 2: a side move of a recalled plan, before a forward one, that stops at contact short of its stored length backs over cells it walked in Delta steps, at most this many cells, until that side is open, and goes on sideways there (the wall it was to pass reaches lower: a shifted or moved look-alike); 0: off [0, 64]
     side_back_off: 4
     # issue 16, eq. 2 d - Delta: where a forward move of a recalled plan ends and the sensor shows the plan's next side move blocked nearer than its stored length, the robot backs over cells it walked in Delta steps, at most this many cells, until that side is open (the obstacle came toward the robot); forward again to where it was if it never opens (0: off) [0, 64]

@@ -93,7 +93,7 @@ PARAMETERS = {
                       'search or, with replan_after_failure, the replanning)'),
     'new_class_replan': (True, None, None, 'issue 16, beyond the paper: an episode with no '
                          'plan (a new class) on a robot that has solved a structure before goes '
-                         'by the goal-directed replanning over its own sensing (view_cells: the '
+                         'by the goal-directed replanning over its own sensing (replan_view: the '
                          "obstacles of its structure view included), not the paper's search "
                          '(steps 0-3); a tabula-rasa robot still searches'),
     'search_view_side': (True, None, None, "issue 16, beyond the paper: the search's avoidance "
@@ -107,8 +107,10 @@ PARAMETERS = {
                     'avoidance move), instead of dropping the forward move and going on'),
     'view_cells': (True, None, None, 'issue 16: the cells of the structure view ahead of the '
                    'robot (what it sees of the structure from its start) count as sensed for '
-                   'the plan synthesised at the end and the memory of the structure, and its '
-                   'obstacles for the goal-directed replanning'),
+                   'the plan synthesised at the end and the memory of the structure'),
+    'replan_view': (True, None, None, 'issue 16: with view_cells, the obstacles of the structure '
+                    'view ahead of the robot count as sensed for the goal-directed replanning '
+                    '(the safety net, a pocket, a new class)'),
     'side_back_off': (4, 0, 64, 'issue 16, eq. 2: a side move of a recalled plan, before a '
                       'forward one, that stops at contact short of its stored length backs over '
                       'cells it walked in Delta steps, at most this many cells, until that side '
@@ -1410,9 +1412,9 @@ class Planner:
         of the rest, so its bookkeeping is the cells that change, not the whole way.
         """
         if (not self._view_known and self._start_view is not None
-                and self._start_span is not None):
-            # view_cells: the obstacles the structure view showed ahead from the start are
-            # known to the replanning (sensed, as the far loop's; issue 16)
+                and self._start_span is not None and self.params['replan_view']):
+            # the obstacles the structure view showed ahead from the start are known to the
+            # replanning (sensed, as the far loop's; issue 16)
             self._view_known = True
             self.known_blocked.update(_view_cells(*self._start_view, self.start, self.goal,
                                                   self._start_span)[1])

@@ -17,8 +17,9 @@ import pytest
 #: the worlds of these tests were chosen for what the first, searching episode learns (or a
 #: plan left for the search does) with the search handing over to the replanning at the
 #: 4th stop at one cell (loop_visits 4, before issue 16's earlier hand-over): they test the
-#: plan's tries, not the search
-SEARCH = {'loop_visits': 4}
+#: plan's tries, not the search; and with the search's avoidance rounds drawn by R alone
+#: (search_view_side off: the view's shorter side changes which way the first episode goes)
+SEARCH = {'loop_visits': 4, 'search_view_side': False}
 
 
 def _world():
@@ -652,3 +653,103 @@ def test_view_cells_off_the_map_are_not_taken_as_sensed():
     free, blocked = _view_cells(view, (17, 3), (5, 1), (0, 1), (1, 4))
     assert free | blocked == {(r, c) for r in range(5) for c in range(5)}
     assert blocked == {(3, 3)}
+
+
+#: a wall 9 rows ahead of the start, from one column left of the start to the map's right
+#: edge: the structure view (3 columns each side) shows its left end, the far loop (4 cells)
+#: does not reach it from the start
+_WALL_AHEAD = '\n'.join(['.....G.......', '.............', '.............',
+                         '....#########', *['.............'] * 8, '.....S.......'])
+#: the same wall with a cup hanging from it round the start's column (its walls down to 4
+#: rows above the start): the shortest way turns left at once, past the cup's left wall
+_CUP_AHEAD = '\n'.join(['.....G.......', '.............', '.............',
+                        '....#########', *['....#...#....'] * 5, *['.............'] * 3,
+                        '.....S.......'])
+
+
+def _no_plan_episode(world_text, experienced: bool, seed: int = 3, **planner):
+    """
+    Run an episode with no plan (a new class) on a world; (scenario, summary, branches).
+
+    `experienced`: the robot solved the same world once before (under another class, so
+    its memory of structures is not empty); else it is tabula rasa.
+    """
+    from artplan_ros.core.scenarios import scenario_from_text
+    from artplan_ros.core.types import Recognition
+    p = core_params()
+    scen = scenario_from_text('no plan', world_text)
+    robot = Planner(seed=seed, **{**p.get('planner', {}), **planner})
+    vision = VisionSensor(**p.get('vision', {}))
+    view = vision.structure_view(scen.grid, scen.start)
+    for cls in ((0, 1) if experienced else (1,)):
+        world = WorkSpace(scen)
+        robot.begin_episode(scen.start, scen.goal, Recognition(cls, 1.0, True, cls + 1), None,
+                            view=view, view_robot=vision.robot_cell)
+        reading = vision.sense(scen.grid, scen.start)
+        while (move := robot.decide(reading)) is not None:
+            outcome = world.apply(move)
+            robot.observe(outcome)
+            reading = vision.sense(scen.grid, outcome.position)
+        summary, _ = robot.finish()
+    return scen, summary, list(robot.branches)
+
+
+def test_a_new_class_on_an_experienced_robot_goes_by_the_replanning():
+    """
+    Check `new_class_replan`: no plan on a robot with experience, no paper's search.
+
+    The robot has solved a structure before (its memory is not empty): an episode with no
+    plan goes by the goal-directed replanning over its own sensing from its first move (no
+    avoidance round, no random draw), counted as searched with the new class as the reason,
+    and past this cup it is the shortest way. A tabula-rasa robot, and the experienced one
+    with the parameter off, search (steps 0-3) and go further.
+    """
+    scen, replanned, branches = _no_plan_episode(_CUP_AHEAD, True)
+    _, tabula_rasa, rasa_branches = _no_plan_episode(_CUP_AHEAD, False)
+    _, off, off_branches = _no_plan_episode(_CUP_AHEAD, True, new_class_replan=False)
+    shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
+    assert set(branches) == {'replan'} and replanned.replanned and replanned.searched
+    assert replanned.fallback_reason == 'a new class: no plan yet'
+    assert replanned.reached_goal and replanned.path_length == shortest
+    for summary, b in ((tabula_rasa, rasa_branches), (off, off_branches)):
+        assert summary.reached_goal and summary.searched and 'avoid' in b
+        assert summary.path_length > shortest
+
+
+def test_the_replanning_knows_the_obstacles_its_structure_view_showed():
+    """
+    Check `replan_view`: the view's obstacles ahead count as sensed for the replanning.
+
+    From the start the structure view shows the cup ahead and its left wall's outside free,
+    beyond the far loop: the replanning of a new class turns left at once, on the shortest
+    way. With replan_view off it only knows what the far loop sensed, goes forward first,
+    into the cup, and round it later, a longer way.
+    """
+    from artplan_ros.core.types import Direction
+    scen, seen, _ = _no_plan_episode(_CUP_AHEAD, True)
+    _, unseen, _ = _no_plan_episode(_CUP_AHEAD, True, replan_view=False)
+    shortest = shortest_path_length(scen.grid, scen.start, scen.goal)
+    assert seen.trace[0].direction == Direction.LEFT and seen.path_length == shortest
+    assert unseen.trace[0].direction == Direction.FORWARD
+    assert unseen.replanned and unseen.path_length > shortest
+
+
+def test_the_search_starts_toward_the_side_the_view_shows_shorter():
+    """
+    Check `search_view_side`: the first avoidance round goes where the obstacle ends sooner.
+
+    A tabula-rasa robot (the paper's search) at the wall: the structure view shows the
+    wall's left end one column past the start's, its right end out of view. With the
+    parameter every seed's first avoidance move goes left; with R alone (off) some go right.
+    """
+    from artplan_ros.core.types import Direction
+    first = {}
+    for on in (True, False):
+        first[on] = set()
+        for seed in range(12):
+            _, summary, branches = _no_plan_episode(_WALL_AHEAD, False, seed=seed,
+                                                    search_view_side=on)
+            assert summary.reached_goal
+            first[on].add(summary.trace[branches.index('avoid')].direction)
+    assert first[True] == {Direction.LEFT}
+    assert first[False] == {Direction.LEFT, Direction.RIGHT}
