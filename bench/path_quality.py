@@ -343,6 +343,18 @@ def run_ours_mirror_in_pocket(scenarios: list[Scenario], seed: int) -> list[Epis
     return run_ours(scenarios, seed, planner_params={'pocket_replan': 0})
 
 
+def run_ours_before_path9(scenarios: list[Scenario], seed: int) -> list[Episode]:
+    """run_ours as before branch h-path9: a new class searches, R alone, no view in replanning."""
+    return run_ours(scenarios, seed, planner_params={'new_class_replan': False,
+                                                     'search_view_side': False,
+                                                     'replan_view': False})
+
+
+def run_ours_new_class_search(scenarios: list[Scenario], seed: int) -> list[Episode]:
+    """run_ours with the paper's search for a new class (new_class_replan off)."""
+    return run_ours(scenarios, seed, planner_params={'new_class_replan': False})
+
+
 def run_ours_before_path5(scenarios: list[Scenario], seed: int) -> list[Episode]:
     """run_ours as before branch h-path5: search hand-over at the 4th stop, no back-off/run-on."""
     return run_ours(scenarios, seed, planner_params={'loop_visits': 4, 'back_off': 0,
@@ -356,7 +368,9 @@ def run_ours_run_on(scenarios: list[Scenario], seed: int) -> list[Episode]:
 
 #: 'ours' is the product: config/artplan.yaml, i.e. core.art.RECOGNIZER_DEFAULTS and
 #: core.vision.VIEW_DEFAULTS (the target rows); the rest for comparison
-METHODS = (('ours', run_ours), ('ours before h-path5', run_ours_before_path5),
+METHODS = (('ours', run_ours), ('ours before h-path9', run_ours_before_path9),
+           ('ours, search for a new class', run_ours_new_class_search),
+           ('ours before h-path5', run_ours_before_path5),
            ('ours, no pocket turn', run_ours_no_pocket_turn),
            ('ours, run on to contact', run_ours_run_on),
            ('ours, retarget at the offset', run_ours_offset_mirrored),
@@ -376,13 +390,15 @@ METHODS = (('ours', run_ours), ('ours before h-path5', run_ours_before_path5),
 #: choose anything. Branch h-path6 chose on DEVELOPMENT_SEEDS only (all of them); branch
 #: h-path7 on all of them and the new 100-140 (added then), judged on 6000-6005 (5000-5005
 #: were h-path6's fresh seeds); branch h-path8 on all DEVELOPMENT_SEEDS, judged on
-#: 8000-8005 (6000-6005 were h-path7's fresh seeds).
+#: 8000-8005 (6000-6005 were h-path7's fresh seeds); branch h-path9 on all
+#: DEVELOPMENT_SEEDS, judged on 9000-9005 (8000-8005 were h-path8's fresh seeds).
 DEVELOPMENT_SEEDS = tuple(sorted(
     {3, 5, 7, 11, 13, 17, 29, 31, 37, 41, 43, 47, 59, 61, 67, 71, 73, 79, 83, 89, 97, 101, 103}
     | set(range(100, 141)) | set(range(200, 212)) | set(range(1000, 1006))))
 JUDGED_SEEDS = (3000, 3001, 3002, 3003, 3004, 3005, 4000, 4001, 4002, 4003, 4004, 4005,
-                5000, 5001, 5002, 5003, 5004, 5005, 6000, 6001, 6002, 6003, 6004, 6005)
-FRESH_SEEDS = (8000, 8001, 8002, 8003, 8004, 8005)
+                5000, 5001, 5002, 5003, 5004, 5005, 6000, 6001, 6002, 6003, 6004, 6005,
+                8000, 8001, 8002, 8003, 8004, 8005)
+FRESH_SEEDS = (9000, 9001, 9002, 9003, 9004, 9005)
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
@@ -540,6 +556,11 @@ def _body(rows, conv_rows, results, worlds, encounters, secs, seed) -> str:
            "'ours' is the product (config/artplan.yaml: core.art.RECOGNIZER_DEFAULTS on the "
            "7-column view), 'ours paper reading' recognises with core.art.PAPER_PARAMS and "
            "'ours registered' with core.art.REGISTERED_PARAMS (both on the 20-column view); "
+           "'ours before h-path9' is the product with new_class_replan, search_view_side "
+           'and replan_view off (a new class searches by steps 0-3 on an experienced robot too, '
+           "the search's side drawn by R alone, the replanning without the view's obstacles: "
+           "the product before branch h-path9), 'ours, search for a new class' with "
+           'new_class_replan off only; '
            "'ours before h-path5' is the product with loop_visits 4, back_off 0 and "
            'side_run_on off (the search hands over to the replanning at the 4th stop at a '
            "cell, no back-off or run-on of a plan's side move: as before branch h-path5); "
