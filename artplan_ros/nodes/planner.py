@@ -72,6 +72,7 @@ from artplan_ros.nodes.common import (ArtNode, guarded, init_ros, Param, QOS_EVE
                                       StartupError, stop_on_signals, Stopped)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
 from artplan_ros.nodes.startup_trace import mark
+from artplan_ros.nodes.wire import MOVE, Reader, SENSOR_FLAGS, Writer
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.msg import Path as PathMsg
 import rclpy
@@ -117,13 +118,14 @@ def _key(stamp) -> tuple[int, int]:
 class _Ring:
     """One episode's lock-step ring: the move awaited, its sends, the cells walked so far."""
 
-    __slots__ = ('index', 'planner', 'cells', 'target', 'class_id', 'msg', 'step', 'sends',
-                 'sent_at', 'done', 'error', 'finished', 'ahead')
+    __slots__ = ('index', 'planner', 'cells', 'target', 'class_id', 'msg', 'data', 'step',
+                 'sends', 'sent_at', 'done', 'error', 'finished', 'ahead')
 
     def __init__(self, index: int, planner: Planner, cells: list, target, class_id: int,
                  msg: MoveMsg) -> None:
         self.index, self.planner, self.cells, self.target = index, planner, cells, target
         self.class_id, self.msg = class_id, msg
+        self.data = b''                 # the move awaited, as sent (CDR bytes: nodes/wire.py)
         self.step = self.sends = 0
         self.sent_at = 0.0
         self.done = False
@@ -202,8 +204,11 @@ class PlannerNode(ArtNode):
         self.plan_pub = self.create_publisher(ActionPlanMsg, 'action_plan', QOS_LATCHED)
         self.path_pub = self.create_publisher(PathMsg, 'path', QOS_REPORT)
         self.result_pub = self.create_publisher(EpisodeResultMsg, 'episode_result', QOS_REPORT)
+        # the ring's sensor_flags in and move out as CDR bytes (nodes/wire.py: no message
+        # objects built per step)
         self.flags_sub = self.create_subscription(
-            SensorFlags, 'sensor_flags', self.on_flags, QOS_STEP)
+            SensorFlags, 'sensor_flags', self.on_flags, QOS_STEP, raw=True)
+        self._read_flags = Reader(SENSOR_FLAGS).read
         self.view_sub = self.create_subscription(
             OccupancyGrid, 'structure_view', self.on_view, QOS_LATCHED)
         # episode_event only for a phase's last episode (_watch_events): the world's END of
@@ -227,6 +232,7 @@ class PlannerNode(ArtNode):
         self.ended: set[int] = set()
         self.recorder_ready = False
         self._move = self.guard.stamp(MoveMsg())
+        self._pack_move = Writer(MOVE, run_id=self.guard.run_id).pack
         self._ring: _Ring | None = None     # the running episode's steps (on_flags moves it)
         self.results: list = []
         self.timing = dict.fromkeys(('start', 'classify', 'steps', 'moves', 'commit+report'), 0.0)
@@ -265,7 +271,9 @@ class PlannerNode(ArtNode):
                 raise GiveUp(f'cannot write results_file {self.results_path}: {exc}') from None
 
     # --- callbacks: keep only the awaited step -------------------------------
-    def on_flags(self, msg: SensorFlags) -> None:
+    @guarded('sensor_flags')
+    def on_flags(self, data: bytes) -> None:
+        msg = self._read_flags(data)
         # the run id compared here first: the guard's call only for another run's (every step)
         if msg.run_id != self.guard.run_id and not self.guard.accepts('sensor_flags', msg):
             return
@@ -557,9 +565,11 @@ class PlannerNode(ArtNode):
         ring.step += 1
         self.expect = ring.step
         move_to_msg(move, ring.index, ring.step, ring.msg)      # by position (every step)
+        # Move's fields in order (stamp 0, as the message's), packed (nodes/wire.py)
+        ring.data = self._pack_move(0, 0, ring.index, ring.step, move.direction, move.distance)
         ring.sends = 1
         ring.sent_at = _now()
-        self.move_pub.publish(ring.msg)
+        self.move_pub.publish(ring.data)
 
     def _drive(self, ex, ring: '_Ring') -> None:
         """
@@ -593,7 +603,7 @@ class PlannerNode(ArtNode):
                 raise GiveUp(f'gave up on episode {msg.episode} step {msg.step}: no '
                              "sensor_flags from vision (with the world's move result)")
             ring.sends, ring.sent_at = n + 1, _now()
-            self.move_pub.publish(msg)
+            self.move_pub.publish(ring.data)
         if ring.error is not None:
             raise ring.error
 

@@ -31,13 +31,14 @@ import inspect
 import sys
 
 from artplan_msgs.msg import EpisodeEvent, MoveResult, SensorFlags
-from artplan_ros.convert import MAX_GRID_SIDE, occupancy_to_grid, reading_to_msg, view_to_msg
+from artplan_ros.convert import MAX_GRID_SIDE, occupancy_to_grid, view_to_msg
 from artplan_ros.core.mapframe import to_robot_grid
 from artplan_ros.core.vision import VIEW_DEFAULTS, VisionSensor
 from artplan_ros.nodes.common import (ArtNode, BadInput, guarded, init_ros, Param, QOS_EVENTS,
                                       QOS_LATCHED, QOS_STEP, startup_failed, StartupError,
                                       stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
+from artplan_ros.nodes.wire import MOVE_RESULT, Reader, SENSOR_FLAGS, Writer
 from nav_msgs.msg import OccupancyGrid
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -106,14 +107,17 @@ class VisionNode(ArtNode):
         self.shape = (0, 0)             # the grid's (rows, cols)
         self.episode: int | None = None
         self.last_step = -1
-        self.last_flags: SensorFlags | None = None
+        self.last_flags: bytes | None = None     # the last sensor_flags, as sent (CDR)
         self.flags_pub = self.create_publisher(SensorFlags, 'sensor_flags', QOS_STEP)
         self.view_pub = self.create_publisher(OccupancyGrid, 'structure_view', QOS_LATCHED)
         self.create_subscription(OccupancyGrid, 'map', self.on_map, QOS_LATCHED)
         self.create_subscription(EpisodeEvent, 'episode_event', self.on_event, QOS_EVENTS)
+        # the ring's move_result in and sensor_flags out as CDR bytes (nodes/wire.py: no
+        # message objects built per step)
         self.result_sub = self.create_subscription(
-            MoveResult, 'move_result', self.on_move_result, QOS_STEP)
-        self._flags = self.guard.stamp(SensorFlags())
+            MoveResult, 'move_result', self.on_move_result, QOS_STEP, raw=True)
+        self._read_result = Reader(MOVE_RESULT).read
+        self._pack_flags = Writer(SENSOR_FLAGS, run_id=self.guard.run_id).pack
         self._view_msg = OccupancyGrid()
 
     @guarded('map')
@@ -172,19 +176,33 @@ class VisionNode(ArtNode):
         self.last_step = -1
         self._publish_flags(0, start, ev.header.stamp)
 
-    def _publish_flags(
-        self, step: int, cell: tuple[int, int], stamp, outcome: MoveResult | None = None
-    ) -> None:
-        # by position (every step): reading, episode, step, the message to fill, the outcome
-        msg = reading_to_msg(self.sensor.sense(self.rows, cell), self.episode, step,
-                             self._flags, outcome)
-        msg.header.stamp = stamp
+    def _publish_flags(self, step: int, cell: tuple[int, int], stamp, outcome=None) -> None:
+        """
+        Sense at `cell` and publish step `step`'s sensor_flags (reading_to_msg's values).
+
+        `outcome`: the move_result it follows (its move's outcome is copied in), None at step 0.
+        """
+        r = self.sensor.sense(self.rows, cell)
+        if outcome is None:
+            direction = requested = moved = 0
+            collision = reached = False
+        else:
+            direction, requested, moved = outcome.direction, outcome.requested, outcome.moved
+            collision, reached = outcome.collision, outcome.reached_goal
+        row, col = r.position
+        # SensorFlags' fields in order, packed (nodes/wire.py)
+        msg = self._pack_flags(
+            stamp.sec, stamp.nanosec, self.episode, step, row, col,
+            r.front, r.left, r.right, r.back, r.far_front, r.far_left, r.far_right, r.far_back,
+            r.free_front, r.free_left, r.free_right, r.free_back, r.near_range, r.far_range,
+            direction, requested, moved, collision, reached)
         self.last_step = step
         self.last_flags = msg
         self.flags_pub.publish(msg)
 
     @guarded('move_result')
-    def on_move_result(self, msg: MoveResult) -> None:
+    def on_move_result(self, data: bytes) -> None:
+        msg = self._read_result(data)
         # each field is read once: a message field is a Python property (every step counts)
         if msg.run_id != self.guard.run_id and not self.guard.accepts('move_result', msg):
             return

@@ -42,7 +42,7 @@ from artplan_msgs.msg import Move as MoveMsg
 from artplan_msgs.msg import MoveResult
 from artplan_msgs.srv import StartEpisode
 from artplan_ros.convert import (cell_to_pose, frame_pose, grid_to_occupancy, MAX_GRID_SIDE,
-                                 msg_to_move, occupancy_frame, occupancy_to_grid, outcome_to_msg)
+                                 msg_to_move, occupancy_frame, occupancy_to_grid)
 from artplan_ros.core.mapfile import MapData
 from artplan_ros.core.mapframe import MapFrame, to_map_grid
 from artplan_ros.core.scenarios import (load_scenario_parts, part_start, scenario_on_map,
@@ -51,9 +51,10 @@ from artplan_ros.core.shortest import (keep_lengths, kept_lengths, shortest_path
                                        warm_up)
 from artplan_ros.core.workspace import WorkSpace
 from artplan_ros.nodes.common import (ArtNode, BadInput, compose_guests, guarded, init_ros, Param,
-                                      QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP, stamp_now,
+                                      QOS_EVENTS, QOS_LATCHED, QOS_REPORT, QOS_STEP,
                                       startup_failed, StartupError, stop_on_signals)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
+from artplan_ros.nodes.wire import MOVE, MOVE_RESULT, Reader, Writer
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid
 import rclpy
@@ -155,7 +156,7 @@ class WorldNode(ArtNode):
         self.shortest = 0
         self.episode: int | None = None
         self.last_step = 0
-        self.last_result: MoveResult | None = None
+        self.last_result: bytes | None = None     # the last move_result, as sent (CDR)
         self._last_stamp_ns = 0
 
         if self.source == 'topic':
@@ -167,12 +168,16 @@ class WorldNode(ArtNode):
         self.event_pub = self.create_publisher(EpisodeEvent, 'episode_event', QOS_EVENTS)
         self.pose_pub = self.create_publisher(PoseStamped, 'pose', QOS_STEP)
         self.result_pub = self.create_publisher(MoveResult, 'move_result', QOS_STEP)
-        self.move_sub = self.create_subscription(MoveMsg, 'move', self.on_move, QOS_STEP)
+        # the ring's move in and move_result out as CDR bytes (nodes/wire.py: no message
+        # objects built per step)
+        self.move_sub = self.create_subscription(MoveMsg, 'move', self.on_move, QOS_STEP,
+                                                 raw=True)
+        self._read_move = Reader(MOVE).read
+        self._pack_result = Writer(MOVE_RESULT, run_id=self.guard.run_id).pack
         self.create_subscription(EpisodeResult, 'episode_result',
                                  self.on_episode_result, QOS_REPORT)
         self.create_service(StartEpisode, 'start_episode', self.on_start_episode)
         self._pose = PoseStamped()
-        self._result = self.guard.stamp(MoveResult())
         self._clock = self.get_clock()
         self._max_distance = self.p['max_move_distance']
         self._pose_check_at, self._pose_subscribed = 0.0, False
@@ -301,7 +306,8 @@ class WorldNode(ArtNode):
         keep_lengths([self.scenarios[i] for i in done], [self.lengths[i] for i in done])
 
     @guarded('move')
-    def on_move(self, msg: MoveMsg) -> None:
+    def on_move(self, data: bytes) -> None:
+        msg = self._read_move(data)
         # the run id compared here first: the guard's call only for another run's (every step)
         if msg.run_id != self.guard.run_id and not self.guard.accepts('move', msg):
             return
@@ -325,12 +331,17 @@ class WorldNode(ArtNode):
         move = msg_to_move(msg, max_distance=self._max_distance)
         outcome = self.ws.apply(move)
         self.last_step = step
-        res = outcome_to_msg(outcome, episode, step, self._result)      # by position
-        self._stamp(res.header.stamp)
+        sec, nanosec = self._now()
+        row, col = outcome.position
+        # MoveResult's fields in order (outcome_to_msg's values), packed (nodes/wire.py)
+        res = self._pack_result(sec, nanosec, episode, step, move.direction, move.distance,
+                                outcome.moved, outcome.collision, row, col,
+                                outcome.reached_goal)
         self.last_result = res
         self.result_pub.publish(res)
         if self._pose_wanted():
-            self._send_pose(self._pose_msg(outcome.position, res.header.stamp, self._pose))
+            stamp = Time(seconds=sec, nanoseconds=nanosec).to_msg()
+            self._send_pose(self._pose_msg(outcome.position, stamp, self._pose))
         if step == 1 and (self._goal is not None or self._prepare is not None):
             self._prepare_next()        # not done yet (no episode_result came): do it now
 
@@ -356,12 +367,12 @@ class WorldNode(ArtNode):
         for tap in self.taps.get('pose', ()):
             tap(msg)
 
-    def _stamp(self, stamp) -> None:
-        """Set a step's stamp to now: the system clock, or the node's clock under sim time."""
+    def _now(self) -> tuple[int, int]:
+        """Return a step's stamp (sec, nanosec): the system clock, or the node's clock (sim)."""
         if self._sim_time:
-            stamp_now(self._clock, stamp)
-        else:               # what ROS time is without sim time, without rclpy's Time objects
-            stamp.sec, stamp.nanosec = divmod(time.time_ns(), 1_000_000_000)
+            return divmod(self._clock.now().nanoseconds, 1_000_000_000)
+        # what ROS time is without sim time, without rclpy's Time objects
+        return divmod(time.time_ns(), 1_000_000_000)
 
     def _on_use_sim_time(self, params) -> None:
         for prm in params:
