@@ -413,13 +413,32 @@ def cmd_experiment(args) -> int:
     worker = None
     if args.seeds is None and args.engine == 'inprocess':
         from .figure_worker import FigureWorker, second_core
-        if second_core():
-            worker = FigureWorker.start()       # before numba and the run: a small fork
+        if second_core():                   # before the run: a small fork
+            worker = FigureWorker.start(run=lambda: _figures_run(args))
     try:
         return _experiment(args, worker)
     finally:
         if worker is not None:
             worker.close()                      # done already, unless the run failed
+
+
+def _figures_run(args) -> str:
+    """
+    Return what a one-seed experiment's figures depend on besides the code (FigureWorker's guess).
+
+    The seed, the scenario and parameter files as they are now (path, size, time) and
+    numpy's install: the same text again says the figures drawn last time are drawn again
+    (plots.figures_kept). Called in the figure helper.
+    """
+    from .code_cache import file_text, installed
+    from .experiment import default_test_files, scenarios_dir
+    from .share import default_params_file
+
+    data = scenarios_dir()
+    tests = [Path(t) for t in args.test] if args.test else [p for _, p in default_test_files(data)]
+    files = [data / 'training.yaml', *tests, default_params_file()]
+    return json.dumps([args.seed, args.random_sets, installed('numpy'),
+                       [file_text(f.resolve()) if f is not None else None for f in files]])
 
 
 def _experiment(args, worker) -> int:

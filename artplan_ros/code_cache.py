@@ -98,17 +98,52 @@ def cached_bytes(name: str, compute: Callable[[], bytes], inputs: str, check: Ca
 
     `check(data)`: whether a cached file is whole (a file cut short is computed again).
     """
-    path = _path(name, inputs, '.bin')
-    if path is not None:
-        try:
-            data = path.read_bytes()
-            if check(data):
-                return data
-        except OSError:
-            pass
-    data = compute()
-    _keep(path, name, '.bin', data)
+    data = kept_bytes(name, inputs, check)
+    if data is None:
+        data = compute()
+        _keep(_path(name, inputs, '.bin'), name, '.bin', data)
     return data
+
+
+def kept_bytes(name: str, inputs: str, check: Callable[[bytes], bool] = bool) -> bytes | None:
+    """Return cached_bytes()'s kept bytes for the code as it is and `inputs`; None: none kept."""
+    path = _path(name, inputs, '.bin')
+    if path is None:
+        return None
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return None
+    return data if check(data) else None
+
+
+def bytes_file(name: str, inputs: str) -> Path | None:
+    """Return the file cached_bytes() keeps `name`'s bytes for `inputs` in (None: no cache)."""
+    return _path(name, inputs, '.bin')
+
+
+def installed(package: str) -> str:
+    """
+    Return where `package` is installed and its __init__'s size and time, without importing it.
+
+    A key part for an answer computed with the package (importlib.metadata's version()
+    read every installed distribution's metadata: 0.05-0.1 s of the CLI's start).
+    """
+    import importlib.util
+
+    spec = importlib.util.find_spec(package)
+    if spec is None or not spec.origin:
+        return 'missing'
+    return file_text(spec.origin)
+
+
+def file_text(path: str | Path) -> str:
+    """Return a text naming a file as it is now: its path, size and modification time."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return f'{path} missing'
+    return f'{path} {st.st_size} {st.st_mtime_ns}'
 
 
 #: entries a table keeps at most: beyond that it starts again from the entries added

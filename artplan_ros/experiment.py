@@ -183,7 +183,7 @@ def initiate_knowledge(training: Sequence[Scenario], path: Path, params: dict[st
 
     import numpy as np
 
-    from .code_cache import cached
+    from .code_cache import cached, installed
     from .core.persistence import KnowledgeFileError, write_atomic
     from .core.vision import VisionSensor
 
@@ -191,8 +191,8 @@ def initiate_knowledge(training: Sequence[Scenario], path: Path, params: dict[st
     recognizer = params.get('recognizer', {})
     inputs = json.dumps({'recognizer': recognizer, 'shape': list(views.shape),
                          'views': hashlib.sha256(views.tobytes()).hexdigest(),
-                         'numpy': np.__version__, 'numba': _installed('numba'),
-                         'llvmlite': _installed('llvmlite')},
+                         'numpy': np.__version__, 'numba': installed('numba'),
+                         'llvmlite': installed('llvmlite')},
                         sort_keys=True, default=str)
 
     def compute() -> str:
@@ -207,25 +207,6 @@ def initiate_knowledge(training: Sequence[Scenario], path: Path, params: dict[st
         raise KnowledgeFileError(f'{path}: cannot save knowledge ({exc.strerror or exc})'
                                  ) from exc
     return path
-
-
-def _installed(package: str) -> str:
-    """
-    Return where `package` is installed and its __init__'s size and time, without importing it.
-
-    A key part for an answer computed with the package (importlib.metadata's version()
-    read every installed distribution's metadata: 0.05-0.1 s of the CLI's start).
-    """
-    import importlib.util
-
-    spec = importlib.util.find_spec(package)
-    if spec is None or not spec.origin:
-        return 'missing'
-    try:
-        st = Path(spec.origin).stat()
-    except OSError:
-        return spec.origin
-    return f'{spec.origin} {st.st_size} {st.st_mtime_ns}'
 
 
 def _initiated_bytes(views, recognizer: dict) -> bytes:

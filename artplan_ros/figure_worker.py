@@ -91,13 +91,15 @@ def _start_drawers(ctx, figures, helper_ends) -> tuple[dict[str, tuple], str | N
     return drawers, None
 
 
-def _serve(inp, out, parent_ends) -> None:
+def _serve(inp, out, parent_ends, run=None) -> None:
     """
     Draw (phase, rows) requests until (None, None); reply {file name: PNG} or an error text.
 
     Each figure is drawn by its own drawer, forked from this helper once matplotlib is
     loaded (_start_drawers), so the figures of phases that end together are drawn side by
-    side on the free cores.
+    side on the free cores. When `run()` names a run whose figures are kept
+    (plots.figures_kept), matplotlib is not loaded: each phase's figure is read from the
+    cache (plots.kept_png), and only a figure found missing loads it and the drawers.
     """
     import multiprocessing
 
@@ -109,12 +111,29 @@ def _serve(inp, out, parent_ends) -> None:
     figures: tuple = ()
     error = None
     try:
-        from artplan_ros.plots import FIGURES, preload
-        figures = FIGURES
-        preload()                               # while the caller starts numba
-        drawers, error = _start_drawers(ctx, FIGURES, (inp, out))
+        from artplan_ros import plots
+        figures = plots.FIGURES
     except Exception as exc:  # noqa: BLE001 - sent to the caller, which draws and reports it
         error = f'{type(exc).__name__}: {exc}'
+    try:
+        run_key = run() if run is not None and error is None else None
+        kept_mode = run_key is not None and plots.figures_kept(run_key)
+    except Exception:  # noqa: BLE001 - only a guess: without it every figure is drawn
+        run_key, kept_mode = None, False
+
+    def start_drawing():
+        nonlocal drawers, error
+        try:
+            plots.preload()                     # while the caller starts its phases
+            drawers, error = _start_drawers(ctx, figures, (inp, out))
+        except Exception as exc:  # noqa: BLE001 - sent to the caller, which draws and reports it
+            error = f'{type(exc).__name__}: {exc}'
+
+    if error is None and not kept_mode:
+        start_drawing()
+    titles = {phase: (name, title) for name, phase, title in figures}
+    kept: dict[str, bytes] = {}
+    rows_of: dict[str, list] = {}
     sent: set[str] = set()
     gone = False
     while True:
@@ -125,14 +144,28 @@ def _serve(inp, out, parent_ends) -> None:
             break
         if phase is None:
             break
-        if error is not None or phase not in drawers or phase in sent:
+        if error is not None or phase not in titles or phase in sent or phase in kept:
             continue
+        rows_of[phase] = rows
+        if kept_mode:
+            try:
+                png = plots.kept_png(rows, titles[phase][1])
+            except Exception as exc:  # noqa: BLE001 - sent to the caller
+                error = f'{type(exc).__name__}: {exc}'
+                continue
+            if png is not None:
+                kept[phase] = png
+                continue
+            kept_mode = False                   # not kept after all: draw from here on
+            start_drawing()
+            if error is not None:
+                continue
         try:
             drawers[phase][1].send(rows)
             sent.add(phase)
         except OSError as exc:
             error = f'the drawer of {drawers[phase][2]} stopped reading ({exc})'
-    drawn: dict[str, bytes] = {}
+    drawn: dict[str, bytes] = {titles[p][0]: png for p, png in kept.items()}
     for phase, (drawer, conn, name) in drawers.items():     # every drawer reaped
         kind, value = 'error', None
         if phase in sent:
@@ -159,6 +192,11 @@ def _serve(inp, out, parent_ends) -> None:
         out.send(answer)
     except OSError:
         pass
+    if error is None and run_key is not None and len(rows_of) == len(figures) and drawers:
+        try:
+            plots.remember_figures(run_key, rows_of)    # after the answer: off the caller's path
+        except Exception:  # noqa: BLE001 - a guess for the next run only
+            pass
 
 
 def second_core() -> bool:
@@ -185,8 +223,13 @@ class FigureWorker:
         self.error: str | None = None
 
     @classmethod
-    def start(cls) -> FigureWorker | None:
-        """Fork the helper; None where forking is not safe or possible (draw in this process)."""
+    def start(cls, run=None) -> FigureWorker | None:
+        """
+        Fork the helper; None where forking is not safe or possible (draw in this process).
+
+        `run`: a function returning a text naming what the run's figures depend on besides
+        the code (called in the helper; plots.figures_kept), or None: draw every figure.
+        """
         import multiprocessing
 
         if threading.active_count() != 1 or 'fork' not in multiprocessing.get_all_start_methods():
@@ -198,8 +241,8 @@ class FigureWorker:
         sys.stderr.flush()
         # not a daemon: a daemon may not fork its drawers; close() reaps it, and the end
         # of its input (this process's exit, however it ends) ends it
-        process = ctx.Process(target=_serve, args=(child_in, child_out, (to_child, from_child)),
-                              name='figures', daemon=False)
+        process = ctx.Process(target=_serve, name='figures', daemon=False,
+                              args=(child_in, child_out, (to_child, from_child), run))
         try:
             process.start()
         except OSError:

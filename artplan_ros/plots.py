@@ -14,6 +14,7 @@ the first --test FILE).
 from __future__ import annotations
 
 from pathlib import Path
+import sys
 from typing import Sequence
 
 import numpy as np
@@ -51,7 +52,7 @@ def preload() -> None:
     """Import what drawing needs (matplotlib, its Figure and Agg: 0.3-0.4 s) ahead of a figure."""
     from .code_cache import code_key
 
-    _drawing_inputs()
+    drawing_inputs()
     code_key()                  # once here, not in every drawer forked after this
     from matplotlib.backends import backend_agg  # noqa: F401
     from matplotlib.figure import Figure  # noqa: F401
@@ -60,6 +61,58 @@ def preload() -> None:
 #: rc settings that do not change a saved figure (the backend's is resolved only by pyplot)
 _RC_NOT_DRAWN = ('backend', 'interactive', 'keymap.', 'toolbar', 'webagg.', 'savefig.directory',
                  'timezone')
+
+
+def drawing_inputs() -> str:
+    """
+    Return the text _drawing_inputs gives, without importing matplotlib when it is not loaded.
+
+    matplotlib's settings in a process that has not loaded it are those its files give,
+    so the text is kept (code_cache.cached) per _rc_sources(): the installs and every
+    file matplotlib reads its settings from. A kept figure is then found without
+    matplotlib's import (0.3-0.4 s of CPU); once loaded, the settings are read as they
+    stand (a program may have changed them).
+    """
+    if 'matplotlib' in sys.modules:
+        return _drawing_inputs()
+    from .code_cache import cached
+
+    return cached('drawing-inputs', _drawing_inputs, _rc_sources())
+
+
+#: the environment variables matplotlib's settings file is found by (matplotlib_fname)
+_RC_VARIABLES = ('MATPLOTLIBRC', 'MPLCONFIGDIR', 'XDG_CONFIG_HOME', 'HOME')
+
+
+def _rc_sources() -> str:
+    """
+    Return a text naming what matplotlib's and Pillow's settings are read from, as it is now.
+
+    matplotlib's and Pillow's installs (their __init__'s path, size and time), the
+    defaults file in mpl-data, and every place matplotlib_fname() looks for a user's
+    matplotlibrc (the working directory's, $MATPLOTLIBRC, $MPLCONFIGDIR, the XDG or home
+    configuration folder), each file's size and time; only the standard library.
+    """
+    import importlib.util
+    import os
+
+    from .code_cache import file_text, installed
+
+    env = {v: os.environ.get(v) for v in _RC_VARIABLES}
+    home = os.path.expanduser('~')
+    places = ['matplotlibrc', os.path.join(home, '.config', 'matplotlib', 'matplotlibrc'),
+              os.path.join(home, '.matplotlib', 'matplotlibrc')]
+    if env['MATPLOTLIBRC']:
+        places += [env['MATPLOTLIBRC'], os.path.join(env['MATPLOTLIBRC'], 'matplotlibrc')]
+    if env['MPLCONFIGDIR']:
+        places.append(os.path.join(env['MPLCONFIGDIR'], 'matplotlibrc'))
+    if env['XDG_CONFIG_HOME']:
+        places.append(os.path.join(env['XDG_CONFIG_HOME'], 'matplotlib', 'matplotlibrc'))
+    spec = importlib.util.find_spec('matplotlib')
+    if spec is not None and spec.origin:
+        places.append(os.path.join(os.path.dirname(spec.origin), 'mpl-data', 'matplotlibrc'))
+    return repr((sys.platform, env, installed('matplotlib'), installed('PIL'),
+                 [file_text(p) for p in places]))
 
 
 def _drawing_inputs() -> str:
@@ -94,18 +147,67 @@ def phase_png(episodes: Sequence, title: str, frame: PhaseFigure | None = None) 
     experiment (the same seed) writes the same figures without drawing them (0.45 s of
     matplotlib for three). `frame`: the figure's PhaseFigure built ahead (same title).
     """
-    import json
-
     from .code_cache import cached_bytes
+
+    x, k, n, new, inputs = _points(episodes, title)
+    return cached_bytes(_slug(title), lambda: _draw_phase(x, k, n, new, title, frame),
+                        inputs, check=_whole_png)
+
+
+def kept_png(episodes: Sequence, title: str) -> bytes | None:
+    """Return phase_png's bytes when they are kept (None: they must be drawn); no matplotlib."""
+    from .code_cache import kept_bytes
+
+    return kept_bytes(_slug(title), _points(episodes, title)[-1], check=_whole_png)
+
+
+def png_file(episodes: Sequence, title: str) -> Path | None:
+    """Return the file phase_png keeps these points' figure in (None: no cache here)."""
+    from .code_cache import bytes_file
+
+    return bytes_file(_slug(title), _points(episodes, title)[-1])
+
+
+def figures_kept(run: str) -> bool:
+    """
+    Return True when the figures of `run` were drawn before and are kept (a guess; no matplotlib).
+
+    `run`: a text naming what an experiment's figures depend on besides the code (the
+    CLI's arguments and input files). The figure helper (figure_worker) then does not load
+    matplotlib ahead; each figure is still looked up by its own points (kept_png), and one
+    found missing is drawn.
+    """
+    from .code_cache import table
+
+    files = table('figure-runs').get(_run_id(run))
+    return bool(files) and all(Path(f).is_file() for f in files)
+
+
+def remember_figures(run: str, rows: dict[str, Sequence]) -> None:
+    """Note the kept files of `run`'s figures ({phase: its episodes}) for figures_kept."""
+    from .code_cache import add_to_table
+
+    files = [png_file(rows[phase], title) for _, phase, title in FIGURES]
+    if all(f is not None and f.is_file() for f in files):
+        add_to_table('figure-runs', {_run_id(run): [str(f) for f in files]})
+
+
+def _run_id(run: str) -> str:
+    import hashlib
+
+    return hashlib.sha256(run.encode()).hexdigest()[:24]
+
+
+def _points(episodes: Sequence, title: str) -> tuple[list, list, list, list, str]:
+    """Return a figure's points (sample, k, N, new class) and the text its bytes are kept by."""
+    import json
 
     eps = [e if isinstance(e, dict) else e.to_dict() for e in episodes]
     x = [int(e['index']) + 1 for e in eps]
     k = [float(e['knowledge_level']) for e in eps]
     n = [int(e['n_classes']) for e in eps]
     new = [bool(e['new_class']) for e in eps]
-    inputs = json.dumps([title, x, k, n, new]) + _drawing_inputs()
-    return cached_bytes(_slug(title), lambda: _draw_phase(x, k, n, new, title, frame),
-                        inputs, check=_whole_png)
+    return x, k, n, new, json.dumps([title, x, k, n, new]) + drawing_inputs()
 
 
 def _slug(title: str) -> str:
@@ -215,7 +317,7 @@ class PhaseFigure:
             return [sp.left, sp.right, sp.bottom, sp.top, sp.wspace, sp.hspace]
 
         left, right, bottom, top, wspace, hspace = cached(
-            'layout-' + _slug(self.ax_k.get_title()), tight, json.dumps(texts) + _drawing_inputs())
+            'layout-' + _slug(self.ax_k.get_title()), tight, json.dumps(texts) + drawing_inputs())
         fig.subplots_adjust(left=left, right=right, bottom=bottom, top=top, wspace=wspace,
                             hspace=hspace)
 

@@ -9,7 +9,10 @@ The in-process experiment as a user runs it: `artplan experiment --engine inproc
 The README's command (seed 0, the default sets, `python -m artplan_ros experiment
 --engine inprocess --out DIR`) in this tree and in the baseline (`git archive REF`,
 default: the merge base with main), interleaved so both see the same load, warm
-caches (bytecode, numba, code_cache: one run of each first). This tree runs twice per
+caches (bytecode, numba, code_cache: one run of each first; each tree's bytecode
+compiled by compileall first, as pip does for an installed package: with
+PYTHONDONTWRITEBYTECODE set, as on this machine, no run writes it and every run
+compiled the package from source). This tree runs twice per
 round: with its kept figures (the same command again) and with them removed first
 (figures drawn), and so does the baseline. Per run: the command's wall, and the CPU
 seconds of the command and every process it started; every run's outputs are compared
@@ -65,6 +68,12 @@ def run_once(tree: Path, out: Path, cold_figures: bool = False) -> tuple[float, 
     return wall, cpu, load
 
 
+def compile_bytecode(tree: Path) -> None:
+    """Write the bytecode of `tree`'s package (compileall writes it whatever the environment)."""
+    subprocess.run([sys.executable, '-m', 'compileall', '-q', str(tree / 'artplan_ros')],
+                   check=True, capture_output=True)
+
+
 def _strip(doc):
     if isinstance(doc, dict):
         return {k: _strip(v) for k, v in doc.items() if k not in _VARYING}
@@ -118,6 +127,8 @@ def run(runs: int, baseline: str | None, write: bool) -> dict:
             base = baseline_tree(baseline, work / 'base')
             trees = {f'baseline {baseline[:12]}': (base, False),
                      f'baseline {baseline[:12]}, figures drawn': (base, True), **trees}
+        for tree in dict.fromkeys(tree for tree, _ in trees.values()):
+            compile_bytecode(tree)
         for name, (tree, cold) in trees.items():        # warm: bytecode, numba, code_cache
             run_once(tree, work / 'warm', cold)
         got: dict[str, list[tuple[float, float, float]]] = {name: [] for name in trees}

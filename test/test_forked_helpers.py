@@ -233,3 +233,106 @@ def test_the_program_runs_its_start_up_without_the_collector_and_turns_it_back_o
     finally:
         gc.enable()
         gc.unfreeze()
+
+
+_SETTINGS = """
+import json, sys
+from artplan_ros import plots
+text = plots.drawing_inputs()
+loaded = 'matplotlib' in sys.modules
+print(json.dumps({'loaded': loaded, 'same': text == plots._drawing_inputs()}))
+"""
+
+
+def _settings(env=None) -> dict:
+    import os
+
+    p = subprocess.run([sys.executable, '-c', _SETTINGS], capture_output=True, text=True,
+                       timeout=300, env={**os.environ, **(env or {})})
+    assert p.returncode == 0, p.stderr
+    return json.loads(p.stdout.splitlines()[-1])
+
+
+def test_the_drawing_settings_kept_are_matplotlibs_and_follow_a_users_matplotlibrc(tmp_path):
+    """
+    drawing_inputs() without matplotlib is the text matplotlib's settings give.
+
+    The second process finds it kept (no import); a matplotlibrc named by $MATPLOTLIBRC
+    right after must not get the kept text of the defaults (it would not equal the
+    settings matplotlib then reads).
+    """
+    _settings()
+    assert _settings() == {'loaded': False, 'same': True}
+    rc = tmp_path / 'matplotlibrc'
+    rc.write_text('lines.linewidth: 3.5\n', encoding='utf-8')
+    assert _settings({'MATPLOTLIBRC': str(rc)})['same']
+    assert _settings({'MATPLOTLIBRC': str(rc)}) == {'loaded': False, 'same': True}
+    rc.write_text('lines.linewidth: 2.5\n', encoding='utf-8')        # edited: read again
+    assert _settings({'MATPLOTLIBRC': str(rc)})['same']
+    assert _settings()['same']
+
+
+_KEPT_HELPER = """
+import json, sys
+from pathlib import Path
+from artplan_ros import plots
+from artplan_ros.figure_worker import FigureWorker
+run, out, rows = sys.argv[1], Path(sys.argv[2]), json.loads(sys.argv[3])
+real = plots.preload
+
+
+def preload():                      # the forked helper inherits it: did it load matplotlib?
+    (out / 'loaded').write_text('matplotlib')
+    real()
+
+
+plots.preload = preload
+worker = FigureWorker.start(run=lambda: run)
+assert worker is not None, 'no fork in a one-thread process'
+for phase in ('train-organized', 'train-random', 'test'):
+    worker.phase_done(phase, rows[phase])
+drawn = worker.result()
+for name, png in (drawn or {}).items():
+    (out / name).write_bytes(png)
+print(json.dumps({'names': list(drawn or {}), 'error': worker.error,
+                  'loaded': (out / 'loaded').exists()}))
+"""
+
+
+def _helper_figures(run: str, rows: dict, out: Path) -> dict:
+    out.mkdir(parents=True)
+    p = subprocess.run([sys.executable, '-c', _KEPT_HELPER, run, str(out), json.dumps(rows)],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    got = json.loads(p.stdout.splitlines()[-1])
+    assert got['error'] is None
+    assert got['names'] == [name for name, _, _ in plots.FIGURES]
+    return got
+
+
+def test_a_run_whose_figures_are_kept_needs_no_matplotlib_and_a_wrong_guess_draws_them(
+        tmp_path):
+    """
+    The figure helper skips matplotlib for a run it saw drawn; its figures are still right.
+
+    First run: drawn (matplotlib loaded), then remembered; the same run again: the kept
+    PNGs without loading matplotlib; the same run text with other points (the guess
+    wrong): matplotlib loaded and each figure drawn from its own points.
+    """
+    import uuid
+
+    run = f'test run {uuid.uuid4()}'
+    rows = {phase: [{**r, 'knowledge_level': r['knowledge_level'] + j} for r in ROWS]
+            for j, (_, phase, _) in enumerate(plots.FIGURES)}
+    changed = {phase: [{**r, 'n_classes': r['n_classes'] + 1} for r in got]
+               for phase, got in rows.items()}
+    assert not plots.figures_kept(run)
+    for case, points, loaded in (('first', rows, True), ('again', rows, False),
+                                 ('wrong guess', changed, True)):
+        got = _helper_figures(run, points, tmp_path / case)
+        assert got['loaded'] is loaded, case
+        for name, phase, title in plots.FIGURES:
+            assert (tmp_path / case / name).read_bytes() == _fresh(points[phase], title), case
+    assert plots.figures_kept(run)
+    plots.png_file(changed['test'], plots.FIGURES[2][2]).unlink()
+    assert not plots.figures_kept(run)
