@@ -410,11 +410,7 @@ class _FiguresAhead:
 
 
 def cmd_experiment(args) -> int:
-    worker = None
-    if args.seeds is None and args.engine == 'inprocess':
-        from .figure_worker import FigureWorker, second_core
-        if second_core():                   # before the run: a small fork
-            worker = FigureWorker.start(run=lambda: _figures_run(args))
+    worker = _figure_worker(args)
     try:
         return _experiment(args, worker)
     finally:
@@ -422,21 +418,39 @@ def cmd_experiment(args) -> int:
             worker.close()                      # done already, unless the run failed
 
 
+def _figure_worker(args):
+    """
+    Return the figure helper of a one-seed in-process experiment on two cores (else None).
+
+    Started once per command, by _main before the program imports numpy (the helper's
+    import of matplotlib then runs beside the program's own imports) or here.
+    """
+    if not hasattr(args, 'figure_worker'):
+        worker = None
+        if args.command == 'experiment' and args.seeds is None and args.engine == 'inprocess':
+            from .figure_worker import FigureWorker, second_core
+            if second_core():               # before the run: a small fork
+                worker = FigureWorker.start(run=lambda: _figures_run(args))
+        args.figure_worker = worker
+    return args.figure_worker
+
+
 def _figures_run(args) -> str:
     """
     Return what a one-seed experiment's figures depend on besides the code (FigureWorker's guess).
 
-    The seed, the scenario and parameter files as they are now (path, size, time) and
-    numpy's install: the same text again says the figures drawn last time are drawn again
-    (plots.figures_kept). Called in the figure helper.
+    The seed, the scenario and parameter files as they are now (path, size, time: the
+    training file, the test files or the default random set, the parameter file) and
+    numpy's install: the same text again says the figures drawn last time are drawn
+    again (plots.figures_kept). Called in the figure helper, without numpy.
     """
     from .code_cache import file_text, installed
-    from .experiment import default_test_files, scenarios_dir
-    from .share import default_params_file
+    from .share import default_params_file, share_file
 
-    data = scenarios_dir()
-    tests = [Path(t) for t in args.test] if args.test else [p for _, p in default_test_files(data)]
-    files = [data / 'training.yaml', *tests, default_params_file()]
+    training = share_file('config', 'scenarios', 'training.yaml')
+    tests = ([Path(t) for t in args.test] if args.test else
+             [training.parent / 'random.yaml'] if training is not None else [])
+    files = [training, *tests, default_params_file()]
     return json.dumps([args.seed, args.random_sets, installed('numpy'),
                        [file_text(f.resolve()) if f is not None else None for f in files]])
 
@@ -648,6 +662,16 @@ def _main(argv: list[str] | None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:       # argparse: --help (0) or a usage error (2)
         return int(exc.code or 0)
+    worker = _figure_worker(args)   # forked before numpy: its matplotlib beside our imports
+    try:
+        return _command(args)
+    finally:
+        if worker is not None:
+            worker.close()          # done already, unless the command stopped before its run
+
+
+def _command(args) -> int:
+    """Run the parsed command; its errors as one line and an exit status."""
     from .core.persistence import KnowledgeFileError, KnowledgeInUse, KnowledgeNotSaved
     from .core.scenarios import ScenarioError
     from .experiment import ExperimentError

@@ -17,8 +17,6 @@ from pathlib import Path
 import sys
 from typing import Sequence
 
-import numpy as np
-
 FIGURES = (
     ('fig6_organized.png', 'train-organized',
      'Figure 6: k and N, training with the organised sequence of samples'),
@@ -345,6 +343,8 @@ def plot_phase_spread(runs: Sequence[Sequence[dict]], path: str | Path, title: s
     `runs`: one episode list per seed, the same phase; samples beyond the
     shortest run are left out (every seed runs the same scenarios, so none are).
     """
+    import numpy as np
+
     n = min(len(r) for r in runs)
     k = np.array([[float(e['knowledge_level']) for e in r[:n]] for r in runs])
     c = np.array([[int(e['n_classes']) for e in r[:n]] for r in runs], dtype=float)
