@@ -29,19 +29,21 @@ import threading
 _FIELDS = ('index', 'knowledge_level', 'n_classes', 'new_class')
 
 
-def _drawer(conn, title: str, inherited) -> None:
+def _drawer(conn, title: str, inherited, template=None) -> None:
     """
     One figure's drawer (forked by the helper): its frame now, then rows -> ('ok', PNG).
 
-    Builds the figure's frame (plots.PhaseFigure) while the experiment starts, waits for
-    its phase's rows and answers ('ok', PNG) or ('error', text); None or the end of its
-    input (the helper gone) ends it without drawing.
+    Its frame: `template` (the helper's plots.PhaseFigure, built once matplotlib is
+    loaded) retitled, else built here; waits for its phase's rows and answers ('ok', PNG)
+    or ('error', text); None or the end of its input (the helper gone) ends it without
+    drawing.
     """
     for other in inherited:                         # the helper's ends: its exit is our EOF
         other.close()
     try:
         from artplan_ros.plots import phase_png, PhaseFigure
-        frame, failed = PhaseFigure(title), None
+        frame = template.retitle(title) if template is not None else PhaseFigure(title)
+        failed = None
     except Exception as exc:  # noqa: BLE001 - reported when the rows come
         frame, failed = None, f'{type(exc).__name__}: {exc}'
     try:
@@ -65,19 +67,20 @@ def _drawer(conn, title: str, inherited) -> None:
         conn.close()
 
 
-def _start_drawers(ctx, figures, helper_ends) -> tuple[dict[str, tuple], str | None]:
+def _start_drawers(ctx, figures, helper_ends,
+                   template=None) -> tuple[dict[str, tuple], str | None]:
     """
     Fork one drawer per figure ({phase: (process, connection, file name)}, error or None).
 
-    Forked before any phase is done, so each builds its frame while the caller starts
-    numba and runs the first episodes; the figures of phases that end together are then
-    drawn side by side on the free cores.
+    Forked before any phase is done, each with `template` (one frame for all: 0.03-0.05 s
+    of CPU each built its own); the figures of phases that end together are then drawn
+    side by side on the free cores.
     """
     drawers: dict[str, tuple] = {}
     mine: list = list(helper_ends)                  # closed in each drawer
     for name, phase, title in figures:
         here, there = ctx.Pipe()
-        drawer = ctx.Process(target=_drawer, args=(there, title, [*mine, here]),
+        drawer = ctx.Process(target=_drawer, args=(there, title, [*mine, here], template),
                              name=f'figure {name}', daemon=True)
         try:
             drawer.start()
@@ -125,7 +128,8 @@ def _serve(inp, out, parent_ends, run=None) -> None:
         nonlocal drawers, error
         try:
             plots.preload()                     # while the caller starts its phases
-            drawers, error = _start_drawers(ctx, figures, (inp, out))
+            template = plots.PhaseFigure(figures[0][2])     # each drawer's frame, retitled
+            drawers, error = _start_drawers(ctx, figures, (inp, out), template)
         except Exception as exc:  # noqa: BLE001 - sent to the caller, which draws and reports it
             error = f'{type(exc).__name__}: {exc}'
 

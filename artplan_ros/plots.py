@@ -259,6 +259,16 @@ class PhaseFigure:
         for axis in (ax_k.xaxis, ax_k.yaxis, ax_n.yaxis):   # made as the draw needs them
             axis.get_major_ticks(_TICKS_AHEAD)
 
+    def retitle(self, title: str) -> PhaseFigure:
+        """
+        Give the frame another title (before its points); returns it.
+
+        The title's text is the only part of a frame that differs between figures, so one
+        frame built ahead serves any of them (the drawers forked from the figure helper).
+        """
+        self.ax_k.set_title(title, fontsize=10)
+        return self
+
     def png(self, x: list[int], k: list[float], n: list[int], new_class: list[bool]) -> bytes:
         """Return the PNG bytes of the figure with these points (sample, k, N, new class)."""
         import io

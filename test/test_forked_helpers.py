@@ -163,7 +163,11 @@ def _drawn_in_one_go(rows, title=TITLE) -> bytes:
 
 
 def test_a_figure_on_a_frame_built_ahead_is_the_figure_drawn_in_one_go():
-    """plots.PhaseFigure (the drawers' frame, built before the points) gives the same PNG."""
+    """
+    plots.PhaseFigure (the drawers' frame, built before the points) gives the same PNG.
+
+    So does a frame built for another title and retitled (the helper's one template).
+    """
     no_new = [{**r, 'new_class': False} for r in ROWS]
     many = [{'index': i, 'knowledge_level': 40 * (1 - 0.97 ** i), 'n_classes': 2 + i // 4,
              'new_class': i % 4 == 0} for i in range(134)]
@@ -172,6 +176,10 @@ def test_a_figure_on_a_frame_built_ahead_is_the_figure_drawn_in_one_go():
         ahead = frame.png([r['index'] + 1 for r in rows], [r['knowledge_level'] for r in rows],
                           [r['n_classes'] for r in rows], [r['new_class'] for r in rows])
         assert ahead == _fresh(rows) == _drawn_in_one_go(rows), len(rows)
+        other = plots.PhaseFigure('Figure 6: the frame of another figure').retitle(TITLE)
+        assert other.png([r['index'] + 1 for r in rows], [r['knowledge_level'] for r in rows],
+                         [r['n_classes'] for r in rows],
+                         [r['new_class'] for r in rows]) == ahead, len(rows)
     assert _fresh(ROWS) != _drawn_in_one_go(ROWS, 'Figure 9: another title')
 
 
