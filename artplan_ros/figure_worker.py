@@ -4,14 +4,15 @@
 """
 The in-process experiment's figures, drawn by a forked helper on the second core.
 
-The in-process experiment runs its episodes in a few tenths of a second after numba's
-start (about half a second); importing matplotlib and drawing the three figures took
-about as long again on the same core. `FigureWorker.start()` forks a helper before this
-process loads numba: the helper imports the plotting module while this process starts
-numba, draws each figure (or finds it drawn: plots.phase_png) as soon as its phase is
-done (`phase_done`; each in a drawer forked from the helper, so figures whose phases
-end together are drawn side by side) and hands back the PNG bytes (`result`), the bytes
-plot_experiment writes for the same episodes. It forks only where that is safe (POSIX,
+The in-process experiment runs its episodes in a few tenths of a second; importing
+matplotlib and drawing the three figures took about as long again on the same core.
+`FigureWorker.start()` forks a helper before the run: the helper imports the plotting
+module while this process starts its phases, draws each figure (or finds it drawn:
+plots.phase_png) as soon as its phase is done (`phase_done`; each in a drawer forked
+from the helper, so figures whose phases end together are drawn side by side) and hands
+back the PNG bytes (`result`), the bytes plot_experiment writes for the same episodes.
+A run whose figures it saw drawn before (`run`, plots.figures_kept) is answered from the
+kept PNGs without loading matplotlib. It forks only where that is safe (POSIX,
 one Python thread, `second_core()`: two cores this process may use). A helper that fails
 says why (`error`, printed by the CLI) and leaves the drawing to the caller (`result` is
 None); it never outlives the caller: it exits at the end of its input, which the
@@ -198,7 +199,7 @@ def _serve(inp, out, parent_ends, run=None) -> None:
         pass
     if error is None and run_key is not None and len(rows_of) == len(figures) and drawers:
         try:
-            plots.remember_figures(run_key, rows_of)    # after the answer: off the caller's path
+            plots.remember_figures(run_key, rows_of)    # after the answer: a few ms
         except Exception:  # noqa: BLE001 - a guess for the next run only
             pass
 
