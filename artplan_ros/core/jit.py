@@ -100,6 +100,41 @@ def kernel_cache_dir() -> str | None:
     return str(folder)
 
 
+def warm_marker(core: Path | None = None) -> Path | None:
+    """
+    Return the file that says these kernels are in numba's cache (None: no cache folder).
+
+    Named after what numba's cache files depend on: this folder's path, each kernel module's
+    time stamp and size, Python's and numba's versions (core/warm_kernels.py).
+    """
+    folder = os.environ.get('NUMBA_CACHE_DIR') or kernel_cache_dir()
+    if not folder:
+        return None
+    from importlib import metadata
+
+    here = (core or Path(__file__).parent).resolve()
+    key = hashlib.sha256(f'{here}\0{sys.version}\0'.encode())
+    try:
+        key.update(metadata.version('numba').encode())
+    except metadata.PackageNotFoundError:
+        pass
+    for path in sorted(here.glob('*.py')):
+        if b'from .jit import' in path.read_bytes():
+            st = path.stat()
+            key.update(f'\0{path.name}:{st.st_mtime_ns}:{st.st_size}'.encode())
+    return Path(folder) / f'warm-{key.hexdigest()[:16]}'
+
+
+def mark_warm() -> None:
+    """Write the marker of `warm_marker` (after every kernel was called once)."""
+    marker = warm_marker()
+    if marker is not None:
+        try:
+            marker.touch()
+        except OSError:     # a read-only cache: the next start compiles apart again
+            pass
+
+
 def loaded() -> bool:
     """Tell whether numba is in use (a kernel was called); recorded kernels have dispatchers."""
     return any(k.dispatcher is not None for k in _KERNELS)

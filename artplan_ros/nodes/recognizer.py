@@ -117,6 +117,8 @@ def _experience_params() -> list[Param]:
 PUBLISH_DELAY = 0.0005
 #: seconds after the start when an empty network's kernels load though no classify came
 WARM_UP_AFTER = 1.0
+#: seconds a stop waits for the kernels' load from numba's cache (0.4-0.7 s here)
+WARM_LOAD_JOIN = 3.0
 
 
 def _hold_numpy(experience, hold: bool) -> None:
@@ -208,14 +210,19 @@ class RecognizerNode(ArtNode):
         # An empty network answers its first classify without them (ShadowedART learns a
         # first sample in numpy): then they load once that answer is out (or WARM_UP_AFTER
         # s after the start), not beside the other nodes' start, all on the same two cores.
-        # A daemon that nothing waits for: a stop during a cold compile (seconds under load)
-        # would otherwise hold the process until LLVM is done (bringup killed it at 5 s)
+        # A cold compile runs in a child process that a stop ends (stop_warm_up): waiting
+        # for it would hold the stop for seconds, and exiting while LLVM compiles in a
+        # thread of this process can crash it.
         self._answered = threading.Event()
         self._kernels_ready = threading.Event()
         if self.experience.n_classes > 0 or self.p['shadow_metric'] == 'euclidean':
             self._answered.set()             # its first classify needs the kernels: now
-        threading.Thread(target=self._warm_up, args=(factory,), name='warm-up',
-                         daemon=True).start()
+        self._warm_lock = threading.Lock()
+        self._stopping = self._loading = False
+        self._compiler = None                # the child compiling the kernels (stop_warm_up)
+        self._warm_thread = threading.Thread(target=self._warm_up, args=(kwargs,),
+                                             name='warm-up', daemon=True)
+        self._warm_thread.start()
 
     def _warn_if_network_differs(self, given: dict) -> None:
         """Log where a loaded network's parameters (which it keeps) differ from the node's."""
@@ -228,34 +235,53 @@ class RecognizerNode(ArtNode):
                 + ', '.join(diff) + '; start without the file (or with another one) to use the '
                                     'parameters')
 
-    def _warm_up(self, factory) -> None:
+    def _warm_up(self, kwargs: dict) -> None:
         """
-        Load the ART kernels (numba's cache, else a compile) on a throw-away experience.
+        Load the ART kernels (numba's cache; a cold cache compiled in a child process first).
 
         So a classify answers in milliseconds, not seconds. With an empty network they
         load once the first classify is answered (it needs none) or WARM_UP_AFTER s
-        after the start, whichever comes first.
+        after the start, whichever comes first. A stop ends the child's compile
+        (`stop_warm_up`): a process that exits while LLVM compiles in its thread can crash.
         """
-        import numpy as np
+        from artplan_ros.core import warm_kernels
+
         self._answered.wait(WARM_UP_AFTER)
         _hold_numpy(self.experience, True)
         mark('warm-up-start')
-        # numba is imported here too (core/jit.py), at the first kernel call
         try:
-            tmp = factory()
-            tmp.art.backend = 'numba'   # 'auto' would answer these small calls in numpy
-            a = np.zeros((8, 8), dtype=np.uint8)
-            a[2:4, 2:6] = 1
-            b = np.eye(8, dtype=np.uint8)
-            for x in (a, a, b, a):
-                rec, _ = tmp.recall(x, learn=True)
-                tmp.commit(rec.class_id, None, 1, True)
-            tmp.recall(b, learn=False)
+            if not warm_kernels.is_cached():
+                with self._warm_lock:
+                    if self._stopping:
+                        return
+                    self._compiler = warm_kernels.compile_apart(kwargs)
+                err = self._compiler.communicate()[1]
+                if self._stopping:
+                    return
+                if self._compiler.returncode != 0:
+                    raise RuntimeError(f'the compile exited {self._compiler.returncode}: '
+                                       + (err.strip().splitlines() or [''])[-1])
+            with self._warm_lock:
+                if self._stopping:
+                    return
+                self._loading = True
+            warm_kernels.warm_up(kwargs)     # numba imported here too (core/jit.py)
         except Exception as exc:  # noqa: BLE001 - the first classify compiles then
             self.get_logger().warning(f'warming up the ART kernels failed: {exc}')
         self._kernels_ready.set()
         _hold_numpy(self.experience, False)
         mark('warm-up-done')
+
+    def stop_warm_up(self) -> None:
+        """End a compile in progress; wait for a load from numba's cache (under a second)."""
+        with self._warm_lock:
+            self._stopping = True
+            compiler, loading = self._compiler, self._loading
+        if compiler is not None and compiler.poll() is None:
+            compiler.kill()
+            compiler.wait()
+        if loading:
+            self._warm_thread.join(WARM_LOAD_JOIN)
 
     def on_classify(self, req: Classify.Request, resp: Classify.Response):
         refused = self.guard.refusal('classify', req)
@@ -578,6 +604,7 @@ def main(args: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        node.stop_warm_up()
         node.destroy_node()
         rclpy.try_shutdown()
         gc.freeze()          # exit without the collector's last passes (common.stop_on_signals)

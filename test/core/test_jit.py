@@ -60,3 +60,19 @@ def test_a_chosen_numba_cache_dir_is_kept(tmp_path):
     assert p.returncode == 0, p.stderr
     assert p.stdout.strip() == str(tmp_path / 'chosen')
     assert not (tmp_path / 'xdg').exists()
+
+
+def test_the_warm_marker_follows_the_kernel_modules_stamps_and_the_cache_folder(
+        tmp_path, monkeypatch):
+    copy = tmp_path / 'core'
+    shutil.copytree(CORE, copy, ignore=shutil.ignore_patterns('__pycache__'))
+    monkeypatch.setenv('NUMBA_CACHE_DIR', str(tmp_path / 'cache'))
+    first = jit.warm_marker(copy)
+    assert first.parent == tmp_path / 'cache' and first == jit.warm_marker(copy)
+    assert jit.warm_marker(CORE) != first                 # another folder: numba's other files
+    os.utime(copy / 'planner.py', ns=(1, 1))
+    assert jit.warm_marker(copy) == first                 # not a kernel module
+    os.utime(copy / 'ccs.py', ns=(1, 1))                  # numba's stamp of a kernel module
+    assert jit.warm_marker(copy) != first
+    monkeypatch.setenv('NUMBA_CACHE_DIR', str(tmp_path / 'other'))
+    assert jit.warm_marker(copy).parent == tmp_path / 'other'

@@ -414,6 +414,20 @@ def test_recognizer_stopped_while_its_kernels_compile_exits_at_once(procs, ros, 
     assert 'warm-up-done' not in trace.read_text(), 'the compile ended first: nothing was tested'
 
 
+@pytest.mark.parametrize('delay', [1.0, 2.0, 3.0])
+def test_recognizer_stopped_in_the_middle_of_a_compile_exits_0(procs, ros, tmp_path, delay):
+    """Seconds into a cold compile (LLVM at work): exit 0 at once, no abort, no compile left."""
+    p, trace = _cold_recognizer(procs, tmp_path)
+    _wait_warm_up_start(p, trace)
+    time.sleep(delay)
+    compiler = _children(p.pid)
+    assert len(compiler) == 1, 'no compile of its own process'     # core/warm_kernels.py
+    p.signal(signal.SIGINT)
+    assert p.wait(4.0) == 0, p.output()
+    assert 'warm-up-done' not in trace.read_text(), 'the compile ended first: nothing was tested'
+    assert not Path(f'/proc/{compiler[0]}').exists(), 'the compile outlived its node'
+
+
 def test_a_held_network_answers_in_numpy_though_the_kernels_are_loaded():
     """_hold_numpy: 'numpy' while the warm-up runs, 'auto' (the kernels, once loaded) after."""
     from types import SimpleNamespace
