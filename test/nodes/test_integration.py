@@ -10,6 +10,8 @@ written by the tests; every process is stopped in teardown.
 
 from __future__ import annotations
 
+import time
+
 from map_helpers import corner_xy, walls_grid, write_nav2_map
 import numpy as np
 import pytest
@@ -161,6 +163,16 @@ def _goal(pose):
     return Navigate.Goal(pose=pose)
 
 
+def _answered(ros, ask, timeout=90, resend_after=8.0):
+    """Ask (`ask()` returns a future) until one is answered: Fast DDS can drop a first answer."""
+    sent, deadline = [], time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        sent.append(ask())
+        if ros.spin_until(lambda: any(f.done() for f in sent), resend_after):
+            return next(f for f in sent if f.done()).result()
+    raise AssertionError(f'no answer in {timeout} s ({len(sent)} requests)')
+
+
 def _result(ros, handle, timeout=120):
     fut = handle.get_result_async()
     assert ros.spin_until(fut.done, timeout), 'no result'
@@ -182,7 +194,14 @@ def test_topic_map_action_preempt_cancel_goal_pose(goal_graph):
     poses = []
     ros.node.create_subscription(PoseStamped, 'pose', poses.append, 100)
 
-    # 1. a goal across the wall, on the external map: feedback, then the result
+    # 1. a goal in the unknown block (-1 = obstacle) is refused with the reason; sent again
+    # while no answer comes (call_until_answered's reason), as is its result: a repeat of
+    # this goal is refused as the first, and once answered the later goals' answers come
+    h = _answered(ros, lambda: client.send_goal_async(_goal(_pose(*_xy(25, 85)))))
+    res = _answered(ros, h.get_result_async)
+    assert res.status == GoalStatus.STATUS_ABORTED and 'lies in an obstacle' in res.result.reason
+
+    # 2. a goal across the wall, on the external map: feedback, then the result
     fb = []
     gx, gy = _xy(5, 110)
     h = _send(ros, client, _pose(gx, gy), lambda m: fb.append(m.feedback))
@@ -200,11 +219,6 @@ def test_topic_map_action_preempt_cancel_goal_pose(goal_graph):
         p = f.current_pose.pose.position
         q = r.path.poses[f.step].pose.position
         assert f.current_pose.header.frame_id == 'map' and (p.x, p.y) == pytest.approx((q.x, q.y))
-
-    # 2. a goal in the unknown block (-1 = obstacle) is refused with the reason
-    h = _send(ros, client, _pose(*_xy(25, 85)), None)
-    res = _result(ros, h)
-    assert res.status == GoalStatus.STATUS_ABORTED and 'lies in an obstacle' in res.result.reason
 
     # 3. a second goal preempts the first: the first ends aborted with reason 'preempted'.
     # The second is sent at the first's first feedback; on a loaded machine the first can
