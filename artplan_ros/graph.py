@@ -172,7 +172,8 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = 'run', start_i
         live_port=live_port, live_process=live_process,
         progress=None if progress is None else (lambda _name, res: progress(res)))
     if knowledge is not None:
-        _check_saved(Path(knowledge), knowledge_before + len(got[phase]), fallback, out / 'logs')
+        before = _episodes_loaded(out / 'logs', Path(knowledge), knowledge_before)
+        _check_saved(Path(knowledge), before + len(got[phase]), fallback, out / 'logs')
     return got[phase]
 
 
@@ -419,6 +420,23 @@ def _episodes_in(knowledge) -> int:
         return int(load_state(knowledge)['episodes'])
     except KnowledgeFileError:
         return 0
+
+
+def _episodes_loaded(logs: Path, knowledge: Path, default: int) -> int:
+    """
+    Return the episodes the recognizer found in `knowledge` at its start (its log), else `default`.
+
+    Read from the log, not from the file before the start: a run that another run's end let
+    in (two started at once on one file) loads what that run saved.
+    """
+    try:
+        with open(logs / 'recognizer.log', encoding='utf-8', errors='replace') as f:
+            text = f.read(1 << 16)       # the start's lines
+    except OSError:
+        return default
+    found = re.findall(rf'loaded knowledge from {re.escape(str(knowledge.resolve()))}: '
+                       r'\d+ classes, \d+ plans, (\d+) episodes', text)
+    return int(found[0]) if found else default
 
 
 _THROTTLE_TAIL = re.compile(r' \(\d+ more like it in the last \d+ s\)$')

@@ -202,7 +202,8 @@ class RecognizerNode(ArtNode):
         if loaded:
             self.get_logger().info(f'loaded knowledge from {self.knowledge_path}: '
                                    f'{self.experience.n_classes} classes, '
-                                   f'{len(self.experience.library)} plans')
+                                   f'{len(self.experience.library)} plans, '
+                                   f'{self.experience.episodes} episodes')
             self._warn_if_network_differs(kwargs)
         self._factory = factory
         # in a thread: the node spins and answers while the kernels load, every request

@@ -241,3 +241,20 @@ def test_a_fallback_that_cannot_be_written_either_is_said_so(tmp_path):
         text = save_with_fallback(know, trained_experience(episodes=2), fallback)
     assert text == (f'{know}: Read-only file system; the fallback {fallback} could not be written '
                     'either: Read-only file system'), text
+
+
+def test_a_run_counts_the_episodes_its_recognizer_loaded_not_those_before_its_start(tmp_path):
+    """Two runs at once on one file: the one let in after the other's end loads its episodes."""
+    from artplan_ros.graph import _episodes_loaded
+
+    know = tmp_path / 'k.json'
+    logs = tmp_path / 'logs'
+    assert _episodes_loaded(logs, know, 7) == 7            # no log: the count before the start
+    logs.mkdir()
+    (logs / 'recognizer.log').write_text(
+        '[INFO] [1.0] [recognizer]: loaded knowledge from /elsewhere.json: 1 classes, 1 plans, '
+        '9 episodes\n'
+        f'[INFO] [1.1] [recognizer]: loaded knowledge from {know.resolve()}: 3 classes, 2 plans, '
+        '4 episodes\n')
+    assert _episodes_loaded(logs, know, 0) == 4
+    assert _episodes_loaded(logs, tmp_path / 'other.json', 0) == 0

@@ -12,6 +12,8 @@ journal record is reported in the node's log and the records before it are kept.
 
 from __future__ import annotations
 
+import re
+
 from artplan_ros.core.generator import generate_smoke_set
 from artplan_ros.core.persistence import (decode_state, first_difference, journal_path,
                                           load_state)
@@ -92,7 +94,8 @@ def test_a_recognizer_killed_right_after_acknowledging_a_commit_restarts_with_it
         assert (dup.stored, dup.knowledge_level, dup.n_classes) == (
             first.stored, first.knowledge_level, first.n_classes)
         line = again.wait_log('loaded knowledge from')
-        assert f'{first.n_classes} classes' in line, line
+        assert re.search(rf"{first.n_classes} classes, \d+ plans, {held['episodes']} episodes",
+                         line), line            # read by graph._episodes_loaded
         # the restart wrote the journal's records into the file: the same state, whole
         assert not journal_path(know).exists()
         d = first_difference(decode_state(know.read_bytes()), held)
