@@ -885,12 +885,12 @@ def _structure_and_shadow(X, minority, centroid, depth, chess, table, S, Xs, dn)
                                  np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.float64),
                                  np.empty((0, 1), dtype=np.float64), np.empty(0, dtype=np.int64),
                                  np.empty(1, dtype=np.int64), np.empty(0, dtype=np.int64),
-                                 np.empty((0, 1), dtype=np.uint64))
+                                 np.empty((0, 1), dtype=np.uint64), 0)
 
 
 @njit(cache=True, nogil=True)
 def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn, spans, mass,
-                          XB, bcell, bptr, cgrp, keys):
+                          XB, bcell, bptr, cgrp, keys, tile):
     """
     Compute every map's structure and its X* (step 4) in one pass.
 
@@ -904,11 +904,14 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
     the structure as bits (cell c: bit c; frames of at most 64 columns), for
     ccs.rank_of_bit_rows. S of one map only (shape (1, fn, fm)) serves every map in turn
     (a compiled fit that needs the bit rows alone: less memory to write and keep in cache).
+    tile > 0: the blocks are _tiles(fn, fm, tile, tile) (with cgrp's coarse level), summed
+    by _tile_sums (contiguous, SIMD) instead of cell by cell from bcell.
     """
     P, n, m = X.shape
     fn, fm = S.shape[1], S.shape[2]
     level = np.empty((fn, fm), dtype=np.int64)
     rows = np.empty((depth + 1, fn + 2), dtype=np.uint64)
+    acc = np.empty(fm, dtype=np.float64)              # _tile_sums' column sums
     big = False
     nm = np.uint64(n * m)
     X2 = X.reshape(P, n * m)                          # flat loops over a whole map: SIMD
@@ -917,14 +920,7 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
         up = np.uint64(p)
         sp = p if S.shape[0] == P else 0              # S's row for this map
         usp = np.uint64(sp)
-        count = 0
-        top = 0
-        t = np.uint64(0)                              # unsigned: no wraparound, so SIMD
-        while t < nm:
-            v = X2[up, t]
-            count += v != 0
-            top = max(top, v)
-            t += np.uint64(1)
+        count, top = _count_and_or(X2, up, nm)
         big |= top > 1
         inv = minority and 2 * count > n * m          # density > 1/2: the free cells
         dn[p] = n * m - count if inv else count       # the structure's density (eq. 3)
@@ -954,9 +950,9 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
                     for c in range(m):
                         if (X[p, r, c] != 0) != inv:
                             S[sp, r + (n - 1) - r0, c + (m - 1) - c0] = True
-        if fm <= 64:
-            j0, j1 = _shadow_bits(S[sp], depth, chess, table, rows, Xs[p])
-            if keys.shape[0] > 0:
+        if fm <= 64:                                  # rows and maps indexed, not sliced:
+            j0, j1 = _shadow_bits(S, sp, depth, chess, table, rows, Xs, p)   # no reference
+            if keys.shape[0] > 0:                     # counted at each map
                 for r in range(fn):
                     keys[p, r] = rows[0, r + 1]
         else:
@@ -968,9 +964,11 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
         if spans.shape[0] > 0:
             spans[p, 0] = j0
             spans[p, 1] = j1
-            mass[p] = _bound_sum(Xs[p], j0, j1)   # the zeros outside add exactly 0
+            mass[p] = _row_bound_sum(Xs, p, j0, j1)   # the zeros outside add exactly 0
         if XB.shape[0] > 0:
-            if spans.shape[0] > 0:
+            if tile > 0:
+                _tile_sums(Xs, p, fn, fm, tile, cgrp, acc, XB)
+            elif spans.shape[0] > 0:
                 _fill_sums_in(Xs[p], bcell, bptr, cgrp, XB[p], j0, j1)
             else:
                 _fill_sums(Xs[p], bcell, bptr, cgrp, XB[p])
@@ -978,8 +976,81 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
 
 
 @njit(cache=True, nogil=True)
+def _count_and_or(X2, up, nm):
+    """
+    Return (non-zero cells, OR of the values) of map X2[up] (uint8 cells).
+
+    The OR exceeds 1 exactly when a value does (a value above 1 sets a bit above bit 0).
+    The count runs in 16-bit lanes over chunks of 255 * 256 cells at most (no overflow),
+    the OR in bytes: SIMD lanes 4 and 8 times as wide as 64-bit sums.
+    """
+    count = 0
+    top = np.uint8(0)
+    t = np.uint64(0)                                  # unsigned: no wraparound, so SIMD
+    chunk = np.uint64(65280)
+    while t < nm:
+        end = t + chunk if t + chunk < nm else nm
+        c16 = np.uint16(0)
+        while t < end:
+            v = X2[up, t]
+            c16 = np.uint16(c16 + np.uint16(v != 0))
+            top = np.uint8(top | v)
+            t += np.uint64(1)
+        count += int(c16)
+    return count, top
+
+
+@njit(cache=True, nogil=True, fastmath={'reassoc'})
+def _row_bound_sum(X, p, j0, j1):
+    """_bound_sum of row p of X (indexed: a row's slice would be a counted reference)."""
+    s = 0.0
+    up = np.uint64(p)
+    j = np.uint64(j0)
+    while j < np.uint64(j1):
+        s += X[up, j]
+        j += np.uint64(1)
+    return s
+
+
+@njit(cache=True, nogil=True, fastmath={'reassoc'})
+def _tile_sums(Xs, p, fn, fm, tile, cgrp, acc, XB):
+    """
+    XB[p] = the fine and coarse block sums (_fill_sums) of row p of Xs, for _tiles' blocks.
+
+    Row p is an (fn, fm) map, row-major; fine block (R, t) holds its tile x tile tile at
+    rows R tile.. and columns t tile.. (_tiles). Each tile row's map rows are added column by
+    column into acc (contiguous: SIMD), then each tile's columns; bounds only, so the order
+    of the additions is free (as in _fill_sums_in).
+    """
+    nt = -(-fm // tile)
+    nbf = -(-fn // tile) * nt
+    up = np.uint64(p)
+    ufm = np.uint64(fm)
+    for R in range(-(-fn // tile)):
+        c = np.uint64(0)
+        while c < ufm:
+            acc[c] = 0.0
+            c += np.uint64(1)
+        for r in range(R * tile, min(fn, R * tile + tile)):
+            o = np.uint64(r) * ufm
+            c = np.uint64(0)
+            while c < ufm:
+                acc[c] += Xs[up, o + c]
+                c += np.uint64(1)
+        for t in range(nt):
+            s = 0.0
+            for c2 in range(t * tile, min(fm, t * tile + tile)):
+                s += acc[c2]
+            XB[up, np.uint64(R * nt + t)] = s
+    for b in range(nbf, XB.shape[1]):
+        XB[up, b] = 0.0
+    for b in range(cgrp.shape[0]):
+        XB[up, nbf + cgrp[b]] += XB[up, b]
+
+
+@njit(cache=True, nogil=True)
 def _fit_compiled(X, minority, centroid, depth, chess, table, fn, fm, nb, bcell, bptr, cgrp,
-                  c_max, first_min, rho, beta, printed):
+                  c_max, first_min, rho, beta, printed, tile):
     """
     Run ShadowedART.fit's steps 2-8 in one compiled call (frames of at most 64 columns).
 
@@ -1002,7 +1073,7 @@ def _fit_compiled(X, minority, centroid, depth, chess, table, fn, fm, nb, bcell,
     XB = np.empty((P, nb), dtype=np.float64)
     keys = np.empty((P, fn), dtype=np.uint64)
     big = _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn, spans,
-                                mass, XB, bcell, bptr, cgrp, keys)              # step 4
+                                mass, XB, bcell, bptr, cgrp, keys, tile)        # step 4
     if big:
         none = np.empty(0, dtype=np.int64)
         return (True, none, none, np.empty((0, d), dtype=np.float64), np.empty(0),
@@ -1031,9 +1102,9 @@ def _fit_compiled(X, minority, centroid, depth, chess, table, fn, fm, nb, bcell,
 
 
 @njit(cache=True, nogil=True)
-def _shadow_bits(Sp, depth, chess, table, rows, out):
+def _shadow_bits(S, sp, depth, chess, table, rows, Xs, p):
     """
-    Write X* of one structure Sp (at most 64 columns) into out (row-major), as bit rows.
+    Write X* of structure S[sp] (at most 64 columns) into row p of Xs (row-major), as bit rows.
 
     rows[k, r + 1] holds, as bits, the cells of row r within distance k of an obstacle:
     each level is the previous one dilated by one cell (3 x 3 square: chessboard, cross:
@@ -1042,16 +1113,17 @@ def _shadow_bits(Sp, depth, chess, table, rows, out):
     Returns out's span [start, stop) from its first to its last non-zero cell (_span), read
     off the deepest level's rows (table[depth + 1] = 0 outside them; (0, 0) if none).
     """
-    fn, fm = Sp.shape
+    fn, fm = S.shape[1], S.shape[2]
     one = np.uint64(1)
     full = ~np.uint64(0) >> np.uint64(64 - fm)
+    usp = np.uint64(sp)
     for k in range(depth + 1):
         rows[k, 0] = 0
         rows[k, fn + 1] = 0
     for r in range(fn):
         bits = np.uint64(0)
         for c in range(fm):                         # branch-free: the cells are data
-            bits |= np.uint64(Sp[r, c]) << np.uint64(c)
+            bits |= np.uint64(S[usp, r, c]) << np.uint64(c)
         rows[0, r + 1] = bits
     for k in range(1, depth + 1):
         for r in range(1, fn + 1):
@@ -1085,11 +1157,12 @@ def _shadow_bits(Sp, depth, chess, table, rows, out):
             c -= 1
         j1 = r1 * fm + c + 1
     ufm = np.uint64(fm)
+    up = np.uint64(p)
     for r in range(fn):                             # X* = table[level]: the levels are nested
         o = np.uint64(r) * ufm                      # (R_0 in R_1 ... in R_depth), so the row
         c = np.uint64(0)                            # is first the value beyond the shadow, then
         while c < ufm:                              # each level from the deepest up written
-            out[o + c] = zero                       # over it where its bit row holds the cell
+            Xs[up, o + c] = zero                    # over it where its bit row holds the cell
             c += one                                # (masked stores: the loops vectorise)
         if rows[depth, r + 1] == 0:
             continue
@@ -1099,7 +1172,7 @@ def _shadow_bits(Sp, depth, chess, table, rows, out):
             c = np.uint64(0)
             while c < ufm:
                 if (m >> c) & one:
-                    out[o + c] = tk
+                    Xs[up, o + c] = tk
                 c += one
     return j0, j1
 
@@ -1393,7 +1466,7 @@ class ShadowedART(_ARTBase):
                     self.shadow_metric == 'chessboard', self._table, S, Xs, dn)
             if with_blocks:
                 big = _structure_and_blocks(*args, spans, mass, XB, self._bcell, self._bptr,
-                                            self._cgrp, _NO_KEYS)
+                                            self._cgrp, _NO_KEYS, 0)
             else:
                 big = _structure_and_shadow(*args)
             if big:                              # _binary_maps left this check to the pass
@@ -1492,7 +1565,7 @@ class ShadowedART(_ARTBase):
             np.ascontiguousarray(X8), self.polarity == 'minority', self.registration == 'centroid',
             self.shadow_depth, self.shadow_metric == 'chessboard', self._table, fn, fm, self._nb,
             self._bcell, self._bptr, self._cgrp, self.c_max, self.first_centre == 'min', rho, beta,
-            printed)
+            printed, self._TILE)
         if big:                                  # _binary_maps left this check to the pass
             raise ValueError('ShadowedART input must hold only 0 and 1')
         self.centres_ = centres
