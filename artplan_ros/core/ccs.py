@@ -189,10 +189,13 @@ def _dot(a, b):
     return s
 
 
-@njit(cache=True, nogil=True, fastmath={'reassoc'})
+@njit(cache=True, nogil=True, fastmath={'reassoc', 'contract'})
 def _row_dot32(X, i, y, a, b):
     """
     Return X[i, a:b] . y[a:b] in float32, reassociated (SIMD); a filter only (see _seek).
+
+    Contracted (fused multiply-adds): a product added unrounded errs less than a rounded
+    one, so _seek's rounding bound still holds.
 
     Indexed, not sliced (numba updates a slice's reference count atomically), with unsigned
     indices (no negative-index wraparound, so contiguous SIMD loads rather than gathers).
@@ -283,6 +286,21 @@ def row_spans(xs):
 
 
 @njit(cache=True, nogil=True)
+def _add_row(xs, up, a, b, ysum, y32):
+    """
+    ysum[a:b] += xs[up, a:b] and y32[a:b] = the new ysum[a:b] in float32 (_seek's centres).
+
+    A function of its own, indexed and unsigned (as _row_dot32), so its loop is SIMD.
+    """
+    j = np.uint64(a)
+    while j < np.uint64(b):
+        v = ysum[j] + xs[up, j]
+        ysum[j] = v
+        y32[j] = v
+        j += np.uint64(1)
+
+
+@njit(cache=True, nogil=True)
 def _seek(xs, mass, rank, group, first, n_max, tie, spans):
     """
     Pick the next centres (steps 5-6 repeated).
@@ -363,26 +381,23 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
         C += 1
         gp = group[p]
         up = np.uint64(p)
-        j = np.uint64(spans[p, 0])               # unsigned, indexed: SIMD (as _row_dot32)
-        while j < np.uint64(spans[p, 1]):
-            ysum[j] += xs[up, j]
-            y32[j] = ysum[j]
-            j += np.uint64(1)
-        n = 0
+        _add_row(xs, up, spans[p, 0], spans[p, 1], ysum, y32)
+        un = np.uint64(0)                        # unsigned indices: no wraparound code
         lo = -1
         key_lo = np.inf
-        for t in range(nf):                      # drop the centre's group; the least bound
-            if fgrp[t] == gp:
-                continue
-            k = fkey[t]
-            fi[n] = fi[t]
-            fgrp[n] = fgrp[t]
-            fkey[n] = k
-            if k < key_lo:
-                lo = n
-                key_lo = k
-            n += 1
-        nf = n
+        ut = np.uint64(0)
+        while ut < np.uint64(nf):                # drop the centre's group; the least bound
+            if fgrp[ut] != gp:
+                k = fkey[ut]
+                fi[un] = fi[ut]
+                fgrp[un] = fgrp[ut]
+                fkey[un] = k
+                if k < key_lo:
+                    lo = np.int64(un)
+                    key_lo = k
+                un += np.uint64(1)
+            ut += np.uint64(1)
+        nf = np.int64(un)
         if C >= n_max or nf == 0:
             break
         best = np.inf
@@ -396,10 +411,14 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
             ub_min = v * hi_f * inv[i] * slack
             thr = (ub_min + 2.0 * tie * max(1.0, ub_min / C) * C) * slack
             cand[0] = lo
-            nc = 1
-            for t in range(nf):                  # all that may be under it, branch-free
-                cand[nc] = t
-                nc += (fkey[t] <= thr) & (t != lo)
+            unc = np.uint64(1)
+            ulo = np.uint64(lo)
+            ut = np.uint64(0)
+            while ut < np.uint64(nf):            # all that may be under it, branch-free
+                cand[unc] = ut
+                unc += np.uint64((fkey[ut] <= thr) & (ut != ulo))
+                ut += np.uint64(1)
+            nc = np.int64(unc)
             for q in range(1, nc):               # their float32 refresh: nothing depends on
                 i = fi[cand[q]]                  # one value before the next is started, so
                 v32[q] = np.float64(_row_dot32(xs32, i, y32, sp32[i, 0], sp32[i, 1])) \
