@@ -121,12 +121,15 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     nb = WB.shape[1]
     nbf = bptr.shape[0] - 1                      # fine blocks; nb - nbf coarse ones
     half = d // 2
-    xb = np.zeros(nb)
+    # the sample's block sums: row xr of XBs (the caller's XB, or one row summed here); rows
+    # of X, XBs and W are indexed, never sliced (a slice is a reference counted atomically)
+    XBs = XB if XB.shape[0] > 0 else np.zeros((1, nb))
     nz = np.empty(d, dtype=np.int64)
     margin = _tie_margin(d)
     for i in range(start, P):
         row = order[i] if order.shape[0] > 0 else i
-        x = X[row]
+        ur = np.uint64(row)
+        xr = row if XB.shape[0] > 0 else 0
         xnorm = 0.0
         nnz = 0
         j0 = 0
@@ -136,24 +139,21 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                 j0 = XS[row, 0]
                 j1 = XS[row, 1]
             else:
-                j0, j1 = _span(x)
-            xnorm = _bound_sum(x, j0, j1)
+                j0, j1 = _row_span(X, row)
+            xnorm = _row_bound_sum(X, row, j0, j1)
         elif kind == _ART1:                      # |I| = d / 2 for complement-coded input
             for j in range(d):
-                xnorm += x[j]
+                xnorm += X[ur, j]
         if kind != _SHADOWED:                    # branch-free: nz[:nnz] = cells with x != 0
             for j in range(d):
                 nz[nnz] = j
-                nnz += x[j] != 0.0
+                nnz += X[ur, j] != 0.0
         bounded = N >= _MIN_BOUNDED and kind != _ART1
         first = hints[row] if hints.shape[0] > 0 and kind == _SHADOWED else -1
         if first >= N:
             first = -1
-        if bounded:
-            if XB.shape[0] > 0:
-                xb = XB[row]
-            else:
-                _fill_sums(x, bcell, bptr, cgrp, xb)
+        if bounded and XB.shape[0] == 0:
+            _fill_sums(X[row], bcell, bptr, cgrp, XBs[0])
         # shadowed: first the fast pass (unsure: a decision fell within the rounding margin)
         fast = kind == _SHADOWED
         while True:
@@ -182,24 +182,24 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                         _fill_sums(W[k], bcell, bptr, cgrp, WB[k])
                     if kind == _SHADOWED:            # T <= sa / so, compared without dividing
                         if nb > nbf:                 # coarse blocks first
-                            sa, so = _block_minmax(xb, WB, k, nbf, nb)
+                            sa, so = _block_minmax(XBs, xr, WB, k, nbf, nb)
                             if _ruled_out_ratio(sa, so, rho, best_t, top_t, learn):
                                 continue
-                        sa, so = _block_minmax(xb, WB, k, 0, nbf)
+                        sa, so = _block_minmax(XBs, xr, WB, k, 0, nbf)
                         if _ruled_out_ratio(sa, so, rho, best_t, top_t, learn):
                             continue
                     else:
                         if nb > nbf:                 # coarse blocks first
-                            tb, mb = _block_bound(xb, WB, k, nbf, nb, alpha, wsum[k], half)
+                            tb, mb = _block_bound(XBs, xr, WB, k, nbf, nb, alpha, wsum[k], half)
                             if _ruled_out(tb, mb, rho, best_t, top_t, learn):
                                 continue
-                        tb, mb = _block_bound(xb, WB, k, 0, nbf, alpha, wsum[k], half)
+                        tb, mb = _block_bound(XBs, xr, WB, k, 0, nbf, alpha, wsum[k], half)
                         if _ruled_out(tb, mb, rho, best_t, top_t, learn):
                             continue
                 s_and = 0.0
                 if kind == _SHADOWED:
                     if fast:
-                        t = _shadowed_t_fast(x, W, k, j0, j1, xnorm, wsum[k])
+                        t = _shadowed_t_fast(X, row, W, k, j0, j1, xnorm, wsum[k])
                         if abs(t - rho) <= margin * (t if t > rho else rho):
                             unsure = True                          # T >= rho not decided
                         if t <= best_t and best_t - t <= margin * (best_t + t):
@@ -207,12 +207,12 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                         elif t > best_t and best >= 0 and t - best_t <= margin * (best_t + t):
                             unsure = True
                     else:
-                        t = _shadowed_t(x, W, k)               # eq. 6
+                        t = _shadowed_t(X, row, W, k)          # eq. 6
                     m = t                                     # step 11: T is also the match
                 else:
                     for q in range(nnz):             # x = 0 cells add min(0, w) = 0
                         j = nz[q]
-                        xv = x[j]
+                        xv = X[ur, j]
                         wv = W[k, j]
                         s_and += xv if xv < wv else wv
                     if kind == _FUZZY:
@@ -233,28 +233,28 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                 continue
             break
         if fast and exact_choice and best >= 0:  # the winner's T with the sequential sums
-            best_t = _shadowed_t(x, W, best)
+            best_t = _shadowed_t(X, row, W, best)
         if best >= 0:
             labels[i] = best
             choices[i] = best_t
             news[i] = False
             if learn:
-                wk = W[best]
+                ub = np.uint64(best)
                 wb_kept = False
                 if kind == _FUZZY:
                     for j in range(d):
-                        a = x[j]
-                        w = wk[j]
-                        wk[j] = beta * (a if a < w else w) + (1.0 - beta) * w
+                        a = X[ur, j]
+                        w = W[ub, j]
+                        W[ub, j] = beta * (a if a < w else w) + (1.0 - beta) * w
                 elif kind == _ART1:
                     for j in range(d):
-                        a = x[j]
-                        w = wk[j]
-                        wk[j] = a if a < w else w
+                        a = X[ur, j]
+                        w = W[ub, j]
+                        W[ub, j] = a if a < w else w
                 elif printed:
                     for j in range(d):
-                        a = x[j]
-                        w = wk[j]
+                        a = X[ur, j]
+                        w = W[ub, j]
                         if a < w:
                             w = (1.0 - beta) * (w - a)           # eq. 11
                         elif a > w and w > 0.0:
@@ -262,20 +262,19 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                         elif a > w:
                             w = beta * a                         # eq. 13
                         # a == w: unchanged                         eq. 14
-                        wk[j] = w
+                        W[ub, j] = w
                 else:
-                    for j in range(d):
-                        wk[j] = wk[j] + beta * (x[j] - wk[j])    # text reading of eqs. 11-14
+                    _text_update(X, ur, W, ub, beta)             # text reading of eqs. 11-14
                     if bounded and (counts[best] + 1) % _RESUM != 0 and WB[best, 0] == WB[best, 0]:
                         for b in range(nb):
-                            WB[best, b] = WB[best, b] + beta * (xb[b] - WB[best, b])
+                            WB[best, b] = WB[best, b] + beta * (XBs[xr, b] - WB[best, b])
                         wb_kept = True
                 if kind == _SHADOWED:            # |W| only bounds T (weights are >= 0)
-                    wsum[best] = _bound_sum(wk, 0, d)
+                    wsum[best] = _row_bound_sum(W, best, 0, d)
                 else:
                     s = 0.0
                     for j in range(d):
-                        s += abs(wk[j])
+                        s += abs(W[ub, j])
                     wsum[best] = s
                 if not wb_kept:
                     WB[best, 0] = np.nan         # block sums stale until a bound needs them
@@ -288,16 +287,16 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
             if N == cap:
                 return i, N
             if kind == _SHADOWED:                # step 12 + eq. 10: new neuron, W = input
-                W[N] = x
+                _copy_row(X, ur, W, np.uint64(N))
                 s = xnorm
             else:
                 s = 0.0
                 for j in range(d):
-                    W[N, j] = x[j]
-                    s += abs(x[j])
+                    W[N, j] = X[ur, j]
+                    s += abs(X[ur, j])
             if bounded:
                 for b in range(nb):
-                    WB[N, b] = xb[b]
+                    WB[N, b] = XBs[xr, b]
             else:
                 WB[N, 0] = np.nan
             wsum[N] = s
@@ -330,12 +329,48 @@ def _span(x):
 
 
 @njit(cache=True, nogil=True, inline='always')
-def _shadowed_t(x, W, k):
-    """T = |x ^ w| / |x v w| (eq. 6) for w = W[k], both sums sequential over the cells."""
+def _row_span(X, row):
+    """Return _span of X[row] (indexed: a row's slice would be a counted reference)."""
+    d = X.shape[1]
+    lo = 0
+    while lo < d and X[row, lo] == 0.0:
+        lo += 1
+    if lo == d:
+        return 0, 0
+    hi = d
+    while X[row, hi - 1] == 0.0:
+        hi -= 1
+    return lo, hi
+
+
+@njit(cache=True, nogil=True)
+def _text_update(X, ur, W, ub, beta):
+    """W[ub] <- W[ub] + beta (X[ur] - W[ub]), cell by cell (the text rule; SIMD)."""
+    j = np.uint64(0)
+    d = np.uint64(X.shape[1])
+    while j < d:
+        w = W[ub, j]
+        W[ub, j] = w + beta * (X[ur, j] - w)
+        j += np.uint64(1)
+
+
+@njit(cache=True, nogil=True)
+def _copy_row(X, ur, W, un):
+    """W[un] = X[ur] (eq. 10's new neuron), indexed and unsigned: SIMD, no counted slice."""
+    j = np.uint64(0)
+    d = np.uint64(X.shape[1])
+    while j < d:
+        W[un, j] = X[ur, j]
+        j += np.uint64(1)
+
+
+@njit(cache=True, nogil=True, inline='always')
+def _shadowed_t(X, row, W, k):
+    """T = |x ^ w| / |x v w| (eq. 6) for x = X[row], w = W[k], sums sequential over the cells."""
     s_and = 0.0
     s_or = 0.0
-    for j in range(x.shape[0]):
-        a = x[j]
+    for j in range(X.shape[1]):
+        a = X[row, j]
         b = W[k, j]
         if a < b:
             s_and += a
@@ -347,9 +382,9 @@ def _shadowed_t(x, W, k):
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _shadowed_t_fast(x, W, k, j0, j1, xn, wn):
+def _shadowed_t_fast(X, row, W, k, j0, j1, xn, wn):
     """
-    Return T of eq. 6 for w = W[k] from a reassociated (SIMD) sum of the minima alone.
+    Return T of eq. 6 for x = X[row], w = W[k] from a reassociated (SIMD) sum of the minima.
 
     The minima are summed over x's cells [j0, j1) (x = 0 outside adds min(0, w) = 0),
     indexed rather than sliced (numba updates a slice's reference count atomically).
@@ -361,9 +396,10 @@ def _shadowed_t_fast(x, W, k, j0, j1, xn, wn):
     (d - 1) u |x v w|, since |x| + |w| <= 2 |x v w|) and the sequential one within (2 d + 1) u T.
     """
     s_and = 0.0
+    ur = np.uint64(row)
     j = np.uint64(j0)                        # unsigned: no wraparound, so SIMD loads
     while j < np.uint64(j1):
-        a = x[j]
+        a = X[ur, j]
         b = W[np.uint64(k), j]
         s_and += a if a < b else b
         j += np.uint64(1)
@@ -393,9 +429,9 @@ def _bound_sum(w, j0, j1):
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _block_minmax(xb, WB, k, b0, b1):
+def _block_minmax(XB, xr, WB, k, b0, b1):
     """
-    Return (sa, so): the sums of the minima and maxima of xb and WB[k], blocks b0..b1-1.
+    Return (sa, so): the sums of the minima and maxima of XB[xr] and WB[k], blocks b0..b1-1.
 
     sa >= |x^w| and so <= |x v w|, so sa / so bounds the shadowed T (reassociated sums:
     _ruled_out_ratio inflates the bound by _SAFE). Not inlined by numba (LLVM inlines it):
@@ -405,7 +441,7 @@ def _block_minmax(xb, WB, k, b0, b1):
     sa = 0.0
     so = 0.0
     for b in range(b0, b1):
-        u = xb[b]
+        u = XB[xr, b]
         v = WB[k, b]
         sa += u if u < v else v
         so += v if u < v else u
@@ -413,14 +449,14 @@ def _block_minmax(xb, WB, k, b0, b1):
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _block_bound(xb, WB, k, b0, b1, alpha, wsum_k, half):
+def _block_bound(XB, xr, WB, k, b0, b1, alpha, wsum_k, half):
     """
     Return fuzzy ART's (bound of T, bound of the match) from the block sums b0..b1-1.
 
     sa = sum of the minima of the block sums of x and w = WB[k] >= |x^w|; the sum is
     reassociated (SIMD): a bound is inflated by _SAFE before it rules a neuron out.
     """
-    sa, _ = _block_minmax(xb, WB, k, b0, b1)
+    sa, _ = _block_minmax(XB, xr, WB, k, b0, b1)
     return sa / (alpha + wsum_k), sa / half
 
 
@@ -1037,10 +1073,13 @@ def _tile_sums(Xs, p, fn, fm, tile, cgrp, acc, XB):
             while c < ufm:
                 acc[c] += Xs[up, o + c]
                 c += np.uint64(1)
-        for t in range(nt):
+        for t in range(nt):                           # unsigned: plain loads, no gathers
             s = 0.0
-            for c2 in range(t * tile, min(fm, t * tile + tile)):
-                s += acc[c2]
+            c = np.uint64(t * tile)
+            end = np.uint64(min(fm, t * tile + tile))
+            while c < end:
+                s += acc[c]
+                c += np.uint64(1)
             XB[up, np.uint64(R * nt + t)] = s
     for b in range(nbf, XB.shape[1]):
         XB[up, b] = 0.0
