@@ -1054,32 +1054,32 @@ def _tile_sums(Xs, p, fn, fm, tile, cgrp, acc, XB):
     XB[p] = the fine and coarse block sums (_fill_sums) of row p of Xs, for _tiles' blocks.
 
     Row p is an (fn, fm) map, row-major; fine block (R, t) holds its tile x tile tile at
-    rows R tile.. and columns t tile.. (_tiles). Each tile row's map rows are added column by
-    column into acc (contiguous: SIMD), then each tile's columns; bounds only, so the order
-    of the additions is free (as in _fill_sums_in).
+    rows R tile.. and columns t tile.. (_tiles). A whole 4 x 4 tile is summed by loops of
+    constant length (unrolled: four contiguous runs of 4 cells, SIMD), any other tile cell
+    by cell; bounds only, so the order of the additions is free (as in _fill_sums_in).
+    acc: unused (kept for the callers' one scratch row).
     """
     nt = -(-fm // tile)
-    nbf = -(-fn // tile) * nt
+    nR = -(-fn // tile)
+    nbf = nR * nt
     up = np.uint64(p)
     ufm = np.uint64(fm)
-    for R in range(-(-fn // tile)):
-        c = np.uint64(0)
-        while c < ufm:
-            acc[c] = 0.0
-            c += np.uint64(1)
-        for r in range(R * tile, min(fn, R * tile + tile)):
-            o = np.uint64(r) * ufm
-            c = np.uint64(0)
-            while c < ufm:
-                acc[c] += Xs[up, o + c]
-                c += np.uint64(1)
-        for t in range(nt):                           # unsigned: plain loads, no gathers
+    for R in range(nR):
+        r0 = R * tile
+        for t in range(nt):
+            c0 = t * tile
+            base = np.uint64(r0) * ufm + np.uint64(c0)
             s = 0.0
-            c = np.uint64(t * tile)
-            end = np.uint64(min(fm, t * tile + tile))
-            while c < end:
-                s += acc[c]
-                c += np.uint64(1)
+            if tile == 4 and r0 + 4 <= fn and c0 + 4 <= fm:
+                for i in range(4):
+                    o = base + np.uint64(i) * ufm
+                    for j in range(4):
+                        s += Xs[up, o + np.uint64(j)]
+            else:
+                for r in range(r0, min(fn, r0 + tile)):
+                    o = np.uint64(r) * ufm
+                    for c in range(c0, min(fm, c0 + tile)):
+                        s += Xs[up, o + np.uint64(c)]
             XB[up, np.uint64(R * nt + t)] = s
     for b in range(nbf, XB.shape[1]):
         XB[up, b] = 0.0
