@@ -659,7 +659,8 @@ class _ARTBase:
             WB[:n] = self._WB[:n]
         self._W, self._wsum, self._counts, self._WB = W, wsum, counts, WB
 
-    def _check_dim(self, d: int) -> None:
+    def _check_dim(self, d: int, alloc: bool = True) -> None:
+        """Fix the input size (and block layout) at the first input; alloc: room for neurons."""
         if self._dim is None:
             self._dim = int(d)
             key = (type(self), self._dim, getattr(self, 'input_shape', None),
@@ -674,7 +675,8 @@ class _ARTBase:
                 layout = (blk, bcell, bptr, cgrp, nb)
                 _LAYOUTS[key] = layout
             self._blk, self._bcell, self._bptr, self._cgrp, self._nb = layout
-            self._alloc(self._dim, self._INITIAL_CAPACITY)
+            if alloc:
+                self._alloc(self._dim, self._INITIAL_CAPACITY)
         elif d != self._dim:
             raise ValueError(f'input has {d} values, the network was built for {self._dim}')
 
@@ -947,7 +949,6 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
     fn, fm = S.shape[1], S.shape[2]
     level = np.empty((fn, fm), dtype=np.int64)
     rows = np.empty((depth + 1, fn + 2), dtype=np.uint64)
-    acc = np.empty(fm, dtype=np.float64)              # _tile_sums' column sums
     big = False
     nm = np.uint64(n * m)
     X2 = X.reshape(P, n * m)                          # flat loops over a whole map: SIMD
@@ -1003,7 +1004,7 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
             mass[p] = _row_bound_sum(Xs, p, j0, j1)   # the zeros outside add exactly 0
         if XB.shape[0] > 0:
             if tile > 0:
-                _tile_sums(Xs, p, fn, fm, tile, cgrp, acc, XB)
+                _tile_sums(Xs, p, fn, fm, tile, cgrp, XB)
             elif spans.shape[0] > 0:
                 _fill_sums_in(Xs[p], bcell, bptr, cgrp, XB[p], j0, j1)
             else:
@@ -1049,7 +1050,7 @@ def _row_bound_sum(X, p, j0, j1):
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _tile_sums(Xs, p, fn, fm, tile, cgrp, acc, XB):
+def _tile_sums(Xs, p, fn, fm, tile, cgrp, XB):
     """
     XB[p] = the fine and coarse block sums (_fill_sums) of row p of Xs, for _tiles' blocks.
 
@@ -1057,7 +1058,6 @@ def _tile_sums(Xs, p, fn, fm, tile, cgrp, acc, XB):
     rows R tile.. and columns t tile.. (_tiles). A whole 4 x 4 tile is summed by loops of
     constant length (unrolled: four contiguous runs of 4 cells, SIMD), any other tile cell
     by cell; bounds only, so the order of the additions is free (as in _fill_sums_in).
-    acc: unused (kept for the callers' one scratch row).
     """
     nt = -(-fm // tile)
     nR = -(-fn // tile)
@@ -1597,7 +1597,7 @@ class ShadowedART(_ARTBase):
                 return self.labels_
             self.labels_ = self._present(Xs, True, XB=XB, spans=spans, hints=hints)[0]  # step 8
             return self.labels_
-        self._check_dim(fn * fm)
+        self._check_dim(fn * fm, alloc=False)    # the compiled fit makes the weights
         X8 = Xb.view(np.uint8) if Xb.dtype == np.bool_ else Xb
         alpha, rho, beta, printed = self._kernel_args()
         big, centres, labels, W, wsum, WB, counts, N = _fit_compiled(
@@ -1606,6 +1606,8 @@ class ShadowedART(_ARTBase):
             self._bcell, self._bptr, self._cgrp, self.c_max, self.first_centre == 'min', rho, beta,
             printed, self._TILE)
         if big:                                  # _binary_maps left this check to the pass
+            if self._W.shape[1] != self._dim:    # a fresh network: its room, as _check_dim's
+                self._alloc(self._dim, self._INITIAL_CAPACITY)
             raise ValueError('ShadowedART input must hold only 0 and 1')
         self.centres_ = centres
         self._W, self._wsum, self._WB, self._counts, self._N = W, wsum, WB, counts, int(N)
