@@ -140,6 +140,7 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
                 j1 = XS[row, 1]
             else:
                 j0, j1 = _row_span(X, row)
+            j0, j1 = _widened(j0, j1, d)
             xnorm = _row_bound_sum(X, row, j0, j1)
         elif kind == _ART1:                      # |I| = d / 2 for complement-coded input
             for j in range(d):
@@ -341,6 +342,25 @@ def _row_span(X, row):
     while X[row, hi - 1] == 0.0:
         hi -= 1
     return lo, hi
+
+
+_WIDE = 16   # _shadowed_t_fast's SIMD loop takes this many cells per turn
+
+
+@njit(cache=True, nogil=True, inline='always')
+def _widened(j0, j1, d):
+    """
+    Return the span [j0, j1) widened to a whole number of _WIDE cells within [0, d), if any.
+
+    The cells added lie outside x's span, where x = 0 adds exactly 0 to |x ^ w| and |x|;
+    so _shadowed_t_fast's loop runs without its scalar remainder (the sum's order is free).
+    """
+    n = -(-(j1 - j0) // _WIDE) * _WIDE
+    if n > d:
+        return 0, d
+    if j0 + n <= d:
+        return j0, j0 + n
+    return d - n, d
 
 
 @njit(cache=True, nogil=True)
