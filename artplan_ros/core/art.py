@@ -19,7 +19,6 @@ paper are recorded in docs/paper-readings.md.
 from __future__ import annotations
 
 import math
-import threading
 
 import numpy as np
 
@@ -69,8 +68,6 @@ _NO_SPANS = np.zeros((0, 2), dtype=np.int64)   # _run: find each row's span itse
 _NO_HINTS = np.zeros(0, dtype=np.int64)   # _run: score the neurons in order
 _NO_BLOCKS = np.zeros((0, 1), dtype=np.float64)   # _structure_and_shadow: no block sums
 _NO_KEYS = np.zeros((0, 1), dtype=np.uint64)      # _structure_and_blocks: no bit rows
-_INITIAL_ROOM = 16    # _fit_compiled: room for this many classes at first, then doubled
-_NO_WORK = np.zeros(0, dtype=np.float64)   # _fit_compiled: no scratch, X* allocated
 _RESUM = 64      # text rule: block sums updated linearly, summed afresh every _RESUM updates
 
 
@@ -1112,7 +1109,7 @@ def _tile_sums(Xs, p, fn, fm, tile, cgrp, XB):
 
 @njit(cache=True, nogil=True)
 def _fit_compiled(X, minority, centroid, depth, chess, table, fn, fm, nb, bcell, bptr, cgrp,
-                  c_max, first_min, rho, beta, printed, tile, work):
+                  c_max, first_min, rho, beta, printed, tile):
     """
     Run ShadowedART.fit's steps 2-8 in one compiled call (frames of at most 64 columns).
 
@@ -1128,10 +1125,7 @@ def _fit_compiled(X, minority, centroid, depth, chess, table, fn, fm, nb, bcell,
     P = X.shape[0]
     d = fn * fm
     S = np.empty((1, fn, fm), dtype=np.bool_)    # one map's structure at a time: the bit rows
-    if work.shape[0] >= P * d:                   # (keys) are what the ranks need
-        Xs = work[:P * d].reshape(P, d)          # X* in the caller's scratch (never kept)
-    else:
-        Xs = np.empty((P, d), dtype=np.float64)
+    Xs = np.empty((P, d), dtype=np.float64)      # (keys) are what the ranks need
     dn = np.empty(P, dtype=np.float64)
     spans = np.empty((P, 2), dtype=np.int64)
     mass = np.empty(P, dtype=np.float64)
@@ -1144,16 +1138,9 @@ def _fit_compiled(X, minority, centroid, depth, chess, table, fn, fm, nb, bcell,
         return (True, none, none, np.empty((0, d), dtype=np.float64), np.empty(0),
                 np.empty((0, nb), dtype=np.float64), none, 0)
     rank, group = rank_of_bit_rows(keys)
-    rest = work.shape[0] - P * d if work.shape[0] >= P * d else 0
-    work32 = work[work.shape[0] - rest:].view(np.float32) if rest > 0 \
-        else np.empty(0, dtype=np.float32)
-    centres = seek_compiled(Xs, dn, spans, mass, rank, group, c_max, first_min,
-                            work32)                                               # steps 3-6
+    centres = seek_compiled(Xs, dn, spans, mass, rank, group, c_max, first_min)   # steps 3-6
     C = centres.shape[0]
-    # room for the classes, doubled when full (at most a class per presentation): a fit
-    # forms far fewer classes than presentations, and room for C + P of them (838 kB on
-    # 134 views of 20x20) was freed and taken afresh from the system at every fit
-    cap = min(C + P, _INITIAL_ROOM)
+    cap = C + P                                  # a class per presentation at most
     W = np.empty((cap, d), dtype=np.float64)
     wsum = np.empty(cap, dtype=np.float64)
     counts = np.empty(cap, dtype=np.int64)
@@ -1162,42 +1149,15 @@ def _fit_compiled(X, minority, centroid, depth, chess, table, fn, fm, nb, bcell,
     choices = np.empty(max(C, P), dtype=np.float64)
     news = np.zeros(max(C, P), dtype=np.bool_)
     none = np.empty(0, dtype=np.int64)
-    i = 0
-    N = 0
-    while True:                                                                     # step 7
-        i, N = _run(_SHADOWED, Xs, i, W, wsum, WB, bcell, bptr, cgrp, counts, N, 0.0, rho,
-                    beta, printed, True, step7, choices, news, False, XB, centres, spans, none)
-        if i >= C:
-            break
-        W, wsum, counts, WB = _grown(W, wsum, counts, WB, N, min(2 * cap, C + P))
-        cap = W.shape[0]
+    _, N = _run(_SHADOWED, Xs, 0, W, wsum, WB, bcell, bptr, cgrp, counts, 0, 0.0, rho, beta,
+                printed, True, step7, choices, news, False, XB, centres, spans, none)   # step 7
     hints = np.full(P, -1, dtype=np.int64)       # step 8 scores first a centre's own class
     for q in range(C):
         hints[centres[q]] = step7[q]
     labels = np.empty(P, dtype=np.int64)
-    i = 0
-    while True:                                                                     # step 8
-        i, N = _run(_SHADOWED, Xs, i, W, wsum, WB, bcell, bptr, cgrp, counts, N, 0.0, rho,
-                    beta, printed, True, labels, choices, news, False, XB, none, spans, hints)
-        if i >= P:
-            break
-        W, wsum, counts, WB = _grown(W, wsum, counts, WB, N, min(2 * cap, C + P))
-        cap = W.shape[0]
+    _, N = _run(_SHADOWED, Xs, 0, W, wsum, WB, bcell, bptr, cgrp, counts, N, 0.0, rho, beta,
+                printed, True, labels, choices, news, False, XB, none, spans, hints)  # step 8
     return False, centres, labels, W, wsum, WB, counts, N
-
-
-@njit(cache=True, nogil=True)
-def _grown(W, wsum, counts, WB, N, cap):
-    """Return W, wsum, counts and WB with room for cap neurons, the first N kept."""
-    W2 = np.empty((cap, W.shape[1]), dtype=np.float64)
-    wsum2 = np.empty(cap, dtype=np.float64)
-    counts2 = np.empty(cap, dtype=np.int64)
-    WB2 = np.empty((cap, WB.shape[1]), dtype=np.float64)
-    W2[:N] = W[:N]
-    wsum2[:N] = wsum[:N]
-    counts2[:N] = counts[:N]
-    WB2[:N] = WB[:N]
-    return W2, wsum2, counts2, WB2
 
 
 @njit(cache=True, nogil=True)
@@ -1274,29 +1234,6 @@ def _shadow_bits(S, sp, depth, chess, table, rows, Xs, p):
                     Xs[up, o + c] = tk
                 c += one
     return j0, j1
-
-
-_WORK = threading.local()
-_WORK_MAX = 1 << 19        # float64 cells (4 MB): larger scratch is allocated per fit
-
-
-def _scratch(n: int) -> np.ndarray:
-    """
-    Return this thread's scratch of at least n float64 cells (empty if n exceeds _WORK_MAX).
-
-    For ShadowedART.fit's X* rows and CCS's float32 copy, which no result keeps: written
-    whole by every fit (nothing is reused but the memory). Taken afresh at every fit, their
-    pages came back from the system zeroed (minor faults, ~1 us each here) whenever other
-    work between two fits had let the allocator return them. At most _WORK_MAX cells are
-    kept per thread (one thread's fits never overlap; threads have their own).
-    """
-    if n > _WORK_MAX:
-        return _NO_WORK
-    buf = getattr(_WORK, 'buf', None)
-    if buf is None or buf.shape[0] < n:
-        buf = np.empty(max(n, 1 << 16), dtype=np.float64)
-        _WORK.buf = buf
-    return buf
 
 
 def register_centroid(S: np.ndarray) -> np.ndarray:
@@ -1687,7 +1624,7 @@ class ShadowedART(_ARTBase):
             np.ascontiguousarray(X8), self.polarity == 'minority', self.registration == 'centroid',
             self.shadow_depth, self.shadow_metric == 'chessboard', self._table, fn, fm, self._nb,
             self._bcell, self._bptr, self._cgrp, self.c_max, self.first_centre == 'min', rho, beta,
-            printed, self._TILE, _scratch(P * fn * fm + (P * -(-fn * fm // 32) * 32 + 1) // 2))
+            printed, self._TILE)
         if big:                                  # _binary_maps left this check to the pass
             if self._W.shape[1] != self._dim:    # a fresh network: its room, as _check_dim's
                 self._alloc(self._dim, self._INITIAL_CAPACITY)

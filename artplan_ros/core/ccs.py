@@ -25,7 +25,6 @@ _DENSE_BYTES = 1 << 24   # X* larger than this (16 MB): CCS scatters from X*'s n
 _SPARSE_D = 1024         # rows this long and at most this full: float32 refreshes from the
 _SPARSE_FILL = 0.3       # non-zero cells (less memory traffic than the dense rows)
 _RUN32 = 32              # float32 refreshes run over whole runs of this many cells
-_NO_WORK32 = np.zeros(0, dtype=np.float32)   # _seek: no scratch, its float32 copy allocated
 
 
 def density(X: np.ndarray) -> np.ndarray:
@@ -135,21 +134,20 @@ def _bit_rows_cmp(bits, a, b):
 
 
 @njit(cache=True, nogil=True)
-def seek_compiled(xs, dn, spans, mass, rank, group, c_max, first_min, work32):
+def seek_compiled(xs, dn, spans, mass, rank, group, c_max, first_min):
     """
     Return the centres of seek_cluster_centres from X*'s rows, inside a compiled fit.
 
     The same steps (eq. 3's first centre, then _seek or, for large X*, _seek_scatter) for
     a caller that has the structures' densities, X*'s spans and masses and the canonical
-    ranks already (ShadowedART's compiled fit). work32: float32 scratch for _seek's copy of X*
-    (used if large enough, else the copy is allocated).
+    ranks already (ShadowedART's compiled fit).
     """
     P = xs.shape[0]
     c0 = _pick_compiled(dn, rank, first_min, _TIE)                     # eq. 3
     n_max = min(c_max, P)
     if xs.shape[0] * xs.shape[1] * 8 > _DENSE_BYTES:
         return _seek_scatter(xs, mass, rank, group, c0, n_max, _TIE)
-    return _seek(xs, mass, rank, group, c0, n_max, _TIE, spans, work32)
+    return _seek(xs, mass, rank, group, c0, n_max, _TIE, spans)
 
 
 def _pick(values: np.ndarray, rank: np.ndarray, mode: str) -> int:
@@ -303,7 +301,7 @@ def _add_row(xs, up, a, b, ysum, y32):
 
 
 @njit(cache=True, nogil=True)
-def _seek(xs, mass, rank, group, first, n_max, tie, spans, work32):
+def _seek(xs, mass, rank, group, first, n_max, tie, spans):
     """
     Pick the next centres (steps 5-6 repeated).
 
@@ -335,11 +333,7 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans, work32):
     # dense rows: each span widened to whole runs of _RUN32 cells (the zeros added are exact),
     # so the float32 dot products run without a scalar remainder
     d32 = -(-d // _RUN32) * _RUN32
-    P32 = P if not sparse else 0
-    if work32.shape[0] >= P32 * d32:             # the caller's scratch (never kept)
-        xs32 = work32[:P32 * d32].reshape(P32, d32)
-    else:
-        xs32 = np.empty((P32, d32), dtype=np.float32)
+    xs32 = np.empty((P if not sparse else 0, d32), dtype=np.float32)
     sp32 = np.zeros((P, 2), dtype=np.int64)
     if not sparse:
         for i in range(P):
@@ -563,4 +557,4 @@ def seek_cluster_centres(X: np.ndarray, Xs: np.ndarray, c_max: int,
         return _seek_scatter(xs, mass, rank, group, c0, min(int(c_max), P), _TIE)
     if spans is None:
         spans = row_spans(xs)
-    return _seek(xs, mass, rank, group, c0, min(int(c_max), P), _TIE, spans, _NO_WORK32)
+    return _seek(xs, mass, rank, group, c0, min(int(c_max), P), _TIE, spans)
