@@ -1145,11 +1145,12 @@ def _fit_compiled(X, minority, centroid, depth, chess, table, fn, fm, nb, bcell,
     wsum = np.empty(cap, dtype=np.float64)
     counts = np.empty(cap, dtype=np.int64)
     WB = np.empty((cap, nb), dtype=np.float64)
-    step7 = np.empty(C, dtype=np.int64)
+    step7 = np.empty(C, dtype=np.int64)          # compiled _run (half the code to fetch)
     choices = np.empty(max(C, P), dtype=np.float64)
     news = np.zeros(max(C, P), dtype=np.bool_)
     none = np.empty(0, dtype=np.int64)
-    _, N = _run(_SHADOWED, Xs, 0, W, wsum, WB, bcell, bptr, cgrp, counts, 0, 0.0, rho, beta,
+    N = np.int64(0)                              # not a literal 0: steps 7 and 8 share one
+    _, N = _run(_SHADOWED, Xs, 0, W, wsum, WB, bcell, bptr, cgrp, counts, N, 0.0, rho, beta,
                 printed, True, step7, choices, news, False, XB, centres, spans, none)   # step 7
     hints = np.full(P, -1, dtype=np.int64)       # step 8 scores first a centre's own class
     for q in range(C):
