@@ -99,6 +99,17 @@ PARAMETERS = {
     'search_view_side': (True, None, None, "issue 16, beyond the paper: the search's avoidance "
                          'round starts toward the side where the structure view shows the '
                          'obstacle ahead end sooner (R is still drawn; off: R decides)'),
+    'replan_memory': (4, 0, 256, 'issue 16, beyond the paper: where the goal-directed '
+                      'replanning takes over from a recalled plan, the obstacles this robot '
+                      'sensed on structures of the same class (its memory), moved to where at '
+                      'least this many of them match obstacles sensed in this episode and none '
+                      'lies on a cell sensed free, count as known to the replanning until the '
+                      'sensor shows one of them free (0: off)'),
+    'recall_replan': (True, None, None, 'issue 16, beyond the paper: with replan_memory, a '
+                      'recalled plan that fails where the obstacles of its class match those '
+                      'sensed (recalled there) hands over to the goal-directed replanning over '
+                      "them, not the paper's search"),
+    'recall_mirror': (False, None, None, 'x'),
     'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      'is applied again to an obstacle the plan did not expect, before the search'),
     'side_run_on': (True, None, None, 'issue 16, eq. 2 d + Delta: a side move of a recalled plan '
@@ -204,6 +215,9 @@ class Planner:
         self._unrecorded = None             # a step observe left to record_step
         # the robot's own experience of structures it solved: key -> cells sensed (_Memory)
         self.memory: dict = {}
+        # per class, the obstacles each of its last episodes sensed, relative to its start
+        # (one world each; replan_memory)
+        self.shapes: dict = {}
 
     # --- the robot's own experience of structures ---------------------------------
     def memory_snapshot(self) -> dict:
@@ -212,13 +226,15 @@ class Planner:
 
         An episode never changes a remembered entry in place (_mark_unstable and
         _remember_structure put a changed copy under its key), so a copy of the dict is
-        the whole memory: an episode run again (its commit refused) starts from it.
+        the whole memory (with the shapes of each class, replaced, never changed in place):
+        an episode run again (its commit refused) starts from it.
         """
-        return dict(self.memory)
+        return {'structures': dict(self.memory), 'shapes': dict(self.shapes)}
 
     def restore_memory(self, snapshot: dict) -> None:
         """Put back the structure memory of memory_snapshot (an episode run again)."""
-        self.memory = dict(snapshot)
+        self.memory = dict(snapshot['structures'])
+        self.shapes = dict(snapshot['shapes'])
 
     def _mark_unstable(self) -> None:
         """Remember that this structure was sensed otherwise than before: not one world."""
@@ -262,6 +278,8 @@ class Planner:
         self._field = None                  # replanning's cached way (_replan_move)
         self._view_known = False            # the view's obstacles added (_replan_move)
         self._learnt: dict = {}             # replanning's learnt h (Adaptive A*, _a_star)
+        self._recalled = None               # [obstacles recalled, blocked for the replanning]
+        self._recall_at = 0                 # obstacles sensed at the last recall (replan_memory)
         self.mode = 'plan' if plan is not None and plan.moves else 'search'
         self._new_replan = (self.mode == 'search' and self.params['new_class_replan']
                             and bool(self.memory))
@@ -698,6 +716,10 @@ class Planner:
         free, blocked = self.known_free, self.known_blocked
         if self.view_free or self.view_blocked:     # what the view showed at the start
             free, blocked = free | self.view_free, blocked | self.view_blocked
+        sr, sc = self.start
+        shape = frozenset((r - sr, c - sc) for r, c in blocked if min(r, c) >= 0)
+        if shape:                                   # this world's obstacles (replan_memory)
+            self.shapes[key[0]] = (self.shapes.get(key[0], ()) + (shape,))[-_SHAPES:]
         seen = self.memory.pop(key, None)
         if seen is None:
             seen = _Memory(self.start, blocked, free)
@@ -944,6 +966,10 @@ class Planner:
                     if lateral and free == 0 and self._mirror_shut(seg):
                         return self._fail_plan('the side the plan avoids on is shut at '
                                                'contact', replan=True)
+                    if (lateral and not self.reversed and self.params['recall_mirror']
+                            and self._replan_blocked() is not self.known_blocked):
+                        return self._fail_plan('the side the plan avoids on stays blocked '
+                                               'where its obstacles are recalled', replan=True)
                     if lateral and self._reverse_plan():
                         continue
                     if not lateral and free > 0:
@@ -1326,7 +1352,9 @@ class Planner:
         self._fall_back(reason)
         self.plan_failed = True
         self.mode = 'search'
-        if replan or self.params['replan_after_failure']:
+        if (replan or self.params['replan_after_failure']
+                or (self.params['recall_replan'] and self._replan_blocked()
+                    is not self.known_blocked)):
             self.mode, self.replanned, self.searched = 'replan', True, True
         self.queue.clear()
         return None
@@ -1418,7 +1446,7 @@ class Planner:
             self._view_known = True
             self.known_blocked.update(_view_cells(*self._start_view, self.start, self.goal,
                                                   self._start_span)[1])
-        blocked = self.known_blocked
+        blocked = self._replan_blocked()
         pos, goal = self.pos, self.goal
         cache = self._field             # (blocked cells checked, way, rest, the way's first cell)
         tail = old_way = head = None
@@ -1449,6 +1477,10 @@ class Planner:
                 cols += blocked.bounds[2:]
             inside = _Box(min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1)
             found = _a_star(pos, tail, blocked, inside, goal, self._learnt)
+            if found is None and blocked is not self.known_blocked:
+                self._drop_recalled()               # the recalled obstacles shut every way
+                self._recall_at = 1 << 30           # not again in this episode
+                return self._replan_move(reading)
             way, rest = ({}, {}) if found is None else _link_way(
                 pos, found[0], found[1], None, head, old_way, tail, self._learnt)
             cache = self._field = (len(blocked), way, rest, pos)
@@ -1474,6 +1506,92 @@ class Planner:
                                     else 'no stored plan for the class')
         self.pending = 'replan'
         return Move(d, max(1, n))
+
+    def _replan_blocked(self):
+        """
+        Return the cells the replanning takes as blocked: sensed, and recalled (issue 16).
+
+        `replan_memory`: on a look-alike world a recalled plan fails deep in its structure
+        (a cup shifted or moved by rows the view does not show), and the replanning, which
+        takes every unknown cell as free, then feels its way along the inside. The robot
+        has sensed this structure's shape before, on the structures of the same class it
+        met (its memory, never the map): those obstacles, moved to where they match the
+        obstacles sensed in this episode (_recall_obstacles), are known to the replanning
+        from then on, until the sensor shows one of them free (then it goes on without).
+        """
+        known = self.known_blocked
+        if (not self.params['replan_memory'] or self.plan is None or self.recognition is None):
+            return known
+        rec = self._recalled
+        if rec is not None and not rec[0].isdisjoint(self.known_free):
+            self._drop_recalled()               # sensed free: not where it was recalled
+            rec = None
+        if rec is None:
+            if len(known.order) <= self._recall_at:
+                return known                    # nothing new sensed to match
+            self._recall_at = len(known.order)
+            cells = self._recall_obstacles()
+            if not cells:
+                return known
+            both = BlockedCells(known.order)
+            both.update(cells)
+            rec = self._recalled = [cells, both, len(known.order)]
+            self._field, self._learnt = None, {}
+        both = rec[1]
+        both.update(known.order[rec[2]:])       # what was sensed since
+        rec[2] = len(known.order)
+        return both
+
+    def _drop_recalled(self) -> None:
+        """Go on without the recalled obstacles (a way as if they were never recalled)."""
+        self._recalled = None
+        self._field, self._learnt = None, {}    # fewer obstacles: h learnt may be too high
+
+    def _recall_obstacles(self) -> frozenset:
+        """
+        Return the remembered obstacles of this class, moved to match this episode's.
+
+        Each remembered structure of the recognised class votes, for every pair of an
+        obstacle cell sensed in this episode and one sensed there (relative to its start),
+        for the move that puts one on the other; the move with the most votes (at least
+        `replan_memory`) whose matched obstacles lie on no cell sensed free here wins, and
+        the remembered obstacles connected to a matched cell (the same obstacle, not the
+        clutter of another world) are recalled there, less the cells sensed free.
+        """
+        cid = self.recognition.class_id
+        sensed = [cell for cell in self.known_blocked.order if min(cell) >= 0]
+        free, least = self.known_free, self.params['replan_memory']
+        best = (least - 1, frozenset())
+        sr, sc = self.start
+        for shape in reversed(self.shapes.get(cid, ())):     # the latest first
+            votes: dict = {}
+            for (r, c) in sensed:
+                for (mr, mc) in shape:
+                    o = (r - mr - sr, c - mc - sc)
+                    votes[o] = votes.get(o, 0) + 1
+            for o, n in sorted(votes.items(), key=lambda kv: (-kv[1], kv[0]))[:8]:
+                if n <= best[0]:
+                    break
+                moved = {(mr + sr + o[0], mc + sc + o[1]) for mr, mc in shape}
+                keep = _connected([cell for cell in sensed if cell in moved], moved)
+                if keep.isdisjoint(free):
+                    best = (n, keep)
+                    break
+        return frozenset(best[1] - self.known_blocked)
+
+
+def _connected(seeds, cells: set) -> set:
+    """Return the cells of `cells` connected (8 cells round) to one of `seeds`."""
+    keep, todo = set(seeds), list(seeds)
+    while todo:
+        r, c = todo.pop()
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                nb = (r + dr, c + dc)
+                if nb in cells and nb not in keep:
+                    keep.add(nb)
+                    todo.append(nb)
+    return keep
 
 
 def _a_star(pos, tail, blocked, inside, goal, learnt=None) -> tuple | None:
@@ -1725,6 +1843,7 @@ _BY_DELTA = {d.delta: d for d in Direction}
 
 _MEMORY_SIZE = 256   # structures a planner remembers (the oldest is dropped)
 _SAME_WORLD = 0.8    # share of an episode's sensed obstacles known there before: one world
+_SHAPES = 8          # episodes of one class whose obstacles are kept (replan_memory)
 _TRIES = 3           # failed tries on one structure after which the robot stops trying
 
 
