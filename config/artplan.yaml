@@ -97,6 +97,8 @@
     new_class_replan: true
     # issue 16, beyond the paper: the search's avoidance round starts toward the side where the structure view shows the obstacle ahead end sooner (R is still drawn; off: R decides)
     search_view_side: true
+    # issue 16, beyond the paper: the obstacles this robot sensed on earlier structures of the recognised class, moved to where at least this many of them match obstacles sensed in this episode (none on a cell sensed free), are recalled: a recalled plan that fails there, or whose mirror they shut, hands over to the goal-directed replanning, which knows them until the sensor shows one free (0: off) [0, 256]
+    replan_memory: 4
     # times a recalled plan's avoidance (from its first side move on) is applied again to an obstacle the plan did not expect, before the search [0, 16]
     plan_repeats: 8
     # issue 16, eq. 2 d + Delta: a side move of a recalled plan that ends, at its stored length, below an obstacle where the plan goes forward next runs on in Delta steps until the forward way is open (as an avoidance move), instead of dropping the forward move and going on

@@ -99,17 +99,12 @@ PARAMETERS = {
     'search_view_side': (True, None, None, "issue 16, beyond the paper: the search's avoidance "
                          'round starts toward the side where the structure view shows the '
                          'obstacle ahead end sooner (R is still drawn; off: R decides)'),
-    'replan_memory': (4, 0, 256, 'issue 16, beyond the paper: where the goal-directed '
-                      'replanning takes over from a recalled plan, the obstacles this robot '
-                      'sensed on structures of the same class (its memory), moved to where at '
-                      'least this many of them match obstacles sensed in this episode and none '
-                      'lies on a cell sensed free, count as known to the replanning until the '
-                      'sensor shows one of them free (0: off)'),
-    'recall_replan': (True, None, None, 'issue 16, beyond the paper: with replan_memory, a '
-                      'recalled plan that fails where the obstacles of its class match those '
-                      'sensed (recalled there) hands over to the goal-directed replanning over '
-                      "them, not the paper's search"),
-    'recall_mirror': (False, None, None, 'x'),
+    'replan_memory': (4, 0, 256, 'issue 16, beyond the paper: the obstacles this robot sensed '
+                      'on earlier structures of the recognised class, moved to where at least '
+                      'this many of them match obstacles sensed in this episode (none on a cell '
+                      'sensed free), are recalled: a recalled plan that fails there, or whose '
+                      'mirror they shut, hands over to the goal-directed replanning, which knows '
+                      'them until the sensor shows one free (0: off)'),
     'plan_repeats': (8, 0, 16, "times a recalled plan's avoidance (from its first side move on) "
                      'is applied again to an obstacle the plan did not expect, before the search'),
     'side_run_on': (True, None, None, 'issue 16, eq. 2 d + Delta: a side move of a recalled plan '
@@ -966,8 +961,7 @@ class Planner:
                     if lateral and free == 0 and self._mirror_shut(seg):
                         return self._fail_plan('the side the plan avoids on is shut at '
                                                'contact', replan=True)
-                    if (lateral and not self.reversed and self.params['recall_mirror']
-                            and self._replan_blocked() is not self.known_blocked):
+                    if lateral and not self.reversed and self._recalled_shut(seg):
                         return self._fail_plan('the side the plan avoids on stays blocked '
                                                'where its obstacles are recalled', replan=True)
                     if lateral and self._reverse_plan():
@@ -1337,6 +1331,27 @@ class Planner:
                 return False
         return False
 
+    def _recalled_shut(self, seg) -> bool:
+        """
+        Tell whether the recalled obstacles shut the mirrored side of a side move (a pocket).
+
+        `replan_memory` (issue 16): as _mirror_shut, but with the obstacles recalled from
+        this class's memory (_replan_blocked) and through cells not sensed yet: from the
+        cell where the move began, the other way along its row, an obstacle sensed or
+        recalled within `pocket_replan` cells. False when nothing is recalled.
+        """
+        both = self._replan_blocked()
+        if both is self.known_blocked:
+            return False
+        d, done = seg[0], seg[2]
+        dr, dc = d.delta
+        cell = (self.pos[0] - dr * done, self.pos[1] - dc * done)
+        for _ in range(self.params['pocket_replan']):
+            cell = (cell[0] - dr, cell[1] - dc)
+            if cell in both:
+                return min(cell) >= 0           # a map edge is no pocket's wall
+        return False
+
     def _fail_plan(self, reason: str, replan: bool = False) -> None:
         """
         Leave a recalled plan that failed, for the search or the replanning.
@@ -1353,8 +1368,7 @@ class Planner:
         self.plan_failed = True
         self.mode = 'search'
         if (replan or self.params['replan_after_failure']
-                or (self.params['recall_replan'] and self._replan_blocked()
-                    is not self.known_blocked)):
+                or self._replan_blocked() is not self.known_blocked):
             self.mode, self.replanned, self.searched = 'replan', True, True
         self.queue.clear()
         return None

@@ -753,3 +753,73 @@ def test_the_search_starts_toward_the_side_the_view_shows_shorter():
             first[on].add(summary.trace[branches.index('avoid')].direction)
     assert first[True] == {Direction.LEFT}
     assert first[False] == {Direction.LEFT, Direction.RIGHT}
+
+
+def test_a_plan_that_fails_on_a_shifted_cup_replans_over_the_obstacles_it_recalls():
+    """
+    Check `replan_memory`: a failed plan replans over the class's recalled obstacles.
+
+    bench.path_quality's 60x60 world 0 of seed 71, shifted (every obstacle 1-2 cells off):
+    the plan learnt on the first encounter leads into the shifted cup, whose side stays
+    blocked. The robot sensed the cup on its first encounter (same class); matched on the
+    cells it senses inside the cup now, those obstacles are recalled where they lie here and
+    the replanning goes out and round the outside (101 cells), where with 0 it feels its way
+    along the inside after the mirror (141). The first encounters are the same.
+    """
+    from bench.path_quality import family
+    n, seed = 60, 71
+    rng = random.Random(seed * 1000 + n)
+    lay = make_layout(n, rng)
+    worlds = family(lay, 'shifted', 2, random.Random(seed + n))
+    runs = {}
+    for memory in (4, 0):
+        p = core_params()
+        robot = Planner(seed=seed, **{**p.get('planner', {}), 'replan_memory': memory})
+        experience = Experience(**p.get('recognizer', {}))
+        vision = VisionSensor(**p.get('vision', {}))
+        runs[memory] = []
+        for scen in worlds:
+            rec, plan, summary, new = _attempt(robot, experience, vision, scen)
+            _commit(experience, rec, summary, new)
+            runs[memory].append((summary, plan))
+    (first, _), (second, plan) = runs[4]
+    (first_off, _), (second_off, _) = runs[0]
+    assert first.trace == first_off.trace
+    assert plan is not None and second.plan_failed and second.replanned and second.reached_goal
+    assert second.fallback_reason == ('the side the plan avoids on stays blocked where its '
+                                      'obstacles are recalled')
+    assert second_off.reached_goal and second_off.reversed
+    assert second.path_length < second_off.path_length
+
+
+def test_recalled_obstacles_match_where_sensed_and_never_on_a_cell_sensed_free():
+    """
+    Check the recall of `replan_memory`: the class's obstacles moved to match those sensed.
+
+    The robot remembers a cup (relative to its start) from an earlier episode of class 0;
+    here it has sensed three cells of its top two columns to the right and one of its
+    walls: the cup is recalled there, connected to what it matched (a box apart from it is
+    not). With fewer matching cells than `replan_memory`, or a recalled cell sensed free,
+    nothing is recalled.
+    """
+    from artplan_ros.core.plans import ActionPlan
+    from artplan_ros.core.types import Direction, Move, Recognition
+    cup = {(-6, c) for c in range(-2, 3)} | {(r, -2) for r in range(-5, -2)} | {
+        (r, 2) for r in range(-5, -2)}
+    box = {(-12, 8), (-12, 9)}
+    shape = frozenset(cup | box)
+
+    def recall(sensed, free=(), least=4):
+        robot = Planner(seed=1, replan_memory=least)
+        robot.shapes = {0: (shape,)}
+        plan = ActionPlan((Move(Direction.FORWARD, 9),), 0.0, 0)
+        robot.begin_episode((20, 10), (5, 10), Recognition(0, 1.0, False, 1), plan)
+        robot.known_blocked.update(sensed)
+        robot.known_free.update(free)
+        return robot._recall_obstacles()
+
+    moved = {(20 + r, 12 + c) for r, c in cup}
+    sensed = [(14, 11), (14, 12), (14, 13), (15, 14), (16, 14)]
+    assert recall(sensed) == frozenset(moved - set(sensed))
+    assert recall(sensed, least=6) == frozenset()
+    assert recall(sensed, free=[(15, 10)]) == frozenset()
