@@ -343,6 +343,11 @@ def run_ours_mirror_in_pocket(scenarios: list[Scenario], seed: int) -> list[Epis
     return run_ours(scenarios, seed, planner_params={'pocket_replan': 0})
 
 
+def run_ours_before_path10(scenarios: list[Scenario], seed: int) -> list[Episode]:
+    """run_ours as before branch h-path10: no obstacles recalled (replan_memory 0)."""
+    return run_ours(scenarios, seed, planner_params={'replan_memory': 0})
+
+
 def run_ours_before_path9(scenarios: list[Scenario], seed: int) -> list[Episode]:
     """run_ours as before branch h-path9: a new class searches, R alone, no view in replanning."""
     return run_ours(scenarios, seed, planner_params={'new_class_replan': False,
@@ -368,7 +373,8 @@ def run_ours_run_on(scenarios: list[Scenario], seed: int) -> list[Episode]:
 
 #: 'ours' is the product: config/artplan.yaml, i.e. core.art.RECOGNIZER_DEFAULTS and
 #: core.vision.VIEW_DEFAULTS (the target rows); the rest for comparison
-METHODS = (('ours', run_ours), ('ours before h-path9', run_ours_before_path9),
+METHODS = (('ours', run_ours), ('ours before h-path10', run_ours_before_path10),
+           ('ours before h-path9', run_ours_before_path9),
            ('ours, search for a new class', run_ours_new_class_search),
            ('ours before h-path5', run_ours_before_path5),
            ('ours, no pocket turn', run_ours_no_pocket_turn),
@@ -391,14 +397,15 @@ METHODS = (('ours', run_ours), ('ours before h-path9', run_ours_before_path9),
 #: h-path7 on all of them and the new 100-140 (added then), judged on 6000-6005 (5000-5005
 #: were h-path6's fresh seeds); branch h-path8 on all DEVELOPMENT_SEEDS, judged on
 #: 8000-8005 (6000-6005 were h-path7's fresh seeds); branch h-path9 on all
-#: DEVELOPMENT_SEEDS, judged on 9000-9005 (8000-8005 were h-path8's fresh seeds).
+#: DEVELOPMENT_SEEDS, judged on 9000-9005 (8000-8005 were h-path8's fresh seeds); branch
+#: h-path10 on all DEVELOPMENT_SEEDS, judged on 9300-9305 (9000-9005 were h-path9's).
 DEVELOPMENT_SEEDS = tuple(sorted(
     {3, 5, 7, 11, 13, 17, 29, 31, 37, 41, 43, 47, 59, 61, 67, 71, 73, 79, 83, 89, 97, 101, 103}
     | set(range(100, 141)) | set(range(200, 212)) | set(range(1000, 1006))))
 JUDGED_SEEDS = (3000, 3001, 3002, 3003, 3004, 3005, 4000, 4001, 4002, 4003, 4004, 4005,
                 5000, 5001, 5002, 5003, 5004, 5005, 6000, 6001, 6002, 6003, 6004, 6005,
-                8000, 8001, 8002, 8003, 8004, 8005)
-FRESH_SEEDS = (9000, 9001, 9002, 9003, 9004, 9005)
+                8000, 8001, 8002, 8003, 8004, 8005, 9000, 9001, 9002, 9003, 9004, 9005)
+FRESH_SEEDS = (9300, 9301, 9302, 9303, 9304, 9305)
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
@@ -556,7 +563,11 @@ def _body(rows, conv_rows, results, worlds, encounters, secs, seed) -> str:
            "'ours' is the product (config/artplan.yaml: core.art.RECOGNIZER_DEFAULTS on the "
            "7-column view), 'ours paper reading' recognises with core.art.PAPER_PARAMS and "
            "'ours registered' with core.art.REGISTERED_PARAMS (both on the 20-column view); "
-           "'ours before h-path9' is the product with new_class_replan, search_view_side "
+           "'ours before h-path10' is the product with replan_memory 0 (no obstacles "
+           'recalled from earlier episodes of the class: a failed plan goes on by the search, '
+           'the mirror is tried where they would shut it: the product before branch '
+           "h-path10), 'ours before h-path9' is the product with new_class_replan, "
+           'search_view_side '
            'and replan_view off (a new class searches by steps 0-3 on an experienced robot too, '
            "the search's side drawn by R alone, the replanning without the view's obstacles: "
            "the product before branch h-path9), 'ours, search for a new class' with "
