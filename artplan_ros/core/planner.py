@@ -1362,7 +1362,8 @@ class Planner:
         view does not show), where the search's random side moves cost most. The episode
         counts as searched (a fallback, not solved from experience). `replan`: this
         failure hands over to the replanning whatever replan_after_failure says (a pocket,
-        `pocket_replan`).
+        `pocket_replan`); so does a failure where obstacles of the class are recalled
+        (`replan_memory`, _replan_blocked): the replanning then knows them.
         """
         self._fall_back(reason)
         self.plan_failed = True
