@@ -1557,6 +1557,10 @@ class Planner:
         rec[2] = len(known.order)
         return both
 
+    def replanning_blocked(self) -> set:
+        """Return the cells the replanning takes as blocked now: sensed, and any recalled."""
+        return self.known_blocked if self._recalled is None else self._recalled[1]
+
     def _drop_recalled(self) -> None:
         """Go on without the recalled obstacles (a way as if they were never recalled)."""
         self._recalled = None

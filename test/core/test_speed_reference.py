@@ -365,8 +365,13 @@ def test_fast_code_gives_the_reference_episodes(fast_episodes, monkeypatch):
 
 
 def ref_way_length(planner):
-    """Return the reference search's way length from the robot on its memory (None: no way)."""
-    blocked, pos, goal = planner.known_blocked, planner.pos, planner.goal
+    """
+    Return the reference search's way length from the robot on its memory (None: no way).
+
+    Its memory: the cells the replanning takes as blocked, those sensed and any recalled
+    from the class (`replan_memory`).
+    """
+    blocked, pos, goal = planner.replanning_blocked(), planner.pos, planner.goal
     ends = (goal, pos, planner.start)
     rows = [x[0] for x in ends] + [c[0] for c in blocked]
     cols = [x[1] for x in ends] + [c[1] for c in blocked]
