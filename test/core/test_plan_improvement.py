@@ -22,6 +22,15 @@ import pytest
 SEARCH = {'loop_visits': 4, 'search_view_side': False}
 
 
+def _walk(robot, vision, world, scen) -> None:
+    """Drive a begun episode of `scen` to its end: sense, decide, move, observe."""
+    reading = vision.sense(scen.grid, scen.start)
+    while (move := robot.decide(reading)) is not None:
+        outcome = world.apply(move)
+        robot.observe(outcome)
+        reading = vision.sense(scen.grid, outcome.position)
+
+
 def _world():
     """Return a fixed 30x30 bench world (staggered bars) whose first plans go the long way."""
     rng = random.Random(7 * 1000 + 30)
@@ -204,11 +213,7 @@ def _twice(world_text, plan=None, **planner):
         view = vision.structure_view(scen.grid, scen.start)
         robot.begin_episode(scen.start, scen.goal, Recognition(0, 1.0, False, 1),
                             plan or _pocket_plan(), view=view, view_robot=vision.robot_cell)
-        reading = vision.sense(scen.grid, scen.start)
-        while (move := robot.decide(reading)) is not None:
-            outcome = world.apply(move)
-            robot.observe(outcome)
-            reading = vision.sense(scen.grid, outcome.position)
+        _walk(robot, vision, world, scen)
         out.append(robot.finish()[0])
     return scen, out
 
@@ -448,11 +453,7 @@ def _attempt(robot, experience, vision, scen):
     rec, plan = experience.recall(view)
     robot.begin_episode(scen.start, scen.goal, rec, plan, view=view,
                         view_robot=vision.robot_cell)
-    reading = vision.sense(scen.grid, scen.start)
-    while (move := robot.decide(reading)) is not None:
-        outcome = world.apply(move)
-        robot.observe(outcome)
-        reading = vision.sense(scen.grid, outcome.position)
+    _walk(robot, vision, world, scen)
     summary, new = robot.finish()
     return rec, plan, summary, new
 
@@ -685,11 +686,7 @@ def _no_plan_episode(world_text, experienced: bool, seed: int = 3, **planner):
         world = WorkSpace(scen)
         robot.begin_episode(scen.start, scen.goal, Recognition(cls, 1.0, True, cls + 1), None,
                             view=view, view_robot=vision.robot_cell)
-        reading = vision.sense(scen.grid, scen.start)
-        while (move := robot.decide(reading)) is not None:
-            outcome = world.apply(move)
-            robot.observe(outcome)
-            reading = vision.sense(scen.grid, outcome.position)
+        _walk(robot, vision, world, scen)
         summary, _ = robot.finish()
     return scen, summary, list(robot.branches)
 
