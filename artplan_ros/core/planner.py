@@ -24,8 +24,10 @@ import time
 
 import numpy as np
 
+from . import jit
 from .plans import (ActionPlan, better, correct_distance, plan_rewards, synthesize_plan,
                     total_reward)
+from .replan import SearchFrame
 from .reward import immediate_reward
 from .search import SearchStrategy, Situation
 from .tries import avoidance_index, find_pocket, PocketTry
@@ -275,6 +277,8 @@ class Planner:
         self._learnt: dict = {}             # replanning's learnt h (Adaptive A*, _a_star)
         self._recalled = None               # [obstacles recalled, blocked for the replanning]
         self._recall_at = 0                 # obstacles sensed at the last recall (replan_memory)
+        self._frame = None                  # the compiled search's arrays (core.replan)
+        self._compiled = COMPILED_SEARCH and jit.loaded()   # numba already in this process
         self.mode = 'plan' if plan is not None and plan.moves else 'search'
         self._new_replan = (self.mode == 'search' and self.params['new_class_replan']
                             and bool(self.memory))
@@ -1437,6 +1441,10 @@ class Planner:
         return decision.move
 
     # --- last resort: goal-directed replanning on the robot's own memory -----
+    def learnt_h(self) -> dict:
+        """Return the replanning's learnt h of this episode, {cell: h} (Adaptive A*, _a_star)."""
+        return self._frame.learnt_h() if self._frame is not None else dict(self._learnt)
+
     def _replan_move(self, reading: SensorReading) -> Move | None:
         """
         Return the first move of a shortest path to the goal (replanning).
@@ -1476,9 +1484,12 @@ class Planner:
                 here = rest[pos]
                 cut = min([d for d in hits if d <= here], default=here)
                 cur = cache[3]
+                frame = self._frame
                 while cur is not None and rest[cur] >= cut:    # up to the last obstacle
                     nxt = way.pop(cur)
                     del rest[cur]
+                    if frame is not None:
+                        frame.untail(cur)
                     cur = nxt
                 tail, old_way, head = rest, way, cur
                 cache = self._field = None
@@ -1858,6 +1869,12 @@ class _Box:
 
 
 _BY_DELTA = {d.delta: d for d in Direction}
+
+#: the replanning search runs compiled (core.replan: the same expansions, ways and learnt h)
+#: in episodes begun while numba's kernels are loaded in the process (the in-process engine
+#: and the benches load them for the recognizer); a process without numba, like the planner
+#: node's, keeps the Python search rather than pay numba's start
+COMPILED_SEARCH = True
 
 
 _MEMORY_SIZE = 256   # structures a planner remembers (the oldest is dropped)

@@ -17,6 +17,7 @@ from __future__ import annotations
 from collections import deque
 import random
 
+from artplan_ros.core import jit
 from artplan_ros.core import planner as planner_mod
 from artplan_ros.core.planner import Planner
 from artplan_ros.core.vision import VisionSensor
@@ -61,7 +62,11 @@ def bfs_field(goal, blocked, margin=40):
     return dist
 
 
-def run_checked(scenario, seed, monkeypatch):
+def run_checked(scenario, seed, monkeypatch, compiled=False):
+    """Run one episode, checking every replanning step; `compiled`: core.replan's search."""
+    monkeypatch.setattr(planner_mod, 'COMPILED_SEARCH', compiled)
+    if compiled:
+        jit.load_kernels()
     checked = []
     original = Planner._replan_move
 
@@ -86,14 +91,15 @@ def run_checked(scenario, seed, monkeypatch):
                    for k in range(1, move.distance + 1))
         if len(checked) % 4 == 0:               # the learnt h is admissible (every 4th step)
             field = bfs_field(self.goal, self.known_blocked)
-            assert self._learnt and all(h <= field[c] for c, h in self._learnt.items()
-                                        if c in field)
+            learnt = self.learnt_h()
+            assert learnt and all(h <= field[c] for c, h in learnt.items() if c in field)
         checked.append(want)
         return move
 
     monkeypatch.setattr(Planner, '_replan_move', checking)
     planner, vision, world = Planner(seed=seed), VisionSensor(), WorkSpace(scenario)
     planner.begin_episode(scenario.start, scenario.goal)
+    assert planner._compiled == compiled
     reading = vision.sense(scenario.grid, scenario.start)
     while (move := planner.decide(reading)) is not None:
         outcome = world.apply(move)
@@ -103,12 +109,13 @@ def run_checked(scenario, seed, monkeypatch):
     return summary, checked
 
 
+@pytest.mark.parametrize('compiled', [False, True])
 @pytest.mark.parametrize('n', [60, 128])
-def test_every_replanned_way_is_a_shortest_one(n, monkeypatch):
+def test_every_replanned_way_is_a_shortest_one(n, compiled, monkeypatch):
     steps = 0
     for seed in range(4):
         scenario = make_layout(n, random.Random(seed * 7 + n)).scenario('w')
-        summary, checked = run_checked(scenario, seed, monkeypatch)
+        summary, checked = run_checked(scenario, seed, monkeypatch, compiled)
         assert summary.reached_goal
         steps += len(checked)
     assert steps >= 10                  # the worlds do make the planner replan
