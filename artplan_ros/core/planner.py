@@ -27,7 +27,7 @@ import numpy as np
 from . import jit
 from .plans import (ActionPlan, better, correct_distance, plan_rewards, synthesize_plan,
                     total_reward)
-from .replan import SearchFrame
+from .replan import forward_first_path as compiled_path, SearchFrame
 from .reward import immediate_reward
 from .search import SearchStrategy, Situation
 from .tries import avoidance_index, find_pocket, PocketTry
@@ -408,7 +408,8 @@ class Planner:
                 self.view_free, self.view_blocked = _view_cells(
                     *self._start_view, self.start, self.goal, self._start_span)
                 self.view_free -= self.known_blocked
-            plan = synthesize_plan(self.known_free | self.view_free, self.start, self.goal)
+            plan = synthesize_plan(self.known_free | self.view_free, self.start, self.goal,
+                                   path=compiled_path if self._compiled else None)
             corrected = self._corrected_plan()
             if corrected is not None and (plan is None or better(corrected, plan)):
                 plan = corrected
@@ -1947,8 +1948,11 @@ def _view_cells(view, robot, start, goal, span) -> tuple[set, set]:
     top = max(0, min(goal[0], start[0]) - r0)
     lo, hi = max(0, rc - span[0]), min(np.shape(view)[1], rc + span[1] + 1)
     ahead = np.asarray(view)[top:rr, lo:hi]
-    return tuple({(r0 + top + int(r), c0 + lo + int(c)) for r, c in zip(*np.nonzero(ahead == x))}
-                 for x in (0, 1))
+    out = []
+    for x in (0, 1):                    # the cells as Python ints, converted in one go each
+        rows, cols = np.nonzero(ahead == x)
+        out.append(set(zip((rows + (r0 + top)).tolist(), (cols + (c0 + lo)).tolist())))
+    return tuple(out)
 
 
 def view_clearance(view, robot, side: Direction) -> int | None:

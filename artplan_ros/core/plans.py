@@ -188,15 +188,16 @@ _PREFS = {last: (_STEP[Direction.FORWARD],) + ((last,) if last else ()) + _STEPS
 
 
 def synthesize_plan(known_free: set, start: tuple[int, int], goal: tuple[int, int],
-                    scenario: str = '') -> ActionPlan | None:
+                    scenario: str = '', path=None) -> ActionPlan | None:
     """
     Synthesise the action plan of an episode from its moves.
 
     The plan of the moves that contributed: the shortest path over the cells the robot
     itself visited or sensed free (never the hidden map), so loops and back-and-forth
-    moves drop out; run-length coded into Pl(lm(d), rm(d), fm(d), bm(d)).
+    moves drop out; run-length coded into Pl(lm(d), rm(d), fm(d), bm(d)). `path`: the
+    function that finds that path (forward_first_path, or its compiled copy).
     """
-    cells = forward_first_path(known_free, start, goal)
+    cells = (path or forward_first_path)(known_free, start, goal)
     if cells is None:
         return None
     moves = moves_from_cells(cells)

@@ -22,6 +22,8 @@ in their learning order since the last search), the rest of the kept way and the
 
 from __future__ import annotations
 
+from itertools import chain
+
 import numpy as np
 
 from .jit import njit
@@ -278,6 +280,82 @@ def search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp):
 
 
 BLK, LH, TL, GV, GS, ES = range(6)          # the fields of a cell in SearchFrame.cell
+
+
+@njit(cache=True)
+def _forward_first(rc, sr, sc, gr, gc):
+    """
+    Return plans.forward_first_path's path over the free cells `rc` (rows, columns interleaved).
+
+    The breadth-first distances to the goal over the free cells (a frame of their bounding
+    box and a ring of one, so every neighbour has a place), then the walk from the start
+    that takes, at each step, the first neighbour one step nearer in plans._PREFS's order:
+    forward, the last step, then forward, backward, left, right. Rows and columns of the
+    path interleaved, empty where the start has no way to the goal.
+    """
+    n = rc.shape[0] // 2
+    r0, r1, c0, c1 = rc[0], rc[0], rc[1], rc[1]
+    for k in range(n):
+        r, c = rc[2 * k], rc[2 * k + 1]
+        r0, r1, c0, c1 = min(r0, r), max(r1, r), min(c0, c), max(c1, c)
+    R0, C0, W = r0 - 1, c0 - 1, c1 - c0 + 3
+    dist = np.full((r1 - r0 + 3) * W, -2, np.int32)     # -2: not free, -1: no distance yet
+    for k in range(n):
+        dist[(rc[2 * k] - R0) * W + rc[2 * k + 1] - C0] = -1
+    s = (sr - R0) * W + sc - C0
+    g = (gr - R0) * W + gc - C0
+    queue = np.empty(n, np.int64)
+    queue[0] = g
+    dist[g] = 0
+    head, tail = 0, 1
+    while head < tail and dist[s] < 0:
+        cur = queue[head]
+        head += 1
+        d = dist[cur] + 1
+        for nb in (cur - W, cur + W, cur - 1, cur + 1):
+            if dist[nb] == -1:
+                dist[nb] = d
+                queue[tail] = nb
+                tail += 1
+    if dist[s] < 0:
+        return np.empty(0, np.int64)
+    k = dist[s]
+    out = np.empty(2 * (k + 1), np.int64)
+    out[0], out[1] = sr, sc
+    cur, last = s, 0
+    for i in range(1, k + 1):
+        want = k - i
+        for j in range(6):
+            if j == 0 or j == 2:
+                step = -W                   # forward
+            elif j == 1:
+                if last == 0:
+                    continue
+                step = last
+            elif j == 3:
+                step = W
+            elif j == 4:
+                step = -1
+            else:
+                step = 1
+            if dist[cur + step] == want:
+                cur, last = cur + step, step
+                break
+        out[2 * i] = cur // W + R0
+        out[2 * i + 1] = cur % W + C0
+    return out
+
+
+def forward_first_path(free: set, start, goal) -> list | None:
+    """Return the path plans.forward_first_path finds (the same one), compiled."""
+    if start not in free or goal not in free:
+        return None
+    rc = np.fromiter(chain.from_iterable(free), np.int64, 2 * len(free))
+    out = _forward_first(rc, start[0], start[1], goal[0], goal[1])
+    if not out.shape[0]:
+        return None
+    v = out.tolist()
+    return list(zip(v[::2], v[1::2]))
 
 
 class SearchFrame:

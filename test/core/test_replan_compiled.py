@@ -9,7 +9,9 @@ a few planner parameter variants, on bench.scaling's 128x128 and 256x256 worlds 
 ones among them) and smaller seeded worlds: once with planner._a_star / _link_way and once
 with core.replan's kernel; every move, branch, summary, synthesised plan, the learnt h and
 the kept way at every step must be the same. A frame that forgets its learnt h before each
-search (still shortest ways, other ties) is caught.
+search (still shortest ways, other ties) is caught. The compiled plan synthesis path
+(core.replan.forward_first_path) and planner._view_cells are checked against the
+straightforward functions on random inputs.
 """
 
 from __future__ import annotations
@@ -18,11 +20,13 @@ import random
 
 from artplan_ros.core import jit
 from artplan_ros.core import planner as planner_mod
+from artplan_ros.core import plans
 from artplan_ros.core import replan
 from artplan_ros.core.experience import Experience
 from artplan_ros.core.vision import VisionSensor
 from artplan_ros.core.workspace import WorkSpace
 from bench.path_quality import family, graph_params, make_layout
+import numpy as np
 import pytest
 
 VARIANTS = (None, {'replan_after_failure': True}, {'patience': 5, 'loop_visits': 2})
@@ -103,3 +107,45 @@ def test_a_frame_that_forgets_its_learnt_h_is_caught(monkeypatch):
                  for compiled in (True, False)]
         differ += moves[0] != moves[1]      # the moves and ways, not only the learnt h
     assert differ
+
+
+def test_the_compiled_forward_first_path_is_the_plans_one():
+    """On random free sets (ties of equally short paths everywhere): the same path, or None."""
+    rng = random.Random(0)
+    found = 0
+    for _ in range(2000):
+        n, m, p = rng.randint(2, 25), rng.randint(2, 25), rng.random() * 0.5
+        free = {(r - 7, c + 3) for r in range(n) for c in range(m) if rng.random() > p}
+        if not free:
+            continue
+        start, goal = rng.choice(sorted(free)), rng.choice(sorted(free))
+        if rng.random() < 0.05:
+            start = (100, 100)              # not free: None
+        want = plans.forward_first_path(free, start, goal)
+        assert replan.forward_first_path(free, start, goal) == want
+        found += want is not None and len(want) > 8
+    assert found > 500
+
+
+def straightforward_view_cells(view, robot, start, goal, span):
+    """planner._view_cells as it was written before (one int() per coordinate)."""
+    rr, rc = robot
+    r0, c0 = start[0] - rr, start[1] - rc
+    top = max(0, min(goal[0], start[0]) - r0)
+    lo, hi = max(0, rc - span[0]), min(np.shape(view)[1], rc + span[1] + 1)
+    ahead = np.asarray(view)[top:rr, lo:hi]
+    return tuple({(r0 + top + int(r), c0 + lo + int(c)) for r, c in zip(*np.nonzero(ahead == x))}
+                 for x in (0, 1))
+
+
+def test_view_cells_are_the_straightforward_ones():
+    rng = np.random.default_rng(0)
+    for _ in range(1000):
+        n, m = rng.integers(1, 30, 2)
+        view = rng.integers(0, 2, (n, m)).astype(np.uint8)
+        robot = (int(rng.integers(0, n)), int(rng.integers(0, m)))
+        start, goal = (tuple(int(x) for x in rng.integers(-50, 300, 2)) for _ in range(2))
+        span = tuple(int(x) for x in rng.integers(0, 30, 2))
+        got = planner_mod._view_cells(view, robot, start, goal, span)
+        assert got == straightforward_view_cells(view, robot, start, goal, span)
+        assert all(type(x) is int for cells in got for cell in cells for x in cell)
