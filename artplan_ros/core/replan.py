@@ -23,6 +23,7 @@ in their learning order since the last search), the rest of the kept way and the
 from __future__ import annotations
 
 from itertools import chain
+import threading
 
 import numpy as np
 
@@ -280,6 +281,8 @@ def search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp):
 
 
 BLK, LH, TL, GV, GS, ES = range(6)          # the fields of a cell in SearchFrame.cell
+_SPARE: list = []                           # a finished frame's memory (SearchFrame._zeros)
+_SPARE_LOCK = threading.Lock()
 
 
 @njit(cache=True)
@@ -385,7 +388,7 @@ class SearchFrame:
             nr0, nc0 = min(nr0, R0), min(nc0, C0)
             nr1, nc1 = max(nr1, R0 + H - 1), max(nc1, C0 + W - 1)
         nh, nw = nr1 - nr0 + 1, nc1 - nc0 + 1
-        new = np.zeros(nh * nw * 6, np.int32)
+        new = self._zeros(nh * nw * 6)
         if H:
             new.reshape(nh, nw, 6)[R0 - nr0:R0 - nr0 + H, C0 - nc0:C0 - nc0 + W] = \
                 self.cell.reshape(H, W, 6)
@@ -394,6 +397,30 @@ class SearchFrame:
             rc = np.array(blocked.order[:self.synced], np.int64).reshape(-1, 2) - (nr0, nc0)
             rc = rc[(rc[:, 0] >= 0) & (rc[:, 0] < nh) & (rc[:, 1] >= 0) & (rc[:, 1] < nw)]
             new[(rc[:, 0] * nw + rc[:, 1]) * 6 + BLK] = 1
+
+    @staticmethod
+    def _zeros(size: int) -> np.ndarray:
+        """
+        Return `size` int32 zeros, in the memory a finished frame left when it is large enough.
+
+        A fresh frame of a 256x256 episode (0.8 MB) cost 0.4 ms in page faults on its first
+        touches, about as much as all its searches; memory already in use is only cleared.
+        """
+        with _SPARE_LOCK:
+            spare = _SPARE.pop() if _SPARE and _SPARE[-1].shape[0] >= size else None
+        if spare is None:
+            return np.zeros(size, np.int32)
+        new = spare[:size]
+        new.fill(0)
+        return new
+
+    def __del__(self):
+        """Leave the frame's memory to the next frame (the larger one is kept)."""
+        memory = self.cell if self.cell.base is None else self.cell.base
+        if memory.shape[0]:
+            with _SPARE_LOCK:
+                if not _SPARE or _SPARE[-1].shape[0] < memory.shape[0]:
+                    _SPARE[:] = [memory]
 
     def _sync(self, blocked) -> None:
         """Mark the blocked cells learnt since the last search (those in the frame)."""
