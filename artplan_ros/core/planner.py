@@ -1446,6 +1446,39 @@ class Planner:
         """Return the replanning's learnt h of this episode, {cell: h} (Adaptive A*, _a_star)."""
         return self._frame.learnt_h() if self._frame is not None else dict(self._learnt)
 
+    def replan_way(self) -> tuple[dict, dict] | None:
+        """Return the replanning's kept way, ({cell: next cell}, {cell: steps}), or None."""
+        if self._frame is not None:
+            return self._frame.way()
+        return None if self._field is None else (dict(self._field[1]), dict(self._field[2]))
+
+    def _replan_move_compiled(self, reading: SensorReading, blocked) -> Move | None:
+        """
+        Return _replan_move's move, computed by core.replan (the same searches and ways).
+
+        `blocked`: the cells the replanning takes as blocked (_replan_blocked). A new frame
+        where _replan_move would start its way and learnt h anew: at the episode's first
+        replanning, and where replan_memory replaced those cells (_field reset, another
+        set). `_field` is a token that changes where _replan_move's cache would (the way
+        checked against newly known obstacles, or searched again), so the cache stays
+        observable.
+        """
+        frame = self._frame
+        if frame is None or self._field is None or frame.blocked is not blocked:
+            frame = self._frame = SearchFrame()
+            frame.blocked = blocked
+        d, n = frame.move(self.pos, self.goal, self.start, blocked, reading)
+        if d < 0 and not frame.meta[3] and blocked is not self.known_blocked:
+            self._drop_recalled()               # the recalled obstacles shut every way
+            self._recall_at = 1 << 30           # not again in this episode
+            return self._replan_move(reading)
+        token = (len(blocked), int(frame.meta[4]))
+        if self._field != token:
+            self._field = token
+        if d < 0:
+            return None
+        return self._replan_issue(_DIRECTIONS[d], n, blocked)
+
     def _replan_move(self, reading: SensorReading) -> Move | None:
         """
         Return the first move of a shortest path to the goal (replanning).
@@ -1471,6 +1504,8 @@ class Planner:
             self.known_blocked.update(_view_cells(*self._start_view, self.start, self.goal,
                                                   self._start_span)[1])
         blocked = self._replan_blocked()
+        if self._compiled:                  # the same steps compiled (core.replan)
+            return self._replan_move_compiled(reading, blocked)
         pos, goal = self.pos, self.goal
         cache = self._field             # (blocked cells checked, way, rest, the way's first cell)
         tail = old_way = head = None
@@ -1485,12 +1520,9 @@ class Planner:
                 here = rest[pos]
                 cut = min([d for d in hits if d <= here], default=here)
                 cur = cache[3]
-                frame = self._frame
                 while cur is not None and rest[cur] >= cut:    # up to the last obstacle
                     nxt = way.pop(cur)
                     del rest[cur]
-                    if frame is not None:
-                        frame.untail(cur)
                     cur = nxt
                 tail, old_way, head = rest, way, cur
                 cache = self._field = None
@@ -1526,6 +1558,10 @@ class Planner:
             if ahead is None or (ahead[0] - cur[0], ahead[1] - cur[1]) != step:
                 break
             cur, n = ahead, n + 1
+        return self._replan_issue(d, n, blocked)
+
+    def _replan_issue(self, d: Direction, n: int, blocked) -> Move:
+        """Return the replanning's move of n cells toward d (either search), marked as such."""
         if self._new_replan and blocked and not self.searched:
             self.searched = True            # an obstacle to go round, with no plan for it
             self.fallback_reason = ('a new class: no plan yet' if self.recognition is not None
@@ -1870,6 +1906,7 @@ class _Box:
 
 
 _BY_DELTA = {d.delta: d for d in Direction}
+_DIRECTIONS = tuple(Direction)
 
 #: the replanning search runs compiled (core.replan: the same expansions, ways and learnt h)
 #: in episodes begun while numba's kernels are loaded in the process (the in-process engine

@@ -2,22 +2,23 @@
 # SPDX-License-Identifier: Apache-2.0
 
 """
-The replanning's Adaptive A* compiled: the same search as planner._a_star, on arrays.
+The replanning step and plan synthesis compiled: the same searches as planner.py, on arrays.
 
 Profiled on bench.scaling's worst worlds (seed 131 on 128x128, 257 on 256x256), the
 replanning search was half of an episode (3.1 of 6.5 ms, 6.0 of 11.9 ms): the robot walks
 down a wall it learns one cell a move, and each move's search re-expands the band of cells
-beside it (44 and 84 searches). This module runs planner._descend, planner._a_star (with
-Adaptive A*'s update, planner._learn) and the trace back of planner._link_way as one numba
-kernel over arrays of a frame round the robot's memory (`SearchFrame`): step for step the
-same expansions, ties, heap order, g values and learnt h, so the same way and the same
-moves (test/core/test_replan_compiled.py compares whole episodes with the Python search).
+beside it (44 and 91 searches). `step` runs planner._replan_move as one numba kernel over
+a frame round the robot's memory (`SearchFrame`): the check of newly known obstacles
+against the kept way and its cut, planner._descend, planner._a_star with Adaptive A*'s
+update (planner._learn) and planner._link_way; step for step the same expansions, ties,
+heap order, g values, learnt h and kept way, so the same moves
+(test/core/test_replan_compiled.py compares whole episodes with the Python search).
+`forward_first_path` is plans.forward_first_path's breadth-first search and walk.
 
 The frame covers the search box (the known obstacles, robot, start and goal, plus one), so
 it grows with what the robot knows, not with the map (the planner does not know the map);
-it is enlarged with a margin when the box outgrows it. The planner keeps its Python dicts
-(the way, its rest and the learnt h) as before: the frame mirrors the blocked cells (taken
-in their learning order since the last search), the rest of the kept way and the learnt h.
+it is enlarged with a margin when the box outgrows it. The planner uses this module where
+numba is already loaded in its process (planner.COMPILED_SEARCH).
 """
 
 from __future__ import annotations
@@ -84,31 +85,25 @@ def _pop(hi, lo, n):
 
 
 @njit(cache=True)
-def search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp):
+def _search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp):
     """
-    Run planner._descend, then planner._a_star with learning, and trace the way back.
+    Run planner._descend, then planner._a_star with Adaptive A*'s update (planner._learn).
 
-    A cell is the flat index i = (r - R0) * W + (c - C0) of the frame; `cell` holds six
-    int32 fields per cell, cell[6 * i + k]: BLK 1 where known blocked, LH the learnt h + 1
-    (0: none), TL the kept way's steps to the goal + 1 (0: not on it), GV and GS g and the
-    stamp that makes it valid (`stamp` for the descent, stamp + 1 for A*), ES the stamp of
-    an expanded cell. Writes Adaptive A*'s h := C* - g of the expanded cells into LH (as
-    planner._learn), then traces the way from the tail cell reached back to the robot
-    (planner._link_way's choice: straight on, else up, down, left, right, through cells
-    whose g falls by one) and writes its steps to the goal into TL and LH (as
-    planner._link_way). Returns (the tail cell reached or -1, the way's cells from the one
-    after the tail cell to the robot as rows and columns, interleaved).
+    A cell is the flat index i = (r - R0) * W + (c - C0) of the frame; `cell` holds NF
+    int32 fields per cell, cell[NF * i + k] (SearchFrame). g values are valid where GS is
+    `stamp` (the descent) or stamp + 1 (A*). Returns (the tail cell reached or -1, the
+    stamp of its g values).
     """
     # --- planner._descend: the heap-free way where h is tight ---
     i = (pr - R0) * W + (pc - C0)
-    h = cell[6 * i + LH] - 1 if cell[6 * i + LH] > 0 else abs(pr - gr) + abs(pc - gc)
-    cell[6 * i + GS] = stamp
-    cell[6 * i + GV] = 0
+    h = cell[NF * i + LH] - 1 if cell[NF * i + LH] > 0 else abs(pr - gr) + abs(pc - gc)
+    cell[NF * i + GS] = stamp
+    cell[NF * i + GV] = 0
     cr, cc, g, sdr, sdc, step = pr, pc, 0, 0, 0, False
     end = -1
     st = stamp
     while True:
-        if cell[6 * i + TL] > 0:
+        if cell[NF * i + TL] > 0:
             end = i
             break
         found = False
@@ -129,25 +124,25 @@ def search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp):
             nr, nc = cr + dr, cc + dc
             if r0 <= nr <= r1 and c0 <= nc <= c1:
                 j = (nr - R0) * W + (nc - C0)
-                lj = cell[6 * j + LH]
+                lj = cell[NF * j + LH]
                 hv = lj - 1 if lj > 0 else abs(nr - gr) + abs(nc - gc)
-                if hv == h - 1 and cell[6 * j + BLK] == 0:
+                if hv == h - 1 and cell[NF * j + BLK] == 0:
                     found = True
                     break
         if not found:
             break
         g += 1
         h -= 1
-        cell[6 * j + GS] = stamp
-        cell[6 * j + GV] = g
+        cell[NF * j + GS] = stamp
+        cell[NF * j + GV] = g
         cr, cc, sdr, sdc, step, i = cr + dr, cc + dc, dr, dc, True, j
     if end < 0:
         # --- planner._a_star, Adaptive A* ---
         st = stamp + 1
         ip = (pr - R0) * W + (pc - C0)
-        cell[6 * ip + GS] = st
-        cell[6 * ip + GV] = 0
-        lp = cell[6 * ip + LH]
+        cell[NF * ip + GS] = st
+        cell[NF * ip + GV] = 0
+        lp = cell[NF * ip + LH]
         h0 = lp - 1 if lp > 0 else abs(pr - gr) + abs(pc - gc)
         hi = np.empty(256, np.int64)
         lo = np.empty(256, np.int64)
@@ -168,20 +163,20 @@ def search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp):
                 khi, klo, n = _pop(hi, lo, n)
                 cur = pushed[klo & _SEQ]
                 g = _GM - (klo >> 32)
-                if g != cell[6 * cur + GV]:
+                if g != cell[NF * cur + GV]:
                     continue                # stale: the cell was reached shorter
                 f_cur = khi >> 1
             else:
                 cur = nxt
                 nxt = -1
                 g = g + 1
-            t = cell[6 * cur + TL]
+            t = cell[NF * cur + TL]
             if t > 0:
                 end = cur
                 c_star = g + t - 1
                 break
-            if cell[6 * cur + ES] != st:
-                cell[6 * cur + ES] = st
+            if cell[NF * cur + ES] != st:
+                cell[NF * cur + ES] = st
                 if nexp == exp.shape[0]:
                     exp = _grow(exp, nexp + 1)
                 exp[nexp] = cur
@@ -200,7 +195,7 @@ def search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp):
                     nr, nc = cr + 1, cc
                 if not (r0 <= nr <= r1 and c0 <= nc <= c1):
                     continue
-                b = 6 * ((nr - R0) * W + (nc - C0))
+                b = NF * ((nr - R0) * W + (nc - C0))
                 if cell[b + BLK] != 0 or (cell[b + GS] == st and cell[b + GV] <= g1):
                     continue
                 cell[b + GS] = st
@@ -209,46 +204,69 @@ def search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp):
                 if lj == 0:
                     f = g1 + abs(nr - gr) + abs(nc - gc)
                     if f == f_cur and nxt < 0:
-                        nxt = b // 6        # the least key: expanded without push and pop
+                        nxt = b // NF        # the least key: expanded without push and pop
                         continue
                     khi = f * 2
                 else:
                     f = g1 + lj - 1
                     if f == f_cur and cell[b + TL] > 0:
-                        end = b // 6
+                        end = b // NF
                         c_star = f
                         break
                     khi = f * 2 + 1
                 if npushed == pushed.shape[0]:
                     pushed = _grow(pushed, npushed + 1)
                 hi, lo, n = _push(hi, lo, n, khi, ((_GM - g1) << 32) | npushed)
-                pushed[npushed] = b // 6
+                pushed[npushed] = b // NF
                 npushed += 1
             if end >= 0:
                 break
         if end < 0:
-            return -1, np.empty(0, np.int64)
+            return -1, st
         for k in range(nexp):               # planner._learn: h(s) := C* - g(s)
             c = exp[k]
-            cell[6 * c + LH] = c_star - cell[6 * c + GV] + 1
-    # --- planner._link_way's trace back (through any cell with a g of this search) ---
-    out = np.empty(64, np.int64)
-    k = 0
+            cell[NF * c + LH] = c_star - cell[NF * c + GV] + 1
+    return end, st
+
+
+@njit(cache=True)
+def _next(cell, i, W):
+    """Return the next cell of the kept way after cell i (NX: 0 up, 1 down, 2 left, 3 right)."""
+    d = cell[NF * i + NX]
+    if d < 0:
+        return -1
+    return i + (-W, W, -1, 1)[d]
+
+
+@njit(cache=True)
+def _link(pr, pc, R0, C0, W, cell, end, st, head):
+    """
+    Run planner._link_way on the frame: the kept way cut from `head` to `end`, a new part linked.
+
+    The way back from `end` through cells whose g (of stamp `st`) falls by one, straight on
+    where it can, else up, down, left, right; each cell gets NX (its next cell's direction),
+    TL and LH (its steps to the goal) as planner._link_way gives way, rest and learnt.
+    """
+    cur = head
+    while cur != end:
+        nxt = _next(cell, cur, W)
+        cell[NF * cur + TL] = 0
+        cur = nxt
     cur = end
     cr = cur // W + R0
     cc = cur % W + C0
-    d = cell[6 * end + TL]                  # steps to the goal + 1, at the tail cell
+    d = cell[NF * end + TL]                 # steps to the goal + 1, at the tail cell
     dr = dc = 0
-    step = False
-    H = cell.shape[0] // (6 * W)
+    code = -1                               # the direction of the last step back
+    H = cell.shape[0] // (NF * W)
     while not (cr == pr and cc == pc):
-        want = cell[6 * cur + GV] - 1
+        want = cell[NF * cur + GV] - 1
         nb = -1
-        if step:
+        if code >= 0:
             nr, nc = cr + dr, cc + dc
             if 0 <= nr - R0 < H and 0 <= nc - C0 < W:
                 j = (nr - R0) * W + (nc - C0)
-                if cell[6 * j + GS] == st and cell[6 * j + GV] == want:
+                if cell[NF * j + GS] == st and cell[NF * j + GV] == want:
                     nb = j
         if nb < 0:
             for m in range(4):
@@ -263,24 +281,102 @@ def search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp):
                 nr, nc = cr + dr, cc + dc
                 if 0 <= nr - R0 < H and 0 <= nc - C0 < W:
                     j = (nr - R0) * W + (nc - C0)
-                    if cell[6 * j + GS] == st and cell[6 * j + GV] == want:
+                    if cell[NF * j + GS] == st and cell[NF * j + GV] == want:
                         nb = j
+                        code = m
                         break
-            step = True
+        cell[NF * nb + NX] = (1, 0, 3, 2)[code]     # from nb back toward cur
         cur = nb
         cr, cc = cr + dr, cc + dc
         d += 1
-        cell[6 * cur + TL] = d
-        cell[6 * cur + LH] = d
-        if k + 2 > out.shape[0]:
-            out = _grow(out, k + 2)
-        out[k] = cr
-        out[k + 1] = cc
-        k += 2
-    return end, out[:k]
+        cell[NF * cur + TL] = d
+        cell[NF * cur + LH] = d
 
 
-BLK, LH, TL, GV, GS, ES = range(6)          # the fields of a cell in SearchFrame.cell
+@njit(cache=True)
+def step(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp, new, nnew, meta, frees):
+    """
+    Return planner._replan_move's move as (direction index or -1 for None, cells).
+
+    The kept way lives in the frame: TL > 0 marks its cells (their steps to the goal + 1)
+    and NX the direction of their next cell (0 up, 1 down, 2 left, 3 right: Direction's F,
+    B, L, R; -1 at the goal); meta = [a way is kept (the cache), the row and column of the
+    cell its search began at, any cell has TL, searches so far]. `new[:nnew]`: the cells
+    learnt blocked since the last call that lie in the frame; nnew < 0: none learnt at all.
+    frees: the sensor's free cells forward, backward, left, right. Step for step
+    planner._replan_move: a new obstacle on the kept way cuts it up to the last one, a
+    search from the robot links a new part in front of the rest (or a fresh way to the
+    goal), and the move runs the way's first straight segment as far as the sensor shows
+    free.
+    """
+    ip = (pr - R0) * W + (pc - C0)
+    valid = meta[0] == 1
+    checked = nnew < 0
+    fresh = True
+    head = -1
+    if valid and not checked and cell[NF * ip + TL] > 0:
+        here = cell[NF * ip + TL] - 1
+        cut = -1
+        hit = False
+        for k in range(nnew):
+            t = cell[NF * new[k] + TL]
+            if t > 0:
+                hit = True
+                if t - 1 <= here and (cut < 0 or t - 1 < cut):
+                    cut = t - 1
+        if hit:
+            if cut < 0:
+                cut = here
+            cur = (meta[1] - R0) * W + (meta[2] - C0)
+            while cur >= 0 and cell[NF * cur + TL] - 1 >= cut:     # up to the last obstacle
+                nxt = _next(cell, cur, W)
+                cell[NF * cur + TL] = 0
+                cur = nxt
+            head = cur
+            fresh = False
+            valid = False
+        else:
+            checked = True
+    if not valid or not checked or cell[NF * ip + TL] == 0:
+        if fresh:                           # a new way to the goal: the kept one dropped
+            if meta[3]:
+                for k in range(cell.shape[0] // NF):
+                    cell[NF * k + TL] = 0
+            g = (gr - R0) * W + (gc - C0)
+            cell[NF * g + TL] = 1
+            cell[NF * g + NX] = -1
+            head = g
+            meta[3] = 1
+        end, st = _search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp)
+        if end < 0:                         # no way: planner._replan_move keeps ({}, {})
+            for k in range(cell.shape[0] // NF):
+                cell[NF * k + TL] = 0
+            meta[3] = 0
+        else:
+            _link(pr, pc, R0, C0, W, cell, end, st, head)
+        meta[0] = 1
+        meta[1] = pr
+        meta[2] = pc
+        meta[4] += 1
+    if cell[NF * ip + TL] == 0:
+        return -1, 0
+    d = cell[NF * ip + NX]                  # the way's first step: F, B, L, R (0 up .. 3)
+    if d < 0:
+        return -1, 0
+    delta = (-W, W, -1, 1)[d]
+    limit = frees[d]
+    n = 0
+    cur = ip
+    while n < limit:                        # on while the way runs straight
+        if cell[NF * cur + TL] == 0 or cell[NF * cur + NX] != d:
+            break
+        cur += delta
+        n += 1
+    return d, max(1, n)
+
+
+BLK, LH, TL, GV, GS, ES, NX = range(7)      # the fields of a cell in SearchFrame.cell
+NF = 7
 _SPARE: list = []                           # a finished frame's memory (SearchFrame._zeros)
 _SPARE_LOCK = threading.Lock()
 
@@ -363,40 +459,41 @@ def forward_first_path(free: set, start, goal) -> list | None:
 
 class SearchFrame:
     """
-    The arrays the compiled search works on, round the planner's memory of one episode.
+    The frame the compiled replanning works on, round the planner's memory of one episode.
 
-    Created at an episode's first replanning; `replan` is planner._replan_move's search
-    and link step. The planner keeps its way and its rest as dicts, updated by `replan`
-    exactly as planner._link_way updates them; the learnt h lives here (`learnt_h`).
+    Created at an episode's first replanning; `move` is planner._replan_move. The kept
+    way, its steps to the goal and the learnt h live here (`way`, `learnt_h` give them as
+    the Python search keeps them).
     """
 
     def __init__(self):
         self.R0 = self.C0 = self.H = self.W = 0
-        self.synced = 0                 # blocked cells (learning order) mirrored
-        self.tail_ref = None            # the rest dict mirrored in TL
+        self.synced = 0                 # blocked cells (learning order) marked
+        self.blocked = None             # the planner's set of them this frame mirrors
         self.stamp = 1                  # never reused in an episode (kept over enlargements)
         self.cell = np.zeros(0, np.int32)
+        self.meta = np.zeros(5, np.int64)
+        self.new = np.zeros(16, np.int64)
+        self.frees = np.zeros(4, np.int64)
 
     def _cover(self, r0: int, r1: int, c0: int, c1: int, blocked) -> None:
         """Make the frame hold the box (r0..r1, c0..c1) and a ring of one round it."""
         R0, C0, H, W = self.R0, self.C0, self.H, self.W
-        if H and R0 < r0 and C0 < c0 and r1 < R0 + H - 1 and c1 < C0 + W - 1:
-            return
         mr, mc = 8 + (r1 - r0) // 2, 8 + (c1 - c0) // 2     # room to grow: few enlargements
         nr0, nc0, nr1, nc1 = r0 - 1 - mr, c0 - 1 - mc, r1 + 1 + mr, c1 + 1 + mc
         if H:
             nr0, nc0 = min(nr0, R0), min(nc0, C0)
             nr1, nc1 = max(nr1, R0 + H - 1), max(nc1, C0 + W - 1)
         nh, nw = nr1 - nr0 + 1, nc1 - nc0 + 1
-        new = self._zeros(nh * nw * 6)
+        new = self._zeros(nh * nw * NF)
         if H:
-            new.reshape(nh, nw, 6)[R0 - nr0:R0 - nr0 + H, C0 - nc0:C0 - nc0 + W] = \
-                self.cell.reshape(H, W, 6)
+            new.reshape(nh, nw, NF)[R0 - nr0:R0 - nr0 + H, C0 - nc0:C0 - nc0 + W] = \
+                self.cell.reshape(H, W, NF)
         self.cell, self.R0, self.C0, self.H, self.W = new, nr0, nc0, nh, nw
-        if blocked.order:                   # the known blocked cells the old frame missed
+        if self.synced:                     # the known blocked cells the old frame missed
             rc = np.array(blocked.order[:self.synced], np.int64).reshape(-1, 2) - (nr0, nc0)
             rc = rc[(rc[:, 0] >= 0) & (rc[:, 0] < nh) & (rc[:, 1] >= 0) & (rc[:, 1] < nw)]
-            new[(rc[:, 0] * nw + rc[:, 1]) * 6 + BLK] = 1
+            new[(rc[:, 0] * nw + rc[:, 1]) * NF + BLK] = 1
 
     @staticmethod
     def _zeros(size: int) -> np.ndarray:
@@ -422,77 +519,60 @@ class SearchFrame:
                 if not _SPARE or _SPARE[-1].shape[0] < memory.shape[0]:
                     _SPARE[:] = [memory]
 
-    def _sync(self, blocked) -> None:
-        """Mark the blocked cells learnt since the last search (those in the frame)."""
+    def move(self, pos, goal, start, blocked, reading) -> tuple[int, int]:
+        """
+        Return planner._replan_move's move as (Direction value, cells), (-1, 0) for None.
+
+        The search box as planner._replan_move has it (known obstacles, goal, robot and
+        start, plus one), the frame enlarged to hold it, the blocked cells learnt since the
+        last call marked; then one kernel call (`step`).
+        """
+        rows = [goal[0], pos[0], start[0]]
+        cols = [goal[1], pos[1], start[1]]
+        if blocked:
+            rows += blocked.bounds[:2]
+            cols += blocked.bounds[2:]
+        r0, r1, c0, c1 = min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1
+        R0, C0, H, W = self.R0, self.C0, self.H, self.W
+        if not (H and R0 < r0 and C0 < c0 and r1 < R0 + H - 1 and c1 < C0 + W - 1):
+            self._cover(r0, r1, c0, c1, blocked)
+            R0, C0, H, W = self.R0, self.C0, self.H, self.W
         order = blocked.order
+        nnew = -1                           # no cell learnt blocked since the last call
         if self.synced < len(order):
-            R0, C0, H, W, cell = self.R0, self.C0, self.H, self.W, self.cell
-            for r, c in order[self.synced:]:
+            fresh = order[self.synced:]
+            if len(fresh) > self.new.shape[0]:
+                self.new = np.zeros(2 * len(fresh), np.int64)
+            cell, new, nnew = self.cell, self.new, 0
+            for r, c in fresh:
                 r -= R0
                 c -= C0
                 if 0 <= r < H and 0 <= c < W:
-                    cell[(r * W + c) * 6] = 1
+                    i = r * W + c
+                    cell[i * NF + BLK] = 1
+                    new[nnew] = i
+                    nnew += 1
             self.synced = len(order)
-
-    def _mirror(self, tail: dict) -> None:
-        """Make TL the rest dict `tail` (a new dict: the old one's cells cleared first)."""
-        if tail is self.tail_ref:
-            return
-        R0, C0, W, cell = self.R0, self.C0, self.W, self.cell
-        if self.tail_ref is not None:
-            for r, c in self.tail_ref:
-                cell[((r - R0) * W + c - C0) * 6 + TL] = 0
-        for (r, c), d in tail.items():
-            cell[((r - R0) * W + c - C0) * 6 + TL] = d + 1
-        self.tail_ref = tail
+        frees = self.frees
+        frees[:] = (reading.free_front, reading.free_back, reading.free_left, reading.free_right)
+        stamp = self.stamp
+        self.stamp += 2
+        return step(pos[0], pos[1], goal[0], goal[1], r0, r1, c0, c1, R0, C0, W, self.cell,
+                    stamp, self.new, nnew, self.meta, frees)
 
     def learnt_h(self) -> dict:
         """Return the learnt h as planner._a_star keeps it: {cell: h} where one is learnt."""
-        lh = self.cell[LH::6]
+        lh = self.cell[LH::NF]
         idx = np.flatnonzero(lh)
         return dict(zip(zip((idx // self.W + self.R0).tolist(), (idx % self.W + self.C0).tolist()),
                         (lh[idx] - 1).tolist()))
 
-    def untail(self, cell) -> None:
-        """Clear a cell the planner took out of the mirrored rest (the way cut)."""
-        self.cell[((cell[0] - self.R0) * self.W + cell[1] - self.C0) * 6 + TL] = 0
-
-    def replan(self, pos, tail: dict, head, way: dict, blocked, inside,
-               goal) -> tuple[dict, dict]:
-        """
-        Return planner._link_way(pos, *planner._a_star(...), ...)'s (way, rest).
-
-        ({}, {}) where the goal is unreachable, as planner._replan_move has it; the learnt h
-        is kept in the frame (`learnt_h`), updated as planner._learn and planner._link_way
-        update the planner's dict.
-        """
-        r0, r1, c0, c1 = inside.r0, inside.r1, inside.c0, inside.c1
-        self._cover(r0, r1, c0, c1, blocked)
-        self._sync(blocked)
-        self._mirror(tail)
-        R0, C0, W = self.R0, self.C0, self.W
-        stamp = self.stamp
-        self.stamp += 2
-        end, out = search(pos[0], pos[1], goal[0], goal[1], r0, r1, c0, c1, R0, C0, W,
-                          self.cell, stamp)
-        if end < 0:
-            return {}, {}
-        end_cell = (end // W + R0, end % W + C0)
-        cur = head                              # planner._link_way: drop up to `end`
-        popped = []
-        while cur != end_cell:
-            nxt = way.pop(cur)
-            del tail[cur]
-            popped.append(cur)
-            cur = nxt
-        if out.shape[0]:
-            v = out.tolist()
-            cells = list(zip(v[::2], v[1::2]))
-            base = tail[end_cell] + 1
-            way.update(zip(cells, [end_cell] + cells[:-1]))
-            tail.update(zip(cells, range(base, base + len(cells))))
-        cell = self.cell
-        for r, c in popped:                     # off the way (unless the new part has it)
-            if (r, c) not in tail:
-                cell[((r - R0) * W + c - C0) * 6 + TL] = 0
-        return way, tail
+    def way(self) -> tuple[dict, dict]:
+        """Return the kept way as planner._replan_move keeps it: ({cell: next}, {cell: steps})."""
+        tl = self.cell[TL::NF]
+        idx = np.flatnonzero(tl)
+        cells = list(zip((idx // self.W + self.R0).tolist(), (idx % self.W + self.C0).tolist()))
+        steps = (tl[idx] - 1).tolist()
+        nexts = [None if d < 0 else (r + (-1, 1, 0, 0)[d], c + (0, 0, -1, 1)[d])
+                 for (r, c), d in zip(cells, self.cell[NX::NF][idx].tolist())]
+        return dict(zip(cells, nexts)), dict(zip(cells, steps))

@@ -49,8 +49,7 @@ def record(scenarios, seed, compiled, params=None, monkeypatch=None):
         reading = vision.sense(world.cells, s.start)
         ways = []
         while (move := planner.decide(reading)) is not None:
-            if planner._field is not None:
-                ways.append((dict(planner._field[1]), dict(planner._field[2])))
+            ways.append(planner.replan_way())
             outcome = world.apply(move)
             planner.observe(outcome)
             reading = vision.sense(world.cells, outcome.position)
@@ -92,13 +91,13 @@ def test_the_compiled_search_gives_the_same_episodes(params, monkeypatch):
 
 
 def test_a_frame_that_forgets_its_learnt_h_is_caught(monkeypatch):
-    real = replan.SearchFrame.replan
+    real = replan.SearchFrame.move
 
     def forgetful(self, *args):
-        self.cell[replan.LH::6][self.cell[replan.TL::6] == 0] = 0
+        self.cell[replan.LH::replan.NF][self.cell[replan.TL::replan.NF] == 0] = 0
         return real(self, *args)
 
-    monkeypatch.setattr(replan.SearchFrame, 'replan', forgetful)
+    monkeypatch.setattr(replan.SearchFrame, 'move', forgetful)
     differ = 0
     for scen, seed in episodes_worlds():
         scenarios = scen if isinstance(scen, list) else [scen]

@@ -76,7 +76,7 @@ def run_checked(scenario, seed, monkeypatch, compiled=False):
         if move is None:
             assert want is None
             return move
-        way = self._field[1]
+        way = self.replan_way()[0]
         cells, cur = [self.pos], self.pos
         while way[cur] is not None:
             nxt = way[cur]
