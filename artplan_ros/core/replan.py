@@ -294,7 +294,8 @@ def _link(pr, pc, R0, C0, W, cell, end, st, head):
 
 
 @njit(cache=True)
-def step(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp, new, nnew, meta, frees):
+def step(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp, new, nnew, meta, ff, fb,
+         fl, fr):
     """
     Return planner._replan_move's move as (direction index or -1 for None, cells).
 
@@ -303,7 +304,7 @@ def step(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp, new, nnew, meta
     B, L, R; -1 at the goal); meta = [a way is kept (the cache), the row and column of the
     cell its search began at, any cell has TL, searches so far]. `new[:nnew]`: the cells
     learnt blocked since the last call that lie in the frame; nnew < 0: none learnt at all.
-    frees: the sensor's free cells forward, backward, left, right. Step for step
+    ff, fb, fl, fr: the sensor's free cells forward, backward, left, right. Step for step
     planner._replan_move: a new obstacle on the kept way cuts it up to the last one, a
     search from the robot links a new part in front of the rest (or a fresh way to the
     goal), and the move runs the way's first straight segment as far as the sensor shows
@@ -364,7 +365,7 @@ def step(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp, new, nnew, meta
     if d < 0:
         return -1, 0
     delta = (-W, W, -1, 1)[d]
-    limit = frees[d]
+    limit = (ff, fb, fl, fr)[d]
     n = 0
     cur = ip
     while n < limit:                        # on while the way runs straight
@@ -474,7 +475,6 @@ class SearchFrame:
         self.cell = np.zeros(0, np.int32)
         self.meta = np.zeros(5, np.int64)
         self.new = np.zeros(16, np.int64)
-        self.frees = np.zeros(4, np.int64)
 
     def _cover(self, r0: int, r1: int, c0: int, c1: int, blocked) -> None:
         """Make the frame hold the box (r0..r1, c0..c1) and a ring of one round it."""
@@ -527,12 +527,15 @@ class SearchFrame:
         start, plus one), the frame enlarged to hold it, the blocked cells learnt since the
         last call marked; then one kernel call (`step`).
         """
-        rows = [goal[0], pos[0], start[0]]
-        cols = [goal[1], pos[1], start[1]]
+        pr, pc = pos
+        gr, gc = goal
+        r0 = r1 = start[0]
+        c0 = c1 = start[1]
         if blocked:
-            rows += blocked.bounds[:2]
-            cols += blocked.bounds[2:]
-        r0, r1, c0, c1 = min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1
+            b = blocked.bounds
+            r0, r1, c0, c1 = min(r0, b[0]), max(r1, b[1]), min(c0, b[2]), max(c1, b[3])
+        r0, r1 = min(r0, pr, gr) - 1, max(r1, pr, gr) + 1
+        c0, c1 = min(c0, pc, gc) - 1, max(c1, pc, gc) + 1
         R0, C0, H, W = self.R0, self.C0, self.H, self.W
         if not (H and R0 < r0 and C0 < c0 and r1 < R0 + H - 1 and c1 < C0 + W - 1):
             self._cover(r0, r1, c0, c1, blocked)
@@ -553,12 +556,11 @@ class SearchFrame:
                     new[nnew] = i
                     nnew += 1
             self.synced = len(order)
-        frees = self.frees
-        frees[:] = (reading.free_front, reading.free_back, reading.free_left, reading.free_right)
         stamp = self.stamp
         self.stamp += 2
-        return step(pos[0], pos[1], goal[0], goal[1], r0, r1, c0, c1, R0, C0, W, self.cell,
-                    stamp, self.new, nnew, self.meta, frees)
+        return step(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, self.cell, stamp, self.new, nnew,
+                    self.meta, reading.free_front, reading.free_back, reading.free_left,
+                    reading.free_right)
 
     def learnt_h(self) -> dict:
         """Return the learnt h as planner._a_star keeps it: {cell: h} where one is learnt."""
