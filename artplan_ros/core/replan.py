@@ -294,15 +294,15 @@ def _link(pr, pc, R0, C0, W, cell, end, st, head):
 
 
 @njit(cache=True)
-def step(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp, new, nnew, meta, ff, fb,
-         fl, fr):
+def step(pr, pc, gr, gc, r0, r1, c0, c1, cell, new, nnew, meta, ff, fb, fl, fr):
     """
     Return planner._replan_move's move as (direction index or -1 for None, cells).
 
     The kept way lives in the frame: TL > 0 marks its cells (their steps to the goal + 1)
     and NX the direction of their next cell (0 up, 1 down, 2 left, 3 right: Direction's F,
     B, L, R; -1 at the goal); meta = [a way is kept (the cache), the row and column of the
-    cell its search began at, any cell has TL, searches so far]. `new[:nnew]`: the cells
+    cell its search began at, any cell has TL, searches so far, the frame's R0, C0 and W,
+    the next stamp (two a call)]. `new[:nnew]`: the cells
     learnt blocked since the last call that lie in the frame; nnew < 0: none learnt at all.
     ff, fb, fl, fr: the sensor's free cells forward, backward, left, right. Step for step
     planner._replan_move: a new obstacle on the kept way cuts it up to the last one, a
@@ -310,6 +310,8 @@ def step(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp, new, nnew, meta
     goal), and the move runs the way's first straight segment as far as the sensor shows
     free.
     """
+    R0, C0, W, stamp = meta[5], meta[6], meta[7], meta[8]
+    meta[8] += 2
     ip = (pr - R0) * W + (pc - C0)
     valid = meta[0] == 1
     checked = nnew < 0
@@ -471,9 +473,9 @@ class SearchFrame:
         self.R0 = self.C0 = self.H = self.W = 0
         self.synced = 0                 # blocked cells (learning order) marked
         self.blocked = None             # the planner's set of them this frame mirrors
-        self.stamp = 1                  # never reused in an episode (kept over enlargements)
         self.cell = np.zeros(0, np.int32)
-        self.meta = np.zeros(5, np.int64)
+        self.meta = np.zeros(9, np.int64)  # step's state; stamps never reused in an episode
+        self.meta[8] = 1
         self.new = np.zeros(16, np.int64)
 
     def _cover(self, r0: int, r1: int, c0: int, c1: int, blocked) -> None:
@@ -490,6 +492,7 @@ class SearchFrame:
             new.reshape(nh, nw, NF)[R0 - nr0:R0 - nr0 + H, C0 - nc0:C0 - nc0 + W] = \
                 self.cell.reshape(H, W, NF)
         self.cell, self.R0, self.C0, self.H, self.W = new, nr0, nc0, nh, nw
+        self.meta[5:8] = nr0, nc0, nw
         if self.synced:                     # the known blocked cells the old frame missed
             rc = np.array(blocked.order[:self.synced], np.int64).reshape(-1, 2) - (nr0, nc0)
             rc = rc[(rc[:, 0] >= 0) & (rc[:, 0] < nh) & (rc[:, 1] >= 0) & (rc[:, 1] < nw)]
@@ -556,11 +559,8 @@ class SearchFrame:
                     new[nnew] = i
                     nnew += 1
             self.synced = len(order)
-        stamp = self.stamp
-        self.stamp += 2
-        return step(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, self.cell, stamp, self.new, nnew,
-                    self.meta, reading.free_front, reading.free_back, reading.free_left,
-                    reading.free_right)
+        return step(pr, pc, gr, gc, r0, r1, c0, c1, self.cell, self.new, nnew, self.meta,
+                    reading.free_front, reading.free_back, reading.free_left, reading.free_right)
 
     def learnt_h(self) -> dict:
         """Return the learnt h as planner._a_star keeps it: {cell: h} where one is learnt."""
