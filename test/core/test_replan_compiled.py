@@ -148,3 +148,17 @@ def test_view_cells_are_the_straightforward_ones():
         got = planner_mod._view_cells(view, robot, start, goal, span)
         assert got == straightforward_view_cells(view, robot, start, goal, span)
         assert all(type(x) is int for cells in got for cell in cells for x in cell)
+
+
+@pytest.mark.parametrize('param', [False, True])
+def test_compile_replanning_chooses_the_compiled_search_without_numba_in_use(param,
+                                                                             monkeypatch):
+    """Where numba is not in use only compile_replanning makes the episode compiled."""
+    monkeypatch.setattr(jit, 'loaded', lambda: False)
+    scen = make_layout(128, random.Random(131)).scenario('s128')
+    planner = planner_mod.Planner(seed=131, compile_replanning=param)
+    planner.begin_episode(scen.start, scen.goal)
+    assert planner._compiled is param
+    monkeypatch.setattr(jit, 'loaded', lambda: True)
+    planner.begin_episode(scen.start, scen.goal)
+    assert planner._compiled
