@@ -478,7 +478,7 @@ class SearchFrame:
         self.meta[8] = 1
         self.new = np.zeros(16, np.int64)
 
-    def _cover(self, r0: int, r1: int, c0: int, c1: int, blocked) -> None:
+    def _cover(self, r0: int, r1: int, c0: int, c1: int) -> None:
         """Make the frame hold the box (r0..r1, c0..c1) and a ring of one round it."""
         R0, C0, H, W = self.R0, self.C0, self.H, self.W
         mr, mc = 8 + (r1 - r0) // 2, 8 + (c1 - c0) // 2     # room to grow: few enlargements
@@ -493,10 +493,8 @@ class SearchFrame:
                 self.cell.reshape(H, W, NF)
         self.cell, self.R0, self.C0, self.H, self.W = new, nr0, nc0, nh, nw
         self.meta[5:8] = nr0, nc0, nw
-        if self.synced:                     # the known blocked cells the old frame missed
-            rc = np.array(blocked.order[:self.synced], np.int64).reshape(-1, 2) - (nr0, nc0)
-            rc = rc[(rc[:, 0] >= 0) & (rc[:, 0] < nh) & (rc[:, 1] >= 0) & (rc[:, 1] < nw)]
-            new[(rc[:, 0] * nw + rc[:, 1]) * NF + BLK] = 1
+        # every blocked cell marked so far lay in the old frame (the box holds them all), so
+        # the copy has them
 
     @staticmethod
     def _zeros(size: int) -> np.ndarray:
@@ -541,7 +539,7 @@ class SearchFrame:
         c0, c1 = min(c0, pc, gc) - 1, max(c1, pc, gc) + 1
         R0, C0, H, W = self.R0, self.C0, self.H, self.W
         if not (H and R0 < r0 and C0 < c0 and r1 < R0 + H - 1 and c1 < C0 + W - 1):
-            self._cover(r0, r1, c0, c1, blocked)
+            self._cover(r0, r1, c0, c1)
             R0, C0, H, W = self.R0, self.C0, self.H, self.W
         order = blocked.order
         nnew = -1                           # no cell learnt blocked since the last call
