@@ -481,7 +481,7 @@ class SearchFrame:
     def _cover(self, r0: int, r1: int, c0: int, c1: int) -> None:
         """Make the frame hold the box (r0..r1, c0..c1) and a ring of one round it."""
         R0, C0, H, W = self.R0, self.C0, self.H, self.W
-        mr, mc = 8 + (r1 - r0) // 2, 8 + (c1 - c0) // 2     # room to grow: few enlargements
+        mr = mc = 8 + (r1 - r0 + c1 - c0) // 8                # room to grow: few enlargements
         nr0, nc0, nr1, nc1 = r0 - 1 - mr, c0 - 1 - mc, r1 + 1 + mr, c1 + 1 + mc
         if H:
             nr0, nc0 = min(nr0, R0), min(nc0, C0)
