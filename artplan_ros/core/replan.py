@@ -24,7 +24,6 @@ numba is already loaded in its process (planner.COMPILED_SEARCH).
 from __future__ import annotations
 
 from itertools import chain
-import threading
 
 import numpy as np
 
@@ -381,7 +380,6 @@ def step(pr, pc, gr, gc, r0, r1, c0, c1, cell, new, nnew, meta, ff, fb, fl, fr):
 BLK, LH, TL, GV, GS, ES, NX = range(7)      # the fields of a cell in SearchFrame.cell
 NF = 7
 _SPARE: list = []                           # a finished frame's memory (SearchFrame._zeros)
-_SPARE_LOCK = threading.Lock()
 
 
 @njit(cache=True)
@@ -504,9 +502,11 @@ class SearchFrame:
         A fresh frame of a 256x256 episode (0.8 MB) cost 0.4 ms in page faults on its first
         touches, about as much as all its searches; memory already in use is only cleared.
         """
-        with _SPARE_LOCK:
-            spare = _SPARE.pop() if _SPARE and _SPARE[-1].shape[0] >= size else None
-        if spare is None:
+        try:
+            spare = _SPARE.pop()            # atomic: no lock that a __del__ could wait on
+        except IndexError:
+            spare = None
+        if spare is None or spare.shape[0] < size:
             return np.zeros(size, np.int32)
         new = spare[:size]
         new.fill(0)
@@ -515,10 +515,9 @@ class SearchFrame:
     def __del__(self):
         """Leave the frame's memory to the next frame (the larger one is kept)."""
         memory = self.cell if self.cell.base is None else self.cell.base
-        if memory.shape[0]:
-            with _SPARE_LOCK:
-                if not _SPARE or _SPARE[-1].shape[0] < memory.shape[0]:
-                    _SPARE[:] = [memory]
+        kept = _SPARE[-1:]
+        if memory.shape[0] and (not kept or kept[0].shape[0] < memory.shape[0]):
+            _SPARE[:] = [memory]
 
     def move(self, pos, goal, start, blocked, reading) -> tuple[int, int]:
         """
