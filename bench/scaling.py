@@ -94,7 +94,8 @@ def episode(n: int, seed: int, paired: dict | None = None, repeats: int = EPISOD
     from bench.path_quality import make_layout, run_ours, shortest
     s = make_layout(n, random.Random(seed)).scenario(f's{n}')
     shortest(s.grid, s.start, s.goal)                       # memoised: not in the timing
-    contenders = [('ours', lambda: run_ours([s], seed)[0]),
+    big = {'compile_replanning': True}          # the planner parameter for big maps
+    contenders = [('ours', lambda: run_ours([s], seed, planner_params=big)[0]),
                   ('bug2', lambda: bug2(s.grid, s.start, s.goal))]
     best = interleaved_best(contenders, repeats)
     if paired is not None:
@@ -201,7 +202,9 @@ def run(quick: bool, write: bool = True) -> dict:
                  [[f'cells n*m at N={N}', f'{v:.2f}'] for N, v in s_cells.items()]
                  + [[f'classes N at {n}x{n}', f'{v:.2f}'] for n, v in s_N.items()]
                  + [['N*n*m, all points', f'{s_all:.2f}']]), '',
-        'One planning episode (tabula rasa: an empty recogniser, fixed 20x20 structure view), '
+        'One planning episode (tabula rasa: an empty recogniser, fixed 20x20 structure view; '
+        'the planner with compile_replanning: true, the parameter for big maps, whose '
+        "episodes are the Python search's move for move), "
         f'best of {repeats_ep}, Bug2 timed alongside on the same world; the world of seed n '
         '(the one world this bench timed until 2026-12-17):', '',
         md_table(['map', 'ours ms', 'Bug2 ms', 'ours / Bug2', 'our moves', 'len/short',

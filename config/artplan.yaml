@@ -109,7 +109,7 @@
     replan_view: true
     # issue 16, eq. 2: a side move of a recalled plan, before a forward one, that stops at contact short of its stored length backs over cells it walked in Delta steps, at most this many cells, until that side is open, and goes on sideways there (the wall it was to pass reaches lower: a shifted or moved look-alike); 0: off [0, 64]
     side_back_off: 4
-    # the goal-directed replanning and the plan synthesis run compiled (core.replan, numba; the same ways and plans) also where numba is not loaded yet: the first replanning loads it (off: compiled only where numba is already in use, the Python search elsewhere)
+    # the goal-directed replanning and the plan synthesis run compiled (core.replan, numba; the same ways and plans, several times faster on big maps): the first replanning loads numba (about 0.45 s of CPU, a cold compile seconds); off: the Python search
     compile_replanning: false
     # issue 16, eq. 2 d - Delta: where a forward move of a recalled plan ends and the sensor shows the plan's next side move blocked nearer than its stored length, the robot backs over cells it walked in Delta steps, at most this many cells, until that side is open (the obstacle came toward the robot); forward again to where it was if it never opens (0: off) [0, 64]
     back_off: 4

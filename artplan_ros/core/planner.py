@@ -24,7 +24,6 @@ import time
 
 import numpy as np
 
-from . import jit
 from .plans import (ActionPlan, better, correct_distance, plan_rewards, synthesize_plan,
                     total_reward)
 from .replan import forward_first_path as compiled_path, SearchFrame
@@ -125,10 +124,10 @@ PARAMETERS = {
                       'is open, and goes on sideways there (the wall it was to pass reaches '
                       'lower: a shifted or moved look-alike); 0: off'),
     'compile_replanning': (False, None, None, 'the goal-directed replanning and the plan '
-                           'synthesis run compiled (core.replan, numba; the same ways and plans) '
-                           'also where numba is not loaded yet: the first replanning loads it '
-                           '(off: compiled only where numba is already in use, the Python '
-                           'search elsewhere)'),
+                           'synthesis run compiled (core.replan, numba; the same ways and '
+                           'plans, several times faster on big maps): the first replanning '
+                           'loads numba (about 0.45 s of CPU, a cold compile seconds); off: '
+                           'the Python search'),
     'back_off': (4, 0, 64, 'issue 16, eq. 2 d - Delta: where a forward move of a recalled '
                  "plan ends and the sensor shows the plan's next side move blocked nearer than "
                  'its stored length, the robot backs over cells it walked in Delta steps, at '
@@ -283,7 +282,7 @@ class Planner:
         self._recalled = None               # [obstacles recalled, blocked for the replanning]
         self._recall_at = 0                 # obstacles sensed at the last recall (replan_memory)
         self._frame = None                  # the compiled search's arrays (core.replan)
-        self._compiled = COMPILED_SEARCH and (self.params['compile_replanning'] or jit.loaded())
+        self._compiled = COMPILED_SEARCH and self.params['compile_replanning']
         self.mode = 'plan' if plan is not None and plan.moves else 'search'
         self._new_replan = (self.mode == 'search' and self.params['new_class_replan']
                             and bool(self.memory))
@@ -1913,11 +1912,9 @@ class _Box:
 _BY_DELTA = {d.delta: d for d in Direction}
 _DIRECTIONS = tuple(Direction)
 
-#: the replanning step and plan synthesis run compiled (core.replan: the same expansions,
-#: ways, learnt h and plans) in episodes begun while numba's kernels are loaded in the
-#: process (a recognizer's, the benches'), or with compile_replanning; a process without
-#: numba, like the planner node's or the in-process experiment's, keeps the Python search
-#: rather than pay numba's start; False: always the Python search (tests of its functions)
+#: with compile_replanning the replanning step and plan synthesis run compiled (core.replan:
+#: the same expansions, ways, learnt h and plans); False: always the Python search (tests of
+#: its functions)
 COMPILED_SEARCH = True
 
 

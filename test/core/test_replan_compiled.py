@@ -36,7 +36,8 @@ def record(scenarios, seed, compiled, params=None, monkeypatch=None):
     """Return everything the episodes did, with the compiled search or without it."""
     monkeypatch.setattr(planner_mod, 'COMPILED_SEARCH', compiled)
     p = graph_params()
-    planner = planner_mod.Planner(seed=seed, **{**p.get('planner', {}), **(params or {})})
+    params = {**p.get('planner', {}), **(params or {}), 'compile_replanning': True}
+    planner = planner_mod.Planner(seed=seed, **params)
     experience = Experience(**p.get('recognizer', {}))
     vision = VisionSensor(**p.get('vision', {}))
     out = []
@@ -151,14 +152,10 @@ def test_view_cells_are_the_straightforward_ones():
 
 
 @pytest.mark.parametrize('param', [False, True])
-def test_compile_replanning_chooses_the_compiled_search_without_numba_in_use(param,
-                                                                             monkeypatch):
-    """Where numba is not in use only compile_replanning makes the episode compiled."""
-    monkeypatch.setattr(jit, 'loaded', lambda: False)
+def test_compile_replanning_alone_chooses_the_compiled_search(param):
+    """The parameter decides, whether or not numba is in use in the process."""
     scen = make_layout(128, random.Random(131)).scenario('s128')
     planner = planner_mod.Planner(seed=131, compile_replanning=param)
     planner.begin_episode(scen.start, scen.goal)
+    assert jit.loaded()                   # (the module's fixture): in use, yet not chosen
     assert planner._compiled is param
-    monkeypatch.setattr(jit, 'loaded', lambda: True)
-    planner.begin_episode(scen.start, scen.goal)
-    assert planner._compiled

@@ -97,7 +97,8 @@ def run_checked(scenario, seed, monkeypatch, compiled=False):
         return move
 
     monkeypatch.setattr(Planner, '_replan_move', checking)
-    planner, vision, world = Planner(seed=seed), VisionSensor(), WorkSpace(scenario)
+    planner = Planner(seed=seed, compile_replanning=compiled)
+    vision, world = VisionSensor(), WorkSpace(scenario)
     planner.begin_episode(scenario.start, scenario.goal)
     assert planner._compiled == compiled
     reading = vision.sense(scenario.grid, scenario.start)
