@@ -424,19 +424,21 @@ def _episodes_in(knowledge) -> int:
 
 def _episodes_loaded(logs: Path, knowledge: Path, default: int) -> int:
     """
-    Return the episodes the recognizer found in `knowledge` at its start (its log), else `default`.
+    Return the episodes the recognizer found in `knowledge` at its first start (its log).
 
     Read from the log, not from the file before the start: a run that another run's end let
-    in (two started at once on one file) loads what that run saved.
+    in (two started at once on one file) loads what that run saved. A respawned recognizer's
+    later lines count what this run saved; `default` where the log says nothing.
     """
     try:
         with open(logs / 'recognizer.log', encoding='utf-8', errors='replace') as f:
             text = f.read(1 << 16)       # the start's lines
     except OSError:
         return default
-    found = re.findall(rf'loaded knowledge from {re.escape(str(knowledge.resolve()))}: '
-                       r'\d+ classes, \d+ plans, (\d+) episodes', text)
-    return int(found[0]) if found else default
+    found = re.search(rf'(?:loaded knowledge from|no knowledge in) '
+                      rf'{re.escape(str(knowledge.resolve()))}(?: yet)?: '
+                      r'\d+ classes, \d+ plans, (\d+) episodes', text)
+    return int(found.group(1)) if found else default
 
 
 _THROTTLE_TAIL = re.compile(r' \(\d+ more like it in the last \d+ s\)$')

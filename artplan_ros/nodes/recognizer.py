@@ -205,6 +205,9 @@ class RecognizerNode(ArtNode):
                                    f'{len(self.experience.library)} plans, '
                                    f'{self.experience.episodes} episodes')
             self._warn_if_network_differs(kwargs)
+        elif self.knowledge_path:
+            self.get_logger().info(f'no knowledge in {self.knowledge_path} yet: 0 classes, '
+                                   '0 plans, 0 episodes')
         self._factory = factory
         # in a thread: the node spins and answers while the kernels load, every request
         # meanwhile in the network's numpy backend (_hold_numpy: the same results).

@@ -251,10 +251,14 @@ def test_a_run_counts_the_episodes_its_recognizer_loaded_not_those_before_its_st
     logs = tmp_path / 'logs'
     assert _episodes_loaded(logs, know, 7) == 7            # no log: the count before the start
     logs.mkdir()
+    line = '[INFO] [1.0] [recognizer]: {} {}: {} classes, 2 plans, {} episodes\n'
     (logs / 'recognizer.log').write_text(
-        '[INFO] [1.0] [recognizer]: loaded knowledge from /elsewhere.json: 1 classes, 1 plans, '
-        '9 episodes\n'
-        f'[INFO] [1.1] [recognizer]: loaded knowledge from {know.resolve()}: 3 classes, 2 plans, '
-        '4 episodes\n')
+        line.format('loaded knowledge from', '/elsewhere.json', 1, 9)
+        + line.format('loaded knowledge from', know.resolve(), 3, 4)
+        + line.format('loaded knowledge from', know.resolve(), 3, 6))    # a respawn's
     assert _episodes_loaded(logs, know, 0) == 4
-    assert _episodes_loaded(logs, tmp_path / 'other.json', 0) == 0
+    assert _episodes_loaded(logs, tmp_path / 'other.json', 5) == 5
+    (logs / 'recognizer.log').write_text(
+        f'no knowledge in {know.resolve()} yet: 0 classes, 0 plans, 0 episodes\n'
+        + line.format('loaded knowledge from', know.resolve(), 3, 6))    # a respawn's
+    assert _episodes_loaded(logs, know, 7) == 0
