@@ -7,7 +7,8 @@ ART throughput: our ShadowedART and FuzzyART vs every FuzzyART backend of artlib
 Inputs (seeded): the 134 training grids of 20x20 (core.generator) and 2,000
 random 64x64 grids of rectangles; rho in {0.5, 0.7, 0.9}, beta in {1.0, 0.1}.
 A contender's time is one whole fit over the grids in the given order (best
-of several runs; the contenders alternate within each round). Fuzzy ART
+of several runs, and the median; every contender has the same number of runs, in
+one carry-over balanced interleaving, see balanced_order). Fuzzy ART
 contenders all fit the same complement-coded array (artlib's preparation with
 the data bounds fixed at 0 and 1, which is ``FuzzyART.prepare_data``); the
 shadowed ART fits the raw binary grids, so its shadow transform and CCS
@@ -27,7 +28,7 @@ import random
 import time
 import warnings
 
-from bench.common import interleaved_best, md_table, report, verdict
+from bench.common import md_table, report, verdict
 import numpy as np
 
 RHOS = (0.5, 0.7, 0.9)
@@ -100,16 +101,56 @@ def _per_sample(make, call, samples):
     return run
 
 
-def _interleaved_self_timed(contenders, repeats: int) -> dict:
-    """interleaved_best for contenders that time themselves (setup excluded)."""
-    best: dict = {}
+def balanced_order(n: int, repeats: int) -> list[int]:
+    """
+    Return a run order of n contenders, each run at least `repeats` times, carry-over balanced.
+
+    An Eulerian circuit of the complete directed graph on the n contenders (every ordered
+    pair (a, b), a != b, once: b runs right after a exactly once), repeated: each contender
+    runs n - 1 times per circuit and follows every other contender equally often (the
+    circuit closes on itself, so the repeats keep the balance). A contender that starts cold
+    after another library's run (caches and branch predictors filled by that run) is so
+    treated exactly as every other one. A plain rotation of one order would let each
+    contender follow mostly the same neighbour.
+    """
+    if n <= 1:
+        return [0] * max(1, repeats)
+    out_edges = {a: [b for b in range(n) if b != a] for a in range(n)}
+    stack, circuit = [0], []
+    while stack:                                  # Hierholzer: the circuit, deterministic
+        v = stack[-1]
+        if out_edges[v]:
+            stack.append(out_edges[v].pop(0))
+        else:
+            circuit.append(stack.pop())
+    circuit = circuit[::-1][:-1]                  # closed walk: its last vertex is its first
+    laps = -(-repeats // (n - 1))
+    return circuit * laps
+
+
+def timed_balanced(contenders, repeats: int, self_timed: bool = False) -> dict:
+    """
+    Return name -> (best seconds, its output, every time) over balanced_order's runs.
+
+    Every contender gets the same number of timed runs in the same carry-over balanced
+    interleaving; no untimed warm-up run of its own. self_timed: a contender returns
+    (seconds, output) itself (its setup excluded), else its whole call is timed.
+    """
     items = list(contenders)
-    for r in range(repeats):
-        for name, fn in items[r % len(items):] + items[:r % len(items)]:
+    times: dict = {name: [] for name, _ in items}
+    best: dict = {}
+    for k in balanced_order(len(items), repeats):
+        name, fn = items[k]
+        if self_timed:
             t, out = fn()
-            if name not in best or t < best[name][0]:
-                best[name] = (t, out)
-    return best
+        else:
+            t0 = time.perf_counter()
+            out = fn()
+            t = time.perf_counter() - t0
+        times[name].append(t)
+        if name not in best or t < best[name][0]:
+            best[name] = (t, out)
+    return {name: (best[name][0], best[name][1], times[name]) for name, _ in items}
 
 
 def _ours(cls, rho, beta, data, **kw):
@@ -166,6 +207,7 @@ def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
 
     rows, target_rows, results = [], [], {}
     all_equal = True
+    runs_of: set = set()
     ops = ('fit', 'learn (one sample)', 'classify (one sample)')
     for dname, grids in datasets:
         P = grids.shape[0]
@@ -181,7 +223,7 @@ def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
                         continue
                     cont.append((name, _artlib_fit(f, rho, beta, Xp)))
                 n_rep = 4 * repeats if P <= 200 else repeats
-                fit_best = interleaved_best(cont, n_rep)
+                fit_best = timed_balanced(cont, n_rep)
                 per_op = {'fit': fit_best}
                 for op, ours_call, art_call in (
                         ('learn (one sample)', lambda m, x: m.learn(x).class_id, _artlib_learn),
@@ -195,10 +237,12 @@ def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
                         if name not in slow:
                             c2.append((name, _per_sample(_artlib_model(f, rho, beta, Xp),
                                                          art_call, Xp)))
-                    per_op[op] = _interleaved_self_timed(c2, n_rep)
+                    per_op[op] = timed_balanced(c2, n_rep, self_timed=True)
                 for op in ops:
                     best = per_op[op]
                     rate = {k: P / v[0] for k, v in best.items()}
+                    med = {k: P / float(np.median(v[2])) for k, v in best.items()}
+                    runs_of.update(len(v[2]) for v in best.values())
                     lab = {k: np.asarray(v[1]) for k, v in best.items()}
                     ours = lab['ours fuzzy']
                     eq = {k: bool(np.array_equal(ours, lab[k])) for k in backends if k in lab}
@@ -215,21 +259,30 @@ def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
                     fastest = max(art_rates, key=art_rates.get)
                     r_f = rate['ours fuzzy'] / art_rates[fastest]
                     r_s = rate['ours shadowed'] / art_rates[fastest]
+                    art_med = {k: med[k] for k in backends if k in med}
+                    fastest_med = max(art_med, key=art_med.get)
+                    m_f = med['ours fuzzy'] / art_med[fastest_med]
+                    m_s = med['ours shadowed'] / art_med[fastest_med]
                     results[(dname, rho, beta, op)] = {'rates': rate, 'equal': eq,
                                                        'fastest': fastest, 'fuzzy_ratio': r_f,
-                                                       'shadow_ratio': r_s}
+                                                       'shadow_ratio': r_s, 'medians': med,
+                                                       'fuzzy_median_ratio': m_f,
+                                                       'shadow_median_ratio': m_s}
                     rows.append([dname, rho, beta, op, f"{rate['ours fuzzy']:,.0f}",
                                  f"{rate['ours shadowed']:,.0f}"]
                                 + [f'{rate[k]:,.0f}' if k in rate else 'skipped (quick)'
                                    for k in backends]
-                                + [f'{r_f:.2f}x', f'{r_s:.2f}x',
+                                + [f'{r_f:.2f}x', f'{r_s:.2f}x', f'{m_f:.2f}x / {m_s:.2f}x',
                                    f'{int(ours.max()) + 1} / ' + '/'.join(
                                        str(int(lab[k].max()) + 1) for k in backends if k in lab),
                                    agree])
 
     def spread(key, op):
         v = [r[key] for (_, _, _, o), r in results.items() if o == op]
-        return min(v), f'min {min(v):.2f}x, median {float(np.median(v)):.2f}x, max {max(v):.2f}x'
+        m = [r[key.replace('_ratio', '_median_ratio')] for (_, _, _, o), r in results.items()
+             if o == op]
+        return min(v), (f'best-of: min {min(v):.2f}x, median {float(np.median(v)):.2f}x, '
+                        f'max {max(v):.2f}x; medians of the runs: min {min(m):.2f}x')
 
     target_rows = []
     for op in ops:
@@ -252,11 +305,20 @@ def run(quick: bool, repeats: int | None = None, write: bool = True) -> dict:
     head = (['grids', 'rho', 'beta', 'operation', 'ours fuzzy /s', 'ours shadowed /s']
             + [f'{k} /s' for k in backends]
             + ['fuzzy / fastest artlib', 'shadowed / fastest artlib',
+               'fuzzy / shadowed vs fastest artlib, medians of the runs',
                'classes ours / artlib', 'labels equal (classify: agreement)'])
     body = '\n'.join([
         f'Samples per second of one whole fit, and of one-sample learn and classify calls '
-        f'over every sample of the set on a model fitted on it (best of {repeats} '
-        f'interleaved runs on 64x64, {4 * repeats} on 20x20); alpha = {ALPHA}. '
+        f'over every sample of the set on a model fitted on it: best of '
+        f"{'/'.join(str(k) for k in sorted(runs_of))} timed runs per contender (at least "
+        f'{repeats} on 64x64, {4 * repeats} on 20x20), and beside it the ratio of the '
+        "runs' medians. Every contender has the same number of timed runs, none has an "
+        'untimed '
+        'warm-up run of its own (one shared warm-up of every kernel and backend on 4 grids '
+        'before the first configuration), and the runs interleave in a carry-over balanced '
+        'order (balanced_order: each contender runs right after every other contender equally '
+        'often, so none is the one that always starts cold after a given other); the '
+        f'verdicts are on the best-of ratios. alpha = {ALPHA}. '
         + ("Quick mode: 300 of the 2,000 64x64 grids, artlib's python backend on the 20x20 "
            'set only. ' if quick else '')
         + 'Backends: ' + ', '.join(backends) + '. ' + ' '.join(notes)
