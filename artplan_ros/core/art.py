@@ -66,6 +66,7 @@ _LAYOUTS: dict = {}
 _NO_ORDER = np.zeros(0, dtype=np.int64)   # _run: present every row in turn
 _NO_SPANS = np.zeros((0, 2), dtype=np.int64)   # _run: find each row's span itself
 _NO_HINTS = np.zeros(0, dtype=np.int64)   # _run: score the neurons in order
+_NO_NORMS = np.zeros(0, dtype=np.float64)  # _run: sum each row's |x*| itself
 _NO_BLOCKS = np.zeros((0, 1), dtype=np.float64)   # _structure_and_shadow: no block sums
 _NO_KEYS = np.zeros((0, 1), dtype=np.uint64)      # _structure_and_blocks: no bit rows
 _RESUM = 64      # text rule: block sums updated linearly, summed afresh every _RESUM updates
@@ -73,7 +74,7 @@ _RESUM = 64      # text rule: block sums updated linearly, summed afresh every _
 
 @njit(cache=True, nogil=True)
 def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, beta, printed,
-         learn, labels, choices, news, exact_choice, XB, order, XS, hints):
+         learn, labels, choices, news, exact_choice, XB, order, XS, hints, XN):
     """
     Present X[start:] one by one; returns (next sample, N). Stops early when W is full.
 
@@ -111,6 +112,9 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
     hints (shadowed ART): per row of X, a neuron to score first (-1: none), or empty. A
     likely winner scored first sets a high best T, under which the bounds rule out more
     of the others; the winner is the same (ties still go to the lower index).
+    XN (shadowed ART): each row's |x*| summed in any order (the fit's shadow pass has them),
+    else empty (summed here over the span); |x*| only bounds T and enters the fast pass's
+    T, whose margin holds for any order of the sum.
     With the text rule, a learning neuron's block sums follow it linearly (w + beta (x - w)
     summed per block; rounding far below _SAFE) and are summed afresh every _RESUM updates.
     """
@@ -141,7 +145,7 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
             else:
                 j0, j1 = _row_span(X, row)
             j0, j1 = _widened(j0, j1, d)
-            xnorm = _row_bound_sum(X, row, j0, j1)
+            xnorm = XN[row] if XN.shape[0] > 0 else _row_bound_sum(X, row, j0, j1)
         elif kind == _ART1:                      # |I| = d / 2 for complement-coded input
             for j in range(d):
                 xnorm += X[ur, j]
@@ -731,7 +735,7 @@ class _ARTBase:
             i, self._N = _run(self._KIND, Xp, i, self._W, self._wsum, self._WB, self._bcell,
                               self._bptr, self._cgrp, self._counts, self._N,
                               alpha, rho, beta, printed, learn, labels, choices, news,
-                              exact_choice, XB, order, spans, hints)
+                              exact_choice, XB, order, spans, hints, _NO_NORMS)
             if i >= P:
                 break
             self._alloc(self._dim, 2 * self._W.shape[0])
@@ -1151,13 +1155,15 @@ def _fit_compiled(X, minority, centroid, depth, chess, table, fn, fm, nb, bcell,
     none = np.empty(0, dtype=np.int64)
     N = np.int64(0)                              # not a literal 0: steps 7 and 8 share one
     _, N = _run(_SHADOWED, Xs, 0, W, wsum, WB, bcell, bptr, cgrp, counts, N, 0.0, rho, beta,
-                printed, True, step7, choices, news, False, XB, centres, spans, none)   # step 7
+                printed, True, step7, choices, news, False, XB, centres, spans, none,
+                mass)                                                                  # step 7
     hints = np.full(P, -1, dtype=np.int64)       # step 8 scores first a centre's own class
     for q in range(C):
         hints[centres[q]] = step7[q]
     labels = np.empty(P, dtype=np.int64)
     _, N = _run(_SHADOWED, Xs, 0, W, wsum, WB, bcell, bptr, cgrp, counts, N, 0.0, rho, beta,
-                printed, True, labels, choices, news, False, XB, none, spans, hints)  # step 8
+                printed, True, labels, choices, news, False, XB, none, spans, hints,
+                mass)                                                                  # step 8
     return False, centres, labels, W, wsum, WB, counts, N
 
 
