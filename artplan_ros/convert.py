@@ -238,21 +238,6 @@ def _move(direction: int, distance: int) -> Move:
     return move
 
 
-def outcome_to_msg(outcome: MoveOutcome, episode: int, step: int,
-                   msg: MoveResultMsg | None = None) -> MoveResultMsg:
-    out = msg if msg is not None else MoveResultMsg()
-    out.episode = int(episode)
-    out.step = int(step)
-    move, position = outcome.move, outcome.position
-    out.direction = int(move.direction)
-    out.requested = move.distance           # a Move keeps an int distance
-    out.moved = int(outcome.moved)
-    out.collision = bool(outcome.collision)
-    out.row, out.col = int(position[0]), int(position[1])
-    out.reached_goal = bool(outcome.reached_goal)
-    return out
-
-
 def msg_to_outcome(msg: MoveResultMsg) -> MoveOutcome:
     if msg.direction > 3 or msg.requested < 1 or msg.moved > msg.requested:
         raise BadInput(f'move result is inconsistent: direction {msg.direction}, '
@@ -282,39 +267,6 @@ def flags_to_step(m: SensorFlagsMsg) -> tuple[MoveOutcome, SensorReading]:
     outcome = MoveOutcome(_move(direction, requested), moved, m.collision, position,
                           m.reached_goal)
     return outcome, _reading(m, position)
-
-
-def reading_to_msg(
-    r: SensorReading,
-    episode: int,
-    step: int,
-    msg: SensorFlagsMsg | None = None,
-    outcome: MoveResultMsg | None = None,
-) -> SensorFlagsMsg:
-    """Convert a SensorReading to SensorFlags; `outcome`: the MoveResult it follows (or None)."""
-    out = msg if msg is not None else SensorFlagsMsg()
-    out.episode = int(episode)
-    out.step = int(step)
-    out.row, out.col = int(r.position[0]), int(r.position[1])
-    # no bool()/int() of the flags and counts: a SensorReading holds Python bools and ints
-    # (VisionSensor.sense, msg_to_reading), and vision sets these every lock-step step
-    (out.front, out.left, out.right, out.back,
-     out.far_front, out.far_left, out.far_right, out.far_back) = (
-        r.front, r.left, r.right, r.back, r.far_front, r.far_left, r.far_right, r.far_back)
-    out.free_front, out.free_left, out.free_right, out.free_back = (
-        r.free_front, r.free_left, r.free_right, r.free_back)
-    out.near_range, out.far_range = r.near_range, r.far_range
-    if outcome is None:
-        out.direction = out.requested = out.moved = 0
-        out.collision = out.reached_goal = False
-    else:       # the world's MoveResult message forwarded as is
-        out.direction, out.requested, out.moved = (
-            outcome.direction,
-            outcome.requested,
-            outcome.moved,
-        )
-        out.collision, out.reached_goal = outcome.collision, outcome.reached_goal
-    return out
 
 
 def msg_to_reading(m: SensorFlagsMsg) -> SensorReading:

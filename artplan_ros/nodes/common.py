@@ -536,11 +536,6 @@ def leaving_graph(domain_id: int, logger, settle: float = LEAVE_SETTLE,
             os.close(fd)              # releases the lock
 
 
-def stamp_now(clock, stamp) -> None:
-    """Set a message's `builtin_interfaces/Time` field to `clock`'s now, in place (no new msg)."""
-    stamp.sec, stamp.nanosec = divmod(clock.now().nanoseconds, 1_000_000_000)
-
-
 def make_executor(context=None):
     """
     Return the executor every node spins: rclpy.experimental.EventsExecutor (public rclpy API).

@@ -62,7 +62,7 @@ from artplan_msgs.msg import Move as MoveMsg
 from artplan_msgs.msg import SensorFlags
 from artplan_msgs.srv import Classify, CommitEpisode, Resume, StartEpisode
 from artplan_ros.convert import (cell_to_pose, event_frame, flags_to_step, frame_pose,
-                                 move_to_msg, msg_to_plan, msg_to_reading, msg_to_recognition,
+                                 msg_to_plan, msg_to_reading, msg_to_recognition,
                                  occupancy_to_grid, plan_to_msg, result_to_msg, view_robot_cell)
 from artplan_ros.core.ledger import COMMIT_PENDING, rng_from_text, rng_to_text, STALE_TICKET
 from artplan_ros.core.planner import PARAMETERS as PLANNER_PARAMETERS
@@ -118,13 +118,13 @@ def _key(stamp) -> tuple[int, int]:
 class _Ring:
     """One episode's lock-step ring: the move awaited, its sends, the cells walked so far."""
 
-    __slots__ = ('index', 'planner', 'cells', 'target', 'class_id', 'msg', 'data', 'step',
+    __slots__ = ('index', 'planner', 'cells', 'target', 'class_id', 'data', 'step',
                  'sends', 'sent_at', 'done', 'error', 'finished', 'ahead')
 
-    def __init__(self, index: int, planner: Planner, cells: list, target, class_id: int,
-                 msg: MoveMsg) -> None:
+    def __init__(self, index: int, planner: Planner, cells: list, target,
+                 class_id: int) -> None:
         self.index, self.planner, self.cells, self.target = index, planner, cells, target
-        self.class_id, self.msg = class_id, msg
+        self.class_id = class_id
         self.data = b''                 # the move awaited, as sent (CDR bytes: nodes/wire.py)
         self.step = self.sends = 0
         self.sent_at = 0.0
@@ -231,7 +231,6 @@ class PlannerNode(ArtNode):
         self.views: dict[tuple[int, int], OccupancyGrid] = {}
         self.ended: set[int] = set()
         self.recorder_ready = False
-        self._move = self.guard.stamp(MoveMsg())
         self._pack_move = Writer(MOVE, run_id=self.guard.run_id).pack
         self._ring: _Ring | None = None     # the running episode's steps (on_flags moves it)
         self.results: list = []
@@ -564,7 +563,6 @@ class PlannerNode(ArtNode):
         """Send move k+1 of the ring and await its sensor_flags (which carry its outcome)."""
         ring.step += 1
         self.expect = ring.step
-        move_to_msg(move, ring.index, ring.step, ring.msg)      # by position (every step)
         # Move's fields in order (stamp 0, as the message's), packed (nodes/wire.py)
         ring.data = self._pack_move(0, 0, ring.index, ring.step, move.direction, move.distance)
         ring.sends = 1
@@ -588,19 +586,17 @@ class PlannerNode(ArtNode):
             ex.spin_until_future_complete(ring.finished, timeout_sec=SPIN_PERIOD)
             if ring.done or _now() - ring.sent_at < self.p['step_timeout']:
                 continue
-            n, msg = ring.sends, ring.msg
+            n, episode, step = ring.sends, ring.index, ring.step    # the move as sent
             self.get_logger().warning(
-                f'waiting for sensor_flags from vision (episode {msg.episode}, step '
-                f'{msg.step}) '
+                f'waiting for sensor_flags from vision (episode {episode}, step {step}) '
                 f"after {self.p['step_timeout']:.2f} s; re-sending the move (attempt "
                 f'{n})')
             if n >= RESTART_AFTER and n - 1 < self.p['max_retries']:
-                raise RestartEpisode(f'no answer to move {msg.step} of episode '
-                                     f'{msg.episode} '
+                raise RestartEpisode(f'no answer to move {step} of episode {episode} '
                                      f'after {n} sends (was the world or vision '
                                      f'restarted?)')
             if n > self.p['max_retries']:
-                raise GiveUp(f'gave up on episode {msg.episode} step {msg.step}: no '
+                raise GiveUp(f'gave up on episode {episode} step {step}: no '
                              "sensor_flags from vision (with the world's move result)")
             ring.sends, ring.sent_at = n + 1, _now()
             self.move_pub.publish(ring.data)
@@ -805,7 +801,7 @@ class PlannerNode(ArtNode):
                               view_robot=view_robot)
         t2 = time.perf_counter()
         tm['classify'] += t2 - t1
-        ring = _Ring(index, planner, [start], target, recognition.class_id, self._move)
+        ring = _Ring(index, planner, [start], target, recognition.class_id)
         if target is None and self._runs_next(index + 1, int(resp.count)):
             ring.ahead = index + 1
         elif target is None:

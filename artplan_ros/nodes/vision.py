@@ -178,7 +178,7 @@ class VisionNode(ArtNode):
 
     def _publish_flags(self, step: int, cell: tuple[int, int], stamp, outcome=None) -> None:
         """
-        Sense at `cell` and publish step `step`'s sensor_flags (reading_to_msg's values).
+        Sense at `cell` and publish step `step`'s sensor_flags (the reading, then the move).
 
         `outcome`: the move_result it follows (its move's outcome is copied in), None at step 0.
         """

@@ -333,7 +333,7 @@ class WorldNode(ArtNode):
         self.last_step = step
         sec, nanosec = self._now()
         row, col = outcome.position
-        # MoveResult's fields in order (outcome_to_msg's values), packed (nodes/wire.py)
+        # MoveResult's fields in order, packed (nodes/wire.py)
         res = self._pack_result(sec, nanosec, episode, step, move.direction, move.distance,
                                 outcome.moved, outcome.collision, row, col,
                                 outcome.reached_goal)
