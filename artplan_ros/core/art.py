@@ -319,23 +319,12 @@ def _run(kind, X, start, W, wsum, WB, bcell, bptr, cgrp, counts, N, alpha, rho, 
 
 
 @njit(cache=True, nogil=True, inline='always')
-def _span(x):
-    """Return (start, stop): x's cells from its first to its last non-zero ((0, 0) if none)."""
-    d = x.shape[0]
-    lo = 0
-    while lo < d and x[lo] == 0.0:
-        lo += 1
-    if lo == d:
-        return 0, 0
-    hi = d
-    while x[hi - 1] == 0.0:
-        hi -= 1
-    return lo, hi
-
-
-@njit(cache=True, nogil=True, inline='always')
 def _row_span(X, row):
-    """Return _span of X[row] (indexed: a row's slice would be a counted reference)."""
+    """
+    Return (start, stop): X[row]'s cells from its first to its last non-zero ((0, 0) if none).
+
+    Indexed: a row's slice would be a counted reference.
+    """
     d = X.shape[1]
     lo = 0
     while lo < d and X[row, lo] == 0.0:
@@ -435,21 +424,6 @@ def _shadowed_t_fast(X, row, W, k, j0, j1, xn, wn):
 def _tie_margin(d):
     """Relative bound on |fast T - sequential T| for d cells (twice the rigorous bound)."""
     return 2.0 * (4.0 * d + 8.0) * 2.0 ** -53
-
-
-@njit(cache=True, nogil=True, fastmath={'reassoc'})
-def _bound_sum(w, j0, j1):
-    """
-    Return sum(w[j0:j1]), reassociated (SIMD; rounding differs from a plain sum by ~1e-16).
-
-    For the shadowed ART's masses |x*| and |W|, which only feed bounds (inflated by _SAFE).
-    """
-    s = 0.0
-    j = np.uint64(j0)                        # unsigned: no wraparound, so SIMD loads
-    while j < np.uint64(j1):
-        s += w[j]
-        j += np.uint64(1)
-    return s
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
@@ -961,7 +935,7 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
     flattened. Integer arithmetic throughout, so the result is exactly that of
     structure() + shadow_transform(); returns whether a value of X exceeds 1 (then the
     outputs are not those of a binary map). Unless empty: spans[p] = X*'s cells [start, stop)
-    from its first to its last non-zero (_span), mass[p] = |X*| (_bound_sum), XB[p]
+    from its first to its last non-zero (_row_span), mass[p] = |X*| (_row_bound_sum), XB[p]
     its block sums (_fill_sums), taken while the row is in cache; keys[p, r] = row r of
     the structure as bits (cell c: bit c; frames of at most 64 columns), for
     ccs.rank_of_bit_rows. S of one map only (shape (1, fn, fm)) serves every map in turn
@@ -1021,7 +995,7 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
             for r in range(fn):
                 for c in range(fm):
                     Xs[p, r * fm + c] = table[level[r, c]]
-            j0, j1 = _span(Xs[p]) if spans.shape[0] > 0 else (0, 0)
+            j0, j1 = _row_span(Xs, p) if spans.shape[0] > 0 else (0, 0)
         if spans.shape[0] > 0:
             spans[p, 0] = j0
             spans[p, 1] = j1
@@ -1063,7 +1037,12 @@ def _count_and_or(X2, up, nm):
 
 @njit(cache=True, nogil=True, fastmath={'reassoc'})
 def _row_bound_sum(X, p, j0, j1):
-    """_bound_sum of row p of X (indexed: a row's slice would be a counted reference)."""
+    """
+    Return sum(X[p, j0:j1]), reassociated (SIMD; rounding differs from a plain sum by ~1e-16).
+
+    For the shadowed ART's masses |x*| and |W|, which only feed bounds (inflated by _SAFE).
+    Indexed: a row's slice would be a counted reference.
+    """
     s = 0.0
     up = np.uint64(p)
     j = np.uint64(j0)
@@ -1176,7 +1155,7 @@ def _shadow_bits(S, sp, depth, chess, table, rows, Xs, p):
     each level is the previous one dilated by one cell (3 x 3 square: chessboard, cross:
     taxicab), outside the map free. A cell's level is the first k whose row holds it, so
     out = table[level] exactly as ring_levels gives it (integer operations only).
-    Returns out's span [start, stop) from its first to its last non-zero cell (_span), read
+    Returns out's span [start, stop) from its first to its last non-zero cell (_row_span), read
     off the deepest level's rows (table[depth + 1] = 0 outside them; (0, 0) if none).
     """
     fn, fm = S.shape[1], S.shape[2]
