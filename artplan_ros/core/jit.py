@@ -79,13 +79,19 @@ def _record(func: Callable, options: dict[str, Any]) -> Kernel:
     return kernel
 
 
-def kernel_sources_digest(folder: Path) -> str:
-    """Hash the sources of the kernel modules in `folder` (those importing this module)."""
-    digest = hashlib.sha256()
+def _kernel_modules(folder: Path):
+    """Yield (path, source bytes) of the kernel modules in `folder` (those importing this one)."""
     for path in sorted(folder.glob('*.py')):
         text = path.read_bytes()
         if b'from .jit import' in text:
-            digest.update(path.name.encode() + b'\0' + text + b'\0')
+            yield path, text
+
+
+def kernel_sources_digest(folder: Path) -> str:
+    """Hash the sources of the kernel modules in `folder` (those importing this module)."""
+    digest = hashlib.sha256()
+    for path, text in _kernel_modules(folder):
+        digest.update(path.name.encode() + b'\0' + text + b'\0')
     return digest.hexdigest()[:16]
 
 
@@ -105,23 +111,17 @@ def warm_marker(core: Path | None = None) -> Path | None:
     Return the file that says these kernels are in numba's cache (None: no cache folder).
 
     Named after what numba's cache files depend on: this folder's path, each kernel module's
-    time stamp and size, Python's and numba's versions (core/warm_kernels.py).
+    time stamp and size, Python's version and numba's install (core/warm_kernels.py).
     """
     folder = os.environ.get('NUMBA_CACHE_DIR') or kernel_cache_dir()
     if not folder:
         return None
-    from importlib import metadata
+    from ..code_cache import file_text, installed
 
     here = (core or Path(__file__).parent).resolve()
-    key = hashlib.sha256(f'{here}\0{sys.version}\0'.encode())
-    try:
-        key.update(metadata.version('numba').encode())
-    except metadata.PackageNotFoundError:
-        pass
-    for path in sorted(here.glob('*.py')):
-        if b'from .jit import' in path.read_bytes():
-            st = path.stat()
-            key.update(f'\0{path.name}:{st.st_mtime_ns}:{st.st_size}'.encode())
+    key = hashlib.sha256(f'{here}\0{sys.version}\0{installed("numba")}'.encode())
+    for path, _ in _kernel_modules(here):
+        key.update(f'\0{file_text(path)}'.encode())
     return Path(folder) / f'warm-{key.hexdigest()[:16]}'
 
 
