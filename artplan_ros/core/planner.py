@@ -282,7 +282,7 @@ class Planner:
         self._recalled = None               # [obstacles recalled, blocked for the replanning]
         self._recall_at = 0                 # obstacles sensed at the last recall (replan_memory)
         self._frame = None                  # the compiled search's arrays (core.replan)
-        self._compiled = COMPILED_SEARCH and self.params['compile_replanning']
+        self._compiled = self.params['compile_replanning']
         self.mode = 'plan' if plan is not None and plan.moves else 'search'
         self._new_replan = (self.mode == 'search' and self.params['new_class_replan']
                             and bool(self.memory))
@@ -1329,16 +1329,7 @@ class Planner:
         opposite direction) would only lead into that wall. A cell off the map's low edge
         does not count (a map edge is no pocket's wall).
         """
-        d, done = seg[0], seg[2]
-        dr, dc = d.delta
-        cell = (self.pos[0] - dr * done, self.pos[1] - dc * done)
-        for _ in range(self.params['pocket_replan']):
-            cell = (cell[0] - dr, cell[1] - dc)
-            if cell in self.known_blocked:
-                return min(cell) >= 0
-            if cell not in self.known_free:
-                return False
-        return False
+        return self._wall_behind(seg, self.known_blocked, through_unknown=False)
 
     def _recalled_shut(self, seg) -> bool:
         """
@@ -1352,13 +1343,24 @@ class Planner:
         both = self._replan_blocked()
         if both is self.known_blocked:
             return False
+        return self._wall_behind(seg, both, through_unknown=True)
+
+    def _wall_behind(self, seg, blocked, through_unknown: bool) -> bool:
+        """
+        Tell whether `blocked` holds a cell the other way from where side move `seg` began.
+
+        Within `pocket_replan` cells; `through_unknown`: also across cells not sensed free
+        (else the walk ends at the first). A cell off the map's low edge is no pocket's wall.
+        """
         d, done = seg[0], seg[2]
         dr, dc = d.delta
         cell = (self.pos[0] - dr * done, self.pos[1] - dc * done)
         for _ in range(self.params['pocket_replan']):
             cell = (cell[0] - dr, cell[1] - dc)
-            if cell in both:
-                return min(cell) >= 0           # a map edge is no pocket's wall
+            if cell in blocked:
+                return min(cell) >= 0
+            if not through_unknown and cell not in self.known_free:
+                return False
         return False
 
     def _fail_plan(self, reason: str, replan: bool = False) -> None:
@@ -1473,9 +1475,7 @@ class Planner:
             frame.blocked = blocked
         d, n = frame.move(self.pos, self.goal, self.start, blocked, reading)
         if d < 0 and not frame.meta[3] and blocked is not self.known_blocked:
-            self._drop_recalled()               # the recalled obstacles shut every way
-            self._recall_at = 1 << 30           # not again in this episode
-            return self._replan_move(reading)
+            return self._replan_without_recalled(reading)
         token = (len(blocked), int(frame.meta[4]))
         if self._field != token:
             self._field = token
@@ -1541,9 +1541,7 @@ class Planner:
             inside = _Box(min(rows) - 1, max(rows) + 1, min(cols) - 1, max(cols) + 1)
             found = _a_star(pos, tail, blocked, inside, goal, self._learnt)
             if found is None and blocked is not self.known_blocked:
-                self._drop_recalled()               # the recalled obstacles shut every way
-                self._recall_at = 1 << 30           # not again in this episode
-                return self._replan_move(reading)
+                return self._replan_without_recalled(reading)
             way, rest = ({}, {}) if found is None else _link_way(
                 pos, found[0], found[1], None, head, old_way, tail, self._learnt)
             cache = self._field = (len(blocked), way, rest, pos)
@@ -1612,6 +1610,12 @@ class Planner:
     def replanning_blocked(self) -> set:
         """Return the cells the replanning takes as blocked now: sensed, and any recalled."""
         return self.known_blocked if self._recalled is None else self._recalled[1]
+
+    def _replan_without_recalled(self, reading: SensorReading) -> Move | None:
+        """Replan as if nothing was recalled: the recalled obstacles shut every way."""
+        self._drop_recalled()
+        self._recall_at = 1 << 30               # not again in this episode
+        return self._replan_move(reading)
 
     def _drop_recalled(self) -> None:
         """Go on without the recalled obstacles (a way as if they were never recalled)."""
@@ -1911,11 +1915,6 @@ class _Box:
 
 _BY_DELTA = {d.delta: d for d in Direction}
 _DIRECTIONS = tuple(Direction)
-
-#: with compile_replanning the replanning step and plan synthesis run compiled (core.replan:
-#: the same expansions, ways, learnt h and plans); False: always the Python search (tests of
-#: its functions)
-COMPILED_SEARCH = True
 
 
 _MEMORY_SIZE = 256   # structures a planner remembers (the oldest is dropped)

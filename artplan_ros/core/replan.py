@@ -17,8 +17,8 @@ heap order, g values, learnt h and kept way, so the same moves
 
 The frame covers the search box (the known obstacles, robot, start and goal, plus one), so
 it grows with what the robot knows, not with the map (the planner does not know the map);
-it is enlarged with a margin when the box outgrows it. The planner uses this module where
-numba is already loaded in its process (planner.COMPILED_SEARCH).
+it is enlarged with a margin when the box outgrows it. The planner uses this module with
+its parameter compile_replanning.
 """
 
 from __future__ import annotations

@@ -32,11 +32,10 @@ import pytest
 VARIANTS = (None, {'replan_after_failure': True}, {'patience': 5, 'loop_visits': 2})
 
 
-def record(scenarios, seed, compiled, params=None, monkeypatch=None):
+def record(scenarios, seed, compiled, params=None):
     """Return everything the episodes did, with the compiled search or without it."""
-    monkeypatch.setattr(planner_mod, 'COMPILED_SEARCH', compiled)
     p = graph_params()
-    params = {**p.get('planner', {}), **(params or {}), 'compile_replanning': True}
+    params = {**p.get('planner', {}), **(params or {}), 'compile_replanning': compiled}
     planner = planner_mod.Planner(seed=seed, **params)
     experience = Experience(**p.get('recognizer', {}))
     vision = VisionSensor(**p.get('vision', {}))
@@ -80,12 +79,12 @@ def kernels():
 
 
 @pytest.mark.parametrize('params', VARIANTS)
-def test_the_compiled_search_gives_the_same_episodes(params, monkeypatch):
+def test_the_compiled_search_gives_the_same_episodes(params):
     replanned = 0
     for scen, seed in episodes_worlds():
         scenarios = scen if isinstance(scen, list) else [scen]
-        want = record(scenarios, seed, False, params, monkeypatch)
-        got = record(scenarios, seed, True, params, monkeypatch)
+        want = record(scenarios, seed, False, params)
+        got = record(scenarios, seed, True, params)
         assert got == want, (scenarios[0].name, seed, params)
         replanned += sum(bool(ep[2]) for ep in want)
     assert replanned >= 10              # the worlds do make the planner replan
@@ -102,8 +101,7 @@ def test_a_frame_that_forgets_its_learnt_h_is_caught(monkeypatch):
     differ = 0
     for scen, seed in episodes_worlds():
         scenarios = scen if isinstance(scen, list) else [scen]
-        moves = [[(ep[0].trace, ep[3]) for ep in record(scenarios, seed, compiled, None,
-                                                        monkeypatch)]
+        moves = [[(ep[0].trace, ep[3]) for ep in record(scenarios, seed, compiled)]
                  for compiled in (True, False)]
         differ += moves[0] != moves[1]      # the moves and ways, not only the learnt h
     assert differ

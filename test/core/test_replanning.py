@@ -64,7 +64,6 @@ def bfs_field(goal, blocked, margin=40):
 
 def run_checked(scenario, seed, monkeypatch, compiled=False):
     """Run one episode, checking every replanning step; `compiled`: core.replan's search."""
-    monkeypatch.setattr(planner_mod, 'COMPILED_SEARCH', compiled)
     if compiled:
         jit.load_kernels()
     checked = []

@@ -333,19 +333,6 @@ def run_all():
     return out
 
 
-@pytest.fixture(scope='module', autouse=True)
-def python_search():
-    """
-    Run the planner's Python replanning and synthesis, whose functions the references check.
-
-    Where numba is loaded (another test loaded it) the planner would run core.replan's
-    compiled copies, which test_replan_compiled.py checks against these Python functions.
-    """
-    with pytest.MonkeyPatch.context() as m:
-        m.setattr(planner_mod, 'COMPILED_SEARCH', False)
-        yield
-
-
 @pytest.fixture(scope='module')
 def fast_episodes():
     return run_all()
