@@ -410,30 +410,22 @@ class _FiguresAhead:
 
 
 def cmd_experiment(args) -> int:
-    worker = _figure_worker(args)
-    try:
-        return _experiment(args, worker)
-    finally:
-        if worker is not None:
-            worker.close()                      # done already, unless the run failed
+    return _experiment(args, args.figure_worker)       # _main started it (and closes it)
 
 
 def _figure_worker(args):
     """
     Return the figure helper of a one-seed in-process experiment on two cores (else None).
 
-    Started once per command, by _main right after numpy's import (the helper inherits
-    it; its import of matplotlib then runs beside the program's other imports) or here.
+    Started by _main right after numpy's import (the helper inherits it; its import of
+    matplotlib then runs beside the program's other imports).
     """
-    if not hasattr(args, 'figure_worker'):
-        worker = None
-        if args.command == 'experiment' and args.seeds is None and args.engine == 'inprocess':
-            from .figure_worker import FigureWorker, second_core
-            if second_core():               # before the run: a small fork
-                import numpy  # noqa: F401 - ours anyway: the helper's matplotlib needs it too
-                worker = FigureWorker.start(run=lambda: _figures_run(args))
-        args.figure_worker = worker
-    return args.figure_worker
+    if args.command == 'experiment' and args.seeds is None and args.engine == 'inprocess':
+        from .figure_worker import FigureWorker, second_core
+        if second_core():                   # before the run: a small fork
+            import numpy  # noqa: F401 - ours anyway: the helper's matplotlib needs it too
+            return FigureWorker.start(run=lambda: _figures_run(args))
+    return None
 
 
 def _figures_run(args) -> str:
@@ -663,7 +655,7 @@ def _main(argv: list[str] | None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:       # argparse: --help (0) or a usage error (2)
         return int(exc.code or 0)
-    worker = _figure_worker(args)   # forked early: its matplotlib beside our imports
+    worker = args.figure_worker = _figure_worker(args)  # its matplotlib beside our imports
     try:
         return _command(args)
     finally:
