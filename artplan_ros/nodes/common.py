@@ -128,6 +128,21 @@ TOPICS: tuple[Topic, ...] = (
 
 TOPIC_BY_NAME = {t.name: t for t in TOPICS}
 
+#: The next episode ahead, between the nodes only (not recorded, not for viewers): the world
+#: previews the next scenario's START and map while an episode runs, vision senses its view
+#: and step-0 flags from them, and the planner classifies and starts that episode on them as
+#: the running one ends (docs/architecture.md, the boundary between two episodes).
+PREVIEW_TOPICS: tuple[Topic, ...] = (
+    Topic('episode_preview', 'artplan_msgs/msg/EpisodeEvent', QOS_STEP, 'world',
+          "the next scenario's START event as it will be (its stamp pairs it with its map)"),
+    Topic('map_preview', 'nav_msgs/msg/OccupancyGrid', QOS_STEP, 'world',
+          "the next scenario's map as it will be published on map"),
+    Topic('structure_view_preview', 'nav_msgs/msg/OccupancyGrid', QOS_STEP, 'vision',
+          "the next episode's structure view, sensed ahead from the preview"),
+    Topic('sensor_flags_preview', 'artplan_msgs/msg/SensorFlags', QOS_STEP, 'vision',
+          "the next episode's step-0 sensor_flags, sensed ahead from the preview"),
+)
+
 
 def msg_class(type_name: str):
     """'nav_msgs/msg/OccupancyGrid' -> the generated Python class."""

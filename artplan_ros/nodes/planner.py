@@ -104,6 +104,11 @@ class RestartEpisode(Exception):
 #: sends of one move before the episode is started again from its random state
 RESTART_AFTER = 3
 
+#: what an episode run on its preview must share with the world's START (_check_preview)
+_EVENT_FIELDS = ('episode', 'scenario', 'paradigm', 'start_row', 'start_col', 'goal_row',
+                 'goal_col', 'rows', 'cols', 'shortest_path', 'heading', 'resolution',
+                 'origin_x', 'origin_y')
+
 _now = time.monotonic
 
 
@@ -211,6 +216,17 @@ class PlannerNode(ArtNode):
         self._read_flags = Reader(SENSOR_FLAGS).read
         self.view_sub = self.create_subscription(
             OccupancyGrid, 'structure_view', self.on_view, QOS_LATCHED)
+        # the next episode ahead (common.PREVIEW_TOPICS): the world's START preview, vision's
+        # view and step-0 flags sensed from it; the episode is classified and its first move
+        # decided on them as soon as the running one ends (_classify_preview)
+        self.previews: dict[int, EpisodeEvent] = {}             # episode -> preview event
+        self.preview_views: dict[tuple[int, int], OccupancyGrid] = {}
+        self.preview_flags: dict[tuple[int, int], tuple] = {}   # stamp -> (flags, bytes)
+        self.create_subscription(EpisodeEvent, 'episode_preview', self.on_preview, QOS_STEP)
+        self.create_subscription(OccupancyGrid, 'structure_view_preview', self.on_preview_view,
+                                 QOS_STEP)
+        self.create_subscription(SensorFlags, 'sensor_flags_preview', self.on_preview_flags,
+                                 QOS_STEP, raw=True)
         # episode_event only for a phase's last episode (_watch_events): the world's END of
         # it is what the planner waits for before it stops; at every other episode boundary
         # an END and a START would wake this node while the next episode's start is on
@@ -229,6 +245,7 @@ class PlannerNode(ArtNode):
         self.expect = -1           # step whose sensor_flags are awaited
         self.flags: SensorFlags | None = None
         self.views: dict[tuple[int, int], OccupancyGrid] = {}
+        self.starts0: dict[tuple[int, int], object] = {}    # stamp -> step-0 sensor_flags
         self.ended: set[int] = set()
         self.recorder_ready = False
         self._pack_move = Writer(MOVE, run_id=self.guard.run_id).pack
@@ -239,6 +256,11 @@ class PlannerNode(ArtNode):
         self._ahead = None          # (index, future): the next episode's start, sent ahead
         self._started = None        # (index, response, view, flags0): one _classify_early took
         self._classified = None     # (index, request, future): its classify, sent early
+        self._previewed = None      # (index, event, view, flags bytes, start future): the
+        #                             episode run on its preview (_check_preview)
+        self._late_report = None    # the last episode's report, once the next first move is out
+        self._count = 0             # the world's scenario count (its last start answer)
+        self.on_preview_runs = 0    # episodes classified and started on their preview
         self._stop_at = -1          # the running phase's stop index (run_phase)
         self.goals = None
         self.schedule = None
@@ -276,7 +298,13 @@ class PlannerNode(ArtNode):
         # the run id compared here first: the guard's call only for another run's (every step)
         if msg.run_id != self.guard.run_id and not self.guard.accepts('sensor_flags', msg):
             return
-        if msg.episode == self.episode and msg.step == self.expect:
+        if msg.step == 0:               # a start's step 0, kept by its stamp (_check_preview)
+            self.starts0[_key(msg.header.stamp)] = msg
+            while len(self.starts0) > 4:
+                self.starts0.pop(next(iter(self.starts0)))
+            if msg.episode == self.episode:
+                self.flags = msg
+        elif msg.episode == self.episode and msg.step == self.expect:
             ring = self._ring
             if ring is None or ring.done:
                 self.flags = msg
@@ -293,6 +321,29 @@ class PlannerNode(ArtNode):
         self.views[_key(msg.info.map_load_time)] = msg
         while len(self.views) > 4:
             self.views.pop(next(iter(self.views)))
+
+    def on_preview(self, msg: EpisodeEvent) -> None:
+        if not self.guard.accepts('episode_preview', msg):
+            return
+        self.previews[int(msg.episode)] = msg
+        while len(self.previews) > 2:
+            self.previews.pop(next(iter(self.previews)))
+
+    @guarded('structure_view_preview')
+    def on_preview_view(self, msg: OccupancyGrid) -> None:
+        self.preview_views[_key(msg.info.map_load_time)] = msg
+        while len(self.preview_views) > 2:
+            self.preview_views.pop(next(iter(self.preview_views)))
+
+    @guarded('sensor_flags_preview')
+    def on_preview_flags(self, data: bytes) -> None:
+        msg = self._read_flags(data)
+        if msg.run_id != self.guard.run_id and not self.guard.accepts('sensor_flags_preview',
+                                                                      msg):
+            return
+        self.preview_flags[_key(msg.header.stamp)] = (msg, bytes(data))
+        while len(self.preview_flags) > 2:
+            self.preview_flags.pop(next(iter(self.preview_flags)))
 
     def on_event(self, msg: EpisodeEvent) -> None:
         if not self.guard.accepts('episode_event', msg):
@@ -372,9 +423,13 @@ class PlannerNode(ArtNode):
     def _start(self, ex, index: int, request: StartEpisode.Request | None = None):
         """Call start_episode, then take the structure view and step-0 flags (again on timeout)."""
         started, self._started = self._started, None
-        if started is not None and started[0] == index:     # taken by _classify_early
+        if started is not None and started[0] == index:     # _classify_early, _classify_preview
             return started[1:]
         ahead = self._take_start_ahead(index)
+        pre, self._previewed = self._previewed, None
+        if pre is not None and not pre[4].done():
+            # its start served an attempt run on the preview (RestartEpisode): start anew
+            self.start_cli.remove_pending_request(pre[4])
         for attempt in range(self.p['max_retries'] + 1):
             req = request or StartEpisode.Request(index=index)
             resp = self._answer_ahead(ex, ahead, index) if ahead is not None else None
@@ -393,7 +448,8 @@ class PlannerNode(ArtNode):
             ready = lambda: (key in self.views and self.flags is not None  # noqa: E731
                              and _key(self.flags.header.stamp) == key)
             if self.spin_until(ex, ready, self.p['step_timeout']):
-                return resp, self.views.pop(key), self.flags
+                self._count = int(resp.count)
+                return ev, self._count, self.views.pop(key), self.flags
             self.get_logger().warning(
                 f'waiting for vision: no structure_view / step-0 sensor_flags for episode {index} '
                 f'after '
@@ -456,13 +512,90 @@ class PlannerNode(ArtNode):
         resp = got['resp']
         view, flags0 = self.views.pop(got['key']), self.flags
         self._ahead = None
-        self._started = (index + 1, resp, view, flags0)
+        self._count = int(resp.count)
+        self._started = (index + 1, resp.event, self._count, view, flags0)
         req = self._classify_request(index + 1, resp.event, view, commit_first=index)
         self._classified = (index + 1, req, self.classify_cli.call_async(req))
+
+    def _classify_preview(self, index: int) -> bool:
+        """
+        Send episode `index + 1`'s classify on its preview, right behind `index`'s commit.
+
+        The world previews the next scenario's START and map while `index` runs and vision
+        senses its structure view and step-0 flags ahead, so the classify goes out as the
+        commit does, and the first move as soon as it is answered: the world and vision
+        start the episode meanwhile (they hold a first move that comes before its start).
+        It carries `commit_first=index` (served after that commit, whose plan library the
+        recall reads, or refused as 'commit pending' and asked again: _classify). The
+        START's event, view and step-0 flags must be the preview's (_check_preview).
+        False when no whole preview of `index + 1` came (the episode starts as without).
+        """
+        ev = self.previews.pop(index + 1, None)
+        if ev is None or self._ahead is None or self._ahead[0] != index + 1:
+            return False
+        key = _key(ev.header.stamp)
+        view, flags = self.preview_views.pop(key, None), self.preview_flags.pop(key, None)
+        if view is None or flags is None or flags[0].episode != index + 1 or flags[0].step:
+            return False
+        req = self._classify_request(index + 1, ev, view, commit_first=index)
+        self._classified = (index + 1, req, self.classify_cli.call_async(req))
+        self._started = (index + 1, ev, self._count, view, flags[0])
+        self._previewed = (index + 1, ev, view, flags[1], self._ahead[1])  # its start's answer
+        self._ahead = None
+        self.on_preview_runs += 1
+        return True
+
+    def _check_preview(self, ex, index: int) -> None:
+        """
+        Check that episode `index`, run on its preview, is the episode the world started.
+
+        The world's START (its start_episode answer), vision's structure view and step-0
+        flags of it must be the preview's (the stamp aside): sensing is a pure function of
+        the map and the start, so they are unless a node was restarted with other
+        parameters or files, and then the planner stops (GiveUp) before the commit.
+        """
+        pre, self._previewed = self._previewed, None
+        if pre is None or pre[0] != index:
+            return
+        _, ev0, view0, flags0, fut = pre
+        differ = []
+        if self.spin_until(ex, fut.done, self.p['service_timeout']):
+            resp = fut.result()
+            if not resp.ok:
+                raise GiveUp(f'world refused episode {index}, run on its preview: {resp.error}')
+            self._count = int(resp.count)
+            ev = resp.event
+            differ = [f for f in _EVENT_FIELDS if getattr(ev, f) != getattr(ev0, f)]
+            key = _key(ev.header.stamp)
+        else:       # its answer lost (Fast DDS can drop one): the START is vision's to check
+            self.start_cli.remove_pending_request(fut)
+            key = None
+            self.get_logger().warning(f'episode {index} ran on its preview; the world sent no '
+                                      'start_episode answer to check it by')
+        if key is None:     # the newest start vision answered with
+            key = next((k for k in reversed(self.starts0) if self.starts0[k].episode == index),
+                       None)
+        if key is not None and self.spin_until(
+                ex, lambda: key in self.views and key in self.starts0, self.p['step_timeout']):
+            view, real0 = self.views.pop(key), self.starts0.pop(key)
+            if (view.info.width, view.info.height, view.data, view_robot_cell(view)) != (
+                    view0.info.width, view0.info.height, view0.data, view_robot_cell(view0)):
+                differ.append('structure view')
+            # the sensed fields and the outcome, after the header's stamp (the same frame_id)
+            if tuple(real0)[1:] != tuple(self._read_flags(flags0))[1:]:
+                differ.append('step-0 sensor_flags')
+        else:
+            self.get_logger().warning(f'episode {index} ran on its preview; vision sent no '
+                                      'structure view / step-0 flags of its START to check')
+        if differ:
+            raise GiveUp(f"episode {index} ran on the preview of its start, and its START "
+                         f"differs in {', '.join(differ)}: was the world or vision restarted "
+                         'with other files or parameters?')
 
     def _drop_early(self) -> None:
         """Forget the next episode's early start and classify (this episode runs again)."""
         self._started = None
+        self._previewed = None
         early, self._classified = self._classified, None
         if early is not None and not early[2].done():
             self.classify_cli.remove_pending_request(early[2])
@@ -626,13 +759,16 @@ class PlannerNode(ArtNode):
         """Run the world's scenarios start..stop_at-1 (-1: to the end), after a resume."""
         index = max(start, self._resume(ex))
         self._stop_at = stop_at
-        while not self.stop.is_set() and not (stop_at >= 0 and index >= stop_at):
-            count = self._run_episode_again_if_stale(ex, index)
-            if count is None:            # resumed past the end of the file
-                break
-            index += 1
-            if not self._runs_next(index, count):
-                break
+        try:
+            while not self.stop.is_set() and not (stop_at >= 0 and index >= stop_at):
+                count = self._run_episode_again_if_stale(ex, index)
+                if count is None:            # resumed past the end of the file
+                    break
+                index += 1
+                if not self._runs_next(index, count):
+                    break
+        finally:
+            self._flush_report()
         last = index - 1
         self._watch_events()
         self.spin_until(ex, lambda: last in self.ended, min(1.0, self.p['step_timeout']))
@@ -644,7 +780,8 @@ class PlannerNode(ArtNode):
             f"finished {len(self.results)} episodes, {tm['moves']:.0f} moves; seconds in "
             f'start '
             f"{tm['start']:.2f}, classify {tm['classify']:.2f}, steps {tm['steps']:.2f} "
-            f"({rate:.0f} steps/s), commit+report {tm['commit+report']:.2f}")
+            f"({rate:.0f} steps/s), commit+report {tm['commit+report']:.2f}; "
+            f'{self.on_preview_runs} episodes started on their preview')
 
     def _resume(self, ex) -> int:
         """
@@ -780,8 +917,7 @@ class PlannerNode(ArtNode):
         """
         tm = self.timing
         t0 = time.perf_counter()
-        resp, view, flags0 = self._start(ex, index, request)
-        ev = resp.event
+        ev, count, view, flags0 = self._start(ex, index, request)
         self._frame, self._rows = event_frame(ev), int(
             ev.rows)   # the world's map frame of this episode
         t1 = time.perf_counter()
@@ -802,7 +938,7 @@ class PlannerNode(ArtNode):
         t2 = time.perf_counter()
         tm['classify'] += t2 - t1
         ring = _Ring(index, planner, [start], target, recognition.class_id)
-        if target is None and self._runs_next(index + 1, int(resp.count)):
+        if target is None and self._runs_next(index + 1, count):
             ring.ahead = index + 1
         elif target is None:
             self._watch_events()        # the phase's last episode: its END is awaited
@@ -819,11 +955,13 @@ class PlannerNode(ArtNode):
             plan_msg.header.stamp = self.get_clock().now().to_msg()
             plan_msg.header.frame_id = self.p['frame_id']
             self.plan_pub.publish(plan_msg)
+            self._flush_report()
             self._drive(ex, ring)
         finally:
             self._ring = None
             if self.episode == index:   # else the next one's start is out: its step 0 awaited
                 self.expect = -1
+        self._check_preview(ex, index)
         cells, step, frame = ring.cells, ring.step, self._frame
         t3 = time.perf_counter()
         tm['steps'] += t3 - t2
@@ -860,7 +998,7 @@ class PlannerNode(ArtNode):
         if new_plan is not None:
             creq.plan = self.guard.stamp(plan_to_msg(new_plan))
         sent = self.commit_cli.call_async(creq)
-        if runs_next:
+        if runs_next and not self._classify_preview(index):
             self._classify_early(ex, index)
         cm = self._call(ex, self.commit_cli, creq, f'the recognizer to commit episode {index}',
                         sent=sent)
@@ -874,12 +1012,25 @@ class PlannerNode(ArtNode):
                                    cm.knowledge_level, cm.n_classes, int(ev.shortest_path))
         # reported at once: the next episode's classify (sent early, after this commit) is
         # being answered, and nothing else runs then (the world prepares the next scenario
-        # when this episode_result comes)
-        path = self._report(result, cells, int(ev.rows), frame, need_path=not runs_next)
+        # when this episode_result comes); when that answer is here already, the next first
+        # move goes first (_flush_report)
+        report = (result, cells, int(ev.rows), frame, not runs_next)
+        early = self._classified
+        path = None
+        if runs_next and early is not None and early[2].done():
+            self._late_report = report
+        else:
+            path = self._report(*report)
         tm['commit+report'] += time.perf_counter() - t3
         if target is not None:
             return result, path
-        return int(resp.count)
+        return count
+
+    def _flush_report(self) -> None:
+        """Write the last episode's report if it waited for this episode's first move."""
+        report, self._late_report = self._late_report, None
+        if report is not None:
+            self._report(*report)
 
     def _cell_pose(self, cell, stamp):
         """Return a ring cell as a PoseStamped in metres on the event's map frame (as world)."""

@@ -77,6 +77,14 @@ def _stamp_key(t) -> tuple[int, int]:
     return int(t.sec), int(t.nanosec)
 
 
+def _sensed_key(ev: EpisodeEvent, map_msg: OccupancyGrid) -> tuple:
+    """Return what an episode's sensing depends on: the map's cells and size, start, heading."""
+    info = map_msg.info
+    return (bytes(memoryview(map_msg.data).cast('B')), int(info.width), int(info.height),
+            int(ev.start_row), int(ev.start_col), int(ev.heading) % 4, int(ev.rows),
+            int(ev.cols), int(ev.episode))
+
+
 class VisionNode(ArtNode):
     """Keeps the current episode's grid and answers each move result with sensor flags."""
 
@@ -100,7 +108,7 @@ class VisionNode(ArtNode):
                                f"rows_behind={self.p['rows_behind']})") from None
         self.throttled = ThrottledLog(self.get_logger())
         self.guard = RunGuard(self, self.p['run_id'], self.throttled)
-        self.maps: dict[tuple[int, int], object] = {}   # episode stamp -> grid (a few latest)
+        self.maps: dict[tuple[int, int], OccupancyGrid] = {}  # episode stamp -> map (latest)
         self.pending: EpisodeEvent | None = None
         self.grid = None
         self.rows: list | None = None
@@ -110,6 +118,18 @@ class VisionNode(ArtNode):
         self.last_flags: bytes | None = None     # the last sensor_flags, as sent (CDR)
         self.flags_pub = self.create_publisher(SensorFlags, 'sensor_flags', QOS_STEP)
         self.view_pub = self.create_publisher(OccupancyGrid, 'structure_view', QOS_LATCHED)
+        # the next episode sensed ahead from the world's preview (common.PREVIEW_TOPICS: for
+        # the planner only, not recorded): its view and step-0 flags, kept for its START
+        self.preview_maps: dict[tuple[int, int], OccupancyGrid] = {}
+        self.preview_event: EpisodeEvent | None = None
+        self.ahead: dict[tuple, tuple] = {}     # _sensed_key -> (grid, rows, view, robot, reading)
+        self.held: bytes | None = None          # a step-1 move_result before its START
+        self.view_preview_pub = self.create_publisher(OccupancyGrid, 'structure_view_preview',
+                                                      QOS_STEP)
+        self.flags_preview_pub = self.create_publisher(SensorFlags, 'sensor_flags_preview',
+                                                       QOS_STEP)
+        self.create_subscription(OccupancyGrid, 'map_preview', self.on_map_preview, QOS_STEP)
+        self.create_subscription(EpisodeEvent, 'episode_preview', self.on_preview, QOS_STEP)
         self.create_subscription(OccupancyGrid, 'map', self.on_map, QOS_LATCHED)
         self.create_subscription(EpisodeEvent, 'episode_event', self.on_event, QOS_EVENTS)
         # the ring's move_result in and sensor_flags out as CDR bytes (nodes/wire.py: no
@@ -122,11 +142,56 @@ class VisionNode(ArtNode):
 
     @guarded('map')
     def on_map(self, msg: OccupancyGrid) -> None:
-        grid = occupancy_to_grid(msg, max_side=self.p['max_grid_side'], unknown_is_obstacle=True)
-        self.maps[_stamp_key(msg.info.map_load_time)] = grid
+        # converted when its START comes, unless it was sensed ahead (_try_activate)
+        self.maps[_stamp_key(msg.info.map_load_time)] = msg
         while len(self.maps) > 4:
             self.maps.pop(next(iter(self.maps)))
         self._try_activate()
+
+    @guarded('map_preview')
+    def on_map_preview(self, msg: OccupancyGrid) -> None:
+        self.preview_maps[_stamp_key(msg.info.map_load_time)] = msg
+        while len(self.preview_maps) > 4:
+            self.preview_maps.pop(next(iter(self.preview_maps)))
+        self._sense_ahead()
+
+    @guarded('episode_preview')
+    def on_preview(self, msg: EpisodeEvent) -> None:
+        if not self.guard.accepts('episode_preview', msg):
+            return
+        self.preview_event = msg
+        self._sense_ahead()
+
+    def _sense_ahead(self) -> None:
+        """
+        Sense a previewed episode's start now: its structure view and step-0 reading.
+
+        They go out on structure_view_preview and sensor_flags_preview (the preview's
+        stamp, the episode's index), so the planner can classify the episode and decide
+        its first move as soon as the running one ends; they are kept by what sensing
+        depends on (_sensed_key), so the episode's real START and map, published by the
+        world as always, find them and publish the same at once. Sensing is a pure
+        function of the map and the cell: what is kept is what the START would sense.
+        """
+        ev = self.preview_event
+        if ev is None:
+            return
+        msg = self.preview_maps.pop(_stamp_key(ev.header.stamp), None)
+        if msg is None:
+            return                      # its map has not come yet
+        self.preview_event = None
+        grid, rows = self._episode_grid(ev, msg)
+        start = (int(ev.start_row), int(ev.start_col))
+        view = self.sensor.structure_view(grid, start)
+        robot = self.sensor.robot_cell
+        reading = self.sensor.sense(rows, start)
+        self.ahead[_sensed_key(ev, msg)] = (grid, rows, view, robot, reading)
+        while len(self.ahead) > 2:
+            self.ahead.pop(next(iter(self.ahead)))
+        self.view_preview_pub.publish(view_to_msg(view, robot, frame_id=self.p['view_frame_id'],
+                                                  stamp=ev.header.stamp))
+        self.flags_preview_pub.publish(
+            self._flags_bytes(int(ev.episode), 0, reading, ev.header.stamp))
 
     @guarded('episode_event')
     def on_event(self, msg: EpisodeEvent) -> None:
@@ -146,10 +211,40 @@ class VisionNode(ArtNode):
         ev = self.pending
         if ev is None:
             return
-        grid = self.maps.get(_stamp_key(ev.header.stamp))
-        if grid is None:
+        msg = self.maps.get(_stamp_key(ev.header.stamp))
+        if msg is None:
             return                      # the map of this episode has not arrived yet
         self.pending = None
+        start = (int(ev.start_row), int(ev.start_col))
+        sensed = self.ahead.pop(_sensed_key(ev, msg), None)
+        if sensed is not None:          # sensed ahead from the world's preview: the same
+            grid, rows, view, robot, reading = sensed
+        else:
+            grid, rows = self._episode_grid(ev, msg)
+            view = self.sensor.structure_view(grid, start)
+            robot, reading = self.sensor.robot_cell, None
+        self.grid = grid
+        self.rows = rows                # what sense reads each step (lists: faster by cell)
+        self.shape = grid.shape
+        self.episode = int(ev.episode)
+        self.view_pub.publish(
+            view_to_msg(
+                view,
+                robot,
+                frame_id=self.p['view_frame_id'],
+                stamp=ev.header.stamp,
+                msg=self._view_msg,     # every field set anew; serialized by the publish
+            )
+        )
+        self.last_step = -1
+        self._publish_flags(0, start, ev.header.stamp, reading=reading)
+        held, self.held = self.held, None
+        if held is not None:
+            self.on_move_result(held)   # step 1 came before this START (sent on the preview)
+
+    def _episode_grid(self, ev: EpisodeEvent, msg: OccupancyGrid) -> tuple:
+        """Return the episode's robot-frame grid and its rows as lists; BadInput if unfit."""
+        grid = occupancy_to_grid(msg, max_side=self.p['max_grid_side'], unknown_is_obstacle=True)
         if ev.heading % 4:
             grid = to_robot_grid(grid, ev.heading)
         rows, cols = grid.shape
@@ -158,31 +253,25 @@ class VisionNode(ArtNode):
         ):
             raise BadInput(f'episode {ev.episode}: start ({ev.start_row}, {ev.start_col}) or size '
                            f'{ev.rows} x {ev.cols} does not fit the {rows} x {cols} map')
-        self.grid = grid
-        self.rows = grid.tolist()       # what sense reads each step (lists: faster by cell)
-        self.shape = (int(rows), int(cols))
-        self.episode = int(ev.episode)
-        start = (int(ev.start_row), int(ev.start_col))
-        view = self.sensor.structure_view(grid, start)
-        self.view_pub.publish(
-            view_to_msg(
-                view,
-                self.sensor.robot_cell,
-                frame_id=self.p['view_frame_id'],
-                stamp=ev.header.stamp,
-                msg=self._view_msg,     # every field set anew; serialized by the publish
-            )
-        )
-        self.last_step = -1
-        self._publish_flags(0, start, ev.header.stamp)
+        return grid, grid.tolist()       # the rows: what sense reads each step (faster by cell)
 
-    def _publish_flags(self, step: int, cell: tuple[int, int], stamp, outcome=None) -> None:
+    def _publish_flags(self, step: int, cell: tuple[int, int], stamp, outcome=None,
+                       reading=None) -> None:
         """
         Sense at `cell` and publish step `step`'s sensor_flags (the reading, then the move).
 
         `outcome`: the move_result it follows (its move's outcome is copied in), None at step 0.
+        `reading`: the reading at `cell` when it was sensed ahead (_sense_ahead).
         """
-        r = self.sensor.sense(self.rows, cell)
+        if reading is None:
+            reading = self.sensor.sense(self.rows, cell)
+        msg = self._flags_bytes(self.episode, step, reading, stamp, outcome)
+        self.last_step = step
+        self.last_flags = msg
+        self.flags_pub.publish(msg)
+
+    def _flags_bytes(self, episode: int, step: int, r, stamp, outcome=None) -> bytes:
+        """Return a sensor_flags message as CDR bytes: reading `r`, the move's `outcome`."""
         if outcome is None:
             direction = requested = moved = 0
             collision = reached = False
@@ -191,14 +280,17 @@ class VisionNode(ArtNode):
             collision, reached = outcome.collision, outcome.reached_goal
         row, col = r.position
         # SensorFlags' fields in order, packed (nodes/wire.py)
-        msg = self._pack_flags(
-            stamp.sec, stamp.nanosec, self.episode, step, row, col,
+        return self._pack_flags(
+            stamp.sec, stamp.nanosec, episode, step, row, col,
             r.front, r.left, r.right, r.back, r.far_front, r.far_left, r.far_right, r.far_back,
             r.free_front, r.free_left, r.free_right, r.free_back, r.near_range, r.far_range,
             direction, requested, moved, collision, reached)
-        self.last_step = step
-        self.last_flags = msg
-        self.flags_pub.publish(msg)
+
+    def _coming(self, episode: int) -> bool:
+        """Tell whether `episode` is the one whose START is awaited or was sensed ahead."""
+        if self.pending is not None and self.pending.episode == episode:
+            return True
+        return any(key[-1] == episode for key in self.ahead)
 
     @guarded('move_result')
     def on_move_result(self, data: bytes) -> None:
@@ -208,6 +300,9 @@ class VisionNode(ArtNode):
             return
         episode, step = msg.episode, msg.step
         if self.grid is None or episode != self.episode:
+            if step == 1 and self._coming(episode):
+                self.held = data        # the planner's first move on the preview: answered
+                return                  # once the episode's START is here (_try_activate)
             self.throttled.warning('stray move_result', f'dropped move_result (episode '
                                                         f'{episode}, step {step}): '
                                    f'current episode is {self.episode}')

@@ -166,6 +166,11 @@ class WorldNode(ArtNode):
             self.map_pub = self.create_publisher(OccupancyGrid, 'map', QOS_LATCHED)
         self.goal_pub = self.create_publisher(PoseStamped, 'goal', QOS_LATCHED)
         self.event_pub = self.create_publisher(EpisodeEvent, 'episode_event', QOS_EVENTS)
+        # the next scenario's START and map ahead, for vision and the planner only (not in
+        # TOPICS: not recorded; common.PREVIEW_TOPICS, docs/architecture.md)
+        self.preview_pub = self.create_publisher(EpisodeEvent, 'episode_preview', QOS_STEP)
+        self.map_preview_pub = (self.create_publisher(OccupancyGrid, 'map_preview', QOS_STEP)
+                                if self.map_pub is not None else None)
         self.pose_pub = self.create_publisher(PoseStamped, 'pose', QOS_STEP)
         self.result_pub = self.create_publisher(MoveResult, 'move_result', QOS_STEP)
         # the ring's move in and move_result out as CDR bytes (nodes/wire.py: no message
@@ -181,8 +186,9 @@ class WorldNode(ArtNode):
         self._clock = self.get_clock()
         self._max_distance = self.p['max_move_distance']
         self._pose_check_at, self._pose_subscribed = 0.0, False
-        # the next scenario's (index, shortest path, map message without stamps), _prepare_next
+        # the next scenario's (index, shortest path, map message, previewed START), _prepare_next
         self._prepare: int | None = None
+        self._held: tuple | None = None    # (episode, bytes): a first move that came early
         self._prepared: tuple | None = None
         self._goal: PoseStamped | None = None      # the started episode's goal, not yet sent
         self._started: EpisodeEvent | None = None  # the running episode's START message
@@ -237,7 +243,11 @@ class WorldNode(ArtNode):
             self.episode = int(req.index)
             self.last_step = 0
             self.last_result = None
-            ev = self._event(EpisodeEvent.START, stamp)
+            if prep is not None and prep[3] is not None:
+                ev = prep[3]                # the preview's START (the same fields), stamped anew
+                ev.header.stamp = stamp
+            else:
+                ev = self._event(EpisodeEvent.START, stamp)
             self.event_pub.publish(ev)      # vision starts sensing on map + START: those first
             self._pose_check_at = 0.0                         # asked afresh per episode
             if self._pose_wanted():                           # volatile (see on_move)
@@ -251,6 +261,9 @@ class WorldNode(ArtNode):
             self._prepare = (int(req.index) + 1 if not req.to_goal
                              and req.index + 1 < len(self.scenarios) else None)
             self._prepare_timer.reset()
+            held, self._held = self._held, None
+            if held is not None and held[0] == self.episode:
+                self.on_move(held[1])       # its first move came before this start
         except (BadInput, ScenarioError) as exc:
             self.get_logger().error(f'rejected start_episode: {exc}')
             resp.ok = False
@@ -282,9 +295,27 @@ class WorldNode(ArtNode):
             return
         sc = self.scenarios[index]
         grid = self._map_msg(sc, None) if self.map_pub is not None else None
-        self._prepared = (index, self._length(index, sc), grid)
+        length = self._length(index, sc)
+        ev = self._publish_preview(index, sc, length, grid) if grid is not None else None
+        self._prepared = (index, length, grid, ev)
         if self._searched and None not in self.lengths:   # the file's last one searched
             self.keep_new_lengths()
+
+    def _publish_preview(self, index: int, sc, shortest: int, grid: OccupancyGrid):
+        """
+        Publish scenario `index`'s START event and map as they will be, paired by a stamp.
+
+        Vision senses the episode's structure view and step-0 flags from them ahead, and the
+        planner classifies and runs its first move on those as soon as the running episode
+        ends, without waiting for the start (docs/architecture.md). Returns the event: that
+        episode's START is the same message, stamped anew.
+        """
+        stamp = self._episode_stamp()
+        grid.header.stamp = grid.info.map_load_time = stamp
+        self.map_preview_pub.publish(grid)
+        ev = self._event(EpisodeEvent.START, stamp, sc=sc, episode=index, shortest=shortest)
+        self.preview_pub.publish(ev)
+        return ev
 
     def _length(self, index: int | None, sc) -> int:
         """Return the shortest path length of scenario `index` (None: a goal's), kept or found."""
@@ -313,6 +344,11 @@ class WorldNode(ArtNode):
             return
         episode, step = msg.episode, msg.step     # read once: message fields are properties
         if self.ws is None or episode != self.episode:
+            if step == 1 and self._prepared is not None and self._prepared[0] == episode:
+                # the first move of the previewed episode, before its start_episode (the
+                # planner sends it on the preview): applied once that start is done
+                self._held = (episode, data)
+                return
             self.throttled.warning(
                 'stray move', f'dropped move (episode {episode}, step {step}): '
                 f'current episode is {self.episode}')
@@ -460,20 +496,24 @@ class WorldNode(ArtNode):
                              paradigm='goal', where='start_episode')
         return sc, stamp
 
-    def _event(self, kind: int, stamp) -> EpisodeEvent:
-        sc = self.sc
+    def _event(self, kind: int, stamp, sc=None, episode: int | None = None,
+               shortest: int | None = None) -> EpisodeEvent:
+        """Return the event of the running episode (or of scenario `sc`, episode `episode`)."""
+        if sc is None:
+            sc, episode, shortest = self.sc, self.episode, self.shortest
+        rows, cols = sc.grid.shape
         ev = EpisodeEvent(
             event=kind,
-            episode=self.episode,
+            episode=episode,
             scenario=sc.name,
             paradigm=sc.paradigm,
             start_row=int(sc.start[0]),
             start_col=int(sc.start[1]),
             goal_row=int(sc.goal[0]),
             goal_col=int(sc.goal[1]),
-            rows=int(self.ws.rows),
-            cols=int(self.ws.cols),
-            shortest_path=int(self.shortest),
+            rows=int(rows),
+            cols=int(cols),
+            shortest_path=int(shortest),
         )
         f = self._frame(sc)
         ev.heading, ev.resolution = int(f.heading), float(f.resolution)
