@@ -92,6 +92,7 @@ class RunLedger:
     """Open tickets (memory only) and each run's committed episodes (saved with the experience)."""
 
     def __init__(self) -> None:
+        self._rng_checked = ''             # the last random state text found well formed
         self.tickets: dict[int, Ticket] = {}
         self.open_by_stream: dict[tuple[str, str], int] = {}
         # run id -> stream -> {"committed": [ep], "answers": [[stored, k, n]], "results": [row],
@@ -142,11 +143,14 @@ class RunLedger:
                                 f'distance '
                                 f'{t.manhattan} from start {t.start} to goal {t.goal}')
         parse_result(result_json)
-        if rng_state:
+        if rng_state and rng_state != self._rng_checked:
             try:
                 rng_from_text(random.Random(), rng_state)
             except ValueError as exc:
                 raise CommitRefused(str(exc)) from None
+            # a robot's state is often the same from one commit to the next (no draw in
+            # the episode): the same text is not parsed again (0.1 ms of every commit)
+            self._rng_checked = rng_state
         return 'new'
 
     def answer(self, run_id: str, robot: str, phase: str, episode: int) -> tuple[bool, float, int]:

@@ -260,6 +260,8 @@ class PlannerNode(ArtNode):
         #                             episode run on its preview (_check_preview)
         self._late_report = None    # the last episode's report, once the next first move is out
         self._count = 0             # the world's scenario count (its last start answer)
+        self._preview = None        # (index, event, view, (flags, bytes), classify request)
+        self._rng_text = (None, '')     # (state, rng_to_text): the state's text, made once
         self.on_preview_runs = 0    # episodes classified and started on their preview
         self._stop_at = -1          # the running phase's stop index (run_phase)
         self.goals = None
@@ -328,12 +330,14 @@ class PlannerNode(ArtNode):
         self.previews[int(msg.episode)] = msg
         while len(self.previews) > 2:
             self.previews.pop(next(iter(self.previews)))
+        self._complete_preview()
 
     @guarded('structure_view_preview')
     def on_preview_view(self, msg: OccupancyGrid) -> None:
         self.preview_views[_key(msg.info.map_load_time)] = msg
         while len(self.preview_views) > 2:
             self.preview_views.pop(next(iter(self.preview_views)))
+        self._complete_preview()
 
     @guarded('sensor_flags_preview')
     def on_preview_flags(self, data: bytes) -> None:
@@ -344,6 +348,27 @@ class PlannerNode(ArtNode):
         self.preview_flags[_key(msg.header.stamp)] = (msg, bytes(data))
         while len(self.preview_flags) > 2:
             self.preview_flags.pop(next(iter(self.preview_flags)))
+        self._complete_preview()
+
+    def _complete_preview(self) -> None:
+        """
+        Take the newest preview once its event, view and step-0 flags are all here.
+
+        Its classify request is built then, during the running episode's steps, so at
+        the boundary only `commit_first` is set before it goes (_classify_preview).
+        """
+        for index, ev in self.previews.items():
+            key = _key(ev.header.stamp)
+            view, flags = self.preview_views.get(key), self.preview_flags.get(key)
+            if view is None or flags is None:
+                continue
+            if flags[0].episode != index or flags[0].step != 0:
+                continue
+            del self.previews[index]
+            self.preview_views.pop(key)
+            self.preview_flags.pop(key)
+            self._preview = (index, ev, view, flags, self._classify_request(index, ev, view))
+            return
 
     def on_event(self, msg: EpisodeEvent) -> None:
         if not self.guard.accepts('episode_event', msg):
@@ -530,15 +555,17 @@ class PlannerNode(ArtNode):
         START's event, view and step-0 flags must be the preview's (_check_preview).
         False when no whole preview of `index + 1` came (the episode starts as without).
         """
-        ev = self.previews.pop(index + 1, None)
-        if ev is None or self._ahead is None or self._ahead[0] != index + 1:
+        pre = self._preview
+        if pre is None or pre[0] != index + 1:
             return False
-        key = _key(ev.header.stamp)
-        view, flags = self.preview_views.pop(key, None), self.preview_flags.pop(key, None)
-        if view is None or flags is None or flags[0].episode != index + 1 or flags[0].step:
-            return False
-        req = self._classify_request(index + 1, ev, view, commit_first=index)
+        self._preview = None
+        _, ev, view, flags, req = pre
+        req.commit_first = index
         self._classified = (index + 1, req, self.classify_cli.call_async(req))
+        # the start after the classify: the world and vision start the episode while the
+        # recognizer commits and classifies (a first move that comes first is held)
+        if self._ahead is None or self._ahead[0] != index + 1:
+            self._start_ahead(index + 1)
         self._started = (index + 1, ev, self._count, view, flags[0])
         self._previewed = (index + 1, ev, view, flags[1], self._ahead[1])  # its start's answer
         self._ahead = None
@@ -689,8 +716,9 @@ class PlannerNode(ArtNode):
         this one is finished and committed (_start_ahead).
         """
         ring.finish()
-        if ring.ahead is not None:
-            self._start_ahead(ring.ahead)
+        pre = self._preview
+        if ring.ahead is not None and (pre is None or pre[0] != ring.ahead):
+            self._start_ahead(ring.ahead)       # else after its classify (_classify_preview)
 
     def _send(self, ring: '_Ring', move) -> None:
         """Send move k+1 of the ring and await its sensor_flags (which carry its outcome)."""
@@ -968,7 +996,7 @@ class PlannerNode(ArtNode):
         tm['moves'] += step
         # the next episode's start went out with the last decision (_end_ring): the world and
         # vision start it while this one is finished and committed
-        runs_next = ring.ahead is not None and self._ahead is not None
+        runs_next = ring.ahead is not None
         summary, new_plan = planner.finish()
 
         row = summary.to_result(
@@ -992,13 +1020,15 @@ class PlannerNode(ArtNode):
             run_id=self.guard.run_id,
             phase=self.phase,
             ticket=cres.ticket,
-            rng_state=rng_to_text(planner.rng),
+            rng_state=self._rng_state_text(),
             result_json=json.dumps(row),
         )
         if new_plan is not None:
             creq.plan = self.guard.stamp(plan_to_msg(new_plan))
         sent = self.commit_cli.call_async(creq)
         if runs_next and not self._classify_preview(index):
+            if self._ahead is None:
+                self._start_ahead(index + 1)
             self._classify_early(ex, index)
         cm = self._call(ex, self.commit_cli, creq, f'the recognizer to commit episode {index}',
                         sent=sent)
@@ -1025,6 +1055,18 @@ class PlannerNode(ArtNode):
         if target is not None:
             return result, path
         return count
+
+    def _rng_state_text(self) -> str:
+        """
+        Return the random generator's state as text (ledger.rng_to_text), made once per state.
+
+        Most episodes draw no random number, so the state committed is the last one's:
+        its JSON text (625 words, 0.1-0.15 ms) is not made again.
+        """
+        state = self.planner.rng.getstate()
+        if state != self._rng_text[0]:
+            self._rng_text = (state, rng_to_text(self.planner.rng))
+        return self._rng_text[1]
 
     def _flush_report(self) -> None:
         """Write the last episode's report if it waited for this episode's first move."""

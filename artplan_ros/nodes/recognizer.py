@@ -158,6 +158,7 @@ class RecognizerNode(ArtNode):
         # the entities first, so their discovery overlaps the network's import and loading;
         # requests wait in DDS until the node spins, when the experience is there
         self._classify_cache: dict[tuple, tuple] = {}
+        self._plan_msgs: dict = {}      # core ActionPlan -> its message (_plan_msg)
         self.rec_pub = self.create_publisher(RecognitionMsg, 'recognition', QOS_REPORT)
         self._recognitions: list = []   # of classify answers sent, to publish (_publish_...)
         # a one-shot timer, re-armed per answer (the EventsExecutor serves no guard conditions)
@@ -326,7 +327,7 @@ class RecognizerNode(ArtNode):
             resp.recognition = self.guard.stamp(recognition_to_msg(rec, req.episode))
             resp.has_plan = plan is not None
             if plan is not None:
-                resp.plan = self.guard.stamp(plan_to_msg(plan))
+                resp.plan = self._plan_msg(plan)
             resp.recognition.header.stamp = self.get_clock().now().to_msg()
             self._recognitions.append(resp.recognition)     # once this answer is out
             self._publish_timer.reset()
@@ -334,6 +335,21 @@ class RecognizerNode(ArtNode):
         except Exception as exc:  # noqa: BLE001 - the service must answer
             self._refuse('classify', req, resp, exc)
         return resp
+
+    def _plan_msg(self, plan):
+        """
+        Return the ActionPlan message of a recalled plan, made once per plan.
+
+        A class's stored plan is recalled at every encounter and changes only when a
+        commit stores a better one (a new frozen ActionPlan, so another key): building
+        its message (a Move message per move) took 0.1-0.15 ms of every classify answer.
+        """
+        msg = self._plan_msgs.get(plan)
+        if msg is None:
+            if len(self._plan_msgs) >= 256:
+                self._plan_msgs.clear()
+            msg = self._plan_msgs[plan] = self.guard.stamp(plan_to_msg(plan))
+        return msg
 
     def _publish_recognitions(self) -> None:
         """Publish the recognitions of the classify answers sent since the last call."""

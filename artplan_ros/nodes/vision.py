@@ -122,7 +122,7 @@ class VisionNode(ArtNode):
         # the planner only, not recorded): its view and step-0 flags, kept for its START
         self.preview_maps: dict[tuple[int, int], OccupancyGrid] = {}
         self.preview_event: EpisodeEvent | None = None
-        self.ahead: dict[tuple, tuple] = {}     # _sensed_key -> (grid, rows, view, robot, reading)
+        self.ahead: dict[tuple, tuple] = {}     # _sensed_key -> (grid, rows, view msg, reading)
         self.held: bytes | None = None          # a step-1 move_result before its START
         self.view_preview_pub = self.create_publisher(OccupancyGrid, 'structure_view_preview',
                                                       QOS_STEP)
@@ -182,14 +182,13 @@ class VisionNode(ArtNode):
         self.preview_event = None
         grid, rows = self._episode_grid(ev, msg)
         start = (int(ev.start_row), int(ev.start_col))
-        view = self.sensor.structure_view(grid, start)
-        robot = self.sensor.robot_cell
+        view = view_to_msg(self.sensor.structure_view(grid, start), self.sensor.robot_cell,
+                           frame_id=self.p['view_frame_id'], stamp=ev.header.stamp)
         reading = self.sensor.sense(rows, start)
-        self.ahead[_sensed_key(ev, msg)] = (grid, rows, view, robot, reading)
+        self.ahead[_sensed_key(ev, msg)] = (grid, rows, view, reading)
         while len(self.ahead) > 2:
             self.ahead.pop(next(iter(self.ahead)))
-        self.view_preview_pub.publish(view_to_msg(view, robot, frame_id=self.p['view_frame_id'],
-                                                  stamp=ev.header.stamp))
+        self.view_preview_pub.publish(view)     # the START publishes it again, stamped anew
         self.flags_preview_pub.publish(
             self._flags_bytes(int(ev.episode), 0, reading, ev.header.stamp))
 
@@ -218,24 +217,23 @@ class VisionNode(ArtNode):
         start = (int(ev.start_row), int(ev.start_col))
         sensed = self.ahead.pop(_sensed_key(ev, msg), None)
         if sensed is not None:          # sensed ahead from the world's preview: the same
-            grid, rows, view, robot, reading = sensed
+            grid, rows, view, reading = sensed
+            view.header.stamp = view.info.map_load_time = ev.header.stamp
         else:
             grid, rows = self._episode_grid(ev, msg)
-            view = self.sensor.structure_view(grid, start)
-            robot, reading = self.sensor.robot_cell, None
-        self.grid = grid
-        self.rows = rows                # what sense reads each step (lists: faster by cell)
-        self.shape = grid.shape
-        self.episode = int(ev.episode)
-        self.view_pub.publish(
-            view_to_msg(
-                view,
-                robot,
+            view = view_to_msg(
+                self.sensor.structure_view(grid, start),
+                self.sensor.robot_cell,
                 frame_id=self.p['view_frame_id'],
                 stamp=ev.header.stamp,
                 msg=self._view_msg,     # every field set anew; serialized by the publish
             )
-        )
+            reading = None
+        self.grid = grid
+        self.rows = rows                # what sense reads each step (lists: faster by cell)
+        self.shape = grid.shape
+        self.episode = int(ev.episode)
+        self.view_pub.publish(view)
         self.last_step = -1
         self._publish_flags(0, start, ev.header.stamp, reading=reading)
         held, self.held = self.held, None

@@ -63,8 +63,12 @@ from rclpy.time import Time
 
 #: seconds between two asks whether anyone subscribes to the pose stream (see _pose_wanted)
 POSE_RECHECK = 0.2
-#: seconds after a start_episode answer when the next scenario is prepared (_prepare_next) if
-#: neither the last episode's episode_result nor this episode's first move came by then
+#: the step of an episode after whose move result the next scenario is prepared and previewed
+#: (_prepare_next): inside the episode's steps, not at its boundary with the last one, where
+#: the recognizer, the planner and the start of this episode have the two cores
+PREPARE_AT_STEP = 2
+#: seconds after a start_episode answer when the next scenario is prepared if the episode did
+#: not reach PREPARE_AT_STEP by then
 PREPARE_DELAY = 0.02
 
 
@@ -277,14 +281,13 @@ class WorldNode(ArtNode):
     @guarded('next episode')
     def _prepare_next(self) -> None:
         """
-        Publish the goal, compute the next scenario's shortest path and map message.
+        Publish the goal, compute the next scenario's shortest path and map, preview it.
 
-        Runs when the last episode's episode_result comes (the planner reports it while the
-        recognizer classifies the episode started now: vision and the world are idle then),
-        else once the episode's first move is answered, else PREPARE_DELAY s after the
-        start_episode answer; not right after that answer, when the two cores are busy with
-        vision's structure view, the recognizer's commit and the planner's. So the start
-        answers sooner and the next one publishes at once.
+        Runs once the episode's move PREPARE_AT_STEP is answered (else PREPARE_DELAY s after
+        the start_episode answer): not at the boundary, where the two cores are busy with
+        the recognizer's commit and classify, the planner and this episode's start. So the
+        next start answers sooner, and vision senses the next episode ahead from the
+        preview (_publish_preview) while this one's steps leave a core idle.
         """
         self._prepare_timer.cancel()
         goal, self._goal = self._goal, None
@@ -378,8 +381,8 @@ class WorldNode(ArtNode):
         if self._pose_wanted():
             stamp = Time(seconds=sec, nanoseconds=nanosec).to_msg()
             self._send_pose(self._pose_msg(outcome.position, stamp, self._pose))
-        if step == 1 and (self._goal is not None or self._prepare is not None):
-            self._prepare_next()        # not done yet (no episode_result came): do it now
+        if step == PREPARE_AT_STEP and (self._goal is not None or self._prepare is not None):
+            self._prepare_next()        # the next scenario ahead, while this one runs
 
     def _pose_wanted(self) -> bool:
         """
@@ -547,10 +550,6 @@ class WorldNode(ArtNode):
         # a schedule's phase reports the index within its own file (nodes/schedule.py)
         if msg.index in (self.episode, self.episode - part_start(self.parts, self.episode)):
             self._publish_event(EpisodeEvent.END)
-        elif self._goal is not None or self._prepare is not None:
-            # the last episode's report: the planner sent it while the recognizer classifies
-            # the episode started now, when vision and this node are idle
-            self._prepare_next()
 
 
 def main(args: list[str] | None = None) -> int:
