@@ -72,11 +72,12 @@ from artplan_ros.nodes.common import (ArtNode, guarded, init_ros, Param, QOS_EVE
                                       StartupError, stop_on_signals, Stopped)
 from artplan_ros.nodes.isolation import RUN_ID_PARAM, RunGuard, ThrottledLog
 from artplan_ros.nodes.startup_trace import mark
-from artplan_ros.nodes.wire import MOVE, Reader, SENSOR_FLAGS, Writer
+from artplan_ros.nodes.wire import grid_stamp, MOVE, Reader, SENSOR_FLAGS, Writer
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.msg import Path as PathMsg
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 from std_msgs.msg import Empty
 
@@ -118,6 +119,11 @@ class Refused(GiveUp):
 
 def _key(stamp) -> tuple[int, int]:
     return int(stamp.sec), int(stamp.nanosec)
+
+
+def _view(data: bytes) -> OccupancyGrid:
+    """Return a structure view's message from its CDR bytes (on_view keeps the bytes)."""
+    return deserialize_message(data, OccupancyGrid)
 
 
 class _Ring:
@@ -214,17 +220,19 @@ class PlannerNode(ArtNode):
         self.flags_sub = self.create_subscription(
             SensorFlags, 'sensor_flags', self.on_flags, QOS_STEP, raw=True)
         self._read_flags = Reader(SENSOR_FLAGS).read
+        # the structure views as CDR bytes: built as messages only when an episode starts
+        # without its preview (_view); one run on its preview compares bytes (_check_preview)
         self.view_sub = self.create_subscription(
-            OccupancyGrid, 'structure_view', self.on_view, QOS_LATCHED)
+            OccupancyGrid, 'structure_view', self.on_view, QOS_LATCHED, raw=True)
         # the next episode ahead (common.PREVIEW_TOPICS): the world's START preview, vision's
         # view and step-0 flags sensed from it; the episode is classified and its first move
         # decided on them as soon as the running one ends (_classify_preview)
         self.previews: dict[int, EpisodeEvent] = {}             # episode -> preview event
-        self.preview_views: dict[tuple[int, int], OccupancyGrid] = {}
+        self.preview_views: dict[tuple[int, int], tuple] = {}    # stamp -> (view, bytes)
         self.preview_flags: dict[tuple[int, int], tuple] = {}   # stamp -> (flags, bytes)
         self.create_subscription(EpisodeEvent, 'episode_preview', self.on_preview, QOS_STEP)
         self.create_subscription(OccupancyGrid, 'structure_view_preview', self.on_preview_view,
-                                 QOS_STEP)
+                                 QOS_STEP, raw=True)
         self.create_subscription(SensorFlags, 'sensor_flags_preview', self.on_preview_flags,
                                  QOS_STEP, raw=True)
         # episode_event only for a phase's last episode (_watch_events): the world's END of
@@ -244,7 +252,7 @@ class PlannerNode(ArtNode):
         self.episode = -1          # episode (scenario index) being run
         self.expect = -1           # step whose sensor_flags are awaited
         self.flags: SensorFlags | None = None
-        self.views: dict[tuple[int, int], OccupancyGrid] = {}
+        self.views: dict[tuple[int, int], bytes] = {}     # episode stamp -> structure view
         self.starts0: dict[tuple[int, int], object] = {}    # stamp -> step-0 sensor_flags
         self.ended: set[int] = set()
         self.recorder_ready = False
@@ -319,8 +327,8 @@ class PlannerNode(ArtNode):
                                    f'awaiting episode {self.episode} step {self.expect}')
 
     @guarded('structure_view')
-    def on_view(self, msg: OccupancyGrid) -> None:
-        self.views[_key(msg.info.map_load_time)] = msg
+    def on_view(self, data: bytes) -> None:
+        self.views[grid_stamp(data)[0]] = bytes(data)
         while len(self.views) > 4:
             self.views.pop(next(iter(self.views)))
 
@@ -333,8 +341,10 @@ class PlannerNode(ArtNode):
         self._complete_preview()
 
     @guarded('structure_view_preview')
-    def on_preview_view(self, msg: OccupancyGrid) -> None:
-        self.preview_views[_key(msg.info.map_load_time)] = msg
+    def on_preview_view(self, data: bytes) -> None:
+        key, stripped = grid_stamp(data)
+        # a message: the classify request carries it (built here, during the steps)
+        self.preview_views[key] = (deserialize_message(bytes(data), OccupancyGrid), stripped)
         while len(self.preview_views) > 2:
             self.preview_views.pop(next(iter(self.preview_views)))
         self._complete_preview()
@@ -367,7 +377,8 @@ class PlannerNode(ArtNode):
             del self.previews[index]
             self.preview_views.pop(key)
             self.preview_flags.pop(key)
-            self._preview = (index, ev, view, flags, self._classify_request(index, ev, view))
+            self._preview = (index, ev, view, flags,
+                             self._classify_request(index, ev, view[0]))
             return
 
     def on_event(self, msg: EpisodeEvent) -> None:
@@ -474,7 +485,7 @@ class PlannerNode(ArtNode):
                              and _key(self.flags.header.stamp) == key)
             if self.spin_until(ex, ready, self.p['step_timeout']):
                 self._count = int(resp.count)
-                return ev, self._count, self.views.pop(key), self.flags
+                return ev, self._count, _view(self.views.pop(key)), self.flags
             self.get_logger().warning(
                 f'waiting for vision: no structure_view / step-0 sensor_flags for episode {index} '
                 f'after '
@@ -535,7 +546,7 @@ class PlannerNode(ArtNode):
         if not self.spin_until(ex, view_ready, self.p['service_timeout']) or not got:
             return
         resp = got['resp']
-        view, flags0 = self.views.pop(got['key']), self.flags
+        view, flags0 = _view(self.views.pop(got['key'])), self.flags
         self._ahead = None
         self._count = int(resp.count)
         self._started = (index + 1, resp.event, self._count, view, flags0)
@@ -566,8 +577,8 @@ class PlannerNode(ArtNode):
         # recognizer commits and classifies (a first move that comes first is held)
         if self._ahead is None or self._ahead[0] != index + 1:
             self._start_ahead(index + 1)
-        self._started = (index + 1, ev, self._count, view, flags[0])
-        self._previewed = (index + 1, ev, view, flags[1], self._ahead[1])  # its start's answer
+        self._started = (index + 1, ev, self._count, view[0], flags[0])
+        self._previewed = (index + 1, ev, view[1], flags[1], self._ahead[1])  # its start's answer
         self._ahead = None
         self.on_preview_runs += 1
         return True
@@ -605,8 +616,7 @@ class PlannerNode(ArtNode):
         if key is not None and self.spin_until(
                 ex, lambda: key in self.views and key in self.starts0, self.p['step_timeout']):
             view, real0 = self.views.pop(key), self.starts0.pop(key)
-            if (view.info.width, view.info.height, view.data, view_robot_cell(view)) != (
-                    view0.info.width, view0.info.height, view0.data, view_robot_cell(view0)):
+            if grid_stamp(view)[1] != view0:        # all but the two stamps
                 differ.append('structure view')
             # the sensed fields and the outcome, after the header's stamp (the same frame_id)
             if tuple(real0)[1:] != tuple(self._read_flags(flags0))[1:]:

@@ -138,3 +138,45 @@ class Reader:
             raise BadInput(f'malformed {self.layout.topic} message ({len(data)} bytes): '
                            f'{type(exc).__name__}: {exc}') from None
         return self._view(Header(Stamp(sec, nanosec), frame), *values, run_id)
+
+
+def grid_stamp(data: bytes) -> tuple[tuple[int, int], bytes]:
+    """
+    Return an OccupancyGrid's `info.map_load_time` (sec, nanosec) and its bytes without stamps.
+
+    For a subscriber that pairs grids by their episode stamp and compares two of them (the
+    planner's structure views: nodes/planner.py) without building the message (the int8
+    cells, three nested messages; 0.1-0.2 ms here): the header's stamp and map_load_time
+    are cut out of the bytes, the rest (frame, resolution, size, origin, cells) compared.
+    Another encoding is read by rclpy's deserializer; malformed bytes are a BadInput.
+    """
+    if data[:2] != ENCAPSULATION[:2]:          # another encoding: rclpy reads it
+        from nav_msgs.msg import OccupancyGrid
+        from rclpy.serialization import serialize_message
+        try:
+            msg = deserialize_message(bytes(data), OccupancyGrid)
+        except Exception as exc:  # noqa: BLE001 - any malformed byte string is bad input
+            raise BadInput(f'malformed OccupancyGrid message ({len(data)} bytes): '
+                           f'{type(exc).__name__}: {exc}') from None
+        return (int(msg.info.map_load_time.sec), int(msg.info.map_load_time.nanosec)), \
+            grid_stamp(serialize_message(msg))[1]
+    try:
+        # CDR aligns each field to its size, counted from the end of the encapsulation (4);
+        # the padding bytes are whatever the serializer's buffer held: left out too
+        (n,) = _U32.unpack_from(data, 12)
+        frame = 16 + n                              # header.frame_id's end
+        at = frame + (-(frame - 4) % 4)             # info.map_load_time
+        sec, nanosec = struct.unpack_from('<iI', data, at)
+        pose = at + 20                              # after resolution, width, height
+        pose += -(pose - 4) % 8                     # info.origin: seven float64
+        cells = pose + 56
+        (m,) = _U32.unpack_from(data, cells)
+        end = cells + 4 + m
+        if n < 1 or not end <= len(data) <= end + 3:      # + the payload's padding to 4
+            raise ValueError('the fields do not end where the message does')
+    except BadInput:
+        raise
+    except Exception as exc:  # noqa: BLE001 - any malformed byte string is bad input
+        raise BadInput(f'malformed OccupancyGrid message ({len(data)} bytes): '
+                       f'{type(exc).__name__}: {exc}') from None
+    return (sec, nanosec), b''.join((data[12:frame], data[at + 8:at + 20], data[pose:end]))

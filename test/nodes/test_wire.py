@@ -81,3 +81,51 @@ def test_malformed_bytes_are_bad_input_naming_the_topic(topic):
     for bad in (data[:len(data) - 3], data[:10], data[:4] + b'\xff' * (len(data) - 4)):
         with pytest.raises(BadInput, match=f'malformed {topic} message'):
             reader.read(bad)
+
+
+def _random_grid(rnd: random.Random):
+    from nav_msgs.msg import OccupancyGrid
+    msg = OccupancyGrid()
+    msg.header.frame_id = 'b' * rnd.randrange(0, 9)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = rnd.randrange(2 ** 31), rnd.randrange(10 ** 9)
+    t = msg.info.map_load_time
+    t.sec, t.nanosec = rnd.randrange(2 ** 31), rnd.randrange(10 ** 9)
+    msg.info.resolution = rnd.choice([0.05, 1.0])
+    msg.info.width, msg.info.height = rnd.randrange(1, 9), rnd.randrange(1, 9)
+    msg.info.origin.position.x = -float(rnd.randrange(9))
+    msg.data = [rnd.choice([0, 100]) for _ in range(msg.info.width * msg.info.height)]
+    return msg
+
+
+def test_grid_stamp_reads_the_episode_stamp_and_cuts_out_only_the_stamps():
+    """grid_stamp: map_load_time as rclpy wrote it; the rest compared byte for byte."""
+    from artplan_ros.nodes.wire import grid_stamp
+    rnd = random.Random('grid')
+    for _ in range(200):
+        msg = _random_grid(rnd)
+        key, rest = grid_stamp(serialize_message(msg))
+        assert key == (msg.info.map_load_time.sec, msg.info.map_load_time.nanosec)
+        # other stamps, the same grid: the same rest
+        msg.header.stamp.sec, msg.info.map_load_time.nanosec = 7, 8
+        assert grid_stamp(serialize_message(msg))[1] == rest
+        # one thing changed that is not a stamp: another rest
+        what = rnd.choice(['cell', 'frame', 'origin', 'resolution'])
+        if what == 'cell':
+            data = list(msg.data)
+            data[rnd.randrange(len(data))] ^= 100
+            msg.data = data
+        elif what == 'frame':
+            msg.header.frame_id += 'x'
+        elif what == 'origin':
+            msg.info.origin.position.x -= 1.0
+        else:
+            msg.info.resolution *= 2
+        assert grid_stamp(serialize_message(msg))[1] != rest, what
+
+
+def test_grid_stamp_refuses_truncated_bytes():
+    from artplan_ros.nodes.wire import grid_stamp
+    data = serialize_message(_random_grid(random.Random(3)))
+    for cut in (2, 14, 20):
+        with pytest.raises(BadInput, match='malformed OccupancyGrid'):
+            grid_stamp(data[:cut])
