@@ -412,7 +412,7 @@ class PlannerNode(ArtNode):
         """
         for attempt in range(self.p['max_retries'] + 1):
             fut = sent if sent is not None and attempt == 0 else client.call_async(req)
-            if self.spin_until(ex, fut.done, self.p['service_timeout']):
+            if self.spin_until_done(ex, fut, self.p['service_timeout']):
                 return fut.result()
             client.remove_pending_request(fut)
             state = 'is not available' if not client.service_is_ready() else 'did not answer'
@@ -597,7 +597,7 @@ class PlannerNode(ArtNode):
             return
         _, ev0, view0, flags0, fut = pre
         differ = []
-        if self.spin_until(ex, fut.done, self.p['service_timeout']):
+        if self.spin_until_done(ex, fut, self.p['service_timeout']):
             resp = fut.result()
             if not resp.ok:
                 raise GiveUp(f'world refused episode {index}, run on its preview: {resp.error}')
