@@ -426,7 +426,6 @@ class ArtNode(Node):
             if predicate():
                 return True
 
-
     def spin_until_done(self, executor, future, timeout: float) -> bool:
         """
         Spin until `future` is done (True) or `timeout` seconds pass (False).

@@ -13,13 +13,17 @@ core.Planner.decide returns None, and finally calls `commit_episode` and
 publishes `episode_result`, `action_plan` and the executed `path`. The core
 calls happen in exactly the order of engine.run_episode (docs/architecture.md),
 so a seed gives the same episodes as the in-process engine. Between two
-episodes of a scenario file the planner overlaps what does not depend on each
-other: the next `start_episode` goes out with the commit (the world's START
-ends the last episode), the last episode's report (results line, path,
-episode_result) is written as soon as its commit is answered, while the world
-and vision start the next one (or its classify, sent early, is answered), and
-the next episode's `action_plan` is published once its first move is out; the
-next classify still waits for the commit, whose plan library it reads.
+episodes of a scenario file the next one runs on its preview (the world's
+START and map of it, vision's view and step-0 flags sensed ahead, all sent
+during the last episode's steps): its `classify` goes out right behind the last
+commit (`commit_first`: served after it, whose plan library the recall reads),
+then its `start_episode`, and its first move as soon as the classify is
+answered, while the world and vision start it; the last episode's report
+(results line, path, episode_result) and the next `action_plan` once that move
+is out; the START is checked against the preview before the episode's commit.
+Without a whole preview the next `start_episode` goes out at the last decision
+and the classify once its view and step-0 flags are here
+(docs/architecture.md, the boundary between two episodes).
 
 With `serve_goals` the planner runs no scenario file: it serves goals
 (nodes/navigate.py: the `navigate` action and `goal_pose`), each one an
@@ -625,7 +629,7 @@ class PlannerNode(ArtNode):
             self.get_logger().warning(f'episode {index} ran on its preview; vision sent no '
                                       'structure view / step-0 flags of its START to check')
         if differ:
-            raise GiveUp(f"episode {index} ran on the preview of its start, and its START "
+            raise GiveUp(f'episode {index} ran on the preview of its start, and its START '
                          f"differs in {', '.join(differ)}: was the world or vision restarted "
                          'with other files or parameters?')
 

@@ -14,6 +14,12 @@ flags (the planner's retry), older steps and other episodes are dropped with a l
 a pure function of the map and the cell, so a restarted vision node resumes
 from the latched map and event.
 
+From the world's preview of the next episode (`episode_preview`, `map_preview`)
+it senses that episode's view and step-0 flags ahead and publishes them on
+`structure_view_preview` / `sensor_flags_preview` for the planner; the START
+then re-sends what was sensed. A step-1 `move_result` of that episode that
+comes before its START is held and answered once it has started.
+
 On a map-file or goal episode the event's heading turns the map into the robot
 frame (core.mapframe) before sensing; an external map's unknown cells (-1) are
 obstacles, as the world reads them (the world's own maps hold only 0 and 100).
