@@ -83,12 +83,15 @@ def _stamp_key(t) -> tuple[int, int]:
     return int(t.sec), int(t.nanosec)
 
 
-def _sensed_key(ev: EpisodeEvent, map_msg: OccupancyGrid) -> tuple:
+def _map_key(msg: OccupancyGrid) -> tuple:
+    """Return a map's cells and size (what sensing reads of it)."""
+    return bytes(memoryview(msg.data).cast('B')), int(msg.info.width), int(msg.info.height)
+
+
+def _sensed_key(ev: EpisodeEvent, map_key: tuple) -> tuple:
     """Return what an episode's sensing depends on: the map's cells and size, start, heading."""
-    info = map_msg.info
-    return (bytes(memoryview(map_msg.data).cast('B')), int(info.width), int(info.height),
-            int(ev.start_row), int(ev.start_col), int(ev.heading) % 4, int(ev.rows),
-            int(ev.cols), int(ev.episode))
+    return map_key + (int(ev.start_row), int(ev.start_col), int(ev.heading) % 4, int(ev.rows),
+                      int(ev.cols), int(ev.episode))
 
 
 class VisionNode(ArtNode):
@@ -114,7 +117,8 @@ class VisionNode(ArtNode):
                                f"rows_behind={self.p['rows_behind']})") from None
         self.throttled = ThrottledLog(self.get_logger())
         self.guard = RunGuard(self, self.p['run_id'], self.throttled)
-        self.maps: dict[tuple[int, int], OccupancyGrid] = {}  # episode stamp -> map (latest)
+        # episode stamp -> (map key, grid or None when sensed ahead, message) of the latest maps
+        self.maps: dict[tuple[int, int], tuple] = {}
         self.pending: EpisodeEvent | None = None
         self.grid = None
         self.rows: list | None = None
@@ -148,8 +152,11 @@ class VisionNode(ArtNode):
 
     @guarded('map')
     def on_map(self, msg: OccupancyGrid) -> None:
-        # converted when its START comes, unless it was sensed ahead (_try_activate)
-        self.maps[_stamp_key(msg.info.map_load_time)] = msg
+        # converted (and so checked) now, unless the map was sensed ahead: its preview's
+        key = _map_key(msg)
+        grid = None if any(k[:3] == key for k in self.ahead) else occupancy_to_grid(
+            msg, max_side=self.p['max_grid_side'], unknown_is_obstacle=True)
+        self.maps[_stamp_key(msg.info.map_load_time)] = (key, grid, msg)
         while len(self.maps) > 4:
             self.maps.pop(next(iter(self.maps)))
         self._try_activate()
@@ -186,12 +193,13 @@ class VisionNode(ArtNode):
         if msg is None:
             return                      # its map has not come yet
         self.preview_event = None
-        grid, rows = self._episode_grid(ev, msg)
+        grid, rows = self._episode_grid(ev, occupancy_to_grid(
+            msg, max_side=self.p['max_grid_side'], unknown_is_obstacle=True))
         start = (int(ev.start_row), int(ev.start_col))
         view = view_to_msg(self.sensor.structure_view(grid, start), self.sensor.robot_cell,
                            frame_id=self.p['view_frame_id'], stamp=ev.header.stamp)
         reading = self.sensor.sense(rows, start)
-        self.ahead[_sensed_key(ev, msg)] = (grid, rows, view, reading)
+        self.ahead[_sensed_key(ev, _map_key(msg))] = (grid, rows, view, reading)
         while len(self.ahead) > 2:
             self.ahead.pop(next(iter(self.ahead)))
         self.view_preview_pub.publish(view)     # the START publishes it again, stamped anew
@@ -216,17 +224,21 @@ class VisionNode(ArtNode):
         ev = self.pending
         if ev is None:
             return
-        msg = self.maps.get(_stamp_key(ev.header.stamp))
-        if msg is None:
+        got = self.maps.get(_stamp_key(ev.header.stamp))
+        if got is None:
             return                      # the map of this episode has not arrived yet
         self.pending = None
         start = (int(ev.start_row), int(ev.start_col))
-        sensed = self.ahead.pop(_sensed_key(ev, msg), None)
+        map_key, grid, msg = got
+        sensed = self.ahead.pop(_sensed_key(ev, map_key), None)
         if sensed is not None:          # sensed ahead from the world's preview: the same
             grid, rows, view, reading = sensed
             view.header.stamp = view.info.map_load_time = ev.header.stamp
         else:
-            grid, rows = self._episode_grid(ev, msg)
+            if grid is None:            # sensed ahead for another start: converted now
+                grid = occupancy_to_grid(msg, max_side=self.p['max_grid_side'],
+                                         unknown_is_obstacle=True)
+            grid, rows = self._episode_grid(ev, grid)
             view = view_to_msg(
                 self.sensor.structure_view(grid, start),
                 self.sensor.robot_cell,
@@ -246,9 +258,8 @@ class VisionNode(ArtNode):
         if held is not None:
             self.on_move_result(held)   # step 1 came before this START (sent on the preview)
 
-    def _episode_grid(self, ev: EpisodeEvent, msg: OccupancyGrid) -> tuple:
+    def _episode_grid(self, ev: EpisodeEvent, grid) -> tuple:
         """Return the episode's robot-frame grid and its rows as lists; BadInput if unfit."""
-        grid = occupancy_to_grid(msg, max_side=self.p['max_grid_side'], unknown_is_obstacle=True)
         if ev.heading % 4:
             grid = to_robot_grid(grid, ev.heading)
         rows, cols = grid.shape
