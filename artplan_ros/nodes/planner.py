@@ -1054,12 +1054,14 @@ class PlannerNode(ArtNode):
         result = summary.to_result(index - self.index_offset, self.phase, ev.scenario,
                                    ev.paradigm, recognition,
                                    cm.knowledge_level, cm.n_classes, int(ev.shortest_path))
-        # with the next episode's classify on its way (sent right behind this commit), the
-        # report waits until the next first move is out (_flush_report): written now, it
-        # held the classify answer up (0.4-0.6 ms of the planner's CPU at the boundary)
+        # reported at once: the next episode's classify (sent right behind this commit) is
+        # being answered (the world prepares the next preview when this episode_result
+        # comes); when that answer is here already, the next first move goes first
+        # (_flush_report)
         report = (result, cells, int(ev.rows), frame, not runs_next)
+        early = self._classified
         path = None
-        if runs_next and self._classified is not None:
+        if runs_next and early is not None and early[2].done():
             self._late_report = report
         else:
             path = self._report(*report)

@@ -68,8 +68,7 @@ from rclpy.time import Time
 #: seconds between two asks whether anyone subscribes to the pose stream (see _pose_wanted)
 POSE_RECHECK = 0.2
 #: the step of an episode after whose move result the next scenario is prepared and previewed
-#: (_prepare_next): inside the episode's steps, not at its boundary with the last one, where
-#: the recognizer, the planner and the start of this episode have the two cores
+#: (_prepare_next) if the last episode's episode_result did not come before
 PREPARE_AT_STEP = 2
 #: seconds after a start_episode answer when the next scenario is prepared if the episode did
 #: not reach PREPARE_AT_STEP by then
@@ -287,11 +286,12 @@ class WorldNode(ArtNode):
         """
         Publish the goal, compute the next scenario's shortest path and map, preview it.
 
-        Runs once the episode's move PREPARE_AT_STEP is answered (else PREPARE_DELAY s after
-        the start_episode answer): not at the boundary, where the two cores are busy with
-        the recognizer's commit and classify, the planner and this episode's start. So the
-        next start answers sooner, and vision senses the next episode ahead from the
-        preview (_publish_preview) while this one's steps leave a core idle.
+        Runs when the last episode's episode_result comes (the planner reports it while the
+        recognizer classifies the episode started now: vision and the world have started
+        it and are idle then), else once the episode's move PREPARE_AT_STEP is answered,
+        else PREPARE_DELAY s after the start_episode answer: not in the steps' ring if it
+        can be helped (at the 2nd step it slowed steps 2-4). Vision senses the next
+        episode ahead from the preview (_publish_preview).
         """
         self._prepare_timer.cancel()
         goal, self._goal = self._goal, None
@@ -554,6 +554,10 @@ class WorldNode(ArtNode):
         # a schedule's phase reports the index within its own file (nodes/schedule.py)
         if msg.index in (self.episode, self.episode - part_start(self.parts, self.episode)):
             self._publish_event(EpisodeEvent.END)
+        elif self._goal is not None or self._prepare is not None:
+            # the last episode's report: the planner sent it while the recognizer classifies
+            # the episode started now, when vision and this node are idle
+            self._prepare_next()
 
 
 def main(args: list[str] | None = None) -> int:
