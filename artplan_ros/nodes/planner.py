@@ -19,8 +19,10 @@ during the last episode's steps): its `classify` goes out right behind the last
 commit (`commit_first`: served after it, whose plan library the recall reads),
 then its `start_episode`, and its first move as soon as the classify is
 answered, while the world and vision start it; the last episode's report
-(results line, path, episode_result) and the next `action_plan` once that move
-is out; the START is checked against the preview before the episode's commit.
+(results line, path, episode_result) as soon as its commit is answered (after
+that move if the classify was answered first), the next `action_plan` once that
+move is out; the START is checked against the preview before the episode's
+commit.
 Without a whole preview the next `start_episode` goes out at the last decision
 and the classify once its view and step-0 flags are here
 (docs/architecture.md, the boundary between two episodes).

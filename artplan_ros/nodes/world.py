@@ -13,8 +13,9 @@ stale or out-of-order move is dropped with a log line.
 
 The map's `info.map_load_time` and the EpisodeEvent's header stamp are the same
 "episode stamp", so the vision node can pair an episode with its map without
-relying on the order of two topics. From an episode's 2nd move on, the next
-scenario's START and map go out ahead on `episode_preview` / `map_preview`
+relying on the order of two topics. While an episode runs (at the last one's
+episode_result, else its 2nd move), the next scenario's START and map go out
+ahead on `episode_preview` / `map_preview`
 (paired by a stamp of their own; its START is the same message stamped anew),
 and a first move of that episode that comes before its start is held and
 answered once it has started (docs/architecture.md).
