@@ -187,6 +187,13 @@ def test_one_graph_runs_every_phase_like_the_inprocess_engine(ros_env, tmp_path)
     logs = tmp_path / 'g' / 'graph' / 'experiment' / 'logs'
     assert (logs / 'bringup.log').read_text().count('[bringup] starting') == 1
     assert sorted(p.name for p in (tmp_path / 'bags').iterdir()) == ['experiment']
+    # the same episodes with most of them run on their preview (docs/architecture.md, the
+    # boundary between two episodes): the planner's last line counts them (> 0 of 292, not
+    # a share: a preview late on a loaded machine starts its episode the other way)
+    import re
+    counts = re.findall(r'(\d+) episodes started on their preview',
+                        (logs / 'planner.log').read_text())
+    assert counts and int(counts[-1]) > 0, counts
     # every episode started and ended, the last one of every phase too (its END comes from its
     # result, whose index is the one within its phase)
     assert _episode_events(tmp_path / 'bags' / 'experiment') == [
