@@ -398,14 +398,16 @@ METHODS = (('ours', run_ours), ('ours before h-path10', run_ours_before_path10),
 #: were h-path6's fresh seeds); branch h-path8 on all DEVELOPMENT_SEEDS, judged on
 #: 8000-8005 (6000-6005 were h-path7's fresh seeds); branch h-path9 on all
 #: DEVELOPMENT_SEEDS, judged on 9000-9005 (8000-8005 were h-path8's fresh seeds); branch
-#: h-path10 on all DEVELOPMENT_SEEDS, judged on 9300-9305 (9000-9005 were h-path9's).
+#: h-path10 on all DEVELOPMENT_SEEDS, judged on 9300-9305 (9000-9005 were h-path9's); branch
+#: h-path11 (not merged) judged on 9500-9505; 9700-9705 have not been run yet.
 DEVELOPMENT_SEEDS = tuple(sorted(
     {3, 5, 7, 11, 13, 17, 29, 31, 37, 41, 43, 47, 59, 61, 67, 71, 73, 79, 83, 89, 97, 101, 103}
     | set(range(100, 141)) | set(range(200, 212)) | set(range(1000, 1006))))
 JUDGED_SEEDS = (3000, 3001, 3002, 3003, 3004, 3005, 4000, 4001, 4002, 4003, 4004, 4005,
                 5000, 5001, 5002, 5003, 5004, 5005, 6000, 6001, 6002, 6003, 6004, 6005,
-                8000, 8001, 8002, 8003, 8004, 8005, 9000, 9001, 9002, 9003, 9004, 9005)
-FRESH_SEEDS = (9300, 9301, 9302, 9303, 9304, 9305)
+                8000, 8001, 8002, 8003, 8004, 8005, 9000, 9001, 9002, 9003, 9004, 9005,
+                9300, 9301, 9302, 9303, 9304, 9305, 9500, 9501, 9502, 9503, 9504, 9505)
+FRESH_SEEDS = (9700, 9701, 9702, 9703, 9704, 9705)
 
 
 def stops_changing(keys: list[tuple]) -> int | None:
@@ -609,9 +611,9 @@ def main(argv=None) -> int:
     ap.add_argument('--encounters', type=int)
     ap.add_argument('--seed', type=int, default=7,
                     help='world seed (default 7); seeds looked at while developing: '
-                    f'{", ".join(map(str, DEVELOPMENT_SEEDS))}; issue 16\'s targets were judged '
-                    f'on the fresh seed(s) {", ".join(map(str, FRESH_SEEDS))} (earlier: '
-                    f'{", ".join(map(str, JUDGED_SEEDS))})')
+                    f'{", ".join(map(str, DEVELOPMENT_SEEDS))}; issue 16\'s targets are judged '
+                    f'on the fresh seed(s) {", ".join(map(str, FRESH_SEEDS))}, not looked at '
+                    f'yet (judged before: {", ".join(map(str, JUDGED_SEEDS))})')
     ap.add_argument('--no-write', action='store_true', help='do not append to BENCHMARKS.md')
     a = ap.parse_args(argv)
     run(a.quick, a.worlds, a.encounters, a.seed, not a.no_write)
