@@ -42,10 +42,13 @@ def _grow(a, n):
 
 @njit(cache=True)
 def _push(hi, lo, n, khi, klo):
-    """Push (khi, klo) on the binary min-heap hi/lo of n entries (keys are unique)."""
-    if n == hi.shape[0]:
-        hi = _grow(hi, n + 1)
-        lo = _grow(lo, n + 1)
+    """
+    Push (khi, klo) on the binary min-heap hi/lo of n entries (keys unique, room for one more).
+
+    The caller grows the arrays: a kernel that returns arrays pays numba's reference counts
+    at every call (about 30 % of `step`'s time on bench.scaling's worst worlds, 2026-12-17),
+    one that only writes to them does not.
+    """
     k = n
     while k > 0:
         p = (k - 1) >> 1
@@ -56,7 +59,6 @@ def _push(hi, lo, n, khi, klo):
         k = p
     hi[k] = khi
     lo[k] = klo
-    return hi, lo, n + 1
 
 
 @njit(cache=True)
@@ -215,7 +217,11 @@ def _search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp):
                     khi = f * 2 + 1
                 if npushed == pushed.shape[0]:
                     pushed = _grow(pushed, npushed + 1)
-                hi, lo, n = _push(hi, lo, n, khi, ((_GM - g1) << 32) | npushed)
+                if n == hi.shape[0]:
+                    hi = _grow(hi, n + 1)
+                    lo = _grow(lo, n + 1)
+                _push(hi, lo, n, khi, ((_GM - g1) << 32) | npushed)
+                n += 1
                 pushed[npushed] = b // NF
                 npushed += 1
             if end >= 0:

@@ -157,3 +157,32 @@ def test_compile_replanning_alone_chooses_the_compiled_search(param):
     planner.begin_episode(scen.start, scen.goal)
     assert jit.loaded()                   # (the module's fixture): in use, yet not chosen
     assert planner._compiled is param
+
+
+def ring_search(compiled: bool, rad: int):
+    """
+    Return one replanning step's move, way and learnt h round a ring with one gap.
+
+    The goal inside a ring of known obstacles of radius `rad` whose gap faces away from the
+    robot: the search's open list grows past the kernel's first 256 heap entries (rad 40),
+    so the arrays are grown in the middle of a search.
+    """
+    planner = planner_mod.Planner(seed=0, compile_replanning=compiled)
+    planner.begin_episode((rad + 10, 0), (0, 0))
+    ring = sorted((r, c) for r in range(-rad, rad + 1) for c in range(-rad, rad + 1)
+                  if max(abs(r), abs(c)) == rad and (r, c) != (-rad, 0))
+    planner.known_blocked.update(ring + [(-3 * rad, -3 * rad), (3 * rad, 3 * rad)])
+    reading = VisionSensor().sense(np.zeros((1, 1), np.uint8), (0, 0))
+    move = planner._replan_move(reading)
+    return move, planner.replan_way(), planner.learnt_h()
+
+
+@pytest.mark.parametrize('rad', [5, 40])
+def test_a_search_that_outgrows_the_heap_gives_the_python_way(rad):
+    want = ring_search(False, rad)
+    assert ring_search(True, rad) == want
+    assert len(want[2]) > (10_000 if rad == 40 else 50)     # a wide search, learnt h kept
+    way, cur, steps = want[1][0], (rad + 10, 0), 0
+    while way[cur] is not None:                 # round the ring, in through its gap
+        cur, steps = way[cur], steps + 1
+    assert cur == (0, 0) and steps == want[1][1][(rad + 10, 0)] > 4 * rad
