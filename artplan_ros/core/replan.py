@@ -535,13 +535,22 @@ class SearchFrame:
         """
         pr, pc = pos
         gr, gc = goal
-        r0 = r1 = start[0]
-        c0 = c1 = start[1]
-        if blocked:
-            b = blocked.bounds
-            r0, r1, c0, c1 = min(r0, b[0]), max(r1, b[1]), min(c0, b[2]), max(c1, b[3])
-        r0, r1 = min(r0, pr, gr) - 1, max(r1, pr, gr) + 1
-        c0, c1 = min(c0, pc, gc) - 1, max(c1, pc, gc) + 1
+        sr, sc = start
+        b = blocked.bounds or (sr, sr, sc, sc)      # None: no cell known blocked
+        # by comparisons: the eight min() and max() calls cost a microsecond and a half, a
+        # third of this function at every replanning step
+        r0 = b[0] if b[0] < sr else sr
+        r0 = r0 if r0 < pr else pr
+        r0 = (r0 if r0 < gr else gr) - 1
+        r1 = b[1] if b[1] > sr else sr
+        r1 = r1 if r1 > pr else pr
+        r1 = (r1 if r1 > gr else gr) + 1
+        c0 = b[2] if b[2] < sc else sc
+        c0 = c0 if c0 < pc else pc
+        c0 = (c0 if c0 < gc else gc) - 1
+        c1 = b[3] if b[3] > sc else sc
+        c1 = c1 if c1 > pc else pc
+        c1 = (c1 if c1 > gc else gc) + 1
         R0, C0, H, W = self.R0, self.C0, self.H, self.W
         if not (H and R0 < r0 and C0 < c0 and r1 < R0 + H - 1 and c1 < C0 + W - 1):
             self._cover(r0, r1, c0, c1)
