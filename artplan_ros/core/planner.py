@@ -270,6 +270,7 @@ class Planner:
         self._start_view = (view, view_robot) if (self.params['view_cells'] and view is not None
                                                   and view_robot is not None) else None
         self._start_span = None             # free cells left and right at the start (decide)
+        self._start_cells = None            # _view_cells of the start's view (_start_view_cells)
         self.view_free = self.view_blocked = frozenset()
         self._retarget()
         self.reversed = False
@@ -389,7 +390,8 @@ class Planner:
     def _record(self, before: tuple[int, int], outcome: MoveOutcome) -> None:
         """Keep a move's reward r(s, a) and its distance (eq. 1)."""
         self.rewards.append(immediate_reward(before, outcome, self.goal))        # r(s, a)
-        self.distances.append(max(outcome.moved, 1))
+        moved = outcome.moved
+        self.distances.append(moved if moved > 1 else 1)            # max(): slower
 
     def finish(self) -> tuple[EpisodeSummary, ActionPlan | None]:
         """Return the episode summary and the plan synthesised from it (None: goal not reached)."""
@@ -409,9 +411,8 @@ class Planner:
         plan = None
         if reached:
             if self._start_view is not None and self._start_span is not None:
-                self.view_free, self.view_blocked = _view_cells(
-                    *self._start_view, self.start, self.goal, self._start_span)
-                self.view_free -= self.known_blocked
+                free, self.view_blocked = self._start_view_cells()
+                self.view_free = free - self.known_blocked
             plan = synthesize_plan(self.known_free | self.view_free, self.start, self.goal,
                                    path=compiled_path if self._compiled else None)
             corrected = self._corrected_plan()
@@ -422,6 +423,19 @@ class Planner:
             self._remember_structure(plan)
         self._active = False
         return summary, plan
+
+    def _start_view_cells(self) -> tuple[set, set]:
+        """
+        Return the start's structure view's free and blocked cells ahead (_view_cells).
+
+        Computed once an episode (the view, start, goal and the first reading's span are
+        fixed by then): the replanning and the plan synthesis both read them. Not changed
+        in place by either.
+        """
+        if self._start_cells is None:
+            self._start_cells = _view_cells(*self._start_view, self.start, self.goal,
+                                            self._start_span)
+        return self._start_cells
 
     def _corrected_plan(self) -> ActionPlan | None:
         """
@@ -1473,10 +1487,10 @@ class Planner:
         if frame is None or self._field is None or frame.blocked is not blocked:
             frame = self._frame = SearchFrame()
             frame.blocked = blocked
-        d, n = frame.move(self.pos, self.goal, self.start, blocked, reading)
+        d, n, searches = frame.move(self.pos, self.goal, self.start, blocked, reading)
         if d < 0 and not frame.meta[3] and blocked is not self.known_blocked:
             return self._replan_without_recalled(reading)
-        token = (len(blocked), int(frame.meta[4]))
+        token = (len(blocked), searches)
         if self._field != token:
             self._field = token
         if d < 0:
@@ -1505,8 +1519,7 @@ class Planner:
             # the obstacles the structure view showed ahead from the start are known to the
             # replanning (sensed, as the far loop's; issue 16)
             self._view_known = True
-            self.known_blocked.update(_view_cells(*self._start_view, self.start, self.goal,
-                                                  self._start_span)[1])
+            self.known_blocked.update(self._start_view_cells()[1])
         blocked = self._replan_blocked()
         if self._compiled:                  # the same steps compiled (core.replan)
             return self._replan_move_compiled(reading, blocked)

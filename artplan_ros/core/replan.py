@@ -301,20 +301,24 @@ def _link(pr, pc, R0, C0, W, cell, end, st, head):
 @njit(cache=True)
 def step(pr, pc, gr, gc, r0, r1, c0, c1, cell, new, nnew, meta, ff, fb, fl, fr):
     """
-    Return planner._replan_move's move as (direction index or -1 for None, cells).
+    Return planner._replan_move's move as (direction index or -1 for None, cells, searches).
 
     The kept way lives in the frame: TL > 0 marks its cells (their steps to the goal + 1)
     and NX the direction of their next cell (0 up, 1 down, 2 left, 3 right: Direction's F,
     B, L, R; -1 at the goal); meta = [a way is kept (the cache), the row and column of the
     cell its search began at, any cell has TL, searches so far, the frame's R0, C0 and W,
     the next stamp (two a call)]. `new[:nnew]`: the cells
-    learnt blocked since the last call that lie in the frame; nnew < 0: none learnt at all.
+    learnt blocked since the last call that lie in the frame, marked blocked here (one
+    write from Python less a cell); nnew < 0: none learnt at all. `searches`: meta[4] after
+    the call (read from the tuple, not the array, by the caller).
     ff, fb, fl, fr: the sensor's free cells forward, backward, left, right. Step for step
     planner._replan_move: a new obstacle on the kept way cuts it up to the last one, a
     search from the robot links a new part in front of the rest (or a fresh way to the
     goal), and the move runs the way's first straight segment as far as the sensor shows
     free.
     """
+    for k in range(nnew):
+        cell[NF * new[k] + BLK] = 1
     R0, C0, W, stamp = meta[5], meta[6], meta[7], meta[8]
     meta[8] += 2
     ip = (pr - R0) * W + (pc - C0)
@@ -367,10 +371,10 @@ def step(pr, pc, gr, gc, r0, r1, c0, c1, cell, new, nnew, meta, ff, fb, fl, fr):
         meta[2] = pc
         meta[4] += 1
     if cell[NF * ip + TL] == 0:
-        return -1, 0
+        return -1, 0, meta[4]
     d = cell[NF * ip + NX]                  # the way's first step: F, B, L, R (0 up .. 3)
     if d < 0:
-        return -1, 0
+        return -1, 0, meta[4]
     delta = (-W, W, -1, 1)[d]
     limit = (ff, fb, fl, fr)[d]
     n = 0
@@ -380,7 +384,7 @@ def step(pr, pc, gr, gc, r0, r1, c0, c1, cell, new, nnew, meta, ff, fb, fl, fr):
             break
         cur += delta
         n += 1
-    return d, max(1, n)
+    return d, max(1, n), meta[4]
 
 
 BLK, LH, TL, GV, GS, ES, NX = range(7)      # the fields of a cell in SearchFrame.cell
@@ -525,13 +529,13 @@ class SearchFrame:
         if memory.shape[0] and (not kept or kept[0].shape[0] < memory.shape[0]):
             _SPARE[:] = [memory]
 
-    def move(self, pos, goal, start, blocked, reading) -> tuple[int, int]:
+    def move(self, pos, goal, start, blocked, reading) -> tuple[int, int, int]:
         """
-        Return planner._replan_move's move as (Direction value, cells), (-1, 0) for None.
+        Return planner._replan_move's move as (Direction value, cells, searches so far).
 
-        The search box as planner._replan_move has it (known obstacles, goal, robot and
-        start, plus one), the frame enlarged to hold it, the blocked cells learnt since the
-        last call marked; then one kernel call (`step`).
+        (-1, 0, searches) for None. The search box as planner._replan_move has it (known
+        obstacles, goal, robot and start, plus one), the frame enlarged to hold it, the
+        blocked cells learnt since the last call handed over; then one kernel call (`step`).
         """
         pr, pc = pos
         gr, gc = goal
@@ -561,14 +565,12 @@ class SearchFrame:
             fresh = order[self.synced:]
             if len(fresh) > self.new.shape[0]:
                 self.new = np.zeros(2 * len(fresh), np.int64)
-            cell, new, nnew = self.cell, self.new, 0
+            new, nnew = self.new, 0
             for r, c in fresh:
                 r -= R0
                 c -= C0
                 if 0 <= r < H and 0 <= c < W:
-                    i = r * W + c
-                    cell[i * NF + BLK] = 1
-                    new[nnew] = i
+                    new[nnew] = r * W + c       # marked blocked by step
                     nnew += 1
             self.synced = len(order)
         return step(pr, pc, gr, gc, r0, r1, c0, c1, self.cell, self.new, nnew, self.meta,
