@@ -26,7 +26,7 @@ import numpy as np
 
 from .plans import (ActionPlan, better, correct_distance, plan_rewards, synthesize_plan,
                     total_reward)
-from .replan import forward_first_path as compiled_path, SearchFrame
+from .replan import forward_first_moves, SearchFrame
 from .reward import immediate_reward
 from .search import SearchStrategy, Situation
 from .tries import avoidance_index, find_pocket, PocketTry
@@ -414,7 +414,7 @@ class Planner:
                 free, self.view_blocked = self._start_view_cells()
                 self.view_free = free - self.known_blocked
             plan = synthesize_plan(self.known_free | self.view_free, self.start, self.goal,
-                                   path=compiled_path if self._compiled else None)
+                                   moves_of=forward_first_moves if self._compiled else None)
             corrected = self._corrected_plan()
             if corrected is not None and (plan is None or better(corrected, plan)):
                 plan = corrected

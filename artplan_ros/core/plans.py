@@ -188,19 +188,21 @@ _PREFS = {last: (_STEP[Direction.FORWARD],) + ((last,) if last else ()) + _STEPS
 
 
 def synthesize_plan(known_free: set, start: tuple[int, int], goal: tuple[int, int],
-                    scenario: str = '', path=None) -> ActionPlan | None:
+                    scenario: str = '', moves_of=None) -> ActionPlan | None:
     """
     Synthesise the action plan of an episode from its moves.
 
     The plan of the moves that contributed: the shortest path over the cells the robot
     itself visited or sensed free (never the hidden map), so loops and back-and-forth
-    moves drop out; run-length coded into Pl(lm(d), rm(d), fm(d), bm(d)). `path`: the
-    function that finds that path (forward_first_path, or its compiled copy).
+    moves drop out; run-length coded into Pl(lm(d), rm(d), fm(d), bm(d)). `moves_of`:
+    a function that gives that path's moves at once (core.replan.forward_first_moves,
+    compiled), in place of forward_first_path and moves_from_cells.
     """
-    cells = (path or forward_first_path)(known_free, start, goal)
-    if cells is None:
-        return None
-    moves = moves_from_cells(cells)
+    if moves_of is not None:
+        moves = moves_of(known_free, start, goal)
+    else:
+        cells = forward_first_path(known_free, start, goal)
+        moves = None if cells is None else moves_from_cells(cells)
     if not moves:
         return None
     u = total_reward([m.distance for m in moves], plan_rewards(start, goal, moves))

@@ -13,7 +13,8 @@ against the kept way and its cut, planner._descend, planner._a_star with Adaptiv
 update (planner._learn) and planner._link_way; step for step the same expansions, ties,
 heap order, g values, learnt h and kept way, so the same moves
 (test/core/test_replan_compiled.py compares whole episodes with the Python search).
-`forward_first_path` is plans.forward_first_path's breadth-first search and walk.
+`forward_first_moves` is plans.forward_first_path's breadth-first search and walk (and
+plans.moves_from_cells's coding of its path).
 
 The frame covers the search box (the known obstacles, robot, start and goal, plus one), so
 it grows with what the robot knows, not with the map (the planner does not know the map);
@@ -28,6 +29,7 @@ from itertools import chain
 import numpy as np
 
 from .jit import njit
+from .types import Direction, Move
 
 _GM = (1 << 31) - 1         # g field: the heap orders (f, learnt-h bit, -g, push count)
 _SEQ = (1 << 32) - 1
@@ -390,18 +392,21 @@ def step(pr, pc, gr, gc, r0, r1, c0, c1, cell, new, nnew, meta, ff, fb, fl, fr):
 BLK, LH, TL, GV, GS, ES, NX = range(7)      # the fields of a cell in SearchFrame.cell
 NF = 7
 _SPARE: list = []                           # a finished frame's memory (SearchFrame._zeros)
+_DIRECTIONS = tuple(Direction)              # by value: F, B, L, R
 
 
 @njit(cache=True)
 def _forward_first(rc, sr, sc, gr, gc):
     """
-    Return plans.forward_first_path's path over the free cells `rc` (rows, columns interleaved).
+    Return plans.forward_first_path's path over the free cells `rc`, run-length coded.
 
-    The breadth-first distances to the goal over the free cells (a frame of their bounding
-    box and a ring of one, so every neighbour has a place), then the walk from the start
-    that takes, at each step, the first neighbour one step nearer in plans._PREFS's order:
-    forward, the last step, then forward, backward, left, right. Rows and columns of the
-    path interleaved, empty where the start has no way to the goal.
+    `rc`: rows and columns interleaved. The breadth-first distances to the goal over the
+    free cells (a frame of their bounding box and a ring of one, so every neighbour has a
+    place), then the walk from the start that takes, at each step, the first neighbour one
+    step nearer in plans._PREFS's order: forward, the last step, then forward, backward,
+    left, right. Returned as plans.moves_from_cells codes it: (Direction value, cells)
+    pairs interleaved (not the cells: the plan needs only its moves, and a cell a step
+    costs a Python tuple); [-1] where the start has no way to the goal.
     """
     n = rc.shape[0] // 2
     r0, r1, c0, c1 = rc[0], rc[0], rc[1], rc[1]
@@ -428,10 +433,10 @@ def _forward_first(rc, sr, sc, gr, gc):
                 queue[tail] = nb
                 tail += 1
     if dist[s] < 0:
-        return np.empty(0, np.int64)
+        return np.full(1, -1, np.int64)
     k = dist[s]
-    out = np.empty(2 * (k + 1), np.int64)
-    out[0], out[1] = sr, sc
+    runs = np.empty(2 * k, np.int64)
+    m = 0
     cur, last = s, 0
     for i in range(1, k + 1):
         want = k - i
@@ -451,21 +456,25 @@ def _forward_first(rc, sr, sc, gr, gc):
             if dist[cur + step] == want:
                 cur, last = cur + step, step
                 break
-        out[2 * i] = cur // W + R0
-        out[2 * i + 1] = cur % W + C0
-    return out
+        d = 0 if step == -W else (1 if step == W else (2 if step == -1 else 3))   # F B L R
+        if m and runs[2 * m - 2] == d:
+            runs[2 * m - 1] += 1
+        else:
+            runs[2 * m] = d
+            runs[2 * m + 1] = 1
+            m += 1
+    return runs[:2 * m]
 
 
-def forward_first_path(free: set, start, goal) -> list | None:
-    """Return the path plans.forward_first_path finds (the same one), compiled."""
+def forward_first_moves(free: set, start, goal) -> list | None:
+    """Return plans.moves_from_cells(plans.forward_first_path(...)): the same moves, compiled."""
     if start not in free or goal not in free:
         return None
     rc = np.fromiter(chain.from_iterable(free), np.int64, 2 * len(free))
-    out = _forward_first(rc, start[0], start[1], goal[0], goal[1])
-    if not out.shape[0]:
+    runs = _forward_first(rc, start[0], start[1], goal[0], goal[1]).tolist()
+    if runs and runs[0] < 0:
         return None
-    v = out.tolist()
-    return list(zip(v[::2], v[1::2]))
+    return [Move(_DIRECTIONS[d], n) for d, n in zip(runs[::2], runs[1::2])]
 
 
 class SearchFrame:

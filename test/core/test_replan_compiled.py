@@ -10,7 +10,7 @@ ones among them) and smaller seeded worlds: once with planner._a_star / _link_wa
 with core.replan's kernel; every move, branch, summary, synthesised plan, the learnt h and
 the kept way at every step must be the same. A frame that forgets its learnt h before each
 search (still shortest ways, other ties) is caught. The compiled plan synthesis path
-(core.replan.forward_first_path) and planner._view_cells are checked against the
+(core.replan.forward_first_moves) and planner._view_cells are checked against the
 straightforward functions on random inputs.
 """
 
@@ -107,10 +107,10 @@ def test_a_frame_that_forgets_its_learnt_h_is_caught(monkeypatch):
     assert differ
 
 
-def test_the_compiled_forward_first_path_is_the_plans_one():
-    """On random free sets (ties of equally short paths everywhere): the same path, or None."""
+def test_the_compiled_forward_first_moves_are_the_plans_ones():
+    """On random free sets (ties of equally short paths everywhere): the same moves, or None."""
     rng = random.Random(0)
-    found = 0
+    found = empty = 0
     for _ in range(2000):
         n, m, p = rng.randint(2, 25), rng.randint(2, 25), rng.random() * 0.5
         free = {(r - 7, c + 3) for r in range(n) for c in range(m) if rng.random() > p}
@@ -119,10 +119,12 @@ def test_the_compiled_forward_first_path_is_the_plans_one():
         start, goal = rng.choice(sorted(free)), rng.choice(sorted(free))
         if rng.random() < 0.05:
             start = (100, 100)              # not free: None
-        want = plans.forward_first_path(free, start, goal)
-        assert replan.forward_first_path(free, start, goal) == want
-        found += want is not None and len(want) > 8
-    assert found > 500
+        path = plans.forward_first_path(free, start, goal)
+        want = None if path is None else plans.moves_from_cells(path)
+        assert replan.forward_first_moves(free, start, goal) == want
+        found += want is not None and len(want) > 3
+        empty += want == []                 # start and goal alike: no move
+    assert found > 400 and empty > 5
 
 
 def straightforward_view_cells(view, robot, start, goal, span):
