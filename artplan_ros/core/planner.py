@@ -378,7 +378,9 @@ class Planner:
             self.used_plan = True
         if self.pending in ('explore', 'return', 'shortcut', 'pocket'):
             self.used_plan = True               # the stored plan bounds and backs the try
-        self.strategy.observe(outcome)
+        strategy = self.strategy
+        if strategy.active or strategy.reversing:   # else its observe does nothing (a call
+            strategy.observe(outcome)               # saved at each replanning move)
         self.pending = None
 
     def record_step(self) -> None:
