@@ -33,6 +33,16 @@ from .types import Direction, Move
 
 _GM = (1 << 31) - 1         # g field: the heap orders (f, learnt-h bit, -g, push count)
 _SEQ = (1 << 32) - 1
+# The same order in one int64 key, (f * 2 + bit) << 42 | (_G1 - g) << 22 | push count,
+# where the fields fit: f * 2 + bit < 4 x the frame's cells (g, and h, a Manhattan distance
+# or a shortest way's length in the frame, which only grows, each below its cells), so
+# frames below _NARROW_CELLS; a search that pushes _NARROW_PUSHES entries goes
+# on with keys of two int64 (_widen). One comparison a sift step instead of up to three:
+# `step` about 11 % faster on bench.scaling's worst worlds (2026-12-17).
+_G1 = (1 << 20) - 1
+_P1 = (1 << 22) - 1
+_NARROW_CELLS = 1 << 19
+_NARROW_PUSHES = 1 << 22
 
 
 @njit(cache=True)
@@ -43,59 +53,199 @@ def _grow(a, n):
 
 
 @njit(cache=True)
-def _push(hi, lo, n, khi, klo):
+def _push(h, n, khi, klo):
     """
-    Push (khi, klo) on the binary min-heap hi/lo of n entries (keys unique, room for one more).
+    Push the key (khi, klo) on the binary min-heap h of n keys (unique, room for one more).
 
-    The caller grows the arrays: a kernel that returns arrays pays numba's reference counts
-    at every call (about 30 % of `step`'s time on bench.scaling's worst worlds, 2026-12-17),
-    one that only writes to them does not.
+    Keys of two int64, interleaved: key k is (h[2k], h[2k + 1]). The caller grows the array:
+    a kernel that returns arrays pays numba's reference counts at every call (about 30 % of
+    `step`'s time on bench.scaling's worst worlds, 2026-12-17), one that only writes to
+    them does not.
     """
     k = n
     while k > 0:
         p = (k - 1) >> 1
-        if hi[p] < khi or (hi[p] == khi and lo[p] < klo):
+        if h[2 * p] < khi or (h[2 * p] == khi and h[2 * p + 1] < klo):
             break
-        hi[k] = hi[p]
-        lo[k] = lo[p]
+        h[2 * k] = h[2 * p]
+        h[2 * k + 1] = h[2 * p + 1]
         k = p
-    hi[k] = khi
-    lo[k] = klo
+    h[2 * k] = khi
+    h[2 * k + 1] = klo
 
 
 @njit(cache=True)
-def _pop(hi, lo, n):
-    """Pop the least entry of the heap hi/lo of n entries; return it and the new size."""
-    rhi, rlo = hi[0], lo[0]
+def _push1(h, n, key):
+    """_push for keys of one int64 (room for one more)."""
+    k = n
+    while k > 0:
+        p = (k - 1) >> 1
+        if h[p] < key:
+            break
+        h[k] = h[p]
+        k = p
+    h[k] = key
+
+
+@njit(cache=True)
+def _pop1(h, n):
+    """_pop for keys of one int64: return the least key and the new size."""
+    r = h[0]
     n -= 1
     if n > 0:
-        khi, klo = hi[n], lo[n]
+        key = h[n]
         k = 0
         while True:
             c = 2 * k + 1
             if c >= n:
                 break
-            if c + 1 < n and (hi[c + 1] < hi[c] or (hi[c + 1] == hi[c] and lo[c + 1] < lo[c])):
+            if c + 1 < n and h[c + 1] < h[c]:
                 c += 1
-            if khi < hi[c] or (khi == hi[c] and klo < lo[c]):
+            if key < h[c]:
                 break
-            hi[k] = hi[c]
-            lo[k] = lo[c]
+            h[k] = h[c]
             k = c
-        hi[k] = khi
-        lo[k] = klo
+        h[k] = key
+    return r, n
+
+
+@njit(cache=True)
+def _widen(h, n):
+    """Return the n one-int64 keys of heap h as keys of two (_push's layout), the same heap."""
+    w = np.empty(2 * h.shape[0], np.int64)
+    for k in range(n):
+        key = h[k]
+        w[2 * k] = key >> 42
+        w[2 * k + 1] = ((_GM - (_G1 - ((key >> 22) & _G1))) << 32) | (key & _P1)
+    return w                                # the same order: still a heap
+
+
+@njit(cache=True)
+def _pop(h, n):
+    """Pop the least key of the heap h of n keys of two int64; return it and the new size."""
+    rhi, rlo = h[0], h[1]
+    n -= 1
+    if n > 0:
+        khi, klo = h[2 * n], h[2 * n + 1]
+        k = 0
+        while True:
+            c = 2 * k + 1
+            if c >= n:
+                break
+            if c + 1 < n and (h[2 * c + 2] < h[2 * c] or (h[2 * c + 2] == h[2 * c]
+                                                          and h[2 * c + 3] < h[2 * c + 1])):
+                c += 1
+            if khi < h[2 * c] or (khi == h[2 * c] and klo < h[2 * c + 1]):
+                break
+            h[2 * k] = h[2 * c]
+            h[2 * k + 1] = h[2 * c + 1]
+            k = c
+        h[2 * k] = khi
+        h[2 * k + 1] = klo
     return rhi, rlo, n
 
 
 @njit(cache=True)
-def _search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp):
+def _expand(gr, gc, r0, r1, c0, c1, R0, C0, W, cell, st, narrow, wide,
+            h, n, pushed, npushed, exp, nexp, nxt, g, f_cur):
+    """
+    Run planner._a_star's loop (Adaptive A*) from the state given, to its end.
+
+    `wide` None: the heap's keys are one int64 each (numba compiles that case on its own,
+    with no test of it in the loop), and the loop stops (end -2) where the next cell's
+    pushes could overflow the push count's field (`narrow`), so that _search goes on from
+    that state with keys of two int64 (_widen); else (True) keys of two. The state:
+    the heap of n entries, the cells pushed, the cells expanded (for planner._learn), the
+    next cell to expand without push and pop (or -1), its g and the current f. Returns
+    (the tail cell reached, -1 for none or -2 for stopped, C*, then the state).
+    """
+    c_star = -1
+    while nxt >= 0 or n > 0:
+        if wide is None and npushed + 4 > narrow:
+            return -2, c_star, h, n, pushed, npushed, exp, nexp, nxt, g, f_cur
+        if nxt < 0:
+            if wide is None:
+                key, n = _pop1(h, n)
+                khi = key >> 42
+                cur = pushed[key & _P1]
+                g = _G1 - ((key >> 22) & _G1)
+            else:
+                khi, klo, n = _pop(h, n)
+                cur = pushed[klo & _SEQ]
+                g = _GM - (klo >> 32)
+            if g != cell[NF * cur + GV]:
+                continue                    # stale: the cell was reached shorter
+            f_cur = khi >> 1
+        else:
+            cur = nxt
+            nxt = -1
+            g = g + 1
+        t = cell[NF * cur + TL]
+        if t > 0:
+            return cur, g + t - 1, h, n, pushed, npushed, exp, nexp, nxt, g, f_cur
+        if cell[NF * cur + ES] != st:
+            cell[NF * cur + ES] = st
+            if nexp == exp.shape[0]:
+                exp = _grow(exp, nexp + 1)
+            exp[nexp] = cur
+            nexp += 1
+        g1 = g + 1
+        cr = cur // W + R0
+        cc = cur % W + C0
+        for k in range(4):
+            if k == 0:
+                nr, nc = cr, cc - 1
+            elif k == 1:
+                nr, nc = cr, cc + 1
+            elif k == 2:
+                nr, nc = cr - 1, cc
+            else:
+                nr, nc = cr + 1, cc
+            if not (r0 <= nr <= r1 and c0 <= nc <= c1):
+                continue
+            b = NF * ((nr - R0) * W + (nc - C0))
+            if cell[b + BLK] != 0 or (cell[b + GS] == st and cell[b + GV] <= g1):
+                continue
+            cell[b + GS] = st
+            cell[b + GV] = g1
+            lj = cell[b + LH]
+            if lj == 0:
+                f = g1 + abs(nr - gr) + abs(nc - gc)
+                if f == f_cur and nxt < 0:
+                    nxt = b // NF            # the least key: expanded without push and pop
+                    continue
+                khi = f * 2
+            else:
+                f = g1 + lj - 1
+                if f == f_cur and cell[b + TL] > 0:
+                    return b // NF, f, h, n, pushed, npushed, exp, nexp, nxt, g, f_cur
+                khi = f * 2 + 1
+            if npushed == pushed.shape[0]:
+                pushed = _grow(pushed, npushed + 1)
+            if wide is None:
+                if n == h.shape[0]:
+                    h = _grow(h, n + 1)
+                _push1(h, n, khi << 42 | (_G1 - g1) << 22 | npushed)
+            else:
+                if 2 * n == h.shape[0]:
+                    h = _grow(h, 2 * n + 2)
+                _push(h, n, khi, ((_GM - g1) << 32) | npushed)
+            n += 1
+            pushed[npushed] = b // NF
+            npushed += 1
+    return -1, c_star, h, n, pushed, npushed, exp, nexp, nxt, g, f_cur
+
+
+@njit(cache=True)
+def _search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp, narrow):
     """
     Run planner._descend, then planner._a_star with Adaptive A*'s update (planner._learn).
 
     A cell is the flat index i = (r - R0) * W + (c - C0) of the frame; `cell` holds NF
     int32 fields per cell, cell[NF * i + k] (SearchFrame). g values are valid where GS is
-    `stamp` (the descent) or stamp + 1 (A*). Returns (the tail cell reached or -1, the
-    stamp of its g values).
+    `stamp` (the descent) or stamp + 1 (A*). `narrow`: the pushes whose heap keys are one
+    int64 (then two: _widen). Returns (the tail cell reached or -1, the stamp of its g
+    values).
     """
     # --- planner._descend: the heap-free way where h is tight ---
     i = (pr - R0) * W + (pc - C0)
@@ -147,87 +297,21 @@ def _search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp):
         cell[NF * ip + GV] = 0
         lp = cell[NF * ip + LH]
         h0 = lp - 1 if lp > 0 else abs(pr - gr) + abs(pc - gc)
-        hi = np.empty(256, np.int64)
-        lo = np.empty(256, np.int64)
+        heap = np.empty(256, np.int64)
         pushed = np.empty(256, np.int64)
         exp = np.empty(256, np.int64)
-        hi[0] = h0 * 2
-        lo[0] = _GM << 32
-        n = 1
         pushed[0] = ip
-        npushed = 1
-        nexp = 0
-        nxt = -1
-        g = 0
-        f_cur = 0
-        c_star = -1
-        while nxt >= 0 or n > 0:
-            if nxt < 0:
-                khi, klo, n = _pop(hi, lo, n)
-                cur = pushed[klo & _SEQ]
-                g = _GM - (klo >> 32)
-                if g != cell[NF * cur + GV]:
-                    continue                # stale: the cell was reached shorter
-                f_cur = khi >> 1
-            else:
-                cur = nxt
-                nxt = -1
-                g = g + 1
-            t = cell[NF * cur + TL]
-            if t > 0:
-                end = cur
-                c_star = g + t - 1
-                break
-            if cell[NF * cur + ES] != st:
-                cell[NF * cur + ES] = st
-                if nexp == exp.shape[0]:
-                    exp = _grow(exp, nexp + 1)
-                exp[nexp] = cur
-                nexp += 1
-            g1 = g + 1
-            cr = cur // W + R0
-            cc = cur % W + C0
-            for k in range(4):
-                if k == 0:
-                    nr, nc = cr, cc - 1
-                elif k == 1:
-                    nr, nc = cr, cc + 1
-                elif k == 2:
-                    nr, nc = cr - 1, cc
-                else:
-                    nr, nc = cr + 1, cc
-                if not (r0 <= nr <= r1 and c0 <= nc <= c1):
-                    continue
-                b = NF * ((nr - R0) * W + (nc - C0))
-                if cell[b + BLK] != 0 or (cell[b + GS] == st and cell[b + GV] <= g1):
-                    continue
-                cell[b + GS] = st
-                cell[b + GV] = g1
-                lj = cell[b + LH]
-                if lj == 0:
-                    f = g1 + abs(nr - gr) + abs(nc - gc)
-                    if f == f_cur and nxt < 0:
-                        nxt = b // NF        # the least key: expanded without push and pop
-                        continue
-                    khi = f * 2
-                else:
-                    f = g1 + lj - 1
-                    if f == f_cur and cell[b + TL] > 0:
-                        end = b // NF
-                        c_star = f
-                        break
-                    khi = f * 2 + 1
-                if npushed == pushed.shape[0]:
-                    pushed = _grow(pushed, npushed + 1)
-                if n == hi.shape[0]:
-                    hi = _grow(hi, n + 1)
-                    lo = _grow(lo, n + 1)
-                _push(hi, lo, n, khi, ((_GM - g1) << 32) | npushed)
-                n += 1
-                pushed[npushed] = b // NF
-                npushed += 1
-            if end >= 0:
-                break
+        heap[0] = (h0 * 2) << 42 | _G1 << 22    # the start's key, one int64
+        if narrow > 0:
+            out = _expand(gr, gc, r0, r1, c0, c1, R0, C0, W, cell, st, narrow, None,
+                          heap, 1, pushed, 1, exp, 0, -1, 0, 0)
+        else:
+            out = (-2, -1, heap, 1, pushed, 1, exp, 0, -1, 0, 0)
+        end, c_star, heap, n, pushed, npushed, exp, nexp, nxt, g, f_cur = out
+        if end == -2:                       # keys of two int64 from here (or the start)
+            end, c_star, heap, n, pushed, npushed, exp, nexp, nxt, g, f_cur = _expand(
+                gr, gc, r0, r1, c0, c1, R0, C0, W, cell, st, narrow, True,
+                _widen(heap, n), n, pushed, npushed, exp, nexp, nxt, g, f_cur)
         if end < 0:
             return -1, st
         for k in range(nexp):               # planner._learn: h(s) := C* - g(s)
@@ -309,7 +393,8 @@ def step(pr, pc, gr, gc, r0, r1, c0, c1, cell, new, nnew, meta, ff, fb, fl, fr):
     and NX the direction of their next cell (0 up, 1 down, 2 left, 3 right: Direction's F,
     B, L, R; -1 at the goal); meta = [a way is kept (the cache), the row and column of the
     cell its search began at, any cell has TL, searches so far, the frame's R0, C0 and W,
-    the next stamp (two a call)]. `new[:nnew]`: the cells
+    the next stamp (two a call), the pushes a search keys in one int64 (0: two from the
+    start; SearchFrame._cover)]. `new[:nnew]`: the cells
     learnt blocked since the last call that lie in the frame, marked blocked here (one
     write from Python less a cell); nnew < 0: none learnt at all. `searches`: meta[4] after
     the call (read from the tuple, not the array, by the caller).
@@ -361,7 +446,7 @@ def step(pr, pc, gr, gc, r0, r1, c0, c1, cell, new, nnew, meta, ff, fb, fl, fr):
             cell[NF * g + NX] = -1
             head = g
             meta[3] = 1
-        end, st = _search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp)
+        end, st = _search(pr, pc, gr, gc, r0, r1, c0, c1, R0, C0, W, cell, stamp, meta[9])
         if end < 0:                         # no way: planner._replan_move keeps ({}, {})
             for k in range(cell.shape[0] // NF):
                 cell[NF * k + TL] = 0
@@ -491,7 +576,7 @@ class SearchFrame:
         self.synced = 0                 # blocked cells (learning order) marked
         self.blocked = None             # the planner's set of them this frame mirrors
         self.cell = np.zeros(0, np.int32)
-        self.meta = np.zeros(9, np.int64)  # step's state; stamps never reused in an episode
+        self.meta = np.zeros(10, np.int64)  # step's state; stamps never reused in an episode
         self.meta[8] = 1
         self.new = np.zeros(16, np.int64)
 
@@ -510,6 +595,7 @@ class SearchFrame:
                 self.cell.reshape(H, W, NF)
         self.cell, self.R0, self.C0, self.H, self.W = new, nr0, nc0, nh, nw
         self.meta[5:8] = nr0, nc0, nw
+        self.meta[9] = _NARROW_PUSHES if nh * nw < _NARROW_CELLS else 0   # heap keys (_search)
         # every blocked cell marked so far lay in the old frame (the box holds them all), so
         # the copy has them
 

@@ -188,3 +188,20 @@ def test_a_search_that_outgrows_the_heap_gives_the_python_way(rad):
     while way[cur] is not None:                 # round the ring, in through its gap
         cur, steps = way[cur], steps + 1
     assert cur == (0, 0) and steps == want[1][1][(rad + 10, 0)] > 4 * rad
+
+
+@pytest.mark.parametrize('pushes', [0, 3, 30])
+def test_keys_of_two_int64_give_the_same_searches(pushes, monkeypatch):
+    """
+    Keys of two int64 from the start (frames beyond replan._NARROW_CELLS) or from a push on.
+
+    The heap's one-int64 keys hold up to replan._NARROW_PUSHES pushes a search, then the
+    search goes on with keys of two (_widen); here after 0, 3 or 30 pushes, so every search
+    of these episodes switches, and the ways, learnt h and moves stay the Python search's.
+    """
+    monkeypatch.setattr(replan, '_NARROW_PUSHES', pushes)
+    assert ring_search(True, 40) == ring_search(False, 40)
+    worlds = list(episodes_worlds())
+    for scen, seed in worlds[:3] + worlds[5:7] + worlds[10:12]:
+        scenarios = scen if isinstance(scen, list) else [scen]
+        assert record(scenarios, seed, True) == record(scenarios, seed, False), seed
