@@ -266,6 +266,7 @@ class Planner:
         self.retargeted = False
         self.view = view if self.params['retarget'] else None
         self._raw_view = view
+        self._raw_rows = None               # the same as lists (_view_rows)
         self.view_robot = view_robot
         self._start_view = (view, view_robot) if (self.params['view_cells'] and view is not None
                                                   and view_robot is not None) else None
@@ -481,10 +482,10 @@ class Planner:
                                     1 + self.params['shift_tolerance'])
             if found is not None:                # judged at the avoidance, not the offset
                 first, here = self.queue[found[0]], found[1]
-        side = shorter_side(self.view, here) if first is not None else None
+        side = shorter_side(self._view_rows(), here) if first is not None else None
         if side is None or first[0] == side:
             return False
-        mine = view_clearance(self.view, here, first[0])
+        mine = view_clearance(self._view_rows(), here, first[0])
         if mine is not None and first[1] >= mine:
             return False  # the plan's own side move clears it: experience wins
         for item in self.queue:
@@ -769,6 +770,12 @@ class Planner:
         while len(self.memory) > _MEMORY_SIZE:
             self.memory.pop(next(iter(self.memory)))
 
+    def _view_rows(self) -> list:
+        """Return the structure view taken at the start as lists (view_rows), once an episode."""
+        if self._raw_rows is None:
+            self._raw_rows = view_rows(self._raw_view)
+        return self._raw_rows
+
     def _view_cell(self) -> tuple[int, int]:
         """Return the robot's cell in the structure view taken at the start."""
         return (self.view_robot[0] + self.pos[0] - self.start[0],
@@ -778,7 +785,7 @@ class Planner:
         """view_clearance from here in the structure view taken at the start (None without one)."""
         if self.view is None or self.view_robot is None:
             return None
-        return view_clearance(self.view, self._view_cell(), side)
+        return view_clearance(self._view_rows(), self._view_cell(), side)
 
     def _column_clear(self) -> bool:
         """
@@ -1448,7 +1455,7 @@ class Planner:
         prefer = None
         if (self.params['search_view_side'] and not self.strategy.active
                 and self.view_robot is not None and self._raw_view is not None):
-            prefer = shorter_side(self._raw_view, self._view_cell())
+            prefer = shorter_side(self._view_rows(), self._view_cell())
         decision = self.strategy.step(s, self.rng, prefer)
         if decision.branch in ('avoid', 'reverse', 'larger', 'backward'):
             if self.used_plan:
@@ -2018,23 +2025,31 @@ def view_clearance(view, robot, side: Direction) -> int | None:
     the view shows free; None with nothing ahead, a blocked way there, or an obstacle that
     runs out of the view.
     """
-    v = np.asarray(view).astype(bool)
+    # read as lists (view_rows): a few cells each, where numpy's calls cost more than the reads
+    v = view if isinstance(view, list) else view_rows(view)
     r, c = int(robot[0]), int(robot[1])
-    if not 0 <= c < v.shape[1]:
+    n = len(v)
+    m = len(v[0]) if n else 0
+    if not 0 <= c < m:
         return None
-    ahead = np.nonzero(v[:max(0, min(r, v.shape[0])), c])[0]
-    if ahead.size == 0:
+    contact = next((i for i in range(min(r, n) - 1, -1, -1) if v[i][c]), None)
+    if contact is None:                            # nothing ahead in the robot's column
         return None
-    contact, step = int(ahead[-1]), (-1 if side == Direction.LEFT else 1)
-    below = v[contact + 1] if contact + 1 < v.shape[0] else np.zeros(v.shape[1], dtype=bool)
+    step = -1 if side == Direction.LEFT else 1
+    row, below = v[contact], (v[contact + 1] if contact + 1 < n else [False] * m)
     k = 1
-    while 0 <= c + k * step < v.shape[1]:
+    while 0 <= c + k * step < m:
         if below[c + k * step]:
             return None                            # a pocket: the way along the obstacle is shut
-        if not v[contact, c + k * step]:
+        if not row[c + k * step]:
             return k
         k += 1
     return None
+
+
+def view_rows(view) -> list:
+    """Return a structure view as lists of bools (view_clearance reads it so, faster)."""
+    return np.asarray(view).astype(bool).tolist()
 
 
 def shorter_side(view, robot) -> Direction | None:

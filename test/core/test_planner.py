@@ -270,6 +270,44 @@ def test_shorter_side_and_clearance_read_the_view():
     assert view_clearance(view, robot, R) is None and shorter_side(view, robot) == L
 
 
+def numpy_view_clearance(view, robot, side):
+    """planner.view_clearance as it was written in numpy (before it read the view as lists)."""
+    v = np.asarray(view).astype(bool)
+    r, c = int(robot[0]), int(robot[1])
+    if not 0 <= c < v.shape[1]:
+        return None
+    ahead = np.nonzero(v[:max(0, min(r, v.shape[0])), c])[0]
+    if ahead.size == 0:
+        return None
+    contact, step = int(ahead[-1]), (-1 if side == L else 1)
+    below = v[contact + 1] if contact + 1 < v.shape[0] else np.zeros(v.shape[1], dtype=bool)
+    k = 1
+    while 0 <= c + k * step < v.shape[1]:
+        if below[c + k * step]:
+            return None
+        if not v[contact, c + k * step]:
+            return k
+        k += 1
+    return None
+
+
+def test_view_clearance_on_lists_is_the_numpy_one():
+    """On random views and robot cells (in and out of the view): the same clearance either way."""
+    from artplan_ros.core.planner import view_clearance, view_rows
+    rng = np.random.default_rng(3)
+    found = 0
+    for _ in range(3000):
+        n, m = (int(x) for x in rng.integers(1, 12, 2))
+        view = (rng.random((n, m)) < rng.random() * 0.6).astype(np.uint8)
+        robot = (int(rng.integers(-2, n + 3)), int(rng.integers(-2, m + 2)))
+        for side in (L, R):
+            want = numpy_view_clearance(view, robot, side)
+            assert view_clearance(view, robot, side) == want
+            assert view_clearance(view_rows(view), robot, side) == want
+            found += want is not None
+    assert found > 500
+
+
 def _plan_left(n: int):
     from artplan_ros.core.plans import ActionPlan
     from artplan_ros.core.types import Move
