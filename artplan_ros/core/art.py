@@ -951,15 +951,29 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
     nm = np.uint64(n * m)
     X2 = X.reshape(P, n * m)                          # flat loops over a whole map: SIMD
     S2 = S.reshape(S.shape[0], fn * fm)
+    # a scratch S (one map, several maps) with the map as the frame: the bit rows straight
+    # from the bytes read as words (_map_bits), S never written
+    words = S.shape[0] < P and not centroid and fm <= 64 and (n * m) % 8 == 0
+    XW = X2.view(np.uint64) if words else np.empty((0, 1), dtype=np.uint64)
+    flat = np.empty((n * m + 63) // 64 + 1, dtype=np.uint64)
     for p in range(P):
         up = np.uint64(p)
         sp = p if S.shape[0] == P else 0              # S's row for this map
         usp = np.uint64(sp)
-        count, top = _count_and_or(X2, up, nm)
-        big |= top > 1
+        if words:
+            count, top_big = _map_bits(XW, p, n, m, flat, rows)
+            big |= top_big
+        else:
+            count, top = _count_and_or(X2, up, nm)
+            big |= top > 1
         inv = minority and 2 * count > n * m          # density > 1/2: the free cells
         dn[p] = n * m - count if inv else count       # the structure's density (eq. 3)
-        if not centroid:                              # the frame is the map
+        if words:
+            if inv:
+                full = ~np.uint64(0) >> np.uint64(64 - m)
+                for r in range(n):
+                    rows[0, r + 1] ^= full
+        elif not centroid:                            # the frame is the map
             t = np.uint64(0)
             while t < nm:
                 S2[usp, t] = (X2[up, t] != 0) != inv
@@ -986,8 +1000,11 @@ def _structure_and_blocks(X, minority, centroid, depth, chess, table, S, Xs, dn,
                         if (X[p, r, c] != 0) != inv:
                             S[sp, r + (n - 1) - r0, c + (m - 1) - c0] = True
         if fm <= 64:                                  # rows and maps indexed, not sliced:
-            j0, j1 = _shadow_bits(S, sp, depth, chess, table, rows, Xs, p)   # no reference
-            if keys.shape[0] > 0:                     # counted at each map
+            if words:                                 # no reference counted at each map
+                j0, j1 = _shadow_of_rows(fn, fm, depth, chess, table, rows, Xs, p)
+            else:
+                j0, j1 = _shadow_bits(S, sp, depth, chess, table, rows, Xs, p)
+            if keys.shape[0] > 0:
                 for r in range(fn):
                     keys[p, r] = rows[0, r + 1]
         else:
@@ -1120,7 +1137,7 @@ def _fit_compiled(X, minority, centroid, depth, chess, table, fn, fm, nb, bcell,
         none = np.empty(0, dtype=np.int64)
         return (True, none, none, np.empty((0, d), dtype=np.float64), np.empty(0),
                 np.empty((0, nb), dtype=np.float64), none, 0)
-    rank, group = rank_of_bit_rows(keys)
+    rank, group = rank_of_bit_rows(keys, fm)
     centres = seek_compiled(Xs, dn, spans, mass, rank, group, c_max, first_min)   # steps 3-6
     C = centres.shape[0]
     cap = C + P                                  # a class per presentation at most
@@ -1151,25 +1168,74 @@ def _shadow_bits(S, sp, depth, chess, table, rows, Xs, p):
     """
     Write X* of structure S[sp] (at most 64 columns) into row p of Xs (row-major), as bit rows.
 
-    rows[k, r + 1] holds, as bits, the cells of row r within distance k of an obstacle:
-    each level is the previous one dilated by one cell (3 x 3 square: chessboard, cross:
-    taxicab), outside the map free. A cell's level is the first k whose row holds it, so
-    out = table[level] exactly as ring_levels gives it (integer operations only).
-    Returns out's span [start, stop) from its first to its last non-zero cell (_row_span), read
-    off the deepest level's rows (table[depth + 1] = 0 outside them; (0, 0) if none).
+    rows[0, r + 1] = row r of the structure as bits (cell c: bit c), then _shadow_of_rows.
     """
     fn, fm = S.shape[1], S.shape[2]
-    one = np.uint64(1)
-    full = ~np.uint64(0) >> np.uint64(64 - fm)
     usp = np.uint64(sp)
-    for k in range(depth + 1):
-        rows[k, 0] = 0
-        rows[k, fn + 1] = 0
     for r in range(fn):
         bits = np.uint64(0)
         for c in range(fm):                         # branch-free: the cells are data
             bits |= np.uint64(S[usp, r, c]) << np.uint64(c)
         rows[0, r + 1] = bits
+    return _shadow_of_rows(fn, fm, depth, chess, table, rows, Xs, p)
+
+
+_LSB = np.uint64(0x0101010101010101)   # bit 0 of each of a word's 8 bytes
+_PACK = np.uint64(0x0102040810204080)  # (w & _LSB) * _PACK >> 56: byte j's bit 0 as bit j
+
+
+@njit(cache=True, nogil=True)
+def _map_bits(XW, p, n, m, flat, rows):
+    """
+    Return (count, big): rows[0, r + 1] = row r of map p as bits, straight from its bytes.
+
+    XW[p] is the (n, m) map of uint8 cells read as 8-byte words (n m a multiple of 8):
+    each word's 8 bit-0s are packed into 8 bits of flat (the map's cells in row-major
+    order, cell t as bit t % 64 of word t // 64), then each row's m bits are cut out.
+    count = the cells whose bit 0 is set (the obstacles of a binary map); big = a byte
+    exceeds 1 (then nothing is valid, as in _count_and_or). A dozen integer operations per
+    8 cells instead of a shift and an OR per cell and a bool structure written and read.
+    """
+    nw = (n * m) // 8
+    for i in range(flat.shape[0]):
+        flat[i] = 0
+    count = np.uint64(0)
+    top = np.uint64(0)
+    for i in range(nw):
+        w = XW[p, i]
+        top |= w
+        b = w & _LSB
+        count += (b * _LSB) >> np.uint64(56)    # the bytes' bit 0s summed in the top byte
+        flat[i >> 3] |= ((b * _PACK) >> np.uint64(56)) << np.uint64((i & 7) * 8)
+    full = ~np.uint64(0) >> np.uint64(64 - m)
+    for r in range(n):
+        o = r * m
+        sh = np.uint64(o & 63)
+        v = flat[o >> 6] >> sh
+        if (o & 63) + m > 64:
+            v |= flat[(o >> 6) + 1] << (np.uint64(64) - sh)
+        rows[0, r + 1] = v & full
+    return int(count), (top & ~_LSB) != 0
+
+
+@njit(cache=True, nogil=True)
+def _shadow_of_rows(fn, fm, depth, chess, table, rows, Xs, p):
+    """
+    Write X* of the structure in rows[0] (at most 64 columns) into row p of Xs, row-major.
+
+    rows[0, r + 1] holds row r of the structure as bits (cell c: bit c); rows[k, r + 1]
+    is set to the cells of row r within distance k of an obstacle: each level is the
+    previous one dilated by one cell (3 x 3 square: chessboard, cross: taxicab), outside
+    the map free. A cell's level is the first k whose row holds it, so
+    out = table[level] exactly as ring_levels gives it (integer operations only).
+    Returns out's span [start, stop) from its first to its last non-zero cell (_row_span), read
+    off the deepest level's rows (table[depth + 1] = 0 outside them; (0, 0) if none).
+    """
+    one = np.uint64(1)
+    full = ~np.uint64(0) >> np.uint64(64 - fm)
+    for k in range(depth + 1):
+        rows[k, 0] = 0
+        rows[k, fn + 1] = 0
     for k in range(1, depth + 1):
         for r in range(1, fn + 1):
             up = rows[k - 1, r - 1]

@@ -78,46 +78,88 @@ def canonical_rank(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True, nogil=True)
-def rank_of_bit_rows(bits):
+def rank_of_bit_rows(bits, width=64):
     """
     Return canonical_rank's (rank, group) of matrices given as bit rows (at most 64 columns).
 
     bits[p, r] holds row r of matrix p, cell c as bit c. The lexicographic order of the
     row-major cells (the first cell first) compares the rows in turn; at the first rows
     that differ, the matrix with a 1 at their first differing cell (the lowest set bit of
-    their xor) is the greater. A stable merge sort of the indices by that order, so
-    identical matrices keep their input order; groups as in canonical_rank. For a
-    compiled fit, which has the rows from the shadow pass (no packbits, no sort in numpy).
+    their xor) is the greater. Identical matrices keep their input order; groups as in
+    canonical_rank. For a compiled fit, which has the rows from the shadow pass (no
+    packbits, no sort in numpy).
+
+    width: the matrices' columns (bits above it are 0). When the row count fits beside
+    them in 64 bits, the order is first that of one integer per matrix, its first non-zero
+    row reversed (cell 0 highest) under the rows left from it (a later first non-zero row
+    is the lesser matrix): a stable sort of integers, then the few runs of equal integers
+    sorted by the whole rows (_bit_rows_cmp). Else a stable merge sort by _bit_rows_cmp.
     """
-    P = bits.shape[0]
+    P, n = bits.shape
     order = np.arange(P)
-    tmp = np.empty(P, dtype=np.int64)
-    width = 1
-    while width < P:                          # bottom-up merge sort: stable
-        for lo in range(0, P, 2 * width):
-            mid = min(lo + width, P)
-            hi = min(lo + 2 * width, P)
-            a = lo
-            b = mid
-            for t in range(lo, hi):
-                if a < mid and (b >= hi or _bit_rows_cmp(bits, order[a], order[b]) <= 0):
-                    tmp[t] = order[a]
-                    a += 1
-                else:
-                    tmp[t] = order[b]
-                    b += 1
-        order, tmp = tmp, order
-        width *= 2
+    head = np.zeros(P, dtype=np.uint64)          # (merge sort: all equal)
+    if width + _bit_length(n) <= 64:
+        for p in range(P):
+            r = 0
+            while r < n and bits[p, r] == 0:
+                r += 1
+            row = bits[p, r] if r < n else np.uint64(0)
+            rev = np.uint64(0)
+            for c in range(width):               # cell 0 the highest bit
+                rev = (rev << np.uint64(1)) | ((row >> np.uint64(c)) & np.uint64(1))
+            head[p] = (np.uint64(n - r) << np.uint64(width)) | rev
+        order = np.argsort(head, kind='mergesort')   # stable: input order among equals
+        t = 0
+        while t < P:                             # runs of equal heads: by the whole rows
+            e = t + 1
+            while e < P and head[order[e]] == head[order[t]]:
+                e += 1
+            for a in range(t + 1, e):            # insertion sort: stable, runs are short
+                v = order[a]
+                b = a - 1
+                while b >= t and _bit_rows_cmp(bits, order[b], v) > 0:
+                    order[b + 1] = order[b]
+                    b -= 1
+                order[b + 1] = v
+            t = e
+    else:
+        tmp = np.empty(P, dtype=np.int64)
+        width_ = 1
+        while width_ < P:                        # bottom-up merge sort: stable
+            for lo in range(0, P, 2 * width_):
+                mid = min(lo + width_, P)
+                hi = min(lo + 2 * width_, P)
+                a = lo
+                b = mid
+                for t in range(lo, hi):
+                    if a < mid and (b >= hi or _bit_rows_cmp(bits, order[a], order[b]) <= 0):
+                        tmp[t] = order[a]
+                        a += 1
+                    else:
+                        tmp[t] = order[b]
+                        b += 1
+            order, tmp = tmp, order
+            width_ *= 2
     rank = np.empty(P, dtype=np.int64)
     group = np.empty(P, dtype=np.int64)
     g = -1
     for t in range(P):
         i = order[t]
         rank[i] = t
-        if t == 0 or _bit_rows_cmp(bits, order[t - 1], i) != 0:
+        if t == 0 or head[order[t - 1]] != head[i] or _bit_rows_cmp(bits, order[t - 1], i) != 0:
             g += 1
         group[i] = g
     return rank, group
+
+
+@njit(cache=True, nogil=True)
+def _bit_length(n):
+    """Return the bits needed to write n >= 0."""
+    b = 0
+    while n > 0:
+        n >>= 1
+        b += 1
+    return b
 
 
 @njit(cache=True, nogil=True)

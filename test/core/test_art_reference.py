@@ -17,6 +17,7 @@ kernel's loops do, so labels must be identical and weights equal within 1e-12.
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 from artplan_ros.core.art import RECOGNIZER_DEFAULTS, REGISTERED_PARAMS, ShadowedART
@@ -187,16 +188,27 @@ CONFIGS = {
 
 
 def compare(kw, X, probe):
-    """Fit on X, then learn and classify every probe sample: labels equal, weights 1e-12."""
-    fast, ref = ShadowedART(**kw), Reference(**kw)
-    fit_fast, fit_ref = fast.fit(X), ref.fit(X)
-    assert list(fast.centres_) == ref.centres_                   # CCS, ties included
-    assert list(fit_fast) == fit_ref
-    np.testing.assert_allclose(fast.weights, np.array(ref.W), rtol=0, atol=1e-12)
-    for x in probe:
-        assert fast.classify(x).class_id == ref.classify(x)
-        assert fast.learn(x).class_id == ref.learn(x)
-    np.testing.assert_allclose(fast.weights, np.array(ref.W), rtol=0, atol=1e-12)
+    """
+    Fit on X, then learn and classify every probe sample: labels equal, weights 1e-12.
+
+    Both backends, each chosen explicitly: 'auto' takes numpy for inputs this small until
+    numba's kernels are loaded, so which one a test checked would depend on the tests
+    run before it.
+    """
+    ref = Reference(**kw)
+    fit_ref = ref.fit(X)
+    fitted = copy.deepcopy(ref)
+    for backend in ('numba', 'numpy'):
+        fast, ref = ShadowedART(**kw), copy.deepcopy(fitted)
+        fast.backend = backend
+        fit_fast = fast.fit(X)
+        assert list(fast.centres_) == ref.centres_, backend       # CCS, ties included
+        assert list(fit_fast) == fit_ref, backend
+        np.testing.assert_allclose(fast.weights, np.array(ref.W), rtol=0, atol=1e-12)
+        for x in probe:
+            assert fast.classify(x).class_id == ref.classify(x), backend
+            assert fast.learn(x).class_id == ref.learn(x), backend
+        np.testing.assert_allclose(fast.weights, np.array(ref.W), rtol=0, atol=1e-12)
     return fast, ref
 
 
@@ -207,6 +219,21 @@ def test_random_structures_match_the_reference(name, seed):
     probe = random_structures(seed + 100, P=12)
     fast, _ = compare(CONFIGS[name], X, probe)
     assert 1 < fast.n_classes < len(X) + len(probe)   # neither one class nor all new
+
+
+@pytest.mark.parametrize('name', ['paper', 'printed', 'taxicab, obstacle polarity, max first, c_max 5'])
+@pytest.mark.parametrize('n', [8, 12])
+def test_maps_read_as_words_match_the_reference(name, n):
+    """
+    Check fit on maps of a multiple of 8 cells, whose bit rows come from 8-byte words.
+
+    The compiled fit reads such maps (frame = map) as words (art._map_bits); 10 x 10 maps
+    above take the cell-by-cell path. Dense maps (inverted), an empty one and a duplicate
+    are in the set.
+    """
+    X = random_structures(seed=n, P=40, n=n)
+    fast, _ = compare(CONFIGS[name], X, random_structures(seed=n + 1, P=12, n=n))
+    assert 1 < fast.n_classes
 
 
 @pytest.mark.skipif(not TRAINING.exists(), reason='config/scenarios/training.yaml not generated')

@@ -153,17 +153,23 @@ def test_canonical_rank_of_empty_batches_and_empty_matrices(shape):
     assert list(rank) == list(range(shape[0])) and list(group) == [0] * shape[0]
 
 
+@pytest.mark.parametrize('fill', [0.3, 0.03])
 @pytest.mark.parametrize('shape', [(3, 5), (9, 9), (1, 1), (20, 20), (4, 64), (7, 63)])
-def test_rank_of_bit_rows_is_canonical_rank(shape):
+def test_rank_of_bit_rows_is_canonical_rank(shape, fill):
     """
     Check the compiled fit's ranks (from bit rows) against canonical_rank's and sorted cells.
 
     Random matrices with duplicates, several empty ones and rows that differ only in their
-    last column (the bit 63 of a 64-column row): the same rank and group for every matrix.
+    last column (the bit 63 of a 64-column row), and (rows left) a third of them sharing
+    their first non-zero row, so the integer heads tie and the whole rows decide: the same
+    rank and group for every matrix.
     """
     from artplan_ros.core.ccs import canonical_rank, rank_of_bit_rows
     rng = np.random.default_rng(sum(shape) + 1)
-    X = rng.random((70,) + shape) < 0.3
+    X = rng.random((70,) + shape) < fill
+    if shape[0] > 1:
+        X[40:64, 0] = False
+        X[40:64, 1] = X[41, 1] | (np.arange(shape[1]) == shape[1] - 1)
     X[5] = X[7]
     X[9] = X[40]
     X[11] = X[12] = X[30] = False
@@ -171,10 +177,11 @@ def test_rank_of_bit_rows_is_canonical_rank(shape):
     X[13, 0, -1] = not X[14, 0, -1]
     weights = np.left_shift(np.uint64(1), np.arange(shape[1], dtype=np.uint64))
     bits = (X.astype(np.uint64) * weights).sum(axis=2, dtype=np.uint64)
-    rank, group = rank_of_bit_rows(bits)
     want_rank, want_group = canonical_rank(X)
-    np.testing.assert_array_equal(rank, want_rank)
-    np.testing.assert_array_equal(group, want_group)
+    for width in (shape[1], 64):                 # integer heads when they fit, else merge sort
+        rank, group = rank_of_bit_rows(bits, width)
+        np.testing.assert_array_equal(rank, want_rank)
+        np.testing.assert_array_equal(group, want_group)
     keys = [tuple(int(v) for v in x.ravel()) for x in X]
     assert list(np.argsort(rank)) == sorted(range(len(X)), key=lambda i: (keys[i], i))
     for P in (0, 1):
