@@ -251,6 +251,19 @@ def _row_dot32(X, i, y, a, b):
 
 
 @njit(cache=True, nogil=True, fastmath={'reassoc', 'contract'})
+def _run_dot32(F, o, y, a, b):
+    """Return F[o:o + b - a] . y[a:b] in float32 (a row packed from o), as _row_dot32."""
+    s = np.float32(0.0)
+    k = np.uint64(o)
+    j = np.uint64(a)
+    while j < np.uint64(b):
+        s += F[k] * y[j]
+        k += np.uint64(1)
+        j += np.uint64(1)
+    return s
+
+
+@njit(cache=True, nogil=True, fastmath={'reassoc', 'contract'})
 def _row_dot64(X, i, y, a, b):
     """Return X[i, a:b] . y[a:b], reassociated (SIMD), indexed and unsigned as _row_dot32."""
     s = 0.0
@@ -374,11 +387,16 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
         val = np.empty(0, dtype=np.float32)
     # dense rows: each span widened to whole runs of _RUN32 cells (the zeros added are exact),
     # so the float32 dot products run without a scalar remainder
+    # packed back to back (xs32[o32[i]:] holds row i's run from sp32[i, 0]): the copy
+    # written and kept in cache is the spans' cells only, about half of P d32
     d32 = -(-d // _RUN32) * _RUN32
-    xs32 = np.empty((P if not sparse else 0, d32), dtype=np.float32)
+    xs32 = np.empty(P * d32 if not sparse else 0, dtype=np.float32)
     sp32 = np.zeros((P, 2), dtype=np.int64)
+    o32 = np.zeros(P, dtype=np.int64)
     if not sparse:
+        t = np.uint64(0)
         for i in range(P):
+            o32[i] = t
             a, b = spans[i, 0], spans[i, 1]
             if a == b:
                 continue
@@ -389,10 +407,12 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
             ui = np.uint64(i)                    # unsigned, indexed: SIMD (as _row_dot32)
             j = np.uint64(a32)                   # X*'s cells outside [a, b) are 0: one
             while j < np.uint64(min(b32, d)):    # contiguous copy of the run's cells
-                xs32[ui, j] = xs[ui, j]
+                xs32[t] = xs[ui, j]
+                t += np.uint64(1)
                 j += np.uint64(1)
             while j < np.uint64(b32):            # beyond the last cell (d < d32): zeros
-                xs32[ui, j] = 0.0
+                xs32[t] = 0.0
+                t += np.uint64(1)
                 j += np.uint64(1)
     # float32 dot of n terms >= 0 (rounded inputs, any order) errs by <= (n + 2) u32 of it
     delta = (d32 + 8.0) * 2.0 ** -24 * 1.01
@@ -447,7 +467,7 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
         if lo >= 0:
             # an upper bound of the minimum of C S_p: the float32 value of the least bound
             i = fi[lo]
-            v = np.float64(_row_dot32(xs32, i, y32, sp32[i, 0], sp32[i, 1])) \
+            v = np.float64(_run_dot32(xs32, o32[i], y32, sp32[i, 0], sp32[i, 1])) \
                 if not sparse else _approx(i, ptr, idx, val, y32)
             fkey[lo] = v * lo_f * inv[i]
             ub_min = v * hi_f * inv[i] * slack
@@ -463,7 +483,7 @@ def _seek(xs, mass, rank, group, first, n_max, tie, spans):
             nc = np.int64(unc)
             for q in range(1, nc):               # their float32 refresh: nothing depends on
                 i = fi[cand[q]]                  # one value before the next is started, so
-                v32[q] = np.float64(_row_dot32(xs32, i, y32, sp32[i, 0], sp32[i, 1])) \
+                v32[q] = np.float64(_run_dot32(xs32, o32[i], y32, sp32[i, 0], sp32[i, 1])) \
                     if not sparse else _approx(i, ptr, idx, val, y32)   # the processor
             for q in range(1, nc):               # overlaps them (no mispredicted branch)
                 t = cand[q]
