@@ -1279,6 +1279,8 @@ def _shadow_of_rows(fn, fm, depth, chess, table, rows, Xs, p):
             continue
         for k in range(depth, -1, -1):
             m = rows[k, r + 1]
+            if m == 0:                              # nested: no inner level holds a cell
+                break
             tk = table[k]
             c = np.uint64(0)
             while c < ufm:
