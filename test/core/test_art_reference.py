@@ -221,7 +221,8 @@ def test_random_structures_match_the_reference(name, seed):
     assert 1 < fast.n_classes < len(X) + len(probe)   # neither one class nor all new
 
 
-@pytest.mark.parametrize('name', ['paper', 'printed', 'taxicab, obstacle polarity, max first, c_max 5'])
+@pytest.mark.parametrize('name', ['paper', 'printed',
+                                  'taxicab, obstacle polarity, max first, c_max 5'])
 @pytest.mark.parametrize('n', [8, 12])
 def test_maps_read_as_words_match_the_reference(name, n):
     """
