@@ -173,7 +173,8 @@ def run_graph(scenarios_file, *, seed: int, out_dir, phase: str = 'run', start_i
         progress=None if progress is None else (lambda _name, res: progress(res)))
     if knowledge is not None:
         before = _episodes_loaded(out / 'logs', Path(knowledge), knowledge_before)
-        _check_saved(Path(knowledge), before + len(got[phase]), fallback, out / 'logs')
+        _check_saved(Path(knowledge), before + len(got[phase]), fallback, out / 'logs',
+                     run=(run_id, len(got[phase])))
     return got[phase]
 
 
@@ -422,6 +423,17 @@ def _episodes_in(knowledge) -> int:
         return 0
 
 
+def _committed_in(knowledge: Path, run_id: str) -> int:
+    """Return the episodes the knowledge file's ledger holds as committed by `run_id`."""
+    from artplan_ros.core.persistence import KnowledgeFileError, load_state
+
+    try:
+        streams = load_state(knowledge).get('runs', {}).get(run_id, {})
+    except KnowledgeFileError:
+        return 0
+    return sum(len(stream.get('committed', ())) for stream in streams.values())
+
+
 def _episodes_loaded(logs: Path, knowledge: Path, default: int) -> int:
     """
     Return the episodes the recognizer found in `knowledge` at its first start (its log).
@@ -444,12 +456,20 @@ def _episodes_loaded(logs: Path, knowledge: Path, default: int) -> int:
 _THROTTLE_TAIL = re.compile(r' \(\d+ more like it in the last \d+ s\)$')
 
 
-def _check_saved(knowledge: Path, expected: int, fallback: Path, logs: Path) -> None:
-    """Raise KnowledgeNotSaved unless the knowledge file counts `expected` episodes."""
+def _check_saved(knowledge: Path, expected: int, fallback: Path, logs: Path,
+                 run: tuple[str, int] | None = None) -> None:
+    """
+    Raise KnowledgeNotSaved unless the knowledge file counts `expected` episodes.
+
+    `run` (run id, episodes it reported): a file that counts more is also saved when its
+    ledger holds that many committed episodes of the run: another run on the file, let in
+    once this run's recognizer let go of it, has added its own before this check.
+    """
     from artplan_ros.core.persistence import KnowledgeNotSaved
 
     got = _episodes_in(knowledge)
-    if got == expected:
+    if got == expected or (run is not None and got > expected
+                           and _committed_in(knowledge, run[0]) >= run[1]):
         return
     why = ''
     for line in _tail(logs / 'recognizer.log', 400).splitlines():

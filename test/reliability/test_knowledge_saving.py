@@ -262,3 +262,24 @@ def test_a_run_counts_the_episodes_its_recognizer_loaded_not_those_before_its_st
         f'no knowledge in {know.resolve()} yet: 0 classes, 0 plans, 0 episodes\n'
         + line.format('loaded knowledge from', know.resolve(), 3, 6))    # a respawn's
     assert _episodes_loaded(logs, know, 7) == 0
+
+
+def test_a_file_another_run_added_to_after_this_one_counts_as_saved_by_its_ledger(tmp_path):
+    """Two runs at once: the first is checked after the second, let in, added its episodes."""
+    from artplan_ros.core.persistence import KnowledgeNotSaved, save_knowledge
+    from artplan_ros.graph import _check_saved
+    from knowledge_helpers import trained_experience
+
+    exp = trained_experience(episodes=8)
+    for run_id, episodes in (('run_a', range(4)), ('run_b', range(4))):
+        for e in episodes:                   # each run's commits, as the recognizer records them
+            exp.ledger.record(run_id, '', 'run', e, e, '', '', True, 1.0, 1)
+    know = tmp_path / 'k.json'
+    save_knowledge(know, exp)
+    logs = tmp_path / 'logs'
+    args = (know, 4, tmp_path / 'fallback.json', logs)
+    _check_saved(*args, run=('run_a', 4))    # 8 in the file: run_a's 4 are among them
+    for run in (None, ('run_c', 4), ('run_a', 5)):
+        with pytest.raises(KnowledgeNotSaved, match='it holds 8 episodes, the run committed 4'):
+            _check_saved(*args, run=run)
+    _check_saved(know, 8, tmp_path / 'fallback.json', logs)
